@@ -1,0 +1,13 @@
+# The offline baker. For now: importers that turn artists' files (glTF with
+# morph targets, OBJ pose sequences) into a PoseSet.
+# Debian's tinygltf is a shared library: link it, never define TINYGLTF_IMPLEMENTATION.
+add_library(shellik_baker
+  src/file_io.cpp
+  src/import_gltf.cpp
+  src/import_obj.cpp
+)
+add_library(shellik::baker ALIAS shellik_baker)
+target_include_directories(shellik_baker PUBLIC include PRIVATE src)
+target_link_libraries(shellik_baker
+  PUBLIC shellik::runtime
+  PRIVATE TinyGLTF::TinyGLTF shellik_warnings)

@@ -1,0 +1,82 @@
+// The immutable description of one discrete-shell problem (DESIGN.md §3):
+// topology, rest and example features, and the dimensionless per-edge weights.
+// One ShellModel is shared by any number of solver instances on any threads.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "shellik/pose_set.h"
+#include "shellik/status.h"
+#include "shellik/topology.h"
+#include "shellik/types.h"
+
+namespace shellik {
+
+struct ShellModelDesc {
+  std::span<const Vec3> rest;
+  std::span<const Triangle> triangles;
+  // Example poses, each rest.size() vertices. Empty: pure deformation.
+  std::span<const std::vector<Vec3>> examples;
+  // Optional per-vertex stiffness factor (local stiffness control), > 0.
+  // An edge's factor is the mean of its two vertices'. Empty: all 1.
+  std::span<const double> vertex_stiffness;
+  // A hinge whose angle in some example differs from the rest angle by more
+  // than pi - bend_drop_margin gets no bending term: near ±pi the wrapped
+  // difference cannot tell a fold forwards from a fold backwards.
+  double bend_drop_margin = 0.3;
+};
+
+// One bending term: a hinge kept by the ±pi rule.
+struct BendTerm {
+  std::int32_t edge;  // index into MeshTopology::edges()
+};
+
+class ShellModel {
+ public:
+  static Status build(const ShellModelDesc& desc, ShellModel* out);
+  static Status build(const PoseSet& poses, ShellModel* out, double bend_drop_margin = 0.3);
+
+  const MeshTopology& topology() const { return topology_; }
+  std::int32_t vertex_count() const { return topology_.vertex_count(); }
+  std::int32_t example_count() const { return example_count_; }
+  std::int32_t edge_count() const { return static_cast<std::int32_t>(topology_.edges().size()); }
+  std::span<const Vec3> rest_positions() const { return rest_; }
+
+  // Per edge: rest length L_e, stretch weight w_s,e = k_e / L_e² (k_e: local
+  // stiffness factor), and the example deltas L_e^(i) − L_e, stored example-major
+  // within an edge: length_delta(e)[i].
+  std::span<const double> rest_length() const { return rest_length_; }
+  std::span<const double> stretch_weight() const { return stretch_weight_; }
+  std::span<const double> length_delta(std::int32_t edge) const {
+    return {length_delta_.data() + static_cast<std::size_t>(edge) * example_count_,
+            static_cast<std::size_t>(example_count_)};
+  }
+
+  // Bending terms: the hinges kept, rest angle Θ_e, weight w_b,e = 3 k_e L_e² / (A1 + A2),
+  // and wrapped example deltas wrap(Θ_e^(i) − Θ_e), example-major per term.
+  std::span<const std::int32_t> bend_edges() const { return bend_edge_; }
+  std::span<const double> rest_angle() const { return rest_angle_; }
+  std::span<const double> bend_weight() const { return bend_weight_; }
+  std::span<const double> angle_delta(std::int32_t term) const {
+    return {angle_delta_.data() + static_cast<std::size_t>(term) * example_count_,
+            static_cast<std::size_t>(example_count_)};
+  }
+  // Interior hinges that lost their bending term to the ±pi rule.
+  std::int32_t dropped_bend_count() const { return dropped_bend_count_; }
+
+  // Diagonal of the rest pose's bounding box: the length scale of tolerances.
+  double bbox_diagonal() const { return bbox_diagonal_; }
+
+ private:
+  MeshTopology topology_;
+  std::int32_t example_count_ = 0;
+  std::int32_t dropped_bend_count_ = 0;
+  double bbox_diagonal_ = 0.0;
+  std::vector<Vec3> rest_;
+  std::vector<double> rest_length_, stretch_weight_, length_delta_;
+  std::vector<std::int32_t> bend_edge_;
+  std::vector<double> rest_angle_, bend_weight_, angle_delta_;
+};
+
+}  // namespace shellik

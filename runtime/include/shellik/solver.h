@@ -1,0 +1,119 @@
+// The per-character discrete-shell solver (DESIGN.md §4): Gauss–Newton with
+// Levenberg–Marquardt damping and a backtracking line search, for the free
+// vertex positions and — in example-driven mode — the example weights α.
+//
+// Three modes share one code path:
+//   deformation     model without examples: the shell keeps its rest shape;
+//   interpolation   α given per solve (outside [0,1] extrapolates), no handles needed;
+//   example-driven  α unknown (SolverConfig::solve_alpha), positions driven by handles.
+//
+// A Solver is one character's mutable state. Everything is allocated in
+// create(); solve() does not allocate (with LinearSolver::kBlockCholesky), takes
+// no locks and starts no threads. Many solvers may share one ShellModel.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "shellik/shell_model.h"
+#include "shellik/status.h"
+#include "shellik/types.h"
+
+namespace shellik {
+
+enum class LinearSolver : std::uint8_t {
+  kBlockCholesky = 0,   // 3x3-block sparse Cholesky with the α border (fast path)
+  kSimplicialLDLT = 1,  // Eigen's SimplicialLDLT on the scalar matrix (reference path)
+};
+
+// Fixed for the solver's life: it decides the unknowns and the sparsity pattern.
+struct SolverConfig {
+  // Vertices whose positions the caller sets on every solve (removed from the unknowns).
+  std::span<const std::int32_t> hard_handles;
+  // Vertices held where they are (at rest after create()/reset(); removed from the unknowns).
+  std::span<const std::int32_t> frozen;
+  // Vertices that may carry a soft target (penalty √w (x_v − t_v)); weight 0 disables one.
+  std::span<const std::int32_t> soft_handles;
+  // Example-driven mode: α is an unknown. Otherwise α is data (SolveInput::alpha).
+  bool solve_alpha = false;
+  LinearSolver linear_solver = LinearSolver::kBlockCholesky;
+};
+
+// May change on every solve.
+struct SolveSettings {
+  double stretch_stiffness = 1.0;       // λ
+  double bend_stiffness = 1.0;          // μ
+  // ρ of the regulariser ρ‖α − α_prev‖² (example-driven mode): larger values
+  // keep α from jumping between frames at the cost of a slower response.
+  double alpha_regularization = 1e-4;
+  std::int32_t max_iterations = 50;     // Gauss–Newton iterations per solve (all substeps)
+  // Continuation: the handle targets (and, with α given, the example weights)
+  // move from their current values to the requested ones in this many equal
+  // substeps, each solved in turn. Large jumps (a first frame, a cut) need it:
+  // Gauss–Newton from far away can stall in a poor local minimum.
+  std::int32_t substeps = 1;
+  double energy_tolerance = 1e-7;       // stop when (E_old − E_new) < tol · max(E_old, tiny)
+  double step_tolerance = 1e-8;         // stop when max |Δx| < tol · bbox diagonal
+  double initial_damping = 1e-3;        // Levenberg–Marquardt ν (relative to diag(JᵀJ))
+  double min_damping = 1e-10;           // ν never goes below this (gauge, rigid modes)
+};
+
+struct SolveInput {
+  std::span<const Vec3> handle_targets;  // one per hard handle, in SolverConfig order
+  std::span<const Vec3> soft_targets;    // one per soft handle (or empty: none active)
+  std::span<const double> soft_weights;  // one per soft handle (or empty)
+  // One per example (empty: keep current). Fixed-α mode: the weights to reach.
+  // Example-driven mode: the starting guess for this solve.
+  std::span<const double> alpha;
+  // Optional, caller-owned: the energy after each accepted iteration is written
+  // here (as many as fit; SolveResult::iterations says how many were made).
+  std::span<double> energy_trace;
+};
+
+struct SolveTimings {
+  double assembly_ms = 0, factorization_ms = 0, back_substitution_ms = 0, line_search_ms = 0;
+};
+
+struct SolveResult {
+  Status status;
+  bool converged = false;
+  std::int32_t iterations = 0;
+  double initial_energy = 0;   // at the start of the solve (after the handles moved)
+  double energy = 0;           // total, = stretch + bend + soft + regulariser
+  double stretch_energy = 0, bend_energy = 0, soft_energy = 0, regularizer_energy = 0;
+  double max_handle_error = 0; // largest |x_v − target| over hard and active soft handles
+  double damping = 0;          // final Levenberg–Marquardt ν
+  SolveTimings timings;
+};
+
+class Solver {
+ public:
+  static Status create(const ShellModel& model, const SolverConfig& config,
+                       std::unique_ptr<Solver>* out);
+  ~Solver();
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  SolveResult solve(const SolveInput& input, const SolveSettings& settings = {});
+
+  // Back to rest with α = 0 (teleports, cuts), or to a given pose and α.
+  void reset();
+  Status reset(std::span<const Vec3> positions, std::span<const double> alpha);
+
+  std::span<const Vec3> positions() const;
+  std::span<const double> alpha() const;
+  const ShellModel& model() const;
+
+  // Bytes held by this solver (pattern, factor, work space), excluding the model.
+  std::size_t memory_bytes() const;
+
+  struct Impl;
+
+ private:
+  explicit Solver(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shellik

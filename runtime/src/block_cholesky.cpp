@@ -1,0 +1,237 @@
+#include "block_cholesky.h"
+
+#include <algorithm>
+
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCore>
+
+namespace shellik::detail {
+
+void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border) {
+  const std::int32_t n = pattern.block_count;
+  n_ = n;
+  border_ = border;
+  const auto un = static_cast<std::size_t>(n);
+
+  // Fill-reducing ordering of the vertex graph (AMD, from Eigen).
+  {
+    std::vector<Eigen::Triplet<double, std::int32_t>> entries;
+    entries.reserve(pattern.row.size());
+    for (std::int32_t j = 0; j < n; ++j)
+      for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)];
+           p < pattern.col_start[static_cast<std::size_t>(j) + 1]; ++p)
+        entries.emplace_back(pattern.row[static_cast<std::size_t>(p)], j, 1.0);
+    Eigen::SparseMatrix<double, Eigen::ColMajor, std::int32_t> graph(n, n);
+    graph.setFromTriplets(entries.begin(), entries.end());
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, std::int32_t> perm;
+    Eigen::AMDOrdering<std::int32_t> amd;
+    amd(graph.selfadjointView<Eigen::Upper>(), perm);
+    // Eigen's convention: perm.indices()(new) = old.
+    old_of_new_.assign(perm.indices().data(), perm.indices().data() + n);
+    new_of_old_.assign(un, 0);
+    for (std::int32_t i = 0; i < n; ++i) new_of_old_[static_cast<std::size_t>(old_of_new_[static_cast<std::size_t>(i)])] = i;
+  }
+
+  // Lower pattern of the permuted matrix, column by column.
+  std::vector<std::vector<std::int32_t>> a_lower(un);
+  for (std::int32_t j = 0; j < n; ++j)
+    for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)];
+         p < pattern.col_start[static_cast<std::size_t>(j) + 1]; ++p) {
+      const std::int32_t pi = new_of_old_[static_cast<std::size_t>(pattern.row[static_cast<std::size_t>(p)])];
+      const std::int32_t pj = new_of_old_[static_cast<std::size_t>(j)];
+      if (pi != pj) a_lower[static_cast<std::size_t>(std::min(pi, pj))].push_back(std::max(pi, pj));
+    }
+
+  // Symbolic factorisation: struct(L_j) = struct(A_j) ∪ struct(L_c) for the
+  // elimination-tree children c of j, minus rows <= j.
+  std::vector<std::vector<std::int32_t>> children(un);
+  std::vector<std::int32_t> mark(un, -1);
+  l_start_.assign(un + 1, 0);
+  l_row_.clear();
+  std::vector<std::int32_t> column;
+  for (std::int32_t j = 0; j < n; ++j) {
+    column.clear();
+    mark[static_cast<std::size_t>(j)] = j;
+    for (std::int32_t i : a_lower[static_cast<std::size_t>(j)])
+      if (mark[static_cast<std::size_t>(i)] != j) {
+        mark[static_cast<std::size_t>(i)] = j;
+        column.push_back(i);
+      }
+    for (std::int32_t c : children[static_cast<std::size_t>(j)])
+      for (std::int32_t p = l_start_[static_cast<std::size_t>(c)] + 1; p < l_start_[static_cast<std::size_t>(c) + 1]; ++p) {
+        const std::int32_t i = l_row_[static_cast<std::size_t>(p)];
+        if (i > j && mark[static_cast<std::size_t>(i)] != j) {
+          mark[static_cast<std::size_t>(i)] = j;
+          column.push_back(i);
+        }
+      }
+    std::sort(column.begin(), column.end());
+    l_row_.push_back(j);  // diagonal first
+    l_row_.insert(l_row_.end(), column.begin(), column.end());
+    l_start_[static_cast<std::size_t>(j) + 1] = static_cast<std::int32_t>(l_row_.size());
+    if (!column.empty()) children[static_cast<std::size_t>(column.front())].push_back(j);
+  }
+  l_.assign(l_row_.size(), Block3::Zero());
+  inv_diag_.assign(un, Block3::Identity());
+  work_.assign(un, Block3::Zero());
+
+  // Row lists: for each row i, the columns k < i holding a block in row i.
+  row_start_.assign(un + 1, 0);
+  for (std::int32_t k = 0; k < n; ++k)
+    for (std::int32_t p = l_start_[static_cast<std::size_t>(k)] + 1; p < l_start_[static_cast<std::size_t>(k) + 1]; ++p)
+      ++row_start_[static_cast<std::size_t>(l_row_[static_cast<std::size_t>(p)]) + 1];
+  for (std::size_t i = 0; i < un; ++i) row_start_[i + 1] += row_start_[i];
+  row_col_.assign(static_cast<std::size_t>(row_start_.back()), 0);
+  row_pos_.assign(static_cast<std::size_t>(row_start_.back()), 0);
+  {
+    std::vector<std::int32_t> fill(row_start_.begin(), row_start_.end() - 1);
+    for (std::int32_t k = 0; k < n; ++k)
+      for (std::int32_t p = l_start_[static_cast<std::size_t>(k)] + 1; p < l_start_[static_cast<std::size_t>(k) + 1]; ++p) {
+        const auto i = static_cast<std::size_t>(l_row_[static_cast<std::size_t>(p)]);
+        row_col_[static_cast<std::size_t>(fill[i])] = k;
+        row_pos_[static_cast<std::size_t>(fill[i])] = p;
+        ++fill[i];
+      }
+  }
+
+  // Where every input block lands in L.
+  input_to_l_.assign(pattern.row.size(), 0);
+  input_transposed_.assign(pattern.row.size(), 0);
+  for (std::int32_t j = 0; j < n; ++j)
+    for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)];
+         p < pattern.col_start[static_cast<std::size_t>(j) + 1]; ++p) {
+      const std::int32_t pi = new_of_old_[static_cast<std::size_t>(pattern.row[static_cast<std::size_t>(p)])];
+      const std::int32_t pj = new_of_old_[static_cast<std::size_t>(j)];
+      const std::int32_t col = std::min(pi, pj), row = std::max(pi, pj);
+      const auto begin = l_row_.begin() + l_start_[static_cast<std::size_t>(col)];
+      const auto end = l_row_.begin() + l_start_[static_cast<std::size_t>(col) + 1];
+      // Diagonal sits first; the rest is sorted.
+      const auto it = row == col ? begin : std::lower_bound(begin + 1, end, row);
+      input_to_l_[static_cast<std::size_t>(p)] = static_cast<std::int32_t>(it - l_row_.begin());
+      // Input block is A(old_i, old_j) with old_i <= old_j; in L (lower) we need
+      // A(row, col) in new numbering, which is the transpose when pi < pj.
+      input_transposed_[static_cast<std::size_t>(p)] = pi < pj ? 1 : 0;
+    }
+
+  z_.setZero(3 * n, border);
+  schur_.setZero(border, border);
+  schur_llt_ = Eigen::LLT<Eigen::MatrixXd>(border);
+  x_perm_.setZero(3 * n);
+  border_work_.setZero(border);
+}
+
+bool BlockCholesky::factorize(std::span<const Block3> blocks, const Eigen::MatrixXd& border_cols,
+                              const Eigen::MatrixXd& border_diag, const Eigen::VectorXd& diag_shift) {
+  for (Block3& b : l_) b.setZero();
+  for (std::size_t p = 0; p < blocks.size(); ++p) {
+    Block3& dst = l_[static_cast<std::size_t>(input_to_l_[p])];
+    if (input_transposed_[p]) dst += blocks[p].transpose(); else dst += blocks[p];
+  }
+  for (std::int32_t j = 0; j < n_; ++j) {
+    Block3& diag = l_[static_cast<std::size_t>(l_start_[static_cast<std::size_t>(j)])];
+    diag.diagonal() += diag_shift.segment<3>(3 * old_of_new_[static_cast<std::size_t>(j)]);
+  }
+
+  for (std::int32_t j = 0; j < n_; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    const std::int32_t begin = l_start_[uj], end = l_start_[uj + 1];
+    for (std::int32_t p = begin; p < end; ++p) work_[static_cast<std::size_t>(l_row_[static_cast<std::size_t>(p)])] = l_[static_cast<std::size_t>(p)];
+    // Left-looking update from every column k with a block in row j.
+    for (std::int32_t q = row_start_[uj]; q < row_start_[uj + 1]; ++q) {
+      const std::int32_t k = row_col_[static_cast<std::size_t>(q)];
+      const std::int32_t pos_j = row_pos_[static_cast<std::size_t>(q)];
+      const Block3 ljk_t = l_[static_cast<std::size_t>(pos_j)].transpose();
+      const std::int32_t k_end = l_start_[static_cast<std::size_t>(k) + 1];
+      for (std::int32_t p = pos_j; p < k_end; ++p)
+        work_[static_cast<std::size_t>(l_row_[static_cast<std::size_t>(p)])].noalias() -= l_[static_cast<std::size_t>(p)] * ljk_t;
+    }
+    // Diagonal: 3x3 Cholesky.
+    const Block3 d = work_[uj];
+    const double a00 = d(0, 0);
+    if (!(a00 > 0.0)) return false;
+    const double l00 = std::sqrt(a00);
+    const double l10 = d(1, 0) / l00, l20 = d(2, 0) / l00;
+    const double a11 = d(1, 1) - l10 * l10;
+    if (!(a11 > 0.0)) return false;
+    const double l11 = std::sqrt(a11);
+    const double l21 = (d(2, 1) - l20 * l10) / l11;
+    const double a22 = d(2, 2) - l20 * l20 - l21 * l21;
+    if (!(a22 > 0.0)) return false;
+    const double l22 = std::sqrt(a22);
+    Block3 l;
+    l << l00, 0, 0, l10, l11, 0, l20, l21, l22;
+    // Inverse of a lower-triangular 3x3.
+    Block3 inv;
+    inv.setZero();
+    inv(0, 0) = 1.0 / l00;
+    inv(1, 1) = 1.0 / l11;
+    inv(2, 2) = 1.0 / l22;
+    inv(1, 0) = -l10 * inv(0, 0) / l11;
+    inv(2, 1) = -l21 * inv(1, 1) / l22;
+    inv(2, 0) = -(l20 * inv(0, 0) + l21 * inv(1, 0)) / l22;
+    l_[static_cast<std::size_t>(begin)] = l;
+    inv_diag_[uj] = inv;
+    const Block3 inv_t = inv.transpose();
+    for (std::int32_t p = begin + 1; p < end; ++p)
+      l_[static_cast<std::size_t>(p)].noalias() = work_[static_cast<std::size_t>(l_row_[static_cast<std::size_t>(p)])] * inv_t;
+  }
+
+  if (border_ == 0) return true;
+  // Z = L^-1 P B, row-major by block node.
+  for (std::int32_t i = 0; i < n_; ++i)
+    z_.middleRows(3 * i, 3) = border_cols.middleRows(3 * old_of_new_[static_cast<std::size_t>(i)], 3);
+  for (std::int32_t j = 0; j < n_; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    z_.middleRows(3 * j, 3) = inv_diag_[uj] * z_.middleRows(3 * j, 3);
+    for (std::int32_t p = l_start_[uj] + 1; p < l_start_[uj + 1]; ++p)
+      z_.middleRows(3 * l_row_[static_cast<std::size_t>(p)], 3).noalias() -= l_[static_cast<std::size_t>(p)] * z_.middleRows(3 * j, 3);
+  }
+  schur_ = border_diag;
+  schur_.diagonal() += diag_shift.tail(border_);
+  schur_.noalias() -= z_.transpose() * z_;
+  schur_llt_.compute(schur_);
+  return schur_llt_.info() == Eigen::Success;
+}
+
+void BlockCholesky::solve(Eigen::Ref<Eigen::VectorXd> rhs) {
+  // Forward: u = L^-1 P b.
+  for (std::int32_t i = 0; i < n_; ++i)
+    x_perm_.segment<3>(3 * i) = rhs.segment<3>(3 * old_of_new_[static_cast<std::size_t>(i)]);
+  for (std::int32_t j = 0; j < n_; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    const Eigen::Vector3d xj = inv_diag_[uj] * x_perm_.segment<3>(3 * j);
+    x_perm_.segment<3>(3 * j) = xj;
+    for (std::int32_t p = l_start_[uj] + 1; p < l_start_[uj + 1]; ++p)
+      x_perm_.segment<3>(3 * l_row_[static_cast<std::size_t>(p)]).noalias() -= l_[static_cast<std::size_t>(p)] * xj;
+  }
+  if (border_ > 0) {
+    // w = Ls^-1 (h - Zᵀu); δα = Ls^-ᵀ w; then u -= Z δα.
+    border_work_ = rhs.tail(border_);
+    border_work_.noalias() -= z_.transpose() * x_perm_;
+    schur_llt_.solveInPlace(border_work_);
+    x_perm_.noalias() -= z_ * border_work_;
+    rhs.tail(border_) = border_work_;
+  }
+  // Backward: x = L^-ᵀ u.
+  for (std::int32_t j = n_ - 1; j >= 0; --j) {
+    const auto uj = static_cast<std::size_t>(j);
+    Eigen::Vector3d acc = x_perm_.segment<3>(3 * j);
+    for (std::int32_t p = l_start_[uj] + 1; p < l_start_[uj + 1]; ++p)
+      acc.noalias() -= l_[static_cast<std::size_t>(p)].transpose() * x_perm_.segment<3>(3 * l_row_[static_cast<std::size_t>(p)]);
+    x_perm_.segment<3>(3 * j) = inv_diag_[uj].transpose() * acc;
+  }
+  for (std::int32_t i = 0; i < n_; ++i)
+    rhs.segment<3>(3 * old_of_new_[static_cast<std::size_t>(i)]) = x_perm_.segment<3>(3 * i);
+}
+
+std::size_t BlockCholesky::memory_bytes() const {
+  return sizeof(Block3) * (l_.size() + inv_diag_.size() + work_.size()) +
+         sizeof(std::int32_t) * (new_of_old_.size() + old_of_new_.size() + input_to_l_.size() +
+                                 l_start_.size() + l_row_.size() + row_start_.size() +
+                                 row_col_.size() + row_pos_.size()) +
+         input_transposed_.size() +
+         sizeof(double) * static_cast<std::size_t>(z_.size() + schur_.size() * 2 + x_perm_.size() +
+                                                   border_work_.size());
+}
+
+}  // namespace shellik::detail

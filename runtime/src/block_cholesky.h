@@ -1,0 +1,75 @@
+// Sparse Cholesky factorisation for matrices made of 3x3 blocks (one block row
+// and column per free vertex), with an optional dense border of `border`
+// extra unknowns (the example weights α) eliminated last:
+//
+//     [ A   B ]   [ L    0  ] [ Lᵀ  Z  ]
+//     [ Bᵀ  C ] = [ Zᵀ   Ls ] [ 0   Lsᵀ]      Z = L⁻¹B,  Ls Lsᵀ = C − ZᵀZ
+//
+// Why not Eigen's SimplicialLDLT: it works scalar by scalar, so every
+// multiply-add pays an index lookup. Here the inner operation is a fixed-size
+// 3x3 product (27 FMAs, vectorised), the symbolic analysis (AMD ordering on the
+// vertex graph, elimination tree, the pattern of L) is done once per problem,
+// and factorisation and solves allocate nothing.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+namespace shellik::detail {
+
+using Block3 = Eigen::Matrix3d;
+
+// Symmetric block matrix given by its upper triangle in block-CSC form:
+// column j holds the blocks (i, j), i <= j, rows ascending, diagonal last.
+struct BlockPattern {
+  std::int32_t block_count = 0;
+  std::vector<std::int32_t> col_start;  // block_count + 1
+  std::vector<std::int32_t> row;        // one per stored block
+};
+
+class BlockCholesky {
+ public:
+  // Symbolic analysis. `border` is the number of dense trailing unknowns.
+  void analyze(const BlockPattern& pattern, std::int32_t border);
+
+  // Numeric factorisation. `blocks` follows `pattern` (upper blocks, A(i,j) for
+  // i <= j); `border_cols` is B (3n x border, column-major), `border_diag` is C
+  // (border x border, column-major); `diag_shift` (3n + border entries, original
+  // order) is added to the diagonal (Levenberg–Marquardt damping). Returns false
+  // if the matrix is not positive definite (the caller raises its damping).
+  bool factorize(std::span<const Block3> blocks, const Eigen::MatrixXd& border_cols,
+                 const Eigen::MatrixXd& border_diag, const Eigen::VectorXd& diag_shift);
+
+  // Solves in place: rhs has 3n + border entries (x part first).
+  void solve(Eigen::Ref<Eigen::VectorXd> rhs);
+
+  std::int32_t factor_block_count() const { return static_cast<std::int32_t>(l_row_.size()); }
+  std::size_t memory_bytes() const;
+
+ private:
+  std::int32_t n_ = 0, border_ = 0;
+  std::vector<std::int32_t> new_of_old_, old_of_new_;
+  // Where each input block lands in L (lower, permuted) and whether it is transposed.
+  std::vector<std::int32_t> input_to_l_;
+  std::vector<std::uint8_t> input_transposed_;
+  // L: block CSC, column j = diagonal first then rows ascending.
+  std::vector<std::int32_t> l_start_, l_row_;
+  std::vector<Block3, Eigen::aligned_allocator<Block3>> l_;
+  std::vector<Block3, Eigen::aligned_allocator<Block3>> inv_diag_;  // L(j,j)^-1
+  // Row lists of L: for row j, the (column, position) pairs of its off-diagonal blocks.
+  std::vector<std::int32_t> row_start_, row_col_, row_pos_;
+  // Work space.
+  std::vector<Block3, Eigen::aligned_allocator<Block3>> work_;
+  // Border: Z = L^-1 B (3n x border, row-major: 3 rows per block node) and chol(S).
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> z_;
+  Eigen::MatrixXd schur_;
+  Eigen::LLT<Eigen::MatrixXd> schur_llt_;
+  Eigen::VectorXd x_perm_;
+  Eigen::VectorXd border_work_;
+};
+
+}  // namespace shellik::detail

@@ -1,0 +1,310 @@
+#include "normal_equations.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "shell_terms.h"
+
+namespace shellik::detail {
+namespace {
+
+// Finds block (i, j), i <= j, in the pattern.
+std::int32_t find_slot(const BlockPattern& p, std::int32_t i, std::int32_t j) {
+  const auto begin = p.row.begin() + p.col_start[static_cast<std::size_t>(j)];
+  const auto end = p.row.begin() + p.col_start[static_cast<std::size_t>(j) + 1];
+  const auto it = std::lower_bound(begin, end, i);
+  return static_cast<std::int32_t>(it - p.row.begin());
+}
+
+// Adds g_a g_bᵀ (as seen at unknown blocks fa, fb) into the stored upper block.
+inline void add_pair(Block3& block, const Vec3& ga, const Vec3& gb, bool a_first) {
+  if (a_first) block.noalias() += ga * gb.transpose();
+  else block.noalias() += gb * ga.transpose();
+}
+
+}  // namespace
+
+void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_t> fixed,
+                            std::span<const std::int32_t> soft_handles, bool solve_alpha) {
+  model_ = &model;
+  const std::int32_t n = model.vertex_count();
+  border_ = solve_alpha ? model.example_count() : 0;
+  free_index_.assign(static_cast<std::size_t>(n), -1);
+  free_vertex_.clear();
+  for (std::int32_t v = 0; v < n; ++v)
+    if (!fixed[static_cast<std::size_t>(v)]) {
+      free_index_[static_cast<std::size_t>(v)] = static_cast<std::int32_t>(free_vertex_.size());
+      free_vertex_.push_back(v);
+    }
+  free_count_ = static_cast<std::int32_t>(free_vertex_.size());
+  soft_.assign(soft_handles.begin(), soft_handles.end());
+
+  // Pattern: every pair of free vertices that share a stencil.
+  const auto edges = model.topology().edges();
+  std::vector<std::vector<std::int32_t>> rows(static_cast<std::size_t>(free_count_));
+  for (std::int32_t f = 0; f < free_count_; ++f) rows[static_cast<std::size_t>(f)].push_back(f);
+  auto add_stencil = [&](const std::int32_t* verts, int count) {
+    for (int a = 0; a < count; ++a)
+      for (int b = 0; b < count; ++b) {
+        const std::int32_t fa = free_index_[static_cast<std::size_t>(verts[a])];
+        const std::int32_t fb = free_index_[static_cast<std::size_t>(verts[b])];
+        if (fa >= 0 && fb >= 0 && fa < fb) rows[static_cast<std::size_t>(fb)].push_back(fa);
+      }
+  };
+  for (const EdgeStencil& s : edges) {
+    const std::int32_t verts[2] = {s.p1, s.p2};
+    add_stencil(verts, 2);
+  }
+  for (std::int32_t e : model.bend_edges()) {
+    const EdgeStencil& s = edges[static_cast<std::size_t>(e)];
+    const std::int32_t verts[4] = {s.p0, s.p1, s.p2, s.p3};
+    add_stencil(verts, 4);
+  }
+  pattern_.block_count = free_count_;
+  pattern_.col_start.assign(static_cast<std::size_t>(free_count_) + 1, 0);
+  pattern_.row.clear();
+  for (std::int32_t j = 0; j < free_count_; ++j) {
+    auto& r = rows[static_cast<std::size_t>(j)];
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+    pattern_.row.insert(pattern_.row.end(), r.begin(), r.end());
+    pattern_.col_start[static_cast<std::size_t>(j) + 1] = static_cast<std::int32_t>(pattern_.row.size());
+  }
+  diag_slot_.resize(static_cast<std::size_t>(free_count_));
+  for (std::int32_t f = 0; f < free_count_; ++f) diag_slot_[static_cast<std::size_t>(f)] = find_slot(pattern_, f, f);
+
+  // Scatter slots of every stencil pair (a <= b in stencil order).
+  auto slots_of = [&](const std::int32_t* verts, int count, std::vector<std::int32_t>* out) {
+    for (int a = 0; a < count; ++a)
+      for (int b = a; b < count; ++b) {
+        const std::int32_t fa = free_index_[static_cast<std::size_t>(verts[a])];
+        const std::int32_t fb = free_index_[static_cast<std::size_t>(verts[b])];
+        out->push_back(fa < 0 || fb < 0 ? -1 : find_slot(pattern_, std::min(fa, fb), std::max(fa, fb)));
+      }
+  };
+  stretch_slot_.clear();
+  for (const EdgeStencil& s : edges) {
+    const std::int32_t verts[2] = {s.p1, s.p2};
+    slots_of(verts, 2, &stretch_slot_);
+  }
+  bend_slot_.clear();
+  for (std::int32_t e : model.bend_edges()) {
+    const EdgeStencil& s = edges[static_cast<std::size_t>(e)];
+    const std::int32_t verts[4] = {s.p0, s.p1, s.p2, s.p3};
+    slots_of(verts, 4, &bend_slot_);
+  }
+
+  blocks_.assign(pattern_.row.size(), Block3::Zero());
+  border_cols_.setZero(3 * free_count_, border_);
+  border_diag_.setZero(border_, border_);
+  gradient_.setZero(3 * free_count_ + border_);
+  coeff_.assign(static_cast<std::size_t>(model.example_count()), 0.0);
+
+  // JαᵀJα is constant: Σ_e w ΔΔᵀ per term kind, scaled by λ, μ at solve time.
+  const auto k = model.example_count();
+  alpha_gram_stretch_.setZero(border_, border_);
+  alpha_gram_bend_.setZero(border_, border_);
+  if (border_ > 0) {
+    for (std::int32_t e = 0; e < model.edge_count(); ++e) {
+      const auto d = Eigen::Map<const Eigen::VectorXd>(model.length_delta(e).data(), k);
+      alpha_gram_stretch_.noalias() += model.stretch_weight()[static_cast<std::size_t>(e)] * d * d.transpose();
+    }
+    for (std::int32_t t = 0; t < static_cast<std::int32_t>(model.bend_edges().size()); ++t) {
+      const auto d = Eigen::Map<const Eigen::VectorXd>(model.angle_delta(t).data(), k);
+      alpha_gram_bend_.noalias() += model.bend_weight()[static_cast<std::size_t>(t)] * d * d.transpose();
+    }
+  }
+}
+
+void NormalEquations::set_stiffness(const EnergyParams& params) {
+  if (border_ == 0) return;
+  border_diag_ = params.lambda * alpha_gram_stretch_ + params.mu * alpha_gram_bend_;
+  border_diag_.diagonal().array() += params.rho;
+}
+
+EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<const double> alpha,
+                                          const EnergyParams& params) {
+  const ShellModel& m = *model_;
+  for (Block3& b : blocks_) b.setZero();
+  gradient_.setZero();
+  if (border_ > 0) border_cols_.setZero();
+  EnergyBreakdown energy;
+  const auto edges = m.topology().edges();
+  Vec3 g[4];
+  double* coeff = border_ > 0 ? coeff_.data() : nullptr;
+  auto gradient_block = [&](std::int32_t f) { return gradient_.segment<3>(3 * f); };
+
+  auto accumulate = [&](const std::int32_t* verts, int count, const std::int32_t* slots, double r) {
+    std::int32_t f[4];
+    for (int a = 0; a < count; ++a) {
+      f[a] = free_index_[static_cast<std::size_t>(verts[a])];
+      if (f[a] < 0) continue;
+      gradient_block(f[a]) += r * g[a];
+      if (border_ > 0)
+        border_cols_.middleRows(3 * f[a], 3).noalias() +=
+            g[a] * Eigen::Map<const Eigen::RowVectorXd>(coeff, border_);
+    }
+    int pair = 0;
+    for (int a = 0; a < count; ++a)
+      for (int b = a; b < count; ++b, ++pair) {
+        const std::int32_t slot = slots[pair];
+        if (slot < 0) continue;
+        add_pair(blocks_[static_cast<std::size_t>(slot)], g[a], g[b], f[a] <= f[b]);
+      }
+    if (border_ > 0)
+      gradient_.tail(border_) += r * Eigen::Map<const Eigen::VectorXd>(coeff, border_);
+  };
+
+  for (std::int32_t e = 0; e < m.edge_count(); ++e) {
+    const double r = stretch_residual(m, e, x, alpha, params.lambda, g, coeff);
+    energy.stretch += r * r;
+    const EdgeStencil& s = edges[static_cast<std::size_t>(e)];
+    const std::int32_t verts[2] = {s.p1, s.p2};
+    accumulate(verts, 2, &stretch_slot_[static_cast<std::size_t>(e) * 3], r);
+  }
+  const auto bend_count = static_cast<std::int32_t>(m.bend_edges().size());
+  for (std::int32_t t = 0; t < bend_count; ++t) {
+    const double r = bend_residual(m, t, x, alpha, params.mu, g, coeff);
+    energy.bend += r * r;
+    const EdgeStencil& s = edges[static_cast<std::size_t>(m.bend_edges()[static_cast<std::size_t>(t)])];
+    const std::int32_t verts[4] = {s.p0, s.p1, s.p2, s.p3};
+    accumulate(verts, 4, &bend_slot_[static_cast<std::size_t>(t) * 10], r);
+  }
+  for (std::size_t i = 0; i < params.soft_targets.size(); ++i) {
+    const double w = params.soft_weights[i];
+    const std::int32_t v = soft_[i];
+    const Vec3 d = x[static_cast<std::size_t>(v)] - params.soft_targets[i];
+    energy.soft += w * d.squaredNorm();
+    const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
+    blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+    gradient_block(f) += w * d;
+  }
+  if (border_ > 0) {
+    for (std::int32_t i = 0; i < border_; ++i) {
+      const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
+      energy.regularizer += params.rho * d * d;
+      gradient_[3 * free_count_ + i] += params.rho * d;
+    }
+  }
+  return energy;
+}
+
+EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<const double> alpha,
+                                          const EnergyParams& params) const {
+  const ShellModel& m = *model_;
+  EnergyBreakdown energy;
+  for (std::int32_t e = 0; e < m.edge_count(); ++e) {
+    const double r = stretch_residual(m, e, x, alpha, params.lambda, nullptr, nullptr);
+    energy.stretch += r * r;
+  }
+  const auto bend_count = static_cast<std::int32_t>(m.bend_edges().size());
+  for (std::int32_t t = 0; t < bend_count; ++t) {
+    const double r = bend_residual(m, t, x, alpha, params.mu, nullptr, nullptr);
+    energy.bend += r * r;
+  }
+  for (std::size_t i = 0; i < params.soft_targets.size(); ++i)
+    energy.soft += params.soft_weights[i] *
+                   (x[static_cast<std::size_t>(soft_[i])] - params.soft_targets[i]).squaredNorm();
+  for (std::int32_t i = 0; i < border_; ++i) {
+    const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
+    energy.regularizer += params.rho * d * d;
+  }
+  return energy;
+}
+
+void NormalEquations::damping_shift(double damping, Eigen::VectorXd* shift) const {
+  double mean = 0.0;
+  for (std::int32_t f = 0; f < free_count_; ++f)
+    mean += blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].trace();
+  mean += border_diag_.trace();
+  mean /= std::max(1, unknown_count());
+  // The floor keeps rigid motions (no handles) and unused examples regular.
+  const double floor = 1e-6 * mean + 1e-300;
+  for (std::int32_t f = 0; f < free_count_; ++f) {
+    const Block3& d = blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])];
+    for (int c = 0; c < 3; ++c) (*shift)[3 * f + c] = damping * std::max(d(c, c), floor);
+  }
+  for (std::int32_t i = 0; i < border_; ++i)
+    (*shift)[3 * free_count_ + i] = damping * std::max(border_diag_(i, i), floor);
+}
+
+void NormalEquations::apply_step(const Eigen::VectorXd& step, double h, std::span<const Vec3> x,
+                                 std::span<const double> alpha, std::vector<Vec3>* x_out,
+                                 std::vector<double>* alpha_out) const {
+  std::copy(x.begin(), x.end(), x_out->begin());
+  for (std::int32_t f = 0; f < free_count_; ++f)
+    (*x_out)[static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)])] += h * step.segment<3>(3 * f);
+  std::copy(alpha.begin(), alpha.end(), alpha_out->begin());
+  for (std::int32_t i = 0; i < border_; ++i)
+    (*alpha_out)[static_cast<std::size_t>(i)] += h * step[3 * free_count_ + i];
+}
+
+double NormalEquations::max_position_step(const Eigen::VectorXd& step) const {
+  return free_count_ > 0 ? step.head(3 * free_count_).cwiseAbs().maxCoeff() : 0.0;
+}
+
+void NormalEquations::build_scalar_pattern(Eigen::SparseMatrix<double>* matrix,
+                                           std::vector<std::int32_t>* diag_pos) {
+  // Each nonzero's value is first set to its source code (exact in a double),
+  // then read back after compression to learn where every source landed.
+  const std::int32_t size = unknown_count();
+  const std::int32_t border_base = static_cast<std::int32_t>(blocks_.size()) * 9;
+  const std::int32_t diag_base = border_base + 3 * free_count_ * border_;
+  std::vector<Eigen::Triplet<double>> entries;
+  for (std::int32_t j = 0; j < free_count_; ++j)
+    for (std::int32_t p = pattern_.col_start[static_cast<std::size_t>(j)];
+         p < pattern_.col_start[static_cast<std::size_t>(j) + 1]; ++p) {
+      const std::int32_t i = pattern_.row[static_cast<std::size_t>(p)];
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+          if (i < j || a <= b) entries.emplace_back(3 * i + a, 3 * j + b, p * 9 + a * 3 + b);
+    }
+  for (std::int32_t i = 0; i < border_; ++i) {
+    for (std::int32_t r = 0; r < 3 * free_count_; ++r)
+      entries.emplace_back(r, 3 * free_count_ + i, border_base + r * border_ + i);
+    for (std::int32_t r = 0; r <= i; ++r)
+      entries.emplace_back(3 * free_count_ + r, 3 * free_count_ + i, diag_base + r * border_ + i);
+  }
+  matrix->resize(size, size);
+  matrix->setFromTriplets(entries.begin(), entries.end());
+  matrix->makeCompressed();
+  scalar_source_.resize(static_cast<std::size_t>(matrix->nonZeros()));
+  diag_pos->assign(static_cast<std::size_t>(size), 0);
+  for (Eigen::Index c = 0; c < matrix->outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(*matrix, c); it; ++it) {
+      const auto pos = static_cast<std::size_t>(&it.valueRef() - matrix->valuePtr());
+      scalar_source_[pos] = static_cast<std::int32_t>(it.value());
+      if (it.row() == it.col()) (*diag_pos)[static_cast<std::size_t>(c)] = static_cast<std::int32_t>(pos);
+    }
+}
+
+void NormalEquations::fill_scalar_values(Eigen::SparseMatrix<double>* matrix) const {
+  const std::int32_t border_base = static_cast<std::int32_t>(blocks_.size()) * 9;
+  const std::int32_t diag_base = border_base + 3 * free_count_ * border_;
+  double* values = matrix->valuePtr();
+  for (std::size_t p = 0; p < scalar_source_.size(); ++p) {
+    const std::int32_t code = scalar_source_[p];
+    if (code < border_base) {
+      values[p] = blocks_[static_cast<std::size_t>(code / 9)](code % 9 / 3, code % 3);
+    } else if (code < diag_base) {
+      const std::int32_t c = code - border_base;
+      values[p] = border_cols_(c / border_, c % border_);
+    } else {
+      const std::int32_t c = code - diag_base;
+      values[p] = border_diag_(c / border_, c % border_);
+    }
+  }
+}
+
+std::size_t NormalEquations::memory_bytes() const {
+  return sizeof(std::int32_t) * (free_index_.size() + free_vertex_.size() + soft_.size() +
+                                 pattern_.col_start.size() + pattern_.row.size() + diag_slot_.size() +
+                                 stretch_slot_.size() + bend_slot_.size() + scalar_source_.size()) +
+         sizeof(Block3) * blocks_.size() +
+         sizeof(double) * static_cast<std::size_t>(border_cols_.size() + border_diag_.size() +
+                                                   alpha_gram_stretch_.size() + alpha_gram_bend_.size() +
+                                                   gradient_.size()) +
+         sizeof(double) * coeff_.size();
+}
+
+}  // namespace shellik::detail

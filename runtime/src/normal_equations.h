@@ -1,0 +1,89 @@
+// The Gauss–Newton normal equations JᵀJ δ = −Jᵀr of the shell energy,
+// assembled directly into a sparsity pattern fixed at build time (DESIGN.md §4:
+// never through a generic sparse product). Unknowns: 3 per free vertex, then
+// the example weights α when they are solved for (the dense "border").
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "block_cholesky.h"
+#include "shellik/shell_model.h"
+
+namespace shellik::detail {
+
+struct EnergyParams {
+  double lambda = 1.0, mu = 1.0, rho = 0.0;
+  std::span<const double> alpha_prev;    // regulariser centre (border mode only)
+  std::span<const Vec3> soft_targets;    // empty: no soft target active
+  std::span<const double> soft_weights;
+};
+
+struct EnergyBreakdown {
+  double stretch = 0, bend = 0, soft = 0, regularizer = 0;
+  double total() const { return stretch + bend + soft + regularizer; }
+};
+
+class NormalEquations {
+ public:
+  // fixed[v] != 0: vertex v is data (hard handle or frozen).
+  void build(const ShellModel& model, std::span<const std::uint8_t> fixed,
+             std::span<const std::int32_t> soft_handles, bool solve_alpha);
+
+  // Stiffness-dependent constants (the α block JαᵀJα does not depend on x).
+  void set_stiffness(const EnergyParams& params);
+
+  // Fills JᵀJ and Jᵀr at (x, α); returns the energy there.
+  EnergyBreakdown assemble(std::span<const Vec3> x, std::span<const double> alpha,
+                           const EnergyParams& params);
+  // Energy only (line search).
+  EnergyBreakdown evaluate(std::span<const Vec3> x, std::span<const double> alpha,
+                           const EnergyParams& params) const;
+
+  // Levenberg–Marquardt shift: ν · max(diag(JᵀJ), floor) per unknown.
+  void damping_shift(double damping, Eigen::VectorXd* shift) const;
+  // (x_out, α_out) = (x, α) + h · step on the unknowns.
+  void apply_step(const Eigen::VectorXd& step, double h, std::span<const Vec3> x,
+                  std::span<const double> alpha, std::vector<Vec3>* x_out,
+                  std::vector<double>* alpha_out) const;
+  double max_position_step(const Eigen::VectorXd& step) const;
+
+  std::int32_t unknown_count() const { return 3 * free_count_ + border_; }
+  std::int32_t border_size() const { return border_; }
+  bool solves_alpha() const { return border_ > 0; }
+  const BlockPattern& pattern() const { return pattern_; }
+  std::span<const Block3> blocks() const { return blocks_; }
+  const Eigen::MatrixXd& border_cols() const { return border_cols_; }
+  const Eigen::MatrixXd& border_diag() const { return border_diag_; }
+  const Eigen::VectorXd& gradient() const { return gradient_; }  // Jᵀr
+
+  // Reference path: the same matrix as a scalar upper-triangular sparse matrix.
+  void build_scalar_pattern(Eigen::SparseMatrix<double>* matrix,
+                            std::vector<std::int32_t>* diag_pos);
+  void fill_scalar_values(Eigen::SparseMatrix<double>* matrix) const;
+
+  std::size_t memory_bytes() const;
+
+ private:
+  const ShellModel* model_ = nullptr;
+  std::int32_t free_count_ = 0, border_ = 0;
+  std::vector<std::int32_t> free_index_;  // per vertex, -1 when fixed
+  std::vector<std::int32_t> free_vertex_; // per free unknown block
+  std::vector<std::int32_t> soft_;
+  BlockPattern pattern_;
+  std::vector<std::int32_t> diag_slot_;    // per free vertex
+  std::vector<std::int32_t> stretch_slot_; // 3 per edge: (p1,p1) (p1,p2) (p2,p2)
+  std::vector<std::int32_t> bend_slot_;    // 10 per bend term: pairs a <= b of p0..p3
+  std::vector<Block3, Eigen::aligned_allocator<Block3>> blocks_;
+  Eigen::MatrixXd border_cols_, border_diag_;
+  Eigen::MatrixXd alpha_gram_stretch_, alpha_gram_bend_;  // Σ w ΔΔᵀ
+  Eigen::VectorXd gradient_;
+  std::vector<double> coeff_;
+  std::vector<std::int32_t> scalar_source_;  // per scalar nonzero: where its value comes from
+};
+
+}  // namespace shellik::detail

@@ -1,0 +1,348 @@
+#include "shellik/solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <Eigen/SparseCholesky>
+
+#include "block_cholesky.h"
+#include "normal_equations.h"
+
+namespace shellik {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+bool all_finite(std::span<const Vec3> v) {
+  return std::all_of(v.begin(), v.end(), [](const Vec3& p) { return p.allFinite(); });
+}
+bool all_finite(std::span<const double> v) {
+  return std::all_of(v.begin(), v.end(), [](double a) { return std::isfinite(a); });
+}
+
+Status check_settings(const SolveSettings& s) {
+  const double values[] = {s.stretch_stiffness, s.bend_stiffness, s.alpha_regularization,
+                           s.energy_tolerance, s.step_tolerance, s.initial_damping, s.min_damping};
+  for (double v : values)
+    if (!std::isfinite(v) || v < 0.0)
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "solve settings: every stiffness, tolerance and damping must be finite "
+                           "and >= 0 (got %g)", v);
+  if (s.stretch_stiffness + s.bend_stiffness <= 0.0)
+    return Status::error(ErrorCode::kInvalidArgument, "solve settings: λ and μ are both zero");
+  if (s.max_iterations < 0 || s.substeps < 1)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "solve settings: max_iterations %d must be >= 0 and substeps %d >= 1",
+                         s.max_iterations, s.substeps);
+  return Status::ok_status();
+}
+
+}  // namespace
+
+struct Solver::Impl {
+  const ShellModel* model = nullptr;
+  LinearSolver linear_solver = LinearSolver::kBlockCholesky;
+  std::vector<std::int32_t> hard, frozen, soft;
+  detail::NormalEquations equations;
+  detail::BlockCholesky block_cholesky;
+  // Reference path: the same system as one scalar sparse matrix (upper triangle).
+  Eigen::SparseMatrix<double> scalar_matrix;
+  std::vector<std::int32_t> scalar_diag_pos;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
+
+  std::vector<Vec3> x, x_trial;
+  std::vector<double> alpha, alpha_trial, alpha_prev;
+  std::vector<Vec3> handle_start;
+  Eigen::VectorXd step, shift;
+
+  bool factorize(double damping, SolveTimings* timings);
+  void solve_step(SolveTimings* timings);
+  SolveResult run(const SolveInput& input, const SolveSettings& settings);
+};
+
+Solver::Solver(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Solver::~Solver() = default;
+
+Status Solver::create(const ShellModel& model, const SolverConfig& config,
+                      std::unique_ptr<Solver>* out) {
+  if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "output solver is null");
+  if (model.vertex_count() == 0)
+    return Status::error(ErrorCode::kEmptyMesh, "the shell model is empty (not built?)");
+  const std::int32_t n = model.vertex_count();
+  std::vector<std::uint8_t> role(static_cast<std::size_t>(n), 0);
+  auto mark = [&](std::span<const std::int32_t> list, std::uint8_t value, const char* what) {
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::int32_t v = list[i];
+      if (v < 0 || v >= n)
+        return Status::error(ErrorCode::kIndexOutOfRange,
+                             "%s %zu names vertex %d, but the model has %d vertices", what, i, v, n);
+      if (role[static_cast<std::size_t>(v)] != 0)
+        return Status::error(ErrorCode::kInvalidArgument,
+                             "%s %zu: vertex %d is listed twice among the handles, frozen and "
+                             "soft vertices", what, i, v);
+      role[static_cast<std::size_t>(v)] = value;
+    }
+    return Status::ok_status();
+  };
+  if (Status s = mark(config.hard_handles, 1, "hard handle"); !s.ok()) return s;
+  if (Status s = mark(config.frozen, 2, "frozen vertex"); !s.ok()) return s;
+  if (Status s = mark(config.soft_handles, 3, "soft handle"); !s.ok()) return s;
+  if (config.solve_alpha && model.example_count() == 0)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "solve_alpha needs example poses, and the model has none");
+
+  auto impl = std::make_unique<Impl>();
+  impl->model = &model;
+  impl->linear_solver = config.linear_solver;
+  impl->hard.assign(config.hard_handles.begin(), config.hard_handles.end());
+  impl->frozen.assign(config.frozen.begin(), config.frozen.end());
+  impl->soft.assign(config.soft_handles.begin(), config.soft_handles.end());
+  std::vector<std::uint8_t> fixed(static_cast<std::size_t>(n), 0);
+  for (std::int32_t v : impl->hard) fixed[static_cast<std::size_t>(v)] = 1;
+  for (std::int32_t v : impl->frozen) fixed[static_cast<std::size_t>(v)] = 1;
+  impl->equations.build(model, fixed, impl->soft, config.solve_alpha);
+  if (impl->equations.unknown_count() == 0)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "every vertex is a handle or frozen and α is fixed: nothing to solve");
+
+  detail::NormalEquations& eq = impl->equations;
+  if (config.linear_solver == LinearSolver::kBlockCholesky) {
+    impl->block_cholesky.analyze(eq.pattern(), eq.border_size());
+  } else {
+    eq.build_scalar_pattern(&impl->scalar_matrix, &impl->scalar_diag_pos);
+    impl->ldlt.analyzePattern(impl->scalar_matrix);
+  }
+  const auto k = static_cast<std::size_t>(model.example_count());
+  impl->x.assign(model.rest_positions().begin(), model.rest_positions().end());
+  impl->x_trial = impl->x;
+  impl->alpha.assign(k, 0.0);
+  impl->alpha_trial = impl->alpha;
+  impl->alpha_prev = impl->alpha;
+  impl->handle_start.resize(impl->hard.size());
+  impl->step.setZero(eq.unknown_count());
+  impl->shift.setZero(eq.unknown_count());
+  out->reset(new Solver(std::move(impl)));
+  return Status::ok_status();
+}
+
+void Solver::reset() {
+  impl_->x.assign(impl_->model->rest_positions().begin(), impl_->model->rest_positions().end());
+  std::fill(impl_->alpha.begin(), impl_->alpha.end(), 0.0);
+}
+
+Status Solver::reset(std::span<const Vec3> positions, std::span<const double> alpha) {
+  if (positions.size() != impl_->x.size() || alpha.size() != impl_->alpha.size())
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "reset: got %zu positions and %zu weights, expected %zu and %zu",
+                         positions.size(), alpha.size(), impl_->x.size(), impl_->alpha.size());
+  if (!all_finite(positions) || !all_finite(alpha))
+    return Status::error(ErrorCode::kNonFiniteInput, "reset: non-finite position or weight");
+  std::copy(positions.begin(), positions.end(), impl_->x.begin());
+  std::copy(alpha.begin(), alpha.end(), impl_->alpha.begin());
+  return Status::ok_status();
+}
+
+std::span<const Vec3> Solver::positions() const { return impl_->x; }
+std::span<const double> Solver::alpha() const { return impl_->alpha; }
+const ShellModel& Solver::model() const { return *impl_->model; }
+
+std::size_t Solver::memory_bytes() const {
+  const Impl& m = *impl_;
+  std::size_t bytes = sizeof(Impl) + m.equations.memory_bytes() + m.block_cholesky.memory_bytes();
+  bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.handle_start.size());
+  bytes += sizeof(double) * (m.alpha.size() * 3 + static_cast<std::size_t>(m.step.size() + m.shift.size()));
+  bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size() + m.scalar_diag_pos.size());
+  if (m.linear_solver == LinearSolver::kSimplicialLDLT) {
+    bytes += static_cast<std::size_t>(m.scalar_matrix.nonZeros()) * (sizeof(double) + sizeof(int)) +
+             static_cast<std::size_t>(m.scalar_matrix.cols() + 1) * sizeof(int);
+    bytes += static_cast<std::size_t>(m.ldlt.matrixL().nestedExpression().nonZeros()) *
+             (sizeof(double) + sizeof(int));
+  }
+  return bytes;
+}
+
+bool Solver::Impl::factorize(double damping, SolveTimings* timings) {
+  const auto start = Clock::now();
+  equations.damping_shift(damping, &shift);
+  bool ok;
+  if (linear_solver == LinearSolver::kBlockCholesky) {
+    ok = block_cholesky.factorize(equations.blocks(), equations.border_cols(),
+                                  equations.border_diag(), shift);
+  } else {
+    equations.fill_scalar_values(&scalar_matrix);
+    double* values = scalar_matrix.valuePtr();
+    for (std::size_t i = 0; i < scalar_diag_pos.size(); ++i)
+      values[scalar_diag_pos[i]] += shift[static_cast<Eigen::Index>(i)];
+    ldlt.factorize(scalar_matrix);
+    ok = ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0.0).all();
+  }
+  timings->factorization_ms += ms_since(start);
+  return ok;
+}
+
+void Solver::Impl::solve_step(SolveTimings* timings) {
+  const auto start = Clock::now();
+  step = -equations.gradient();
+  if (linear_solver == LinearSolver::kBlockCholesky) {
+    block_cholesky.solve(step);
+  } else {
+    step = ldlt.solve(step);
+  }
+  timings->back_substitution_ms += ms_since(start);
+}
+
+SolveResult Solver::solve(const SolveInput& input, const SolveSettings& settings) {
+  return impl_->run(input, settings);
+}
+
+SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& settings) {
+  SolveResult result;
+  const ShellModel& m = *model;
+  // Validate everything before touching the state: a rejected solve changes nothing.
+  if (Status s = check_settings(settings); !s.ok()) { result.status = s; return result; }
+  if (input.handle_targets.size() != hard.size()) {
+    result.status = Status::error(ErrorCode::kInvalidArgument,
+                                  "%zu handle targets given for %zu hard handles",
+                                  input.handle_targets.size(), hard.size());
+    return result;
+  }
+  if (!input.soft_targets.empty() &&
+      (input.soft_targets.size() != soft.size() || input.soft_weights.size() != soft.size())) {
+    result.status = Status::error(ErrorCode::kInvalidArgument,
+                                  "%zu soft targets and %zu weights given for %zu soft handles",
+                                  input.soft_targets.size(), input.soft_weights.size(), soft.size());
+    return result;
+  }
+  if (!input.alpha.empty() && input.alpha.size() != alpha.size()) {
+    result.status = Status::error(ErrorCode::kInvalidArgument,
+                                  "%zu example weights given, the model has %zu examples",
+                                  input.alpha.size(), alpha.size());
+    return result;
+  }
+  for (std::size_t i = 0; i < input.handle_targets.size(); ++i)
+    if (!input.handle_targets[i].allFinite()) {
+      result.status = Status::error(ErrorCode::kNonFiniteInput,
+                                    "handle target %zu (vertex %d) is not finite", i, hard[i]);
+      return result;
+    }
+  if (!all_finite(input.soft_targets) || !all_finite(input.soft_weights) || !all_finite(input.alpha)) {
+    result.status = Status::error(ErrorCode::kNonFiniteInput,
+                                  "a soft target, soft weight or example weight is not finite");
+    return result;
+  }
+  for (double w : input.soft_weights)
+    if (w < 0.0) {
+      result.status = Status::error(ErrorCode::kInvalidArgument, "soft weight %g is negative", w);
+      return result;
+    }
+
+  // Fixed-α mode: α moves to the requested weights along the substeps too.
+  const bool alpha_path = !input.alpha.empty() && !equations.solves_alpha();
+  if (!input.alpha.empty() && equations.solves_alpha())
+    std::copy(input.alpha.begin(), input.alpha.end(), alpha.begin());
+  alpha_prev = alpha;
+  detail::EnergyParams params;
+  params.lambda = settings.stretch_stiffness;
+  params.mu = settings.bend_stiffness;
+  params.rho = settings.alpha_regularization;
+  params.alpha_prev = alpha_prev;
+  params.soft_targets = input.soft_targets;
+  params.soft_weights = input.soft_weights;
+  equations.set_stiffness(params);
+
+  for (std::size_t h = 0; h < hard.size(); ++h) handle_start[h] = x[static_cast<std::size_t>(hard[h])];
+  const double step_limit = settings.step_tolerance * m.bbox_diagonal();
+  double damping = std::max(settings.initial_damping, settings.min_damping);
+  detail::EnergyBreakdown energy{}, trial_energy{};
+  bool first = true;
+
+  for (std::int32_t sub = 1; sub <= settings.substeps; ++sub) {
+    const double t = static_cast<double>(sub) / settings.substeps;
+    for (std::size_t h = 0; h < hard.size(); ++h)
+      x[static_cast<std::size_t>(hard[h])] =
+          sub == settings.substeps ? input.handle_targets[h]
+                                   : Vec3(handle_start[h] + t * (input.handle_targets[h] - handle_start[h]));
+    if (alpha_path)
+      for (std::size_t i = 0; i < alpha.size(); ++i)
+        alpha[i] = sub == settings.substeps ? input.alpha[i]
+                                            : alpha_prev[i] + t * (input.alpha[i] - alpha_prev[i]);
+    x_trial = x;
+    alpha_trial = alpha;
+    bool converged = false;
+    std::int32_t iter = 0;
+    for (; iter < settings.max_iterations; ++iter) {
+      const auto assembly_start = Clock::now();
+      energy = equations.assemble(x, alpha, params);
+      result.timings.assembly_ms += ms_since(assembly_start);
+      if (first) { result.initial_energy = energy.total(); first = false; }
+      if (energy.total() <= 1e-30) { converged = true; break; }
+
+      // Gauss–Newton step with Levenberg–Marquardt damping; on failure (no
+      // factorisation, or no decrease along the step) raise the damping.
+      bool accepted = false;
+      double step_max = 0.0;
+      for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
+        if (!factorize(damping, &result.timings)) { damping *= 10.0; continue; }
+        solve_step(&result.timings);
+        if (!step.allFinite()) { damping *= 10.0; continue; }
+        const auto ls_start = Clock::now();
+        const double slope = equations.gradient().dot(step);  // half the directional derivative
+        double h = 1.0;
+        for (int halving = 0; halving < 10; ++halving, h *= 0.5) {
+          equations.apply_step(step, h, x, alpha, &x_trial, &alpha_trial);
+          trial_energy = equations.evaluate(x_trial, alpha_trial, params);
+          // Armijo test on E = rᵀr, whose directional derivative is 2·slope.
+          if (std::isfinite(trial_energy.total()) &&
+              trial_energy.total() <= energy.total() + 1e-4 * 2.0 * h * slope &&
+              trial_energy.total() < energy.total()) {
+            accepted = true;
+            break;
+          }
+        }
+        result.timings.line_search_ms += ms_since(ls_start);
+        if (!accepted) { damping *= 10.0; continue; }
+        step_max = h * equations.max_position_step(step);
+        damping = h == 1.0 ? std::max(damping / 3.0, settings.min_damping) : damping * 2.0;
+      }
+      ++result.iterations;
+      if (!accepted) { converged = true; break; }  // stationary to working precision
+      const detail::EnergyBreakdown old_energy = energy;
+      std::swap(x, x_trial);
+      std::swap(alpha, alpha_trial);
+      energy = trial_energy;
+      if (result.iterations <= static_cast<std::int32_t>(input.energy_trace.size()))
+        input.energy_trace[static_cast<std::size_t>(result.iterations - 1)] = energy.total();
+      if (old_energy.total() - energy.total() < settings.energy_tolerance * old_energy.total() ||
+          step_max < step_limit) {
+        converged = true;
+        ++iter;
+        break;
+      }
+    }
+    if (settings.max_iterations == 0 || (iter == settings.max_iterations && !converged))
+      energy = equations.evaluate(x, alpha, params);
+    if (first) { result.initial_energy = energy.total(); first = false; }
+    result.converged = converged;
+  }
+
+  result.energy = energy.total();
+  result.stretch_energy = energy.stretch;
+  result.bend_energy = energy.bend;
+  result.soft_energy = energy.soft;
+  result.regularizer_energy = energy.regularizer;
+  result.damping = damping;
+  double worst = 0.0;
+  for (std::size_t h = 0; h < hard.size(); ++h)
+    worst = std::max(worst, (x[static_cast<std::size_t>(hard[h])] - input.handle_targets[h]).norm());
+  for (std::size_t s = 0; s < input.soft_targets.size(); ++s)
+    if (input.soft_weights[s] > 0.0)
+      worst = std::max(worst, (x[static_cast<std::size_t>(soft[s])] - input.soft_targets[s]).norm());
+  result.max_handle_error = worst;
+  return result;
+}
+
+}  // namespace shellik

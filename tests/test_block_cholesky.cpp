@@ -1,0 +1,104 @@
+// The fast 3x3-block Cholesky against a dense reference on real shell systems.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
+
+#include <Eigen/SparseCholesky>
+
+#include "block_cholesky.h"
+#include "normal_equations.h"
+#include "shellik/content/deformers.h"
+#include "shellik/shell_model.h"
+#include "test_meshes.h"
+
+namespace shellik {
+namespace {
+
+struct System {
+  detail::NormalEquations eq;
+  Eigen::MatrixXd dense;  // damped JᵀJ
+  Eigen::VectorXd shift;
+};
+
+void make_system(const ShellModel& model, bool border, double damping, System* s) {
+  std::vector<std::uint8_t> fixed(static_cast<std::size_t>(model.vertex_count()), 0);
+  fixed[1] = fixed[30] = 1;
+  s->eq.build(model, fixed, {}, border);
+  detail::EnergyParams params;
+  const std::vector<double> alpha_prev(static_cast<std::size_t>(model.example_count()), 0.0);
+  params.alpha_prev = alpha_prev;
+  params.rho = 1e-3;
+  s->eq.set_stiffness(params);
+  std::vector<double> alpha(static_cast<std::size_t>(model.example_count()), 0.3);
+  s->eq.assemble(testing::jitter(std::vector<Vec3>(model.rest_positions().begin(), model.rest_positions().end()), 0.05, 2),
+                 alpha, params);
+  s->shift.setZero(s->eq.unknown_count());
+  s->eq.damping_shift(damping, &s->shift);
+  Eigen::SparseMatrix<double> scalar;
+  std::vector<std::int32_t> diag;
+  s->eq.build_scalar_pattern(&scalar, &diag);
+  s->eq.fill_scalar_values(&scalar);
+  const Eigen::MatrixXd upper = Eigen::MatrixXd(scalar);
+  s->dense = upper.selfadjointView<Eigen::Upper>();
+  s->dense.diagonal() += s->shift;
+}
+
+class BlockCholeskyTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(BlockCholeskyTest, SolvesLikeDenseCholesky) {
+  const bool border = GetParam();
+  PoseSet mesh = testing::icosphere(2);
+  mesh.examples.push_back(content::twist(mesh.rest, Vec3::Zero(), Vec3::UnitZ(), 1.0, -1.0, 1.0));
+  mesh.examples.push_back(testing::jitter(mesh.rest, 0.05, 1));
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(mesh, &model).ok());
+  System s;
+  make_system(model, border, 1e-6, &s);
+  detail::BlockCholesky chol;
+  chol.analyze(s.eq.pattern(), s.eq.border_size());
+  ASSERT_TRUE(chol.factorize(s.eq.blocks(), s.eq.border_cols(), s.eq.border_diag(), s.shift));
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g;
+  Eigen::VectorXd b(s.eq.unknown_count());
+  for (Eigen::Index i = 0; i < b.size(); ++i) b[i] = g(rng);
+  Eigen::VectorXd x = b;
+  chol.solve(x);
+  const Eigen::VectorXd expected = s.dense.llt().solve(b);
+  EXPECT_LT((x - expected).norm(), 1e-8 * expected.norm());
+  EXPECT_LT((s.dense * x - b).norm(), 1e-9 * b.norm());
+  // The ordering on the vertex graph fills no more than Eigen's own AMD on the
+  // scalar matrix (counted in 3x3 blocks), and far less than a dense factor.
+  if (!border) {
+    Eigen::SparseMatrix<double> scalar;
+    std::vector<std::int32_t> diag;
+    s.eq.build_scalar_pattern(&scalar, &diag);
+    s.eq.fill_scalar_values(&scalar);
+    Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Upper> llt(scalar);
+    const double scalar_blocks = static_cast<double>(llt.matrixL().nestedExpression().nonZeros()) / 6.0;
+    std::cout << "factor blocks " << chol.factor_block_count() << ", scalar AMD factor ~"
+              << scalar_blocks << " blocks\n";
+    EXPECT_LT(chol.factor_block_count(), 1.15 * scalar_blocks);
+  }
+  const std::int32_t free_count = s.eq.pattern().block_count;
+  EXPECT_LT(chol.factor_block_count(), free_count * (free_count + 1) / 2 / 2);
+}
+
+INSTANTIATE_TEST_SUITE_P(WithAndWithoutAlphaBorder, BlockCholeskyTest, ::testing::Bool());
+
+TEST(BlockCholesky, ReportsAnIndefiniteMatrixInsteadOfProducingNaN) {
+  PoseSet mesh = testing::icosphere(1);
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(mesh, &model).ok());
+  System s;
+  make_system(model, false, 0.0, &s);
+  detail::BlockCholesky chol;
+  chol.analyze(s.eq.pattern(), 0);
+  // Make one diagonal strongly negative: not positive definite.
+  Eigen::VectorXd shift = s.shift;
+  shift[4] = -1e6;
+  EXPECT_FALSE(chol.factorize(s.eq.blocks(), s.eq.border_cols(), s.eq.border_diag(), shift));
+}
+
+}  // namespace
+}  // namespace shellik

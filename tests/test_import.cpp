@@ -1,0 +1,672 @@
+// Baker importers: glTF (binary and JSON) and OBJ pose sets, on the shared
+// lion data and on small files written by the tests themselves, including
+// malformed ones that must fail cleanly with the right code and a message
+// that names the file.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "shellik/baker/import.h"
+#include "shellik/topology.h"
+
+#ifndef SHELLIK_SHARED_DATA_DIR
+#define SHELLIK_SHARED_DATA_DIR ""
+#endif
+
+namespace shellik::baker {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const fs::path kData = fs::path(SHELLIK_SHARED_DATA_DIR);
+const fs::path kLionGlb = kData / "poses" / "sumner_lion_poses.glb";
+const fs::path kCatGlb = kData / "poses" / "sumner_cat_poses.glb";
+const fs::path kLionObjDir = kData / "poses" / "lion_obj";
+
+#define SKIP_WITHOUT(path)                                                                  \
+  if (!fs::exists(path)) {                                                                  \
+    GTEST_SKIP() << "shared test data not found: " << (path).string()                       \
+                 << " (see ../shared/data/MANIFEST.md; SHELLIK_SHARED_DATA_DIR points at " \
+                 << kData.string() << ")";                                                  \
+  }
+
+std::string describe(const Status& s) {
+  return std::string(to_string(s.code())) + ": " + s.message();
+}
+
+std::vector<unsigned char> read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_bytes(const fs::path& path, const void* data, std::size_t size) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  write_bytes(path, text.data(), text.size());
+}
+
+double max_difference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, (a[i] - b[i]).cwiseAbs().maxCoeff());
+  return d;
+}
+
+// A scratch directory, removed after each test.
+class ImportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device rd;
+    dir_ = fs::temp_directory_path() /
+           ("shellik_test_import_" + std::to_string(rd()) + "_" + std::to_string(rd()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  fs::path path(const std::string& name) const { return dir_ / name; }
+  fs::path dir_;
+};
+
+// ------------------------------------------------------------ a tiny GLB writer
+
+// Builds a glTF document with one buffer; glb() or gltf_data_uri() serialise it.
+class GltfBuilder {
+ public:
+  GltfBuilder() {
+    doc_["asset"] = {{"version", "2.0"}};
+    doc_["bufferViews"] = json::array();
+    doc_["accessors"] = json::array();
+  }
+
+  // Appends raw bytes as a new buffer view (4-byte aligned); returns its index.
+  int view(const void* data, std::size_t size, std::size_t stride = 0) {
+    while (bin_.size() % 4 != 0) bin_.push_back(0);
+    const std::size_t offset = bin_.size();
+    const auto* p = static_cast<const unsigned char*>(data);
+    bin_.insert(bin_.end(), p, p + size);
+    json v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", size}};
+    if (stride != 0) v["byteStride"] = stride;
+    doc_["bufferViews"].push_back(v);
+    return static_cast<int>(doc_["bufferViews"].size()) - 1;
+  }
+  template <typename T>
+  int view(const std::vector<T>& values, std::size_t stride = 0) {
+    return view(values.data(), values.size() * sizeof(T), stride);
+  }
+
+  int accessor(int view_index, std::size_t offset, int component_type, std::size_t count,
+               const char* type) {
+    json a = {{"byteOffset", offset}, {"componentType", component_type}, {"count", count},
+              {"type", type}};
+    if (view_index >= 0) a["bufferView"] = view_index;
+    doc_["accessors"].push_back(a);
+    return static_cast<int>(doc_["accessors"].size()) - 1;
+  }
+
+  json& doc() { return doc_; }
+
+  // A one-primitive mesh; targets are POSITION accessors (or -1 for none).
+  void mesh(int position, int indices, const std::vector<int>& targets,
+            const std::vector<std::string>& names = {}, int mode = 4) {
+    json prim = {{"attributes", {{"POSITION", position}}}, {"mode", mode}};
+    if (indices >= 0) prim["indices"] = indices;
+    if (!targets.empty()) {
+      prim["targets"] = json::array();
+      for (int t : targets) prim["targets"].push_back(t >= 0 ? json{{"POSITION", t}} : json::object());
+    }
+    json m = {{"primitives", json::array({prim})}};
+    if (!names.empty()) m["extras"] = {{"targetNames", names}};
+    doc_["meshes"] = json::array({m});
+  }
+
+  std::vector<unsigned char> glb() {
+    std::vector<unsigned char> bin = bin_;
+    while (bin.size() % 4 != 0) bin.push_back(0);
+    doc_["buffers"] = json::array({{{"byteLength", bin_.size()}}});
+    std::string text = doc_.dump();
+    while (text.size() % 4 != 0) text.push_back(' ');
+    std::vector<unsigned char> out;
+    auto u32 = [&out](std::uint32_t v) {
+      for (int i = 0; i < 4; ++i) out.push_back(static_cast<unsigned char>(v >> (8 * i)));
+    };
+    out.insert(out.end(), {'g', 'l', 'T', 'F'});
+    u32(2);
+    u32(static_cast<std::uint32_t>(12 + 8 + text.size() + 8 + bin.size()));
+    u32(static_cast<std::uint32_t>(text.size()));
+    u32(0x4E4F534A);
+    out.insert(out.end(), text.begin(), text.end());
+    u32(static_cast<std::uint32_t>(bin.size()));
+    u32(0x004E4942);
+    out.insert(out.end(), bin.begin(), bin.end());
+    return out;
+  }
+
+  std::string gltf_data_uri() {
+    static const char* kAlphabet =
+        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string b64;
+    for (std::size_t i = 0; i < bin_.size(); i += 3) {
+      const std::uint32_t n = (std::uint32_t{bin_[i]} << 16) |
+                              (i + 1 < bin_.size() ? std::uint32_t{bin_[i + 1]} << 8 : 0u) |
+                              (i + 2 < bin_.size() ? std::uint32_t{bin_[i + 2]} : 0u);
+      b64.push_back(kAlphabet[(n >> 18) & 63]);
+      b64.push_back(kAlphabet[(n >> 12) & 63]);
+      b64.push_back(i + 1 < bin_.size() ? kAlphabet[(n >> 6) & 63] : '=');
+      b64.push_back(i + 2 < bin_.size() ? kAlphabet[n & 63] : '=');
+    }
+    doc_["buffers"] = json::array(
+        {{{"byteLength", bin_.size()}, {"uri", "data:application/octet-stream;base64," + b64}}});
+    return doc_.dump(2);
+  }
+
+ private:
+  json doc_;
+  std::vector<unsigned char> bin_;
+};
+
+constexpr int kU8 = 5121;
+constexpr int kU16 = 5123;
+constexpr int kU32 = 5125;
+constexpr int kF32 = 5126;
+
+// A tetrahedron with outward faces, as float xyz.
+const std::vector<float> kTetra = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+const std::vector<std::uint16_t> kTetraFaces = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+
+// ------------------------------------------------------------ lion data
+
+TEST(ImportLion, GlbCountsNamesAndTopology) {
+  SKIP_WITHOUT(kLionGlb);
+  PoseSet set;
+  const Status s = import_pose_set_gltf(kLionGlb.string(), &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  EXPECT_EQ(set.rest.size(), 5000u);
+  EXPECT_EQ(set.triangles.size(), 9996u);
+  ASSERT_EQ(set.examples.size(), 9u);
+  ASSERT_EQ(set.names.size(), 9u);
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(set.names[i], "lion-0" + std::to_string(i + 1));
+    EXPECT_EQ(set.examples[i].size(), 5000u);
+    EXPECT_GT(max_difference(set.examples[i], set.rest), 0.01) << "example " << i << " is a real pose";
+  }
+  MeshTopology topo;
+  const Status t = MeshTopology::build(5000, set.triangles, &topo);
+  ASSERT_TRUE(t.ok()) << describe(t);
+  EXPECT_EQ(topo.boundary_edge_count(), 0);  // closed (MANIFEST: genus 0)
+  // The lion stands on y = 0: y is up (MANIFEST pose conventions).
+  double y_min = 1e9;
+  for (const Vec3& p : set.rest) y_min = std::min(y_min, p.y());
+  EXPECT_NEAR(y_min, 0.0068, 1e-3);
+}
+
+TEST(ImportLion, GlbAndObjAgree) {
+  SKIP_WITHOUT(kLionGlb);
+  SKIP_WITHOUT(kLionObjDir / "lion-reference.obj");
+  PoseSet glb;
+  Status s = import_pose_set_gltf(kLionGlb.string(), &glb);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  std::vector<std::string> poses;
+  for (int i = 1; i <= 9; ++i) poses.push_back((kLionObjDir / ("lion-0" + std::to_string(i) + ".obj")).string());
+  PoseSet obj;
+  s = import_pose_set_obj((kLionObjDir / "lion-reference.obj").string(), poses, &obj);
+  ASSERT_TRUE(s.ok()) << describe(s);
+
+  EXPECT_EQ(obj.rest.size(), 5000u);
+  EXPECT_EQ(obj.triangles, glb.triangles);
+  EXPECT_EQ(obj.names, glb.names);  // file stems vs targetNames: both "lion-01".."lion-09"
+  // The OBJ holds 6 significant digits, the GLB float32 reference + delta.
+  EXPECT_LT(max_difference(obj.rest, glb.rest), 1e-5);
+  ASSERT_EQ(obj.examples.size(), 9u);
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_LT(max_difference(obj.examples[i], glb.examples[i]), 1e-5) << obj.names[i];
+  }
+}
+
+TEST_F(ImportTest, TruncatedLionGlbFailsCleanly) {
+  SKIP_WITHOUT(kLionGlb);
+  const std::vector<unsigned char> bytes = read_bytes(kLionGlb);
+  ASSERT_GT(bytes.size(), 1000u);
+  // Cut inside the header, inside the JSON, at the BIN chunk header and in the
+  // middle of the binary payload.
+  std::uint32_t json_length = 0;
+  std::memcpy(&json_length, bytes.data() + 12, 4);
+  const std::vector<std::size_t> cuts = {0, 3, 10, 19, 21, 20 + json_length / 2, 20 + json_length,
+                                         24 + json_length, bytes.size() / 2, bytes.size() - 1};
+  for (const std::size_t cut : cuts) {
+    const fs::path file = path("truncated_lion_" + std::to_string(cut) + ".glb");
+    write_bytes(file, bytes.data(), cut);
+    PoseSet set;
+    set.names = {"untouched"};
+    const Status s = import_pose_set_gltf(file.string(), &set);
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << "cut at " << cut << ": " << describe(s);
+    EXPECT_NE(std::string(s.message()).find(file.filename().string()), std::string::npos)
+        << s.message();
+    EXPECT_EQ(set.names, std::vector<std::string>{"untouched"}) << "output left unchanged on failure";
+  }
+}
+
+TEST_F(ImportTest, CorruptLionGlbNeverCrashes) {
+  SKIP_WITHOUT(kLionGlb);
+  std::vector<unsigned char> bytes = read_bytes(kLionGlb);
+  std::uint32_t json_length = 0;
+  std::memcpy(&json_length, bytes.data() + 12, 4);
+  // Flip bytes in the JSON and in the binary payload; every outcome must be a
+  // clean Status (success is possible when a flip lands in a float).
+  std::mt19937 rng(1234);
+  std::uniform_int_distribution<std::size_t> any_byte(20, bytes.size() - 1);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<unsigned char> copy = bytes;
+    for (int k = 0; k < 4; ++k) copy[any_byte(rng)] ^= static_cast<unsigned char>(1u << (k + trial) % 8);
+    const fs::path file = path("corrupt.glb");
+    write_bytes(file, copy.data(), copy.size());
+    PoseSet set;
+    const Status s = import_pose_set_gltf(file.string(), &set);
+    if (!s.ok()) {
+      EXPECT_NE(std::string(s.message()).find("corrupt.glb"), std::string::npos) << s.message();
+    } else {
+      EXPECT_EQ(set.rest.size(), 5000u);
+    }
+  }
+}
+
+TEST(ImportGltf, MissingFile) {
+  const std::string missing = "/nonexistent/dir/no_such_pose_set.glb";
+  PoseSet set;
+  const Status s = import_pose_set_gltf(missing, &set);
+  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument);
+  EXPECT_NE(std::string(s.message()).find("no_such_pose_set.glb"), std::string::npos) << s.message();
+  EXPECT_NE(std::string(s.message()).find("does not exist"), std::string::npos) << s.message();
+}
+
+TEST(ImportGltf, CatImports) {
+  SKIP_WITHOUT(kCatGlb);
+  PoseSet set;
+  const Status s = import_pose_set_gltf(kCatGlb.string(), &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  EXPECT_EQ(set.rest.size(), 7207u);
+  EXPECT_EQ(set.triangles.size(), 14410u);
+  EXPECT_EQ(set.examples.size(), 9u);
+}
+
+// ------------------------------------------------------------ synthetic glTF
+
+TEST_F(ImportTest, GlbStridedSparseAndNamed) {
+  GltfBuilder b;
+  // POSITION interleaved with a dummy float (16-byte stride), 4 bytes in.
+  std::vector<float> interleaved;
+  for (int v = 0; v < 4; ++v) {
+    interleaved.push_back(-7.0f);  // not part of POSITION
+    for (int c = 0; c < 3; ++c) interleaved.push_back(kTetra[v * 3 + c]);
+  }
+  const int pos = b.accessor(b.view(interleaved, 16), 4, kF32, 4, "VEC3");
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  // Target 0: dense deltas. Target 1: sparse-only (no bufferView), vertex 3 moves.
+  const std::vector<float> deltas = {0, 0, 0, 0.5f, 0, 0, 0, 0.25f, 0, 0, 0, -0.5f};
+  const int t0 = b.accessor(b.view(deltas), 0, kF32, 4, "VEC3");
+  const int t1 = b.accessor(-1, 0, kF32, 4, "VEC3");
+  const std::vector<std::uint8_t> sparse_idx = {3, 0, 0, 0};  // padded to 4 bytes
+  const std::vector<float> sparse_val = {1.0f, 2.0f, 3.0f};
+  const int si = b.view(sparse_idx);
+  const int sv = b.view(sparse_val);
+  b.doc()["accessors"][t1]["sparse"] = {
+      {"count", 1},
+      {"indices", {{"bufferView", si}, {"componentType", kU8}}},
+      {"values", {{"bufferView", sv}}}};
+  b.mesh(pos, idx, {t0, t1, -1}, {"open", "lift", "same"});
+  const auto bytes = b.glb();
+  const fs::path file = path("tetra.glb");
+  write_bytes(file, bytes.data(), bytes.size());
+
+  PoseSet set;
+  const Status s = import_pose_set_gltf(file.string(), &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  ASSERT_EQ(set.rest.size(), 4u);
+  for (int v = 0; v < 4; ++v) {
+    EXPECT_EQ(set.rest[v], Vec3(kTetra[3 * v], kTetra[3 * v + 1], kTetra[3 * v + 2])) << v;
+  }
+  ASSERT_EQ(set.triangles.size(), 4u);
+  EXPECT_EQ(set.triangles[0], (Triangle{0, 2, 1}));
+  EXPECT_EQ(set.triangles[3], (Triangle{1, 2, 3}));
+  EXPECT_EQ(set.names, (std::vector<std::string>{"open", "lift", "same"}));
+  ASSERT_EQ(set.examples.size(), 3u);
+  EXPECT_EQ(set.examples[0][1], Vec3(1.5, 0, 0));
+  EXPECT_EQ(set.examples[0][2], Vec3(0, 1.25, 0));
+  EXPECT_EQ(set.examples[0][3], Vec3(0, 0, 0.5));
+  EXPECT_EQ(set.examples[1][0], set.rest[0]);
+  EXPECT_EQ(set.examples[1][3], Vec3(1, 2, 4));
+  EXPECT_EQ(set.examples[2], set.rest);  // a target without POSITION
+
+  MeshTopology topo;
+  const Status t = MeshTopology::build(4, set.triangles, &topo);
+  ASSERT_TRUE(t.ok()) << describe(t);
+  EXPECT_EQ(topo.boundary_edge_count(), 0);
+}
+
+TEST_F(ImportTest, GltfJsonWithDataUriAndUnnamedTargets) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  const std::vector<std::uint32_t> faces(kTetraFaces.begin(), kTetraFaces.end());
+  const int idx = b.accessor(b.view(faces), 0, kU32, 12, "SCALAR");
+  const int t0 = b.accessor(b.view(std::vector<float>(12, 0.125f)), 0, kF32, 4, "VEC3");
+  b.mesh(pos, idx, {t0, t0});
+  const fs::path file = path("tetra.gltf");
+  write_text(file, b.gltf_data_uri());
+  PoseSet set;
+  const Status s = import_pose_set_gltf(file.string(), &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  EXPECT_EQ(set.triangles.size(), 4u);
+  EXPECT_EQ(set.names, (std::vector<std::string>{"target_0", "target_1"}));
+  EXPECT_EQ(set.examples[1][3], Vec3(0.125, 0.125, 1.125));
+}
+
+TEST_F(ImportTest, GlbDetectedByMagicNotExtension) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  const std::vector<std::uint8_t> faces(kTetraFaces.begin(), kTetraFaces.end());
+  const int idx = b.accessor(b.view(faces), 0, kU8, 12, "SCALAR");
+  b.mesh(pos, idx, {});
+  const auto bytes = b.glb();
+  const fs::path file = path("actually_binary.gltf");
+  write_bytes(file, bytes.data(), bytes.size());
+  PoseSet set;
+  const Status s = import_pose_set_gltf(file.string(), &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  EXPECT_EQ(set.triangles.size(), 4u);
+  EXPECT_TRUE(set.examples.empty());
+}
+
+TEST_F(ImportTest, GlbWithoutIndicesIsATriangleSoup) {
+  GltfBuilder b;
+  const std::vector<float> soup = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  const int pos = b.accessor(b.view(soup), 0, kF32, 6, "VEC3");
+  b.mesh(pos, -1, {});
+  const auto bytes = b.glb();
+  const fs::path file = path("soup.glb");
+  write_bytes(file, bytes.data(), bytes.size());
+  PoseSet set;
+  const Status s = import_pose_set_gltf(file.string(), &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  EXPECT_EQ(set.triangles, (std::vector<Triangle>{{0, 1, 2}, {3, 4, 5}}));
+}
+
+// One malformed file per failure mode: code, and the file and element named.
+struct BadGltf {
+  const char* name;
+  ErrorCode code;
+  const char* must_mention;  // besides the file name
+};
+
+class MalformedGltf : public ImportTest {
+ protected:
+  void expect_failure(GltfBuilder& b, const BadGltf& bad) {
+    const auto bytes = b.glb();
+    const fs::path file = path(std::string(bad.name) + ".glb");
+    write_bytes(file, bytes.data(), bytes.size());
+    PoseSet set;
+    const Status s = import_pose_set_gltf(file.string(), &set);
+    EXPECT_EQ(s.code(), bad.code) << bad.name << ": " << describe(s);
+    const std::string message = s.message();
+    EXPECT_NE(message.find(file.filename().string()), std::string::npos) << message;
+    EXPECT_NE(message.find(bad.must_mention), std::string::npos) << message;
+    EXPECT_TRUE(set.rest.empty()) << "output left unchanged on failure";
+  }
+};
+
+TEST_F(MalformedGltf, IndexOutOfRange) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  std::vector<std::uint16_t> faces = kTetraFaces;
+  faces[7] = 4;
+  const int idx = b.accessor(b.view(faces), 0, kU16, 12, "SCALAR");
+  b.mesh(pos, idx, {});
+  expect_failure(b, {"bad_index", ErrorCode::kIndexOutOfRange, "indices accessor 1"});
+}
+
+TEST_F(MalformedGltf, TargetCountMismatch) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  const int good = b.accessor(b.view(std::vector<float>(12, 0.f)), 0, kF32, 4, "VEC3");
+  const int short_target = b.accessor(b.view(std::vector<float>(9, 0.f)), 0, kF32, 3, "VEC3");
+  b.mesh(pos, idx, {good, short_target});
+  expect_failure(b, {"short_target", ErrorCode::kConnectivityMismatch,
+                     "mesh 0 primitive 0 target 1 POSITION accessor 3"});
+}
+
+TEST_F(MalformedGltf, AccessorOverrunsItsBufferView) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 4, kF32, 4, "VEC3");  // 4 bytes too far
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  b.mesh(pos, idx, {});
+  expect_failure(b, {"overrun", ErrorCode::kInvalidArgument, "POSITION accessor 0"});
+}
+
+TEST_F(MalformedGltf, StrideTooSmall) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra.data(), kTetra.size() * 4, 8), 0, kF32, 4, "VEC3");
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  b.mesh(pos, idx, {});
+  expect_failure(b, {"small_stride", ErrorCode::kInvalidArgument, "byteStride"});
+}
+
+TEST_F(MalformedGltf, BufferViewOverrunsBuffer) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  b.doc()["bufferViews"][idx]["byteLength"] = 4096;
+  b.mesh(pos, idx, {});
+  // tinygltf or the importer may catch it first; either way a clean error.
+  expect_failure(b, {"view_overrun", ErrorCode::kInvalidArgument, "bufferView"});
+}
+
+TEST_F(MalformedGltf, NonFinitePosition) {
+  GltfBuilder b;
+  std::vector<float> tetra = kTetra;
+  tetra[7] = std::numeric_limits<float>::quiet_NaN();
+  const int pos = b.accessor(b.view(tetra), 0, kF32, 4, "VEC3");
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  b.mesh(pos, idx, {});
+  expect_failure(b, {"nan", ErrorCode::kNonFiniteInput, "vertex 2"});
+}
+
+TEST_F(MalformedGltf, InfiniteDelta) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  std::vector<float> deltas(12, 0.f);
+  deltas[0] = std::numeric_limits<float>::infinity();
+  const int t = b.accessor(b.view(deltas), 0, kF32, 4, "VEC3");
+  b.mesh(pos, idx, {t});
+  expect_failure(b, {"inf_delta", ErrorCode::kNonFiniteInput, "target 0 POSITION"});
+}
+
+TEST_F(MalformedGltf, LinesAreNotTriangles) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  b.mesh(pos, idx, {}, {}, 1);
+  expect_failure(b, {"lines", ErrorCode::kInvalidArgument, "TRIANGLES"});
+}
+
+TEST_F(MalformedGltf, IntegerPositions) {
+  GltfBuilder b;
+  const std::vector<std::uint16_t> ints(12, 1);
+  const int pos = b.accessor(b.view(ints), 0, kU16, 4, "VEC3");
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  b.mesh(pos, idx, {});
+  expect_failure(b, {"int_positions", ErrorCode::kInvalidArgument, "expected FLOAT VEC3"});
+}
+
+TEST_F(MalformedGltf, SparseIndexOutOfRange) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  const int idx = b.accessor(b.view(kTetraFaces), 0, kU16, 12, "SCALAR");
+  const int t = b.accessor(-1, 0, kF32, 4, "VEC3");
+  const int si = b.view(std::vector<std::uint32_t>{9});
+  const int sv = b.view(std::vector<float>{1, 2, 3});
+  b.doc()["accessors"][t]["sparse"] = {{"count", 1},
+                                       {"indices", {{"bufferView", si}, {"componentType", kU32}}},
+                                       {"values", {{"bufferView", sv}}}};
+  b.mesh(pos, idx, {t});
+  expect_failure(b, {"sparse_oob", ErrorCode::kIndexOutOfRange, "sparse index"});
+}
+
+TEST_F(MalformedGltf, MissingAccessor) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  b.mesh(pos, 7, {});
+  // tinygltf itself rejects the dangling index ("primitive indices accessor out of bounds").
+  expect_failure(b, {"no_accessor", ErrorCode::kInvalidArgument, "indices accessor"});
+}
+
+TEST_F(ImportTest, GltfGarbageAndEmptyFiles) {
+  const fs::path garbage = path("garbage.gltf");
+  write_text(garbage, "{ this is not json");
+  PoseSet set;
+  Status s = import_pose_set_gltf(garbage.string(), &set);
+  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << describe(s);
+  EXPECT_NE(std::string(s.message()).find("garbage.gltf"), std::string::npos) << s.message();
+
+  const fs::path empty = path("empty.glb");
+  write_text(empty, "");
+  s = import_pose_set_gltf(empty.string(), &set);
+  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << describe(s);
+  EXPECT_NE(std::string(s.message()).find("empty.glb"), std::string::npos) << s.message();
+
+  s = import_pose_set_gltf(dir_.string(), &set);  // a directory
+  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << describe(s);
+}
+
+// ------------------------------------------------------------ OBJ
+
+const char* kQuadPyramid =
+    "# a square pyramid, base as one quad\n"
+    "v 0 0 0\n"
+    "v 1 0 0\n"
+    "v 1 1 0\n"
+    "v 0 1 0\n"
+    "v 0.5 0.5 1\n"
+    "vt 0 0\n"
+    "vn 0 0 1\n"
+    "f 1/1/1 4/1/1 3/1/1 2/1/1\n"  // base quad, facing down
+    "f 1//1 2//1 5//1\n"
+    "f 2/1 3/1 5/1\n"
+    "f -3 -2 -1\n"  // 3 4 5, relative to the 5 vertices read so far
+    "f 4 1 5 # trailing comment\n";
+
+TEST_F(ImportTest, ObjFaceFormsNegativeIndicesAndFans) {
+  const fs::path ref = path("pyramid.obj");
+  const fs::path pose = path("pyramid-up.obj");
+  write_text(ref, kQuadPyramid);
+  std::string moved = kQuadPyramid;
+  moved.replace(moved.find("v 0.5 0.5 1"), 11, "v 0.5 0.5 2");
+  write_text(pose, moved);
+  PoseSet set;
+  const std::vector<std::string> poses = {pose.string()};
+  const Status s = import_pose_set_obj(ref.string(), poses, &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  ASSERT_EQ(set.rest.size(), 5u);
+  const std::vector<Triangle> expected = {{0, 3, 2}, {0, 2, 1}, {0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}};
+  EXPECT_EQ(set.triangles, expected);
+  EXPECT_EQ(set.names, std::vector<std::string>{"pyramid-up"});
+  ASSERT_EQ(set.examples.size(), 1u);
+  EXPECT_EQ(set.examples[0][4], Vec3(0.5, 0.5, 2));
+  MeshTopology topo;
+  const Status t = MeshTopology::build(5, set.triangles, &topo);
+  ASSERT_TRUE(t.ok()) << describe(t);
+  EXPECT_EQ(topo.boundary_edge_count(), 0);
+}
+
+TEST_F(ImportTest, ObjFaceIndexOutOfRange) {
+  for (const std::string face : {"f 1 2 6", "f 1 0 2", "f 1 2 -6"}) {
+    const fs::path ref = path("bad_index.obj");
+    write_text(ref, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 1\nf 1 2 3\n" + face + "\n");
+    PoseSet set;
+    const Status s = import_pose_set_obj(ref.string(), {}, &set);
+    EXPECT_EQ(s.code(), ErrorCode::kIndexOutOfRange) << face << ": " << describe(s);
+    EXPECT_NE(std::string(s.message()).find("bad_index.obj:7"), std::string::npos)
+        << "file and line: " << s.message();
+  }
+}
+
+TEST_F(ImportTest, ObjPoseWithDifferentVertexCount) {
+  const fs::path ref = path("pyramid.obj");
+  const fs::path pose = path("pyramid-extra.obj");
+  write_text(ref, kQuadPyramid);
+  write_text(pose, std::string(kQuadPyramid) + "v 9 9 9\n");
+  PoseSet set;
+  const std::vector<std::string> poses = {pose.string()};
+  const Status s = import_pose_set_obj(ref.string(), poses, &set);
+  EXPECT_EQ(s.code(), ErrorCode::kConnectivityMismatch) << describe(s);
+  EXPECT_NE(std::string(s.message()).find("pyramid-extra.obj"), std::string::npos) << s.message();
+  EXPECT_NE(std::string(s.message()).find("6 vertices"), std::string::npos) << s.message();
+}
+
+TEST_F(ImportTest, ObjPoseWithDifferentFaces) {
+  const fs::path ref = path("pyramid.obj");
+  const fs::path pose = path("pyramid-flipped.obj");
+  write_text(ref, kQuadPyramid);
+  std::string flipped = kQuadPyramid;
+  flipped.replace(flipped.find("f 2/1 3/1 5/1"), 13, "f 3/1 2/1 5/1");
+  write_text(pose, flipped);
+  PoseSet set;
+  const std::vector<std::string> poses = {pose.string()};
+  const Status s = import_pose_set_obj(ref.string(), poses, &set);
+  EXPECT_EQ(s.code(), ErrorCode::kConnectivityMismatch) << describe(s);
+  EXPECT_NE(std::string(s.message()).find("pyramid-flipped.obj:11: face 2"), std::string::npos)
+      << s.message();
+}
+
+TEST_F(ImportTest, ObjMalformedAndNonFinite) {
+  struct Case {
+    const char* text;
+    ErrorCode code;
+  };
+  const Case cases[] = {
+      {"v 0 0\nf 1 1 1\n", ErrorCode::kInvalidArgument},            // short vertex
+      {"v 0 0 zero\n", ErrorCode::kInvalidArgument},                // not a number
+      {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", ErrorCode::kInvalidArgument},      // 2-gon
+      {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", ErrorCode::kInvalidArgument},    // bad item
+      {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3/1/1/1\n", ErrorCode::kInvalidArgument},
+      {"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", ErrorCode::kNonFiniteInput},
+      {"v 0 0 0\nv 1 0 0\nv 0 1 inf\nf 1 2 3\n", ErrorCode::kNonFiniteInput},
+      {"# nothing\n", ErrorCode::kEmptyMesh},
+      {"v 0 0 0\nv 1 0 0\nv 0 1 0\n", ErrorCode::kEmptyMesh},
+  };
+  for (const Case& c : cases) {
+    const fs::path ref = path("malformed.obj");
+    write_text(ref, c.text);
+    PoseSet set;
+    const Status s = import_pose_set_obj(ref.string(), {}, &set);
+    EXPECT_EQ(s.code(), c.code) << c.text << describe(s);
+    EXPECT_NE(std::string(s.message()).find("malformed.obj"), std::string::npos) << s.message();
+  }
+}
+
+TEST(ImportObj, MissingPoseFile) {
+  SKIP_WITHOUT(kLionObjDir / "lion-reference.obj");
+  PoseSet set;
+  const std::vector<std::string> poses = {(kLionObjDir / "lion-01.obj").string(),
+                                          (kLionObjDir / "lion-99.obj").string()};
+  const Status s = import_pose_set_obj((kLionObjDir / "lion-reference.obj").string(), poses, &set);
+  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << describe(s);
+  EXPECT_NE(std::string(s.message()).find("lion-99.obj"), std::string::npos) << s.message();
+}
+
+}  // namespace
+}  // namespace shellik::baker

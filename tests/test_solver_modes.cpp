@@ -1,0 +1,304 @@
+// The three solver modes on one code path, warm starts, the two linear
+// solvers, allocation-free solves and the rejection of bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "alignment.h"
+#include "allocation_counter.h"
+#include "bar_scenario.h"
+#include "shellik/content/deformers.h"
+#include "shellik/energy.h"
+#include "test_meshes.h"
+
+namespace shellik {
+namespace {
+
+using testing::BarScenario;
+
+bool all_finite(std::span<const Vec3> x) {
+  for (const Vec3& p : x)
+    if (!p.allFinite()) return false;
+  return true;
+}
+
+TEST(SolverModes, DeformationFollowsARigidMotionOfAllHandlesExactly) {
+  // Handles on both ends moved by one rigid motion: the rest shape, moved, has
+  // zero energy, and the solver must find it.
+  const content::BarParams params;
+  PoseSet bar = content::make_bar(params);
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(bar, &model).ok());
+  const double half_ring = 0.5 * params.length / (params.rings - 1);
+  std::vector<std::int32_t> handles =
+      content::vertices_with_axis_coord_below(bar.rest, Vec3::UnitZ(), half_ring);
+  for (std::int32_t v : content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), params.length - half_ring))
+    handles.push_back(v);
+  SolverConfig config;
+  config.hard_handles = handles;
+  std::unique_ptr<Solver> solver;
+  ASSERT_TRUE(Solver::create(model, config, &solver).ok());
+  const auto moved = testing::rigid_transform(bar.rest, Vec3(1, 1, 0), 0.8, Vec3(0.5, -2, 1));
+  std::vector<Vec3> targets;
+  for (std::int32_t v : handles) targets.push_back(moved[static_cast<std::size_t>(v)]);
+  SolveInput input;
+  input.handle_targets = targets;
+  SolveSettings settings;
+  settings.substeps = 4;
+  const SolveResult r = solver->solve(input, settings);
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(r.energy, 1e-12);
+  EXPECT_LT(testing::pose_distance(solver->positions(), moved).max, 1e-5 * model.bbox_diagonal());
+}
+
+TEST(SolverModes, InterpolationReproducesEachExampleUpToARigidMotion) {
+  for (const PoseSet& poses : {content::make_bar_pose_set(), content::make_helix_pose_set()}) {
+    ShellModel model;
+    ASSERT_TRUE(ShellModel::build(poses, &model).ok());
+    std::unique_ptr<Solver> solver;
+    ASSERT_TRUE(Solver::create(model, {}, &solver).ok());
+    for (std::size_t i = 0; i < poses.examples.size(); ++i) {
+      solver->reset();
+      std::vector<double> alpha(poses.examples.size(), 0.0);
+      alpha[i] = 1.0;
+      SolveInput input;
+      input.alpha = alpha;
+      SolveSettings settings;
+      settings.substeps = 8;
+      const SolveResult r = solver->solve(input, settings);
+      ASSERT_TRUE(r.status.ok()) << r.status.message();
+      EXPECT_TRUE(r.converged) << poses.names[i];
+      const auto d = testing::aligned_pose_distance(solver->positions(), poses.examples[i]);
+      EXPECT_LT(d.max, 1e-4 * model.bbox_diagonal()) << poses.names[i] << " energy " << r.energy;
+    }
+  }
+}
+
+TEST(SolverModes, InterpolationAndExtrapolationScaleTheChange) {
+  // The 1.3x stretch of the middle half of the bar (2 of its 4 units) blended
+  // with α: the bar's length must follow 4 + 0.6 α, for α inside and outside [0, 1].
+  const PoseSet poses = content::make_bar_pose_set();
+  std::size_t stretch = 0;
+  while (poses.names[stretch] != "stretch_1.3") ++stretch;
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(poses, &model).ok());
+  std::unique_ptr<Solver> solver;
+  ASSERT_TRUE(Solver::create(model, {}, &solver).ok());
+  const content::BarParams params;
+  const double half_ring = 0.5 * params.length / (params.rings - 1);
+  const auto bottom = content::vertices_with_axis_coord_below(poses.rest, Vec3::UnitZ(), half_ring);
+  const auto top = content::vertices_with_axis_coord_above(poses.rest, Vec3::UnitZ(), params.length - half_ring);
+  for (double a : {0.5, 1.0, 1.5, 2.0, -0.5}) {
+    std::vector<double> alpha(poses.examples.size(), 0.0);
+    alpha[stretch] = a;
+    SolveInput input;
+    input.alpha = alpha;
+    SolveSettings settings;
+    settings.substeps = 4;
+    const SolveResult r = solver->solve(input, settings);
+    ASSERT_TRUE(r.status.ok());
+    EXPECT_TRUE(r.converged);
+    const double length = (content::centroid(solver->positions(), top) -
+                           content::centroid(solver->positions(), bottom)).norm();
+    EXPECT_NEAR(length, params.length + 0.6 * a, 0.005 * params.length) << "alpha " << a;
+  }
+}
+
+TEST(SolverModes, ExampleDrivenFindsTheExampleFromItsHandles) {
+  BarScenario s;
+  ASSERT_TRUE(s.init(true, true).ok());
+  std::size_t bend = 0;
+  while (s.bar.names[bend] != "bend_90") ++bend;
+  const auto targets = s.top_of(s.bar.examples[bend]);
+  SolveInput input;
+  input.handle_targets = targets;
+  SolveSettings settings;
+  settings.substeps = 10;
+  settings.alpha_regularization = 1e-6;
+  const SolveResult r = s.solver->solve(input, settings);
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  const auto alpha = s.solver->alpha();
+  EXPECT_NEAR(alpha[bend], 1.0, 0.05);
+  for (std::size_t i = 0; i < alpha.size(); ++i)
+    if (i != bend) {
+      EXPECT_LT(std::abs(alpha[i]), 0.05) << s.bar.names[i];
+    }
+  EXPECT_LT(testing::pose_distance(s.solver->positions(), s.bar.examples[bend]).max,
+            0.01 * s.model.bbox_diagonal());
+}
+
+TEST(SolverModes, BlockCholeskyAndSimplicialLDLTAgree) {
+  BarScenario fast, reference;
+  ASSERT_TRUE(fast.init(true, true, LinearSolver::kBlockCholesky).ok());
+  ASSERT_TRUE(reference.init(true, true, LinearSolver::kSimplicialLDLT).ok());
+  const auto targets = fast.top_of(content::twist(fast.bar.rest, Vec3::Zero(), Vec3::UnitZ(), 0.8, 0.0, 4.0));
+  SolveInput input;
+  input.handle_targets = targets;
+  SolveSettings settings;
+  settings.max_iterations = 6;
+  const SolveResult a = fast.solver->solve(input, settings);
+  const SolveResult b = reference.solver->solve(input, settings);
+  ASSERT_TRUE(a.status.ok() && b.status.ok());
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_NEAR(a.energy, b.energy, 1e-8 * (1 + b.energy));
+  EXPECT_LT(testing::pose_distance(fast.solver->positions(), reference.solver->positions()).max, 1e-8);
+  for (std::size_t i = 0; i < fast.solver->alpha().size(); ++i)
+    EXPECT_NEAR(fast.solver->alpha()[i], reference.solver->alpha()[i], 1e-8);
+}
+
+TEST(SolverModes, WarmStartNeedsNoWorkForTheSameTargets) {
+  BarScenario s;
+  ASSERT_TRUE(s.init(false, false).ok());
+  auto targets = s.top_of(s.bar.rest);
+  for (Vec3& t : targets) t += Vec3(0.4, 0.0, -0.2);
+  SolveInput input;
+  input.handle_targets = targets;
+  SolveSettings settings;
+  settings.substeps = 3;
+  const SolveResult first = s.solver->solve(input, settings);
+  ASSERT_TRUE(first.converged);
+  settings.substeps = 1;
+  const SolveResult again = s.solver->solve(input, settings);
+  EXPECT_TRUE(again.converged);
+  EXPECT_LE(again.iterations, 1);
+  EXPECT_NEAR(again.energy, first.energy, 1e-6 * first.energy);
+  // reset() returns to rest.
+  s.solver->reset();
+  EXPECT_EQ(testing::pose_distance(s.solver->positions(), s.bar.rest).max, 0.0);
+}
+
+TEST(SolverModes, SolveDoesNotAllocate) {
+  BarScenario s;
+  ASSERT_TRUE(s.init(true, true).ok());
+  auto targets = s.top_of(s.bar.rest);
+  for (Vec3& t : targets) t += Vec3(0.3, 0.1, 0.0);
+  SolveInput input;
+  input.handle_targets = targets;
+  SolveSettings settings;
+  settings.max_iterations = 3;
+  s.solver->solve(input, settings);  // first call may touch lazily sized Eigen state
+  for (Vec3& t : targets) t += Vec3(0.05, 0.0, 0.0);
+  long allocations = 0;
+  SolveResult r;
+  {
+    testing::AllocationCounter counter;
+    r = s.solver->solve(input, settings);
+    allocations = counter.count();
+  }
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_EQ(allocations, 0);
+}
+
+TEST(SolverBadInput, RejectsNonFiniteTargetsAndKeepsItsState) {
+  BarScenario s;
+  ASSERT_TRUE(s.init(true, true).ok());
+  const std::vector<Vec3> before(s.solver->positions().begin(), s.solver->positions().end());
+  auto targets = s.top_of(s.bar.rest);
+  targets[3].y() = std::numeric_limits<double>::quiet_NaN();
+  SolveInput input;
+  input.handle_targets = targets;
+  SolveResult r = s.solver->solve(input);
+  EXPECT_EQ(r.status.code(), ErrorCode::kNonFiniteInput);
+  EXPECT_NE(std::string(r.status.message()).find("handle target 3"), std::string::npos);
+  EXPECT_EQ(testing::pose_distance(s.solver->positions(), before).max, 0.0);
+
+  targets[3] = s.bar.rest[static_cast<std::size_t>(s.top[3])];
+  std::vector<double> alpha(s.bar.examples.size(), 0.0);
+  alpha[1] = std::numeric_limits<double>::infinity();
+  input.alpha = alpha;
+  EXPECT_EQ(s.solver->solve(input).status.code(), ErrorCode::kNonFiniteInput);
+  input.alpha = {};
+  input.handle_targets = std::span<const Vec3>(targets).first(3);
+  EXPECT_EQ(s.solver->solve(input).status.code(), ErrorCode::kInvalidArgument);
+  input.handle_targets = targets;
+  SolveSettings bad;
+  bad.stretch_stiffness = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kInvalidArgument);
+  bad = {};
+  bad.substeps = 0;
+  EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kInvalidArgument);
+}
+
+TEST(SolverBadInput, RejectsBadConfigurations) {
+  const PoseSet bar = content::make_bar();
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(bar, &model).ok());
+  std::unique_ptr<Solver> solver;
+  std::vector<std::int32_t> handles = {0, 5, 100000};
+  SolverConfig config;
+  config.hard_handles = handles;
+  Status st = Solver::create(model, config, &solver);
+  EXPECT_EQ(st.code(), ErrorCode::kIndexOutOfRange);
+  EXPECT_NE(std::string(st.message()).find("100000"), std::string::npos);
+  handles = {0, 5};
+  std::vector<std::int32_t> frozen = {5};
+  config.hard_handles = handles;
+  config.frozen = frozen;
+  EXPECT_EQ(Solver::create(model, config, &solver).code(), ErrorCode::kInvalidArgument);
+  config = {};
+  config.solve_alpha = true;  // the plain bar has no examples
+  EXPECT_EQ(Solver::create(model, config, &solver).code(), ErrorCode::kInvalidArgument);
+  ShellModel empty;
+  EXPECT_EQ(Solver::create(empty, {}, &solver).code(), ErrorCode::kEmptyMesh);
+}
+
+TEST(SolverBadInput, UnreachableTargetGivesAFiniteStretchedResult) {
+  BarScenario s;
+  ASSERT_TRUE(s.init(true, true).ok());
+  auto targets = s.top_of(s.bar.rest);
+  for (Vec3& t : targets) t += Vec3(0.0, 0.0, 1000.0);  // 250 bar lengths away
+  SolveInput input;
+  input.handle_targets = targets;
+  SolveSettings settings;
+  settings.max_iterations = 30;
+  const SolveResult r = s.solver->solve(input, settings);
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  EXPECT_TRUE(all_finite(s.solver->positions()));
+  for (double a : s.solver->alpha()) EXPECT_TRUE(std::isfinite(a));
+  EXPECT_TRUE(std::isfinite(r.energy));
+  EXPECT_GT(r.energy, 1.0);        // the shell is badly stretched, and says so
+  EXPECT_EQ(r.max_handle_error, 0.0);  // hard handles are met by construction
+}
+
+TEST(SolverSoftTargets, PullWithTheirWeightAndLetGoAtZero) {
+  const content::BarParams params;
+  PoseSet bar = content::make_bar(params);
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(bar, &model).ok());
+  const double half_ring = 0.5 * params.length / (params.rings - 1);
+  const auto bottom = content::vertices_with_axis_coord_below(bar.rest, Vec3::UnitZ(), half_ring);
+  const auto top = content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), params.length - half_ring);
+  const std::vector<std::int32_t> soft = {top[0]};
+  SolverConfig config;
+  config.frozen = bottom;
+  config.soft_handles = soft;
+  std::unique_ptr<Solver> solver;
+  ASSERT_TRUE(Solver::create(model, config, &solver).ok());
+  const std::vector<Vec3> target = {bar.rest[static_cast<std::size_t>(top[0])] + Vec3(0.5, 0, 0)};
+  double previous_error = 1e9;
+  for (double w : {0.01, 1.0, 100.0}) {
+    solver->reset();
+    const std::vector<double> weight = {w};
+    SolveInput input;
+    input.soft_targets = target;
+    input.soft_weights = weight;
+    const SolveResult r = solver->solve(input);
+    ASSERT_TRUE(r.status.ok());
+    EXPECT_LT(r.max_handle_error, previous_error) << "weight " << w;
+    previous_error = r.max_handle_error;
+  }
+  EXPECT_LT(previous_error, 0.05);
+  // Weight zero: the bar springs back to rest.
+  const std::vector<double> zero = {0.0};
+  SolveInput input;
+  input.soft_targets = target;
+  input.soft_weights = zero;
+  const SolveResult r = solver->solve(input);
+  EXPECT_LT(r.energy, 1e-12);
+  EXPECT_LT(testing::pose_distance(solver->positions(), bar.rest).max, 1e-4);
+}
+
+}  // namespace
+}  // namespace shellik

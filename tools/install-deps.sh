@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages shellik needs that are missing, saying which.
+# Usage: tools/install-deps.sh [runtime|all]   (default: all)
+set -euo pipefail
+
+runtime_packages=(build-essential cmake libeigen3-dev)
+all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf-dev
+              nlohmann-json3-dev libstb-dev)
+case "${1:-all}" in
+  runtime) wanted=("${runtime_packages[@]}") ;;
+  all) wanted=("${all_packages[@]}") ;;
+  *) echo "usage: $0 [runtime|all]" >&2; exit 2 ;;
+esac
+
+missing=()
+for p in "${wanted[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "shellik: all ${#wanted[@]} Debian packages already installed"
+  exit 0
+fi
+echo "shellik: installing missing Debian packages: ${missing[*]}"
+sudo_cmd=()
+[ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
