@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <numbers>
 
@@ -18,9 +17,14 @@
 namespace shellik {
 namespace {
 
+// Bounds on |l / L - 1| (max over edges) and |θ - Θ| (max over hinges, radians).
+// The strain bounds come from beam theory for the bar (radius r = 0.5, length
+// 4): a fibre at distance r from the neutral axis strains by r κ, and a shell
+// that spreads the edit must not do much worse than the smooth beam. The angle
+// bounds say "no crease": a ring hinge turns by about κ times the ring spacing
+// (0.125); a fold or crushed triangle shows up as a change near 1 rad or more.
 struct Scenario {
   const char* name;
-  // Bounds on |l / L - 1| (max over edges) and |θ - Θ| (max over hinges, radians).
   double max_strain, max_angle_change;
 };
 
@@ -60,6 +64,11 @@ TEST_P(Robustness, MonotoneExactFiniteAndBoundedDistortion) {
   std::vector<double> trace(200);
   SolveSettings settings;
   settings.max_iterations = 200;
+  // A thin shell: stiffer in stretching than in bending. With μ = λ the 12-sided
+  // tube is thick enough that the 135° twist buckles next to the handle (the
+  // solver then follows that branch into crushed triangles); at μ = 0.3 λ every
+  // edit stays on the smooth branch.
+  settings.bend_stiffness = 0.3;
   for (int frame = 1; frame <= kFrames; ++frame) {
     const std::vector<Vec3> frame_targets = targets_for(sc.name, s, static_cast<double>(frame) / kFrames);
     SolveInput input;
@@ -68,9 +77,6 @@ TEST_P(Robustness, MonotoneExactFiniteAndBoundedDistortion) {
     const SolveResult r = s.solver->solve(input, settings);
     ASSERT_TRUE(r.status.ok()) << r.status.message();
     EXPECT_TRUE(r.converged) << sc.name << " frame " << frame;
-    if (std::getenv("SHELLIK_DEBUG"))
-      std::cout << sc.name << " frame " << frame << ": " << r.iterations << " iterations, energy "
-                << r.initial_energy << " -> " << r.energy << ", damping " << r.damping << "\n";
     double previous = r.initial_energy;
     for (std::int32_t i = 0; i < std::min<std::int32_t>(r.iterations, 200); ++i) {
       if (i == r.iterations - 1 && trace[static_cast<std::size_t>(i)] == 0.0) break;
@@ -89,9 +95,6 @@ TEST_P(Robustness, MonotoneExactFiniteAndBoundedDistortion) {
     ASSERT_TRUE(x[static_cast<std::size_t>(st.p1)].allFinite());
     const double l = (x[static_cast<std::size_t>(st.p2)] - x[static_cast<std::size_t>(st.p1)]).norm();
     const double strain = std::abs(l / s.model.rest_length()[static_cast<std::size_t>(e)] - 1.0);
-    if (strain > max_strain && std::getenv("SHELLIK_DEBUG"))
-      std::cout << "edge " << st.p1 << "-" << st.p2 << " strain " << strain << " at z "
-                << s.bar.rest[static_cast<std::size_t>(st.p1)].z() << "/" << s.bar.rest[static_cast<std::size_t>(st.p2)].z() << "\n";
     max_strain = std::max(max_strain, strain);
     mean_strain += strain / s.model.edge_count();
   }
@@ -110,10 +113,15 @@ TEST_P(Robustness, MonotoneExactFiniteAndBoundedDistortion) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BotschSorkine2008, Robustness,
-                         ::testing::Values(Scenario{"translation", 1.0, 1.0},
-                                           Scenario{"bend_120", 1.0, 1.0},
-                                           Scenario{"twist_135", 1.0, 1.0},
-                                           Scenario{"bend_70", 1.0, 1.0}),
+                         ::testing::Values(
+                             // S-curve, offset 1.5: cubic Hermite κ_max = 6·1.5/4² = 0.56, r κ = 0.28.
+                             Scenario{"translation", 0.3, 0.25},
+                             // Arc of 120° over 4: κ = 0.52, r κ = 0.26; ring hinges ≈ 0.065.
+                             Scenario{"bend_120", 0.3, 0.15},
+                             // Shear r φ / L = 0.29; the quads' diagonals strain by about half: 0.15.
+                             Scenario{"twist_135", 0.2, 0.5},
+                             // End tilted 1.22 rad in place: Hermite κ(L) = 4·1.22/4, r κ = 0.61.
+                             Scenario{"bend_70", 0.65, 0.6}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
