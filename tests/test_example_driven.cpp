@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <numbers>
 #include <numeric>
 
 #include <Eigen/Dense>
@@ -53,11 +54,49 @@ TEST_P(Reproduction, EachExampleIsAFixedPointOfItsOwnWeights) {
   }
 }
 
+// From a smoothly perturbed, rigidly moved copy of each example (a
+// low-frequency displacement field of 0.1% of the bounding-box diagonal, as a
+// warm start from a nearby frame would be), the solve at α = e_i must return
+// to that example up to a rigid motion: Gauss–Newton converges on real data.
+TEST_P(Reproduction, AlphaEqualsUnitVectorReproducesEachExampleFromAPerturbedStart) {
+  PoseSet poses;
+  if (!load(GetParam(), &poses)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(poses, &model).ok());
+  std::unique_ptr<Solver> solver;
+  ASSERT_TRUE(Solver::create(model, {}, &solver).ok());
+  const double diag = model.bbox_diagonal();
+  for (std::size_t i = 0; i < poses.examples.size(); ++i) {
+    std::vector<double> alpha(poses.examples.size(), 0.0);
+    alpha[i] = 1.0;
+    const auto moved = testing::rigid_transform(poses.examples[i], Vec3(1, 2, 3), 0.5, Vec3(0.3, 0, 0));
+    std::vector<Vec3> start = moved;
+    const double w = 2.0 * std::numbers::pi / diag * static_cast<double>(2 + i % 3);
+    for (Vec3& p : start)
+      p += 0.001 * diag * Vec3(std::sin(w * p.y()), std::sin(w * p.z() + 1.0), std::sin(w * p.x() + 2.0));
+    ASSERT_TRUE(solver->reset(start, alpha).ok());
+    SolveInput input;
+    input.alpha = alpha;
+    SolveSettings settings;
+    settings.max_iterations = 100;
+    const SolveResult r = solver->solve(input, settings);
+    ASSERT_TRUE(r.status.ok()) << r.status.message();
+    const auto before = testing::aligned_pose_distance(start, poses.examples[i]);
+    const auto after = testing::aligned_pose_distance(solver->positions(), poses.examples[i]);
+    std::cout << GetParam() << " " << poses.names[i] << ": " << r.iterations << " iterations, energy "
+              << r.initial_energy << " -> " << r.energy << ", aligned error mean " << 100 * before.mean / diag
+              << "% -> " << 100 * after.mean / diag << "%, max " << 100 * after.max / diag << "% of the diagonal\n";
+    EXPECT_TRUE(r.converged) << poses.names[i];
+    EXPECT_LT(after.max, 1e-4 * diag) << poses.names[i];
+  }
+}
+
 // KNOWN FAILURE, disabled (see the issue note): solved from rest with
-// continuation in α, the full-resolution lion and cat collapse a few sliver
-// triangles on the way (quality ratio ~1e-10), after which Gauss–Newton steps
-// shrink to ~1e-10 and the solve stalls at energies of 10³ instead of 0.
-// Run with --gtest_also_run_disabled_tests to see the figures.
+// continuation in α, the lion and cat do not reach their examples. Their poses
+// are far from isometric (1% of the edges halve or double in length, some by
+// 20x), the path of minimisers folds some triangles, and the solve stalls at
+// energies of 10² to 10³ instead of 0. The same lion mesh with generated twist
+// examples reaches E < 1e-20. Run with --gtest_also_run_disabled_tests.
 TEST_P(Reproduction, DISABLED_AlphaEqualsUnitVectorFromRestReproducesEachExample) {
   PoseSet poses;
   if (!load(GetParam(), &poses)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
@@ -86,8 +125,8 @@ TEST_P(Reproduction, DISABLED_AlphaEqualsUnitVectorFromRestReproducesEachExample
 
 INSTANTIATE_TEST_SUITE_P(SharedPoseSets, Reproduction,
                          ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb"),
-                         [](const auto& info) {
-                           return std::string(info.param).substr(7, 4) == "lion" ? std::string("lion") : std::string("cat");
+                         [](const auto& param_info) {
+                           return std::string(param_info.param).substr(7, 4) == "lion" ? std::string("lion") : std::string("cat");
                          });
 
 // Linear MeshIK baseline: x(α) = rest + Σ α_i (X_i − rest), α fitted in least

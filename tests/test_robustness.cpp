@@ -122,7 +122,7 @@ INSTANTIATE_TEST_SUITE_P(BotschSorkine2008, Robustness,
                              Scenario{"twist_135", 0.2, 0.5},
                              // End tilted 1.22 rad in place: Hermite κ(L) = 4·1.22/4, r κ = 0.61.
                              Scenario{"bend_70", 0.65, 0.6}),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace
 }  // namespace shellik

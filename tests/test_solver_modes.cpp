@@ -48,8 +48,8 @@ TEST(SolverModes, DeformationFollowsARigidMotionOfAllHandlesExactly) {
   settings.substeps = 4;
   const SolveResult r = solver->solve(input, settings);
   ASSERT_TRUE(r.status.ok()) << r.status.message();
-  EXPECT_TRUE(r.converged);
-  EXPECT_LT(r.energy, 1e-12);
+  EXPECT_TRUE(r.converged) << r.iterations << " iterations";
+  EXPECT_LT(r.energy, 1e-12) << r.iterations << " iterations, damping " << r.damping;
   EXPECT_LT(testing::pose_distance(solver->positions(), moved).max, 1e-5 * model.bbox_diagonal());
 }
 
