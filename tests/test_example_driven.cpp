@@ -160,6 +160,10 @@ TEST(ExampleDriven, DISABLED_LionFeetToAHeldOutPoseBeatTheLinearBlend) {
   if (!load("sumner_lion_poses.glb", &all)) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";
   const auto feet = content::lowest_vertex_per_quadrant(all.rest, Vec3::UnitY(), Vec3::UnitZ());
   const std::vector<std::int32_t> handles(feet.begin(), feet.end());
+  // Sumner's poses carry arbitrary rigid placements (one is lifted, one sunk):
+  // register every pose to the rest pose first, so that the feet say how the
+  // lion moved rather than where the file put it.
+  for (auto& example : all.examples) example = testing::rigidly_aligned(example, all.rest);
   int wins = 0, cases = 0;
   for (std::size_t held_out = 0; held_out < all.examples.size(); ++held_out) {
     PoseSet poses;
@@ -190,9 +194,9 @@ TEST(ExampleDriven, DISABLED_LionFeetToAHeldOutPoseBeatTheLinearBlend) {
     for (const Vec3& p : solver->positions()) ASSERT_TRUE(p.allFinite());
 
     const double diag = model.bbox_diagonal();
-    const double shell = testing::pose_distance(solver->positions(), truth).mean / diag;
-    const double linear = testing::pose_distance(linear_blend_fit(poses, handles, targets), truth).mean / diag;
-    const double rest = testing::pose_distance(poses.rest, truth).mean / diag;
+    const double shell = testing::aligned_pose_distance(solver->positions(), truth).mean / diag;
+    const double linear = testing::aligned_pose_distance(linear_blend_fit(poses, handles, targets), truth).mean / diag;
+    const double rest = testing::aligned_pose_distance(poses.rest, truth).mean / diag;
     // The example nearest to the held-out pose in shape space (feature distance).
     std::vector<double> feature_distance(poses.examples.size());
     for (std::size_t i = 0; i < poses.examples.size(); ++i) {
@@ -209,7 +213,9 @@ TEST(ExampleDriven, DISABLED_LionFeetToAHeldOutPoseBeatTheLinearBlend) {
     for (std::size_t n = 0; n < 3; ++n) nearest_three += std::abs(alpha[order[n]]);
     std::cout << "held out " << all.names[held_out] << ": mean error shell " << 100 * shell << "%, linear blend "
               << 100 * linear << "%, rest " << 100 * rest << "% of the diagonal; |α| on the 3 nearest examples "
-              << 100 * nearest_three / total << "%, iterations " << r.iterations << "\n";
+              << 100 * nearest_three / total << "%, iterations " << r.iterations << ", alpha";
+    for (double a : alpha) std::cout << " " << a;
+    std::cout << "\n";
     ++cases;
     if (shell < linear) ++wins;
     EXPECT_LT(shell, rest) << all.names[held_out];

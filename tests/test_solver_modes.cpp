@@ -148,6 +148,32 @@ TEST(SolverModes, BlockCholeskyAndSimplicialLDLTAgree) {
     EXPECT_NEAR(fast.solver->alpha()[i], reference.solver->alpha()[i], 1e-8);
 }
 
+TEST(SolverModes, LaggedFactorizationReachesTheSameAnswerWithFewerFactorizations) {
+  BarScenario fresh, lagged;
+  ASSERT_TRUE(fresh.init(true, true).ok());
+  ASSERT_TRUE(lagged.init(true, true).ok());
+  SolveSettings exact, cheap;
+  exact.max_iterations = cheap.max_iterations = 100;
+  cheap.refactor_interval = 8;
+  int fresh_factorizations = 0, lagged_factorizations = 0, cg = 0;
+  // Ten frames of a growing twist: both must converge to the same poses.
+  for (int frame = 1; frame <= 10; ++frame) {
+    const auto targets = fresh.top_of(content::twist(fresh.bar.rest, Vec3::Zero(), Vec3::UnitZ(), 0.08 * frame, 0.0, 4.0));
+    SolveInput input;
+    input.handle_targets = targets;
+    const SolveResult a = fresh.solver->solve(input, exact);
+    const SolveResult b = lagged.solver->solve(input, cheap);
+    ASSERT_TRUE(a.converged && b.converged) << "frame " << frame;
+    fresh_factorizations += a.timings.factorizations;
+    lagged_factorizations += b.timings.factorizations;
+    cg += b.timings.cg_iterations;
+    EXPECT_LT(testing::pose_distance(fresh.solver->positions(), lagged.solver->positions()).max,
+              1e-4 * fresh.model.bbox_diagonal()) << "frame " << frame;
+  }
+  EXPECT_GT(cg, 0);
+  EXPECT_LT(2 * lagged_factorizations, fresh_factorizations);
+}
+
 TEST(SolverModes, WarmStartNeedsNoWorkForTheSameTargets) {
   BarScenario s;
   ASSERT_TRUE(s.init(false, false).ok());
@@ -218,6 +244,9 @@ TEST(SolverBadInput, RejectsNonFiniteTargetsAndKeepsItsState) {
   EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kInvalidArgument);
   bad = {};
   bad.substeps = 0;
+  EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kInvalidArgument);
+  bad = {};
+  bad.refactor_interval = 0;
   EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kInvalidArgument);
 }
 

@@ -120,7 +120,7 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border) {
   border_work_.setZero(border);
 }
 
-bool BlockCholesky::factorize(std::span<const Block3> blocks, const Eigen::MatrixXd& border_cols,
+bool BlockCholesky::factorize(std::span<const Block3> blocks, const BorderMatrix& border_cols,
                               const Eigen::MatrixXd& border_diag, const Eigen::VectorXd& diag_shift) {
   for (Block3& b : l_) b.setZero();
   for (std::size_t p = 0; p < blocks.size(); ++p) {

@@ -22,6 +22,8 @@
 namespace shellik::detail {
 
 using Block3 = Eigen::Matrix3d;
+// The α border B (3n x border): row-major, so a vertex's three rows are contiguous.
+using BorderMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // Symmetric block matrix given by its upper triangle in block-CSC form:
 // column j holds the blocks (i, j), i <= j, rows ascending, diagonal last.
@@ -41,7 +43,7 @@ class BlockCholesky {
   // (border x border, column-major); `diag_shift` (3n + border entries, original
   // order) is added to the diagonal (Levenberg–Marquardt damping). Returns false
   // if the matrix is not positive definite (the caller raises its damping).
-  bool factorize(std::span<const Block3> blocks, const Eigen::MatrixXd& border_cols,
+  bool factorize(std::span<const Block3> blocks, const BorderMatrix& border_cols,
                  const Eigen::MatrixXd& border_diag, const Eigen::VectorXd& diag_shift);
 
   // Solves in place: rhs has 3n + border entries (x part first).
@@ -65,7 +67,7 @@ class BlockCholesky {
   // Work space.
   std::vector<Block3, Eigen::aligned_allocator<Block3>> work_;
   // Border: Z = L^-1 B (3n x border, row-major: 3 rows per block node) and chol(S).
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> z_;
+  BorderMatrix z_;
   Eigen::MatrixXd schur_;
   Eigen::LLT<Eigen::MatrixXd> schur_llt_;
   Eigen::VectorXd x_perm_;

@@ -140,9 +140,14 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
       f[a] = free_index_[static_cast<std::size_t>(verts[a])];
       if (f[a] < 0) continue;
       gradient_block(f[a]) += r * g[a];
-      if (border_ > 0)
-        border_cols_.middleRows(3 * f[a], 3).noalias() +=
-            g[a] * Eigen::Map<const Eigen::RowVectorXd>(coeff, border_);
+      // B rows of this vertex += g_a coeffᵀ (three contiguous rows of `border_` values).
+      if (border_ == 0) continue;
+      double* rows = border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f[a]) * border_;
+      for (int c = 0; c < 3; ++c) {
+        const double gc = g[a][c];
+        double* row = rows + c * border_;
+        for (std::int32_t i = 0; i < border_; ++i) row[i] += gc * coeff[i];
+      }
     }
     int pair = 0;
     for (int a = 0; a < count; ++a)
@@ -228,6 +233,27 @@ void NormalEquations::damping_shift(double damping, Eigen::VectorXd* shift) cons
     (*shift)[3 * free_count_ + i] = damping * std::max(border_diag_(i, i), floor);
 }
 
+void NormalEquations::multiply(const Eigen::VectorXd& shift, const Eigen::VectorXd& in,
+                               Eigen::VectorXd* out) const {
+  out->noalias() = shift.cwiseProduct(in);
+  for (std::int32_t j = 0; j < free_count_; ++j) {
+    const auto xj = in.segment<3>(3 * j);
+    for (std::int32_t p = pattern_.col_start[static_cast<std::size_t>(j)];
+         p < pattern_.col_start[static_cast<std::size_t>(j) + 1]; ++p) {
+      const std::int32_t i = pattern_.row[static_cast<std::size_t>(p)];
+      const Block3& a = blocks_[static_cast<std::size_t>(p)];
+      out->segment<3>(3 * i).noalias() += a * xj;
+      if (i != j) out->segment<3>(3 * j).noalias() += a.transpose() * in.segment<3>(3 * i);
+    }
+  }
+  if (border_ > 0) {
+    const Eigen::Index nx = 3 * free_count_;
+    out->head(nx).noalias() += border_cols_ * in.tail(border_);
+    out->tail(border_).noalias() += border_cols_.transpose() * in.head(nx);
+    out->tail(border_).noalias() += border_diag_ * in.tail(border_);
+  }
+}
+
 void NormalEquations::apply_step(const Eigen::VectorXd& step, double h, std::span<const Vec3> x,
                                  std::span<const double> alpha, std::vector<Vec3>* x_out,
                                  std::vector<double>* alpha_out) const {
@@ -241,6 +267,10 @@ void NormalEquations::apply_step(const Eigen::VectorXd& step, double h, std::spa
 
 double NormalEquations::max_position_step(const Eigen::VectorXd& step) const {
   return free_count_ > 0 ? step.head(3 * free_count_).cwiseAbs().maxCoeff() : 0.0;
+}
+
+double NormalEquations::max_alpha_step(const Eigen::VectorXd& step) const {
+  return border_ > 0 ? step.tail(border_).cwiseAbs().maxCoeff() : 0.0;
 }
 
 void NormalEquations::build_scalar_pattern(Eigen::SparseMatrix<double>* matrix,

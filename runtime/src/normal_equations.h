@@ -46,18 +46,21 @@ class NormalEquations {
 
   // Levenberg–Marquardt shift: ν · max(diag(JᵀJ), floor) per unknown.
   void damping_shift(double damping, Eigen::VectorXd* shift) const;
+  // out = (JᵀJ + diag(shift)) in, with the matrix as last assembled.
+  void multiply(const Eigen::VectorXd& shift, const Eigen::VectorXd& in, Eigen::VectorXd* out) const;
   // (x_out, α_out) = (x, α) + h · step on the unknowns.
   void apply_step(const Eigen::VectorXd& step, double h, std::span<const Vec3> x,
                   std::span<const double> alpha, std::vector<Vec3>* x_out,
                   std::vector<double>* alpha_out) const;
   double max_position_step(const Eigen::VectorXd& step) const;
+  double max_alpha_step(const Eigen::VectorXd& step) const;
 
   std::int32_t unknown_count() const { return 3 * free_count_ + border_; }
   std::int32_t border_size() const { return border_; }
   bool solves_alpha() const { return border_ > 0; }
   const BlockPattern& pattern() const { return pattern_; }
   std::span<const Block3> blocks() const { return blocks_; }
-  const Eigen::MatrixXd& border_cols() const { return border_cols_; }
+  const BorderMatrix& border_cols() const { return border_cols_; }
   const Eigen::MatrixXd& border_diag() const { return border_diag_; }
   const Eigen::VectorXd& gradient() const { return gradient_; }  // Jᵀr
 
@@ -79,7 +82,8 @@ class NormalEquations {
   std::vector<std::int32_t> stretch_slot_; // 3 per edge: (p1,p1) (p1,p2) (p2,p2)
   std::vector<std::int32_t> bend_slot_;    // 10 per bend term: pairs a <= b of p0..p3
   std::vector<Block3, Eigen::aligned_allocator<Block3>> blocks_;
-  Eigen::MatrixXd border_cols_, border_diag_;
+  BorderMatrix border_cols_;
+  Eigen::MatrixXd border_diag_;
   Eigen::MatrixXd alpha_gram_stretch_, alpha_gram_bend_;  // Σ w ΔΔᵀ
   Eigen::VectorXd gradient_;
   std::vector<double> coeff_;

@@ -34,10 +34,13 @@ Status check_settings(const SolveSettings& s) {
                            "and >= 0 (got %g)", v);
   if (s.stretch_stiffness + s.bend_stiffness <= 0.0)
     return Status::error(ErrorCode::kInvalidArgument, "solve settings: λ and μ are both zero");
-  if (s.max_iterations < 0 || s.substeps < 1)
+  if (s.max_iterations < 0 || s.substeps < 1 || s.refactor_interval < 1 || s.max_cg_iterations < 0 ||
+      !std::isfinite(s.cg_tolerance) || s.cg_tolerance <= 0.0)
     return Status::error(ErrorCode::kInvalidArgument,
-                         "solve settings: max_iterations %d must be >= 0 and substeps %d >= 1",
-                         s.max_iterations, s.substeps);
+                         "solve settings: max_iterations %d must be >= 0, substeps %d and "
+                         "refactor_interval %d >= 1, max_cg_iterations %d >= 0, cg_tolerance %g > 0",
+                         s.max_iterations, s.substeps, s.refactor_interval, s.max_cg_iterations,
+                         s.cg_tolerance);
   return Status::ok_status();
 }
 
@@ -58,9 +61,15 @@ struct Solver::Impl {
   std::vector<double> alpha, alpha_trial, alpha_prev;
   std::vector<Vec3> handle_start;
   Eigen::VectorXd step, shift;
+  // Lagged factorisation: iterations since the factor was made (-1: none yet)
+  // and the conjugate-gradient work vectors.
+  std::int32_t factor_age = -1;
+  Eigen::VectorXd cg_r, cg_z, cg_p, cg_ap;
 
   bool factorize(double damping, SolveTimings* timings);
   void solve_step(SolveTimings* timings);
+  bool lagged_step(double damping, const SolveSettings& settings, SolveTimings* timings);
+  bool compute_step(double damping, const SolveSettings& settings, SolveTimings* timings);
   SolveResult run(const SolveInput& input, const SolveSettings& settings);
 };
 
@@ -125,6 +134,10 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   impl->handle_start.resize(impl->hard.size());
   impl->step.setZero(eq.unknown_count());
   impl->shift.setZero(eq.unknown_count());
+  impl->cg_r.setZero(eq.unknown_count());
+  impl->cg_z.setZero(eq.unknown_count());
+  impl->cg_p.setZero(eq.unknown_count());
+  impl->cg_ap.setZero(eq.unknown_count());
   out->reset(new Solver(std::move(impl)));
   return Status::ok_status();
 }
@@ -154,7 +167,7 @@ std::size_t Solver::memory_bytes() const {
   const Impl& m = *impl_;
   std::size_t bytes = sizeof(Impl) + m.equations.memory_bytes() + m.block_cholesky.memory_bytes();
   bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.handle_start.size());
-  bytes += sizeof(double) * (m.alpha.size() * 3 + static_cast<std::size_t>(m.step.size() + m.shift.size()));
+  bytes += sizeof(double) * (m.alpha.size() * 3 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
   bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size() + m.scalar_diag_pos.size());
   if (m.linear_solver == LinearSolver::kSimplicialLDLT) {
     bytes += static_cast<std::size_t>(m.scalar_matrix.nonZeros()) * (sizeof(double) + sizeof(int)) +
@@ -181,7 +194,54 @@ bool Solver::Impl::factorize(double damping, SolveTimings* timings) {
     ok = ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0.0).all();
   }
   timings->factorization_ms += ms_since(start);
+  ++timings->factorizations;
+  factor_age = ok ? 0 : -1;
   return ok;
+}
+
+bool Solver::Impl::lagged_step(double damping, const SolveSettings& settings, SolveTimings* timings) {
+  // Preconditioned CG on the current damped system, preconditioned by the
+  // factor of an earlier one; starts from the preconditioned right-hand side.
+  const auto start = Clock::now();
+  equations.damping_shift(damping, &shift);
+  cg_r = -equations.gradient();
+  const double target = settings.cg_tolerance * cg_r.norm();
+  step.setZero();
+  bool converged = cg_r.norm() <= target;
+  cg_z = cg_r;
+  block_cholesky.solve(cg_z);
+  cg_p = cg_z;
+  double rz = cg_r.dot(cg_z);
+  for (std::int32_t it = 0; it < settings.max_cg_iterations && !converged; ++it) {
+    equations.multiply(shift, cg_p, &cg_ap);
+    const double curvature = cg_p.dot(cg_ap);
+    if (!(curvature > 0.0)) break;
+    const double a = rz / curvature;
+    step += a * cg_p;
+    cg_r -= a * cg_ap;
+    ++timings->cg_iterations;
+    if (cg_r.norm() <= target) { converged = true; break; }
+    cg_z = cg_r;
+    block_cholesky.solve(cg_z);
+    const double rz_next = cg_r.dot(cg_z);
+    cg_p = cg_z + (rz_next / rz) * cg_p;
+    rz = rz_next;
+  }
+  timings->back_substitution_ms += ms_since(start);
+  return converged && step.allFinite();
+}
+
+bool Solver::Impl::compute_step(double damping, const SolveSettings& settings, SolveTimings* timings) {
+  const bool may_lag = linear_solver == LinearSolver::kBlockCholesky && settings.refactor_interval > 1 &&
+                       factor_age >= 0 && factor_age < settings.refactor_interval;
+  if (may_lag && lagged_step(damping, settings, timings)) {
+    ++factor_age;
+    return true;
+  }
+  if (!factorize(damping, timings)) return false;
+  solve_step(timings);
+  ++factor_age;
+  return step.allFinite();
 }
 
 void Solver::Impl::solve_step(SolveTimings* timings) {
@@ -283,12 +343,16 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
 
       // Gauss–Newton step with Levenberg–Marquardt damping; on failure (no
       // factorisation, or no decrease along the step) raise the damping.
-      bool accepted = false;
+      bool accepted = false, negligible = false;
       double step_max = 0.0;
       for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
-        if (!factorize(damping, &result.timings)) { damping *= 10.0; continue; }
-        solve_step(&result.timings);
-        if (!step.allFinite()) { damping *= 10.0; continue; }
+        if (!compute_step(damping, settings, &result.timings)) { damping *= 10.0; continue; }
+        // A full step below the tolerance: (x, α) is stationary, nothing to do.
+        if (equations.max_position_step(step) < step_limit &&
+            equations.max_alpha_step(step) < settings.step_tolerance) {
+          negligible = true;
+          break;
+        }
         const auto ls_start = Clock::now();
         const double slope = equations.gradient().dot(step);  // half the directional derivative
         double h = 1.0;
@@ -309,7 +373,8 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
         damping = h == 1.0 ? std::max(damping / 3.0, settings.min_damping) : damping * 2.0;
       }
       ++result.iterations;
-      if (!accepted) { converged = true; break; }  // stationary to working precision
+      if (negligible) { converged = true; break; }
+      if (!accepted) { result.stalled = true; break; }  // no descent even when heavily damped
       const detail::EnergyBreakdown old_energy = energy;
       std::swap(x, x_trial);
       std::swap(alpha, alpha_trial);
@@ -323,8 +388,9 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
         break;
       }
     }
-    if (settings.max_iterations == 0 || (iter == settings.max_iterations && !converged))
-      energy = equations.evaluate(x, alpha, params);
+    // After an accepted step `energy` is already that of (x, α); only a solve
+    // that made no iteration in this substep must evaluate it.
+    if (iter == 0 && !converged) energy = equations.evaluate(x, alpha, params);
     if (first) { result.initial_energy = energy.total(); first = false; }
     result.converged = converged;
   }

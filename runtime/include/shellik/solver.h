@@ -58,6 +58,15 @@ struct SolveSettings {
   double step_tolerance = 1e-8;         // stop when max |Δx| < tol · bbox diagonal
   double initial_damping = 1e-3;        // Levenberg–Marquardt ν (relative to diag(JᵀJ))
   double min_damping = 1e-10;           // ν never goes below this (gauge, rigid modes)
+  // Lagged factorisation (kBlockCholesky only): the factor is refreshed every
+  // `refactor_interval` Gauss–Newton iterations (counted across solves, so
+  // frames share it) and in between serves as the preconditioner of a conjugate
+  // gradient solve of the current system. 1 = a fresh factor every iteration
+  // (exact Gauss–Newton steps). A lagged step that needs more than
+  // `max_cg_iterations` to reach `cg_tolerance` refreshes the factor instead.
+  std::int32_t refactor_interval = 1;
+  std::int32_t max_cg_iterations = 8;
+  double cg_tolerance = 1e-3;           // relative residual of the lagged solve
 };
 
 struct SolveInput {
@@ -74,11 +83,16 @@ struct SolveInput {
 
 struct SolveTimings {
   double assembly_ms = 0, factorization_ms = 0, back_substitution_ms = 0, line_search_ms = 0;
+  std::int32_t factorizations = 0;   // numeric factorisations made
+  std::int32_t cg_iterations = 0;    // conjugate-gradient iterations of lagged steps
 };
 
 struct SolveResult {
   Status status;
-  bool converged = false;
+  bool converged = false;      // a stopping test was met (energy decrease or step size)
+  // No step lowered the energy even under heavy damping: the solve is stuck
+  // (a poor local minimum or a crushed triangle); converged is false then.
+  bool stalled = false;
   std::int32_t iterations = 0;
   double initial_energy = 0;   // at the start of the solve (after the handles moved)
   double energy = 0;           // total, = stretch + bend + soft + regulariser
