@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include "shellik/features.h"
 
@@ -19,6 +20,22 @@ Status check_finite(std::span<const Vec3> points, const char* what, std::int32_t
                                          "%s %d: vertex %zu has a non-finite coordinate", what,
                                          example, v);
   return Status::ok_status();
+}
+
+// Appends `pose` moved by the rotation and translation that best align it
+// with `target` in least squares (Kabsch; reflections excluded).
+void register_rigidly(std::span<const Vec3> pose, std::span<const Vec3> target, std::vector<Vec3>* out) {
+  Vec3 cp = Vec3::Zero(), ct = Vec3::Zero();
+  for (std::size_t v = 0; v < pose.size(); ++v) { cp += pose[v]; ct += target[v]; }
+  cp /= static_cast<double>(pose.size());
+  ct /= static_cast<double>(pose.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t v = 0; v < pose.size(); ++v) cov += (target[v] - ct) * (pose[v] - cp).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) d(2, 2) = -1.0;
+  const Eigen::Matrix3d r = svd.matrixU() * d * svd.matrixV().transpose();
+  for (const Vec3& p : pose) out->push_back(r * (p - cp) + ct);
 }
 
 }  // namespace
@@ -78,6 +95,8 @@ Status ShellModel::build(const ShellModelDesc& desc, ShellModel* out) {
   const auto k = static_cast<std::int32_t>(desc.examples.size());
   model.example_count_ = k;
   model.rest_.assign(rest.begin(), rest.end());
+  model.example_positions_.reserve(rest.size() * static_cast<std::size_t>(k));
+  for (const auto& example : desc.examples) register_rigidly(example, rest, &model.example_positions_);
   Eigen::AlignedBox3d box;
   for (const Vec3& p : rest) box.extend(p);
   model.bbox_diagonal_ = box.diagonal().norm();

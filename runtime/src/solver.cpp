@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include <Eigen/QR>
 #include <Eigen/SparseCholesky>
 
 #include "block_cholesky.h"
@@ -156,6 +157,47 @@ Status Solver::reset(std::span<const Vec3> positions, std::span<const double> al
     return Status::error(ErrorCode::kNonFiniteInput, "reset: non-finite position or weight");
   std::copy(positions.begin(), positions.end(), impl_->x.begin());
   std::copy(alpha.begin(), alpha.end(), impl_->alpha.begin());
+  return Status::ok_status();
+}
+
+Status Solver::reset_to_blend(std::span<const Vec3> handle_targets, double ridge) {
+  Impl& m = *impl_;
+  const ShellModel& model = *m.model;
+  const std::int32_t k = model.example_count();
+  if (handle_targets.size() != m.hard.size())
+    return Status::error(ErrorCode::kInvalidArgument, "reset_to_blend: %zu targets for %zu hard handles",
+                         handle_targets.size(), m.hard.size());
+  if (!all_finite(handle_targets) || !std::isfinite(ridge) || ridge < 0.0)
+    return Status::error(ErrorCode::kNonFiniteInput, "reset_to_blend: non-finite target or ridge");
+  if (k == 0 || m.hard.empty())
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "reset_to_blend needs example poses and hard handles");
+  const auto rest = model.rest_positions();
+  const auto h = static_cast<Eigen::Index>(m.hard.size());
+  // Unknowns: α (k) and a translation (3), since the handles live in the
+  // game's frame and the registered examples in the rest pose's.
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3 * h + k, k + 3);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(3 * h + k);
+  for (Eigen::Index j = 0; j < h; ++j) {
+    const auto v = static_cast<std::size_t>(m.hard[static_cast<std::size_t>(j)]);
+    for (std::int32_t i = 0; i < k; ++i)
+      a.block<3, 1>(3 * j, i) = model.example_positions(i)[v] - rest[v];
+    a.block<3, 3>(3 * j, k) = Eigen::Matrix3d::Identity();
+    b.segment<3>(3 * j) = handle_targets[static_cast<std::size_t>(j)] - rest[v];
+  }
+  // Ridge relative to the handle displacement scale of the examples.
+  const double scale = a.leftCols(k).norm() / std::sqrt(static_cast<double>(k));
+  a.bottomLeftCorner(k, k) = ridge * std::max(scale, 1e-12) * Eigen::MatrixXd::Identity(k, k);
+  const Eigen::VectorXd solution = a.colPivHouseholderQr().solve(b);
+  if (!solution.allFinite())
+    return Status::error(ErrorCode::kNumericalFailure, "reset_to_blend: the least-squares fit failed");
+  const Vec3 shift = solution.tail<3>();
+  for (std::size_t v = 0; v < m.x.size(); ++v) {
+    Vec3 p = rest[v] + shift;
+    for (std::int32_t i = 0; i < k; ++i) p += solution[i] * (model.example_positions(i)[v] - rest[v]);
+    m.x[v] = p;
+  }
+  for (std::int32_t i = 0; i < k; ++i) m.alpha[static_cast<std::size_t>(i)] = solution[i];
   return Status::ok_status();
 }
 

@@ -42,6 +42,13 @@ class ShellModel {
   std::int32_t example_count() const { return example_count_; }
   std::int32_t edge_count() const { return static_cast<std::int32_t>(topology_.edges().size()); }
   std::span<const Vec3> rest_positions() const { return rest_; }
+  // Example i's vertex positions, rigidly registered to the rest pose (the
+  // best rotation and translation, Kabsch): artists' files place poses
+  // anywhere, and the linear-blend predictor of Solver::reset_to_blend needs
+  // them in one frame. The features do not depend on the registration.
+  std::span<const Vec3> example_positions(std::int32_t i) const {
+    return {example_positions_.data() + static_cast<std::size_t>(i) * rest_.size(), rest_.size()};
+  }
 
   // Per edge: rest length L_e, stretch weight w_s,e = k_e / L_e² (k_e: local
   // stiffness factor), and the example deltas L_e^(i) − L_e, stored example-major
@@ -74,6 +81,7 @@ class ShellModel {
   std::int32_t dropped_bend_count_ = 0;
   double bbox_diagonal_ = 0.0;
   std::vector<Vec3> rest_;
+  std::vector<Vec3> example_positions_;  // example-major, registered to rest
   std::vector<double> rest_length_, stretch_weight_, length_delta_;
   std::vector<std::int32_t> bend_edge_;
   std::vector<double> rest_angle_, bend_weight_, angle_delta_;

@@ -48,7 +48,7 @@ struct SolveSettings {
   // ρ of the regulariser ρ‖α − α_prev‖² (example-driven mode): larger values
   // keep α from jumping between frames at the cost of a slower response.
   double alpha_regularization = 1e-4;
-  std::int32_t max_iterations = 50;     // Gauss–Newton iterations per solve (all substeps)
+  std::int32_t max_iterations = 50;     // Gauss–Newton iterations per substep
   // Continuation: the handle targets (and, with α given, the example weights)
   // move from their current values to the requested ones in this many equal
   // substeps, each solved in turn. Large jumps (a first frame, a cut) need it:
@@ -115,6 +115,15 @@ class Solver {
   // Back to rest with α = 0 (teleports, cuts), or to a given pose and α.
   void reset();
   Status reset(std::span<const Vec3> positions, std::span<const double> alpha);
+  // Cold start for example-driven posing: picks α by fitting a linear blend of
+  // the (registered) example poses to the handle targets in least squares,
+  // with a ridge (relative to the examples' handle motion) so that examples the
+  // handles cannot tell apart stay small (0.1 beat 1e-3 and 0.3 on the lion's
+  // leave-one-out test), plus a free translation, and sets the
+  // positions to that blend, x = rest + Σ α_i (X_i − rest). The next solve()
+  // then only has to correct the blend's distortions instead of discovering α
+  // from rest, where Gauss–Newton keeps α near 0 (DESIGN.md §4). Allocates.
+  Status reset_to_blend(std::span<const Vec3> handle_targets, double ridge = 0.1);
 
   std::span<const Vec3> positions() const;
   std::span<const double> alpha() const;
