@@ -36,9 +36,9 @@ const Vec3 kLean(0.6, 0.0, -0.1);
 constexpr double kCircleRadius = 0.2;
 constexpr int kFramesPerCircle = 64;
 
-void coarse_iteration(benchmark::State& state, CoarseSize size, LinearSolver linear) {
+void coarse_iteration(benchmark::State& state, CoarseSize size, LinearSolverKind kind) {
   const Scenario& scenario = coarse_scenario(size);
-  std::unique_ptr<Solver> solver = make_solver(state, scenario, linear);
+  std::unique_ptr<Solver> solver = make_solver(state, scenario, kind.solver);
   if (!solver) return;
 
   const std::vector<Vec3>& base = scenario.targets;  // the handles' rest positions
@@ -61,6 +61,7 @@ void coarse_iteration(benchmark::State& state, CoarseSize size, LinearSolver lin
 
   SolveSettings settings;
   settings.max_iterations = 1;
+  settings.refactor_interval = kind.refactor_interval;
   SolveTimings sum;
   SolveResult result;
   double gn_iterations = 0;
@@ -83,6 +84,8 @@ void coarse_iteration(benchmark::State& state, CoarseSize size, LinearSolver lin
   if (state.error_occurred()) return;
 
   state.counters["vertices"] = scenario.model.vertex_count();
+  state.counters["factorizations"] = benchmark::Counter(sum.factorizations, benchmark::Counter::kAvgIterations);
+  state.counters["cg_iterations"] = benchmark::Counter(sum.cg_iterations, benchmark::Counter::kAvgIterations);
   state.counters["gn_iterations"] = benchmark::Counter(gn_iterations, benchmark::Counter::kAvgIterations);
   state.counters["warmup_energy"] = warm.energy;  // at the working point, before the frames
   state.counters["energy"] = result.energy;         // after the last frame
@@ -102,11 +105,11 @@ const bool registered = [] {
   for (const CoarseSize& size : coarse_sizes()) {
     for (const LinearSolverKind& kind : kLinearSolverKinds) {
       const std::string suffix = std::to_string(size.nominal) + "/" + kind.name;
-      benchmark::RegisterBenchmark(("CoarseIteration/" + suffix).c_str(), coarse_iteration, size,
-                                   kind.solver)
+      benchmark::RegisterBenchmark(("CoarseIteration/" + suffix).c_str(), coarse_iteration, size, kind)
           ->Unit(benchmark::kMillisecond);
-      benchmark::RegisterBenchmark(("Memory/" + suffix).c_str(), coarse_memory, size, kind.solver)
-          ->Iterations(1);
+      if (kind.refactor_interval == 1)
+        benchmark::RegisterBenchmark(("Memory/" + suffix).c_str(), coarse_memory, size, kind.solver)
+            ->Iterations(1);
     }
   }
   return true;

@@ -48,11 +48,12 @@ SolveSettings full_res_settings() {
   return settings;
 }
 
-void full_res_solve(benchmark::State& state, ScenarioGetter get, LinearSolver linear) {
+void full_res_solve(benchmark::State& state, ScenarioGetter get, LinearSolverKind kind) {
   const Scenario& scenario = get();
-  std::unique_ptr<Solver> solver = make_solver(state, scenario, linear);
+  std::unique_ptr<Solver> solver = make_solver(state, scenario, kind.solver);
   if (!solver) return;
-  const SolveSettings settings = full_res_settings();
+  SolveSettings settings = full_res_settings();
+  settings.refactor_interval = kind.refactor_interval;
   SolveInput input;
   input.handle_targets = scenario.targets;
 
@@ -77,6 +78,9 @@ void full_res_solve(benchmark::State& state, ScenarioGetter get, LinearSolver li
   state.counters["vertices"] = scenario.model.vertex_count();
   state.counters["gn_iterations"] = benchmark::Counter(gn_iterations, avg);
   state.counters["converged"] = result.converged ? 1.0 : 0.0;
+  state.counters["stalled"] = result.stalled ? 1.0 : 0.0;
+  state.counters["factorizations"] = benchmark::Counter(sum.factorizations, avg);
+  state.counters["cg_iterations"] = benchmark::Counter(sum.cg_iterations, avg);
   state.counters["initial_energy"] = result.initial_energy;
   state.counters["energy"] = result.energy;
   state.counters["max_handle_error"] = result.max_handle_error;
@@ -101,12 +105,13 @@ const bool registered = [] {
     for (const LinearSolverKind& kind : kLinearSolverKinds) {
       const std::string suffix = std::string(c.name) + "/" + kind.name;
       auto* b = benchmark::RegisterBenchmark(("FullRes/" + suffix).c_str(), full_res_solve,
-                                             c.scenario, kind.solver);
+                                             c.scenario, kind);
       b->Unit(benchmark::kMillisecond);
       if (c.iterations > 0) b->Iterations(c.iterations);
-      benchmark::RegisterBenchmark(("Memory/" + suffix).c_str(), full_res_memory, c.scenario,
-                                   kind.solver)
-          ->Iterations(1);
+      if (kind.refactor_interval == 1)  // a lagged solver holds the same memory
+        benchmark::RegisterBenchmark(("Memory/" + suffix).c_str(), full_res_memory, c.scenario,
+                                     kind.solver)
+            ->Iterations(1);
     }
   }
   return true;

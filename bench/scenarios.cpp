@@ -180,6 +180,8 @@ void accumulate(SolveTimings* sum, const SolveTimings& t) {
   sum->factorization_ms += t.factorization_ms;
   sum->back_substitution_ms += t.back_substitution_ms;
   sum->line_search_ms += t.line_search_ms;
+  sum->factorizations += t.factorizations;
+  sum->cg_iterations += t.cg_iterations;
 }
 
 void set_phase_counters(benchmark::State& state, const SolveTimings& sum) {

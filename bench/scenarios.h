@@ -58,14 +58,18 @@ struct CoarseSize {
 const std::vector<CoarseSize>& coarse_sizes();
 const Scenario& coarse_scenario(const CoarseSize& size);
 
-// Both linear solver paths, with the names used in benchmark names.
+// The linear solver paths, with the names used in benchmark names: a fresh
+// block factorisation every iteration, the block factor lagged over 8
+// iterations (conjugate gradients in between), and the simplicial reference.
 struct LinearSolverKind {
   LinearSolver solver;
   const char* name;
+  std::int32_t refactor_interval;  // SolveSettings::refactor_interval
 };
 inline constexpr LinearSolverKind kLinearSolverKinds[] = {
-    {LinearSolver::kBlockCholesky, "block"},
-    {LinearSolver::kSimplicialLDLT, "simplicial"},
+    {LinearSolver::kBlockCholesky, "block", 1},
+    {LinearSolver::kBlockCholesky, "lagged", 8},
+    {LinearSolver::kSimplicialLDLT, "simplicial", 1},
 };
 
 // Creates a solver for the scenario, or calls state.SkipWithError and returns null.
