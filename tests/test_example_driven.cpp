@@ -91,6 +91,48 @@ TEST_P(Reproduction, AlphaEqualsUnitVectorReproducesEachExampleFromAPerturbedSta
   }
 }
 
+// Halfway between two examples, from their linear blend: the nonlinear solve
+// must lower the energy well below the blend's and bring more edges to their
+// interpolated lengths (the linear blend shortens rotating parts).
+TEST_P(Reproduction, HalfwayBetweenTwoExamplesImprovesOnTheLinearBlend) {
+  PoseSet poses;
+  if (!load(GetParam(), &poses)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(poses, &model).ok());
+  std::unique_ptr<Solver> solver;
+  ASSERT_TRUE(Solver::create(model, {}, &solver).ok());
+  auto within_one_percent = [&](std::span<const Vec3> x, std::span<const double> alpha) {
+    int good = 0;
+    for (std::int32_t e = 0; e < model.edge_count(); ++e) {
+      const EdgeStencil& s = model.topology().edges()[static_cast<std::size_t>(e)];
+      double ideal = model.rest_length()[static_cast<std::size_t>(e)];
+      for (std::size_t i = 0; i < alpha.size(); ++i) ideal += alpha[i] * model.length_delta(e)[i];
+      const double l = (x[static_cast<std::size_t>(s.p2)] - x[static_cast<std::size_t>(s.p1)]).norm();
+      if (std::abs(l - ideal) <= 0.01 * ideal) ++good;
+    }
+    return static_cast<double>(good) / model.edge_count();
+  };
+  for (std::size_t i = 0; i + 1 < poses.examples.size(); i += 2) {
+    std::vector<double> alpha(poses.examples.size(), 0.0);
+    alpha[i] = alpha[i + 1] = 0.5;
+    ASSERT_TRUE(solver->reset_to_blend(alpha).ok());
+    const std::vector<Vec3> blend(solver->positions().begin(), solver->positions().end());
+    SolveInput input;
+    input.alpha = alpha;
+    SolveSettings settings;
+    settings.max_iterations = 100;
+    const SolveResult r = solver->solve(input, settings);
+    ASSERT_TRUE(r.status.ok()) << r.status.message();
+    const double before = within_one_percent(blend, alpha), after = within_one_percent(solver->positions(), alpha);
+    std::cout << GetParam() << " " << poses.names[i] << " + " << poses.names[i + 1] << ": energy " << r.initial_energy
+              << " -> " << r.energy << " in " << r.iterations << " iterations" << (r.stalled ? " (stalled)" : "")
+              << "; edges within 1% of their interpolated length: blend " << 100 * before << "%, shell "
+              << 100 * after << "%\n";
+    EXPECT_LT(r.energy, 0.5 * r.initial_energy);
+    EXPECT_GT(after, before);
+  }
+}
+
 // KNOWN FAILURE, disabled (see the issue note): solved from rest with
 // continuation in α, the lion and cat do not reach their examples. Their poses
 // are far from isometric (1% of the edges halve or double in length, some by
@@ -156,7 +198,7 @@ std::vector<Vec3> linear_blend_fit(const PoseSet& poses, std::span<const std::in
 // four feet to pose j's (registered) feet, and compare the mesh with pose j.
 // The baseline is the classic linear MeshIK answer: the examples blended with
 // α fitted to the feet in least squares. The shell solve starts from the
-// solver's own ridge-regularised blend (Solver::reset_to_blend) and must beat
+// solver's own ridge-regularised blend (Solver::reset_to_fitted_blend) and must beat
 // the baseline on at least 7 of the 9 poses; it must also never be worse than
 // its own starting blend by more than 0.1% of the diagonal. What it does NOT
 // show (see the issue note): from that start the nonlinear correction moves
@@ -192,7 +234,7 @@ TEST(ExampleDriven, LionFeetToAHeldOutPoseBeatTheLinearBlend) {
     std::vector<Vec3> targets;
     for (std::int32_t v : handles) targets.push_back(truth[static_cast<std::size_t>(v)]);
     // Cold start: the linear blend fitted to the feet, then the shell solve.
-    ASSERT_TRUE(solver->reset_to_blend(targets).ok());
+    ASSERT_TRUE(solver->reset_to_fitted_blend(targets).ok());
     const std::vector<Vec3> blend(solver->positions().begin(), solver->positions().end());
     SolveInput input;
     input.handle_targets = targets;

@@ -160,18 +160,36 @@ Status Solver::reset(std::span<const Vec3> positions, std::span<const double> al
   return Status::ok_status();
 }
 
-Status Solver::reset_to_blend(std::span<const Vec3> handle_targets, double ridge) {
+Status Solver::reset_to_blend(std::span<const double> alpha) {
+  Impl& m = *impl_;
+  const ShellModel& model = *m.model;
+  if (alpha.size() != m.alpha.size())
+    return Status::error(ErrorCode::kInvalidArgument, "reset_to_blend: %zu weights for %zu examples",
+                         alpha.size(), m.alpha.size());
+  if (!all_finite(alpha)) return Status::error(ErrorCode::kNonFiniteInput, "reset_to_blend: non-finite weight");
+  const auto rest = model.rest_positions();
+  for (std::size_t v = 0; v < m.x.size(); ++v) {
+    Vec3 p = rest[v];
+    for (std::size_t i = 0; i < alpha.size(); ++i)
+      p += alpha[i] * (model.example_positions(static_cast<std::int32_t>(i))[v] - rest[v]);
+    m.x[v] = p;
+  }
+  std::copy(alpha.begin(), alpha.end(), m.alpha.begin());
+  return Status::ok_status();
+}
+
+Status Solver::reset_to_fitted_blend(std::span<const Vec3> handle_targets, double ridge) {
   Impl& m = *impl_;
   const ShellModel& model = *m.model;
   const std::int32_t k = model.example_count();
   if (handle_targets.size() != m.hard.size())
-    return Status::error(ErrorCode::kInvalidArgument, "reset_to_blend: %zu targets for %zu hard handles",
+    return Status::error(ErrorCode::kInvalidArgument, "reset_to_fitted_blend: %zu targets for %zu hard handles",
                          handle_targets.size(), m.hard.size());
   if (!all_finite(handle_targets) || !std::isfinite(ridge) || ridge < 0.0)
-    return Status::error(ErrorCode::kNonFiniteInput, "reset_to_blend: non-finite target or ridge");
+    return Status::error(ErrorCode::kNonFiniteInput, "reset_to_fitted_blend: non-finite target or ridge");
   if (k == 0 || m.hard.empty())
     return Status::error(ErrorCode::kInvalidArgument,
-                         "reset_to_blend needs example poses and hard handles");
+                         "reset_to_fitted_blend needs example poses and hard handles");
   const auto rest = model.rest_positions();
   const auto h = static_cast<Eigen::Index>(m.hard.size());
   // Unknowns: α (k) and a translation (3), since the handles live in the
@@ -190,7 +208,7 @@ Status Solver::reset_to_blend(std::span<const Vec3> handle_targets, double ridge
   a.bottomLeftCorner(k, k) = ridge * std::max(scale, 1e-12) * Eigen::MatrixXd::Identity(k, k);
   const Eigen::VectorXd solution = a.colPivHouseholderQr().solve(b);
   if (!solution.allFinite())
-    return Status::error(ErrorCode::kNumericalFailure, "reset_to_blend: the least-squares fit failed");
+    return Status::error(ErrorCode::kNumericalFailure, "reset_to_fitted_blend: the least-squares fit failed");
   const Vec3 shift = solution.tail<3>();
   for (std::size_t v = 0; v < m.x.size(); ++v) {
     Vec3 p = rest[v] + shift;

@@ -44,7 +44,7 @@ class ShellModel {
   std::span<const Vec3> rest_positions() const { return rest_; }
   // Example i's vertex positions, rigidly registered to the rest pose (the
   // best rotation and translation, Kabsch): artists' files place poses
-  // anywhere, and the linear-blend predictor of Solver::reset_to_blend needs
+  // anywhere, and the linear-blend predictor of Solver::reset_to_blend and reset_to_fitted_blend need
   // them in one frame. The features do not depend on the registration.
   std::span<const Vec3> example_positions(std::int32_t i) const {
     return {example_positions_.data() + static_cast<std::size_t>(i) * rest_.size(), rest_.size()};

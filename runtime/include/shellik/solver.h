@@ -126,7 +126,11 @@ class Solver {
   // positions to that blend, x = rest + Σ α_i (X_i − rest). The next solve()
   // then only has to correct the blend's distortions instead of discovering α
   // from rest, where Gauss–Newton keeps α near 0 (DESIGN.md §4). Allocates.
-  Status reset_to_blend(std::span<const Vec3> handle_targets, double ridge = 0.1);
+  Status reset_to_fitted_blend(std::span<const Vec3> handle_targets, double ridge = 0.1);
+  // Positions to the linear blend of the registered examples with the given
+  // weights, x = rest + Σ α_i (X_i − rest), and α to them: the start for an
+  // interpolation solve far from rest (the blend is exact at α = e_i).
+  Status reset_to_blend(std::span<const double> alpha);
 
   std::span<const Vec3> positions() const;
   std::span<const double> alpha() const;
