@@ -9,6 +9,7 @@
 #include <iostream>
 #include <numbers>
 #include <numeric>
+#include <random>
 
 #include <Eigen/Dense>
 
@@ -31,6 +32,52 @@ bool load(const char* file, PoseSet* poses) {
 }
 
 class Reproduction : public ::testing::TestWithParam<const char*> {};
+
+// The analytic Jacobian on real geometry: central differences for 60 random
+// vertex coordinates and every α column, at a pose between two examples.
+TEST_P(Reproduction, JacobianMatchesFiniteDifferencesOnRealMeshes) {
+  PoseSet poses;
+  if (!load(GetParam(), &poses)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(poses, &model).ok());
+  const std::int32_t n = model.vertex_count(), k = model.example_count();
+  std::vector<Vec3> x(poses.rest.size());
+  for (std::size_t v = 0; v < x.size(); ++v) x[v] = 0.5 * (poses.rest[v] + poses.examples[0][v]);
+  std::vector<double> alpha(static_cast<std::size_t>(k), 0.1);
+  alpha[0] = 0.6;
+  Eigen::VectorXd r;
+  Eigen::SparseMatrix<double> jac;
+  shell_residuals(model, x, alpha, 1.0, 1.0, &r, &jac);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<std::int32_t> pick(0, 3 * n - 1);
+  std::vector<std::int32_t> columns;
+  for (int c = 0; c < 60; ++c) columns.push_back(pick(rng));
+  for (std::int32_t i = 0; i < k; ++i) columns.push_back(3 * n + i);
+  const double h = 1e-7;
+  for (std::int32_t c : columns) {
+    std::vector<Vec3> xp = x, xm = x;
+    std::vector<double> ap = alpha, am = alpha;
+    if (c < 3 * n) {
+      xp[static_cast<std::size_t>(c / 3)][c % 3] += h;
+      xm[static_cast<std::size_t>(c / 3)][c % 3] -= h;
+    } else {
+      ap[static_cast<std::size_t>(c - 3 * n)] += h;
+      am[static_cast<std::size_t>(c - 3 * n)] -= h;
+    }
+    Eigen::VectorXd rp, rm;
+    shell_residuals(model, xp, ap, 1.0, 1.0, &rp, nullptr);
+    shell_residuals(model, xm, am, 1.0, 1.0, &rm, nullptr);
+    const Eigen::VectorXd fd = (rp - rm) / (2 * h);
+    const Eigen::VectorXd analytic = jac.col(c);
+    for (Eigen::Index row = 0; row < fd.size(); ++row) {
+      // Skip rows sitting on the ±π cut of a wrapped residual, where the
+      // difference quotient straddles the jump.
+      if (std::abs(rp[row] - rm[row]) > 1.0) continue;
+      ASSERT_NEAR(fd[row], analytic[row], 1e-4 * (1.0 + std::abs(analytic[row])))
+          << "row " << row << " column " << c;
+    }
+  }
+}
 
 // Each example with its own weights is a zero-energy fixed point of the solve:
 // the feature tables reproduce the real poses exactly.
