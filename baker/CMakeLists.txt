@@ -5,6 +5,7 @@ add_library(shellik_baker
   src/file_io.cpp
   src/import_gltf.cpp
   src/import_obj.cpp
+  src/decimate.cpp
 )
 add_library(shellik::baker ALIAS shellik_baker)
 target_include_directories(shellik_baker PUBLIC include PRIVATE src)
