@@ -36,8 +36,7 @@ const Vec3 kLean(0.6, 0.0, -0.1);
 constexpr double kCircleRadius = 0.2;
 constexpr int kFramesPerCircle = 64;
 
-void coarse_iteration(benchmark::State& state, CoarseSize size, LinearSolverKind kind) {
-  const Scenario& scenario = coarse_scenario(size);
+void coarse_iteration(benchmark::State& state, const Scenario& scenario, LinearSolverKind kind) {
   std::unique_ptr<Solver> solver = make_solver(state, scenario, kind.solver);
   if (!solver) return;
 
@@ -46,8 +45,11 @@ void coarse_iteration(benchmark::State& state, CoarseSize size, LinearSolverKind
   SolveInput input;
   input.handle_targets = targets;
 
-  // Untimed: bring the bar to its working point.
-  for (std::size_t i = 0; i < base.size(); ++i) targets[i] = base[i] + kLean;
+  auto weight = [&](std::size_t i) {
+    return scenario.motion_scale * (scenario.handle_motion.empty() ? 1.0 : scenario.handle_motion[i]);
+  };
+  // Untimed: bring the mesh to its working point.
+  for (std::size_t i = 0; i < base.size(); ++i) targets[i] = base[i] + weight(i) * kLean;
   SolveSettings warmup;
   warmup.substeps = 10;
   warmup.max_iterations = 50;
@@ -70,7 +72,7 @@ void coarse_iteration(benchmark::State& state, CoarseSize size, LinearSolverKind
     ++frame;
     const double phi = 2.0 * std::numbers::pi * frame / kFramesPerCircle;
     const Vec3 offset = kLean + kCircleRadius * Vec3(std::cos(phi) - 1.0, std::sin(phi), 0.0);
-    for (std::size_t i = 0; i < base.size(); ++i) targets[i] = base[i] + offset;
+    for (std::size_t i = 0; i < base.size(); ++i) targets[i] = base[i] + weight(i) * offset;
     result = solver->solve(input, settings);
     if (!result.status.ok()) {
       static std::string message;
@@ -105,13 +107,21 @@ const bool registered = [] {
   for (const CoarseSize& size : coarse_sizes()) {
     for (const LinearSolverKind& kind : kLinearSolverKinds) {
       const std::string suffix = std::to_string(size.nominal) + "/" + kind.name;
-      benchmark::RegisterBenchmark(("CoarseIteration/" + suffix).c_str(), coarse_iteration, size, kind)
+      benchmark::RegisterBenchmark(("CoarseIteration/" + suffix).c_str(),
+                                   [size, kind](benchmark::State& st) { coarse_iteration(st, coarse_scenario(size), kind); })
           ->Unit(benchmark::kMillisecond);
       if (kind.refactor_interval == 1)
         benchmark::RegisterBenchmark(("Memory/" + suffix).c_str(), coarse_memory, size, kind.solver)
             ->Iterations(1);
     }
   }
+  for (std::int32_t vertices : {150, 250, 500})
+    for (const LinearSolverKind& kind : kLinearSolverKinds)
+      benchmark::RegisterBenchmark(("CoarseIteration/lion" + std::to_string(vertices) + "/" + kind.name).c_str(),
+                                   [vertices, kind](benchmark::State& st) {
+                                     coarse_iteration(st, coarse_lion_scenario(vertices), kind);
+                                   })
+          ->Unit(benchmark::kMillisecond);
   return true;
 }();
 

@@ -13,6 +13,7 @@
 #include "shellik/content/shapes.h"
 
 #if SHELLIK_BENCH_HAVE_BAKER
+#include "shellik/baker/decimate.h"
 #include "shellik/baker/import.h"
 #endif
 
@@ -115,7 +116,52 @@ std::unique_ptr<Scenario> build_coarse(const CoarseSize& size) {
   return s;
 }
 
+std::unique_ptr<Scenario> build_coarse_lion(std::int32_t vertices) {
+  auto s = std::make_unique<Scenario>();
+  s->name = "lion" + std::to_string(vertices);
+  const std::string path = std::string(SHELLIK_SHARED_DATA_DIR) + "/poses/sumner_lion_poses.glb";
+#if SHELLIK_BENCH_HAVE_BAKER
+  if (!std::filesystem::exists(path)) return failed(std::move(s), path + " not found");
+  PoseSet fine;
+  if (Status st = baker::import_pose_set_gltf(path, &fine); !st.ok())
+    return failed(std::move(s), s->name + ": " + st.message());
+  const auto feet = content::lowest_vertex_per_quadrant(fine.rest, Vec3::UnitY(), Vec3::UnitZ());
+  baker::DecimateOptions options;
+  options.target_vertices = vertices;
+  options.locked = feet;
+  baker::DecimatedMesh coarse;
+  if (Status st = baker::decimate(fine, options, &coarse); !st.ok())
+    return failed(std::move(s), s->name + ": " + st.message());
+  s->poses = coarse.poses;
+  if (Status st = ShellModel::build(s->poses, &s->model); !st.ok())
+    return failed(std::move(s), s->name + ": " + st.message());
+  double z_min = 1e300, z_max = -1e300;
+  for (const Vec3& p : s->poses.rest) {
+    z_min = std::min(z_min, p.z());
+    z_max = std::max(z_max, p.z());
+  }
+  s->motion_scale = (z_max - z_min) / 4.0;
+  for (std::size_t i = 0; i < feet.size(); ++i) {
+    const std::int32_t c = coarse.coarse_of_fine[static_cast<std::size_t>(feet[i])];
+    s->hard_handles.push_back(c);
+    s->targets.push_back(s->poses.rest[static_cast<std::size_t>(c)]);
+    s->handle_motion.push_back(i < 2 ? 1.0 : 0.0);  // FL, FR move; BL, BR stay
+  }
+  s->solve_alpha = true;
+  return s;
+#else
+  return failed(std::move(s), path + " not loaded: shellik::baker (glTF import) not built");
+#endif
+}
+
 }  // namespace
+
+const Scenario& coarse_lion_scenario(std::int32_t vertices) {
+  static std::map<std::int32_t, std::unique_ptr<Scenario>> cache;
+  auto& slot = cache[vertices];
+  if (!slot) slot = build_coarse_lion(vertices);
+  return *slot;
+}
 
 SolverConfig Scenario::config(LinearSolver linear) const {
   SolverConfig c;

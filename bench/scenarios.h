@@ -28,6 +28,10 @@ struct Scenario {
   std::vector<std::int32_t> frozen;
   bool solve_alpha = false;
   std::vector<Vec3> targets;  // one per hard handle (full-resolution scenarios)
+  // Coarse per-frame motion: its size relative to the bar's, and which handles
+  // follow it (empty: all of them).
+  double motion_scale = 1.0;
+  std::vector<double> handle_motion;
   std::string error;          // non-empty: the scenario could not be built (data missing, ...)
 
   bool ok() const { return error.empty(); }
@@ -57,6 +61,12 @@ struct CoarseSize {
 };
 const std::vector<CoarseSize>& coarse_sizes();
 const Scenario& coarse_scenario(const CoarseSize& size);
+
+// The baker's decimated lion (baker::decimate of sumner_lion_poses.glb to
+// `vertices`, the four feet locked), 9 examples, example-driven, the four feet
+// as hard handles; per frame the front feet move (motion_scale = the body
+// length / the bar's length 4), the back feet stay.
+const Scenario& coarse_lion_scenario(std::int32_t vertices);
 
 // The linear solver paths, with the names used in benchmark names: a fresh
 // block factorisation every iteration, the block factor lagged over 8
