@@ -5,7 +5,8 @@ include(GoogleTest)
 set(SHELLIK_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the shared test meshes and pose sets (see ../shared/data/MANIFEST.md)")
 
-add_library(shellik_test_support STATIC support/test_meshes.cpp support/alignment.cpp)
+add_library(shellik_test_support STATIC support/test_meshes.cpp support/alignment.cpp
+            support/shell_checks.cpp)
 target_include_directories(shellik_test_support PUBLIC support)
 target_link_libraries(shellik_test_support PUBLIC shellik::runtime shellik::content GTest::gtest
                       PRIVATE shellik_warnings)

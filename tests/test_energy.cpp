@@ -12,6 +12,7 @@
 #include "shellik/content/shapes.h"
 #include "shellik/energy.h"
 #include "shellik/shell_model.h"
+#include "shell_checks.h"
 #include "test_meshes.h"
 
 namespace shellik {
@@ -67,35 +68,7 @@ TEST(Energy, InvariantUnderRigidMotions) {
 // Checks every entry of ∂r/∂(x, α) against central differences.
 void check_jacobian(const ShellModel& model, const std::vector<Vec3>& x,
                     const std::vector<double>& alpha, double lambda, double mu) {
-  Eigen::VectorXd r;
-  Eigen::SparseMatrix<double> jac;
-  shell_residuals(model, x, alpha, lambda, mu, &r, &jac);
-  const Eigen::MatrixXd dense = jac;
-  const std::int32_t n = model.vertex_count();
-  const double h = 1e-6;
-  double worst = 0.0;
-  for (std::int32_t c = 0; c < 3 * n + model.example_count(); ++c) {
-    std::vector<Vec3> xp = x, xm = x;
-    std::vector<double> ap = alpha, am = alpha;
-    if (c < 3 * n) {
-      xp[static_cast<std::size_t>(c / 3)][c % 3] += h;
-      xm[static_cast<std::size_t>(c / 3)][c % 3] -= h;
-    } else {
-      ap[static_cast<std::size_t>(c - 3 * n)] += h;
-      am[static_cast<std::size_t>(c - 3 * n)] -= h;
-    }
-    Eigen::VectorXd rp, rm;
-    shell_residuals(model, xp, ap, lambda, mu, &rp, nullptr);
-    shell_residuals(model, xm, am, lambda, mu, &rm, nullptr);
-    const Eigen::VectorXd fd = (rp - rm) / (2 * h);
-    for (Eigen::Index row = 0; row < fd.size(); ++row) {
-      const double err = std::abs(fd[row] - dense(row, c)) / (1.0 + std::abs(fd[row]));
-      worst = std::max(worst, err);
-      ASSERT_LT(err, 1e-5) << "row " << row << " column " << c << " fd " << fd[row]
-                           << " analytic " << dense(row, c);
-    }
-  }
-  EXPECT_LT(worst, 1e-5);
+  testing::expect_jacobian_matches_finite_differences(model, x, alpha, lambda, mu, {}, 1e-6, 1e-5);
 }
 
 TEST(Energy, JacobianMatchesFiniteDifferencesOnARandomPose) {

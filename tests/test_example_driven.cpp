@@ -18,6 +18,7 @@
 #include "shellik/content/selection.h"
 #include "shellik/energy.h"
 #include "shellik/solver.h"
+#include "shell_checks.h"
 #include "test_meshes.h"
 
 namespace shellik {
@@ -45,38 +46,12 @@ TEST_P(Reproduction, JacobianMatchesFiniteDifferencesOnRealMeshes) {
   for (std::size_t v = 0; v < x.size(); ++v) x[v] = 0.5 * (poses.rest[v] + poses.examples[0][v]);
   std::vector<double> alpha(static_cast<std::size_t>(k), 0.1);
   alpha[0] = 0.6;
-  Eigen::VectorXd r;
-  Eigen::SparseMatrix<double> jac;
-  shell_residuals(model, x, alpha, 1.0, 1.0, &r, &jac);
   std::mt19937 rng(5);
   std::uniform_int_distribution<std::int32_t> pick(0, 3 * n - 1);
   std::vector<std::int32_t> columns;
   for (int c = 0; c < 60; ++c) columns.push_back(pick(rng));
   for (std::int32_t i = 0; i < k; ++i) columns.push_back(3 * n + i);
-  const double h = 1e-7;
-  for (std::int32_t c : columns) {
-    std::vector<Vec3> xp = x, xm = x;
-    std::vector<double> ap = alpha, am = alpha;
-    if (c < 3 * n) {
-      xp[static_cast<std::size_t>(c / 3)][c % 3] += h;
-      xm[static_cast<std::size_t>(c / 3)][c % 3] -= h;
-    } else {
-      ap[static_cast<std::size_t>(c - 3 * n)] += h;
-      am[static_cast<std::size_t>(c - 3 * n)] -= h;
-    }
-    Eigen::VectorXd rp, rm;
-    shell_residuals(model, xp, ap, 1.0, 1.0, &rp, nullptr);
-    shell_residuals(model, xm, am, 1.0, 1.0, &rm, nullptr);
-    const Eigen::VectorXd fd = (rp - rm) / (2 * h);
-    const Eigen::VectorXd analytic = jac.col(c);
-    for (Eigen::Index row = 0; row < fd.size(); ++row) {
-      // Skip rows sitting on the ±π cut of a wrapped residual, where the
-      // difference quotient straddles the jump.
-      if (std::abs(rp[row] - rm[row]) > 1.0) continue;
-      ASSERT_NEAR(fd[row], analytic[row], 1e-4 * (1.0 + std::abs(analytic[row])))
-          << "row " << row << " column " << c;
-    }
-  }
+  testing::expect_jacobian_matches_finite_differences(model, x, alpha, 1.0, 1.0, columns, 1e-7, 1e-4);
 }
 
 // Each example with its own weights is a zero-energy fixed point of the solve:
@@ -148,17 +123,6 @@ TEST_P(Reproduction, HalfwayBetweenTwoExamplesImprovesOnTheLinearBlend) {
   ASSERT_TRUE(ShellModel::build(poses, &model).ok());
   std::unique_ptr<Solver> solver;
   ASSERT_TRUE(Solver::create(model, {}, &solver).ok());
-  auto within_one_percent = [&](std::span<const Vec3> x, std::span<const double> alpha) {
-    int good = 0;
-    for (std::int32_t e = 0; e < model.edge_count(); ++e) {
-      const EdgeStencil& s = model.topology().edges()[static_cast<std::size_t>(e)];
-      double ideal = model.rest_length()[static_cast<std::size_t>(e)];
-      for (std::size_t i = 0; i < alpha.size(); ++i) ideal += alpha[i] * model.length_delta(e)[i];
-      const double l = (x[static_cast<std::size_t>(s.p2)] - x[static_cast<std::size_t>(s.p1)]).norm();
-      if (std::abs(l - ideal) <= 0.01 * ideal) ++good;
-    }
-    return static_cast<double>(good) / model.edge_count();
-  };
   for (std::size_t i = 0; i + 1 < poses.examples.size(); i += 2) {
     std::vector<double> alpha(poses.examples.size(), 0.0);
     alpha[i] = alpha[i + 1] = 0.5;
@@ -170,7 +134,8 @@ TEST_P(Reproduction, HalfwayBetweenTwoExamplesImprovesOnTheLinearBlend) {
     settings.max_iterations = 100;
     const SolveResult r = solver->solve(input, settings);
     ASSERT_TRUE(r.status.ok()) << r.status.message();
-    const double before = within_one_percent(blend, alpha), after = within_one_percent(solver->positions(), alpha);
+    const double before = testing::fraction_of_edges_at_interpolated_length(model, blend, alpha);
+    const double after = testing::fraction_of_edges_at_interpolated_length(model, solver->positions(), alpha);
     std::cout << GetParam() << " " << poses.names[i] << " + " << poses.names[i + 1] << ": energy " << r.initial_energy
               << " -> " << r.energy << " in " << r.iterations << " iterations" << (r.stalled ? " (stalled)" : "")
               << "; edges within 1% of their interpolated length: blend " << 100 * before << "%, shell "
