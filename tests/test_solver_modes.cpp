@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 
 #include "alignment.h"
@@ -215,6 +216,80 @@ TEST(SolverModes, SolveDoesNotAllocate) {
   }
   ASSERT_TRUE(r.status.ok());
   EXPECT_EQ(allocations, 0);
+}
+
+TEST(SolverModes, PaintedStiffnessMakesARegionDeformLess) {
+  // Local stiffness control: the lower half of the bar painted 20x stiffer
+  // takes much less of a sideways pull than the upper half.
+  const content::BarParams params;
+  const PoseSet bar = content::make_bar(params);
+  const double half_ring = 0.5 * params.length / (params.rings - 1);
+  const auto bottom = content::vertices_with_axis_coord_below(bar.rest, Vec3::UnitZ(), half_ring);
+  const auto top = content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), params.length - half_ring);
+  auto mean_strain = [&](const ShellModel& model, std::span<const Vec3> x, bool lower) {
+    double sum = 0;
+    int count = 0;
+    for (std::int32_t e = 0; e < model.edge_count(); ++e) {
+      const EdgeStencil& st = model.topology().edges()[static_cast<std::size_t>(e)];
+      const double z = 0.5 * (bar.rest[static_cast<std::size_t>(st.p1)].z() + bar.rest[static_cast<std::size_t>(st.p2)].z());
+      if ((z < 0.5 * params.length) != lower) continue;
+      const double l = (x[static_cast<std::size_t>(st.p2)] - x[static_cast<std::size_t>(st.p1)]).norm();
+      sum += std::abs(l / model.rest_length()[static_cast<std::size_t>(e)] - 1.0);
+      ++count;
+    }
+    return sum / count;
+  };
+  std::vector<double> ratio;
+  for (bool painted : {false, true}) {
+    std::vector<double> stiffness(bar.rest.size(), 1.0);
+    if (painted)
+      for (std::size_t v = 0; v < bar.rest.size(); ++v)
+        if (bar.rest[v].z() < 0.5 * params.length) stiffness[v] = 20.0;
+    ShellModelDesc desc;
+    desc.rest = bar.rest;
+    desc.triangles = bar.triangles;
+    desc.vertex_stiffness = stiffness;
+    ShellModel model;
+    ASSERT_TRUE(ShellModel::build(desc, &model).ok());
+    SolverConfig config;
+    config.frozen = bottom;
+    config.hard_handles = top;
+    std::unique_ptr<Solver> solver;
+    ASSERT_TRUE(Solver::create(model, config, &solver).ok());
+    std::vector<Vec3> targets;
+    for (std::int32_t v : top) targets.push_back(bar.rest[static_cast<std::size_t>(v)] + Vec3(1.0, 0.0, 0.0));
+    SolveInput input;
+    input.handle_targets = targets;
+    SolveSettings settings;
+    settings.substeps = 4;
+    ASSERT_TRUE(solver->solve(input, settings).converged);
+    ratio.push_back(mean_strain(model, solver->positions(), true) / mean_strain(model, solver->positions(), false));
+  }
+  std::cout << "lower/upper mean strain: uniform " << ratio[0] << ", lower half 20x stiffer " << ratio[1] << "\n";
+  EXPECT_LT(ratio[1], 0.5 * ratio[0]);
+}
+
+TEST(SolverModes, AlphaRegularizerHoldsTheWeightsBack) {
+  // The same handle move with a larger ρ leaves α closer to its previous value.
+  std::vector<double> moved;
+  for (double rho : {1e-6, 1.0}) {
+    BarScenario s;
+    ASSERT_TRUE(s.init(true, true).ok());
+    std::size_t bend = 0;
+    while (s.bar.names[bend] != "bend_90") ++bend;
+    const auto targets = s.top_of(s.bar.examples[bend]);
+    SolveInput input;
+    input.handle_targets = targets;
+    SolveSettings settings;
+    settings.substeps = 10;
+    settings.alpha_regularization = rho;
+    ASSERT_TRUE(s.solver->solve(input, settings).status.ok());
+    double norm = 0;
+    for (double a : s.solver->alpha()) norm += a * a;
+    moved.push_back(std::sqrt(norm));
+  }
+  std::cout << "|α| after the move: ρ = 1e-6 " << moved[0] << ", ρ = 1 " << moved[1] << "\n";
+  EXPECT_LT(moved[1], 0.9 * moved[0]);
 }
 
 TEST(SolverBadInput, RejectsNonFiniteTargetsAndKeepsItsState) {
