@@ -216,6 +216,17 @@ TEST(SolverModes, SolveDoesNotAllocate) {
   }
   ASSERT_TRUE(r.status.ok());
   EXPECT_EQ(allocations, 0);
+  // The lagged path (CG on an older factor) allocates nothing either.
+  settings.refactor_interval = 8;
+  for (Vec3& t : targets) t += Vec3(0.05, 0.0, 0.0);
+  {
+    testing::AllocationCounter counter;
+    r = s.solver->solve(input, settings);
+    allocations = counter.count();
+  }
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_GT(r.timings.cg_iterations, 0);
+  EXPECT_EQ(allocations, 0);
 }
 
 TEST(SolverModes, PaintedStiffnessMakesARegionDeformLess) {
