@@ -4,6 +4,7 @@ add_library(shellik_runtime
   src/topology.cpp
   src/features.cpp
   src/shell_model.cpp
+  src/rigid_fit.cpp
   src/energy.cpp
   src/block_cholesky.cpp
   src/normal_equations.cpp

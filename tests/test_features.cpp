@@ -6,6 +6,7 @@
 #include <random>
 
 #include "shellik/features.h"
+#include "shellik/rigid_fit.h"
 #include "shellik/shell_model.h"
 #include "test_meshes.h"
 
@@ -116,6 +117,24 @@ TEST(Features, WrapAngle) {
   EXPECT_NEAR(wrap_angle(3 * std::numbers::pi / 2), -std::numbers::pi / 2, 1e-14);
   EXPECT_NEAR(wrap_angle(-7.0), -7.0 + 2 * std::numbers::pi, 1e-14);
   EXPECT_NEAR(wrap_angle(20.0), 20.0 - 6 * std::numbers::pi, 1e-13);
+}
+
+}  // namespace
+}  // namespace shellik
+
+namespace shellik {
+namespace {
+
+TEST(RigidFit, RecoversARotationAndTranslationAndRefusesReflections) {
+  const PoseSet sphere = testing::icosphere(1);
+  std::vector<Vec3> from = testing::jitter(sphere.rest, 0.2, 4);
+  const auto to = testing::rigid_transform(from, Vec3(0.3, -1.0, 2.0), 2.5, Vec3(4.0, -2.0, 1.0));
+  const Eigen::Isometry3d t = best_rigid_motion(from, to);
+  for (std::size_t i = 0; i < from.size(); ++i) EXPECT_LT((t * from[i] - to[i]).norm(), 1e-12);
+  // A mirror image cannot be reached by a rotation: the fit stays a rotation.
+  std::vector<Vec3> mirrored = from;
+  for (Vec3& p : mirrored) p.x() = -p.x();
+  EXPECT_NEAR(best_rigid_motion(from, mirrored).linear().determinant(), 1.0, 1e-12);
 }
 
 }  // namespace

@@ -4,9 +4,9 @@
 #include <numbers>
 
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include "shellik/features.h"
+#include "shellik/rigid_fit.h"
 
 namespace shellik {
 namespace {
@@ -22,20 +22,10 @@ Status check_finite(std::span<const Vec3> points, const char* what, std::int32_t
   return Status::ok_status();
 }
 
-// Appends `pose` moved by the rotation and translation that best align it
-// with `target` in least squares (Kabsch; reflections excluded).
+// Appends `pose` moved by the rigid motion that best aligns it with `target`.
 void register_rigidly(std::span<const Vec3> pose, std::span<const Vec3> target, std::vector<Vec3>* out) {
-  Vec3 cp = Vec3::Zero(), ct = Vec3::Zero();
-  for (std::size_t v = 0; v < pose.size(); ++v) { cp += pose[v]; ct += target[v]; }
-  cp /= static_cast<double>(pose.size());
-  ct /= static_cast<double>(pose.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (std::size_t v = 0; v < pose.size(); ++v) cov += (target[v] - ct) * (pose[v] - cp).transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) d(2, 2) = -1.0;
-  const Eigen::Matrix3d r = svd.matrixU() * d * svd.matrixV().transpose();
-  for (const Vec3& p : pose) out->push_back(r * (p - cp) + ct);
+  const Eigen::Isometry3d t = best_rigid_motion(pose, target);
+  for (const Vec3& p : pose) out->push_back(t * p);
 }
 
 }  // namespace

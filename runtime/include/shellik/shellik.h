@@ -3,6 +3,7 @@
 
 #include "shellik/features.h"
 #include "shellik/pose_set.h"
+#include "shellik/rigid_fit.h"
 #include "shellik/shell_model.h"
 #include "shellik/solver.h"
 #include "shellik/status.h"
