@@ -6,6 +6,7 @@ add_library(shellik_baker
   src/import_gltf.cpp
   src/import_obj.cpp
   src/decimate.cpp
+  src/asset_writer.cpp
 )
 add_library(shellik::baker ALIAS shellik_baker)
 target_include_directories(shellik_baker PUBLIC include PRIVATE src)

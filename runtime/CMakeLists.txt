@@ -5,6 +5,7 @@ add_library(shellik_runtime
   src/features.cpp
   src/shell_model.cpp
   src/rigid_fit.cpp
+  src/asset_container.cpp
   src/energy.cpp
   src/block_cholesky.cpp
   src/normal_equations.cpp

@@ -19,6 +19,8 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::kEmptyMesh: return "empty mesh";
     case ErrorCode::kNonManifoldVertex: return "non-manifold vertex";
     case ErrorCode::kNumericalFailure: return "numerical failure";
+    case ErrorCode::kCorruptAsset: return "corrupt asset";
+    case ErrorCode::kUnsupportedVersion: return "unsupported asset version";
   }
   return "unknown error";
 }

@@ -22,6 +22,8 @@ enum class ErrorCode : std::uint32_t {
   kEmptyMesh = 9,
   kNonManifoldVertex = 10,      // a vertex whose triangles form more than one fan
   kNumericalFailure = 11,       // the linear solve broke down (should never happen)
+  kCorruptAsset = 12,           // an asset blob fails validation (size, offsets, checksum, ...)
+  kUnsupportedVersion = 13,     // an asset of a format version this runtime does not read
 };
 
 const char* to_string(ErrorCode code);
