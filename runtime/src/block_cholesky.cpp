@@ -114,8 +114,11 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border) {
     }
 
   z_.setZero(3 * n, border);
-  schur_.setZero(border, border);
-  schur_llt_ = Eigen::LLT<Eigen::MatrixXd>(border);
+  // Size the Schur factor now (solve() must not allocate); factorising an
+  // identity also initialises its status, which Eigen's LLT(size) leaves unset.
+  schur_.setIdentity(border, border);
+  schur_llt_.compute(schur_);
+  schur_.setZero();
   x_perm_.setZero(3 * n);
   border_work_.setZero(border);
 }
