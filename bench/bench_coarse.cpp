@@ -74,12 +74,7 @@ void coarse_iteration(benchmark::State& state, const Scenario& scenario, LinearS
     const Vec3 offset = kLean + kCircleRadius * Vec3(std::cos(phi) - 1.0, std::sin(phi), 0.0);
     for (std::size_t i = 0; i < base.size(); ++i) targets[i] = base[i] + weight(i) * offset;
     result = solver->solve(input, settings);
-    if (!result.status.ok()) {
-      static std::string message;
-      message = scenario.name + ": solve failed: " + result.status.message();
-      state.SkipWithError(message.c_str());
-      break;
-    }
+    if (skip_if_failed(state, scenario, result)) break;
     accumulate(&sum, result.timings);
     gn_iterations += result.iterations;
   }

@@ -63,12 +63,7 @@ void full_res_solve(benchmark::State& state, ScenarioGetter get, LinearSolverKin
   for (auto _ : state) {
     solver->reset();
     result = solver->solve(input, settings);
-    if (!result.status.ok()) {
-      static std::string message;
-      message = scenario.name + ": solve failed: " + result.status.message();
-      state.SkipWithError(message.c_str());
-      break;
-    }
+    if (skip_if_failed(state, scenario, result)) break;
     accumulate(&sum, result.timings);
     gn_iterations += result.iterations;
   }

@@ -221,6 +221,15 @@ std::unique_ptr<Solver> make_solver(benchmark::State& state, const Scenario& sce
   return solver;
 }
 
+bool skip_if_failed(benchmark::State& state, const Scenario& scenario, const SolveResult& result) {
+  if (result.status.ok()) return false;
+  // SkipWithError keeps the pointer: the message must outlive the call.
+  static std::string message;
+  message = scenario.name + ": solve failed: " + result.status.message();
+  state.SkipWithError(message.c_str());
+  return true;
+}
+
 void accumulate(SolveTimings* sum, const SolveTimings& t) {
   sum->assembly_ms += t.assembly_ms;
   sum->factorization_ms += t.factorization_ms;

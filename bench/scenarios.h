@@ -86,6 +86,10 @@ inline constexpr LinearSolverKind kLinearSolverKinds[] = {
 std::unique_ptr<Solver> make_solver(benchmark::State& state, const Scenario& scenario,
                                     LinearSolver linear);
 
+// If the solve failed, calls state.SkipWithError with the scenario's name and
+// the solver's message and returns true.
+bool skip_if_failed(benchmark::State& state, const Scenario& scenario, const SolveResult& result);
+
 // Adds one solve's phase times to running sums.
 void accumulate(SolveTimings* sum, const SolveTimings& t);
 

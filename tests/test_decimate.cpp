@@ -30,17 +30,17 @@ double smallest_relative_area(std::span<const Vec3> x, std::span<const Triangle>
 
 void expect_valid_coarse_shell(const baker::DecimatedMesh& coarse, const char* what) {
   MeshTopology topo;
-  const Status s = MeshTopology::build(static_cast<std::int32_t>(coarse.fine_vertex.size()), coarse.triangles, &topo);
+  const Status s = MeshTopology::build(static_cast<std::int32_t>(coarse.fine_vertex.size()), coarse.poses.triangles, &topo);
   ASSERT_TRUE(s.ok()) << what << ": " << s.message();
   EXPECT_EQ(topo.boundary_edge_count(), 0) << what;
   const auto v = static_cast<std::int64_t>(coarse.fine_vertex.size());
-  EXPECT_EQ(v - static_cast<std::int64_t>(topo.edges().size()) + static_cast<std::int64_t>(coarse.triangles.size()), 2) << what;
+  EXPECT_EQ(v - static_cast<std::int64_t>(topo.edges().size()) + static_cast<std::int64_t>(coarse.poses.triangles.size()), 2) << what;
   ShellModel model;
   const Status m = ShellModel::build(coarse.poses, &model);
   ASSERT_TRUE(m.ok()) << what << ": " << m.message();
-  EXPECT_GT(smallest_relative_area(coarse.poses.rest, coarse.triangles), 1e-4) << what;
+  EXPECT_GT(smallest_relative_area(coarse.poses.rest, coarse.poses.triangles), 1e-4) << what;
   for (std::size_t i = 0; i < coarse.poses.examples.size(); ++i)
-    EXPECT_GT(smallest_relative_area(coarse.poses.examples[i], coarse.triangles), 1e-4) << what << " example " << i;
+    EXPECT_GT(smallest_relative_area(coarse.poses.examples[i], coarse.poses.triangles), 1e-4) << what << " example " << i;
 }
 
 TEST(Decimate, LionToFiveHundredAndOneFiftyKeepsFeetAndValidity) {
@@ -75,7 +75,7 @@ TEST(Decimate, IsDeterministicAndKeepsFineVertexPositions) {
   ASSERT_TRUE(baker::decimate(bar, options, &a).ok());
   ASSERT_TRUE(baker::decimate(bar, options, &b).ok());
   EXPECT_EQ(a.fine_vertex, b.fine_vertex);
-  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_EQ(a.poses.triangles, b.poses.triangles);
   for (std::size_t c = 0; c < a.fine_vertex.size(); ++c)
     EXPECT_EQ(a.poses.rest[c], bar.rest[static_cast<std::size_t>(a.fine_vertex[c])]);
   expect_valid_coarse_shell(a, "bar");
@@ -103,7 +103,7 @@ TEST(Decimate, StopsAtABoundaryItMustKeep) {
   }
   EXPECT_GE(coarse.fine_vertex.size(), static_cast<std::size_t>(4 * (n - 1)));
   MeshTopology topo;
-  EXPECT_TRUE(MeshTopology::build(static_cast<std::int32_t>(coarse.fine_vertex.size()), coarse.triangles, &topo).ok());
+  EXPECT_TRUE(MeshTopology::build(static_cast<std::int32_t>(coarse.fine_vertex.size()), coarse.poses.triangles, &topo).ok());
 }
 
 TEST(Decimate, RejectsBadInput) {

@@ -32,6 +32,22 @@ bool load(const char* file, PoseSet* poses) {
   return s.ok();
 }
 
+// A real pose set, its model and a solver without handles (interpolation mode).
+struct RealPoses {
+  PoseSet poses;
+  ShellModel model;
+  std::unique_ptr<Solver> solver;
+};
+
+// False if the shared file is absent. A file that is there must load and
+// build; the caller asserts that the solver exists.
+bool load_real(const char* file, RealPoses* out) {
+  if (!load(file, &out->poses)) return false;
+  EXPECT_TRUE(ShellModel::build(out->poses, &out->model).ok());
+  EXPECT_TRUE(Solver::create(out->model, {}, &out->solver).ok());
+  return true;
+}
+
 class Reproduction : public ::testing::TestWithParam<const char*> {};
 
 // The analytic Jacobian on real geometry: central differences for 60 random
@@ -57,12 +73,10 @@ TEST_P(Reproduction, JacobianMatchesFiniteDifferencesOnRealMeshes) {
 // Each example with its own weights is a zero-energy fixed point of the solve:
 // the feature tables reproduce the real poses exactly.
 TEST_P(Reproduction, EachExampleIsAFixedPointOfItsOwnWeights) {
-  PoseSet poses;
-  if (!load(GetParam(), &poses)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
-  ShellModel model;
-  ASSERT_TRUE(ShellModel::build(poses, &model).ok());
-  std::unique_ptr<Solver> solver;
-  ASSERT_TRUE(Solver::create(model, {}, &solver).ok());
+  RealPoses data;
+  if (!load_real(GetParam(), &data)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  ASSERT_NE(data.solver, nullptr);
+  auto& [poses, model, solver] = data;
   for (std::size_t i = 0; i < poses.examples.size(); ++i) {
     std::vector<double> alpha(poses.examples.size(), 0.0);
     alpha[i] = 1.0;
@@ -81,12 +95,10 @@ TEST_P(Reproduction, EachExampleIsAFixedPointOfItsOwnWeights) {
 // warm start from a nearby frame would be), the solve at α = e_i must return
 // to that example up to a rigid motion: Gauss–Newton converges on real data.
 TEST_P(Reproduction, AlphaEqualsUnitVectorReproducesEachExampleFromAPerturbedStart) {
-  PoseSet poses;
-  if (!load(GetParam(), &poses)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
-  ShellModel model;
-  ASSERT_TRUE(ShellModel::build(poses, &model).ok());
-  std::unique_ptr<Solver> solver;
-  ASSERT_TRUE(Solver::create(model, {}, &solver).ok());
+  RealPoses data;
+  if (!load_real(GetParam(), &data)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  ASSERT_NE(data.solver, nullptr);
+  auto& [poses, model, solver] = data;
   const double diag = model.bbox_diagonal();
   for (std::size_t i = 0; i < poses.examples.size(); ++i) {
     std::vector<double> alpha(poses.examples.size(), 0.0);
@@ -117,12 +129,10 @@ TEST_P(Reproduction, AlphaEqualsUnitVectorReproducesEachExampleFromAPerturbedSta
 // must lower the energy well below the blend's and bring more edges to their
 // interpolated lengths (the linear blend shortens rotating parts).
 TEST_P(Reproduction, HalfwayBetweenTwoExamplesImprovesOnTheLinearBlend) {
-  PoseSet poses;
-  if (!load(GetParam(), &poses)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
-  ShellModel model;
-  ASSERT_TRUE(ShellModel::build(poses, &model).ok());
-  std::unique_ptr<Solver> solver;
-  ASSERT_TRUE(Solver::create(model, {}, &solver).ok());
+  RealPoses data;
+  if (!load_real(GetParam(), &data)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  ASSERT_NE(data.solver, nullptr);
+  auto& [poses, model, solver] = data;
   for (std::size_t i = 0; i + 1 < poses.examples.size(); i += 2) {
     std::vector<double> alpha(poses.examples.size(), 0.0);
     alpha[i] = alpha[i + 1] = 0.5;
@@ -152,12 +162,10 @@ TEST_P(Reproduction, HalfwayBetweenTwoExamplesImprovesOnTheLinearBlend) {
 // energies of 10² to 10³ instead of 0. The same lion mesh with generated twist
 // examples reaches E < 1e-20. Run with --gtest_also_run_disabled_tests.
 TEST_P(Reproduction, DISABLED_AlphaEqualsUnitVectorFromRestReproducesEachExample) {
-  PoseSet poses;
-  if (!load(GetParam(), &poses)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
-  ShellModel model;
-  ASSERT_TRUE(ShellModel::build(poses, &model).ok());
-  std::unique_ptr<Solver> solver;
-  ASSERT_TRUE(Solver::create(model, {}, &solver).ok());
+  RealPoses data;
+  if (!load_real(GetParam(), &data)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  ASSERT_NE(data.solver, nullptr);
+  auto& [poses, model, solver] = data;
   for (std::size_t i = 0; i < poses.examples.size(); ++i) {
     solver->reset();
     std::vector<double> alpha(poses.examples.size(), 0.0);

@@ -85,12 +85,12 @@ class Decimator {
         out->coarse_of_fine[at(v)] = static_cast<std::int32_t>(out->fine_vertex.size());
         out->fine_vertex.push_back(v);
       }
-    out->triangles.clear();
+    out->poses = PoseSet{};
     for (std::size_t f = 0; f < faces_.size(); ++f)
       if (face_alive_[f]) {
         const Triangle& t = faces_[f];
-        out->triangles.push_back({out->coarse_of_fine[at(t[0])], out->coarse_of_fine[at(t[1])],
-                                  out->coarse_of_fine[at(t[2])]});
+        out->poses.triangles.push_back({out->coarse_of_fine[at(t[0])], out->coarse_of_fine[at(t[1])],
+                                        out->coarse_of_fine[at(t[2])]});
       }
     out->pose_error = pose_error_;
     auto gather = [&](const std::vector<Vec3>& x) {
@@ -99,9 +99,7 @@ class Decimator {
       for (std::int32_t v : out->fine_vertex) coarse.push_back(x[at(v)]);
       return coarse;
     };
-    out->poses = PoseSet{};
     out->poses.rest = gather(fine_.rest);
-    out->poses.triangles = out->triangles;
     for (const auto& ex : fine_.examples) out->poses.examples.push_back(gather(ex));
     out->poses.names = fine_.names;
   }

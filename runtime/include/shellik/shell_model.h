@@ -27,11 +27,6 @@ struct ShellModelDesc {
   double bend_drop_margin = 0.3;
 };
 
-// One bending term: a hinge kept by the ±pi rule.
-struct BendTerm {
-  std::int32_t edge;  // index into MeshTopology::edges()
-};
-
 class ShellModel {
  public:
   static Status build(const ShellModelDesc& desc, ShellModel* out);

@@ -15,7 +15,7 @@ namespace shellik {
 using Vec3 = Eigen::Vector3d;
 using Triangle = std::array<std::int32_t, 3>;
 
-// A vertex never moves in an example-free axis: -1 marks "no vertex" in stencils.
+// -1 marks "no vertex": the missing fourth vertex of a boundary edge's stencil.
 inline constexpr std::int32_t kNoVertex = -1;
 
 }  // namespace shellik

@@ -28,11 +28,12 @@ struct DecimateOptions {
 struct DecimatedMesh {
   std::vector<std::int32_t> fine_vertex;  // per coarse vertex: its fine index (ascending)
   std::vector<std::int32_t> coarse_of_fine;  // per fine vertex: coarse index or -1
-  std::vector<Triangle> triangles;          // in coarse indices, orientation kept
   // Per pose (rest first, then the examples): the sum of the quadric errors of
   // the collapses, the bake report's "decimation error".
   std::vector<double> pose_error;
-  PoseSet poses;                            // the coarse rest and example poses
+  // The coarse rest and example poses; poses.triangles is the coarse
+  // connectivity in coarse indices, orientation kept.
+  PoseSet poses;
 };
 
 // Decimates `fine` (validated first with MeshTopology) towards
