@@ -10,6 +10,7 @@ add_library(shellik_runtime
   src/block_cholesky.cpp
   src/normal_equations.cpp
   src/solver.cpp
+  src/upsample.cpp
 )
 add_library(shellik::runtime ALIAS shellik_runtime)
 target_include_directories(shellik_runtime PUBLIC include PRIVATE src)

@@ -1,0 +1,155 @@
+#include "shellik/upsample.h"
+
+#include <cmath>
+
+#include "quaternion_math.h"
+
+namespace shellik {
+namespace {
+
+bool finite4(const Float4& f) {
+  return std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z) && std::isfinite(f.w);
+}
+
+}  // namespace
+
+Status UpsampleData::validate() const {
+  const std::size_t ns = shell_vertex_count, nr = render_vertex_count, nc = coarse_vertex_count;
+  if (ns == 0 || nr == 0 || nc == 0)
+    return Status::error(ErrorCode::kCorruptAsset, "upsample data: empty (shell %zu, render %zu, coarse %zu vertices)",
+                         ns, nr, nc);
+  if (shell_rest.size() != ns || influences.size() != ns || coarse_rest.size() != nc ||
+      render_to_shell.size() != nr || vertex_triangle_offsets.size() != ns + 1 ||
+      detail.size() != static_cast<std::size_t>(example_count) * ns || shell_triangles.size() % 3 != 0)
+    return Status::error(ErrorCode::kCorruptAsset,
+                         "upsample data: array sizes disagree with the counts (shell %zu, render %zu, "
+                         "coarse %zu, examples %u)",
+                         ns, nr, nc, example_count);
+  for (std::size_t v = 0; v < ns; ++v) {
+    if (!finite4(shell_rest[v]))
+      return Status::error(ErrorCode::kCorruptAsset, "upsample data: shell rest position %zu is not finite", v);
+    float sum = 0;
+    for (std::uint32_t k = 0; k < kMaxInfluences; ++k) {
+      const float w = influences[v].weight[k];
+      if (!std::isfinite(w) || w < 0.0f || influences[v].index[k] >= nc)
+        return Status::error(ErrorCode::kCorruptAsset,
+                             "upsample data: influence %u of shell vertex %zu is invalid (coarse index %u, "
+                             "weight %g)",
+                             k, v, influences[v].index[k], static_cast<double>(w));
+      sum += w;
+    }
+    if (std::fabs(sum - 1.0f) > 1e-3f)
+      return Status::error(ErrorCode::kCorruptAsset,
+                           "upsample data: weights of shell vertex %zu sum to %g, not 1", v, static_cast<double>(sum));
+  }
+  for (std::size_t j = 0; j < nc; ++j)
+    if (!finite4(coarse_rest[j]))
+      return Status::error(ErrorCode::kCorruptAsset, "upsample data: coarse rest position %zu is not finite", j);
+  for (std::size_t i = 0; i < detail.size(); ++i)
+    if (!finite4(detail[i]))
+      return Status::error(ErrorCode::kCorruptAsset, "upsample data: detail entry %zu is not finite", i);
+  for (std::size_t i = 0; i < shell_triangles.size(); ++i)
+    if (shell_triangles[i] >= ns)
+      return Status::error(ErrorCode::kCorruptAsset, "upsample data: shell triangle %zu names vertex %u of %zu",
+                           i / 3, shell_triangles[i], ns);
+  if (vertex_triangle_offsets[0] != 0 || vertex_triangle_offsets[ns] != vertex_triangles.size())
+    return Status::error(ErrorCode::kCorruptAsset, "upsample data: vertex-triangle table does not span its list");
+  for (std::size_t v = 0; v < ns; ++v)
+    if (vertex_triangle_offsets[v] > vertex_triangle_offsets[v + 1])
+      return Status::error(ErrorCode::kCorruptAsset, "upsample data: vertex-triangle offsets decrease at %zu", v);
+  const std::size_t triangle_count = shell_triangles.size() / 3;
+  for (std::size_t i = 0; i < vertex_triangles.size(); ++i)
+    if (vertex_triangles[i] >= triangle_count)
+      return Status::error(ErrorCode::kCorruptAsset, "upsample data: vertex-triangle entry %zu names triangle %u of %zu",
+                           i, vertex_triangles[i], triangle_count);
+  for (std::size_t r = 0; r < nr; ++r)
+    if (render_to_shell[r] >= ns)
+      return Status::error(ErrorCode::kCorruptAsset, "upsample data: render vertex %zu maps to shell vertex %u of %zu",
+                           r, render_to_shell[r], ns);
+  return Status::ok_status();
+}
+
+Status UpsampleJob::validate() const {
+  if (data == nullptr) return Status::error(ErrorCode::kInvalidArgument, "upsample job: no data");
+  if (frames.size() != data->coarse_vertex_count || alpha.size() != data->example_count ||
+      shell_scratch.size() != data->shell_vertex_count || positions.size() != data->render_vertex_count ||
+      (!normals.empty() && normals.size() != data->render_vertex_count))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample job: span sizes (frames %zu, alpha %zu, scratch %zu, positions %zu, normals %zu) "
+                         "do not match the data (coarse %u, examples %u, shell %u, render %u)",
+                         frames.size(), alpha.size(), shell_scratch.size(), positions.size(), normals.size(),
+                         data->coarse_vertex_count, data->example_count, data->shell_vertex_count,
+                         data->render_vertex_count);
+  for (std::size_t j = 0; j < frames.size(); ++j)
+    for (int c = 0; c < 4; ++c)
+      if (!std::isfinite(frames[j].rotation[c]) || !std::isfinite(frames[j].translation[c]))
+        return Status::error(ErrorCode::kNonFiniteInput, "upsample job: frame %zu is not finite", j);
+  for (std::size_t i = 0; i < alpha.size(); ++i)
+    if (!std::isfinite(alpha[i]))
+      return Status::error(ErrorCode::kNonFiniteInput, "upsample job: alpha[%zu] is not finite", i);
+  return Status::ok_status();
+}
+
+Status UpsampleJob::run() const {
+  if (Status s = validate(); !s.ok()) return s;
+  const UpsampleData& d = *data;
+  const std::uint32_t ns = d.shell_vertex_count;
+
+  // Pass 1, per shell vertex: blend the frames and add the examples' detail.
+  for (std::uint32_t v = 0; v < ns; ++v) {
+    const Influences& inf = d.influences[v];
+    const Float4& P = d.shell_rest[v];
+    float px = 0, py = 0, pz = 0;
+    float qb[4] = {0, 0, 0, 0};
+    const float* q_first = frames[inf.index[0]].rotation;
+    for (std::uint32_t k = 0; k < kMaxInfluences; ++k) {
+      const float w = inf.weight[k];
+      if (w == 0.0f) continue;
+      const CoarseFrame& f = frames[inf.index[k]];
+      const Float4& C = d.coarse_rest[inf.index[k]];
+      float r[3];
+      detail::rotate(f.rotation, P.x - C.x, P.y - C.y, P.z - C.z, r);
+      px += w * (r[0] + f.translation[0]);
+      py += w * (r[1] + f.translation[1]);
+      pz += w * (r[2] + f.translation[2]);
+      const float s = detail::dot4(f.rotation, q_first) < 0.0f ? -w : w;
+      for (int c = 0; c < 4; ++c) qb[c] += s * f.rotation[c];
+    }
+    float ox = 0, oy = 0, oz = 0;
+    for (std::uint32_t i = 0; i < d.example_count; ++i) {
+      const float a = alpha[i];
+      if (a == 0.0f) continue;
+      const Float4& dv = d.detail[static_cast<std::size_t>(i) * ns + v];
+      ox += a * dv.x;
+      oy += a * dv.y;
+      oz += a * dv.z;
+    }
+    if (ox != 0.0f || oy != 0.0f || oz != 0.0f) {
+      detail::normalize4(qb);
+      float r[3];
+      detail::rotate(qb, ox, oy, oz, r);
+      px += r[0];
+      py += r[1];
+      pz += r[2];
+    }
+    shell_scratch[v] = {px, py, pz};
+  }
+
+  // Pass 2, per render vertex: copy the position, gather the normal.
+  const std::span<const Float3> p = shell_scratch;
+  for (std::uint32_t r = 0; r < d.render_vertex_count; ++r) {
+    const std::uint32_t v = d.render_to_shell[r];
+    positions[r] = p[v];
+    if (normals.empty()) continue;
+    float n[3] = {0, 0, 0};
+    for (std::uint32_t t = d.vertex_triangle_offsets[v]; t < d.vertex_triangle_offsets[v + 1]; ++t) {
+      const std::uint32_t* tri = &d.shell_triangles[3 * static_cast<std::size_t>(d.vertex_triangles[t])];
+      detail::add_face_normal(p[tri[0]], p[tri[1]], p[tri[2]], n);
+    }
+    detail::normalize3(n);
+    normals[r] = {n[0], n[1], n[2]};
+  }
+  return Status::ok_status();
+}
+
+}  // namespace shellik
