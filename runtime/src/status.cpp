@@ -21,6 +21,7 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::kNumericalFailure: return "numerical failure";
     case ErrorCode::kCorruptAsset: return "corrupt asset";
     case ErrorCode::kUnsupportedVersion: return "unsupported asset version";
+    case ErrorCode::kGpuFailure: return "GPU failure";
   }
   return "unknown error";
 }

@@ -24,6 +24,7 @@ enum class ErrorCode : std::uint32_t {
   kNumericalFailure = 11,       // the linear solve broke down (should never happen)
   kCorruptAsset = 12,           // an asset blob fails validation (size, offsets, checksum, ...)
   kUnsupportedVersion = 13,     // an asset of a format version this runtime does not read
+  kGpuFailure = 14,             // a Vulkan call failed, or the device lacks what the GPU pass needs
 };
 
 const char* to_string(ErrorCode code);
