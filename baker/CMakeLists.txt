@@ -3,6 +3,7 @@
 # Debian's tinygltf is a shared library: link it, never define TINYGLTF_IMPLEMENTATION.
 add_library(shellik_baker
   src/file_io.cpp
+  src/gltf_read.cpp
   src/import_gltf.cpp
   src/import_obj.cpp
   src/decimate.cpp

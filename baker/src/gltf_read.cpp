@@ -1,0 +1,425 @@
+// Bounds-checked glTF reading shared by the importers; see gltf_read.h.
+#include "gltf_read.h"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "file_io.h"
+
+namespace shellik::baker::detail {
+namespace {
+
+constexpr std::size_t kMaxByteStride = 252;  // glTF 2.0, bufferView.byteStride
+
+std::uint32_t read_u32_le(const unsigned char* p) {
+  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+
+// Checks the GLB container (header, JSON chunk, optional BIN chunk) strictly,
+// so that tinygltf only ever sees a well-formed container.
+Status check_glb_container(const std::vector<unsigned char>& bytes, const std::string& file) {
+  const std::size_t size = bytes.size();
+  if (size < 20) {
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: truncated GLB: %zu bytes, the header and JSON chunk header need 20",
+                         file.c_str(), size);
+  }
+  const std::uint32_t version = read_u32_le(bytes.data() + 4);
+  const std::uint32_t length = read_u32_le(bytes.data() + 8);
+  const std::uint32_t json_length = read_u32_le(bytes.data() + 12);
+  const std::uint32_t json_type = read_u32_le(bytes.data() + 16);
+  if (version != 2) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: GLB version %u, only 2 is supported",
+                         file.c_str(), version);
+  }
+  if (length > size) {
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: truncated GLB: the header declares %u bytes, the file has %zu",
+                         file.c_str(), length, size);
+  }
+  if (json_type != 0x4E4F534Au) {
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: GLB chunk 0 has type 0x%08x, expected JSON", file.c_str(), json_type);
+  }
+  const std::uint64_t json_end = 20ull + json_length;
+  if (json_length == 0 || json_end > length) {
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: GLB JSON chunk of %u bytes does not fit the declared %u bytes",
+                         file.c_str(), json_length, length);
+  }
+  if (json_end < length) {
+    if (json_end + 8 > length) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: GLB chunk 1 header at byte %llu is truncated", file.c_str(),
+                           static_cast<unsigned long long>(json_end));
+    }
+    const std::uint32_t bin_length = read_u32_le(bytes.data() + json_end);
+    const std::uint32_t bin_type = read_u32_le(bytes.data() + json_end + 4);
+    if (bin_type != 0x004E4942u) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: GLB chunk 1 has type 0x%08x, expected BIN", file.c_str(), bin_type);
+    }
+    if (json_end + 8 + bin_length > length) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: truncated GLB: BIN chunk of %u bytes at byte %llu overruns the "
+                           "declared %u bytes",
+                           file.c_str(), bin_length, static_cast<unsigned long long>(json_end + 8),
+                           length);
+    }
+  }
+  return Status::ok_status();
+}
+
+// Locates `count` elements of `element_size` bytes, `byte_offset` bytes into
+// buffer view `view_index`, spaced by the view's byteStride (when
+// `allow_stride`) or tightly packed. Checks every bound first.
+Status locate_elements(const tinygltf::Model& model, int view_index, std::size_t byte_offset,
+                       std::size_t count, std::size_t element_size, bool allow_stride,
+                       const Where& where, const unsigned char** base, std::size_t* stride) {
+  const char* file = where.file.c_str();
+  const char* element = where.element.c_str();
+  if (view_index < 0 || static_cast<std::size_t>(view_index) >= model.bufferViews.size()) {
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: %s: bufferView %d does not exist (the file has %zu)", file, element,
+                         view_index, model.bufferViews.size());
+  }
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(view_index)];
+  if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size()) {
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: %s: bufferView %d names buffer %d, which does not exist", file,
+                         element, view_index, view.buffer);
+  }
+  const std::vector<unsigned char>& data = model.buffers[static_cast<std::size_t>(view.buffer)].data;
+  if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset) {
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: %s: bufferView %d (offset %zu, length %zu) overruns buffer %d "
+                         "(%zu bytes)",
+                         file, element, view_index, view.byteOffset, view.byteLength, view.buffer,
+                         data.size());
+  }
+  std::size_t step = element_size;
+  if (allow_stride && view.byteStride != 0) {
+    if (view.byteStride < element_size || view.byteStride > kMaxByteStride) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: %s: bufferView %d byteStride %zu is invalid for %zu-byte "
+                           "elements (allowed: element size to %zu)",
+                           file, element, view_index, view.byteStride, element_size,
+                           kMaxByteStride);
+    }
+    step = view.byteStride;
+  }
+  if (count > 0) {
+    const std::size_t available = byte_offset <= view.byteLength ? view.byteLength - byte_offset : 0;
+    if (available < element_size || (count - 1) > (available - element_size) / step) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: %s: %zu elements of %zu bytes (stride %zu) from byte %zu overrun "
+                           "bufferView %d (%zu bytes)",
+                           file, element, count, element_size, step, byte_offset, view_index,
+                           view.byteLength);
+    }
+  }
+  *base = data.data() + view.byteOffset + byte_offset;
+  *stride = step;
+  return Status::ok_status();
+}
+
+std::size_t total_buffer_bytes(const tinygltf::Model& model) {
+  std::size_t total = 0;
+  for (const tinygltf::Buffer& b : model.buffers) total += b.data.size();
+  return total;
+}
+
+}  // namespace
+
+std::size_t component_size(int component_type) {
+  switch (component_type) {
+    case kByte:
+    case kUnsignedByte:
+      return 1;
+    case kShort:
+    case kUnsignedShort:
+      return 2;
+    case kUnsignedInt:
+    case kFloat:
+      return 4;
+    default:
+      return 0;
+  }
+}
+
+std::size_t component_count(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR:
+      return 1;
+    case TINYGLTF_TYPE_VEC2:
+      return 2;
+    case TINYGLTF_TYPE_VEC3:
+      return 3;
+    case TINYGLTF_TYPE_VEC4:
+      return 4;
+    case TINYGLTF_TYPE_MAT2:
+      return 4;
+    case TINYGLTF_TYPE_MAT3:
+      return 9;
+    case TINYGLTF_TYPE_MAT4:
+      return 16;
+    default:
+      return 0;
+  }
+}
+
+const char* component_name(int component_type) {
+  switch (component_type) {
+    case kByte:
+      return "BYTE";
+    case kUnsignedByte:
+      return "UNSIGNED_BYTE";
+    case kShort:
+      return "SHORT";
+    case kUnsignedShort:
+      return "UNSIGNED_SHORT";
+    case kUnsignedInt:
+      return "UNSIGNED_INT";
+    case kFloat:
+      return "FLOAT";
+    default:
+      return "invalid";
+  }
+}
+
+const char* type_name(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR:
+      return "SCALAR";
+    case TINYGLTF_TYPE_VEC2:
+      return "VEC2";
+    case TINYGLTF_TYPE_VEC3:
+      return "VEC3";
+    case TINYGLTF_TYPE_VEC4:
+      return "VEC4";
+    case TINYGLTF_TYPE_MAT2:
+      return "MAT2";
+    case TINYGLTF_TYPE_MAT3:
+      return "MAT3";
+    case TINYGLTF_TYPE_MAT4:
+      return "MAT4";
+    default:
+      return "invalid";
+  }
+}
+
+double read_component(const unsigned char* p, int component_type) {
+  switch (component_type) {
+    case kByte: {
+      std::int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case kUnsignedByte:
+      return *p;
+    case kShort: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case kUnsignedShort: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case kUnsignedInt: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case kFloat: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    default:
+      return 0.0;
+  }
+}
+
+// Reads an accessor into count * components doubles, applying sparse
+// substitution. The caller has checked the accessor's type and component type.
+Status read_accessor(const tinygltf::Model& model, const tinygltf::Accessor& accessor,
+                     const Where& where, std::vector<double>* values) {
+  const char* file = where.file.c_str();
+  const char* element = where.element.c_str();
+  const std::size_t comps = component_count(accessor.type);
+  const std::size_t csize = component_size(accessor.componentType);
+  if (comps == 0 || csize == 0) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: %s: invalid type %d / componentType %d",
+                         file, element, accessor.type, accessor.componentType);
+  }
+  const std::size_t element_size = comps * csize;
+  const std::size_t count = accessor.count;
+
+  const unsigned char* base = nullptr;
+  std::size_t stride = 0;
+  if (accessor.bufferView >= 0) {
+    Status s = locate_elements(model, accessor.bufferView, accessor.byteOffset, count, element_size,
+                               true, where, &base, &stride);
+    if (!s.ok()) return s;
+  } else if (count > total_buffer_bytes(model) + 1024) {
+    // An accessor without a bufferView is all zeros (plus sparse values); a
+    // count far beyond the file's data is a malformed (or hostile) file, not
+    // a mesh, and must not make us allocate without bound.
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: %s: count %zu with no bufferView is implausible for a file with "
+                         "%zu bytes of buffers",
+                         file, element, count, total_buffer_bytes(model));
+  }
+
+  std::vector<double> out(count * comps, 0.0);
+  if (base != nullptr) {
+    for (std::size_t i = 0; i < count; ++i) {
+      const unsigned char* p = base + i * stride;
+      for (std::size_t c = 0; c < comps; ++c) {
+        out[i * comps + c] = read_component(p + c * csize, accessor.componentType);
+      }
+    }
+  }
+
+  if (accessor.sparse.isSparse) {
+    const auto& sparse = accessor.sparse;
+    if (sparse.count < 0 || static_cast<std::size_t>(sparse.count) > count) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: %s: sparse count %d is outside 0..%zu", file, element, sparse.count,
+                           count);
+    }
+    const int itype = sparse.indices.componentType;
+    if (itype != kUnsignedByte && itype != kUnsignedShort && itype != kUnsignedInt) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: %s: sparse indices componentType %d is not an unsigned integer",
+                           file, element, itype);
+    }
+    if (sparse.indices.byteOffset < 0 || sparse.values.byteOffset < 0) {
+      return Status::error(ErrorCode::kInvalidArgument, "%s: %s: negative sparse byteOffset", file,
+                           element);
+    }
+    const auto scount = static_cast<std::size_t>(sparse.count);
+    const Where index_where{where.file, where.element + " sparse indices"};
+    const Where value_where{where.file, where.element + " sparse values"};
+    const unsigned char* ibase = nullptr;
+    const unsigned char* vbase = nullptr;
+    std::size_t istride = 0;
+    std::size_t vstride = 0;
+    Status s = locate_elements(model, sparse.indices.bufferView,
+                               static_cast<std::size_t>(sparse.indices.byteOffset), scount,
+                               component_size(itype), false, index_where, &ibase, &istride);
+    if (!s.ok()) return s;
+    s = locate_elements(model, sparse.values.bufferView,
+                        static_cast<std::size_t>(sparse.values.byteOffset), scount, element_size,
+                        false, value_where, &vbase, &vstride);
+    if (!s.ok()) return s;
+    for (std::size_t k = 0; k < scount; ++k) {
+      const double index_value = read_component(ibase + k * istride, itype);
+      if (index_value >= static_cast<double>(count)) {
+        return Status::error(ErrorCode::kIndexOutOfRange,
+                             "%s: %s: sparse index %zu is %.0f, the accessor has %zu elements",
+                             file, element, k, index_value, count);
+      }
+      const auto target = static_cast<std::size_t>(index_value);
+      for (std::size_t c = 0; c < comps; ++c) {
+        out[target * comps + c] = read_component(vbase + k * vstride + c * csize,
+                                                 accessor.componentType);
+      }
+    }
+  }
+  *values = std::move(out);
+  return Status::ok_status();
+}
+
+// Looks up accessor `index` and checks it holds FLOAT VEC3 data.
+Status vec3_accessor(const tinygltf::Model& model, int index, const Where& where,
+                     const tinygltf::Accessor** out) {
+  if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size()) {
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: %s: does not exist (the file has %zu accessors)",
+                         where.file.c_str(), where.element.c_str(), model.accessors.size());
+  }
+  const tinygltf::Accessor& a = model.accessors[static_cast<std::size_t>(index)];
+  if (a.type != TINYGLTF_TYPE_VEC3 || a.componentType != kFloat) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: %s: is %s %s, expected FLOAT VEC3",
+                         where.file.c_str(), where.element.c_str(),
+                         component_name(a.componentType), type_name(a.type));
+  }
+  *out = &a;
+  return Status::ok_status();
+}
+
+Status check_finite(const std::vector<double>& xyz, const Where& where) {
+  for (std::size_t i = 0; i < xyz.size(); ++i) {
+    if (!std::isfinite(xyz[i])) {
+      const std::size_t v = i / 3;
+      return Status::error(ErrorCode::kNonFiniteInput, "%s: %s: vertex %zu is (%g, %g, %g)",
+                           where.file.c_str(), where.element.c_str(), v, xyz[3 * v],
+                           xyz[3 * v + 1], xyz[3 * v + 2]);
+    }
+  }
+  return Status::ok_status();
+}
+
+std::string accessor_element(const std::string& prefix, int index) {
+  return prefix + " accessor " + std::to_string(index);
+}
+
+Status load_model(const std::string& path, const std::string& file, tinygltf::Model* model) {
+  std::vector<unsigned char> bytes;
+  Status s = detail::read_whole_file(path, &bytes);
+  if (!s.ok()) return s;
+  if (bytes.size() > std::numeric_limits<std::uint32_t>::max()) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: %zu bytes, glTF files are limited to 4 GiB",
+                         file.c_str(), bytes.size());
+  }
+  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  if (binary) {
+    s = check_glb_container(bytes, file);
+    if (!s.ok()) return s;
+  } else if (bytes.empty()) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: empty file", file.c_str());
+  }
+
+  std::string base_dir = std::filesystem::path(path).parent_path().string();
+  if (base_dir.empty()) base_dir = ".";
+  tinygltf::TinyGLTF loader;
+  // Pose sets need no textures: skip image decoding (and its failure modes).
+  loader.SetImageLoader(
+      [](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
+         int, void*) { return true; },
+      nullptr);
+  std::string err;
+  std::string warn;
+  bool ok = false;
+  try {
+    const auto size = static_cast<unsigned int>(bytes.size());
+    ok = binary ? loader.LoadBinaryFromMemory(model, &err, &warn, bytes.data(), size, base_dir)
+                : loader.LoadASCIIFromString(model, &err, &warn,
+                                             reinterpret_cast<const char*>(bytes.data()), size,
+                                             base_dir);
+  } catch (const std::exception& e) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: glTF parse failed: %s", file.c_str(),
+                         e.what());
+  } catch (...) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: glTF parse failed", file.c_str());
+  }
+  if (!ok) {
+    while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+    return Status::error(ErrorCode::kInvalidArgument, "%s: not a valid %s file: %s", file.c_str(),
+                         binary ? "GLB" : "glTF", err.empty() ? "unknown error" : err.c_str());
+  }
+  return Status::ok_status();
+}
+
+}  // namespace shellik::baker::detail

@@ -1,0 +1,70 @@
+// Internal glTF reading shared by the importers (morph targets, skins):
+// tinygltf parses the JSON and resolves buffers; everything read from those
+// buffers is bounds-checked here, before any byte is touched, because
+// tinygltf does not promise to validate accessors.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#endif
+#include <tiny_gltf.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+#include "shellik/status.h"
+
+namespace shellik::baker::detail {
+
+inline constexpr int kByte = TINYGLTF_COMPONENT_TYPE_BYTE;
+inline constexpr int kUnsignedByte = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+inline constexpr int kShort = TINYGLTF_COMPONENT_TYPE_SHORT;
+inline constexpr int kUnsignedShort = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+inline constexpr int kUnsignedInt = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+inline constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
+
+// Everything needed to name a failure: "<file>: <element>: <problem>".
+struct Where {
+  const std::string& file;
+  std::string element;
+};
+
+// Bytes per component (0 for an invalid component type).
+std::size_t component_size(int component_type);
+// Components per element: SCALAR 1 ... MAT4 16 (0 for an invalid type).
+std::size_t component_count(int type);
+const char* component_name(int component_type);  // "FLOAT", "UNSIGNED_SHORT", ...
+const char* type_name(int type);                  // "VEC3", "MAT4", ...
+// One component as a double, unnormalised (an UNSIGNED_BYTE 255 reads 255).
+double read_component(const unsigned char* p, int component_type);
+
+// Reads an accessor into count * components doubles, applying sparse
+// substitution; every bound is checked first. The caller has checked the
+// accessor's type and component type.
+Status read_accessor(const tinygltf::Model& model, const tinygltf::Accessor& accessor,
+                     const Where& where, std::vector<double>* values);
+
+// Looks up accessor `index` and checks it holds FLOAT VEC3 data.
+Status vec3_accessor(const tinygltf::Model& model, int index, const Where& where,
+                     const tinygltf::Accessor** out);
+
+// kNonFiniteInput naming the first vertex of xyz triples with a NaN or Inf.
+Status check_finite(const std::vector<double>& xyz, const Where& where);
+
+// "<prefix> accessor <index>".
+std::string accessor_element(const std::string& prefix, int index);
+
+// Reads and parses a .glb or .gltf file (chosen by the magic bytes), checking
+// the GLB container strictly first; images are not decoded. `file` is the
+// path as shown in messages.
+Status load_model(const std::string& path, const std::string& file, tinygltf::Model* model);
+
+}  // namespace shellik::baker::detail
