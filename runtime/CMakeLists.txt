@@ -11,6 +11,9 @@ add_library(shellik_runtime
   src/normal_equations.cpp
   src/solver.cpp
   src/upsample.cpp
+  src/frames.cpp
+  src/asset.cpp
+  src/instance.cpp
 )
 add_library(shellik::runtime ALIAS shellik_runtime)
 target_include_directories(shellik_runtime PUBLIC include PRIVATE src)

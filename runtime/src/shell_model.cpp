@@ -140,4 +140,93 @@ Status ShellModel::build(const ShellModelDesc& desc, ShellModel* out) {
   return Status::ok_status();
 }
 
+ShellModelTables ShellModel::tables() const {
+  ShellModelTables t;
+  t.rest = rest_;
+  t.triangles = topology_.triangles();
+  t.example_count = example_count_;
+  t.example_positions = example_positions_;
+  t.rest_length = rest_length_;
+  t.stretch_weight = stretch_weight_;
+  t.length_delta = length_delta_;
+  t.bend_edges = bend_edge_;
+  t.rest_angle = rest_angle_;
+  t.bend_weight = bend_weight_;
+  t.angle_delta = angle_delta_;
+  t.dropped_bend_count = dropped_bend_count_;
+  return t;
+}
+
+namespace {
+
+Status check_positive_finite(std::span<const double> values, const char* what) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i]) || !(values[i] > 0.0))
+      return Status::error(ErrorCode::kCorruptAsset, "%s[%zu] = %g must be finite and > 0", what, i, values[i]);
+  return Status::ok_status();
+}
+
+Status check_finite_values(std::span<const double> values, const char* what) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i]))
+      return Status::error(ErrorCode::kCorruptAsset, "%s[%zu] is not finite", what, i);
+  return Status::ok_status();
+}
+
+}  // namespace
+
+Status ShellModel::build_from_tables(const ShellModelTables& t, ShellModel* out) {
+  if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "output model is null");
+  ShellModel model;
+  const auto n = static_cast<std::int32_t>(t.rest.size());
+  if (Status s = MeshTopology::build(n, t.triangles, &model.topology_); !s.ok()) return s;
+  if (Status s = check_finite(t.rest, "rest pose", -1); !s.ok()) return s;
+  if (t.example_count < 0 || t.dropped_bend_count < 0)
+    return Status::error(ErrorCode::kCorruptAsset, "negative example or dropped-bend count");
+  const auto k = static_cast<std::size_t>(t.example_count);
+  const std::size_t edge_count = model.topology_.edges().size();
+  const std::size_t terms = t.bend_edges.size();
+  if (t.example_positions.size() != k * t.rest.size() || t.rest_length.size() != edge_count ||
+      t.stretch_weight.size() != edge_count || t.length_delta.size() != edge_count * k ||
+      t.rest_angle.size() != terms || t.bend_weight.size() != terms || t.angle_delta.size() != terms * k)
+    return Status::error(ErrorCode::kCorruptAsset,
+                         "shell tables disagree with the mesh (%d vertices, %zu edges, %zu bend terms, %zu examples)", n,
+                         edge_count, terms, k);
+  if (Status s = check_finite(t.example_positions, "example positions", -1); !s.ok()) return s;
+  if (Status s = check_positive_finite(t.rest_length, "rest_length"); !s.ok()) return s;
+  if (Status s = check_positive_finite(t.stretch_weight, "stretch_weight"); !s.ok()) return s;
+  if (Status s = check_positive_finite(t.bend_weight, "bend_weight"); !s.ok()) return s;
+  if (Status s = check_finite_values(t.length_delta, "length_delta"); !s.ok()) return s;
+  if (Status s = check_finite_values(t.rest_angle, "rest_angle"); !s.ok()) return s;
+  if (Status s = check_finite_values(t.angle_delta, "angle_delta"); !s.ok()) return s;
+  std::size_t interior = 0;
+  for (const EdgeStencil& e : model.topology_.edges()) interior += e.interior() ? 1 : 0;
+  for (std::size_t i = 0; i < terms; ++i) {
+    const std::int32_t e = t.bend_edges[i];
+    if (e < 0 || static_cast<std::size_t>(e) >= edge_count || (i > 0 && e <= t.bend_edges[i - 1]) ||
+        !model.topology_.edges()[static_cast<std::size_t>(e)].interior())
+      return Status::error(ErrorCode::kCorruptAsset,
+                           "bend term %zu names edge %d: not an ascending interior edge of %zu", i, e, edge_count);
+  }
+  if (terms + static_cast<std::size_t>(t.dropped_bend_count) != interior)
+    return Status::error(ErrorCode::kCorruptAsset, "%zu bend terms + %d dropped != %zu interior edges", terms,
+                         t.dropped_bend_count, interior);
+  model.example_count_ = t.example_count;
+  model.dropped_bend_count_ = t.dropped_bend_count;
+  model.rest_.assign(t.rest.begin(), t.rest.end());
+  model.example_positions_.assign(t.example_positions.begin(), t.example_positions.end());
+  model.rest_length_.assign(t.rest_length.begin(), t.rest_length.end());
+  model.stretch_weight_.assign(t.stretch_weight.begin(), t.stretch_weight.end());
+  model.length_delta_.assign(t.length_delta.begin(), t.length_delta.end());
+  model.bend_edge_.assign(t.bend_edges.begin(), t.bend_edges.end());
+  model.rest_angle_.assign(t.rest_angle.begin(), t.rest_angle.end());
+  model.bend_weight_.assign(t.bend_weight.begin(), t.bend_weight.end());
+  model.angle_delta_.assign(t.angle_delta.begin(), t.angle_delta.end());
+  Eigen::AlignedBox3d box;
+  for (const Vec3& p : t.rest) box.extend(p);
+  model.bbox_diagonal_ = box.diagonal().norm();
+  *out = std::move(model);
+  return Status::ok_status();
+}
+
 }  // namespace shellik

@@ -13,6 +13,20 @@ bool finite4(const Float4& f) {
 
 }  // namespace
 
+void blended_rotation(const UpsampleData& data, std::span<const CoarseFrame> frames, std::uint32_t v, float q[4]) {
+  const Influences& inf = data.influences[v];
+  const float* q_first = frames[inf.index[0]].rotation;
+  q[0] = q[1] = q[2] = q[3] = 0.0f;
+  for (std::uint32_t k = 0; k < kMaxInfluences; ++k) {
+    const float w = inf.weight[k];
+    if (w == 0.0f) continue;
+    const float* r = frames[inf.index[k]].rotation;
+    const float s = detail::dot4(r, q_first) < 0.0f ? -w : w;
+    for (int c = 0; c < 4; ++c) q[c] += s * r[c];
+  }
+  detail::normalize4(q);
+}
+
 Status UpsampleData::validate() const {
   const std::size_t ns = shell_vertex_count, nr = render_vertex_count, nc = coarse_vertex_count;
   if (ns == 0 || nr == 0 || nc == 0)

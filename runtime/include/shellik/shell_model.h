@@ -27,8 +27,32 @@ struct ShellModelDesc {
   double bend_drop_margin = 0.3;
 };
 
+// Every table of a ShellModel, as views: what an asset stores per level, so
+// the runtime never recomputes features or weights (the baker decides them,
+// including the per-vertex stiffness and the ±π rule).
+struct ShellModelTables {
+  std::span<const Vec3> rest;
+  std::span<const Triangle> triangles;
+  std::int32_t example_count = 0;
+  std::span<const Vec3> example_positions;  // example-major, registered to rest
+  std::span<const double> rest_length, stretch_weight;
+  std::span<const double> length_delta;     // edge-major, example_count per edge
+  std::span<const std::int32_t> bend_edges; // ascending edge indices of interior edges
+  std::span<const double> rest_angle, bend_weight;
+  std::span<const double> angle_delta;      // term-major, example_count per term
+  std::int32_t dropped_bend_count = 0;
+};
+
 class ShellModel {
  public:
+  // Adopts baked tables after checking them completely (counts, index ranges,
+  // interior bend edges, finite values, positive weights): an asset loader
+  // hands in untrusted bytes. Edges are rebuilt from the triangles (the order
+  // is deterministic, so the tables' per-edge order is that order).
+  static Status build_from_tables(const ShellModelTables& tables, ShellModel* out);
+  // Views of this model's tables (for the baker to write them).
+  ShellModelTables tables() const;
+
   static Status build(const ShellModelDesc& desc, ShellModel* out);
   static Status build(const PoseSet& poses, ShellModel* out, double bend_drop_margin = 0.3);
 

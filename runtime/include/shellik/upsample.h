@@ -98,4 +98,9 @@ struct UpsampleJob {
   Status run() const;       // validate(), then both passes
 };
 
+// The blended frame rotation R_v of shell vertex v as a unit quaternion,
+// computed exactly as UpsampleJob's first pass does (the baker expresses the
+// examples' detail in this frame).
+void blended_rotation(const UpsampleData& data, std::span<const CoarseFrame> frames, std::uint32_t v, float q[4]);
+
 }  // namespace shellik

@@ -1,0 +1,88 @@
+// The bake (issue 3): a render mesh with example poses in, one .shk asset out.
+//
+//   weld seams → resolve handles → for each level: decimate all poses together,
+//   shell tables (features, weights, ±π rule), binding, per-example detail →
+//   write the asset (deterministic bytes) and a report.
+//
+// Offline code: it allocates freely and uses `threads` workers for the binding,
+// but its output never depends on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "shellik/pose_set.h"
+#include "shellik/status.h"
+
+namespace shellik::baker {
+
+// A named set of render-mesh vertices. Exactly one source is used:
+// `vertices` (render vertex indices), else `node` (the `node_vertex_count`
+// render vertices nearest to that glTF node's rest position), else
+// `attribute` (every vertex whose value of that glTF vertex attribute, e.g.
+// "_HANDLE_FOOT", is > 0.5).
+struct HandleSpec {
+  std::string name;
+  std::vector<std::int32_t> vertices;
+  std::string node;
+  std::int32_t node_vertex_count = 1;
+  std::string attribute;
+  bool frozen = false;  // held at rest (a frozen torso) instead of driven per frame
+};
+
+struct BakeDescription {
+  // Coarse vertex counts, finest first (e.g. 500, 150). Empty: 500 and 150
+  // for meshes above 1500 shell vertices, 150 above 300, else the whole mesh.
+  std::vector<std::int32_t> levels;
+  std::vector<HandleSpec> handles;
+  // A per-vertex scalar (a painted glTF attribute such as "_STIFFNESS") that
+  // scales the shell's stiffness locally; values must be > 0.
+  std::string stiffness_attribute;
+  double bend_drop_margin = 0.3;            // the ±π rule (shell_model.h)
+  std::vector<std::string> exclude_examples;  // left out (leave-one-out tests, trimming)
+  std::uint32_t max_influences = 8;
+  std::int32_t threads = 2;
+};
+
+// What the render mesh brings beyond its poses (from the glTF importer).
+struct BakeExtras {
+  std::vector<std::pair<std::string, Vec3>> node_positions;                 // rest-pose world positions
+  std::vector<std::pair<std::string, std::vector<float>>> vertex_attributes;  // per render vertex
+};
+
+struct LevelReport {
+  std::int32_t requested_vertices = 0, vertices = 0, triangles = 0, edges = 0, bend_terms = 0, dropped_edges = 0;
+  std::vector<double> pose_error;  // per pose, rest first: the decimation's quadric error
+  double max_detail = 0;           // largest detail offset, in bbox diagonals
+};
+
+struct BakeReport {
+  std::int32_t render_vertices = 0, render_triangles = 0, shell_vertices = 0, shell_triangles = 0;
+  std::int32_t examples = 0, handles = 0, welded_triangles_dropped = 0;
+  std::vector<std::string> example_names;
+  std::vector<LevelReport> levels;
+  std::vector<std::pair<std::string, double>> timings_ms;  // per step, in order
+  std::vector<std::pair<std::string, std::size_t>> section_bytes;  // per section kind
+  std::size_t asset_bytes = 0;
+};
+
+// Called between steps and within long ones: the step's name and its progress in [0, 1].
+using ProgressFn = std::function<void(const char* step, double fraction)>;
+
+// Bakes `render` (base mesh + examples, one connectivity) into `asset`.
+// Error codes: those of the mesh checks (MeshTopology) for the welded shell,
+// kInvalidArgument for a description that does not fit the mesh (an unknown
+// node, attribute or example name, a handle index out of range, an empty
+// handle, a level below 4 vertices), kNumericalFailure if the binding cannot be
+// solved. The messages name the handle, level or element.
+Status bake(const PoseSet& render, const BakeExtras& extras, const BakeDescription& description,
+            std::vector<std::byte>* asset, BakeReport* report = nullptr, const ProgressFn& progress = {});
+
+// JSON (nlohmann) for the bake description file and the --report output.
+// The description format is documented in the README ("Bake description").
+Status parse_bake_description(const std::string& json_text, const std::string& file_name, BakeDescription* out);
+std::string report_to_json(const BakeReport& report);
+
+}  // namespace shellik::baker

@@ -1,0 +1,317 @@
+#include "shellik/baker/bake.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "bake_output.h"
+#include "shellik/baker/binding.h"
+#include "shellik/baker/decimate.h"
+#include "shellik/baker/weld.h"
+#include "shellik/frames.h"
+#include "shellik/shell_model.h"
+#include "shellik/upsample.h"
+
+namespace shellik::baker {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+const std::vector<float>* find_attribute(const BakeExtras& extras, const std::string& name) {
+  for (const auto& [n, values] : extras.vertex_attributes)
+    if (n == name) return &values;
+  return nullptr;
+}
+
+// The render vertices of one handle, by whichever source it names.
+Status resolve_handle(const HandleSpec& spec, const PoseSet& render, const BakeExtras& extras,
+                      std::vector<std::int32_t>* out) {
+  const auto n = static_cast<std::int32_t>(render.rest.size());
+  out->clear();
+  if (!spec.vertices.empty()) {
+    for (std::int32_t v : spec.vertices) {
+      if (v < 0 || v >= n)
+        return Status::error(ErrorCode::kIndexOutOfRange, "handle '%s': vertex %d is not one of the %d render vertices",
+                             spec.name.c_str(), v, n);
+      out->push_back(v);
+    }
+  } else if (!spec.node.empty()) {
+    const Vec3* where = nullptr;
+    for (const auto& [name, p] : extras.node_positions)
+      if (name == spec.node) where = &p;
+    if (where == nullptr)
+      return Status::error(ErrorCode::kInvalidArgument, "handle '%s': the file has no node named '%s'", spec.name.c_str(),
+                           spec.node.c_str());
+    if (spec.node_vertex_count < 1 || spec.node_vertex_count > n)
+      return Status::error(ErrorCode::kInvalidArgument, "handle '%s': node_vertex_count %d must lie in 1..%d",
+                           spec.name.c_str(), spec.node_vertex_count, n);
+    std::vector<std::pair<double, std::int32_t>> by_distance;
+    for (std::int32_t v = 0; v < n; ++v)
+      by_distance.emplace_back((render.rest[static_cast<std::size_t>(v)] - *where).squaredNorm(), v);
+    std::partial_sort(by_distance.begin(), by_distance.begin() + spec.node_vertex_count, by_distance.end());
+    for (std::int32_t i = 0; i < spec.node_vertex_count; ++i) out->push_back(by_distance[static_cast<std::size_t>(i)].second);
+  } else if (!spec.attribute.empty()) {
+    const std::vector<float>* values = find_attribute(extras, spec.attribute);
+    if (values == nullptr)
+      return Status::error(ErrorCode::kInvalidArgument, "handle '%s': the mesh has no vertex attribute '%s'",
+                           spec.name.c_str(), spec.attribute.c_str());
+    for (std::int32_t v = 0; v < n; ++v)
+      if ((*values)[static_cast<std::size_t>(v)] > 0.5f) out->push_back(v);
+  }
+  if (out->empty())
+    return Status::error(ErrorCode::kInvalidArgument, "handle '%s' has no vertices (give vertices, a node or an attribute)",
+                         spec.name.c_str());
+  return Status::ok_status();
+}
+
+std::vector<std::int32_t> default_levels(std::int32_t shell_vertices) {
+  if (shell_vertices > 1500) return {500, 150};
+  if (shell_vertices > 300) return {150};
+  return {shell_vertices};
+}
+
+// Detail offsets of every example (DESIGN.md §6): what the binding misses of
+// example i at its own coarse pose, in the blended frame of each vertex.
+void compute_detail(const UpsampleData& data, const ShellModel& coarse, const PoseSet& coarse_poses,
+                    const PoseSet& shell, std::span<const std::uint32_t> ring_offsets,
+                    std::span<const std::uint32_t> ring_vertices, std::vector<Float4>* detail, double* max_detail) {
+  const std::size_t ns = data.shell_vertex_count, k = data.example_count;
+  detail->assign(ns * k, Float4{});
+  std::vector<CoarseFrame> frames(coarse.vertex_count());
+  std::vector<Float3> scratch(ns), render(data.render_vertex_count);
+  const std::vector<float> zero(k, 0.0f);
+  *max_detail = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    reset_frames(coarse.rest_positions(), frames);
+    FrameFitJob fit;
+    fit.rest = coarse.rest_positions();
+    fit.ring_offsets = ring_offsets;
+    fit.ring_vertices = ring_vertices;
+    fit.deformed = coarse_poses.examples[i];
+    fit.frames = frames;
+    fit.max_iterations = 16;
+    fit.cold_start = true;  // as an Instance's first frame does
+    (void)fit.run();
+    UpsampleJob skin;
+    skin.data = &data;
+    skin.frames = frames;
+    skin.alpha = zero;
+    skin.shell_scratch = scratch;
+    skin.positions = render;
+    (void)skin.run();
+    for (std::size_t v = 0; v < ns; ++v) {
+      float q[4];
+      blended_rotation(data, frames, static_cast<std::uint32_t>(v), q);
+      const Vec3& x = shell.examples[i][v];
+      const float rx = static_cast<float>(x.x()) - scratch[v].x, ry = static_cast<float>(x.y()) - scratch[v].y,
+                  rz = static_cast<float>(x.z()) - scratch[v].z;
+      // Rotate by the inverse (conjugate) quaternion: into the local frame.
+      const Eigen::Quaternionf local(q[3], -q[0], -q[1], -q[2]);
+      const Eigen::Vector3f d = local * Eigen::Vector3f(rx, ry, rz);
+      (*detail)[i * ns + v] = {d.x(), d.y(), d.z(), 0.0f};
+      *max_detail = std::max(*max_detail, static_cast<double>(d.norm()));
+    }
+  }
+}
+
+}  // namespace
+
+Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescription& description,
+            std::vector<std::byte>* asset_out, BakeReport* report_out, const ProgressFn& progress) {
+  if (asset_out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "bake: output is null");
+  auto step = [&](const char* name, double fraction) {
+    if (progress) progress(name, fraction);
+  };
+  BakeReport report;
+  BakeOutput output;
+  const auto total_start = Clock::now();
+  auto t = Clock::now();
+
+  // Examples: names, exclusions, sizes.
+  PoseSet render;
+  render.rest = render_in.rest;
+  render.triangles = render_in.triangles;
+  std::set<std::string> excluded(description.exclude_examples.begin(), description.exclude_examples.end());
+  for (std::size_t i = 0; i < render_in.examples.size(); ++i) {
+    std::string name = i < render_in.names.size() && !render_in.names[i].empty() ? render_in.names[i]
+                                                                                  : "example_" + std::to_string(i);
+    if (render_in.examples[i].size() != render_in.rest.size())
+      return Status::error(ErrorCode::kConnectivityMismatch, "example '%s' has %zu vertices, the base mesh %zu",
+                           name.c_str(), render_in.examples[i].size(), render_in.rest.size());
+    if (excluded.erase(name)) continue;
+    render.examples.push_back(render_in.examples[i]);
+    render.names.push_back(name);
+  }
+  if (!excluded.empty())
+    return Status::error(ErrorCode::kInvalidArgument, "bake: no example named '%s' to exclude", excluded.begin()->c_str());
+  if (render.rest.empty() || render.triangles.empty())
+    return Status::error(ErrorCode::kEmptyMesh, "bake: the mesh has no vertices or no triangles");
+  if (!std::isfinite(description.bend_drop_margin) || description.bend_drop_margin < 0 ||
+      description.bend_drop_margin >= 3.14159)
+    return Status::error(ErrorCode::kInvalidArgument, "bake: bend_drop_margin %g must lie in [0, pi)",
+                         description.bend_drop_margin);
+  for (const auto& [name, values] : extras.vertex_attributes)
+    if (values.size() != render.rest.size())
+      return Status::error(ErrorCode::kInvalidArgument, "bake: attribute '%s' has %zu values for %zu vertices",
+                           name.c_str(), values.size(), render.rest.size());
+
+  // Weld seams for the shell.
+  step("weld", 0);
+  WeldedMesh welded;
+  if (Status s = weld_bit_identical(render, &welded); !s.ok()) return s;
+  const PoseSet& shell = welded.shell;
+  const auto ns = static_cast<std::int32_t>(shell.rest.size());
+  report.timings_ms.emplace_back("weld", ms_since(t));
+
+  // Stiffness per shell vertex.
+  std::vector<double> shell_stiffness;
+  if (!description.stiffness_attribute.empty()) {
+    const std::vector<float>* values = find_attribute(extras, description.stiffness_attribute);
+    if (values == nullptr)
+      return Status::error(ErrorCode::kInvalidArgument, "bake: the mesh has no vertex attribute '%s' for the stiffness",
+                           description.stiffness_attribute.c_str());
+    shell_stiffness.resize(static_cast<std::size_t>(ns));
+    for (std::int32_t v = 0; v < ns; ++v) {
+      const float value = (*values)[welded.shell_to_render[static_cast<std::size_t>(v)]];
+      if (!std::isfinite(value) || !(value > 0.0f))
+        return Status::error(ErrorCode::kInvalidArgument, "bake: stiffness '%s' of vertex %u is %g; it must be > 0",
+                             description.stiffness_attribute.c_str(), welded.shell_to_render[static_cast<std::size_t>(v)],
+                             static_cast<double>(value));
+      shell_stiffness[static_cast<std::size_t>(v)] = value;
+    }
+  }
+
+  // Handles, as sorted unique shell vertices.
+  std::set<std::string> handle_names;
+  for (const HandleSpec& spec : description.handles) {
+    if (spec.name.empty()) return Status::error(ErrorCode::kInvalidArgument, "bake: a handle has no name");
+    if (!handle_names.insert(spec.name).second)
+      return Status::error(ErrorCode::kInvalidArgument, "bake: two handles are named '%s'", spec.name.c_str());
+    std::vector<std::int32_t> render_vertices;
+    if (Status s = resolve_handle(spec, render, extras, &render_vertices); !s.ok()) return s;
+    std::set<std::uint32_t> shell_vertices;
+    for (std::int32_t v : render_vertices) shell_vertices.insert(welded.render_to_shell[static_cast<std::size_t>(v)]);
+    output.handles.push_back({spec.name, {shell_vertices.begin(), shell_vertices.end()}, spec.frozen});
+  }
+  std::vector<std::int32_t> locked;
+  for (const auto& h : output.handles)
+    for (std::uint32_t v : h.shell_vertices) locked.push_back(static_cast<std::int32_t>(v));
+  std::sort(locked.begin(), locked.end());
+  locked.erase(std::unique(locked.begin(), locked.end()), locked.end());
+
+  // Levels, finest first; each is decimated from the previous one (cheaper,
+  // and coarse vertices stay a subset of every finer level's).
+  std::vector<std::int32_t> levels = description.levels.empty() ? default_levels(ns) : description.levels;
+  for (std::int32_t l : levels)
+    if (l < 4) return Status::error(ErrorCode::kInvalidArgument, "bake: level of %d vertices (at least 4)", l);
+  if (levels.size() > 15) return Status::error(ErrorCode::kInvalidArgument, "bake: %zu levels (at most 15)", levels.size());
+  std::sort(levels.begin(), levels.end(), std::greater<>());
+  for (std::int32_t& l : levels) l = std::min(l, ns);
+
+  std::vector<std::int32_t> current_shell_vertex(static_cast<std::size_t>(ns));
+  for (std::int32_t v = 0; v < ns; ++v) current_shell_vertex[static_cast<std::size_t>(v)] = v;
+  PoseSet current = shell;
+  output.welded = &welded;
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    const std::string tag = "level " + std::to_string(l);
+    LevelReport level_report;
+    level_report.requested_vertices = levels[l];
+    t = Clock::now();
+    step(("decimate " + tag).c_str(), 0);
+    std::vector<std::int32_t> level_locked;
+    {
+      std::vector<std::int32_t> shell_to_current(static_cast<std::size_t>(ns), -1);
+      for (std::size_t c = 0; c < current_shell_vertex.size(); ++c)
+        shell_to_current[static_cast<std::size_t>(current_shell_vertex[c])] = static_cast<std::int32_t>(c);
+      for (std::int32_t v : locked) level_locked.push_back(shell_to_current[static_cast<std::size_t>(v)]);
+    }
+    if (static_cast<std::size_t>(levels[l]) < current.rest.size()) {
+      DecimateOptions options;
+      options.target_vertices = levels[l];
+      options.locked = level_locked;
+      DecimatedMesh decimated;
+      if (Status s = decimate(current, options, &decimated); !s.ok())
+        return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
+      std::vector<std::int32_t> next(decimated.fine_vertex.size());
+      for (std::size_t c = 0; c < next.size(); ++c)
+        next[c] = current_shell_vertex[static_cast<std::size_t>(decimated.fine_vertex[c])];
+      current_shell_vertex = std::move(next);
+      current = std::move(decimated.poses);
+      level_report.pose_error = decimated.pose_error;
+    } else {
+      level_report.pose_error.assign(1 + shell.examples.size(), 0.0);
+    }
+    report.timings_ms.emplace_back("decimate " + tag, ms_since(t));
+
+    t = Clock::now();
+    step(("shell tables " + tag).c_str(), 0);
+    BakeOutput::Level level;
+    level.shell_vertex.assign(current_shell_vertex.begin(), current_shell_vertex.end());
+    std::vector<double> stiffness;
+    for (std::int32_t v : current_shell_vertex)
+      if (!shell_stiffness.empty()) stiffness.push_back(shell_stiffness[static_cast<std::size_t>(v)]);
+    ShellModelDesc desc;
+    desc.rest = current.rest;
+    desc.triangles = current.triangles;
+    desc.examples = current.examples;
+    desc.vertex_stiffness = stiffness;
+    desc.bend_drop_margin = description.bend_drop_margin;
+    if (Status s = ShellModel::build(desc, &level.model); !s.ok())
+      return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
+    report.timings_ms.emplace_back("shell tables " + tag, ms_since(t));
+
+    t = Clock::now();
+    step(("binding " + tag).c_str(), 0);
+    BindingOptions binding_options;
+    binding_options.max_influences = description.max_influences;
+    binding_options.threads = description.threads;
+    if (Status s = compute_binding(shell.rest, shell.triangles, current_shell_vertex, binding_options, &level.influences);
+        !s.ok())
+      return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
+    report.timings_ms.emplace_back("binding " + tag, ms_since(t));
+
+    t = Clock::now();
+    step(("detail " + tag).c_str(), 0);
+    output.finish_level_geometry(&level);
+    const UpsampleData data = output.upsample_view(level);
+    compute_detail(data, level.model, current, shell, level.ring_offsets, level.ring_vertices, &level.detail,
+                   &level_report.max_detail);
+    level_report.max_detail /= std::max(level.model.bbox_diagonal(), 1e-300);
+    report.timings_ms.emplace_back("detail " + tag, ms_since(t));
+
+    level_report.vertices = level.model.vertex_count();
+    level_report.triangles = static_cast<std::int32_t>(level.model.topology().triangles().size());
+    level_report.edges = level.model.edge_count();
+    level_report.bend_terms = static_cast<std::int32_t>(level.model.bend_edges().size());
+    level_report.dropped_edges = level.model.dropped_bend_count();
+    report.levels.push_back(std::move(level_report));
+    output.levels.push_back(std::move(level));
+  }
+
+  t = Clock::now();
+  step("write", 0);
+  output.render = &render;
+  output.bend_drop_margin = description.bend_drop_margin;
+  if (Status s = output.write(asset_out, &report.section_bytes); !s.ok()) return s;
+  report.timings_ms.emplace_back("write", ms_since(t));
+  report.timings_ms.emplace_back("total", ms_since(total_start));
+
+  report.render_vertices = static_cast<std::int32_t>(render.rest.size());
+  report.render_triangles = static_cast<std::int32_t>(render.triangles.size());
+  report.shell_vertices = ns;
+  report.shell_triangles = static_cast<std::int32_t>(shell.triangles.size());
+  report.examples = static_cast<std::int32_t>(render.examples.size());
+  report.handles = static_cast<std::int32_t>(output.handles.size());
+  report.welded_triangles_dropped = welded.dropped_triangles;
+  report.example_names = render.names;
+  report.asset_bytes = asset_out->size();
+  if (report_out != nullptr) *report_out = std::move(report);
+  step("done", 1);
+  return Status::ok_status();
+}
+
+}  // namespace shellik::baker

@@ -1,0 +1,106 @@
+// What the sections of a .shk asset hold (format version 1). The container
+// (asset_container.h) guarantees bounds and alignment; this schema gives each
+// section type a meaning, and Asset::open (asset.h) checks every count and
+// index against it. The baker (baker/src/bake_writer.cpp) is the only writer.
+//
+// Type ids are part of the format: never renumber, only append. Per-level
+// sections use the id level_section(level, kind): level L's sections live at
+// 0x1000 · (L + 1) + kind, so an asset holds up to 15 levels.
+//
+// Render side (shared by all levels):
+//   the render mesh (the artist's vertices, in their order), the welded shell
+//   vertices, the shell triangles with their vertex → triangle table (normals),
+//   example names, named handles (sets of shell vertices).
+// Per level (a coarse mesh of the shell, coarse vertices ⊂ shell vertices):
+//   the shell-model tables of shell_model.h, the handle map, the binding and
+//   the per-example detail of upsample.h.
+#pragma once
+
+#include <cstdint>
+
+namespace shellik::asset {
+
+enum SectionType : std::uint32_t {
+  kInfoSection = 1,               // AssetInfo, 1 element
+  kStringsSection = 2,            // char: all names, back to back (no terminators)
+  kExampleNamesSection = 3,       // NameRef, example_count
+  kHandlesSection = 4,            // HandleRecord, handle_count
+  kHandleVerticesSection = 5,     // uint32 shell vertex, Σ handle vertex counts
+  kRenderToShellSection = 6,      // uint32, render_vertex_count
+  kRenderTrianglesSection = 7,    // uint32 × 3, render_triangle_count (the artist's triangles)
+  kShellRestSection = 8,          // Float4, shell_vertex_count (P_v)
+  kShellTrianglesSection = 9,     // uint32 × 3 (flat uint32), shell_triangle_count
+  kVertexTriangleOffsetsSection = 10,  // uint32, shell_vertex_count + 1
+  kVertexTrianglesSection = 11,   // uint32
+  kRenderRestSection = 12,        // Float4, render_vertex_count (rest positions of the render mesh)
+};
+
+enum LevelSection : std::uint32_t {
+  kLevelInfo = 0,                 // LevelInfo, 1 element
+  kLevelShellVertex = 1,          // uint32 per coarse vertex: its shell vertex
+  kLevelTriangles = 2,            // int32 × 3 per coarse triangle
+  kLevelRest = 3,                 // double × 3 per coarse vertex
+  kLevelExamplePositions = 4,     // double × 3, example-major (registered to rest)
+  kLevelRestLength = 5,           // double per edge (edges in MeshTopology's order)
+  kLevelStretchWeight = 6,        // double per edge
+  kLevelLengthDelta = 7,          // double, edge-major × example_count
+  kLevelBendEdges = 8,            // int32 per kept hinge: its edge, ascending
+  kLevelRestAngle = 9,            // double per kept hinge
+  kLevelBendWeight = 10,          // double per kept hinge
+  kLevelAngleDelta = 11,          // double, term-major × example_count
+  kLevelDroppedEdges = 12,        // int32: interior edges that lost bending to the ±π rule
+  kLevelHandleVertices = 13,      // uint32 coarse vertex, parallel to kHandleVerticesSection
+  kLevelCoarseRest = 14,          // Float4 per coarse vertex (C_j, float copy of kLevelRest)
+  kLevelInfluences = 15,          // Influences per shell vertex
+  kLevelDetail = 16,              // Float4, example-major × shell_vertex_count
+};
+
+inline constexpr std::uint32_t kMaxLevels = 15;
+inline constexpr std::uint32_t level_section(std::uint32_t level, std::uint32_t kind) {
+  return 0x1000u * (level + 1u) + kind;
+}
+
+struct AssetInfo {
+  std::uint32_t render_vertex_count;
+  std::uint32_t render_triangle_count;
+  std::uint32_t shell_vertex_count;
+  std::uint32_t shell_triangle_count;
+  std::uint32_t example_count;
+  std::uint32_t level_count;
+  std::uint32_t handle_count;
+  std::uint32_t reserved;        // 0
+  double bbox_diagonal;          // of the rest pose
+  double bend_drop_margin;       // the ±π rule's margin the tables were made with
+};
+static_assert(sizeof(AssetInfo) == 48);
+
+struct NameRef {
+  std::uint32_t offset;  // into kStringsSection
+  std::uint32_t length;
+};
+
+enum class HandleKind : std::uint32_t {
+  kTarget = 0,  // driven per frame (a point for its centroid, or a rigid transform)
+  kFrozen = 1,  // held at rest
+};
+
+struct HandleRecord {
+  NameRef name;
+  std::uint32_t first_vertex;  // into kHandleVerticesSection
+  std::uint32_t vertex_count;  // >= 1
+  std::uint32_t kind;          // HandleKind
+  std::uint32_t reserved;      // 0
+};
+static_assert(sizeof(HandleRecord) == 24);
+
+struct LevelInfo {
+  std::uint32_t vertex_count;
+  std::uint32_t triangle_count;
+  std::uint32_t edge_count;
+  std::uint32_t bend_count;
+  std::uint32_t dropped_bend_count;
+  std::uint32_t reserved;  // 0
+};
+static_assert(sizeof(LevelInfo) == 24);
+
+}  // namespace shellik::asset

@@ -1,0 +1,28 @@
+// One character's whole frame as a plain job (ozz-animation style): fill the
+// fields, validate(), run(). The library starts no threads; an engine runs
+// jobs of different instances on as many threads as it likes.
+#pragma once
+
+#include <span>
+
+#include "shellik/instance.h"
+
+namespace shellik {
+
+struct FrameJob {
+  Instance* instance = nullptr;
+  std::span<const HandleTarget> targets;  // handles to move this frame (others stay)
+  std::span<const double> alpha;          // fixed-α instances: one per example; else empty
+  SolveSettings settings;                 // the iteration budget is settings.max_iterations
+  // Optional: the render mesh (both render_vertex_count, or both empty to skip
+  // the CPU upsampler, e.g. when the GPU pass does it).
+  std::span<Float3> positions;
+  std::span<Float3> normals;
+
+  SolveResult result;  // out
+
+  Status validate() const;
+  Status run();  // validate(), set_targets, solve, upsample; returns result.status
+};
+
+}  // namespace shellik

@@ -1,0 +1,85 @@
+// One character playing an Asset (DESIGN.md §8): all mutable per-character
+// state, allocated in create(). Many instances share one Asset; instances on
+// different threads need no locks. A frame is
+//
+//   set targets  →  solve (coarse Gauss–Newton, warm started)  →  fit frames  →  upsample
+//
+// and FrameJob (frame_job.h) packs the whole frame into one job for an
+// engine's scheduler.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "shellik/asset.h"
+#include "shellik/solver.h"
+#include "shellik/status.h"
+#include "shellik/upsample.h"
+
+namespace shellik {
+
+struct InstanceConfig {
+  std::uint32_t level = 0;        // level of detail (Asset::level_count() levels, 0 = finest)
+  // Example-driven (MeshIK-style): α is solved from the targets. Otherwise α is
+  // given per frame (interpolation and extrapolation of the examples).
+  bool solve_alpha = true;
+  LinearSolver linear_solver = LinearSolver::kBlockCholesky;
+};
+
+// A target for one handle (a named vertex set of the asset).
+struct HandleTarget {
+  enum class Kind : std::uint8_t {
+    kPoint = 0,      // translate the handle so that its rest centroid lands on `point`
+    kTransform = 1,  // place each handle vertex at `transform` · (its rest position)
+  };
+  std::int32_t handle = -1;  // Asset::find_handle(name)
+  Kind kind = Kind::kPoint;
+  Vec3 point = Vec3::Zero();
+  Eigen::Matrix<double, 3, 4> transform = Eigen::Matrix<double, 3, 4>::Identity();  // [R | t]
+};
+
+class Instance {
+ public:
+  static Status create(const Asset& asset, const InstanceConfig& config, std::unique_ptr<Instance>* out);
+  ~Instance();
+  Instance(const Instance&) = delete;
+  Instance& operator=(const Instance&) = delete;
+
+  // Moves some handles' targets; the others keep theirs (at first: rest).
+  // Frozen handles cannot be moved. Checks everything before changing anything.
+  Status set_targets(std::span<const HandleTarget> targets);
+
+  // Solves one frame and fits the coarse frames. `alpha` (fixed-α instances
+  // only, one per example) is the blend to show. The first solve after
+  // create() or reset() is a cold start: the pose starts from a linear blend
+  // of the examples fitted to the targets (α given: that blend), rigidly
+  // aligned to the handles; later solves start from the previous frame.
+  // Allocation-free except in a cold start's small dense fit.
+  SolveResult solve(const SolveSettings& settings, std::span<const double> alpha = {});
+  void reset();  // the next solve is a cold start (a teleport, a cut)
+
+  // The CPU reference upsampler: render-mesh positions and (optionally)
+  // normals, render_vertex_count() each, into caller-owned spans.
+  Status upsample(std::span<Float3> positions, std::span<Float3> normals) const;
+
+  const Asset& asset() const;
+  std::uint32_t level() const;
+  const SolverConfig& solver_config() const;
+  std::span<const Vec3> coarse_positions() const;
+  std::span<const double> alpha() const;
+  std::span<const float> alpha_float() const;   // what the upsamplers take
+  std::span<const CoarseFrame> frames() const;  // what the upsamplers take
+  std::size_t memory_bytes() const;             // all of this instance's state
+
+  struct Impl;
+
+ private:
+  explicit Instance(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shellik

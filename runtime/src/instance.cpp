@@ -1,0 +1,250 @@
+#include "shellik/instance.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "shellik/frame_job.h"
+#include "shellik/frames.h"
+#include "shellik/rigid_fit.h"
+
+namespace shellik {
+
+struct Instance::Impl {
+  const Asset* asset = nullptr;
+  const AssetLevel* level = nullptr;
+  std::uint32_t level_index = 0;
+  SolverConfig config;
+  std::vector<std::int32_t> hard;             // coarse vertices, the solver's hard handles
+  std::vector<std::uint32_t> entry_hard;      // per handle-vertex entry: index into `hard`
+  std::vector<Vec3> handle_centroid;          // per handle: rest centroid of its coarse vertices
+  std::vector<Vec3> targets;                  // per hard handle
+  std::vector<Vec3> scratch_targets, scratch_positions;
+  std::vector<Vec3> handle_rest;              // per hard handle: its rest position
+  std::vector<double> zero_alpha;
+  std::vector<float> alpha_f;
+  std::vector<CoarseFrame> frames;
+  mutable std::vector<Float3> shell_scratch;
+  std::unique_ptr<Solver> solver;
+  bool cold = true;
+};
+
+Instance::Instance(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Instance::~Instance() = default;
+
+Status Instance::create(const Asset& asset, const InstanceConfig& config, std::unique_ptr<Instance>* out) {
+  if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "instance: output is null");
+  if (config.level >= asset.level_count())
+    return Status::error(ErrorCode::kInvalidArgument, "instance: level %u of an asset with %u levels", config.level,
+                         asset.level_count());
+  auto impl = std::make_unique<Impl>();
+  Impl& m = *impl;
+  m.asset = &asset;
+  m.level = &asset.level(config.level);
+  m.level_index = config.level;
+  const ShellModel& model = m.level->model;
+  const auto rest = model.rest_positions();
+
+  // Every handle vertex (target or frozen) is a hard handle of the solver; a
+  // frozen one simply keeps its rest target. A vertex in two handles is one
+  // hard handle, the later handle's target wins.
+  std::vector<std::int32_t> hard_of(static_cast<std::size_t>(model.vertex_count()), -1);
+  m.entry_hard.resize(m.level->handle_vertices.size());
+  m.handle_centroid.assign(asset.handle_count(), Vec3::Zero());
+  for (std::uint32_t h = 0; h < asset.handle_count(); ++h) {
+    const std::uint32_t first = asset.handle_first_vertex(h);
+    const std::size_t count = asset.handle_shell_vertices(h).size();
+    for (std::size_t e = first; e < first + count; ++e) {
+      const std::uint32_t c = m.level->handle_vertices[e];
+      if (hard_of[c] < 0) {
+        hard_of[c] = static_cast<std::int32_t>(m.hard.size());
+        m.hard.push_back(static_cast<std::int32_t>(c));
+      }
+      m.entry_hard[e] = static_cast<std::uint32_t>(hard_of[c]);
+      m.handle_centroid[h] += rest[c];
+    }
+    m.handle_centroid[h] /= static_cast<double>(count);
+  }
+  for (std::int32_t v : m.hard) m.handle_rest.push_back(rest[static_cast<std::size_t>(v)]);
+  m.targets = m.handle_rest;
+  m.scratch_targets.resize(m.hard.size());
+  m.scratch_positions.resize(rest.size());
+  m.zero_alpha.assign(static_cast<std::size_t>(model.example_count()), 0.0);
+  m.alpha_f.assign(m.zero_alpha.size(), 0.0f);
+  m.frames.resize(rest.size());
+  reset_frames(rest, m.frames);
+  m.shell_scratch.resize(asset.shell_vertex_count());
+
+  m.config.hard_handles = m.hard;
+  m.config.solve_alpha = config.solve_alpha && model.example_count() > 0;
+  m.config.linear_solver = config.linear_solver;
+  if (Status s = Solver::create(model, m.config, &m.solver); !s.ok()) return s;
+  out->reset(new Instance(std::move(impl)));
+  return Status::ok_status();
+}
+
+Status Instance::set_targets(std::span<const HandleTarget> targets) {
+  Impl& m = *impl_;
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    const HandleTarget& t = targets[i];
+    if (t.handle < 0 || static_cast<std::uint32_t>(t.handle) >= m.asset->handle_count())
+      return Status::error(ErrorCode::kInvalidArgument, "target %zu: no handle %d (the asset has %u)", i, t.handle,
+                           m.asset->handle_count());
+    if (m.asset->handle_kind(static_cast<std::uint32_t>(t.handle)) == asset::HandleKind::kFrozen)
+      return Status::error(ErrorCode::kInvalidArgument, "target %zu: handle '%.*s' is frozen", i,
+                           static_cast<int>(m.asset->handle_name(static_cast<std::uint32_t>(t.handle)).size()),
+                           m.asset->handle_name(static_cast<std::uint32_t>(t.handle)).data());
+    if (t.kind != HandleTarget::Kind::kPoint && t.kind != HandleTarget::Kind::kTransform)
+      return Status::error(ErrorCode::kInvalidArgument, "target %zu: unknown kind", i);
+    if (!t.point.allFinite() || !t.transform.allFinite())
+      return Status::error(ErrorCode::kNonFiniteInput, "target %zu (handle %d) is not finite", i, t.handle);
+  }
+  const auto rest = m.level->model.rest_positions();
+  for (const HandleTarget& t : targets) {
+    const auto h = static_cast<std::uint32_t>(t.handle);
+    const std::uint32_t first = m.asset->handle_first_vertex(h);
+    const std::size_t count = m.asset->handle_shell_vertices(h).size();
+    for (std::size_t e = first; e < first + count; ++e) {
+      const Vec3& r = rest[m.level->handle_vertices[e]];
+      m.targets[m.entry_hard[e]] = t.kind == HandleTarget::Kind::kPoint
+                                       ? Vec3(r + (t.point - m.handle_centroid[h]))
+                                       : Vec3(t.transform.leftCols<3>() * r + t.transform.col(3));
+    }
+  }
+  return Status::ok_status();
+}
+
+SolveResult Instance::solve(const SolveSettings& settings, std::span<const double> alpha) {
+  Impl& m = *impl_;
+  SolveResult result;
+  const bool fixed_alpha = !m.config.solve_alpha;
+  const std::size_t k = m.zero_alpha.size();
+  if (fixed_alpha && !(alpha.size() == k || (alpha.empty() && k == 0))) {
+    result.status = Status::error(ErrorCode::kInvalidArgument, "instance: %zu weights for %zu examples", alpha.size(), k);
+    return result;
+  }
+  if (!fixed_alpha && !alpha.empty()) {
+    result.status = Status::error(ErrorCode::kInvalidArgument,
+                                  "instance: an example-driven instance solves α itself; pass no weights");
+    return result;
+  }
+  for (double a : alpha)
+    if (!std::isfinite(a)) {
+      result.status = Status::error(ErrorCode::kNonFiniteInput, "instance: non-finite example weight");
+      return result;
+    }
+  const bool was_cold = m.cold;
+  if (m.cold && !m.hard.empty()) {
+    // Cold start. The handles live in the game's frame, the examples in the
+    // rest frame: bring the targets to the rest frame with the rigid motion
+    // that best maps the rest handles onto them, pick the blend there, and
+    // move it back.
+    const Eigen::Isometry3d to_game = best_rigid_motion(m.handle_rest, m.targets);
+    Status s;
+    if (fixed_alpha || k == 0) {
+      s = m.solver->reset_to_blend(fixed_alpha ? alpha : std::span<const double>(m.zero_alpha));
+      if (s.ok()) {
+        // Align the blend itself to the targets (exact when the blend is the
+        // example the targets came from).
+        const auto x = m.solver->positions();
+        for (std::size_t j = 0; j < m.hard.size(); ++j) m.scratch_targets[j] = x[static_cast<std::size_t>(m.hard[j])];
+        const Eigen::Isometry3d align = best_rigid_motion(m.scratch_targets, m.targets);
+        for (std::size_t v = 0; v < x.size(); ++v) m.scratch_positions[v] = align * x[v];
+        s = m.solver->reset(m.scratch_positions, m.solver->alpha());
+      }
+    } else {
+      const Eigen::Isometry3d to_rest = to_game.inverse();
+      for (std::size_t j = 0; j < m.hard.size(); ++j) m.scratch_targets[j] = to_rest * m.targets[j];
+      s = m.solver->reset_to_fitted_blend(m.scratch_targets);
+      if (s.ok()) {
+        const auto x = m.solver->positions();
+        for (std::size_t v = 0; v < x.size(); ++v) m.scratch_positions[v] = to_game * x[v];
+        s = m.solver->reset(m.scratch_positions, m.solver->alpha());
+      }
+    }
+    if (!s.ok()) {
+      result.status = s;
+      return result;
+    }
+  }
+  SolveInput input;
+  input.handle_targets = m.targets;
+  input.alpha = fixed_alpha ? alpha : std::span<const double>();
+  result = m.solver->solve(input, settings);
+  if (!result.status.ok()) return result;
+  m.cold = false;
+  const auto a = m.solver->alpha();
+  for (std::size_t i = 0; i < k; ++i) m.alpha_f[i] = static_cast<float>(a[i]);
+  FrameFitJob fit;
+  fit.rest = m.level->model.rest_positions();
+  fit.ring_offsets = m.level->ring_offsets;
+  fit.ring_vertices = m.level->ring_vertices;
+  fit.deformed = m.solver->positions();
+  fit.frames = m.frames;
+  fit.max_iterations = was_cold ? 16 : 8;
+  fit.cold_start = was_cold;  // far from rest: start from the exact polar decomposition
+  if (Status s = fit.run(); !s.ok()) result.status = s;
+  return result;
+}
+
+void Instance::reset() {
+  Impl& m = *impl_;
+  m.cold = true;
+  m.solver->reset();
+  reset_frames(m.level->model.rest_positions(), m.frames);
+}
+
+Status Instance::upsample(std::span<Float3> positions, std::span<Float3> normals) const {
+  const Impl& m = *impl_;
+  UpsampleJob job;
+  job.data = &m.level->upsample;
+  job.frames = m.frames;
+  job.alpha = m.alpha_f;
+  job.shell_scratch = m.shell_scratch;
+  job.positions = positions;
+  job.normals = normals;
+  return job.run();
+}
+
+const Asset& Instance::asset() const { return *impl_->asset; }
+std::uint32_t Instance::level() const { return impl_->level_index; }
+const SolverConfig& Instance::solver_config() const { return impl_->config; }
+std::span<const Vec3> Instance::coarse_positions() const { return impl_->solver->positions(); }
+std::span<const double> Instance::alpha() const { return impl_->solver->alpha(); }
+std::span<const float> Instance::alpha_float() const { return impl_->alpha_f; }
+std::span<const CoarseFrame> Instance::frames() const { return impl_->frames; }
+
+std::size_t Instance::memory_bytes() const {
+  const Impl& m = *impl_;
+  return sizeof(Impl) + m.solver->memory_bytes() +
+         sizeof(Vec3) * (m.handle_centroid.size() + m.targets.size() + m.scratch_targets.size() +
+                         m.scratch_positions.size() + m.handle_rest.size()) +
+         sizeof(std::int32_t) * m.hard.size() + sizeof(std::uint32_t) * m.entry_hard.size() +
+         sizeof(double) * m.zero_alpha.size() + sizeof(float) * m.alpha_f.size() +
+         sizeof(CoarseFrame) * m.frames.size() + sizeof(Float3) * m.shell_scratch.size();
+}
+
+Status FrameJob::validate() const {
+  if (instance == nullptr) return Status::error(ErrorCode::kInvalidArgument, "frame job: no instance");
+  const std::size_t n = instance->asset().render_vertex_count();
+  if (!positions.empty() && positions.size() != n)
+    return Status::error(ErrorCode::kInvalidArgument, "frame job: %zu positions for %zu render vertices",
+                         positions.size(), n);
+  if (!normals.empty() && normals.size() != n)
+    return Status::error(ErrorCode::kInvalidArgument, "frame job: %zu normals for %zu render vertices", normals.size(), n);
+  if (positions.empty() && !normals.empty())
+    return Status::error(ErrorCode::kInvalidArgument, "frame job: normals without positions");
+  return Status::ok_status();
+}
+
+Status FrameJob::run() {
+  result = SolveResult{};
+  if (Status s = validate(); !s.ok()) return result.status = s;
+  if (Status s = instance->set_targets(targets); !s.ok()) return result.status = s;
+  result = instance->solve(settings, alpha);
+  if (!result.status.ok()) return result.status;
+  if (!positions.empty())
+    if (Status s = instance->upsample(positions, normals); !s.ok()) return result.status = s;
+  return result.status;
+}
+
+}  // namespace shellik

@@ -1,0 +1,114 @@
+// Bake → load → solve → upsample, end to end (issue 3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "shellik/asset.h"
+#include "shellik/baker/bake.h"
+#include "shellik/baker/import.h"
+#include "shellik/content/deformers.h"
+#include "shellik/content/selection.h"
+#include "shellik/content/shapes.h"
+#include "shellik/frame_job.h"
+#include "shellik/instance.h"
+#include "test_meshes.h"
+
+namespace shellik {
+namespace {
+
+// Foot handles of a Sumner quadruped (up +y, forward +z).
+baker::BakeDescription feet_description(const PoseSet& poses, std::vector<std::int32_t> levels) {
+  baker::BakeDescription d;
+  d.levels = std::move(levels);
+  const auto feet = content::lowest_vertex_per_quadrant(poses.rest, Vec3::UnitY(), Vec3::UnitZ());
+  const char* names[4] = {"foot_fl", "foot_fr", "foot_bl", "foot_br"};
+  for (int f = 0; f < 4; ++f) {
+    baker::HandleSpec h;
+    h.name = names[f];
+    h.vertices = {feet[static_cast<std::size_t>(f)]};
+    d.handles.push_back(h);
+  }
+  return d;
+}
+
+struct RenderError {
+  double mean = 0, max = 0;  // in bbox diagonals
+};
+
+RenderError compare(std::span<const Float3> got, std::span<const Vec3> want, double diagonal) {
+  RenderError e;
+  for (std::size_t v = 0; v < want.size(); ++v) {
+    const double d = (Vec3(got[v].x, got[v].y, got[v].z) - want[v]).norm() / diagonal;
+    e.mean += d;
+    e.max = std::max(e.max, d);
+  }
+  e.mean /= static_cast<double>(want.size());
+  return e;
+}
+
+// Poses the instance at α = e_i with the handles on example i's handle
+// vertices and returns the render-mesh error against example i.
+RenderError reproduce_example(const Asset& asset, const PoseSet& render, std::uint32_t level, std::size_t i) {
+  InstanceConfig config;
+  config.level = level;
+  config.solve_alpha = false;
+  std::unique_ptr<Instance> instance;
+  EXPECT_TRUE(Instance::create(asset, config, &instance).ok());
+  std::vector<HandleTarget> targets;
+  for (std::uint32_t h = 0; h < asset.handle_count(); ++h) {
+    if (asset.handle_kind(h) != asset::HandleKind::kTarget) continue;
+    // The handle's centroid in example i (shell vertex = the render vertex it
+    // came from: the Sumner meshes have no seams).
+    Vec3 c = Vec3::Zero();
+    const auto vertices = asset.handle_shell_vertices(h);
+    for (std::uint32_t v : vertices) c += render.examples[i][v];
+    targets.push_back({static_cast<std::int32_t>(h), HandleTarget::Kind::kPoint, c / static_cast<double>(vertices.size())});
+  }
+  std::vector<double> alpha(asset.example_count(), 0.0);
+  alpha[i] = 1.0;
+  std::vector<Float3> positions(asset.render_vertex_count()), normals(asset.render_vertex_count());
+  FrameJob job;
+  job.instance = instance.get();
+  job.targets = targets;
+  job.alpha = alpha;
+  job.positions = positions;
+  job.normals = normals;
+  EXPECT_TRUE(job.run().ok()) << job.result.status.message();
+  return compare(positions, render.examples[i], asset.bbox_diagonal());
+}
+
+class BakeRealData : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(BakeRealData, ReproducesEveryExampleThroughTheHierarchy) {
+  const std::string path = testing::shared_data_file(std::string("poses/") + GetParam());
+  if (path.empty()) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  PoseSet render;
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, &render).ok());
+  const baker::BakeDescription description = feet_description(render, {500, 150});
+  std::vector<std::byte> bytes;
+  baker::BakeReport report;
+  const Status s = baker::bake(render, {}, description, &bytes, &report);
+  ASSERT_TRUE(s.ok()) << s.message();
+  Asset asset;
+  const Status o = Asset::open(bytes, &asset);
+  ASSERT_TRUE(o.ok()) << o.message();
+  ASSERT_EQ(asset.level_count(), 2u);
+  for (std::uint32_t level = 0; level < asset.level_count(); ++level) {
+    double worst_mean = 0, worst_max = 0;
+    for (std::size_t i = 0; i < render.examples.size(); ++i) {
+      const RenderError e = reproduce_example(asset, render, level, i);
+      worst_mean = std::max(worst_mean, e.mean);
+      worst_max = std::max(worst_max, e.max);
+      EXPECT_LT(e.max, 0.005) << GetParam() << " level " << level << " example " << i;
+    }
+    std::printf("[ reproduce ] %s level %u (%d vertices): mean %.6f%%, max %.6f%% of the bbox diagonal (worst example)\n",
+                GetParam(), level, asset.level(level).model.vertex_count(), 100 * worst_mean, 100 * worst_max);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Sumner, BakeRealData,
+                         ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb", "sumner_horse_poses.glb"));
+
+}  // namespace
+}  // namespace shellik
