@@ -2,7 +2,8 @@ cmake_minimum_required(VERSION 3.25)
 project(shellik VERSION 0.1.0 LANGUAGES CXX)
 
 # A runtime-only build (what an engine embeds) needs Eigen alone:
-#   cmake -S . -B build -DSHELLIK_BUILD_BAKER=OFF -DSHELLIK_BUILD_TESTS=OFF -DSHELLIK_BUILD_BENCHMARKS=OFF
+#   cmake -S . -B build -DSHELLIK_BUILD_VULKAN=OFF -DSHELLIK_BUILD_BAKER=OFF -DSHELLIK_BUILD_TESTS=OFF -DSHELLIK_BUILD_BENCHMARKS=OFF
+option(SHELLIK_BUILD_VULKAN "Build the optional Vulkan compute upsampler (runtime/gpu, shaders/)" ON)
 option(SHELLIK_BUILD_BAKER "Build the offline baker library and tools (tinygltf)" ON)
 option(SHELLIK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SHELLIK_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
@@ -31,6 +32,11 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(runtime)
+if(SHELLIK_BUILD_VULKAN)
+  find_package(Vulkan REQUIRED)
+  add_subdirectory(shaders)
+  add_subdirectory(runtime/gpu)
+endif()
 add_subdirectory(content)
 if(SHELLIK_BUILD_BAKER)
   find_package(TinyGLTF REQUIRED)

@@ -23,3 +23,22 @@ if(TARGET shellik::baker)
 else()
   target_compile_definitions(bench_solver PRIVATE SHELLIK_BENCH_HAVE_BAKER=0)
 endif()
+
+# bench_upsample: the CPU reference upsampler and, where shellik::gpu is
+# built, the Vulkan pass, on the lion, the elephant and igea with a synthetic
+# binding (the tests' builder in tests/gpu). Needs the baker's importer.
+if(TARGET shellik::baker)
+  set(gpu_support_dir ${PROJECT_SOURCE_DIR}/tests/gpu)
+  add_executable(bench_upsample bench_upsample.cpp ${gpu_support_dir}/synthetic_binding.cpp)
+  target_include_directories(bench_upsample PRIVATE ${gpu_support_dir})
+  target_link_libraries(bench_upsample PRIVATE shellik::runtime shellik::baker benchmark::benchmark
+                        shellik_warnings)
+  target_compile_definitions(bench_upsample PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}")
+  if(TARGET shellik::gpu)
+    target_sources(bench_upsample PRIVATE ${gpu_support_dir}/vk_test_device.cpp)
+    target_link_libraries(bench_upsample PRIVATE shellik::gpu)
+    target_compile_definitions(bench_upsample PRIVATE SHELLIK_BENCH_HAVE_GPU=1)
+  else()
+    target_compile_definitions(bench_upsample PRIVATE SHELLIK_BENCH_HAVE_GPU=0)
+  endif()
+endif()

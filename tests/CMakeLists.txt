@@ -36,3 +36,27 @@ if(SHELLIK_BUILD_BAKER)
                         shellik_warnings)
   gtest_discover_tests(baker_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
+
+# The Vulkan upsampler (tests/gpu): on lavapipe here and in CI, with the
+# Khronos validation layer. The loader is pointed at lavapipe so that results
+# do not depend on the machine's GPU; empty the cache variable to test on the
+# machine's own driver.
+if(TARGET shellik::gpu)
+  set(SHELLIK_VULKAN_TEST_ICD "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json" CACHE STRING
+      "Vulkan ICD manifest the GPU tests run on (VK_DRIVER_FILES); empty: the loader's default")
+  add_executable(gpu_tests gpu/test_upsample_pass.cpp gpu/vk_test_device.cpp gpu/synthetic_binding.cpp)
+  target_include_directories(gpu_tests PRIVATE gpu)
+  target_link_libraries(gpu_tests PRIVATE shellik::gpu shellik_test_support GTest::gtest_main shellik_warnings)
+  if(TARGET shellik::baker)
+    target_link_libraries(gpu_tests PRIVATE shellik::baker)
+    target_compile_definitions(gpu_tests PRIVATE SHELLIK_GPU_TESTS_HAVE_BAKER=1)
+  else()
+    target_compile_definitions(gpu_tests PRIVATE SHELLIK_GPU_TESTS_HAVE_BAKER=0)
+  endif()
+  set(gpu_test_environment "")
+  if(SHELLIK_VULKAN_TEST_ICD)
+    set(gpu_test_environment "VK_DRIVER_FILES=${SHELLIK_VULKAN_TEST_ICD};VK_ICD_FILENAMES=${SHELLIK_VULKAN_TEST_ICD}")
+  endif()
+  gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600 ENVIRONMENT "${gpu_test_environment}")
+endif()

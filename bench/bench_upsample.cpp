@@ -1,0 +1,237 @@
+// bench_upsample: the upsampler on three real meshes (BENCHMARKS.md).
+//   Upsample/cpu/<size>          the CPU reference UpsampleJob (positions and normals), one thread
+//   Upsample/gpu/<size>          the Vulkan pass, one instance: update() + record() + submit + wait
+//   Upsample/gpu_batch16/<size>  16 instances of the same binding in one command buffer
+//                                (time per batch)
+// The GPU rows use wall-clock time (the CPU mostly waits on the fence).
+// Sizes: 5k (sumner_lion_poses.glb, 5,000 vertices), 42k (sumner_elephant_poses.glb,
+// 42,321) and 134k (static/cyberware_igea_tris.glb, 134,345), each with a synthetic
+// binding (tests/gpu/synthetic_binding.h): 500 coarse vertices, 8 influences,
+// 8 examples of detail, 100 duplicated render vertices. The GPU is whatever
+// the Vulkan loader finds first (lavapipe in this project's VM: set
+// VK_DRIVER_FILES); the benchmark names the device in its context.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shellik/baker/import.h"
+#include "shellik/upsample.h"
+#include "synthetic_binding.h"
+
+#if SHELLIK_BENCH_HAVE_GPU
+#include "shellik/gpu/upsample_pass.h"
+#include "vk_test_device.h"
+#endif
+
+#ifndef SHELLIK_SHARED_DATA_DIR
+#define SHELLIK_SHARED_DATA_DIR ""
+#endif
+
+namespace shellik::bench {
+namespace {
+
+struct Mesh {
+  const char* size;
+  const char* file;
+};
+constexpr Mesh kMeshes[] = {{"5k", "poses/sumner_lion_poses.glb"},
+                            {"42k", "poses/sumner_elephant_poses.glb"},
+                            {"134k", "static/cyberware_igea_tris.glb"}};
+
+struct Workload {
+  std::string error;
+  testing::SyntheticBinding binding;
+  UpsampleData data;
+  std::vector<CoarseFrame> frames;
+  std::vector<float> alpha;
+};
+
+// Built once per process, on first use, so a filtered run loads only what it needs.
+const Workload& workload(const Mesh& mesh) {
+  static std::map<std::string, std::unique_ptr<Workload>> cache;
+  std::unique_ptr<Workload>& w = cache[mesh.size];
+  if (w) return *w;
+  w = std::make_unique<Workload>();
+  const std::string path = std::string(SHELLIK_SHARED_DATA_DIR) + "/" + mesh.file;
+  PoseSet poses;
+  if (Status s = baker::import_pose_set_gltf(path, &poses); !s.ok()) {
+    w->error = std::string(mesh.file) + ": " + s.message() + " (SHELLIK_SHARED_DATA_DIR=" SHELLIK_SHARED_DATA_DIR ")";
+    return *w;
+  }
+  testing::SyntheticBindingOptions options;
+  options.coarse_count = 500;
+  options.example_count = 8;
+  options.duplicated_render_vertices = 100;
+  w->binding = testing::make_synthetic_binding(poses.rest, poses.triangles, options);
+  w->data = w->binding.data();
+  w->frames = testing::random_frames(w->binding, 7);
+  w->alpha = testing::random_alpha(w->binding, 7);
+  return *w;
+}
+
+void set_counters(benchmark::State& state, const Workload& w) {
+  state.counters["render_vertices"] = w.data.render_vertex_count;
+  state.counters["coarse"] = w.data.coarse_vertex_count;
+}
+
+void cpu_upsample(benchmark::State& state, const Mesh* mesh) {
+  const Workload& w = workload(*mesh);
+  if (!w.error.empty()) {
+    state.SkipWithError(w.error.c_str());
+    return;
+  }
+  std::vector<Float3> scratch(w.data.shell_vertex_count), positions(w.data.render_vertex_count),
+      normals(w.data.render_vertex_count);
+  UpsampleJob job;
+  job.data = &w.data;
+  job.frames = w.frames;
+  job.alpha = w.alpha;
+  job.shell_scratch = scratch;
+  job.positions = positions;
+  job.normals = normals;
+  for (auto _ : state) {
+    const Status s = job.run();
+    if (!s.ok()) {
+      state.SkipWithError(s.message());
+      break;
+    }
+    benchmark::DoNotOptimize(positions.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, w);
+}
+
+#if SHELLIK_BENCH_HAVE_GPU
+// One device for the whole run, without validation (it would dominate).
+struct Gpu {
+  std::string error;
+  testing::VulkanTestDevice device;
+  std::unique_ptr<gpu::UpsamplePass> pass;
+  VkCommandPool pool = VK_NULL_HANDLE;
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  VkFence fence = VK_NULL_HANDLE;
+  ~Gpu() {
+    if (device.device() == VK_NULL_HANDLE) return;
+    vkDeviceWaitIdle(device.device());
+    if (fence != VK_NULL_HANDLE) vkDestroyFence(device.device(), fence, nullptr);
+    if (pool != VK_NULL_HANDLE) vkDestroyCommandPool(device.device(), pool, nullptr);
+    pass.reset();
+  }
+};
+
+Gpu& gpu_context() {
+  static Gpu g;
+  static bool made = false;
+  if (made) return g;
+  made = true;
+  g.error = g.device.create(/*validation=*/false);
+  if (!g.error.empty()) return g;
+  gpu::VulkanDeviceInfo info;
+  info.physical_device = g.device.physical_device();
+  info.device = g.device.device();
+  info.queue_family_index = g.device.queue_family();
+  if (Status s = gpu::UpsamplePass::create(info, &g.pass); !s.ok()) {
+    g.error = s.message();
+    return g;
+  }
+  VkCommandPoolCreateInfo pi{};
+  pi.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
+  pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pi.queueFamilyIndex = g.device.queue_family();
+  VkCommandBufferAllocateInfo ai{};
+  ai.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  VkFenceCreateInfo fi{};
+  fi.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
+  if (vkCreateCommandPool(g.device.device(), &pi, nullptr, &g.pool) != VK_SUCCESS ||
+      (ai.commandPool = g.pool, vkAllocateCommandBuffers(g.device.device(), &ai, &g.cmd)) != VK_SUCCESS ||
+      vkCreateFence(g.device.device(), &fi, nullptr, &g.fence) != VK_SUCCESS)
+    g.error = "command pool, command buffer or fence creation failed";
+  return g;
+}
+
+void gpu_upsample(benchmark::State& state, const Mesh* mesh, int instance_count) {
+  Gpu& g = gpu_context();
+  if (!g.error.empty()) {
+    state.SkipWithError(("no Vulkan device: " + g.error).c_str());
+    return;
+  }
+  const Workload& w = workload(*mesh);
+  if (!w.error.empty()) {
+    state.SkipWithError(w.error.c_str());
+    return;
+  }
+  std::unique_ptr<gpu::GpuBinding> binding;
+  if (Status s = g.pass->create_binding(w.data, {}, &binding); !s.ok() || binding->upload_pending()) {
+    state.SkipWithError(s.ok() ? "the binding needs a staging upload (not benchmarked)" : s.message());
+    return;
+  }
+  std::vector<std::unique_ptr<gpu::GpuInstance>> owned(static_cast<std::size_t>(instance_count));
+  std::vector<gpu::GpuInstance*> list;
+  for (auto& inst : owned) {
+    if (Status s = g.pass->create_instance(*binding, {}, &inst); !s.ok()) {
+      state.SkipWithError(s.message());
+      return;
+    }
+    list.push_back(inst.get());
+  }
+  const VkDevice dev = g.device.device();
+  VkCommandBufferBeginInfo bi{};
+  bi.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VkSubmitInfo si{};
+  si.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &g.cmd;
+  for (auto _ : state) {
+    for (gpu::GpuInstance* inst : list) (void)inst->update(0, w.frames, w.alpha);
+    vkResetCommandBuffer(g.cmd, 0);
+    vkBeginCommandBuffer(g.cmd, &bi);
+    const Status s = g.pass->record(g.cmd, 0, list);
+    vkEndCommandBuffer(g.cmd);
+    if (!s.ok()) {
+      state.SkipWithError(s.message());
+      break;
+    }
+    if (vkQueueSubmit(g.device.queue(), 1, &si, g.fence) != VK_SUCCESS ||
+        vkWaitForFences(dev, 1, &g.fence, VK_TRUE, UINT64_MAX) != VK_SUCCESS) {
+      state.SkipWithError("vkQueueSubmit or vkWaitForFences failed");
+      break;
+    }
+    vkResetFences(dev, 1, &g.fence);
+  }
+  vkDeviceWaitIdle(dev);
+  set_counters(state, w);
+  state.counters["instances"] = instance_count;
+  state.SetLabel(g.device.device_name());
+}
+#endif
+
+}  // namespace
+}  // namespace shellik::bench
+
+int main(int argc, char** argv) {
+  using namespace shellik::bench;
+  for (const Mesh& mesh : kMeshes) {
+    benchmark::RegisterBenchmark((std::string("Upsample/cpu/") + mesh.size).c_str(), cpu_upsample, &mesh)
+        ->Unit(benchmark::kMillisecond);
+#if SHELLIK_BENCH_HAVE_GPU
+    benchmark::RegisterBenchmark((std::string("Upsample/gpu/") + mesh.size).c_str(), gpu_upsample, &mesh, 1)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark((std::string("Upsample/gpu_batch16/") + mesh.size).c_str(), gpu_upsample, &mesh, 16)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+#endif
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,365 @@
+// The Vulkan upsampler against the CPU reference (shellik::UpsampleJob), on
+// lavapipe in CI, with the Khronos validation layer (and its synchronisation
+// validation) enabled: every test also checks that the layer reported nothing.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shellik/content/shapes.h"
+#include "shellik/gpu/upsample_pass.h"
+#include "shellik/upsample.h"
+#include "synthetic_binding.h"
+#include "test_meshes.h"
+#include "vk_test_device.h"
+
+#if SHELLIK_GPU_TESTS_HAVE_BAKER
+#include "shellik/baker/import.h"
+#endif
+
+namespace shellik {
+namespace {
+
+using gpu::GpuBinding;
+using gpu::GpuInstance;
+using gpu::UpsamplePass;
+using testing::SyntheticBinding;
+using testing::SyntheticBindingOptions;
+
+struct CpuResult {
+  std::vector<Float3> positions, normals;
+};
+
+CpuResult cpu_upsample(const UpsampleData& data, std::span<const CoarseFrame> frames, std::span<const float> alpha) {
+  CpuResult out;
+  std::vector<Float3> scratch(data.shell_vertex_count);
+  out.positions.resize(data.render_vertex_count);
+  out.normals.resize(data.render_vertex_count);
+  UpsampleJob job;
+  job.data = &data;
+  job.frames = frames;
+  job.alpha = alpha;
+  job.shell_scratch = scratch;
+  job.positions = out.positions;
+  job.normals = out.normals;
+  const Status s = job.run();
+  EXPECT_TRUE(s.ok()) << s.message();
+  return out;
+}
+
+struct Difference {
+  double position = 0;  // largest |Δp| over the render vertices, in units of the bbox diagonal
+  double normal = 0;    // largest |Δn| (unit normals)
+  bool bad_w = false;   // some position.w != 1 or normal.w != 0
+};
+
+Difference compare(const CpuResult& cpu, const std::vector<RenderVertex>& gpu, double diagonal) {
+  Difference d;
+  for (std::size_t r = 0; r < gpu.size(); ++r) {
+    const Float3& p = cpu.positions[r];
+    const Float3& n = cpu.normals[r];
+    const RenderVertex& g = gpu[r];
+    const double dp = std::sqrt(std::pow(p.x - g.position[0], 2) + std::pow(p.y - g.position[1], 2) +
+                                std::pow(p.z - g.position[2], 2));
+    const double dn = std::sqrt(std::pow(n.x - g.normal[0], 2) + std::pow(n.y - g.normal[1], 2) +
+                                std::pow(n.z - g.normal[2], 2));
+    d.position = std::max(d.position, dp / diagonal);
+    d.normal = std::max(d.normal, dn);
+    if (g.position[3] != 1.0f || g.normal[3] != 0.0f) d.bad_w = true;
+  }
+  return d;
+}
+
+// Positions within 1e-5 of the diagonal (the bound); unit normals
+// within 1e-5 too.
+constexpr double kTolerance = 1e-5;
+
+class UpsamplePassTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    device_ = new testing::VulkanTestDevice();
+    why_not_ = device_->create(/*validation=*/true, &validation_missing_);
+    if (why_not_.empty()) {
+      gpu::VulkanDeviceInfo info;
+      info.physical_device = device_->physical_device();
+      info.device = device_->device();
+      info.queue_family_index = device_->queue_family();
+      const Status s = UpsamplePass::create(info, &pass_);
+      if (!s.ok()) why_not_ = std::string("UpsamplePass::create failed: ") + s.message();
+    }
+  }
+  static void TearDownTestSuite() {
+    pass_.reset();
+    delete device_;
+    device_ = nullptr;
+  }
+
+  void SetUp() override {
+    if (!why_not_.empty() && pass_ == nullptr && device_->device() == VK_NULL_HANDLE)
+      GTEST_SKIP() << "no Vulkan device to test the GPU pass on: " << why_not_
+                   << " (on Debian: mesa-vulkan-drivers, and VK_DRIVER_FILES pointing at lavapipe)";
+    ASSERT_TRUE(why_not_.empty()) << why_not_;
+    ASSERT_FALSE(validation_missing_) << "VK_LAYER_KHRONOS_validation is not installed (Debian vulkan-validationlayers)";
+    device_->clear_reports();
+  }
+  void TearDown() override {
+    if (device_ != nullptr && device_->device() != VK_NULL_HANDLE) {
+      EXPECT_EQ(device_->reported(), 0) << "the validation layer reported:\n" << device_->reports();
+    }
+  }
+
+  std::unique_ptr<GpuBinding> upload(const UpsampleData& data, bool force_staging = false) {
+    gpu::BindingOptions options;
+    options.force_staging = force_staging;
+    std::unique_ptr<GpuBinding> binding;
+    const Status s = pass_->create_binding(data, options, &binding);
+    EXPECT_TRUE(s.ok()) << s.message();
+    if (binding && binding->upload_pending()) {
+      EXPECT_EQ(device_->submit_and_wait([&](VkCommandBuffer cmd) { binding->record_upload(cmd); }), "");
+      binding->release_staging();
+    }
+    return binding;
+  }
+
+  std::unique_ptr<GpuInstance> instance(const GpuBinding& binding, std::uint32_t slots = 1) {
+    gpu::InstanceOptions options;
+    options.slot_count = slots;
+    std::unique_ptr<GpuInstance> inst;
+    const Status s = pass_->create_instance(binding, options, &inst);
+    EXPECT_TRUE(s.ok()) << s.message();
+    return inst;
+  }
+
+  std::vector<RenderVertex> read(const GpuInstance& inst, std::uint32_t slot) {
+    std::vector<RenderVertex> out(inst.binding().render_vertex_count());
+    EXPECT_EQ(device_->read_buffer(inst.vertex_buffer(slot), out.size() * sizeof(RenderVertex), out.data()), "");
+    return out;
+  }
+
+  // Uploads, runs one instance on the GPU and on the CPU, and compares.
+  void expect_matches_cpu(const SyntheticBinding& sb, std::uint32_t seed, bool force_staging = false) {
+    const UpsampleData data = sb.data();
+    std::unique_ptr<GpuBinding> binding = upload(data, force_staging);
+    ASSERT_TRUE(binding);
+    std::unique_ptr<GpuInstance> inst = instance(*binding);
+    ASSERT_TRUE(inst);
+    const std::vector<CoarseFrame> frames = testing::random_frames(sb, seed);
+    const std::vector<float> alpha = testing::random_alpha(sb, seed);
+    ASSERT_TRUE(inst->update(0, frames, alpha).ok());
+    GpuInstance* const list[] = {inst.get()};
+    Status recorded;
+    ASSERT_EQ(device_->submit_and_wait([&](VkCommandBuffer cmd) { recorded = pass_->record(cmd, 0, list); }), "");
+    ASSERT_TRUE(recorded.ok()) << recorded.message();
+    const Difference d = compare(cpu_upsample(data, frames, alpha), read(*inst, 0), sb.diagonal);
+    EXPECT_LE(d.position, kTolerance) << "largest position difference / bbox diagonal";
+    EXPECT_LE(d.normal, kTolerance) << "largest normal difference";
+    EXPECT_FALSE(d.bad_w) << "position.w must be 1 and normal.w 0";
+    RecordProperty("max_position_error_over_diagonal", std::to_string(d.position));
+    RecordProperty("max_normal_error", std::to_string(d.normal));
+    std::printf("  %u shell / %u render / %u coarse vertices, %u examples: |dp|/diag %.3g, |dn| %.3g\n",
+                data.shell_vertex_count, data.render_vertex_count, data.coarse_vertex_count, data.example_count,
+                d.position, d.normal);
+  }
+
+  // A real mesh from the shared data with a synthetic binding (the baker's
+  // real bindings will replace it); skips where the file is absent.
+  void expect_real_mesh_matches(const char* file, std::uint32_t coarse) {
+#if SHELLIK_GPU_TESTS_HAVE_BAKER
+    const std::string path = testing::shared_data_file(file);
+    if (path.empty()) GTEST_SKIP() << file << " is missing under SHELLIK_SHARED_DATA_DIR=" << SHELLIK_SHARED_DATA_DIR;
+    PoseSet poses;
+    const Status s = baker::import_pose_set_gltf(path, &poses);
+    ASSERT_TRUE(s.ok()) << s.message();
+    SyntheticBindingOptions o;
+    o.coarse_count = coarse;
+    o.example_count = static_cast<std::uint32_t>(std::min<std::size_t>(poses.examples.size(), 8));
+    o.duplicated_render_vertices = 100;
+    expect_matches_cpu(testing::make_synthetic_binding(poses.rest, poses.triangles, o), 21);
+#else
+    GTEST_SKIP() << "built without the baker, whose glTF importer loads " << file << " (coarse " << coarse << ")";
+#endif
+  }
+
+  static testing::VulkanTestDevice* device_;
+  static std::unique_ptr<UpsamplePass> pass_;
+  static std::string why_not_;
+  static bool validation_missing_;
+};
+
+testing::VulkanTestDevice* UpsamplePassTest::device_ = nullptr;
+std::unique_ptr<UpsamplePass> UpsamplePassTest::pass_;
+std::string UpsamplePassTest::why_not_;
+bool UpsamplePassTest::validation_missing_ = false;
+
+SyntheticBinding bar_binding(std::uint32_t coarse, std::uint32_t examples, std::uint32_t seed = 1) {
+  const PoseSet bar = content::make_bar();
+  SyntheticBindingOptions o;
+  o.coarse_count = coarse;
+  o.example_count = examples;
+  o.seed = seed;
+  return testing::make_synthetic_binding(bar.rest, bar.triangles, o);
+}
+
+SyntheticBinding helix_binding(std::uint32_t seed = 2) {
+  const PoseSet helix = content::make_helix();
+  SyntheticBindingOptions o;
+  o.coarse_count = 60;
+  o.example_count = 3;
+  o.seed = seed;
+  return testing::make_synthetic_binding(helix.rest, helix.triangles, o);
+}
+
+TEST_F(UpsamplePassTest, BarMatchesCpuReference) { expect_matches_cpu(bar_binding(40, 4), 11); }
+
+TEST_F(UpsamplePassTest, HelixMatchesCpuReference) { expect_matches_cpu(helix_binding(), 12); }
+
+TEST_F(UpsamplePassTest, StagingUploadMatchesCpuReference) {
+  expect_matches_cpu(bar_binding(40, 4), 13, /*force_staging=*/true);
+}
+
+TEST_F(UpsamplePassTest, FewInfluencesAndNoExamples) { expect_matches_cpu(bar_binding(5, 0), 14); }
+
+TEST_F(UpsamplePassTest, LionMatchesCpuReference) { expect_real_mesh_matches("poses/sumner_lion_poses.glb", 200); }
+
+TEST_F(UpsamplePassTest, ElephantMatchesCpuReference) {
+  expect_real_mesh_matches("poses/sumner_elephant_poses.glb", 500);
+}
+
+// 16 instances of two bindings, interleaved, each with its own frames and α,
+// recorded in one command buffer into slot 1 of 2: each equals its CPU result,
+// and slot 0 (updated with other values, not recorded) does not disturb it.
+TEST_F(UpsamplePassTest, BatchOfSixteenInstances) {
+  const SyntheticBinding sbs[2] = {bar_binding(40, 4, 5), helix_binding(6)};
+  const UpsampleData datas[2] = {sbs[0].data(), sbs[1].data()};
+  std::unique_ptr<GpuBinding> bindings[2] = {upload(datas[0]), upload(datas[1])};
+  ASSERT_TRUE(bindings[0] && bindings[1]);
+  constexpr int kCount = 16;
+  std::vector<std::unique_ptr<GpuInstance>> owned;
+  std::vector<GpuInstance*> list;
+  std::vector<std::vector<CoarseFrame>> frames;
+  std::vector<std::vector<float>> alphas;
+  for (int i = 0; i < kCount; ++i) {
+    const int which = i % 2;
+    owned.push_back(instance(*bindings[which], 2));
+    ASSERT_TRUE(owned.back());
+    list.push_back(owned.back().get());
+    const auto seed = static_cast<std::uint32_t>(100 + i);
+    frames.push_back(testing::random_frames(sbs[which], seed, 0.1 + 0.02 * i));
+    alphas.push_back(testing::random_alpha(sbs[which], seed));
+    ASSERT_TRUE(owned.back()->update(1, frames.back(), alphas.back()).ok());
+    const std::vector<CoarseFrame> other = testing::random_frames(sbs[which], seed + 1000);
+    ASSERT_TRUE(owned.back()->update(0, other, testing::random_alpha(sbs[which], seed + 1000)).ok());
+  }
+  Status recorded;
+  ASSERT_EQ(device_->submit_and_wait([&](VkCommandBuffer cmd) { recorded = pass_->record(cmd, 1, list); }), "");
+  ASSERT_TRUE(recorded.ok()) << recorded.message();
+  for (int i = 0; i < kCount; ++i) {
+    const int which = i % 2;
+    const Difference d = compare(cpu_upsample(datas[which], frames[i], alphas[i]), read(*owned[i], 1),
+                                 sbs[which].diagonal);
+    EXPECT_LE(d.position, kTolerance) << "instance " << i;
+    EXPECT_LE(d.normal, kTolerance) << "instance " << i;
+  }
+}
+
+TEST_F(UpsamplePassTest, RejectsBadData) {
+  const SyntheticBinding sb = bar_binding(40, 4);
+  std::unique_ptr<GpuBinding> binding;
+
+  UpsampleData short_detail = sb.data();
+  short_detail.detail = short_detail.detail.first(short_detail.detail.size() - 1);
+  Status s = pass_->create_binding(short_detail, {}, &binding);
+  EXPECT_EQ(s.code(), ErrorCode::kCorruptAsset) << s.message();
+  EXPECT_FALSE(binding);
+
+  UpsampleData bad_count = sb.data();
+  bad_count.render_vertex_count += 1;
+  s = pass_->create_binding(bad_count, {}, &binding);
+  EXPECT_EQ(s.code(), ErrorCode::kCorruptAsset) << s.message();
+
+  UpsampleData bad_index = sb.data();
+  std::vector<std::uint32_t> map(sb.render_to_shell);
+  map[3] = bad_index.shell_vertex_count;
+  bad_index.render_to_shell = map;
+  s = pass_->create_binding(bad_index, {}, &binding);
+  EXPECT_EQ(s.code(), ErrorCode::kCorruptAsset) << s.message();
+  EXPECT_FALSE(binding);
+}
+
+TEST_F(UpsamplePassTest, RejectsBadUpdatesAndRecords) {
+  const SyntheticBinding sb = bar_binding(40, 4);
+  std::unique_ptr<GpuBinding> binding = upload(sb.data());
+  ASSERT_TRUE(binding);
+  std::unique_ptr<GpuInstance> inst = instance(*binding, 2);
+  ASSERT_TRUE(inst);
+  std::vector<CoarseFrame> frames = testing::random_frames(sb, 3);
+  std::vector<float> alpha = testing::random_alpha(sb, 3);
+
+  EXPECT_EQ(inst->update(0, std::span(frames).first(frames.size() - 1), alpha).code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(inst->update(2, frames, alpha).code(), ErrorCode::kInvalidArgument);
+  alpha[1] = std::nanf("");
+  EXPECT_EQ(inst->update(0, frames, alpha).code(), ErrorCode::kNonFiniteInput);
+  alpha[1] = 0.5f;
+  frames[7].rotation[2] = INFINITY;
+  EXPECT_EQ(inst->update(0, frames, alpha).code(), ErrorCode::kNonFiniteInput);
+  frames[7].rotation[2] = 0.0f;
+
+  GpuInstance* const list[] = {inst.get()};
+  GpuInstance* const null_list[] = {nullptr};
+  Status s;
+  ASSERT_EQ(device_->submit_and_wait([&](VkCommandBuffer cmd) {
+    s = pass_->record(cmd, 0, list);  // slot 0 never updated successfully
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << s.message();
+    s = pass_->record(cmd, 5, list);
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << s.message();
+    s = pass_->record(cmd, 0, null_list);
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << s.message();
+  }), "");
+
+  // A binding on the staging path refuses to be used before its upload is recorded.
+  gpu::BindingOptions staging;
+  staging.force_staging = true;
+  std::unique_ptr<GpuBinding> pending;
+  ASSERT_TRUE(pass_->create_binding(sb.data(), staging, &pending).ok());
+  ASSERT_TRUE(pending->upload_pending());
+  std::unique_ptr<GpuInstance> early = instance(*pending);
+  ASSERT_TRUE(early);
+  ASSERT_TRUE(early->update(0, frames, alpha).ok());
+  GpuInstance* const early_list[] = {early.get()};
+  ASSERT_EQ(device_->submit_and_wait([&](VkCommandBuffer cmd) {
+    s = pass_->record(cmd, 0, early_list);
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << s.message();
+  }), "");
+
+  gpu::InstanceOptions no_slots;
+  no_slots.slot_count = 0;
+  std::unique_ptr<GpuInstance> none;
+  EXPECT_EQ(pass_->create_instance(*binding, no_slots, &none).code(), ErrorCode::kInvalidArgument);
+}
+
+TEST_F(UpsamplePassTest, ReportsItsMemory) {
+  const SyntheticBinding sb = bar_binding(40, 4);
+  const UpsampleData data = sb.data();
+  std::unique_ptr<GpuBinding> binding = upload(data);
+  ASSERT_TRUE(binding);
+  const std::size_t arrays = data.shell_rest.size_bytes() + data.coarse_rest.size_bytes() +
+                             data.influences.size_bytes() + data.detail.size_bytes() +
+                             data.shell_triangles.size_bytes() + data.vertex_triangle_offsets.size_bytes() +
+                             data.vertex_triangles.size_bytes() + data.render_to_shell.size_bytes();
+  EXPECT_GE(binding->memory_bytes(), arrays);
+  EXPECT_LE(binding->memory_bytes(), arrays + 8 * 4096);
+  std::unique_ptr<GpuInstance> inst = instance(*binding, 3);
+  ASSERT_TRUE(inst);
+  const std::size_t per_slot = 32 * data.coarse_vertex_count + 4 * data.example_count +
+                               16 * data.shell_vertex_count + 32 * data.render_vertex_count;
+  EXPECT_GE(inst->memory_bytes(), 3 * per_slot);
+  EXPECT_LE(inst->memory_bytes(), 3 * per_slot + 12 * 4096);
+  EXPECT_EQ(inst->vertex_buffer_bytes(), 32u * data.render_vertex_count);
+  EXPECT_EQ(inst->vertex_buffer(3), VK_NULL_HANDLE);
+}
+
+}  // namespace
+}  // namespace shellik
