@@ -53,10 +53,12 @@ if(TARGET shellik::gpu)
   else()
     target_compile_definitions(gpu_tests PRIVATE SHELLIK_GPU_TESTS_HAVE_BAKER=0)
   endif()
+  # Two variables in two properties: gtest_discover_tests splits a ';' list
+  # value into separate property arguments.
   set(gpu_test_environment "")
   if(SHELLIK_VULKAN_TEST_ICD)
-    set(gpu_test_environment "VK_DRIVER_FILES=${SHELLIK_VULKAN_TEST_ICD};VK_ICD_FILENAMES=${SHELLIK_VULKAN_TEST_ICD}")
+    set(gpu_test_environment ENVIRONMENT "VK_DRIVER_FILES=${SHELLIK_VULKAN_TEST_ICD}"
+        ENVIRONMENT_MODIFICATION "VK_ICD_FILENAMES=set:${SHELLIK_VULKAN_TEST_ICD}")
   endif()
-  gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 600 ENVIRONMENT "${gpu_test_environment}")
+  gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${gpu_test_environment})
 endif()

@@ -3,9 +3,13 @@
 # Usage: tools/install-deps.sh [runtime|all]   (default: all)
 set -euo pipefail
 
+# runtime: the core runtime alone (configure with -DSHELLIK_BUILD_VULKAN=OFF).
+# all: everything, the optional Vulkan upsampler (loader, shader compiler) and
+# what its tests run on (lavapipe, the Khronos validation layer) included.
 runtime_packages=(build-essential cmake libeigen3-dev)
 all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf-dev
-              nlohmann-json3-dev libstb-dev)
+              nlohmann-json3-dev libstb-dev
+              libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers)
 case "${1:-all}" in
   runtime) wanted=("${runtime_packages[@]}") ;;
   all) wanted=("${all_packages[@]}") ;;

@@ -7,4 +7,8 @@ build=${SHELLIK_BUILD_DIR:-$root/build}
 "$root/tools/install-deps.sh" all
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHELLIK_WARNINGS_AS_ERRORS=ON
 cmake --build "$build" -j"$(nproc)"
+# The GPU tests run on lavapipe (Mesa's CPU Vulkan driver), with no window and
+# no surface; the tests' own ENVIRONMENT property says the same.
+lavapipe=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json
+export VK_DRIVER_FILES=${VK_DRIVER_FILES:-$lavapipe} VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-$lavapipe}
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
