@@ -5,7 +5,9 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(shellik_baker
   src/file_io.cpp
   src/gltf_read.cpp
+  src/gltf_animation.cpp
   src/import_gltf.cpp
+  src/import_skinned.cpp
   src/import_obj.cpp
   src/decimate.cpp
   src/asset_writer.cpp

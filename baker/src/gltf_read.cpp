@@ -422,4 +422,58 @@ Status load_model(const std::string& path, const std::string& file, tinygltf::Mo
   return Status::ok_status();
 }
 
+Status read_triangles(const tinygltf::Model& model, const tinygltf::Primitive& prim,
+                      const std::string& file, const std::string& prim_name,
+                      std::size_t vertex_count, std::vector<Triangle>* out) {
+  std::vector<Triangle> triangles;
+  if (prim.indices >= 0) {
+    const Where idx_where{file, accessor_element(prim_name + " indices", prim.indices)};
+    if (static_cast<std::size_t>(prim.indices) >= model.accessors.size()) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: %s: does not exist (the file has %zu accessors)", file.c_str(),
+                           idx_where.element.c_str(), model.accessors.size());
+    }
+    const tinygltf::Accessor& ia = model.accessors[static_cast<std::size_t>(prim.indices)];
+    if (ia.type != TINYGLTF_TYPE_SCALAR ||
+        (ia.componentType != kUnsignedByte && ia.componentType != kUnsignedShort &&
+         ia.componentType != kUnsignedInt)) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: %s: is %s %s, expected an unsigned integer SCALAR", file.c_str(),
+                           idx_where.element.c_str(), component_name(ia.componentType),
+                           type_name(ia.type));
+    }
+    if (ia.count % 3 != 0) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: %s: %zu indices is not a multiple of 3", file.c_str(),
+                           idx_where.element.c_str(), ia.count);
+    }
+    std::vector<double> idx;
+    Status s = read_accessor(model, ia, idx_where, &idx);
+    if (!s.ok()) return s;
+    triangles.resize(idx.size() / 3);
+    for (std::size_t i = 0; i < idx.size(); ++i) {
+      if (idx[i] >= static_cast<double>(vertex_count)) {
+        return Status::error(ErrorCode::kIndexOutOfRange,
+                             "%s: %s: index %zu (triangle %zu) is %.0f, POSITION has %zu vertices",
+                             file.c_str(), idx_where.element.c_str(), i, i / 3, idx[i],
+                             vertex_count);
+      }
+      triangles[i / 3][i % 3] = static_cast<std::int32_t>(idx[i]);
+    }
+  } else {
+    if (vertex_count % 3 != 0) {
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "%s: %s: no indices and %zu vertices is not a multiple of 3",
+                           file.c_str(), prim_name.c_str(), vertex_count);
+    }
+    triangles.resize(vertex_count / 3);
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      const auto v = static_cast<std::int32_t>(3 * t);
+      triangles[t] = {v, v + 1, v + 2};
+    }
+  }
+  *out = std::move(triangles);
+  return Status::ok_status();
+}
+
 }  // namespace shellik::baker::detail

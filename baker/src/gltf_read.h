@@ -21,6 +21,7 @@
 #endif
 
 #include "shellik/status.h"
+#include "shellik/types.h"
 
 namespace shellik::baker::detail {
 
@@ -58,6 +59,14 @@ Status vec3_accessor(const tinygltf::Model& model, int index, const Where& where
 
 // kNonFiniteInput naming the first vertex of xyz triples with a NaN or Inf.
 Status check_finite(const std::vector<double>& xyz, const Where& where);
+
+// The triangles of a TRIANGLES primitive: its indices (UNSIGNED_BYTE / SHORT /
+// INT SCALAR, a multiple of 3, each < vertex_count: else kIndexOutOfRange), or
+// 0, 1, 2, ... when it has none (vertex_count must then be a multiple of 3).
+// May return no triangles; prim_name ("mesh 0 primitive 0") names the element.
+Status read_triangles(const tinygltf::Model& model, const tinygltf::Primitive& prim,
+                      const std::string& file, const std::string& prim_name,
+                      std::size_t vertex_count, std::vector<Triangle>* out);
 
 // "<prefix> accessor <index>".
 std::string accessor_element(const std::string& prefix, int index);

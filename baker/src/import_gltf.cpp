@@ -14,15 +14,9 @@ namespace shellik::baker {
 
 using detail::accessor_element;
 using detail::check_finite;
-using detail::component_name;
 using detail::display_name;
-using detail::kFloat;
-using detail::kUnsignedByte;
-using detail::kUnsignedInt;
-using detail::kUnsignedShort;
 using detail::load_model;
 using detail::read_accessor;
-using detail::type_name;
 using detail::vec3_accessor;
 using detail::Where;
 
@@ -78,52 +72,8 @@ Status import_pose_set_gltf(const std::string& path, PoseSet* out) {
 
   // Triangles.
   std::vector<Triangle> triangles;
-  if (prim.indices >= 0) {
-    const Where idx_where{file, accessor_element(prim_name + " indices", prim.indices)};
-    if (static_cast<std::size_t>(prim.indices) >= model.accessors.size()) {
-      return Status::error(ErrorCode::kInvalidArgument,
-                           "%s: %s: does not exist (the file has %zu accessors)", file.c_str(),
-                           idx_where.element.c_str(), model.accessors.size());
-    }
-    const tinygltf::Accessor& ia = model.accessors[static_cast<std::size_t>(prim.indices)];
-    if (ia.type != TINYGLTF_TYPE_SCALAR ||
-        (ia.componentType != kUnsignedByte && ia.componentType != kUnsignedShort &&
-         ia.componentType != kUnsignedInt)) {
-      return Status::error(ErrorCode::kInvalidArgument,
-                           "%s: %s: is %s %s, expected an unsigned integer SCALAR", file.c_str(),
-                           idx_where.element.c_str(), component_name(ia.componentType),
-                           type_name(ia.type));
-    }
-    if (ia.count % 3 != 0) {
-      return Status::error(ErrorCode::kInvalidArgument,
-                           "%s: %s: %zu indices is not a multiple of 3", file.c_str(),
-                           idx_where.element.c_str(), ia.count);
-    }
-    std::vector<double> idx;
-    s = read_accessor(model, ia, idx_where, &idx);
-    if (!s.ok()) return s;
-    triangles.resize(idx.size() / 3);
-    for (std::size_t i = 0; i < idx.size(); ++i) {
-      if (idx[i] >= static_cast<double>(vertex_count)) {
-        return Status::error(ErrorCode::kIndexOutOfRange,
-                             "%s: %s: index %zu (triangle %zu) is %.0f, POSITION has %zu vertices",
-                             file.c_str(), idx_where.element.c_str(), i, i / 3, idx[i],
-                             vertex_count);
-      }
-      triangles[i / 3][i % 3] = static_cast<std::int32_t>(idx[i]);
-    }
-  } else {
-    if (vertex_count % 3 != 0) {
-      return Status::error(ErrorCode::kInvalidArgument,
-                           "%s: %s: no indices and %zu vertices is not a multiple of 3",
-                           file.c_str(), prim_name.c_str(), vertex_count);
-    }
-    triangles.resize(vertex_count / 3);
-    for (std::size_t t = 0; t < triangles.size(); ++t) {
-      const auto v = static_cast<std::int32_t>(3 * t);
-      triangles[t] = {v, v + 1, v + 2};
-    }
-  }
+  s = detail::read_triangles(model, prim, file, prim_name, vertex_count, &triangles);
+  if (!s.ok()) return s;
   if (triangles.empty()) {
     return Status::error(ErrorCode::kEmptyMesh, "%s: %s: no triangles", file.c_str(),
                          prim_name.c_str());
