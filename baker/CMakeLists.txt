@@ -16,9 +16,29 @@ add_library(shellik_baker
   src/bake.cpp
   src/bake_output.cpp
   src/bake_description.cpp
+  src/import_extras.cpp
 )
 add_library(shellik::baker ALIAS shellik_baker)
 target_include_directories(shellik_baker PUBLIC include PRIVATE src)
 target_link_libraries(shellik_baker
   PUBLIC shellik::runtime
   PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json shellik_warnings)
+
+# CHOLMOD (Debian libsuitesparse-dev, with OpenBLAS) makes the binding's
+# many-right-hand-side solve about 10x faster on big meshes; without it the
+# baker falls back to Eigen's SimplicialLDLT (same result, slower).
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+find_library(CHOLMOD_LIBRARY cholmod)
+if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY)
+  target_include_directories(shellik_baker PRIVATE ${CHOLMOD_INCLUDE_DIR})
+  target_link_libraries(shellik_baker PRIVATE ${CHOLMOD_LIBRARY})
+  target_compile_definitions(shellik_baker PRIVATE SHELLIK_HAVE_CHOLMOD=1)
+else()
+  message(STATUS "shellik: CHOLMOD not found (libsuitesparse-dev): the baker's binding uses the slower SimplicialLDLT")
+  target_compile_definitions(shellik_baker PRIVATE SHELLIK_HAVE_CHOLMOD=0)
+endif()
+
+# The command line a build pipeline runs: shellik-bake IN.glb -o OUT.shk.
+find_package(CLI11 2 REQUIRED)
+add_executable(shellik-bake cli/shellik_bake.cpp)
+target_link_libraries(shellik-bake PRIVATE shellik::baker CLI11::CLI11 shellik_warnings)

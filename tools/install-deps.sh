@@ -8,7 +8,7 @@ set -euo pipefail
 # what its tests run on (lavapipe, the Khronos validation layer) included.
 runtime_packages=(build-essential cmake libeigen3-dev)
 all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf-dev
-              nlohmann-json3-dev libstb-dev
+              nlohmann-json3-dev libstb-dev libcli11-dev libsuitesparse-dev libopenblas-dev
               libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers)
 case "${1:-all}" in
   runtime) wanted=("${runtime_packages[@]}") ;;

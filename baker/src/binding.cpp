@@ -6,6 +6,9 @@
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#if SHELLIK_HAVE_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
 
 namespace shellik::baker {
 namespace {
@@ -117,47 +120,44 @@ Status compute_binding(std::span<const Vec3> fine_rest, std::span<const Triangle
     SparseMatrix Aff(nf, nf);
     Aff.setFromTriplets(ff.begin(), ff.end());
     Afa.setFromTriplets(fa.begin(), fa.end());
-    Eigen::SimplicialLDLT<SparseMatrix> factor(Aff);
+#if SHELLIK_HAVE_CHOLMOD
+    // CHOLMOD's supernodal factor solves a block of right-hand sides with
+    // dense BLAS-3 kernels: on the 134k Igea about 10x faster than a
+    // simplicial factor solving column by column.
+    Eigen::CholmodSupernodalLLT<SparseMatrix> factor;
+#else
+    Eigen::SimplicialLDLT<SparseMatrix> factor;
+#endif
+    factor.compute(Aff);
     if (factor.info() != Eigen::Success)
       return Status::error(ErrorCode::kNumericalFailure,
                            "binding: the bi-Laplacian of the fine mesh could not be factored (is every part of the mesh "
                            "connected to a coarse vertex?)");
 
-    // Batches of right-hand sides, split over the workers; each worker keeps
-    // its own top-K lists, merged afterwards (the merge is order-independent).
-    const std::int32_t workers = std::max<std::int32_t>(1, std::min<std::int32_t>(options.threads, static_cast<std::int32_t>(nc)));
-    std::vector<std::vector<TopK>> partial(static_cast<std::size_t>(workers), best);
-    constexpr Eigen::Index kBatch = 16;
-    auto work = [&](std::int32_t w) {
-      Eigen::MatrixXd rhs, sol;
-      std::vector<TopK>& mine = partial[static_cast<std::size_t>(w)];
-      for (Eigen::Index first = static_cast<Eigen::Index>(w) * kBatch; first < static_cast<Eigen::Index>(nc);
-           first += static_cast<Eigen::Index>(workers) * kBatch) {
-        const Eigen::Index count = std::min<Eigen::Index>(kBatch, static_cast<Eigen::Index>(nc) - first);
-        rhs = -Eigen::MatrixXd(Afa.middleCols(first, count));
-        sol = factor.solve(rhs);
+    // Batches of right-hand sides; each column updates the top-K lists of
+    // the free vertices it reaches. The result does not depend on the batch.
+    const Eigen::Index batch = std::max<Eigen::Index>(
+        16, std::min<Eigen::Index>(256, static_cast<Eigen::Index>(32'000'000 / std::max<Eigen::Index>(nf, 1))));
+    Eigen::MatrixXd rhs, sol;
+    for (Eigen::Index first = 0; first < static_cast<Eigen::Index>(nc); first += batch) {
+      const Eigen::Index count = std::min<Eigen::Index>(batch, static_cast<Eigen::Index>(nc) - first);
+      rhs = -Eigen::MatrixXd(Afa.middleCols(first, count));
+      sol = factor.solve(rhs);
+      // Rows split over the workers: each vertex's list is touched by one thread.
+      const std::int32_t workers = std::max<std::int32_t>(1, options.threads);
+      auto scan = [&](std::int32_t w) {
+        const Eigen::Index begin = nf * w / workers, end = nf * (w + 1) / workers;
         for (Eigen::Index c = 0; c < count; ++c)
-          for (Eigen::Index r = 0; r < nf; ++r) {
+          for (Eigen::Index r = begin; r < end; ++r) {
             const auto value = static_cast<float>(sol(r, c));
-            TopK& list = mine[static_cast<std::size_t>(free_vertex[static_cast<std::size_t>(r)])];
-            if (value > list.weight[K - 1] || value == list.weight[K - 1])
-              insert(&list, K, value, static_cast<std::uint32_t>(first + c));
+            TopK& list = best[static_cast<std::size_t>(free_vertex[static_cast<std::size_t>(r)])];
+            if (value >= list.weight[K - 1]) insert(&list, K, value, static_cast<std::uint32_t>(first + c));
           }
-      }
-    };
-    std::vector<std::thread> pool;
-    for (std::int32_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
-    work(0);
-    for (auto& t : pool) t.join();
-    for (std::size_t v = 0; v < n; ++v) {
-      if (coarse_of[v] >= 0) continue;
-      TopK merged;
-      std::fill(std::begin(merged.weight), std::end(merged.weight), -INFINITY);
-      std::fill(std::begin(merged.index), std::end(merged.index), 0u);
-      for (const auto& p : partial)
-        for (std::uint32_t k = 0; k < K; ++k)
-          if (std::isfinite(p[v].weight[k])) insert(&merged, K, p[v].weight[k], p[v].index[k]);
-      best[v] = merged;
+      };
+      std::vector<std::thread> pool;
+      for (std::int32_t w = 1; w < workers; ++w) pool.emplace_back(scan, w);
+      scan(0);
+      for (auto& t : pool) t.join();
     }
   }
 

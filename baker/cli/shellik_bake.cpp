@@ -1,0 +1,285 @@
+// shellik-bake: the baker's command line, for artists and build pipelines.
+//
+//   shellik-bake IN.glb -o OUT.shk [--description bake.json] [--levels 500,150]
+//                [--handle NAME=V,V,...] [--report report.json] ...
+//   shellik-bake --validate ASSET
+//
+// Exit codes (a build system can act on them):
+//   0  success
+//   1  bad command line
+//   2  bad input: unreadable or malformed file, a mesh the shell cannot use,
+//      a description that does not fit the mesh
+//   3  the bake itself failed (numerical failure)
+//   4  the output could not be written (nothing is left behind)
+//   5  --validate: the asset is invalid
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "shellik/asset.h"
+#include "shellik/baker/asset_writer.h"
+#include "shellik/baker/bake.h"
+#include "shellik/baker/import.h"
+#include "shellik/baker/import_extras.h"
+
+namespace {
+
+using namespace shellik;
+
+enum Exit : int { kExitOk = 0, kExitUsage = 1, kExitInput = 2, kExitBake = 3, kExitOutput = 4, kExitInvalid = 5 };
+
+constexpr const char* kVersion = "shellik-bake 0.1.0 (asset format 1)";
+
+bool read_text(const std::string& path, std::string* out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream s;
+  s << in.rdbuf();
+  *out = s.str();
+  return static_cast<bool>(in) || in.eof();
+}
+
+bool read_bytes(const std::string& path, std::vector<std::byte>* out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) return false;
+  in.seekg(0);
+  out->resize(static_cast<std::size_t>(size));
+  in.read(reinterpret_cast<char*>(out->data()), size);
+  return static_cast<bool>(in);
+}
+
+// "NAME=1,2,3" → name and indices.
+bool parse_index_handle(const std::string& text, baker::HandleSpec* spec) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 >= text.size()) return false;
+  spec->name = text.substr(0, eq);
+  std::stringstream list(text.substr(eq + 1));
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    try {
+      std::size_t used = 0;
+      const long v = std::stol(item, &used);
+      if (used != item.size() || v < 0 || v > INT32_MAX) return false;
+      spec->vertices.push_back(static_cast<std::int32_t>(v));
+    } catch (...) {
+      return false;
+    }
+  }
+  return !spec->vertices.empty();
+}
+
+// "NAME=VALUE" → both.
+bool split_pair(const std::string& text, std::string* name, std::string* value) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 >= text.size()) return false;
+  *name = text.substr(0, eq);
+  *value = text.substr(eq + 1);
+  return true;
+}
+
+int validate_asset(const std::string& path) {
+  std::vector<std::byte> bytes;
+  if (!read_bytes(path, &bytes)) {
+    std::fprintf(stderr, "shellik-bake: cannot read '%s'\n", path.c_str());
+    return kExitInput;
+  }
+  Asset asset;
+  const Status s = Asset::open(bytes, &asset);
+  if (!s.ok()) {
+    std::fprintf(stderr, "shellik-bake: %s: invalid asset (%s): %s\n", path.c_str(), to_string(s.code()), s.message());
+    return kExitInvalid;
+  }
+  std::printf("%s: valid shellik asset, format version %u, %zu bytes\n", path.c_str(), asset.version(), bytes.size());
+  std::printf("  render mesh: %u vertices, %u triangles (%u shell vertices after welding)\n",
+              asset.render_vertex_count(), asset.render_triangle_count(), asset.shell_vertex_count());
+  std::printf("  examples (%u):", asset.example_count());
+  for (std::uint32_t i = 0; i < asset.example_count(); ++i)
+    std::printf(" %.*s", static_cast<int>(asset.example_name(i).size()), asset.example_name(i).data());
+  std::printf("\n  handles (%u):", asset.handle_count());
+  for (std::uint32_t h = 0; h < asset.handle_count(); ++h)
+    std::printf(" %.*s[%zu%s]", static_cast<int>(asset.handle_name(h).size()), asset.handle_name(h).data(),
+                asset.handle_shell_vertices(h).size(),
+                asset.handle_kind(h) == asset::HandleKind::kFrozen ? ", frozen" : "");
+  std::printf("\n");
+  for (std::uint32_t l = 0; l < asset.level_count(); ++l) {
+    const ShellModel& m = asset.level(l).model;
+    std::printf("  level %u: %d vertices, %d edges, %zu bend terms, %d dropped by the ±π rule\n", l, m.vertex_count(),
+                m.edge_count(), m.bend_edges().size(), m.dropped_bend_count());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"shellik-bake: bakes a render mesh and its example poses (glTF morph targets, or OBJ files) into a "
+               "shellik asset (.shk) for the runtime.\nExit codes: 0 ok, 1 bad command line, 2 bad input, 3 bake "
+               "failed, 4 output not written, 5 invalid asset (--validate).",
+               "shellik-bake"};
+  std::string input, output, description_file, report_file, validate_file, stiffness_attribute;
+  std::vector<std::int32_t> levels;
+  std::vector<std::string> index_handles, node_handles, attribute_handles, frozen_handles, excluded, pose_files;
+  std::int32_t threads = 0;
+  double margin = -1;
+  bool quiet = false;
+  app.add_option("input", input, "glTF/GLB with morph targets as example poses, or a reference OBJ (with --pose)");
+  app.add_option("-o,--output", output, "asset to write (.shk); written atomically, never half");
+  app.add_option("-d,--description", description_file, "bake description (JSON, see the README); flags override it");
+  app.add_option("--levels", levels, "coarse vertex counts, e.g. --levels 500,150 (default: by mesh size)")
+      ->delimiter(',');
+  app.add_option("--handle", index_handles, "a handle from render vertex indices: NAME=V,V,... (repeatable)");
+  app.add_option("--handle-node", node_handles,
+                 "a handle from the vertices nearest a glTF node: NAME=NODE or NAME=NODE:COUNT (repeatable)");
+  app.add_option("--handle-attribute", attribute_handles,
+                 "a handle from a vertex attribute (> 0.5 selects): NAME=ATTRIBUTE (repeatable)");
+  app.add_option("--frozen", frozen_handles, "a frozen region (held at rest) from vertex indices: NAME=V,V,...");
+  app.add_option("--stiffness-attribute", stiffness_attribute, "vertex attribute that scales the stiffness (> 0)");
+  app.add_option("--exclude-example", excluded, "leave an example out, by name (repeatable)");
+  app.add_option("--pose", pose_files, "OBJ input: one OBJ per example pose, same connectivity (repeatable)");
+  app.add_option("--bend-drop-margin", margin, "radians; hinges whose example angles come this close to ±π lose bending");
+  app.add_option("--threads", threads, "worker threads for the binding (default 2)");
+  app.add_option("--report", report_file, "write a JSON report: counts, decimation error, timings, sizes");
+  app.add_option("--validate", validate_file, "check an existing asset and print what it holds (no bake)");
+  app.add_flag("-q,--quiet", quiet, "no progress output");
+  app.set_version_flag("--version", kVersion);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitUsage;
+  }
+
+  if (!validate_file.empty()) return validate_asset(validate_file);
+  if (input.empty() || output.empty()) {
+    std::fprintf(stderr, "shellik-bake: give an input file and -o OUTPUT.shk (or --validate ASSET); see --help\n");
+    return kExitUsage;
+  }
+
+  baker::BakeDescription description;
+  if (!description_file.empty()) {
+    std::string text;
+    if (!read_text(description_file, &text)) {
+      std::fprintf(stderr, "shellik-bake: cannot read the description '%s'\n", description_file.c_str());
+      return kExitInput;
+    }
+    if (Status s = baker::parse_bake_description(text, description_file, &description); !s.ok()) {
+      std::fprintf(stderr, "shellik-bake: %s\n", s.message());
+      return kExitInput;
+    }
+  }
+  if (!levels.empty()) description.levels = levels;
+  if (!stiffness_attribute.empty()) description.stiffness_attribute = stiffness_attribute;
+  if (margin >= 0) description.bend_drop_margin = margin;
+  if (threads > 0) description.threads = threads;
+  for (const std::string& e : excluded) description.exclude_examples.push_back(e);
+  auto add_handle = [&](baker::HandleSpec spec) {
+    for (auto& h : description.handles)
+      if (h.name == spec.name) {  // a flag overrides the file's handle of that name
+        h = std::move(spec);
+        return;
+      }
+    description.handles.push_back(std::move(spec));
+  };
+  for (const auto& [list, frozen] : {std::pair{&index_handles, false}, std::pair{&frozen_handles, true}})
+    for (const std::string& text : *list) {
+      baker::HandleSpec spec;
+      if (!parse_index_handle(text, &spec)) {
+        std::fprintf(stderr, "shellik-bake: '%s' is not NAME=V,V,... with vertex indices\n", text.c_str());
+        return kExitUsage;
+      }
+      spec.frozen = frozen;
+      add_handle(std::move(spec));
+    }
+  for (const std::string& text : node_handles) {
+    baker::HandleSpec spec;
+    std::string value;
+    if (!split_pair(text, &spec.name, &value)) {
+      std::fprintf(stderr, "shellik-bake: '%s' is not NAME=NODE[:COUNT]\n", text.c_str());
+      return kExitUsage;
+    }
+    const auto colon = value.rfind(':');
+    spec.node = value;
+    if (colon != std::string::npos) {
+      spec.node = value.substr(0, colon);
+      try {
+        spec.node_vertex_count = std::stoi(value.substr(colon + 1));
+      } catch (...) {
+        std::fprintf(stderr, "shellik-bake: '%s': the count after ':' is not a number\n", text.c_str());
+        return kExitUsage;
+      }
+    }
+    add_handle(std::move(spec));
+  }
+  for (const std::string& text : attribute_handles) {
+    baker::HandleSpec spec;
+    if (!split_pair(text, &spec.name, &spec.attribute)) {
+      std::fprintf(stderr, "shellik-bake: '%s' is not NAME=ATTRIBUTE\n", text.c_str());
+      return kExitUsage;
+    }
+    add_handle(std::move(spec));
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  auto progress = [&](const char* step, double) {
+    if (quiet) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "[%7.2f s] %s\n", s, step);
+  };
+
+  // Import.
+  progress("import", 0);
+  PoseSet poses;
+  baker::BakeExtras extras;
+  const std::string extension = std::filesystem::path(input).extension().string();
+  Status s;
+  if (extension == ".obj" || extension == ".OBJ") {
+    s = baker::import_pose_set_obj(input, pose_files, &poses);
+  } else {
+    if (!pose_files.empty()) {
+      std::fprintf(stderr, "shellik-bake: --pose is for OBJ input only\n");
+      return kExitUsage;
+    }
+    s = baker::import_pose_set_gltf(input, &poses);
+    if (s.ok()) s = baker::import_gltf_extras(input, &extras);
+  }
+  if (!s.ok()) {
+    std::fprintf(stderr, "shellik-bake: %s\n", s.message());
+    return kExitInput;
+  }
+
+  std::vector<std::byte> bytes;
+  baker::BakeReport report;
+  s = baker::bake(poses, extras, description, &bytes, &report, progress);
+  if (!s.ok()) {
+    std::fprintf(stderr, "shellik-bake: %s: %s\n", input.c_str(), s.message());
+    return s.code() == ErrorCode::kNumericalFailure ? kExitBake : kExitInput;
+  }
+  if (Status w = baker::write_file_atomically(output, bytes); !w.ok()) {
+    std::fprintf(stderr, "shellik-bake: %s\n", w.message());
+    return kExitOutput;
+  }
+  if (!report_file.empty()) {
+    const std::string json = baker::report_to_json(report);
+    if (Status w = baker::write_file_atomically(report_file, std::as_bytes(std::span(json.data(), json.size())));
+        !w.ok()) {
+      std::fprintf(stderr, "shellik-bake: %s\n", w.message());
+      return kExitOutput;
+    }
+  }
+  if (!quiet) {
+    std::fprintf(stderr, "shellik-bake: wrote %s (%zu bytes): %d render vertices, %d examples, %d handles, levels",
+                 output.c_str(), bytes.size(), report.render_vertices, report.examples, report.handles);
+    for (const auto& l : report.levels) std::fprintf(stderr, " %d", l.vertices);
+    std::fprintf(stderr, "\n");
+  }
+  return kExitOk;
+}
