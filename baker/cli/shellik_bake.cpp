@@ -27,6 +27,7 @@
 #include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
 #include "shellik/baker/import_extras.h"
+#include "shellik/baker/import_skinned.h"
 
 namespace {
 
@@ -84,6 +85,34 @@ bool split_pair(const std::string& text, std::string* name, std::string* value) 
   *name = text.substr(0, eq);
   *value = text.substr(eq + 1);
   return true;
+}
+
+// "Walk" (default times), "Walk@0.5,1.25" (seconds) or "Walk/4" (every 4th frame at 30 fps).
+bool parse_clip(const std::string& text, baker::ClipSample* out) {
+  const auto at = text.find('@'), slash = text.find('/');
+  try {
+    if (at != std::string::npos) {
+      out->clip = text.substr(0, at);
+      std::stringstream list(text.substr(at + 1));
+      std::string item;
+      while (std::getline(list, item, ',')) {
+        std::size_t used = 0;
+        out->times.push_back(std::stod(item, &used));
+        if (used != item.size()) return false;
+      }
+      return !out->clip.empty() && !out->times.empty();
+    }
+    if (slash != std::string::npos) {
+      out->clip = text.substr(0, slash);
+      std::size_t used = 0;
+      out->every_n_frames = std::stoi(text.substr(slash + 1), &used);
+      return !out->clip.empty() && used == text.size() - slash - 1 && out->every_n_frames > 0;
+    }
+  } catch (...) {
+    return false;
+  }
+  out->clip = text;
+  return !text.empty();
 }
 
 int validate_asset(const std::string& path) {
@@ -144,6 +173,10 @@ int main(int argc, char** argv) {
   app.add_option("--frozen", frozen_handles, "a frozen region (held at rest) from vertex indices: NAME=V,V,...");
   app.add_option("--stiffness-attribute", stiffness_attribute, "vertex attribute that scales the stiffness (> 0)");
   app.add_option("--exclude-example", excluded, "leave an example out, by name (repeatable)");
+  std::vector<std::string> clips;
+  app.add_option("--clip", clips,
+                 "skinned glTF: sample a clip as example poses: NAME (8 times), NAME@T,T,... (seconds) or NAME/N "
+                 "(every Nth frame at 30 fps); repeatable. A skinned file without morph targets samples every clip");
   app.add_option("--pose", pose_files, "OBJ input: one OBJ per example pose, same connectivity (repeatable)");
   app.add_option("--bend-drop-margin", margin, "radians; hinges whose example angles come this close to ±π lose bending");
   app.add_option("--threads", threads, "worker threads for the binding (default 2)");
@@ -248,7 +281,25 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "shellik-bake: --pose is for OBJ input only\n");
       return kExitUsage;
     }
-    s = baker::import_pose_set_gltf(input, &poses);
+    baker::SkinnedImportOptions skinned;
+    for (const std::string& text : clips) {
+      baker::ClipSample clip;
+      if (!parse_clip(text, &clip)) {
+        std::fprintf(stderr, "shellik-bake: '%s' is not NAME, NAME@T,T,... or NAME/N\n", text.c_str());
+        return kExitUsage;
+      }
+      skinned.samples.push_back(std::move(clip));
+    }
+    if (!clips.empty()) {
+      s = baker::import_pose_set_skinned(input, skinned, &poses);
+    } else {
+      s = baker::import_pose_set_gltf(input, &poses);
+      // No morph targets: a skinned character's clips are its examples.
+      if (s.ok() && poses.examples.empty()) {
+        PoseSet sampled;
+        if (baker::import_pose_set_skinned(input, skinned, &sampled).ok()) poses = std::move(sampled);
+      }
+    }
     if (s.ok()) s = baker::import_gltf_extras(input, &extras);
   }
   if (!s.ok()) {
