@@ -566,6 +566,41 @@ TEST_F(SimpleSkinVariant, WeightsRenormalised) {
   EXPECT_NEAR(sum, 1.0, 1e-15);
 }
 
+TEST_F(SimpleSkinVariant, NormalisedByteWeights) {
+  SKIP_WITHOUT(kSimpleSkin);
+  // WEIGHTS_0 as normalised UNSIGNED_BYTE: 255 · (1 − y/2, y/2), rounded.
+  const fs::path file = variant("byte_weights", [](json& d) {
+    std::vector<unsigned char> w;
+    for (int v = 0; v < 10; ++v) {
+      const double y = kSimpleY[v];
+      w.insert(w.end(), {static_cast<unsigned char>(std::lround(255 * (1 - y / 2))),
+                         static_cast<unsigned char>(std::lround(255 * (y / 2))), 0, 0});
+    }
+    d["buffers"].push_back(
+        {{"byteLength", w.size()}, {"uri", "data:application/octet-stream;base64," + base64(w)}});
+    d["bufferViews"].push_back(
+        {{"buffer", d["buffers"].size() - 1}, {"byteOffset", 0}, {"byteLength", w.size()}});
+    d["accessors"].push_back({{"bufferView", d["bufferViews"].size() - 1},
+                              {"componentType", 5121},
+                              {"normalized", true},
+                              {"count", 10},
+                              {"type", "VEC4"}});
+    d["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = d["accessors"].size() - 1;
+  });
+  SkinnedGltf gltf;
+  const Status s = SkinnedGltf::load(file.string(), -1, &gltf);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  const auto influences = gltf.influences(2);  // y = 0.5: 191/255 and 64/255
+  ASSERT_EQ(influences.size(), 2u);
+  EXPECT_NEAR(influences[0].weight, 191.0 / 255.0, 1e-12);
+  EXPECT_NEAR(influences[1].weight, 64.0 / 255.0, 1e-12);
+  std::vector<Vec3> pose;
+  ASSERT_TRUE(gltf.skin(0, 1.0, &pose).ok());
+  for (int v = 0; v < 10; ++v) {
+    EXPECT_LT((pose[static_cast<std::size_t>(v)] - simple_skin_by_hand(v, kKey2)).norm(), 5e-3);
+  }
+}
+
 TEST_F(SimpleSkinVariant, BadSampleRequests) {
   SKIP_WITHOUT(kSimpleSkin);
   const fs::path file = variant("copy", [](json&) {});
@@ -884,6 +919,18 @@ TEST(ImportSkinned, RiggedSimpleImports) {
   ASSERT_TRUE(s.ok()) << describe(s);
   EXPECT_EQ(set.rest.size(), 160u);
   EXPECT_EQ(set.examples.size(), static_cast<std::size_t>(kDefaultSamplesPerClip));
+}
+
+TEST(ImportSkinned, GreenmanByteJointsAndNamedClips) {
+  const fs::path file = kSkinned / "greenman.glb";
+  SKIP_WITHOUT(file);
+  SkinnedImportOptions options;
+  options.samples = {{"1_idle", {0.5, 1.0}, 0, 30.0}, {"3_attack", {}, 0, 30.0}};
+  PoseSet set;
+  const Status s = import_pose_set_skinned(file.string(), options, &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  EXPECT_EQ(set.examples.size(), 2u + static_cast<std::size_t>(kDefaultSamplesPerClip));
+  EXPECT_EQ(set.names[1], "1_idle@1.000");
 }
 
 TEST_F(SkinnedTest, TruncatedAndCorruptFoxNeverCrashes) {

@@ -86,7 +86,8 @@ struct JointInfluence {
 // A loaded skinned mesh with its node hierarchy and animations, evaluable at
 // any (clip, time). Everything is copied out of the file and validated at
 // load; the evaluators only fail on a bad clip index or a non-finite time or
-// result. Immutable after load, so it can be shared between threads.
+// result. Immutable after load, so it can be shared between threads; a
+// moved-from SkinnedGltf may only be assigned to or destroyed.
 //
 // The mesh's primitives are merged into one vertex and triangle list in file
 // order (primitive k's indices are offset by the vertex counts before it);
