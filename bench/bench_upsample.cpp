@@ -208,6 +208,8 @@ void gpu_upsample(benchmark::State& state, const Mesh* mesh, int instance_count)
   vkDeviceWaitIdle(dev);
   set_counters(state, w);
   state.counters["instances"] = instance_count;
+  state.counters["binding_MB"] = static_cast<double>(binding->memory_bytes()) / 1e6;
+  state.counters["instance_MB"] = static_cast<double>(owned[0]->memory_bytes()) / 1e6;
   state.SetLabel(g.device.device_name());
 }
 #endif
