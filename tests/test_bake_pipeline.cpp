@@ -1,0 +1,246 @@
+// The bake's contract beyond reproduction: determinism, round trips on the
+// project's own content, untrusted asset bytes, and bad descriptions.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include "shellik/asset.h"
+#include "shellik/asset_schema.h"
+#include "shellik/baker/bake.h"
+#include "shellik/baker/import.h"
+#include "shellik/content/selection.h"
+#include "shellik/content/shapes.h"
+#include "shellik/frame_job.h"
+#include "shellik/instance.h"
+#include "shellik/rigid_fit.h"
+#include "test_meshes.h"
+
+namespace shellik {
+namespace {
+
+// The bar with its bottom ring frozen and its top ring as one handle.
+baker::BakeDescription bar_description(const PoseSet& bar) {
+  baker::BakeDescription d;
+  d.levels = {150};
+  baker::HandleSpec bottom, top;
+  bottom.name = "bottom";
+  bottom.frozen = true;
+  bottom.vertices = content::vertices_with_axis_coord_below(bar.rest, Vec3::UnitZ(), 0.01);
+  top.name = "top";
+  top.vertices = content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), 3.99);
+  d.handles = {bottom, top};
+  return d;
+}
+
+std::vector<std::byte> bake_or_die(const PoseSet& poses, const baker::BakeDescription& d) {
+  std::vector<std::byte> bytes;
+  const Status s = baker::bake(poses, {}, d, &bytes);
+  EXPECT_TRUE(s.ok()) << s.message();
+  return bytes;
+}
+
+TEST(Bake, SameInputGivesIdenticalBytesWhateverTheThreadCount) {
+  const PoseSet bar = content::make_bar_pose_set();
+  baker::BakeDescription d = bar_description(bar);
+  const auto a = bake_or_die(bar, d);
+  const auto b = bake_or_die(bar, d);
+  d.threads = 1;
+  const auto c = bake_or_die(bar, d);
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a, c);
+}
+
+TEST(Bake, LionBakesIdenticallyTwice) {
+  const std::string path = testing::shared_data_file("poses/sumner_lion_poses.glb");
+  if (path.empty()) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";
+  PoseSet lion;
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, &lion).ok());
+  baker::BakeDescription d;  // defaults: levels 500 and 150, no handles
+  EXPECT_EQ(bake_or_die(lion, d), bake_or_die(lion, d));
+}
+
+TEST(Bake, BarRoundTripBendsTheBarWithTheTopHandle) {
+  const PoseSet bar = content::make_bar_pose_set();
+  const auto bytes = bake_or_die(bar, bar_description(bar));
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  EXPECT_EQ(asset.render_vertex_count(), bar.rest.size());
+  EXPECT_EQ(asset.example_count(), 4u);
+  EXPECT_EQ(asset.example_name(1), "bend_180");
+  const std::int32_t top = asset.find_handle("top");
+  ASSERT_GE(top, 0);
+  EXPECT_EQ(asset.find_handle("nope"), -1);
+
+  std::unique_ptr<Instance> instance;
+  ASSERT_TRUE(Instance::create(asset, {}, &instance).ok());
+  std::vector<Float3> positions(asset.render_vertex_count()), normals(asset.render_vertex_count());
+  // Frame after frame the top cap moves rigidly to where bend_90 puts it
+  // (rotation slerped, translation interpolated), warm started frame to frame.
+  std::vector<Vec3> top_rest, top_bent;
+  for (std::uint32_t v : asset.handle_shell_vertices(static_cast<std::uint32_t>(top))) {
+    top_rest.push_back(bar.rest[v]);
+    top_bent.push_back(bar.examples[0][v]);
+  }
+  const Eigen::Isometry3d goal = best_rigid_motion(top_rest, top_bent);
+  const Eigen::Quaterniond goal_rotation(goal.rotation());
+  double last_error = 0;
+  for (int frame = 1; frame <= 20; ++frame) {
+    const double t = frame / 20.0;
+    HandleTarget target;
+    target.handle = top;
+    target.kind = HandleTarget::Kind::kTransform;
+    target.transform.leftCols<3>() = Eigen::Quaterniond::Identity().slerp(t, goal_rotation).toRotationMatrix();
+    target.transform.col(3) = t * goal.translation();
+    FrameJob job;
+    job.instance = instance.get();
+    job.targets = std::span(&target, 1);
+    job.positions = positions;
+    job.normals = normals;
+    ASSERT_TRUE(job.run().ok()) << job.result.status.message();
+    last_error = job.result.max_handle_error;
+    for (std::size_t v = 0; v < positions.size(); ++v) {
+      ASSERT_TRUE(std::isfinite(positions[v].x) && std::isfinite(positions[v].y) && std::isfinite(positions[v].z));
+      const double n = std::sqrt(normals[v].x * normals[v].x + normals[v].y * normals[v].y + normals[v].z * normals[v].z);
+      ASSERT_NEAR(n, 1.0, 1e-4);
+    }
+  }
+  EXPECT_LT(last_error, 1e-3);
+  // The frozen bottom stays at rest on the render mesh, through the binding.
+  const std::int32_t bottom = asset.find_handle("bottom");
+  for (std::uint32_t v : asset.handle_shell_vertices(static_cast<std::uint32_t>(bottom))) {
+    const Vec3 p(positions[v].x, positions[v].y, positions[v].z);
+    EXPECT_LT((p - bar.rest[v]).norm(), 1e-4) << v;
+  }
+  // The cap where bend_90 puts it makes α pick bend_90, and the render mesh
+  // follows that example closely.
+  EXPECT_GT(instance->alpha()[0], 0.5);
+  double mean = 0;
+  for (std::size_t v = 0; v < positions.size(); ++v)
+    mean += (Vec3(positions[v].x, positions[v].y, positions[v].z) - bar.examples[0][v]).norm();
+  mean /= static_cast<double>(positions.size());
+  std::printf("[ bar ] alpha %.3f %.3f %.3f %.3f, mean distance to bend_90 %.4f (bar length 4)\n", instance->alpha()[0],
+              instance->alpha()[1], instance->alpha()[2], instance->alpha()[3], mean);
+  EXPECT_LT(mean, 0.04);
+}
+
+TEST(Bake, ObviousMistakesInTheDescriptionAreNamed) {
+  const PoseSet bar = content::make_bar_pose_set();
+  std::vector<std::byte> bytes;
+  auto fails_with = [&](const baker::BakeDescription& d, ErrorCode code, const char* needle) {
+    const Status s = baker::bake(bar, {}, d, &bytes);
+    EXPECT_EQ(s.code(), code) << s.message();
+    EXPECT_NE(std::strstr(s.message(), needle), nullptr) << s.message();
+  };
+  baker::BakeDescription d;
+  d.handles = {{"foot", {100000}, "", 1, "", false}};
+  fails_with(d, ErrorCode::kIndexOutOfRange, "foot");
+  d.handles = {{"foot", {}, "Hip", 1, "", false}};
+  fails_with(d, ErrorCode::kInvalidArgument, "Hip");
+  d.handles = {{"foot", {}, "", 1, "_PAINT", false}};
+  fails_with(d, ErrorCode::kInvalidArgument, "_PAINT");
+  d.handles = {{"a", {1}, "", 1, "", false}, {"a", {2}, "", 1, "", false}};
+  fails_with(d, ErrorCode::kInvalidArgument, "two handles");
+  d.handles.clear();
+  d.exclude_examples = {"bend_45"};
+  fails_with(d, ErrorCode::kInvalidArgument, "bend_45");
+  d.exclude_examples.clear();
+  d.levels = {3};
+  fails_with(d, ErrorCode::kInvalidArgument, "level");
+  d.levels.clear();
+  d.stiffness_attribute = "_STIFF";
+  fails_with(d, ErrorCode::kInvalidArgument, "_STIFF");
+  EXPECT_TRUE(bytes.empty());
+
+  baker::BakeDescription parsed;
+  EXPECT_FALSE(baker::parse_bake_description("{\"levles\": [100]}", "bake.json", &parsed).ok());
+  EXPECT_FALSE(baker::parse_bake_description("{\"handles\": [{\"name\": \"x\"}]}", "bake.json", &parsed).ok());
+  EXPECT_FALSE(baker::parse_bake_description("{ nope", "bake.json", &parsed).ok());
+  const Status ok = baker::parse_bake_description(
+      R"({"levels": [200, 80], "handles": [{"name": "top", "vertices": [1, 2]}, {"name": "hips", "node": "Hip",
+          "node_vertex_count": 5, "frozen": true}], "bend_drop_margin": 0.5})",
+      "bake.json", &parsed);
+  ASSERT_TRUE(ok.ok()) << ok.message();
+  EXPECT_EQ(parsed.levels, (std::vector<std::int32_t>{200, 80}));
+  ASSERT_EQ(parsed.handles.size(), 2u);
+  EXPECT_EQ(parsed.handles[1].node, "Hip");
+  EXPECT_TRUE(parsed.handles[1].frozen);
+  EXPECT_EQ(parsed.bend_drop_margin, 0.5);
+}
+
+TEST(Bake, StiffnessAttributeStiffensTheShellLocally) {
+  const PoseSet bar = content::make_bar_pose_set();
+  baker::BakeDescription d = bar_description(bar);
+  baker::BakeExtras extras;
+  std::vector<float> stiffness(bar.rest.size(), 1.0f);
+  for (std::size_t v = 0; v < bar.rest.size(); ++v)
+    if (bar.rest[v].z() > 2.0) stiffness[v] = 10.0f;
+  extras.vertex_attributes.emplace_back("_STIFFNESS", stiffness);
+  d.stiffness_attribute = "_STIFFNESS";
+  std::vector<std::byte> soft_bytes, stiff_bytes;
+  ASSERT_TRUE(baker::bake(bar, {}, bar_description(bar), &soft_bytes).ok());
+  ASSERT_TRUE(baker::bake(bar, extras, d, &stiff_bytes).ok());
+  Asset soft, stiff;
+  ASSERT_TRUE(Asset::open(soft_bytes, &soft).ok());
+  ASSERT_TRUE(Asset::open(stiff_bytes, &stiff).ok());
+  const ShellModel& a = soft.level(0).model;
+  const ShellModel& b = stiff.level(0).model;
+  ASSERT_EQ(a.edge_count(), b.edge_count());
+  int stiffer = 0;
+  for (std::int32_t e = 0; e < a.edge_count(); ++e) {
+    const double ratio = b.stretch_weight()[static_cast<std::size_t>(e)] / a.stretch_weight()[static_cast<std::size_t>(e)];
+    EXPECT_TRUE(std::abs(ratio - 1.0) < 1e-9 || std::abs(ratio - 5.5) < 1e-9 || std::abs(ratio - 10.0) < 1e-9) << ratio;
+    stiffer += ratio > 1.0 ? 1 : 0;
+  }
+  EXPECT_GT(stiffer, a.edge_count() / 3);
+}
+
+// Untrusted bytes: every truncation, and random byte flips both with the
+// checksum left stale (rejected by the CRC) and recomputed (so the schema's
+// own checks must catch the damage). Never a crash; run under ASan in CI.
+TEST(Bake, CorruptAssetsAreRejectedOrValid) {
+  const PoseSet bar = content::make_bar_pose_set();
+  baker::BakeDescription d = bar_description(bar);
+  d.levels = {60};
+  const auto bytes = bake_or_die(bar, d);
+  for (std::size_t size = 0; size < bytes.size(); size += (size < 4096 ? 1 : 61)) {
+    std::vector<std::byte> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(size));
+    Asset asset;
+    ASSERT_FALSE(Asset::open(cut, &asset).ok()) << size;
+  }
+  std::mt19937 rng(7);
+  int rejected = 0, accepted = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    std::vector<std::byte> damaged = bytes;
+    const int flips = 1 + static_cast<int>(rng() % 4);
+    for (int f = 0; f < flips; ++f)
+      damaged[rng() % damaged.size()] ^= static_cast<std::byte>(1u << (rng() % 8));
+    if (trial % 2 == 1) {  // recompute the CRC over everything after its field
+      const std::uint32_t crc = asset::crc32(std::span(damaged).subspan(20));
+      std::memcpy(damaged.data() + 16, &crc, 4);
+    }
+    Asset asset;
+    const Status s = Asset::open(damaged, &asset);
+    if (!s.ok()) {
+      ++rejected;
+      EXPECT_NE(s.message()[0], '\0');
+      continue;
+    }
+    ++accepted;
+    // Whatever loads must be usable: an instance solves and upsamples.
+    std::unique_ptr<Instance> instance;
+    if (!Instance::create(asset, {}, &instance).ok()) continue;
+    std::vector<Float3> positions(asset.render_vertex_count());
+    FrameJob job;
+    job.instance = instance.get();
+    job.positions = positions;
+    job.settings.max_iterations = 3;
+    (void)job.run();
+  }
+  std::printf("[ corrupt ] %d rejected, %d loaded (flips in padding or values that stay valid)\n", rejected, accepted);
+  EXPECT_GT(rejected, 700);
+}
+
+}  // namespace
+}  // namespace shellik
