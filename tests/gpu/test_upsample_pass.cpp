@@ -17,7 +17,11 @@
 #include "vk_test_device.h"
 
 #if SHELLIK_GPU_TESTS_HAVE_BAKER
+#include "shellik/asset.h"
+#include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
+#include "shellik/content/selection.h"
+#include "shellik/instance.h"
 #endif
 
 namespace shellik {
@@ -183,6 +187,50 @@ class UpsamplePassTest : public ::testing::Test {
 #endif
   }
 
+#if SHELLIK_GPU_TESTS_HAVE_BAKER
+  // A real bake: the asset's level-0 binding on the GPU, driven by a fixed-α
+  // Instance's own frames and α, against Instance::upsample (the CPU path).
+  void expect_baked_matches_cpu(const PoseSet& render, const baker::BakeDescription& description,
+                                const std::vector<HandleTarget>& targets, const std::vector<double>& alpha) {
+    std::vector<std::byte> bytes;
+    const Status b = baker::bake(render, {}, description, &bytes);
+    ASSERT_TRUE(b.ok()) << b.message();
+    Asset asset;
+    const Status o = Asset::open(bytes, &asset);
+    ASSERT_TRUE(o.ok()) << o.message();
+    InstanceConfig config;
+    config.solve_alpha = false;
+    std::unique_ptr<Instance> character;
+    ASSERT_TRUE(Instance::create(asset, config, &character).ok());
+    ASSERT_TRUE(character->set_targets(targets).ok());
+    SolveSettings settings;
+    settings.max_iterations = 10;
+    const SolveResult r = character->solve(settings, alpha);
+    ASSERT_TRUE(r.status.ok()) << r.status.message();
+    CpuResult cpu;
+    cpu.positions.resize(asset.render_vertex_count());
+    cpu.normals.resize(asset.render_vertex_count());
+    ASSERT_TRUE(character->upsample(cpu.positions, cpu.normals).ok());
+
+    std::unique_ptr<GpuBinding> binding = upload(asset.level(0).upsample);
+    ASSERT_TRUE(binding);
+    std::unique_ptr<GpuInstance> inst = instance(*binding);
+    ASSERT_TRUE(inst);
+    ASSERT_TRUE(inst->update(0, character->frames(), character->alpha_float()).ok());
+    GpuInstance* const list[] = {inst.get()};
+    Status recorded;
+    ASSERT_EQ(device_->submit_and_wait([&](VkCommandBuffer cmd) { recorded = pass_->record(cmd, 0, list); }), "");
+    ASSERT_TRUE(recorded.ok()) << recorded.message();
+    const Difference d = compare(cpu, read(*inst, 0), asset.bbox_diagonal());
+    EXPECT_LE(d.position, kTolerance);
+    EXPECT_LE(d.normal, kTolerance);
+    EXPECT_FALSE(d.bad_w);
+    std::printf("  baked: %u render / %u shell / %u coarse vertices, %u examples: |dp|/diag %.3g, |dn| %.3g\n",
+                asset.render_vertex_count(), asset.shell_vertex_count(), asset.level(0).upsample.coarse_vertex_count,
+                asset.example_count(), d.position, d.normal);
+  }
+#endif
+
   static testing::VulkanTestDevice* device_;
   static std::unique_ptr<UpsamplePass> pass_;
   static std::string why_not_;
@@ -226,6 +274,59 @@ TEST_F(UpsamplePassTest, LionMatchesCpuReference) { expect_real_mesh_matches("po
 
 TEST_F(UpsamplePassTest, ElephantMatchesCpuReference) {
   expect_real_mesh_matches("poses/sumner_elephant_poses.glb", 500);
+}
+
+// The baker's own binding of the project's bar (always available) and of the
+// lion (shared data): the GPU pass on a real asset equals the CPU path.
+TEST_F(UpsamplePassTest, BakedBarMatchesCpuReference) {
+#if SHELLIK_GPU_TESTS_HAVE_BAKER
+  const content::BarParams params;
+  const PoseSet bar = content::make_bar_pose_set(params);
+  baker::BakeDescription description;
+  description.levels = {150};
+  baker::HandleSpec top, bottom;
+  top.name = "top";
+  bottom.name = "bottom";
+  bottom.frozen = true;
+  const std::int32_t last = (params.rings - 1) * params.segments;
+  for (std::int32_t j = 0; j < params.segments; ++j) {
+    bottom.vertices.push_back(j);
+    top.vertices.push_back(last + j);
+  }
+  description.handles = {top, bottom};
+  // Halfway through the 90° bend, a little of the twist, and the top pulled aside.
+  const HandleTarget target{0, HandleTarget::Kind::kPoint, Vec3(0.6, 0.1, 3.6)};
+  expect_baked_matches_cpu(bar, description, {target}, {0.5, 0.0, 0.3, 0.1});
+#else
+  GTEST_SKIP() << "built without the baker";
+#endif
+}
+
+TEST_F(UpsamplePassTest, BakedLionMatchesCpuReference) {
+#if SHELLIK_GPU_TESTS_HAVE_BAKER
+  const std::string path = testing::shared_data_file("poses/sumner_lion_poses.glb");
+  if (path.empty()) GTEST_SKIP() << "poses/sumner_lion_poses.glb is missing under " << SHELLIK_SHARED_DATA_DIR;
+  PoseSet lion;
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, &lion).ok());
+  baker::BakeDescription description;
+  description.levels = {500};
+  const auto feet = content::lowest_vertex_per_quadrant(lion.rest, Vec3::UnitY(), Vec3::UnitZ());
+  std::vector<HandleTarget> targets;
+  for (int f = 0; f < 4; ++f) {
+    baker::HandleSpec h;
+    h.name = "foot" + std::to_string(f);
+    h.vertices = {feet[static_cast<std::size_t>(f)]};
+    description.handles.push_back(h);
+    // Each foot where example 1 puts it.
+    targets.push_back({f, HandleTarget::Kind::kPoint, lion.examples[1][static_cast<std::size_t>(feet[static_cast<std::size_t>(f)])]});
+  }
+  std::vector<double> alpha(lion.examples.size(), 0.0);
+  alpha[1] = 0.7;
+  alpha[2] = 0.3;
+  expect_baked_matches_cpu(lion, description, targets, alpha);
+#else
+  GTEST_SKIP() << "built without the baker";
+#endif
 }
 
 // 16 instances of two bindings, interleaved, each with its own frames and α,
