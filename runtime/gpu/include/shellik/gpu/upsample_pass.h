@@ -202,8 +202,8 @@ class UpsamplePass {
   Status create_binding(const UpsampleData& data, const BindingOptions& options,
                         std::unique_ptr<GpuBinding>* out) const;
   // The per-frame buffers of one character bound to `binding` (a binding of
-  // this pass). The frames start as identity rotations at the coarse rest
-  // positions and α as 0, in every slot.
+  // this pass). The upload buffers start zeroed; record() refuses a slot that
+  // update() has not filled yet.
   Status create_instance(const GpuBinding& binding, const InstanceOptions& options,
                          std::unique_ptr<GpuInstance>* out) const;
 
@@ -211,8 +211,9 @@ class UpsamplePass {
   // compute→compute barrier, then every instance's normal dispatch, into
   // `cmd` (recording, outside a render pass, on a queue of
   // queue_family_index). Instances may be of different bindings. Checks first
-  // that every instance is of this pass, has `slot`, and that no binding's
-  // upload is pending (kInvalidArgument; nothing is recorded then).
+  // that every instance is of this pass, has `slot`, that update() filled
+  // that slot, and that no binding's upload is pending (kInvalidArgument;
+  // nothing is recorded then).
   // Allocation-free; const and safe to call from several threads at once
   // into different command buffers.
   Status record(VkCommandBuffer cmd, std::uint32_t slot, std::span<GpuInstance* const> instances) const;
