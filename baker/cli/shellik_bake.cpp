@@ -303,7 +303,7 @@ int main(int argc, char** argv) {
     if (s.ok()) s = baker::import_gltf_extras(input, &extras);
   }
   if (!s.ok()) {
-    std::fprintf(stderr, "shellik-bake: %s\n", s.message());
+    std::fprintf(stderr, "shellik-bake: %s (%s)\n", s.message(), to_string(s.code()));
     return kExitInput;
   }
 
@@ -311,7 +311,7 @@ int main(int argc, char** argv) {
   baker::BakeReport report;
   s = baker::bake(poses, extras, description, &bytes, &report, progress);
   if (!s.ok()) {
-    std::fprintf(stderr, "shellik-bake: %s: %s\n", input.c_str(), s.message());
+    std::fprintf(stderr, "shellik-bake: %s: %s (%s)\n", input.c_str(), s.message(), to_string(s.code()));
     return s.code() == ErrorCode::kNumericalFailure ? kExitBake : kExitInput;
   }
   if (Status w = baker::write_file_atomically(output, bytes); !w.ok()) {

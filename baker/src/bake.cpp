@@ -165,6 +165,13 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
   if (Status s = weld_bit_identical(render, &welded); !s.ok()) return s;
   const PoseSet& shell = welded.shell;
   const auto ns = static_cast<std::int32_t>(shell.rest.size());
+  {
+    // Every shell check up front, so the message speaks of the mesh, not a level.
+    ShellModel check;
+    if (Status s = ShellModel::build(shell, &check, description.bend_drop_margin); !s.ok())
+      return Status::error(s.code(), "the mesh (after welding seams, %d vertices) is not a usable shell: %s", ns,
+                           s.message());
+  }
   report.timings_ms.emplace_back("weld", ms_since(t));
 
   // Stiffness per shell vertex.

@@ -1,0 +1,153 @@
+// shellik-bake as a build pipeline runs it: exit codes, messages, and no
+// output file (and an old one untouched) whenever something is wrong.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+#include "shellik/baker/asset_writer.h"
+#include "shellik/baker/import.h"
+#include "shellik/content/shapes.h"
+#include "test_meshes.h"
+
+namespace shellik {
+namespace {
+
+namespace fs = std::filesystem;
+
+class BakeCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("shellik_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs shellik-bake with `args`; returns its exit code, stderr in *err.
+  int run(const std::string& args, std::string* err = nullptr) {
+    const fs::path log = dir_ / "stderr.txt";
+    const std::string command = std::string(SHELLIK_BAKE_EXE) + " " + args + " > " + (dir_ / "stdout.txt").string() +
+                                " 2> " + log.string();
+    const int status = std::system(command.c_str());
+    if (err != nullptr) *err = read(log);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  static std::string read(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  void write(const fs::path& p, const std::string& text) {
+    std::ofstream out(p, std::ios::binary);
+    out << text;
+  }
+  // The bar as OBJ files: reference + its example poses.
+  std::string bar_obj_args() {
+    const PoseSet bar = content::make_bar_pose_set();
+    auto obj = [&](const std::vector<Vec3>& positions, const fs::path& path) {
+      std::ostringstream s;
+      s.precision(17);
+      for (const Vec3& p : positions) s << "v " << p.x() << " " << p.y() << " " << p.z() << "\n";
+      for (const Triangle& t : bar.triangles) s << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+      write(path, s.str());
+    };
+    obj(bar.rest, dir_ / "bar.obj");
+    std::string args = (dir_ / "bar.obj").string();
+    for (std::size_t i = 0; i < bar.examples.size(); ++i) {
+      const fs::path p = dir_ / (bar.names[i] + ".obj");
+      obj(bar.examples[i], p);
+      args += " --pose " + p.string();
+    }
+    return args;
+  }
+  fs::path dir_;
+};
+
+TEST_F(BakeCli, HelpVersionAndBadFlags) {
+  std::string err;
+  EXPECT_EQ(run("--help"), 0);
+  EXPECT_NE(read(dir_ / "stdout.txt").find("--report"), std::string::npos);
+  EXPECT_EQ(run("--version"), 0);
+  EXPECT_NE(read(dir_ / "stdout.txt").find("shellik-bake"), std::string::npos);
+  EXPECT_EQ(run("--no-such-flag", &err), 1);
+  EXPECT_EQ(run("", &err), 1);
+  EXPECT_NE(err.find("-o"), std::string::npos);
+}
+
+TEST_F(BakeCli, BakesObjPosesWritesAReportAndValidates) {
+  const fs::path out = dir_ / "bar.shk", report = dir_ / "report.json";
+  std::string err;
+  ASSERT_EQ(run(bar_obj_args() + " -o " + out.string() + " --levels 100 --handle top=390,391 --report " +
+                    report.string(),
+                &err),
+            0)
+      << err;
+  EXPECT_TRUE(fs::exists(out));
+  const std::string json = read(report);
+  for (const char* key : {"\"levels\"", "\"timings_ms\"", "\"asset_bytes_by_section\"", "\"decimation_error_per_pose\"",
+                          "\"dropped_edges\"", "bend_180"})
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  EXPECT_EQ(run("--validate " + out.string(), &err), 0) << err;
+  EXPECT_NE(read(dir_ / "stdout.txt").find("valid shellik asset"), std::string::npos);
+  // A corrupted copy: exit code 5 and the reason.
+  std::string bytes = read(out);
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x5a);
+  write(dir_ / "bad.shk", bytes);
+  EXPECT_EQ(run("--validate " + (dir_ / "bad.shk").string(), &err), 5);
+  EXPECT_NE(err.find("invalid asset"), std::string::npos) << err;
+}
+
+TEST_F(BakeCli, BadInputFailsWithExitCode2AndLeavesNoFile) {
+  const std::string args = bar_obj_args();
+  const fs::path out = dir_ / "out.shk";
+  std::string err;
+  struct Case {
+    std::string args, needle;
+  };
+  // A non-manifold mesh: a fourth triangle on one edge of the reference.
+  write(dir_ / "fin.obj", read(dir_ / "bar.obj") + "v 0 0 9\nf 1 2 " + std::to_string(396 + 1) + "\n");
+  write(dir_ / "nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n");
+  write(dir_ / "short.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  write(dir_ / "bad.json", "{\"levels\": [100], \"handles\": [{\"name\": \"x\", \"vertices\": [1], \"node\": \"y\"}]}");
+  const std::string lion = testing::shared_data_file("poses/sumner_lion_poses.glb");
+  std::vector<Case> cases = {
+      {(dir_ / "missing.glb").string(), "missing.glb"},
+      {(dir_ / "fin.obj").string(), "non-manifold"},
+      {(dir_ / "nan.obj").string(), "finite"},
+      {(dir_ / "bar.obj").string() + " --pose " + (dir_ / "short.obj").string(), "short"},
+      {args + " --handle top=99999", "top"},
+      {args + " --exclude-example bend_45", "bend_45"},
+      {args + " --description " + (dir_ / "bad.json").string(), "bad.json"},
+  };
+  if (!lion.empty()) {
+    const std::string glb = read(lion);
+    write(dir_ / "cut.glb", glb.substr(0, glb.size() / 3));
+    cases.push_back({(dir_ / "cut.glb").string(), "cut.glb"});
+  }
+  for (const Case& c : cases) {
+    EXPECT_EQ(run(c.args + " -o " + out.string(), &err), 2) << c.args;
+    EXPECT_NE(err.find(c.needle), std::string::npos) << c.args << ": " << err;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  // An existing asset survives a failed bake untouched, and no temp file is left.
+  write(out, "previous asset");
+  EXPECT_EQ(run(cases[1].args + " -o " + out.string()), 2);
+  EXPECT_EQ(read(out), "previous asset");
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
+TEST_F(BakeCli, UnwritableOutputIsExitCode4) {
+  std::string err;
+  EXPECT_EQ(run(bar_obj_args() + " -q -o " + (dir_ / "no_such_dir" / "out.shk").string(), &err), 4);
+  EXPECT_NE(err.find("no_such_dir"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace shellik
