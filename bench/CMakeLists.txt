@@ -42,3 +42,14 @@ if(TARGET shellik::baker)
     target_compile_definitions(bench_upsample PRIVATE SHELLIK_BENCH_HAVE_GPU=0)
   endif()
 endif()
+
+# bench_frame (a character's whole frame through a baked lion) and bench_bake
+# (bake times and asset sizes): both need the baker.
+if(TARGET shellik::baker)
+  foreach(name bench_frame bench_bake)
+    add_executable(${name} ${name}.cpp)
+    target_link_libraries(${name} PRIVATE shellik::runtime shellik::baker shellik::content benchmark::benchmark
+                          benchmark::benchmark_main shellik_warnings)
+    target_compile_definitions(${name} PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}")
+  endforeach()
+endif()

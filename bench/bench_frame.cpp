@@ -1,0 +1,158 @@
+// bench_frame: one character's frame through the baked pipeline (BENCHMARKS.md).
+//   Frame/solve/<level>     Instance::solve: coarse Gauss–Newton (warm started,
+//                           example-driven, 9 examples, 4 foot handles) + frame fit
+//   Frame/frames/<level>    the frame fit alone (FrameFitJob, warm)
+//   Frame/upsample/<level>  the CPU reference upsampler to the 5k render mesh
+//   Frame/total/<level>     FrameJob: targets + solve + frames + upsampling
+// <level> is lion500 or lion150: the Sumner lion (5,000 render vertices) baked
+// with levels 500 and 150. The feet circle around their rest positions (radius
+// 2% of the diagonal, one turn per 120 frames), so each frame is a small step
+// from the last, as in a game. One thread.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "shellik/asset.h"
+#include "shellik/baker/bake.h"
+#include "shellik/baker/import.h"
+#include "shellik/content/selection.h"
+#include "shellik/frame_job.h"
+#include "shellik/frames.h"
+#include "shellik/instance.h"
+
+#ifndef SHELLIK_SHARED_DATA_DIR
+#define SHELLIK_SHARED_DATA_DIR ""
+#endif
+
+namespace shellik::bench {
+namespace {
+
+const char* kFeet[4] = {"foot_fl", "foot_fr", "foot_bl", "foot_br"};
+
+struct Lion {
+  std::string error;
+  std::vector<std::byte> bytes;
+  Asset asset;
+  std::vector<Vec3> feet_rest;
+};
+
+const Lion& lion() {
+  static std::unique_ptr<Lion> l;
+  if (l) return *l;
+  l = std::make_unique<Lion>();
+  PoseSet poses;
+  const std::string path = std::string(SHELLIK_SHARED_DATA_DIR) + "/poses/sumner_lion_poses.glb";
+  if (Status s = baker::import_pose_set_gltf(path, &poses); !s.ok()) {
+    l->error = s.message();
+    return *l;
+  }
+  const auto feet = content::lowest_vertex_per_quadrant(poses.rest, Vec3::UnitY(), Vec3::UnitZ());
+  baker::BakeDescription d;
+  d.levels = {500, 150};
+  for (int f = 0; f < 4; ++f) {
+    d.handles.push_back({kFeet[f], {feet[static_cast<std::size_t>(f)]}, "", 1, "", false});
+    l->feet_rest.push_back(poses.rest[static_cast<std::size_t>(feet[static_cast<std::size_t>(f)])]);
+  }
+  if (Status s = baker::bake(poses, {}, d, &l->bytes); !s.ok()) l->error = s.message();
+  else if (Status o = Asset::open(l->bytes, &l->asset); !o.ok()) l->error = o.message();
+  return *l;
+}
+
+struct Player {
+  std::unique_ptr<Instance> instance;
+  std::vector<HandleTarget> targets;
+  std::vector<Float3> positions, normals;
+  int frame = 0;
+
+  explicit Player(std::uint32_t level) {
+    const Lion& L = lion();
+    InstanceConfig config;
+    config.level = level;
+    (void)Instance::create(L.asset, config, &instance);
+    for (int f = 0; f < 4; ++f) targets.push_back({L.asset.find_handle(kFeet[f]), HandleTarget::Kind::kPoint, Vec3::Zero()});
+    positions.resize(L.asset.render_vertex_count());
+    normals.resize(L.asset.render_vertex_count());
+    for (int i = 0; i < 10; ++i) step();  // past the cold start
+  }
+  void move() {
+    const Lion& L = lion();
+    const double r = 0.02 * L.asset.bbox_diagonal(), a = 2 * std::numbers::pi * (frame++) / 120.0;
+    for (int f = 0; f < 4; ++f) {
+      const double phase = a + f * std::numbers::pi / 2;
+      targets[static_cast<std::size_t>(f)].point =
+          L.feet_rest[static_cast<std::size_t>(f)] + Vec3(0, r * (1 + std::sin(phase)), r * std::cos(phase));
+    }
+    (void)instance->set_targets(targets);
+  }
+  SolveResult step() {
+    move();
+    return instance->solve({});
+  }
+};
+
+bool check(benchmark::State& state) {
+  if (!lion().error.empty()) {
+    state.SkipWithError(("lion not baked: " + lion().error).c_str());
+    return false;
+  }
+  return true;
+}
+
+void BM_Solve(benchmark::State& state) {
+  if (!check(state)) return;
+  Player p(static_cast<std::uint32_t>(state.range(0)));
+  double iterations = 0;
+  for (auto _ : state) iterations += p.step().iterations;
+  state.counters["gn_iterations"] = iterations / static_cast<double>(state.iterations());
+}
+
+void BM_Frames(benchmark::State& state) {
+  if (!check(state)) return;
+  Player p(static_cast<std::uint32_t>(state.range(0)));
+  const AssetLevel& level = lion().asset.level(p.instance->level());
+  std::vector<CoarseFrame> frames(p.instance->frames().begin(), p.instance->frames().end());
+  FrameFitJob fit;
+  fit.rest = level.model.rest_positions();
+  fit.ring_offsets = level.ring_offsets;
+  fit.ring_vertices = level.ring_vertices;
+  fit.deformed = p.instance->coarse_positions();
+  fit.frames = frames;
+  for (auto _ : state) benchmark::DoNotOptimize(fit.run());
+}
+
+void BM_Upsample(benchmark::State& state) {
+  if (!check(state)) return;
+  Player p(static_cast<std::uint32_t>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(p.instance->upsample(p.positions, p.normals));
+}
+
+void BM_Total(benchmark::State& state) {
+  if (!check(state)) return;
+  Player p(static_cast<std::uint32_t>(state.range(0)));
+  FrameJob job;
+  job.instance = p.instance.get();
+  job.positions = p.positions;
+  job.normals = p.normals;
+  for (auto _ : state) {
+    p.move();
+    job.targets = p.targets;
+    benchmark::DoNotOptimize(job.run());
+  }
+}
+
+void levels(benchmark::internal::Benchmark* b) {
+  b->ArgName("level")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Solve)->Name("Frame/solve")->Apply(levels);
+BENCHMARK(BM_Frames)->Name("Frame/frames")->Apply(levels);
+BENCHMARK(BM_Upsample)->Name("Frame/upsample")->Apply(levels);
+BENCHMARK(BM_Total)->Name("Frame/total")->Apply(levels);
+
+}  // namespace shellik::bench
