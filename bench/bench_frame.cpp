@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <numbers>
 #include <string>
@@ -144,6 +145,18 @@ void BM_Total(benchmark::State& state) {
   }
 }
 
+// The machine's memory bandwidth, to compare the upsampler with: a 256 MB
+// copy (read + write), reported as bytes moved per second.
+void BM_Bandwidth(benchmark::State& state) {
+  const std::size_t n = 256u << 20;
+  std::vector<char> a(n, 1), b(n, 0);
+  for (auto _ : state) {
+    std::memcpy(b.data(), a.data(), n);
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(2 * n) * state.iterations());
+}
+
 void levels(benchmark::internal::Benchmark* b) {
   b->ArgName("level")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 }
@@ -154,5 +167,6 @@ BENCHMARK(BM_Solve)->Name("Frame/solve")->Apply(levels);
 BENCHMARK(BM_Frames)->Name("Frame/frames")->Apply(levels);
 BENCHMARK(BM_Upsample)->Name("Frame/upsample")->Apply(levels);
 BENCHMARK(BM_Total)->Name("Frame/total")->Apply(levels);
+BENCHMARK(BM_Bandwidth)->Name("Memory/copy_256MB")->Unit(benchmark::kMillisecond);
 
 }  // namespace shellik::bench

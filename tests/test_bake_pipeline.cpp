@@ -14,6 +14,7 @@
 #include "shellik/frame_job.h"
 #include "shellik/instance.h"
 #include "shellik/rigid_fit.h"
+#include "allocation_counter.h"
 #include "test_meshes.h"
 
 namespace shellik {
@@ -240,6 +241,42 @@ TEST(Bake, CorruptAssetsAreRejectedOrValid) {
   }
   std::printf("[ corrupt ] %d rejected, %d loaded (flips in padding or values that stay valid)\n", rejected, accepted);
   EXPECT_GT(rejected, 700);
+}
+
+}  // namespace
+}  // namespace shellik
+
+namespace shellik {
+namespace {
+
+// After the cold start a frame allocates nothing: solve, frames and upsampling.
+TEST(Bake, WarmFramesAllocateNothing) {
+  const PoseSet bar = content::make_bar_pose_set();
+  baker::BakeDescription d;
+  d.levels = {150};
+  d.handles = {{"top", content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), 3.99), "", 1, "", false}};
+  std::vector<std::byte> bytes;
+  ASSERT_TRUE(baker::bake(bar, {}, d, &bytes).ok());
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  std::unique_ptr<Instance> instance;
+  ASSERT_TRUE(Instance::create(asset, {}, &instance).ok());
+  std::vector<Float3> positions(asset.render_vertex_count()), normals(asset.render_vertex_count());
+  HandleTarget target{0, HandleTarget::Kind::kPoint, Vec3(0, 0, 4)};
+  FrameJob job;
+  job.instance = instance.get();
+  job.targets = std::span(&target, 1);
+  job.positions = positions;
+  job.normals = normals;
+  ASSERT_TRUE(job.run().ok());  // the cold start may allocate
+  long allocations = 0;
+  for (int frame = 1; frame <= 10; ++frame) {
+    target.point = Vec3(0.05 * frame, 0, 4 - 0.01 * frame);
+    testing::AllocationCounter counter;
+    ASSERT_TRUE(job.run().ok());
+    allocations += counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
 }
 
 }  // namespace

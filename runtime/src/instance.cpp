@@ -166,6 +166,13 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
       return result;
     }
   }
+  if (m.cold && m.hard.empty() && fixed_alpha && k > 0) {
+    // No handles: the blend itself is the start (and the gauge stays there).
+    if (Status s = m.solver->reset_to_blend(alpha); !s.ok()) {
+      result.status = s;
+      return result;
+    }
+  }
   SolveInput input;
   input.handle_targets = m.targets;
   input.alpha = fixed_alpha ? alpha : std::span<const double>();
