@@ -1,4 +1,61 @@
-# shellik-demo: for now a console player that runs the solver on the project's
-# own content and prints what it did (the windowed player follows, issue 4).
-add_executable(shellik-demo shellik_demo.cpp)
-target_link_libraries(shellik-demo PRIVATE shellik::runtime shellik::content shellik_warnings)
+# shellik-demo: the player (README "The demo"). It needs the Vulkan module
+# (the GPU upsampler), tinygltf (--export), GLFW (the window), CLI11 and
+# nlohmann-json; without the Vulkan module or the baker (tinygltf) it is not
+# built.
+if(NOT TARGET shellik::gpu OR NOT TARGET TinyGLTF::TinyGLTF)
+  message(STATUS "shellik: shellik-demo needs SHELLIK_BUILD_VULKAN and SHELLIK_BUILD_BAKER; not built")
+  return()
+endif()
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(glfw3 3.3 REQUIRED)
+
+# The renderer's shaders (shaders/demo_*), compiled with glslangValidator and
+# embedded as SPIR-V words by shaders/embed_spirv.cmake:
+# demo_mesh.vert -> <shellik/demo/spirv/demo_mesh_vert.spv.h>, kDemoMeshVert.
+set(demo_shaders demo_mesh.vert demo_mesh.frag demo_line.vert demo_line.frag)
+set(demo_spirv_dir "${CMAKE_CURRENT_BINARY_DIR}/include/shellik/demo/spirv")
+file(MAKE_DIRECTORY "${demo_spirv_dir}")
+set(demo_spirv_headers "")
+foreach(source IN LISTS demo_shaders)
+  string(REPLACE "." "_" stem "${source}")
+  string(REPLACE "_" ";" parts "${stem}")
+  set(name "k")
+  foreach(part IN LISTS parts)
+    string(SUBSTRING "${part}" 0 1 first)
+    string(TOUPPER "${first}" first)
+    string(SUBSTRING "${part}" 1 -1 rest)
+    string(APPEND name "${first}${rest}")
+  endforeach()
+  set(input "${PROJECT_SOURCE_DIR}/shaders/${source}")
+  set(spv "${CMAKE_CURRENT_BINARY_DIR}/${stem}.spv")
+  set(header "${demo_spirv_dir}/${stem}.spv.h")
+  add_custom_command(
+    OUTPUT "${header}"
+    COMMAND "${SHELLIK_GLSLANG_VALIDATOR}" -V --target-env vulkan1.0 -o "${spv}" "${input}"
+    COMMAND "${CMAKE_COMMAND}" -DINPUT=${spv} -DOUTPUT=${header} -DNAME=${name}
+            -P "${PROJECT_SOURCE_DIR}/shaders/embed_spirv.cmake"
+    DEPENDS "${input}" "${PROJECT_SOURCE_DIR}/shaders/embed_spirv.cmake"
+    COMMENT "Compiling and embedding shader ${source}"
+    VERBATIM)
+  list(APPEND demo_spirv_headers "${header}")
+endforeach()
+add_custom_target(shellik_demo_shaders_compile DEPENDS ${demo_spirv_headers})
+
+# The parts without Vulkan (tracks, playback, glTF export): the tests link them.
+add_library(shellik_demo_core STATIC track.cpp player.cpp export_glb.cpp)
+target_include_directories(shellik_demo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(shellik_demo_core PUBLIC shellik::runtime
+                      PRIVATE nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF shellik_warnings)
+
+add_executable(shellik-demo shellik_demo.cpp vk_context.cpp upsampler.cpp renderer.cpp scene.cpp text.cpp
+               headless.cpp window.cpp)
+add_dependencies(shellik-demo shellik_demo_shaders_compile)
+target_include_directories(shellik-demo PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/include")
+target_link_libraries(shellik-demo PRIVATE shellik_demo_core shellik::gpu glfw CLI11::CLI11
+                      nlohmann_json::nlohmann_json shellik_warnings)
+if(DEFINED SHELLIK_CONTENT_DIR)
+  target_compile_definitions(shellik-demo PRIVATE SHELLIK_CONTENT_DIR="${SHELLIK_CONTENT_DIR}")
+else()
+  target_compile_definitions(shellik-demo PRIVATE SHELLIK_CONTENT_DIR="${CMAKE_BINARY_DIR}/content")
+endif()

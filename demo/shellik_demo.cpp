@@ -1,93 +1,151 @@
-// shellik-demo (console edition): poses the project's own bar by example.
-// It plays ten frames of an IK target moving the bar's top ring into a bend,
-// solving for positions and example weights together, and prints per frame
-// what the solver did. The windowed player replaces this (issue 4).
+// shellik-demo: plays a baked character (.shk) from key-framed handle targets
+// (a track, README "The demo"). Each frame: the solver poses the coarse
+// shell, the Vulkan compute pass carries it to the render mesh, and the
+// renderer draws it straight from the pass's vertex buffer.
+//
+//   shellik-demo [ASSET] [--track TRACK.json] [--headless --frames N --out DIR]
+//                [--export OUT.glb] [--level L] [--width W --height H] [--fps 60]
+//
+// Exit codes: 0 ok, 1 any error (bad asset, bad track, no display, Vulkan).
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <memory>
-#include <numbers>
+#include <filesystem>
+#include <string>
 
-#include "shellik/content/deformers.h"
-#include "shellik/content/selection.h"
-#include "shellik/content/shapes.h"
-#include "shellik/solver.h"
+#include <CLI/CLI.hpp>
+
+#include "export_glb.h"
+#include "headless.h"
+#include "player.h"
+#include "track.h"
+#include "window.h"
+
+#ifndef SHELLIK_CONTENT_DIR
+#define SHELLIK_CONTENT_DIR ""
+#endif
 
 namespace {
 
-int run(int frames) {
-  using namespace shellik;
-  const content::BarParams params;
-  const PoseSet bar = content::make_bar_pose_set(params);
-  ShellModel model;
-  if (Status s = ShellModel::build(bar, &model); !s.ok()) {
-    std::fprintf(stderr, "shellik-demo: bar: %s\n", s.message());
-    return 1;
-  }
-  const double half_ring = 0.5 * params.length / (params.rings - 1);
-  const auto bottom = content::vertices_with_axis_coord_below(bar.rest, Vec3::UnitZ(), half_ring);
-  const auto top = content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), params.length - half_ring);
-  SolverConfig config;
-  config.frozen = bottom;
-  config.hard_handles = top;
-  config.solve_alpha = true;
-  std::unique_ptr<Solver> solver;
-  if (Status s = Solver::create(model, config, &solver); !s.ok()) {
-    std::fprintf(stderr, "shellik-demo: solver: %s\n", s.message());
-    return 1;
-  }
-  std::printf("bar: %d vertices, %d edges, %zu bending terms, %d examples (", model.vertex_count(),
-              model.edge_count(), model.bend_edges().size(), model.example_count());
-  for (std::size_t i = 0; i < bar.names.size(); ++i) std::printf("%s%s", i ? ", " : "", bar.names[i].c_str());
-  std::printf(")\nhandles: top ring (%zu vertices), frozen: bottom ring (%zu vertices); solver state %zu bytes\n",
-              top.size(), bottom.size(), solver->memory_bytes());
-  std::printf("target: the top ring of a bar bent by 135 degrees, reached over %d frames\n\n", frames);
-  std::printf("frame  iters  energy      stretch     bend        alpha (per example)              time ms\n");
-  std::vector<Vec3> targets(top.size());
-  for (int frame = 1; frame <= frames; ++frame) {
-    const double angle = 135.0 * std::numbers::pi / 180.0 * frame / frames;
-    const auto bent = content::bend(bar.rest, Vec3::Zero(), Vec3::UnitZ(), Vec3::UnitX(), angle,
-                                    0.25 * params.length, 0.75 * params.length);
-    for (std::size_t h = 0; h < top.size(); ++h) targets[h] = bent[static_cast<std::size_t>(top[h])];
-    SolveInput input;
-    input.handle_targets = targets;
-    SolveSettings settings;
-    settings.max_iterations = 20;
-    const SolveResult r = solver->solve(input, settings);
-    if (!r.status.ok()) {
-      std::fprintf(stderr, "shellik-demo: frame %d: %s\n", frame, r.status.message());
-      return 1;
-    }
-    const double ms = r.timings.assembly_ms + r.timings.factorization_ms +
-                      r.timings.back_substitution_ms + r.timings.line_search_ms;
-    std::printf("%5d  %5d  %-10.4g  %-10.4g  %-10.4g ", frame, r.iterations, r.energy,
-                r.stretch_energy, r.bend_energy);
-    for (double a : solver->alpha()) std::printf(" %6.3f", a);
-    std::printf("   %7.2f\n", ms);
-  }
-  std::printf("\nThe bend example takes the weight (bend_90 and bend_180 share it beyond 90 degrees);\n"
-              "the twist and stretch examples stay near zero.\n");
-  return 0;
+using namespace shellik::demo;
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "shellik-demo: %s\n", message.c_str());
+  return 1;
+}
+
+// ASSET.shk -> ASSET.track.json
+std::string sibling_track(const std::string& asset) {
+  std::filesystem::path p(asset);
+  p.replace_extension(".track.json");
+  return p.string();
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  int frames = 10;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--frames") == 0 && i + 1 < argc) {
-      frames = std::atoi(argv[++i]);
-    } else if (std::strcmp(argv[i], "--help") == 0) {
-      std::printf("usage: shellik-demo [--frames N]\n");
-      return 0;
-    } else {
-      std::fprintf(stderr, "shellik-demo: unknown argument '%s' (try --help)\n", argv[i]);
-      return 1;
+  CLI::App app{"shellik-demo: plays a baked shellik character (.shk) from key-framed handle targets.\n"
+               "Exit codes: 0 ok, 1 error."};
+  std::string asset_path, track_path, out_dir, export_path, report_path;
+  bool headless = false, cpu_upsample = false, validation = false, quiet = false;
+  bool show_coarse = false, show_handles = false, no_grid = false;
+  int frames = -1;
+  std::uint32_t level = 0, width = 0, height = 0;
+  double fps = 60;
+  int iterations = 8;
+  app.add_option("asset", asset_path, "baked asset (.shk); default: the project's creature");
+  app.add_option("--track", track_path, "track (JSON key frames per handle); default: ASSET with .track.json");
+  app.add_flag("--headless", headless, "render offscreen (no display, no surface) and write PNG frames");
+  app.add_option("--frames", frames,
+                 "frames to play (headless: default one loop of the track; window: quit after N frames)");
+  app.add_option("--out", out_dir, "headless: folder for frame_NNNN.png");
+  app.add_option("--export", export_path, "headless: write the played animation as glTF (.glb), one morph target per frame");
+  app.add_option("--report", report_path, "headless: write per-frame foot errors, timings and alpha as JSON");
+  app.add_option("--level", level, "level of detail of the asset (0 = finest coarse shell)");
+  app.add_option("--width", width, "image / window width in pixels");
+  app.add_option("--height", height, "image / window height in pixels");
+  app.add_option("--fps", fps, "frames per second of track time")->check(CLI::PositiveNumber);
+  app.add_option("--iterations", iterations, "Gauss-Newton iterations per frame")->check(CLI::Range(1, 1000));
+  app.add_flag("--cpu-upsample", cpu_upsample, "upsample with the CPU reference instead of the Vulkan compute pass");
+  app.add_flag("--validation", validation, "enable the Khronos validation layer where installed");
+  app.add_flag("--coarse", show_coarse, "start with the coarse shell shown (key c)");
+  app.add_flag("--handles", show_handles, "start with the handle vertices shown (key h)");
+  app.add_flag("--no-grid", no_grid, "hide the ground grid (key g)");
+  app.add_flag("-q,--quiet", quiet, "headless: no per-frame lines");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;
+  }
+
+  if (asset_path.empty()) {
+    const std::string content = SHELLIK_CONTENT_DIR;
+    asset_path = content + "/creature.shk";
+    if (content.empty() || !std::filesystem::exists(asset_path))
+      return fail("no ASSET given, and the project's creature (" + asset_path +
+                  ") has not been baked yet: build the content (cmake --build build) or pass an asset, "
+                  "e.g. shellik-demo lion.shk --track lion.track.json");
+    if (track_path.empty()) track_path = content + "/creature.track.json";
+  }
+  if (!export_path.empty() && !headless) return fail("--export needs --headless (it records the frames played offscreen)");
+  if (!out_dir.empty() && !headless) return fail("--out needs --headless");
+
+  PlayerOptions player_options;
+  player_options.level = level;
+  player_options.iterations = iterations;
+  std::unique_ptr<Player> player;
+  if (std::string e = Player::open(asset_path, player_options, &player); !e.empty()) return fail(e);
+
+  if (track_path.empty() && std::filesystem::exists(sibling_track(asset_path))) track_path = sibling_track(asset_path);
+  if (track_path.empty()) {
+    std::printf("shellik-demo: no track given (--track) and no %s: showing the rest pose\n",
+                sibling_track(asset_path).c_str());
+  } else {
+    Track track;
+    if (std::string e = Track::load(track_path, player->asset(), &track); !e.empty()) return fail(e);
+    player->set_track(std::move(track));
+  }
+  const shellik::Asset& asset = player->asset();
+  std::printf("%s: %u render vertices, %u triangles, level %u of %u (%d coarse vertices), %u examples, %u handles\n",
+              asset_path.c_str(), asset.render_vertex_count(), asset.render_triangle_count(), level,
+              asset.level_count(), asset.level(level).model.vertex_count(), asset.example_count(), asset.handle_count());
+  if (!track_path.empty())
+    std::printf("%s: %zu handles, %.3f s%s, %s\n", track_path.c_str(), player->track().channels().size(),
+                player->track().duration(), player->track().loop() ? " loop" : "",
+                player->track().interpolation() == Interpolation::kLinear ? "linear" : "Catmull-Rom");
+
+  ViewToggles toggles;
+  toggles.coarse = show_coarse;
+  toggles.handles = show_handles;
+  toggles.grid = !no_grid;
+  if (headless) {
+    HeadlessOptions o;
+    o.fps = fps;
+    o.frames = frames > 0 ? frames
+                          : std::max(1, static_cast<int>(std::ceil(player->track().duration() * fps - 1e-9)));
+    if (player->track().duration() == 0 && frames <= 0) o.frames = 1;
+    o.out_dir = out_dir;
+    o.width = width > 0 ? width : 640;
+    o.height = height > 0 ? height : 480;
+    o.cpu_upsample = cpu_upsample;
+    o.validation = validation;
+    o.toggles = toggles;
+    o.report_path = report_path;
+    o.quiet = quiet;
+    std::vector<std::vector<shellik::RenderVertex>> played;
+    if (int rc = run_headless(*player, o, export_path.empty() ? nullptr : &played); rc != 0) return rc;
+    if (!export_path.empty()) {
+      if (std::string e = export_glb(export_path, asset, played, fps); !e.empty()) return fail(e);
+      std::printf("wrote %s: %zu morph targets of %u vertices\n", export_path.c_str(), played.size(),
+                  asset.render_vertex_count());
     }
+    return 0;
   }
-  if (frames < 1 || frames > 100000) {
-    std::fprintf(stderr, "shellik-demo: --frames must be between 1 and 100000\n");
-    return 1;
-  }
-  return run(frames);
+  WindowOptions o;
+  o.fps = fps;
+  o.frames = frames > 0 ? frames : 0;
+  o.width = width > 0 ? width : 1280;
+  o.height = height > 0 ? height : 720;
+  o.cpu_upsample = cpu_upsample;
+  o.validation = validation;
+  o.toggles = toggles;
+  return run_window(*player, o);
 }

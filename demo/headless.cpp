@@ -1,0 +1,237 @@
+#include "headless.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb/stb_image_write.h>
+
+#include "renderer.h"
+#include "upsampler.h"
+#include "vk_context.h"
+
+namespace shellik::demo {
+namespace {
+
+// A colour + depth image pair with a framebuffer, and a host buffer the colour is copied into.
+struct Offscreen {
+  const VulkanContext& vk;
+  VkExtent2D extent;
+  Image color, depth;
+  VkFramebuffer framebuffer = VK_NULL_HANDLE;
+  Buffer pixels;
+
+  Offscreen(const VulkanContext& context, const Renderer& renderer, VkFormat format, VkExtent2D size)
+      : vk(context), extent(size) {
+    color = vk.create_image(size.width, size.height, format,
+                            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    depth = vk.create_image(size.width, size.height, renderer.depth_format(), VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                            VK_IMAGE_ASPECT_DEPTH_BIT);
+    const VkImageView views[2] = {color.view, depth.view};
+    VkFramebufferCreateInfo fi{};
+    fi.sType = VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO;
+    fi.renderPass = renderer.render_pass();
+    fi.attachmentCount = 2;
+    fi.pAttachments = views;
+    fi.width = size.width;
+    fi.height = size.height;
+    fi.layers = 1;
+    vk_check(vkCreateFramebuffer(vk.device(), &fi, nullptr, &framebuffer), "vkCreateFramebuffer");
+    pixels = vk.create_buffer(VkDeviceSize{4} * size.width * size.height, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  }
+  ~Offscreen() {
+    vkDeviceWaitIdle(vk.device());
+    if (framebuffer != VK_NULL_HANDLE) vkDestroyFramebuffer(vk.device(), framebuffer, nullptr);
+    vk.destroy(color);
+    vk.destroy(depth);
+    vk.destroy(pixels);
+  }
+  Offscreen(const Offscreen&) = delete;
+  Offscreen& operator=(const Offscreen&) = delete;
+
+  // After the render pass (colour in TRANSFER_SRC_OPTIMAL): copy to the host buffer.
+  void record_readback(VkCommandBuffer cmd) const {
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {extent.width, extent.height, 1};
+    vkCmdCopyImageToBuffer(cmd, color.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, pixels.buffer, 1, &region);
+    VkMemoryBarrier barrier{};
+    barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
+    barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0, nullptr, 0,
+                         nullptr);
+  }
+};
+
+bool all_finite(std::span<const RenderVertex> v) {
+  for (const RenderVertex& r : v)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(r.position[c]) || !std::isfinite(r.normal[c])) return false;
+  return true;
+}
+
+}  // namespace
+
+int run_headless(Player& player, const HeadlessOptions& options, std::vector<std::vector<RenderVertex>>* played) {
+  try {
+    if (!options.out_dir.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(options.out_dir, ec);
+      if (ec) {
+        std::fprintf(stderr, "shellik-demo: cannot create %s: %s\n", options.out_dir.c_str(), ec.message().c_str());
+        return 1;
+      }
+    }
+    VulkanContext vk;
+    vk.create_instance({}, options.validation);
+    vk.create_device(VK_NULL_HANDLE);
+    Upsampler upsampler(vk, player, options.cpu_upsample);
+    const VkFormat format = VK_FORMAT_R8G8B8A8_UNORM;
+    Renderer renderer(vk, player.asset(), format, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    Offscreen target(vk, renderer, format, {options.width, options.height});
+    Scene scene(player);
+    const OrbitCamera camera = OrbitCamera::framing(player);
+
+    VkCommandBufferAllocateInfo ai{};
+    ai.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+    ai.commandPool = vk.command_pool();
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    vk_check(vkAllocateCommandBuffers(vk.device(), &ai, &cmd), "vkAllocateCommandBuffers");
+    VkFenceCreateInfo fi{};
+    fi.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
+    VkFence fence = VK_NULL_HANDLE;
+    vk_check(vkCreateFence(vk.device(), &fi, nullptr, &fence), "vkCreateFence");
+    struct FenceGuard {
+      VkDevice d;
+      VkFence f;
+      ~FenceGuard() { vkDestroyFence(d, f, nullptr); }
+    } guard{vk.device(), fence};
+
+    const double diag = player.asset().bbox_diagonal();
+    nlohmann::json report = nlohmann::json::object();
+    report["asset_bbox_diagonal"] = diag;
+    report["render_vertices"] = player.asset().render_vertex_count();
+    report["upsampler"] = options.cpu_upsample ? "cpu" : "gpu";
+    report["device"] = vk.properties().deviceName;
+    nlohmann::json& rows = report["frames"] = nlohmann::json::array();
+    std::vector<LineVertex> depth_lines, top_lines;
+    double worst = 0;
+    bool any_nan = false;
+    double sum_solve = 0, sum_frames = 0, sum_gpu = 0, sum_upsample = 0;
+    if (!options.quiet)
+      std::printf("frame   t (s)   iters  foot err (render)  rel. to diag  solve ms  frames ms  %s ms\n",
+                  options.cpu_upsample ? "CPU upsample" : "GPU pass");
+    for (int f = 0; f < options.frames; ++f) {
+      const double t = f / options.fps;
+      if (std::string e = player.step(t); !e.empty()) {
+        std::fprintf(stderr, "shellik-demo: %s\n", e.c_str());
+        return 1;
+      }
+      if (std::string e = upsampler.update(player); !e.empty()) {
+        std::fprintf(stderr, "shellik-demo: %s\n", e.c_str());
+        return 1;
+      }
+      scene.build(player, options.toggles, &depth_lines, &top_lines);
+      vk_check(vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
+      VkCommandBufferBeginInfo bi{};
+      bi.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+      bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+      vk_check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
+      upsampler.record(cmd);
+      upsampler.record_readback(cmd);
+      DrawInputs in;
+      in.mesh_vertices = upsampler.vertex_buffer();
+      in.view_proj = camera.view_proj(static_cast<float>(options.width) / static_cast<float>(options.height));
+      in.eye = camera.eye();
+      in.depth_lines = depth_lines;
+      in.top_lines = top_lines;
+      renderer.record(cmd, target.framebuffer, target.extent, in);
+      target.record_readback(cmd);
+      vk_check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
+      VkSubmitInfo si{};
+      si.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+      si.commandBufferCount = 1;
+      si.pCommandBuffers = &cmd;
+      vk_check(vkQueueSubmit(vk.queue(), 1, &si, fence), "vkQueueSubmit");
+      vk_check(vkWaitForFences(vk.device(), 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+      vk_check(vkResetFences(vk.device(), 1, &fence), "vkResetFences");
+
+      const std::span<const RenderVertex> vertices = upsampler.vertices();
+      std::vector<Float3> frame_positions(vertices.size());
+      for (std::size_t v = 0; v < vertices.size(); ++v)
+        frame_positions[v] = {vertices[v].position[0], vertices[v].position[1], vertices[v].position[2]};
+      const bool finite = all_finite(vertices);
+      any_nan = any_nan || !finite;
+      const double error = player.render_handle_error(frame_positions);
+      worst = std::max(worst, error);
+      const FrameStats& st = player.stats();
+      const double gpu_ms = upsampler.gpu_ms();
+      sum_solve += st.solve_ms;
+      sum_frames += st.frames_ms;
+      sum_gpu += gpu_ms;
+      sum_upsample += st.upsample_ms;
+      if (!options.quiet)
+        std::printf("%5d  %6.3f  %5d   %15.3e  %12.2e  %8.3f  %9.3f  %8.3f%s\n", f, t, st.iterations, error,
+                    error / diag, st.solve_ms, st.frames_ms, options.cpu_upsample ? st.upsample_ms : gpu_ms,
+                    finite ? "" : "  NaN!");
+      nlohmann::json row;
+      row["frame"] = f;
+      row["t"] = t;
+      row["iterations"] = st.iterations;
+      row["converged"] = st.converged;
+      row["foot_error"] = std::isfinite(error) ? error : -1.0;
+      row["coarse_error"] = st.coarse_error;
+      row["finite"] = finite;
+      row["solve_ms"] = st.solve_ms;
+      row["frames_ms"] = st.frames_ms;
+      row["gpu_ms"] = gpu_ms;
+      row["cpu_upsample_ms"] = st.upsample_ms;
+      row["alpha"] = std::vector<double>(player.instance().alpha().begin(), player.instance().alpha().end());
+      rows.push_back(row);
+
+      if (!options.out_dir.empty()) {
+        char name[64];
+        std::snprintf(name, sizeof(name), "frame_%04d.png", f);
+        const std::string path = (std::filesystem::path(options.out_dir) / name).string();
+        if (!stbi_write_png(path.c_str(), static_cast<int>(options.width), static_cast<int>(options.height), 4,
+                            target.pixels.mapped, static_cast<int>(4 * options.width))) {
+          std::fprintf(stderr, "shellik-demo: cannot write %s\n", path.c_str());
+          return 1;
+        }
+      }
+      if (played != nullptr) played->emplace_back(vertices.begin(), vertices.end());
+    }
+    vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmd);
+    const double n = std::max(1, options.frames);
+    std::printf("%d frames on %s (%s upsampling): worst foot error %.3e (%.2e of the bbox diagonal)%s\n",
+                options.frames, vk.properties().deviceName, options.cpu_upsample ? "CPU" : "GPU", worst, worst / diag,
+                any_nan ? ", NON-FINITE VERTICES" : "");
+    std::printf("mean per frame: solve %.3f ms, frames %.3f ms, %s %.3f ms\n", sum_solve / n, sum_frames / n,
+                options.cpu_upsample ? "CPU upsample" : "GPU pass", (options.cpu_upsample ? sum_upsample : sum_gpu) / n);
+    report["worst_foot_error"] = worst;
+    report["all_finite"] = !any_nan;
+    if (!options.report_path.empty()) {
+      std::ofstream out(options.report_path);
+      out << report.dump(1) << "\n";
+      if (!out) {
+        std::fprintf(stderr, "shellik-demo: cannot write %s\n", options.report_path.c_str());
+        return 1;
+      }
+    }
+    if (!options.out_dir.empty()) std::printf("wrote %d PNG frames to %s\n", options.frames, options.out_dir.c_str());
+    return any_nan ? 1 : 0;
+  } catch (const VulkanError& e) {
+    std::fprintf(stderr, "shellik-demo: Vulkan: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace shellik::demo

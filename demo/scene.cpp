@@ -1,0 +1,106 @@
+#include "scene.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace shellik::demo {
+namespace {
+
+void line(std::vector<LineVertex>* out, const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c) {
+  out->push_back({{a.x(), a.y(), a.z()}, {c.x(), c.y(), c.z()}});
+  out->push_back({{b.x(), b.y(), b.z()}, {c.x(), c.y(), c.z()}});
+}
+
+// Three axis-aligned strokes and an octahedron's outline around p.
+void marker(std::vector<LineVertex>* out, const Eigen::Vector3f& p, float r, const Eigen::Vector3f& color,
+            bool diamond) {
+  const Eigen::Vector3f axes[3] = {Eigen::Vector3f::UnitX() * r, Eigen::Vector3f::UnitY() * r,
+                                   Eigen::Vector3f::UnitZ() * r};
+  for (const auto& a : axes) line(out, p - a, p + a, color);
+  if (!diamond) return;
+  for (int i = 0; i < 3; ++i)
+    for (int s = -1; s <= 1; s += 2)
+      for (int t = -1; t <= 1; t += 2)
+        line(out, p + static_cast<float>(s) * axes[i], p + static_cast<float>(t) * axes[(i + 1) % 3], color);
+}
+
+Eigen::Vector3f to_f(const Vec3& v) { return v.cast<float>(); }
+
+}  // namespace
+
+Eigen::Vector3f OrbitCamera::eye() const {
+  const Eigen::Vector3f dir(std::cos(pitch) * std::sin(yaw), std::sin(pitch), std::cos(pitch) * std::cos(yaw));
+  return target + distance * dir;
+}
+
+Eigen::Matrix4f OrbitCamera::view_proj(float aspect) const {
+  const float z_near = 0.02f * distance, z_far = 20.0f * distance;
+  return perspective(40.0f * std::numbers::pi_v<float> / 180.0f, aspect, z_near, z_far) * look_at(eye(), target);
+}
+
+OrbitCamera OrbitCamera::framing(const Player& player) {
+  const Vec3 lo = player.bbox_min(), hi = player.bbox_max();
+  const Vec3 size = hi - lo;
+  OrbitCamera c;
+  c.target = to_f(0.5 * (lo + hi));
+  c.distance = static_cast<float>(1.35 * size.norm());
+  // Look at the long horizontal side, turned 30 degrees.
+  const float side = size.x() >= size.z() ? 0.0f : 0.5f * std::numbers::pi_v<float>;
+  c.yaw = side - 30.0f * std::numbers::pi_v<float> / 180.0f;
+  c.pitch = 0.35f;
+  return c;
+}
+
+Scene::Scene(const Player& player) {
+  const Vec3 lo = player.bbox_min(), hi = player.bbox_max();
+  const double diag = (hi - lo).norm();
+  marker_size_ = static_cast<float>(0.02 * diag);
+  // Grid on the ground under the rest pose, 2 diagonals wide, 20 cells.
+  const float y = static_cast<float>(lo.y());
+  const Eigen::Vector3f center = to_f(0.5 * (lo + hi));
+  const float half = static_cast<float>(diag);
+  const int cells = 20;
+  for (int i = 0; i <= cells; ++i) {
+    const float u = -half + 2 * half * static_cast<float>(i) / cells;
+    const Eigen::Vector3f color = i == cells / 2 ? Eigen::Vector3f(0.45f, 0.47f, 0.52f) : Eigen::Vector3f(0.28f, 0.29f, 0.33f);
+    line(&grid_, {center.x() + u, y, center.z() - half}, {center.x() + u, y, center.z() + half}, color);
+    line(&grid_, {center.x() - half, y, center.z() + u}, {center.x() + half, y, center.z() + u}, color);
+  }
+  const auto& edges = player.asset().level(player.instance().level()).model.topology().edges();
+  for (const EdgeStencil& e : edges) coarse_edges_.emplace_back(e.p0, e.p1);
+}
+
+void Scene::build(const Player& player, const ViewToggles& toggles, std::vector<LineVertex>* depth,
+                  std::vector<LineVertex>* top) const {
+  depth->clear();
+  top->clear();
+  if (toggles.grid) depth->insert(depth->end(), grid_.begin(), grid_.end());
+  if (toggles.coarse) {
+    const auto x = player.instance().coarse_positions();
+    const Eigen::Vector3f edge_color(0.35f, 0.75f, 0.95f), vertex_color(0.85f, 0.95f, 1.0f);
+    for (const auto& [a, b] : coarse_edges_) line(top, to_f(x[a]), to_f(x[b]), edge_color);
+    for (const Vec3& v : x) marker(top, to_f(v), 0.25f * marker_size_, vertex_color, false);
+  }
+  if (toggles.handles) {
+    // The handle vertices where the solver put them (red), next to their targets.
+    const Asset& asset = player.asset();
+    const AssetLevel& level = asset.level(player.instance().level());
+    const auto x = player.instance().coarse_positions();
+    for (std::uint32_t h = 0; h < asset.handle_count(); ++h) {
+      const bool frozen = asset.handle_kind(h) != asset::HandleKind::kTarget;
+      const std::uint32_t first = asset.handle_first_vertex(h);
+      const std::size_t n = asset.handle_shell_vertices(h).size();
+      for (std::size_t k = 0; k < n; ++k)
+        marker(top, to_f(x[level.handle_vertices[first + k]]), 0.4f * marker_size_,
+               frozen ? Eigen::Vector3f(0.6f, 0.6f, 0.7f) : Eigen::Vector3f(1.0f, 0.25f, 0.2f), false);
+    }
+  }
+  if (toggles.targets) {
+    const Eigen::Vector3f color(1.0f, 0.85f, 0.15f);
+    for (const HandleTarget& t : player.targets()) {
+      marker(top, to_f(player.target_point(t)), marker_size_, color, true);
+    }
+  }
+}
+
+}  // namespace shellik::demo

@@ -1,0 +1,45 @@
+// What the demo draws besides the mesh, as coloured lines: the ground grid
+// (under the rest pose, +Y up), a marker per target, optionally the coarse
+// shell as a wireframe with its vertices, and the handle vertices. And the
+// orbit camera that frames it all.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "player.h"
+#include "renderer.h"
+
+namespace shellik::demo {
+
+struct ViewToggles {
+  bool grid = true;
+  bool targets = true;
+  bool handles = false;  // 'h': the handle vertices where the solver put them
+  bool coarse = false;   // 'c': the coarse shell's wireframe and vertices
+};
+
+struct OrbitCamera {
+  Eigen::Vector3f target = Eigen::Vector3f::Zero();
+  float yaw = 0, pitch = 0.3f, distance = 1;  // radians, radians, world units
+  Eigen::Vector3f eye() const;
+  Eigen::Matrix4f view_proj(float aspect) const;
+  // Frames the player's rest pose from its long side, a little from above.
+  static OrbitCamera framing(const Player& player);
+};
+
+class Scene {
+ public:
+  explicit Scene(const Player& player);
+  // Lines for the current frame, into `depth` (depth tested) and `top` (always visible).
+  void build(const Player& player, const ViewToggles& toggles, std::vector<LineVertex>* depth,
+             std::vector<LineVertex>* top) const;
+
+ private:
+  std::vector<LineVertex> grid_;
+  std::vector<std::pair<int, int>> coarse_edges_;
+  float marker_size_ = 0.01f;
+};
+
+}  // namespace shellik::demo
