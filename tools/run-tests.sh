@@ -12,3 +12,14 @@ cmake --build "$build" -j"$(nproc)"
 lavapipe=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json
 export VK_DRIVER_FILES=${VK_DRIVER_FILES:-$lavapipe} VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-$lavapipe}
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+
+# Untrusted input under AddressSanitizer and UBSan: the asset loader and the
+# importers fed truncated and corrupted bytes (a separate, sanitized build of
+# the baker tests only).
+asan_build=${SHELLIK_ASAN_BUILD_DIR:-$build-asan}
+cmake -S "$root" -B "$asan_build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHELLIK_SANITIZE=ON \
+  -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_BUILD_VULKAN=OFF -DSHELLIK_BUILD_BENCHMARKS=OFF
+cmake --build "$asan_build" -j"$(nproc)" --target baker_tests
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+  "$asan_build/tests/baker_tests" \
+  --gtest_filter='*Corrupt*:*Truncat*:*RandomByteFlips*:AssetContainer.*:BakeCli.BadInput*'
