@@ -122,7 +122,8 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
     report["upsampler"] = options.cpu_upsample ? "cpu" : "gpu";
     report["device"] = vk.properties().deviceName;
     nlohmann::json& rows = report["frames"] = nlohmann::json::array();
-    std::vector<LineVertex> depth_lines, top_lines;
+    std::vector<LineVertex> depth_lines, top_lines, overlay;
+    double last_gpu_ms = 0;  // the HUD shows the previous frame's pass (this one's is not measured yet)
     double worst = 0;
     bool any_nan = false;
     double sum_solve = 0, sum_frames = 0, sum_gpu = 0, sum_upsample = 0;
@@ -153,6 +154,13 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
       in.eye = camera.eye();
       in.depth_lines = depth_lines;
       in.top_lines = top_lines;
+      if (options.hud) {
+        HudInfo hud;
+        hud.upsample_ms = options.cpu_upsample ? player.stats().upsample_ms : last_gpu_ms;
+        hud.cpu = options.cpu_upsample;
+        build_hud(player, hud, target.extent, &overlay);
+        in.overlay = overlay;
+      }
       renderer.record(cmd, target.framebuffer, target.extent, in);
       target.record_readback(cmd);
       vk_check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
@@ -174,6 +182,7 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
       worst = std::max(worst, error);
       const FrameStats& st = player.stats();
       const double gpu_ms = upsampler.gpu_ms();
+      last_gpu_ms = gpu_ms;
       sum_solve += st.solve_ms;
       sum_frames += st.frames_ms;
       sum_gpu += gpu_ms;

@@ -22,6 +22,7 @@ struct HeadlessOptions {
   ViewToggles toggles;
   std::string report_path;  // optional JSON: per-frame errors and timings
   bool quiet = false;       // no per-frame lines on stdout
+  bool hud = true;          // draw the text (time, timings, α) into the frames
 };
 
 // The render-mesh vertices of every frame (for --export), [frame][vertex];

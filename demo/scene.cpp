@@ -1,7 +1,11 @@
 #include "scene.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <numbers>
+
+#include "text.h"
 
 namespace shellik::demo {
 namespace {
@@ -101,6 +105,49 @@ void Scene::build(const Player& player, const ViewToggles& toggles, std::vector<
       marker(top, to_f(player.target_point(t)), marker_size_, color, true);
     }
   }
+}
+
+std::string alpha_text(const Player& player) {
+  std::string s;
+  const auto alpha = player.instance().alpha();
+  char buf[96];
+  for (std::size_t i = 0; i < alpha.size(); ++i) {
+    const std::string_view name = player.asset().example_name(static_cast<std::uint32_t>(i));
+    std::snprintf(buf, sizeof(buf), "%s%.*s %.2f", i ? "  " : "", static_cast<int>(name.size()), name.data(), alpha[i]);
+    s += buf;
+  }
+  return s;
+}
+
+void build_hud(const Player& player, const HudInfo& info, VkExtent2D extent, std::vector<LineVertex>* overlay) {
+  overlay->clear();
+  const FrameStats& st = player.stats();
+  const float scale = extent.width >= 1000 ? 2.0f : 1.0f;
+  char line[256];
+  std::snprintf(line, sizeof(line), "t %.2f s  x%.2f%s  solve %.2f ms  frames %.2f ms  %s %.3f ms  %d iterations",
+                st.time, info.speed, info.paused ? "  paused" : "", st.solve_ms, st.frames_ms,
+                info.cpu ? "cpu upsample" : "gpu pass", info.upsample_ms, st.iterations);
+  add_text(line, 8, 8, scale, {0.95f, 0.95f, 0.9f}, extent, overlay);
+  // α, wrapped at the window's width between entries.
+  const std::size_t per_line = std::max<std::size_t>(20, static_cast<std::size_t>((static_cast<float>(extent.width) - 16) / (6 * scale)));
+  const auto alpha = player.instance().alpha();
+  std::string text = "alpha";
+  float y = 8 + 10 * scale;
+  for (std::size_t i = 0; i < alpha.size(); ++i) {
+    const std::string_view name = player.asset().example_name(static_cast<std::uint32_t>(i));
+    char entry[96];
+    std::snprintf(entry, sizeof(entry), "  %.*s %.2f", static_cast<int>(name.size()), name.data(), alpha[i]);
+    if (text.size() + std::strlen(entry) > per_line) {
+      add_text(text, 8, y, scale, {0.95f, 0.8f, 0.45f}, extent, overlay);
+      y += 10 * scale;
+      text = "     ";
+    }
+    text += entry;
+  }
+  add_text(text, 8, y, scale, {0.95f, 0.8f, 0.45f}, extent, overlay);
+  if (info.keys)
+    add_text("space pause  right step  +/- speed  c coarse  h handles  g grid  r restart  mouse orbit/zoom/pan", 8,
+             static_cast<float>(extent.height) - 8 - 7 * scale, scale, {0.6f, 0.62f, 0.7f}, extent, overlay);
 }
 
 }  // namespace shellik::demo

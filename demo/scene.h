@@ -4,6 +4,7 @@
 // orbit camera that frames it all.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -28,6 +29,19 @@ struct OrbitCamera {
   // Frames the player's rest pose from its long side, a little from above.
   static OrbitCamera framing(const Player& player);
 };
+
+// The on-screen text: time, speed, timings (solve, frames, GPU pass or CPU
+// upsampler), α per example by name, and (window) the keys.
+struct HudInfo {
+  double upsample_ms = 0;  // GPU pass, or CPU upsampler with cpu = true
+  bool cpu = false;
+  double speed = 1;
+  bool paused = false;
+  bool keys = false;
+};
+void build_hud(const Player& player, const HudInfo& info, VkExtent2D extent, std::vector<LineVertex>* overlay);
+// α as "name value  name value ...".
+std::string alpha_text(const Player& player);
 
 class Scene {
  public:

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
                "Exit codes: 0 ok, 1 error."};
   std::string asset_path, track_path, out_dir, export_path, report_path;
   bool headless = false, cpu_upsample = false, validation = false, quiet = false;
-  bool show_coarse = false, show_handles = false, no_grid = false;
+  bool show_coarse = false, show_handles = false, no_grid = false, no_text = false;
   int frames = -1;
   std::uint32_t level = 0, width = 0, height = 0;
   double fps = 60;
@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   app.add_flag("--coarse", show_coarse, "start with the coarse shell shown (key c)");
   app.add_flag("--handles", show_handles, "start with the handle vertices shown (key h)");
   app.add_flag("--no-grid", no_grid, "hide the ground grid (key g)");
+  app.add_flag("--no-text", no_text, "headless: no text in the frames");
   app.add_flag("-q,--quiet", quiet, "headless: no per-frame lines");
   try {
     app.parse(argc, argv);
@@ -130,6 +131,7 @@ int main(int argc, char** argv) {
     o.toggles = toggles;
     o.report_path = report_path;
     o.quiet = quiet;
+    o.hud = !no_text;
     std::vector<std::vector<shellik::RenderVertex>> played;
     if (int rc = run_headless(*player, o, export_path.empty() ? nullptr : &played); rc != 0) return rc;
     if (!export_path.empty()) {

@@ -1,8 +1,20 @@
 #include "vk_context.h"
 
+#include <cstdio>
 #include <cstring>
 
 namespace shellik::demo {
+namespace {
+
+VKAPI_ATTR VkBool32 VKAPI_CALL on_validation(VkDebugUtilsMessageSeverityFlagBitsEXT /*severity*/,
+                                             VkDebugUtilsMessageTypeFlagsEXT /*types*/,
+                                             const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+  ++*static_cast<int*>(user);
+  std::fprintf(stderr, "shellik-demo: validation: %s\n", data != nullptr && data->pMessage ? data->pMessage : "?");
+  return VK_FALSE;
+}
+
+}  // namespace
 
 void vk_check(VkResult result, const char* call) {
   if (result != VK_SUCCESS) throw VulkanError(std::string(call) + " failed (VkResult " + std::to_string(result) + ")");
@@ -14,7 +26,14 @@ VulkanContext::~VulkanContext() {
     if (pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(device_, pool_, nullptr);
     vkDestroyDevice(device_, nullptr);
   }
+  if (messenger_ != VK_NULL_HANDLE) {
+    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+    if (destroy != nullptr) destroy(instance_, messenger_, nullptr);
+  }
   if (instance_ != VK_NULL_HANDLE) vkDestroyInstance(instance_, nullptr);
+  if (validation_messages_ > 0)
+    std::fprintf(stderr, "shellik-demo: the validation layer reported %d messages\n", validation_messages_);
 }
 
 void VulkanContext::create_instance(const std::vector<const char*>& extensions, bool validation) {
@@ -31,17 +50,32 @@ void VulkanContext::create_instance(const std::vector<const char*>& extensions, 
   app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
   app.pApplicationName = "shellik-demo";
   app.apiVersion = VK_API_VERSION_1_0;
+  std::vector<const char*> all = extensions;
+  if (have_layer) all.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   VkInstanceCreateInfo ci{};
   ci.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
   ci.pApplicationInfo = &app;
-  ci.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
-  ci.ppEnabledExtensionNames = extensions.data();
+  ci.enabledExtensionCount = static_cast<std::uint32_t>(all.size());
+  ci.ppEnabledExtensionNames = all.data();
   ci.enabledLayerCount = have_layer ? 1u : 0u;
   ci.ppEnabledLayerNames = &layer;
   const VkResult r = vkCreateInstance(&ci, nullptr, &instance_);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
     throw VulkanError("no Vulkan driver found (for lavapipe set VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json)");
   vk_check(r, "vkCreateInstance");
+  if (validation && !have_layer) std::fprintf(stderr, "shellik-demo: --validation: VK_LAYER_KHRONOS_validation is not installed\n");
+  if (have_layer) {
+    VkDebugUtilsMessengerCreateInfoEXT mi{};
+    mi.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
+    mi.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    mi.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                     VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    mi.pfnUserCallback = &on_validation;
+    mi.pUserData = &validation_messages_;
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+    if (create != nullptr) vk_check(create(instance_, &mi, nullptr, &messenger_), "vkCreateDebugUtilsMessengerEXT");
+  }
 }
 
 void VulkanContext::create_device(VkSurfaceKHR surface) {

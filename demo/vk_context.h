@@ -56,6 +56,8 @@ class VulkanContext {
   const VkPhysicalDeviceProperties& properties() const { return properties_; }
   // Timestamps on the queue (nanoseconds per tick), or 0 where unsupported.
   double timestamp_ns() const { return timestamp_ns_; }
+  // Warnings and errors the validation layer reported (printed on stderr as they come).
+  int validation_messages() const { return validation_messages_; }
 
   std::uint32_t memory_type(std::uint32_t bits, VkMemoryPropertyFlags flags) const;
   Buffer create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible) const;
@@ -87,6 +89,8 @@ class VulkanContext {
   VkPhysicalDeviceProperties properties_{};
   VkPhysicalDeviceMemoryProperties memory_{};
   double timestamp_ns_ = 0;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  int validation_messages_ = 0;
 };
 
 }  // namespace shellik::demo

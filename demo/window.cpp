@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "renderer.h"
-#include "text.h"
 #include "upsampler.h"
 #include "vk_context.h"
 
@@ -194,18 +193,6 @@ VkSurfaceFormatKHR pick_format(const VulkanContext& vk, VkSurfaceKHR surface) {
   return formats[0];
 }
 
-std::string alpha_text(const Player& player) {
-  std::string s;
-  const auto alpha = player.instance().alpha();
-  char buf[64];
-  for (std::size_t i = 0; i < alpha.size(); ++i) {
-    std::snprintf(buf, sizeof(buf), "%s%.*s %.2f", i ? "  " : "", static_cast<int>(player.asset().example_name(static_cast<std::uint32_t>(i)).size()),
-                  player.asset().example_name(static_cast<std::uint32_t>(i)).data(), alpha[i]);
-    s += buf;
-  }
-  return s;
-}
-
 int run(Player& player, const WindowOptions& options) {
   if (!glfwInit()) {
     std::fprintf(stderr, "shellik-demo: cannot open a window (no display?); use --headless --frames N --out DIR\n");
@@ -332,19 +319,14 @@ int run(Player& player, const WindowOptions& options) {
 
     const FrameStats& st = player.stats();
     scene.build(player, controls.toggles, &depth_lines, &top_lines);
-    char line1[256];
-    std::snprintf(line1, sizeof(line1), "t %.2f s  x%.2f%s  solve %.2f ms  frames %.2f ms  %s %.3f ms  iters %d", st.time,
-                  controls.speed, controls.paused ? "  PAUSED" : "", st.solve_ms, st.frames_ms,
-                  options.cpu_upsample ? "cpu upsample" : "gpu pass", options.cpu_upsample ? st.upsample_ms : gpu_ms,
-                  st.iterations);
-    const std::string line2 = "alpha: " + alpha_text(player);
-    overlay.clear();
     const VkExtent2D ext2 = swapchain.extent;
-    add_text(line1, 10, 10, 2, {0.95f, 0.95f, 0.9f}, ext2, &overlay);
-    add_text(line2, 10, 30, 2, {0.95f, 0.85f, 0.5f}, ext2, &overlay);
-    add_text("space pause  right step  +/- speed  c coarse  h handles  g grid  r restart  drag orbit/zoom", 10,
-             static_cast<float>(ext2.height) - 22, 2, {0.6f, 0.62f, 0.7f}, ext2, &overlay);
-
+    HudInfo hud;
+    hud.upsample_ms = options.cpu_upsample ? st.upsample_ms : gpu_ms;
+    hud.cpu = options.cpu_upsample;
+    hud.speed = controls.speed;
+    hud.paused = controls.paused;
+    hud.keys = true;
+    build_hud(player, hud, ext2, &overlay);
     vk_check(vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
     VkCommandBufferBeginInfo bi{};
     bi.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
@@ -399,7 +381,7 @@ int run(Player& player, const WindowOptions& options) {
                     st.time, acc_solve / acc_count, acc_frames / acc_count,
                     options.cpu_upsample ? "cpu upsample" : "gpu pass", acc_gpu / acc_count);
       glfwSetWindowTitle(glfw.window, title);
-      std::printf("%s  |  %s\n", title + 14, line2.c_str());
+      std::printf("%s  |  alpha %s\n", title + 14, alpha_text(player).c_str());
       std::fflush(stdout);
       last_print = now;
       acc_solve = acc_frames = acc_gpu = 0;
