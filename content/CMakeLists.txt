@@ -6,7 +6,48 @@ add_library(shellik_content
   src/shapes.cpp
   src/deformers.cpp
   src/selection.cpp
+  src/creature.cpp
+  src/implicit_surface.cpp
+  src/track.cpp
+  src/mesh_checks.cpp
 )
 add_library(shellik::content ALIAS shellik_content)
 target_include_directories(shellik_content PUBLIC include)
 target_link_libraries(shellik_content PUBLIC shellik::runtime PRIVATE shellik_warnings)
+
+# The project's own baked assets, made the way a game's pipeline makes them:
+# shellik-make-content writes each shape's glb, bake description and track,
+# then shellik-bake turns each glb into a .shk. A normal build (ALL) leaves
+# ${SHELLIK_CONTENT_DIR}/{creature,bar,helix}.shk and .track.json; the demo and
+# the tests find the folder through the SHELLIK_CONTENT_DIR variable and the
+# compile definition of the same name (on shellik::content).
+if(SHELLIK_BUILD_BAKER)
+  set(SHELLIK_CONTENT_DIR "${CMAKE_BINARY_DIR}/content")
+  set(SHELLIK_CONTENT_DIR "${SHELLIK_CONTENT_DIR}" PARENT_SCOPE)
+  target_compile_definitions(shellik_content PUBLIC SHELLIK_CONTENT_DIR="${SHELLIK_CONTENT_DIR}")
+
+  add_executable(shellik-make-content tools/make_content.cpp)
+  target_link_libraries(shellik-make-content PRIVATE shellik_content shellik_baker shellik_warnings)
+
+  set(content_sources "")
+  set(content_assets "")
+  foreach(asset creature bar helix)
+    list(APPEND content_sources "${SHELLIK_CONTENT_DIR}/${asset}.glb" "${SHELLIK_CONTENT_DIR}/${asset}.bake.json"
+         "${SHELLIK_CONTENT_DIR}/${asset}.track.json")
+  endforeach()
+  add_custom_command(OUTPUT ${content_sources}
+    COMMAND shellik-make-content "${SHELLIK_CONTENT_DIR}" -q
+    DEPENDS shellik-make-content
+    COMMENT "Generating the project's content (creature, bar, helix)"
+    VERBATIM)
+  foreach(asset creature bar helix)
+    set(in "${SHELLIK_CONTENT_DIR}/${asset}")
+    add_custom_command(OUTPUT "${in}.shk"
+      COMMAND shellik-bake "${in}.glb" -o "${in}.shk" --description "${in}.bake.json" -q
+      DEPENDS shellik-bake "${in}.glb" "${in}.bake.json"
+      COMMENT "Baking ${asset}.shk"
+      VERBATIM)
+    list(APPEND content_assets "${in}.shk" "${in}.track.json")
+  endforeach()
+  add_custom_target(shellik_content_assets ALL DEPENDS ${content_assets})
+endif()

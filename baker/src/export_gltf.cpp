@@ -1,0 +1,181 @@
+#include "shellik/baker/export_gltf.h"
+
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+#include "shellik/baker/asset_writer.h"
+
+namespace shellik::baker {
+namespace {
+
+std::vector<std::string> target_names(const PoseSet& poses) {
+  if (!poses.names.empty()) return poses.names;
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < poses.examples.size(); ++i) names.push_back("target_" + std::to_string(i));
+  return names;
+}
+
+Status check(const PoseSet& poses) {
+  if (poses.rest.empty() || poses.triangles.empty())
+    return Status::error(ErrorCode::kInvalidArgument, "glTF export: the mesh has %zu vertices and %zu triangles",
+                         poses.rest.size(), poses.triangles.size());
+  if (!poses.names.empty() && poses.names.size() != poses.examples.size())
+    return Status::error(ErrorCode::kInvalidArgument, "glTF export: %zu names for %zu examples", poses.names.size(),
+                         poses.examples.size());
+  // One buffer: indices, rest and every target, each 4 bytes per number.
+  const double bytes = 12.0 * static_cast<double>(poses.triangles.size()) +
+                       12.0 * static_cast<double>(poses.rest.size()) * static_cast<double>(1 + poses.examples.size());
+  if (bytes > static_cast<double>(std::numeric_limits<std::uint32_t>::max()) / 2)
+    return Status::error(ErrorCode::kInvalidArgument, "glTF export: the mesh is too big for one buffer");
+  for (std::size_t t = 0; t < poses.triangles.size(); ++t)
+    for (std::int32_t v : poses.triangles[t])
+      if (v < 0 || static_cast<std::size_t>(v) >= poses.rest.size())
+        return Status::error(ErrorCode::kInvalidArgument, "glTF export: triangle %zu uses vertex %d of %zu", t, v,
+                             poses.rest.size());
+  for (std::size_t e = 0; e <= poses.examples.size(); ++e) {
+    const std::vector<Vec3>& pose = e == 0 ? poses.rest : poses.examples[e - 1];
+    if (pose.size() != poses.rest.size())
+      return Status::error(ErrorCode::kInvalidArgument, "glTF export: example %zu has %zu vertices, rest %zu", e - 1,
+                           pose.size(), poses.rest.size());
+    for (const Vec3& p : pose)
+      if (!p.allFinite()) return Status::error(ErrorCode::kInvalidArgument, "glTF export: a non-finite position");
+  }
+  return Status::ok_status();
+}
+
+// Appends float VEC3 data as a new view and accessor (with min and max);
+// returns the accessor index.
+int add_vec3(tinygltf::Model* model, std::vector<unsigned char>* buffer, const std::vector<float>& xyz) {
+  const std::size_t offset = buffer->size();
+  buffer->resize(offset + xyz.size() * sizeof(float));
+  std::memcpy(buffer->data() + offset, xyz.data(), xyz.size() * sizeof(float));
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = offset;
+  view.byteLength = xyz.size() * sizeof(float);
+  view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+  model->bufferViews.push_back(view);
+  tinygltf::Accessor accessor;
+  accessor.bufferView = static_cast<int>(model->bufferViews.size() - 1);
+  accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  accessor.type = TINYGLTF_TYPE_VEC3;
+  accessor.count = xyz.size() / 3;
+  accessor.minValues.assign(3, std::numeric_limits<double>::infinity());
+  accessor.maxValues.assign(3, -std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < xyz.size(); ++i) {
+    accessor.minValues[i % 3] = std::min(accessor.minValues[i % 3], static_cast<double>(xyz[i]));
+    accessor.maxValues[i % 3] = std::max(accessor.maxValues[i % 3], static_cast<double>(xyz[i]));
+  }
+  model->accessors.push_back(accessor);
+  return static_cast<int>(model->accessors.size() - 1);
+}
+
+}  // namespace
+
+PoseSet quantize_pose_set_for_gltf(const PoseSet& poses) {
+  PoseSet out;
+  out.triangles = poses.triangles;
+  out.names = target_names(poses);
+  out.rest.reserve(poses.rest.size());
+  for (const Vec3& p : poses.rest) out.rest.push_back(p.cast<float>().cast<double>());
+  for (const std::vector<Vec3>& example : poses.examples) {
+    std::vector<Vec3> q(example.size());
+    for (std::size_t v = 0; v < example.size() && v < out.rest.size(); ++v)
+      q[v] = out.rest[v] + (example[v] - out.rest[v]).cast<float>().cast<double>();
+    out.examples.push_back(std::move(q));
+  }
+  return out;
+}
+
+Status export_pose_set_glb(const PoseSet& poses, std::vector<std::byte>* glb) {
+  if (glb == nullptr) return Status::error(ErrorCode::kInvalidArgument, "glTF export: no output");
+  if (Status s = check(poses); !s.ok()) return s;
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "shellik";
+  std::vector<unsigned char> buffer;
+
+  // Indices.
+  {
+    std::vector<std::uint32_t> indices;
+    indices.reserve(poses.triangles.size() * 3);
+    for (const Triangle& t : poses.triangles)
+      for (std::int32_t v : t) indices.push_back(static_cast<std::uint32_t>(v));
+    buffer.resize(indices.size() * sizeof(std::uint32_t));
+    std::memcpy(buffer.data(), indices.data(), buffer.size());
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = 0;
+    view.byteLength = buffer.size();
+    view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
+    model.bufferViews.push_back(view);
+    tinygltf::Accessor accessor;
+    accessor.bufferView = 0;
+    accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    accessor.type = TINYGLTF_TYPE_SCALAR;
+    accessor.count = indices.size();
+    model.accessors.push_back(accessor);
+  }
+
+  tinygltf::Primitive primitive;
+  primitive.mode = TINYGLTF_MODE_TRIANGLES;
+  primitive.indices = 0;
+  std::vector<float> rest(poses.rest.size() * 3);
+  for (std::size_t v = 0; v < poses.rest.size(); ++v)
+    for (int c = 0; c < 3; ++c) rest[3 * v + static_cast<std::size_t>(c)] = static_cast<float>(poses.rest[v][c]);
+  primitive.attributes["POSITION"] = add_vec3(&model, &buffer, rest);
+  for (const std::vector<Vec3>& example : poses.examples) {
+    std::vector<float> delta(example.size() * 3);
+    for (std::size_t v = 0; v < example.size(); ++v)
+      for (int c = 0; c < 3; ++c) {
+        const auto i = 3 * v + static_cast<std::size_t>(c);
+        delta[i] = static_cast<float>(example[v][c] - static_cast<double>(rest[i]));
+      }
+    primitive.targets.push_back({{"POSITION", add_vec3(&model, &buffer, delta)}});
+  }
+
+  tinygltf::Mesh mesh;
+  mesh.name = "shellik";
+  mesh.primitives.push_back(primitive);
+  mesh.weights.assign(poses.examples.size(), 0.0);
+  tinygltf::Value::Array names;
+  for (const std::string& name : target_names(poses)) names.emplace_back(name);
+  tinygltf::Value::Object extras;
+  extras["targetNames"] = tinygltf::Value(std::move(names));
+  mesh.extras = tinygltf::Value(std::move(extras));
+  model.meshes.push_back(mesh);
+
+  tinygltf::Node node;
+  node.mesh = 0;
+  model.nodes.push_back(node);
+  tinygltf::Scene scene;
+  scene.nodes.push_back(0);
+  model.scenes.push_back(scene);
+  model.defaultScene = 0;
+
+  tinygltf::Buffer data;
+  data.data = std::move(buffer);
+  model.buffers.push_back(std::move(data));
+
+  std::ostringstream stream;
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/false, /*writeBinary=*/true))
+    return Status::error(ErrorCode::kInvalidArgument, "glTF export: tinygltf could not write the model");
+  const std::string bytes = stream.str();
+  glb->resize(bytes.size());
+  std::memcpy(glb->data(), bytes.data(), bytes.size());
+  return Status::ok_status();
+}
+
+Status export_pose_set_glb(const PoseSet& poses, const std::string& path) {
+  std::vector<std::byte> bytes;
+  if (Status s = export_pose_set_glb(poses, &bytes); !s.ok())
+    return Status::error(s.code(), "%s: %s", path.c_str(), s.message());
+  return write_file_atomically(path, bytes);
+}
+
+}  // namespace shellik::baker

@@ -1,0 +1,164 @@
+// shellik-make-content OUT_DIR [-q]
+//
+// Writes the project's own content into OUT_DIR, the way an artist's export
+// would hand it to the baker: for each of creature, bar and helix
+//   NAME.glb         the rest mesh and one morph target per example pose
+//   NAME.bake.json   the bake description (levels, handles, frozen regions)
+//   NAME.track.json  a looping track of handle targets for the demo
+// The build then runs shellik-bake on each (content/CMakeLists.txt). Every
+// file is written atomically, and the same program writes the same bytes.
+// Exit codes: 0 done, 1 bad arguments, 2 a file could not be written or the
+// content failed its own checks.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "shellik/baker/asset_writer.h"
+#include "shellik/baker/export_gltf.h"
+#include "shellik/content/creature.h"
+#include "shellik/content/selection.h"
+#include "shellik/content/shapes.h"
+#include "shellik/content/track.h"
+#include "shellik/shell_model.h"
+
+namespace {
+
+using shellik::Status;
+
+struct Handle {
+  std::string name;
+  std::vector<std::int32_t> vertices;
+  bool frozen = false;
+};
+
+std::string bake_description_json(const std::vector<std::int32_t>& levels, const std::vector<Handle>& handles) {
+  std::string out = "{\n  \"levels\": [";
+  for (std::size_t i = 0; i < levels.size(); ++i) out += (i ? ", " : "") + std::to_string(levels[i]);
+  out += "],\n  \"handles\": [";
+  for (std::size_t h = 0; h < handles.size(); ++h) {
+    out += h ? ",\n    {" : "\n    {";
+    out += "\"name\": \"" + handles[h].name + "\", ";
+    if (handles[h].frozen) out += "\"frozen\": true, ";
+    out += "\"vertices\": [";
+    for (std::size_t i = 0; i < handles[h].vertices.size(); ++i)
+      out += (i ? ", " : "") + std::to_string(handles[h].vertices[i]);
+    out += "]}";
+  }
+  out += "\n  ]\n}\n";
+  return out;
+}
+
+Status write_text(const std::filesystem::path& path, const std::string& text) {
+  return shellik::baker::write_file_atomically(path.string(), std::as_bytes(std::span(text.data(), text.size())));
+}
+
+// Writes NAME.glb, NAME.bake.json and NAME.track.json.
+bool write_asset(const std::filesystem::path& dir, const std::string& name, const shellik::PoseSet& poses,
+                 const std::vector<std::int32_t>& levels, const std::vector<Handle>& handles,
+                 const shellik::content::Track& track) {
+  shellik::ShellModel model;  // the content's own check: a valid shell with its examples
+  if (Status s = shellik::ShellModel::build(poses, &model); !s.ok()) {
+    std::fprintf(stderr, "shellik-make-content: %s is not a valid shell: %s\n", name.c_str(), s.message());
+    return false;
+  }
+  Status s = shellik::baker::export_pose_set_glb(poses, (dir / (name + ".glb")).string());
+  if (s.ok()) s = write_text(dir / (name + ".bake.json"), bake_description_json(levels, handles));
+  if (s.ok()) s = write_text(dir / (name + ".track.json"), shellik::content::track_to_json(track));
+  if (!s.ok()) {
+    std::fprintf(stderr, "shellik-make-content: %s\n", s.message());
+    return false;
+  }
+  return true;
+}
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out_dir;
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "-q" || arg == "--quiet") {
+      quiet = true;
+    } else if (arg == "-h" || arg == "--help") {
+      std::printf("usage: shellik-make-content OUT_DIR [-q]\n");
+      return 0;
+    } else if (out_dir.empty() && !arg.empty() && arg[0] != '-') {
+      out_dir = arg;
+    } else {
+      std::fprintf(stderr, "shellik-make-content: unexpected argument '%s'\nusage: shellik-make-content OUT_DIR [-q]\n",
+                   arg.c_str());
+      return 1;
+    }
+  }
+  if (out_dir.empty()) {
+    std::fprintf(stderr, "usage: shellik-make-content OUT_DIR [-q]\n");
+    return 1;
+  }
+  const std::filesystem::path dir(out_dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir)) {
+    std::fprintf(stderr, "shellik-make-content: cannot create the folder '%s'\n", out_dir.c_str());
+    return 2;
+  }
+  namespace content = shellik::content;
+  using shellik::Vec3;
+
+  // The creature: four feet driven, the back frozen.
+  auto t = std::chrono::steady_clock::now();
+  const content::Creature creature = content::make_creature();
+  const double creature_ms = ms_since(t);
+  {
+    std::vector<Handle> handles;
+    for (std::size_t f = 0; f < 4; ++f) handles.push_back({content::kFootHandleNames[f], {creature.feet[f]}, false});
+    handles.push_back({"torso", creature.torso, true});
+    const shellik::PoseSet poses = shellik::baker::quantize_pose_set_for_gltf(creature.poses);
+    if (!write_asset(dir, "creature", poses, {500, 150}, handles, content::make_gallop_track(creature))) return 2;
+  }
+  if (!quiet)
+    std::printf("shellik-make-content: creature: %zu vertices, %zu triangles, %zu examples, generated in %.0f ms\n",
+                creature.poses.rest.size(), creature.poses.triangles.size(), creature.poses.examples.size(),
+                creature_ms);
+
+  // The bar: bottom ring frozen, the top ring a region handle that bends it.
+  {
+    const content::BarParams params;
+    const shellik::PoseSet bar = content::make_bar_pose_set(params);
+    const double half_ring = 0.5 * params.length / (params.rings - 1);
+    const auto bottom = content::vertices_with_axis_coord_below(bar.rest, Vec3::UnitZ(), half_ring);
+    const auto top = content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), params.length - half_ring);
+    const content::Track track =
+        content::make_rigid_reach_track("top", bar.rest, bar.examples[0], top, 1.0, 2.0, 16);  // towards bend_90
+    if (!write_asset(dir, "bar", shellik::baker::quantize_pose_set_for_gltf(bar), {150},
+                     {{"bottom", bottom, true}, {"top", top, false}}, track))
+      return 2;
+    if (!quiet) std::printf("shellik-make-content: bar: %zu vertices, %zu examples\n", bar.rest.size(), bar.examples.size());
+  }
+
+  // The helix: first ring frozen, the last ring twisted and pressed down.
+  {
+    const content::HelixParams params;
+    const shellik::PoseSet helix = content::make_helix_pose_set(params);
+    std::vector<std::int32_t> bottom, top;
+    for (std::int32_t j = 0; j < params.segments; ++j) {
+      bottom.push_back(j);
+      top.push_back((params.rings - 1) * params.segments + j);
+    }
+    // Examples: stretch_1.3, compress_0.7, twist_90.
+    const content::Track track =
+        content::make_two_motion_track("top", helix.rest, helix.examples[2], helix.examples[1], top, 0.8, 4.0, 8);
+    if (!write_asset(dir, "helix", shellik::baker::quantize_pose_set_for_gltf(helix), {150},
+                     {{"bottom", bottom, true}, {"top", top, false}}, track))
+      return 2;
+    if (!quiet)
+      std::printf("shellik-make-content: helix: %zu vertices, %zu examples\n", helix.rest.size(), helix.examples.size());
+  }
+  return 0;
+}
