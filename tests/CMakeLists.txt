@@ -65,3 +65,30 @@ if(TARGET shellik::gpu)
   endif()
   gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${gpu_test_environment})
 endif()
+
+# The demo player (tests/demo): shellik-demo run headless, under Xvfb and with
+# bad input, on lavapipe; its tracks and glTF export in-process. Plays the
+# project's creature where the build baked it, else the lion (shared data).
+if(TARGET shellik-demo AND TARGET shellik_demo_core AND TARGET shellik-bake AND TARGET shellik::gpu)
+  if(NOT DEFINED SHELLIK_CONTENT_DIR)
+    set(demo_test_content_dir "${CMAKE_BINARY_DIR}/content")
+  else()
+    set(demo_test_content_dir "${SHELLIK_CONTENT_DIR}")
+  endif()
+  find_package(nlohmann_json 3 REQUIRED)
+  add_executable(demo_tests demo/test_demo_run.cpp demo/test_demo_track_export.cpp demo/demo_test_support.cpp)
+  target_include_directories(demo_tests PRIVATE demo)
+  target_link_libraries(demo_tests PRIVATE shellik_demo_core TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
+                        GTest::gtest_main shellik_warnings)
+  target_compile_definitions(demo_tests PRIVATE
+    SHELLIK_DEMO_EXE="$<TARGET_FILE:shellik-demo>" SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>"
+    SHELLIK_DEMO_CONTENT_DIR="${demo_test_content_dir}" SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}"
+    SHELLIK_DEMO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  add_dependencies(demo_tests shellik-demo shellik-bake)
+  set(demo_test_environment "")
+  if(SHELLIK_VULKAN_TEST_ICD)
+    set(demo_test_environment ENVIRONMENT "VK_DRIVER_FILES=${SHELLIK_VULKAN_TEST_ICD}"
+        ENVIRONMENT_MODIFICATION "VK_ICD_FILENAMES=set:${SHELLIK_VULKAN_TEST_ICD}")
+  endif()
+  gtest_discover_tests(demo_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${demo_test_environment})
+endif()
