@@ -143,6 +143,29 @@ TEST_F(BakeCli, BadInputFailsWithExitCode2AndLeavesNoFile) {
     EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
 }
 
+// A skinned character with handles at its joints: the clips become examples,
+// the handles are the vertices nearest the named joint nodes.
+TEST_F(BakeCli, SkinnedFoxWithJointHandles) {
+  const std::string fox = testing::shared_data_file("skinned/Fox.glb");
+  if (fox.empty()) GTEST_SKIP() << "shared data skinned/Fox.glb not found";
+  const fs::path out = dir_ / "fox.shk";
+  std::string err;
+  ASSERT_EQ(run(fox + " -o " + out.string() + " --clip Walk@0.1,0.4,0.7 --clip Run/8" +
+                    " --handle-node head=b_Head_05:6 --handle-node tail=b_Tail03_014:3 -q",
+                &err),
+            0)
+      << err;
+  ASSERT_EQ(run("--validate " + out.string(), &err), 0) << err;
+  const std::string summary = read(dir_ / "stdout.txt");
+  EXPECT_NE(summary.find("Walk@0.400"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("head[6]"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("tail[3]"), std::string::npos) << summary;
+  EXPECT_EQ(run(fox + " -o " + out.string() + " --handle-node head=b_Nope:6 -q", &err), 2);
+  EXPECT_NE(err.find("b_Nope"), std::string::npos) << err;
+  EXPECT_EQ(run(fox + " -o " + out.string() + " --clip Swim -q", &err), 2);
+  EXPECT_NE(err.find("Survey"), std::string::npos) << err;  // the message lists the clips that exist
+}
+
 TEST_F(BakeCli, UnwritableOutputIsExitCode4) {
   std::string err;
   EXPECT_EQ(run(bar_obj_args() + " -q -o " + (dir_ / "no_such_dir" / "out.shk").string(), &err), 4);

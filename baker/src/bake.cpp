@@ -28,7 +28,7 @@ const std::vector<float>* find_attribute(const BakeExtras& extras, const std::st
 }
 
 // The render vertices of one handle, by whichever source it names.
-Status resolve_handle(const HandleSpec& spec, const PoseSet& render, const BakeExtras& extras,
+Status resolve_handle(const HandleSpec& spec, const PoseSet& render, const WeldedMesh& welded, const BakeExtras& extras,
                       std::vector<std::int32_t>* out) {
   const auto n = static_cast<std::int32_t>(render.rest.size());
   out->clear();
@@ -46,14 +46,19 @@ Status resolve_handle(const HandleSpec& spec, const PoseSet& render, const BakeE
     if (where == nullptr)
       return Status::error(ErrorCode::kInvalidArgument, "handle '%s': the file has no node named '%s'", spec.name.c_str(),
                            spec.node.c_str());
-    if (spec.node_vertex_count < 1 || spec.node_vertex_count > n)
+    // The nearest distinct surface points: counted on the welded shell, so
+    // seam copies of one point do not use up the count.
+    const auto ns = static_cast<std::int32_t>(welded.shell.rest.size());
+    if (spec.node_vertex_count < 1 || spec.node_vertex_count > ns)
       return Status::error(ErrorCode::kInvalidArgument, "handle '%s': node_vertex_count %d must lie in 1..%d",
-                           spec.name.c_str(), spec.node_vertex_count, n);
+                           spec.name.c_str(), spec.node_vertex_count, ns);
     std::vector<std::pair<double, std::int32_t>> by_distance;
-    for (std::int32_t v = 0; v < n; ++v)
-      by_distance.emplace_back((render.rest[static_cast<std::size_t>(v)] - *where).squaredNorm(), v);
+    for (std::int32_t v = 0; v < ns; ++v)
+      by_distance.emplace_back((welded.shell.rest[static_cast<std::size_t>(v)] - *where).squaredNorm(), v);
     std::partial_sort(by_distance.begin(), by_distance.begin() + spec.node_vertex_count, by_distance.end());
-    for (std::int32_t i = 0; i < spec.node_vertex_count; ++i) out->push_back(by_distance[static_cast<std::size_t>(i)].second);
+    for (std::int32_t i = 0; i < spec.node_vertex_count; ++i)
+      out->push_back(static_cast<std::int32_t>(
+          welded.shell_to_render[static_cast<std::size_t>(by_distance[static_cast<std::size_t>(i)].second)]));
   } else if (!spec.attribute.empty()) {
     const std::vector<float>* values = find_attribute(extras, spec.attribute);
     if (values == nullptr)
@@ -199,7 +204,7 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     if (!handle_names.insert(spec.name).second)
       return Status::error(ErrorCode::kInvalidArgument, "bake: two handles are named '%s'", spec.name.c_str());
     std::vector<std::int32_t> render_vertices;
-    if (Status s = resolve_handle(spec, render, extras, &render_vertices); !s.ok()) return s;
+    if (Status s = resolve_handle(spec, render, welded, extras, &render_vertices); !s.ok()) return s;
     std::set<std::uint32_t> shell_vertices;
     for (std::int32_t v : render_vertices) shell_vertices.insert(welded.render_to_shell[static_cast<std::size_t>(v)]);
     output.handles.push_back({spec.name, {shell_vertices.begin(), shell_vertices.end()}, spec.frozen});

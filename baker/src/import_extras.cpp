@@ -23,8 +23,14 @@ Eigen::Matrix4d local_matrix(const tinygltf::Node& node) {
   return t.matrix();
 }
 
-void visit(const tinygltf::Model& model, int index, const Eigen::Matrix4d& parent, std::vector<std::uint8_t>* seen,
-           BakeExtras* out) {
+struct Visit {
+  std::vector<std::uint8_t> seen;
+  bool have_mesh_frame = false;
+  Eigen::Matrix4d mesh_frame = Eigen::Matrix4d::Identity();  // global of the first node showing meshes[0]
+};
+
+void visit(const tinygltf::Model& model, int index, const Eigen::Matrix4d& parent, Visit* state, BakeExtras* out) {
+  std::vector<std::uint8_t>* seen = &state->seen;
   if (index < 0 || static_cast<std::size_t>(index) >= model.nodes.size() || (*seen)[static_cast<std::size_t>(index)])
     return;  // out of range, or a cycle (invalid glTF): ignore rather than recurse forever
   (*seen)[static_cast<std::size_t>(index)] = 1;
@@ -32,7 +38,11 @@ void visit(const tinygltf::Model& model, int index, const Eigen::Matrix4d& paren
   const Eigen::Matrix4d world = parent * local_matrix(node);
   if (!node.name.empty() && world.allFinite())
     out->node_positions.emplace_back(node.name, Vec3(world(0, 3), world(1, 3), world(2, 3)));
-  for (int child : node.children) visit(model, child, world, seen, out);
+  if (node.mesh == 0 && !state->have_mesh_frame) {
+    state->have_mesh_frame = true;
+    state->mesh_frame = world;
+  }
+  for (int child : node.children) visit(model, child, world, state, out);
 }
 
 }  // namespace
@@ -42,7 +52,8 @@ Status import_gltf_extras(const std::string& path, BakeExtras* out) {
   tinygltf::Model model;
   if (Status s = detail::load_model(path, file, &model); !s.ok()) return s;
   BakeExtras extras;
-  std::vector<std::uint8_t> seen(model.nodes.size(), 0);
+  Visit state;
+  state.seen.assign(model.nodes.size(), 0);
   std::vector<int> roots;
   const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (static_cast<std::size_t>(scene) < model.scenes.size()) {
@@ -55,7 +66,13 @@ Status import_gltf_extras(const std::string& path, BakeExtras* out) {
     for (std::size_t i = 0; i < model.nodes.size(); ++i)
       if (!is_child[i]) roots.push_back(static_cast<int>(i));
   }
-  for (int r : roots) visit(model, r, Eigen::Matrix4d::Identity(), &seen, &extras);
+  for (int r : roots) visit(model, r, Eigen::Matrix4d::Identity(), &state, &extras);
+  // The importers give positions in the mesh's own frame (morph targets) or
+  // the skinned mesh node's frame: express the nodes there too.
+  if (state.have_mesh_frame && state.mesh_frame.allFinite() && std::abs(state.mesh_frame.determinant()) > 1e-300) {
+    const Eigen::Matrix4d to_mesh = state.mesh_frame.inverse();
+    for (auto& [name, p] : extras.node_positions) p = (to_mesh * p.homogeneous()).head<3>();
+  }
 
   if (!model.meshes.empty() && !model.meshes[0].primitives.empty()) {
     const tinygltf::Primitive& primitive = model.meshes[0].primitives[0];

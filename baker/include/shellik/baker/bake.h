@@ -20,7 +20,8 @@ namespace shellik::baker {
 
 // A named set of render-mesh vertices. Exactly one source is used:
 // `vertices` (render vertex indices), else `node` (the `node_vertex_count`
-// render vertices nearest to that glTF node's rest position), else
+// surface points nearest to that glTF node's rest position, seam copies
+// counted once), else
 // `attribute` (every vertex whose value of that glTF vertex attribute, e.g.
 // "_HANDLE_FOOT", is > 0.5).
 struct HandleSpec {
