@@ -5,11 +5,13 @@ set -euo pipefail
 
 # runtime: the core runtime alone (configure with -DSHELLIK_BUILD_VULKAN=OFF).
 # all: everything, the optional Vulkan upsampler (loader, shader compiler) and
-# what its tests run on (lavapipe, the Khronos validation layer) included.
+# what its tests run on (lavapipe, the Khronos validation layer) included, and
+# the demo's window (GLFW; Xvfb for its test).
 runtime_packages=(build-essential cmake libeigen3-dev)
 all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf-dev
               nlohmann-json3-dev libstb-dev libcli11-dev libsuitesparse-dev libopenblas-dev
-              libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers)
+              libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers
+              libglfw3-dev xvfb xauth)
 case "${1:-all}" in
   runtime) wanted=("${runtime_packages[@]}") ;;
   all) wanted=("${all_packages[@]}") ;;
