@@ -59,3 +59,7 @@ if(DEFINED SHELLIK_CONTENT_DIR)
 else()
   target_compile_definitions(shellik-demo PRIVATE SHELLIK_CONTENT_DIR="${CMAKE_BINARY_DIR}/content")
 endif()
+# What the demo plays without arguments: the project's creature, baked by content/.
+if(TARGET shellik_content_assets)
+  add_dependencies(shellik-demo shellik_content_assets)
+endif()
