@@ -108,7 +108,8 @@ TEST_P(BakeRealData, ReproducesEveryExampleThroughTheHierarchy) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sumner, BakeRealData,
-                         ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb", "sumner_horse_poses.glb"));
+                         ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb", "sumner_horse_poses.glb",
+                                           "sumner_elephant_poses.glb"));
 
 }  // namespace
 }  // namespace shellik
