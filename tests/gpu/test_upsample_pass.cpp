@@ -19,6 +19,7 @@
 #if SHELLIK_GPU_TESTS_HAVE_BAKER
 #include "shellik/asset.h"
 #include "shellik/baker/bake.h"
+#include "shellik/content/creature.h"
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
 #include "shellik/instance.h"
@@ -324,6 +325,32 @@ TEST_F(UpsamplePassTest, BakedLionMatchesCpuReference) {
   alpha[1] = 0.7;
   alpha[2] = 0.3;
   expect_baked_matches_cpu(lion, description, targets, alpha);
+#else
+  GTEST_SKIP() << "built without the baker";
+#endif
+}
+
+// The project's own creature (generated, so always available): the baker's
+// binding with the feet where the gallop_extend example puts them.
+TEST_F(UpsamplePassTest, BakedCreatureMatchesCpuReference) {
+#if SHELLIK_GPU_TESTS_HAVE_BAKER
+  const content::Creature creature = content::make_creature();
+  ASSERT_FALSE(creature.poses.rest.empty());
+  baker::BakeDescription description;
+  description.levels = {500};
+  std::vector<HandleTarget> targets;
+  for (int f = 0; f < 4; ++f) {
+    baker::HandleSpec h;
+    h.name = content::kFootHandleNames[static_cast<std::size_t>(f)];
+    h.vertices = {creature.feet[static_cast<std::size_t>(f)]};
+    description.handles.push_back(h);
+    targets.push_back({f, HandleTarget::Kind::kPoint,
+                       creature.poses.examples[0][static_cast<std::size_t>(creature.feet[static_cast<std::size_t>(f)])]});
+  }
+  std::vector<double> alpha(creature.poses.examples.size(), 0.0);
+  alpha[0] = 0.8;
+  alpha[2] = 0.4;
+  expect_baked_matches_cpu(creature.poses, description, targets, alpha);
 #else
   GTEST_SKIP() << "built without the baker";
 #endif
