@@ -14,6 +14,7 @@ add_library(shellik_runtime
   src/frames.cpp
   src/asset.cpp
   src/instance.cpp
+  src/shellik_c.cpp
 )
 add_library(shellik::runtime ALIAS shellik_runtime)
 target_include_directories(shellik_runtime PUBLIC include PRIVATE src)

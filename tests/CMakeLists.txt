@@ -38,6 +38,13 @@ if(SHELLIK_BUILD_BAKER)
   add_dependencies(baker_tests shellik-bake)
   target_compile_definitions(baker_tests PRIVATE SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>")
   gtest_discover_tests(baker_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+  # The C interface, called from a C file (so the header must be C).
+  enable_language(C)
+  add_executable(c_api_tests c_api/test_c_api.cpp c_api/c_api_scenario.c)
+  set_source_files_properties(c_api/c_api_scenario.c PROPERTIES COMPILE_OPTIONS "-std=c11;-Wall;-Wextra;-Werror")
+  target_link_libraries(c_api_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main m)
+  gtest_discover_tests(c_api_tests DISCOVERY_TIMEOUT 60)
 endif()
 
 # The Vulkan upsampler (tests/gpu): on lavapipe here and in CI, with the

@@ -1,0 +1,144 @@
+// The C interface (shellik/shellik_c.h) over Asset, Instance and FrameJob.
+#include "shellik/shellik_c.h"
+
+#include <cstdio>
+#include <cstring>
+#include <new>
+
+#include "shellik/asset.h"
+#include "shellik/instance.h"
+
+struct shk_asset {
+  shellik::Asset asset;
+};
+struct shk_instance {
+  std::unique_ptr<shellik::Instance> instance;
+};
+
+namespace {
+
+uint32_t report(const shellik::Status& s, shk_error* error) {
+  if (error != nullptr) {
+    error->code = static_cast<uint32_t>(s.code());
+    std::snprintf(error->message, sizeof error->message, "%s", s.message());
+  }
+  return static_cast<uint32_t>(s.code());
+}
+
+uint32_t fail(shellik::ErrorCode code, const char* message, shk_error* error) {
+  return report(shellik::Status::error(code, "%s", message), error);
+}
+
+// Float3 and float[3] have the same layout; the spans reinterpret caller arrays.
+static_assert(sizeof(shellik::Float3) == 3 * sizeof(float));
+
+}  // namespace
+
+extern "C" {
+
+uint32_t shk_asset_open(const void* bytes, size_t size, shk_asset** out, shk_error* error) {
+  if (out == nullptr || (bytes == nullptr && size > 0))
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_asset_open: null argument", error);
+  *out = nullptr;
+  auto* a = new (std::nothrow) shk_asset;
+  if (a == nullptr) return fail(shellik::ErrorCode::kInvalidArgument, "shk_asset_open: out of memory", error);
+  const shellik::Status s =
+      shellik::Asset::open(std::span(static_cast<const std::byte*>(bytes), size), &a->asset);
+  if (!s.ok()) {
+    delete a;
+    return report(s, error);
+  }
+  *out = a;
+  return report(s, error);
+}
+
+void shk_asset_destroy(shk_asset* asset) { delete asset; }
+uint32_t shk_asset_render_vertex_count(const shk_asset* a) { return a ? a->asset.render_vertex_count() : 0; }
+uint32_t shk_asset_render_triangle_count(const shk_asset* a) { return a ? a->asset.render_triangle_count() : 0; }
+const uint32_t* shk_asset_render_triangles(const shk_asset* a) { return a ? a->asset.render_triangles().data() : nullptr; }
+uint32_t shk_asset_example_count(const shk_asset* a) { return a ? a->asset.example_count() : 0; }
+uint32_t shk_asset_level_count(const shk_asset* a) { return a ? a->asset.level_count() : 0; }
+uint32_t shk_asset_handle_count(const shk_asset* a) { return a ? a->asset.handle_count() : 0; }
+int32_t shk_asset_find_handle(const shk_asset* a, const char* name) {
+  return a && name ? a->asset.find_handle(name) : -1;
+}
+
+uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t solve_alpha, shk_instance** out,
+                             shk_error* error) {
+  if (asset == nullptr || out == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_create: null argument", error);
+  *out = nullptr;
+  auto* i = new (std::nothrow) shk_instance;
+  if (i == nullptr) return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_create: out of memory", error);
+  shellik::InstanceConfig config;
+  config.level = level;
+  config.solve_alpha = solve_alpha != 0;
+  const shellik::Status s = shellik::Instance::create(asset->asset, config, &i->instance);
+  if (!s.ok()) {
+    delete i;
+    return report(s, error);
+  }
+  *out = i;
+  return report(s, error);
+}
+
+void shk_instance_destroy(shk_instance* instance) { delete instance; }
+
+uint32_t shk_instance_set_point_target(shk_instance* instance, int32_t handle, const double xyz[3], shk_error* error) {
+  if (instance == nullptr || xyz == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_set_point_target: null argument", error);
+  shellik::HandleTarget t;
+  t.handle = handle;
+  t.point = shellik::Vec3(xyz[0], xyz[1], xyz[2]);
+  return report(instance->instance->set_targets(std::span(&t, 1)), error);
+}
+
+uint32_t shk_instance_set_transform_target(shk_instance* instance, int32_t handle, const double m[12],
+                                           shk_error* error) {
+  if (instance == nullptr || m == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_set_transform_target: null argument", error);
+  shellik::HandleTarget t;
+  t.handle = handle;
+  t.kind = shellik::HandleTarget::Kind::kTransform;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) t.transform(r, c) = m[4 * r + c];
+  return report(instance->instance->set_targets(std::span(&t, 1)), error);
+}
+
+uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iterations, const double* alpha, size_t alpha_count,
+                            shk_solve_result* result, shk_error* error) {
+  if (instance == nullptr || (alpha == nullptr && alpha_count > 0))
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_solve: null argument", error);
+  shellik::SolveSettings settings;
+  settings.max_iterations = max_iterations;
+  const shellik::SolveResult r =
+      instance->instance->solve(settings, std::span(alpha, alpha == nullptr ? 0 : alpha_count));
+  if (result != nullptr) {
+    result->converged = r.converged ? 1 : 0;
+    result->iterations = r.iterations;
+    result->energy = r.energy;
+    result->max_handle_error = r.max_handle_error;
+    result->solve_ms = r.timings.assembly_ms + r.timings.factorization_ms + r.timings.back_substitution_ms +
+                       r.timings.line_search_ms;
+  }
+  return report(r.status, error);
+}
+
+uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, float* normals, size_t count,
+                               shk_error* error) {
+  if (instance == nullptr || positions == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_upsample: null argument", error);
+  const std::span p(reinterpret_cast<shellik::Float3*>(positions), count);
+  const std::span n(reinterpret_cast<shellik::Float3*>(normals), normals == nullptr ? 0 : count);
+  return report(instance->instance->upsample(p, n), error);
+}
+
+const double* shk_instance_alpha(const shk_instance* instance) {
+  return instance ? instance->instance->alpha().data() : nullptr;
+}
+
+void shk_instance_reset(shk_instance* instance) {
+  if (instance != nullptr) instance->instance->reset();
+}
+
+}  // extern "C"

@@ -1,0 +1,46 @@
+/* Compiled as C: proves shellik_c.h is a C header, and drives a baked bar
+ * through it. Returns 0 on success, else the number of the failed check. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "shellik/shellik_c.h"
+
+int shk_test_c_api_scenario(const void* bytes, size_t size) {
+  shk_error error;
+  shk_asset* asset = NULL;
+  shk_instance* instance = NULL;
+  if (shk_asset_open(bytes, size, &asset, &error) != 0) return 1;
+  shk_asset* bad_asset = NULL;
+  if (shk_asset_open(bytes, size / 2, &bad_asset, &error) == 0 || error.code == 0 || error.message[0] == 0 ||
+      bad_asset != NULL)
+    return 2;
+  const int32_t top = shk_asset_find_handle(asset, "top");
+  if (top < 0 || shk_asset_find_handle(asset, "nope") != -1) return 4;
+  shk_instance* bad_instance = NULL;
+  if (shk_instance_create(asset, 99, 1, &bad_instance, &error) == 0 || bad_instance != NULL) return 6;
+  if (shk_instance_create(asset, 0, 1, &instance, &error) != 0) return 7;
+
+  const size_t n = shk_asset_render_vertex_count(asset);
+  float* positions = malloc(3 * n * sizeof(float));
+  float* normals = malloc(3 * n * sizeof(float));
+  int failed = 0;
+  shk_solve_result result;
+  for (int frame = 1; frame <= 10 && !failed; ++frame) {
+    const double xyz[3] = {0.05 * frame, 0.0, 4.0 - 0.01 * frame};
+    if (shk_instance_set_point_target(instance, top, xyz, &error) != 0) failed = 8;
+    else if (shk_instance_solve(instance, 10, NULL, 0, &result, &error) != 0) failed = 9;
+    else if (shk_instance_upsample(instance, positions, normals, n, &error) != 0) failed = 10;
+  }
+  if (!failed && !(result.max_handle_error < 1e-3)) failed = 11;
+  for (size_t i = 0; i < 3 * n && !failed; ++i)
+    if (!isfinite(positions[i]) || !isfinite(normals[i])) failed = 12;
+  const double nan_target[3] = {NAN, 0.0, 0.0};
+  if (!failed && shk_instance_set_point_target(instance, top, nan_target, &error) == 0) failed = 13;
+  if (!failed && shk_instance_upsample(instance, positions, normals, n - 1, &error) == 0) failed = 14;
+  if (!failed && shk_instance_alpha(instance) == NULL) failed = 15;
+  free(positions);
+  free(normals);
+  shk_instance_destroy(instance);
+  shk_asset_destroy(asset);
+  return failed;
+}
