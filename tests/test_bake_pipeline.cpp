@@ -170,6 +170,29 @@ TEST(Bake, ObviousMistakesInTheDescriptionAreNamed) {
   EXPECT_EQ(parsed.bend_drop_margin, 0.5);
 }
 
+TEST(Bake, HandlesFromAPaintedAttribute) {
+  const PoseSet bar = content::make_bar_pose_set();
+  baker::BakeExtras extras;
+  std::vector<float> paint(bar.rest.size(), 0.0f);
+  std::size_t painted = 0;
+  for (std::size_t v = 0; v < bar.rest.size(); ++v)
+    if (bar.rest[v].z() > 3.99) {
+      paint[v] = 1.0f;
+      ++painted;
+    }
+  extras.vertex_attributes.emplace_back("_TOP", paint);
+  baker::BakeDescription d;
+  d.levels = {150};
+  d.handles = {{"top", {}, "", 1, "_TOP", false}};
+  std::vector<std::byte> bytes;
+  ASSERT_TRUE(baker::bake(bar, extras, d, &bytes).ok());
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  ASSERT_EQ(asset.handle_count(), 1u);
+  EXPECT_EQ(asset.handle_shell_vertices(0).size(), painted);
+  for (std::uint32_t v : asset.handle_shell_vertices(0)) EXPECT_GT(bar.rest[v].z(), 3.99);
+}
+
 TEST(Bake, StiffnessAttributeStiffensTheShellLocally) {
   const PoseSet bar = content::make_bar_pose_set();
   baker::BakeDescription d = bar_description(bar);
@@ -205,10 +228,16 @@ TEST(Bake, CorruptAssetsAreRejectedOrValid) {
   baker::BakeDescription d = bar_description(bar);
   d.levels = {60};
   const auto bytes = bake_or_die(bar, d);
-  for (std::size_t size = 0; size < bytes.size(); size += (size < 4096 ? 1 : 61)) {
-    std::vector<std::byte> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(size));
+  // Every truncation, as a shorter view of the same bytes (and, for the
+  // first few KB, as its own exact-size copy, so ASan sees the end).
+  for (std::size_t size = 0; size < bytes.size(); ++size) {
     Asset asset;
-    ASSERT_FALSE(Asset::open(cut, &asset).ok()) << size;
+    if (size < 4096) {
+      std::vector<std::byte> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(size));
+      ASSERT_FALSE(Asset::open(cut, &asset).ok()) << size;
+    } else {
+      ASSERT_FALSE(Asset::open(std::span(bytes).first(size), &asset).ok()) << size;
+    }
   }
   std::mt19937 rng(7);
   int rejected = 0, accepted = 0;
