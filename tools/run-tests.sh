@@ -17,7 +17,8 @@ ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
 # importers fed truncated and corrupted bytes (a separate, sanitized build of
 # the baker tests only).
 asan_build=${SHELLIK_ASAN_BUILD_DIR:-$build-asan}
-cmake -S "$root" -B "$asan_build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHELLIK_SANITIZE=ON \
+# -O1 without debug info: the sanitizers need no more, and it compiles fast.
+cmake -S "$root" -B "$asan_build" -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DSHELLIK_SANITIZE=ON \
   -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_BUILD_VULKAN=OFF -DSHELLIK_BUILD_BENCHMARKS=OFF
 cmake --build "$asan_build" -j"$(nproc)" --target baker_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
