@@ -29,11 +29,13 @@ std::string Player::open(const std::string& asset_path, const PlayerOptions& opt
   if (Status s = Asset::open(p->blob_, &p->asset_); !s.ok())
     return asset_path + ": not a valid shellik asset: " + s.message();
   const Asset& a = p->asset_;
-  if (options.level >= a.level_count())
+  const std::uint32_t level_index =
+      options.level < 0 ? a.level_count() - 1 : static_cast<std::uint32_t>(options.level);
+  if (level_index >= a.level_count())
     return asset_path + ": level " + std::to_string(options.level) + " requested, the asset has " +
            std::to_string(a.level_count());
   InstanceConfig config;
-  config.level = options.level;
+  config.level = level_index;
   config.solve_alpha = true;
   if (Status s = Instance::create(a, config, &p->instance_); !s.ok())
     return asset_path + ": cannot create an instance: " + s.message();
@@ -42,7 +44,7 @@ std::string Player::open(const std::string& asset_path, const PlayerOptions& opt
   p->shell_to_render_.assign(a.shell_vertex_count(), 0);
   for (std::size_t r = render_to_shell.size(); r-- > 0;) p->shell_to_render_[render_to_shell[r]] = static_cast<std::uint32_t>(r);
 
-  const AssetLevel& level = a.level(options.level);
+  const AssetLevel& level = a.level(level_index);
   const auto rest = level.model.rest_positions();
   p->handle_centroids_.assign(a.handle_count(), Vec3::Zero());
   for (std::uint32_t h = 0; h < a.handle_count(); ++h) {

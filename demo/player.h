@@ -18,7 +18,9 @@
 namespace shellik::demo {
 
 struct PlayerOptions {
-  std::uint32_t level = 0;        // the asset's level of detail (0 = finest coarse shell)
+  // The asset's level of detail (0 = finest coarse shell); -1: the coarsest,
+  // what a game would run per character.
+  std::int32_t level = -1;
   std::int32_t iterations = 8;    // Gauss–Newton iterations per frame
 };
 

@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
   bool headless = false, cpu_upsample = false, validation = false, quiet = false;
   bool show_coarse = false, show_handles = false, no_grid = false, no_text = false;
   int frames = -1;
-  std::uint32_t level = 0, width = 0, height = 0;
+  std::int32_t level = -1;
+  std::uint32_t width = 0, height = 0;
   double fps = 60;
   int iterations = 8;
   app.add_option("asset", asset_path, "baked asset (.shk); default: the project's creature");
@@ -59,7 +60,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "headless: folder for frame_NNNN.png");
   app.add_option("--export", export_path, "headless: write the played animation as glTF (.glb), one morph target per frame");
   app.add_option("--report", report_path, "headless: write per-frame foot errors, timings and alpha as JSON");
-  app.add_option("--level", level, "level of detail of the asset (0 = finest coarse shell)");
+  app.add_option("--level", level, "level of detail of the asset (0 = finest coarse shell; default: the coarsest)");
   app.add_option("--width", width, "image / window width in pixels");
   app.add_option("--height", height, "image / window height in pixels");
   app.add_option("--fps", fps, "frames per second of track time")->check(CLI::PositiveNumber);
@@ -106,8 +107,9 @@ int main(int argc, char** argv) {
   }
   const shellik::Asset& asset = player->asset();
   std::printf("%s: %u render vertices, %u triangles, level %u of %u (%d coarse vertices), %u examples, %u handles\n",
-              asset_path.c_str(), asset.render_vertex_count(), asset.render_triangle_count(), level,
-              asset.level_count(), asset.level(level).model.vertex_count(), asset.example_count(), asset.handle_count());
+              asset_path.c_str(), asset.render_vertex_count(), asset.render_triangle_count(), player->instance().level(),
+              asset.level_count(), asset.level(player->instance().level()).model.vertex_count(), asset.example_count(),
+              asset.handle_count());
   if (!track_path.empty())
     std::printf("%s: %zu handles, %.3f s%s, %s\n", track_path.c_str(), player->track().channels().size(),
                 player->track().duration(), player->track().loop() ? " loop" : "",
