@@ -1,8 +1,9 @@
 # shellik-demo: the player (README "The demo"). It needs the Vulkan module
 # (the GPU upsampler), tinygltf (--export), GLFW (the window), CLI11 and
-# nlohmann-json; without the Vulkan module or the baker (tinygltf) it is not
-# built.
-if(NOT TARGET shellik::gpu OR NOT TARGET TinyGLTF::TinyGLTF)
+# nlohmann-json; without the Vulkan module or the baker (tinygltf, and the
+# glTF writer's pieces it shares with the baker's export) it is not built.
+
+if(NOT TARGET shellik::gpu OR NOT TARGET shellik::baker)
   message(STATUS "shellik: shellik-demo needs SHELLIK_BUILD_VULKAN and SHELLIK_BUILD_BAKER; not built")
   return()
 endif()
@@ -46,7 +47,7 @@ add_custom_target(shellik_demo_shaders_compile DEPENDS ${demo_spirv_headers})
 add_library(shellik_demo_core STATIC track.cpp player.cpp export_glb.cpp)
 target_include_directories(shellik_demo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shellik_demo_core PUBLIC shellik::runtime
-                      PRIVATE nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF shellik_warnings)
+                      PRIVATE shellik::baker nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF shellik_warnings)
 
 add_executable(shellik-demo shellik_demo.cpp vk_context.cpp upsampler.cpp renderer.cpp scene.cpp text.cpp
                headless.cpp window.cpp)

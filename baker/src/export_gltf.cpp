@@ -2,6 +2,7 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -47,34 +48,90 @@ Status check(const PoseSet& poses) {
   return Status::ok_status();
 }
 
-// Appends float VEC3 data as a new view and accessor (with min and max);
-// returns the accessor index.
-int add_vec3(tinygltf::Model* model, std::vector<unsigned char>* buffer, const std::vector<float>& xyz) {
-  const std::size_t offset = buffer->size();
-  buffer->resize(offset + xyz.size() * sizeof(float));
-  std::memcpy(buffer->data() + offset, xyz.data(), xyz.size() * sizeof(float));
+}  // namespace
+
+void start_gltf_model(tinygltf::Model* model, const std::string& generator) {
+  model->asset.version = "2.0";
+  model->asset.generator = generator;
+  model->buffers.resize(1);
+}
+
+void add_gltf_scene(tinygltf::Model* model, int mesh, const std::string& node_name) {
+  tinygltf::Node node;
+  node.name = node_name;
+  node.mesh = mesh;
+  model->nodes.push_back(node);
+  tinygltf::Scene scene;
+  scene.nodes.push_back(static_cast<int>(model->nodes.size() - 1));
+  model->scenes.push_back(scene);
+  model->defaultScene = static_cast<int>(model->scenes.size() - 1);
+}
+
+int append_gltf_view(tinygltf::Model* model, const void* bytes, std::size_t size, int target) {
+  std::vector<unsigned char>& data = model->buffers[0].data;
+  data.resize((data.size() + 3) & ~std::size_t{3});
   tinygltf::BufferView view;
   view.buffer = 0;
-  view.byteOffset = offset;
-  view.byteLength = xyz.size() * sizeof(float);
-  view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+  view.byteOffset = data.size();
+  view.byteLength = size;
+  view.target = target;
+  const auto* p = static_cast<const unsigned char*>(bytes);
+  data.insert(data.end(), p, p + size);
   model->bufferViews.push_back(view);
+  return static_cast<int>(model->bufferViews.size() - 1);
+}
+
+int append_gltf_accessor(tinygltf::Model* model, int view, int component_type, int type, std::size_t count,
+                         std::vector<double> min, std::vector<double> max) {
   tinygltf::Accessor accessor;
-  accessor.bufferView = static_cast<int>(model->bufferViews.size() - 1);
-  accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  accessor.type = TINYGLTF_TYPE_VEC3;
-  accessor.count = xyz.size() / 3;
-  accessor.minValues.assign(3, std::numeric_limits<double>::infinity());
-  accessor.maxValues.assign(3, -std::numeric_limits<double>::infinity());
-  for (std::size_t i = 0; i < xyz.size(); ++i) {
-    accessor.minValues[i % 3] = std::min(accessor.minValues[i % 3], static_cast<double>(xyz[i]));
-    accessor.maxValues[i % 3] = std::max(accessor.maxValues[i % 3], static_cast<double>(xyz[i]));
-  }
+  accessor.bufferView = view;
+  accessor.componentType = component_type;
+  accessor.type = type;
+  accessor.count = count;
+  accessor.minValues = std::move(min);
+  accessor.maxValues = std::move(max);
   model->accessors.push_back(accessor);
   return static_cast<int>(model->accessors.size() - 1);
 }
 
-}  // namespace
+int append_gltf_indices(tinygltf::Model* model, std::span<const std::uint32_t> indices) {
+  const int view = append_gltf_view(model, indices.data(), indices.size_bytes(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  return append_gltf_accessor(model, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, indices.size());
+}
+
+int append_gltf_vec3(tinygltf::Model* model, std::span<const float> xyz, bool bounds) {
+  const int view = append_gltf_view(model, xyz.data(), xyz.size_bytes(), TINYGLTF_TARGET_ARRAY_BUFFER);
+  std::vector<double> lo, hi;
+  if (bounds) {
+    lo.assign(3, std::numeric_limits<double>::infinity());
+    hi.assign(3, -std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < xyz.size(); ++i) {
+      lo[i % 3] = std::min(lo[i % 3], static_cast<double>(xyz[i]));
+      hi[i % 3] = std::max(hi[i % 3], static_cast<double>(xyz[i]));
+    }
+    if (xyz.empty()) lo = hi = {0, 0, 0};
+  }
+  return append_gltf_accessor(model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, xyz.size() / 3,
+                              std::move(lo), std::move(hi));
+}
+
+Status write_glb(const tinygltf::Model& model, std::vector<std::byte>* glb) {
+  if (glb == nullptr) return Status::error(ErrorCode::kInvalidArgument, "glTF export: no output");
+  std::ostringstream stream;
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/false, /*writeBinary=*/true))
+    return Status::error(ErrorCode::kInvalidArgument, "glTF export: tinygltf could not write the model");
+  const std::string bytes = stream.str();
+  glb->resize(bytes.size());
+  std::memcpy(glb->data(), bytes.data(), bytes.size());
+  return Status::ok_status();
+}
+
+Status write_glb(const tinygltf::Model& model, const std::string& path) {
+  std::vector<std::byte> bytes;
+  if (Status s = write_glb(model, &bytes); !s.ok()) return Status::error(s.code(), "%s: %s", path.c_str(), s.message());
+  return write_file_atomically(path, bytes);
+}
 
 PoseSet quantize_pose_set_for_gltf(const PoseSet& poses) {
   PoseSet out;
@@ -95,39 +152,20 @@ Status export_pose_set_glb(const PoseSet& poses, std::vector<std::byte>* glb) {
   if (glb == nullptr) return Status::error(ErrorCode::kInvalidArgument, "glTF export: no output");
   if (Status s = check(poses); !s.ok()) return s;
   tinygltf::Model model;
-  model.asset.version = "2.0";
-  model.asset.generator = "shellik";
-  std::vector<unsigned char> buffer;
+  start_gltf_model(&model, "shellik");
 
-  // Indices.
-  {
-    std::vector<std::uint32_t> indices;
-    indices.reserve(poses.triangles.size() * 3);
-    for (const Triangle& t : poses.triangles)
-      for (std::int32_t v : t) indices.push_back(static_cast<std::uint32_t>(v));
-    buffer.resize(indices.size() * sizeof(std::uint32_t));
-    std::memcpy(buffer.data(), indices.data(), buffer.size());
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = 0;
-    view.byteLength = buffer.size();
-    view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
-    model.bufferViews.push_back(view);
-    tinygltf::Accessor accessor;
-    accessor.bufferView = 0;
-    accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    accessor.type = TINYGLTF_TYPE_SCALAR;
-    accessor.count = indices.size();
-    model.accessors.push_back(accessor);
-  }
+  std::vector<std::uint32_t> indices;
+  indices.reserve(poses.triangles.size() * 3);
+  for (const Triangle& t : poses.triangles)
+    for (std::int32_t v : t) indices.push_back(static_cast<std::uint32_t>(v));
 
   tinygltf::Primitive primitive;
   primitive.mode = TINYGLTF_MODE_TRIANGLES;
-  primitive.indices = 0;
+  primitive.indices = append_gltf_indices(&model, indices);
   std::vector<float> rest(poses.rest.size() * 3);
   for (std::size_t v = 0; v < poses.rest.size(); ++v)
     for (int c = 0; c < 3; ++c) rest[3 * v + static_cast<std::size_t>(c)] = static_cast<float>(poses.rest[v][c]);
-  primitive.attributes["POSITION"] = add_vec3(&model, &buffer, rest);
+  primitive.attributes["POSITION"] = append_gltf_vec3(&model, rest, /*bounds=*/true);
   for (const std::vector<Vec3>& example : poses.examples) {
     std::vector<float> delta(example.size() * 3);
     for (std::size_t v = 0; v < example.size(); ++v)
@@ -135,7 +173,7 @@ Status export_pose_set_glb(const PoseSet& poses, std::vector<std::byte>* glb) {
         const auto i = 3 * v + static_cast<std::size_t>(c);
         delta[i] = static_cast<float>(example[v][c] - static_cast<double>(rest[i]));
       }
-    primitive.targets.push_back({{"POSITION", add_vec3(&model, &buffer, delta)}});
+    primitive.targets.push_back({{"POSITION", append_gltf_vec3(&model, delta, /*bounds=*/true)}});
   }
 
   tinygltf::Mesh mesh;
@@ -148,27 +186,9 @@ Status export_pose_set_glb(const PoseSet& poses, std::vector<std::byte>* glb) {
   extras["targetNames"] = tinygltf::Value(std::move(names));
   mesh.extras = tinygltf::Value(std::move(extras));
   model.meshes.push_back(mesh);
+  add_gltf_scene(&model, 0, "");
 
-  tinygltf::Node node;
-  node.mesh = 0;
-  model.nodes.push_back(node);
-  tinygltf::Scene scene;
-  scene.nodes.push_back(0);
-  model.scenes.push_back(scene);
-  model.defaultScene = 0;
-
-  tinygltf::Buffer data;
-  data.data = std::move(buffer);
-  model.buffers.push_back(std::move(data));
-
-  std::ostringstream stream;
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/false, /*writeBinary=*/true))
-    return Status::error(ErrorCode::kInvalidArgument, "glTF export: tinygltf could not write the model");
-  const std::string bytes = stream.str();
-  glb->resize(bytes.size());
-  std::memcpy(glb->data(), bytes.data(), bytes.size());
-  return Status::ok_status();
+  return write_glb(model, glb);
 }
 
 Status export_pose_set_glb(const PoseSet& poses, const std::string& path) {

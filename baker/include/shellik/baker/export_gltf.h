@@ -11,11 +11,17 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "shellik/pose_set.h"
 #include "shellik/status.h"
+
+namespace tinygltf {
+class Model;
+}
 
 namespace shellik::baker {
 
@@ -31,5 +37,33 @@ Status export_pose_set_glb(const PoseSet& poses, const std::string& path);
 // example = rest' + float(example - rest') (computed in double, as the
 // importer does). Names are kept (an empty name is written as "target_<N>").
 PoseSet quantize_pose_set_for_gltf(const PoseSet& poses);
+
+// The pieces of the writer above, for other glTF writers (the demo's
+// --export). They build into a tinygltf::Model whose buffers hold exactly one
+// buffer (buffer 0) and return the index of what they append.
+
+// Appends `size` bytes to buffer 0, starting at a multiple of 4, as a new
+// buffer view with `target` (0: none).
+int append_gltf_view(tinygltf::Model* model, const void* bytes, std::size_t size, int target);
+// Appends an accessor on `view` (min and max empty: not written).
+int append_gltf_accessor(tinygltf::Model* model, int view, int component_type, int type, std::size_t count,
+                         std::vector<double> min = {}, std::vector<double> max = {});
+// Sets the asset header (glTF 2.0, `generator`) and the one empty buffer.
+void start_gltf_model(tinygltf::Model* model, const std::string& generator);
+// One node (named `node_name`, empty: no name) showing mesh `mesh`, in one
+// scene, the default one.
+void add_gltf_scene(tinygltf::Model* model, int mesh, const std::string& node_name);
+// UNSIGNED_INT SCALAR indices in an ELEMENT_ARRAY_BUFFER view.
+int append_gltf_indices(tinygltf::Model* model, std::span<const std::uint32_t> indices);
+// FLOAT VEC3 data (x, y, z per element) in an ARRAY_BUFFER view; with
+// `bounds`, the per-component min and max (the spec asks for them on
+// POSITION; 0 for empty data).
+int append_gltf_vec3(tinygltf::Model* model, std::span<const float> xyz, bool bounds);
+
+// The model as .glb bytes (buffer 0 in the BIN chunk); the same model always
+// gives the same bytes.
+Status write_glb(const tinygltf::Model& model, std::vector<std::byte>* glb);
+// The same, written atomically to `path` (write_file_atomically).
+Status write_glb(const tinygltf::Model& model, const std::string& path);
 
 }  // namespace shellik::baker
