@@ -3,6 +3,15 @@
 # nlohmann-json; without the Vulkan module or the baker (tinygltf, and the
 # glTF writer's pieces it shares with the baker's export) it is not built.
 
+# The Vulkan helpers that the demo's device and the GPU tests' and benchmark's
+# headless device (tests/gpu/vk_test_device.h) share: vk_support.h. Built
+# with the Vulkan module, also where the demo itself is not.
+if(TARGET shellik::gpu)
+  add_library(shellik_vk_support STATIC vk_support.cpp)
+  target_include_directories(shellik_vk_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(shellik_vk_support PUBLIC Vulkan::Vulkan PRIVATE shellik_warnings)
+endif()
+
 if(NOT TARGET shellik::gpu OR NOT TARGET shellik::baker)
   message(STATUS "shellik: shellik-demo needs SHELLIK_BUILD_VULKAN and SHELLIK_BUILD_BAKER; not built")
   return()
@@ -53,7 +62,7 @@ add_executable(shellik-demo shellik_demo.cpp vk_context.cpp upsampler.cpp render
                headless.cpp window.cpp)
 add_dependencies(shellik-demo shellik_demo_shaders_compile)
 target_include_directories(shellik-demo PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/include")
-target_link_libraries(shellik-demo PRIVATE shellik_demo_core shellik::gpu glfw CLI11::CLI11
+target_link_libraries(shellik-demo PRIVATE shellik_demo_core shellik_vk_support shellik::gpu glfw CLI11::CLI11
                       nlohmann_json::nlohmann_json shellik_warnings)
 if(DEFINED SHELLIK_CONTENT_DIR)
   target_compile_definitions(shellik-demo PRIVATE SHELLIK_CONTENT_DIR="${SHELLIK_CONTENT_DIR}")

@@ -2,6 +2,8 @@
 
 #include <cstring>
 
+#include "vk_support.h"
+
 namespace shellik::demo {
 namespace {
 
@@ -86,12 +88,7 @@ void Upsampler::record_readback(VkCommandBuffer cmd) {
   if (cpu_) return;
   VkBufferCopy region{0, 0, instance_->vertex_buffer_bytes()};
   vkCmdCopyBuffer(cmd, instance_->vertex_buffer(0), host_.buffer, 1, &region);
-  VkMemoryBarrier barrier{};
-  barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
-  barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-  barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier, 0, nullptr, 0,
-                       nullptr);
+  vk_support::record_transfer_to_host_barrier(cmd);
 }
 
 VkBuffer Upsampler::vertex_buffer() const { return cpu_ ? host_.buffer : instance_->vertex_buffer(0); }

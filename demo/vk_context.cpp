@@ -1,7 +1,8 @@
 #include "vk_context.h"
 
 #include <cstdio>
-#include <cstring>
+
+#include "vk_support.h"
 
 namespace shellik::demo {
 namespace {
@@ -14,38 +15,26 @@ VKAPI_ATTR VkBool32 VKAPI_CALL on_validation(VkDebugUtilsMessageSeverityFlagBits
   return VK_FALSE;
 }
 
+// The shared helpers (vk_support.h) say what failed; the demo throws it.
+void throw_if_failed(const std::string& error) {
+  if (!error.empty()) throw VulkanError(error);
+}
+
 }  // namespace
 
 void vk_check(VkResult result, const char* call) {
-  if (result != VK_SUCCESS) throw VulkanError(std::string(call) + " failed (VkResult " + std::to_string(result) + ")");
+  if (result != VK_SUCCESS) throw VulkanError(vk_support::failure(call, result));
 }
 
 VulkanContext::~VulkanContext() {
-  if (device_ != VK_NULL_HANDLE) {
-    vkDeviceWaitIdle(device_);
-    if (pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(device_, pool_, nullptr);
-    vkDestroyDevice(device_, nullptr);
-  }
-  if (messenger_ != VK_NULL_HANDLE) {
-    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-        vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
-    if (destroy != nullptr) destroy(instance_, messenger_, nullptr);
-  }
-  if (instance_ != VK_NULL_HANDLE) vkDestroyInstance(instance_, nullptr);
+  vk_support::destroy_device_and_instance(instance_, messenger_, device_, pool_);
   if (validation_messages_ > 0)
     std::fprintf(stderr, "shellik-demo: the validation layer reported %d messages\n", validation_messages_);
 }
 
 void VulkanContext::create_instance(const std::vector<const char*>& extensions, bool validation) {
   const char* layer = "VK_LAYER_KHRONOS_validation";
-  bool have_layer = false;
-  if (validation) {
-    std::uint32_t count = 0;
-    vkEnumerateInstanceLayerProperties(&count, nullptr);
-    std::vector<VkLayerProperties> layers(count);
-    vkEnumerateInstanceLayerProperties(&count, layers.data());
-    for (const VkLayerProperties& l : layers) have_layer = have_layer || std::strcmp(l.layerName, layer) == 0;
-  }
+  const bool have_layer = validation && vk_support::has_instance_layer(layer);
   VkApplicationInfo app{};
   app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
   app.pApplicationName = "shellik-demo";
@@ -79,85 +68,49 @@ void VulkanContext::create_instance(const std::vector<const char*>& extensions, 
 }
 
 void VulkanContext::create_device(VkSurfaceKHR surface) {
-  std::uint32_t count = 0;
-  vkEnumeratePhysicalDevices(instance_, &count, nullptr);
-  if (count == 0) throw VulkanError("no Vulkan physical device");
-  std::vector<VkPhysicalDevice> devices(count);
-  vkEnumeratePhysicalDevices(instance_, &count, devices.data());
-  for (VkPhysicalDevice d : devices) {
-    std::uint32_t families = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(d, &families, nullptr);
-    std::vector<VkQueueFamilyProperties> props(families);
-    vkGetPhysicalDeviceQueueFamilyProperties(d, &families, props.data());
-    for (std::uint32_t f = 0; f < families; ++f) {
-      const VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-      if ((props[f].queueFlags & need) != need) continue;
-      if (surface != VK_NULL_HANDLE) {
-        VkBool32 present = VK_FALSE;
-        vkGetPhysicalDeviceSurfaceSupportKHR(d, f, surface, &present);
-        if (!present) continue;
-      }
-      physical_ = d;
-      family_ = f;
-      vkGetPhysicalDeviceProperties(d, &properties_);
-      if (props[f].timestampValidBits > 0 && properties_.limits.timestampComputeAndGraphics)
-        timestamp_ns_ = properties_.limits.timestampPeriod;
-      break;
-    }
-    if (physical_ != VK_NULL_HANDLE) break;
-  }
+  std::uint32_t timestamp_bits = 0;
+  throw_if_failed(vk_support::find_queue_family(
+      instance_,
+      [&](VkPhysicalDevice d, std::uint32_t f, const VkQueueFamilyProperties& props) {
+        const VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+        if ((props.queueFlags & need) != need) return false;
+        if (surface != VK_NULL_HANDLE) {
+          VkBool32 present = VK_FALSE;
+          vkGetPhysicalDeviceSurfaceSupportKHR(d, f, surface, &present);
+          if (!present) return false;
+        }
+        timestamp_bits = props.timestampValidBits;
+        return true;
+      },
+      &physical_, &family_));
   if (physical_ == VK_NULL_HANDLE)
     throw VulkanError(surface != VK_NULL_HANDLE ? "no Vulkan device with a graphics+compute queue that presents to the window"
                                                 : "no Vulkan device with a graphics+compute queue");
+  vkGetPhysicalDeviceProperties(physical_, &properties_);
+  if (timestamp_bits > 0 && properties_.limits.timestampComputeAndGraphics)
+    timestamp_ns_ = properties_.limits.timestampPeriod;
   vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
 
-  const float priority = 1.0f;
-  VkDeviceQueueCreateInfo qi{};
-  qi.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
-  qi.queueFamilyIndex = family_;
-  qi.queueCount = 1;
-  qi.pQueuePriorities = &priority;
-  const char* swapchain = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
-  VkDeviceCreateInfo di{};
-  di.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-  di.queueCreateInfoCount = 1;
-  di.pQueueCreateInfos = &qi;
-  di.enabledExtensionCount = surface != VK_NULL_HANDLE ? 1u : 0u;
-  di.ppEnabledExtensionNames = &swapchain;
-  vk_check(vkCreateDevice(physical_, &di, nullptr, &device_), "vkCreateDevice");
-  vkGetDeviceQueue(device_, family_, 0, &queue_);
-  VkCommandPoolCreateInfo pi{};
-  pi.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
-  pi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  pi.queueFamilyIndex = family_;
-  vk_check(vkCreateCommandPool(device_, &pi, nullptr, &pool_), "vkCreateCommandPool");
+  const char* const swapchain[] = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
+  throw_if_failed(vk_support::create_device(physical_, family_,
+                                            std::span<const char* const>(swapchain, surface != VK_NULL_HANDLE ? 1 : 0),
+                                            VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, &device_, &queue_, &pool_));
 }
 
 std::uint32_t VulkanContext::memory_type(std::uint32_t bits, VkMemoryPropertyFlags flags) const {
-  for (std::uint32_t i = 0; i < memory_.memoryTypeCount; ++i)
-    if ((bits & (1u << i)) && (memory_.memoryTypes[i].propertyFlags & flags) == flags) return i;
-  throw VulkanError("no suitable Vulkan memory type");
+  const std::uint32_t type = vk_support::find_memory_type(memory_, bits, flags);
+  if (type == VK_MAX_MEMORY_TYPES) throw VulkanError("no suitable Vulkan memory type");
+  return type;
 }
 
 Buffer VulkanContext::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible) const {
   Buffer b;
   b.size = size;
-  VkBufferCreateInfo bi{};
-  bi.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
-  bi.size = size;
-  bi.usage = usage;
-  bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  vk_check(vkCreateBuffer(device_, &bi, nullptr, &b.buffer), "vkCreateBuffer");
-  VkMemoryRequirements req;
-  vkGetBufferMemoryRequirements(device_, b.buffer, &req);
-  VkMemoryAllocateInfo ai{};
-  ai.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
-  ai.allocationSize = req.size;
-  ai.memoryTypeIndex = memory_type(req.memoryTypeBits, host_visible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
-                                                                          VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                                                    : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-  vk_check(vkAllocateMemory(device_, &ai, nullptr, &b.memory), "vkAllocateMemory");
-  vk_check(vkBindBufferMemory(device_, b.buffer, b.memory, 0), "vkBindBufferMemory");
+  throw_if_failed(vk_support::create_buffer(
+      device_, memory_, size, usage,
+      host_visible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                   : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
+      &b.buffer, &b.memory));
   if (host_visible) vk_check(vkMapMemory(device_, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped), "vkMapMemory");
   return b;
 }
@@ -218,30 +171,8 @@ VkFormat VulkanContext::depth_format() const {
   throw VulkanError("no depth format");
 }
 
-VkCommandBuffer VulkanContext::begin_one_shot() const {
-  VkCommandBufferAllocateInfo ai{};
-  ai.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-  ai.commandPool = pool_;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
-  vk_check(vkAllocateCommandBuffers(device_, &ai, &cmd), "vkAllocateCommandBuffers");
-  VkCommandBufferBeginInfo bi{};
-  bi.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  vk_check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
-  return cmd;
-}
-
-void VulkanContext::end_one_shot(VkCommandBuffer cmd) const {
-  vk_check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
-  VkSubmitInfo si{};
-  si.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cmd;
-  vk_check(vkQueueSubmit(queue_, 1, &si, VK_NULL_HANDLE), "vkQueueSubmit");
-  vk_check(vkQueueWaitIdle(queue_), "vkQueueWaitIdle");
-  vkFreeCommandBuffers(device_, pool_, 1, &cmd);
+void VulkanContext::submit_and_wait(const std::function<void(VkCommandBuffer)>& fill) const {
+  throw_if_failed(vk_support::submit_and_wait(device_, queue_, pool_, fill));
 }
 
 }  // namespace shellik::demo

@@ -8,6 +8,7 @@
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -69,17 +70,9 @@ class VulkanContext {
   VkFormat depth_format() const;
 
   // Records with `fill` into a one-shot command buffer, submits and waits.
-  template <typename F>
-  void submit_and_wait(F&& fill) const {
-    VkCommandBuffer cmd = begin_one_shot();
-    fill(cmd);
-    end_one_shot(cmd);
-  }
+  void submit_and_wait(const std::function<void(VkCommandBuffer)>& fill) const;
 
  private:
-  VkCommandBuffer begin_one_shot() const;
-  void end_one_shot(VkCommandBuffer cmd) const;
-
   VkInstance instance_ = VK_NULL_HANDLE;
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;
   VkDevice device_ = VK_NULL_HANDLE;

@@ -4,6 +4,7 @@
 // first physical device with a compute queue, one queue, a command pool, and
 // helpers to submit a one-shot command buffer and read a buffer back.
 // No window, no surface. Free of GoogleTest so the benchmark can use it.
+// What it does as the demo's device does comes from demo/vk_support.h.
 #pragma once
 
 #include <vulkan/vulkan.h>
