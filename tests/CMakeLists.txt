@@ -6,7 +6,7 @@ set(SHELLIK_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the shared test meshes and pose sets (see ../shared/data/MANIFEST.md)")
 
 add_library(shellik_test_support STATIC support/test_meshes.cpp support/alignment.cpp
-            support/shell_checks.cpp)
+            support/shell_checks.cpp support/baselines.cpp support/test_files.cpp)
 target_include_directories(shellik_test_support PUBLIC support)
 target_link_libraries(shellik_test_support PUBLIC shellik::runtime shellik::content GTest::gtest
                       PRIVATE shellik_warnings)

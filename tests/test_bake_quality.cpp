@@ -3,10 +3,10 @@
 // examples, and the coarse solve + upsampling against a full-resolution solve.
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
 #include <cstdio>
 
 #include "alignment.h"
+#include "baselines.h"
 #include "shellik/asset.h"
 #include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
@@ -43,27 +43,6 @@ std::vector<Vec3> to_vec3(std::span<const Float3> p) {
   std::vector<Vec3> out;
   for (const Float3& f : p) out.emplace_back(f.x, f.y, f.z);
   return out;
-}
-
-// The classic linear answer: the (registered) examples blended with α fitted
-// to the handle targets in least squares (a tiny ridge for conditioning).
-std::vector<Vec3> linear_blend_fit(const PoseSet& poses, std::span<const std::int32_t> handles,
-                                   std::span<const Vec3> targets) {
-  const auto k = static_cast<Eigen::Index>(poses.examples.size());
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(handles.size()) + k, k);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(a.rows());
-  for (std::size_t h = 0; h < handles.size(); ++h) {
-    const auto v = static_cast<std::size_t>(handles[h]);
-    for (Eigen::Index i = 0; i < k; ++i)
-      a.block<3, 1>(3 * static_cast<Eigen::Index>(h), i) = poses.examples[static_cast<std::size_t>(i)][v] - poses.rest[v];
-    b.segment<3>(3 * static_cast<Eigen::Index>(h)) = targets[h] - poses.rest[v];
-  }
-  a.bottomRows(k) = 1e-3 * Eigen::MatrixXd::Identity(k, k);
-  const Eigen::VectorXd alpha = a.colPivHouseholderQr().solve(b);
-  std::vector<Vec3> x = poses.rest;
-  for (std::size_t v = 0; v < x.size(); ++v)
-    for (Eigen::Index i = 0; i < k; ++i) x[v] += alpha[i] * (poses.examples[static_cast<std::size_t>(i)][v] - poses.rest[v]);
-  return x;
 }
 
 class LeaveOneOut : public ::testing::TestWithParam<const char*> {};
@@ -107,8 +86,8 @@ TEST_P(LeaveOneOut, ShellThroughTheHierarchyBeatsTheLinearBlend) {
       if (i != j) rest_of.examples.push_back(all.examples[i]);
     const double diag = asset.bbox_diagonal();
     const double shell = testing::aligned_pose_distance(to_vec3(positions), all.examples[j]).mean / diag;
-    const double linear =
-        testing::aligned_pose_distance(linear_blend_fit(rest_of, handles, target_points), all.examples[j]).mean / diag;
+    const std::vector<Vec3> blend = testing::linear_blend_fit(rest_of, handles, target_points);
+    const double linear = testing::aligned_pose_distance(blend, all.examples[j]).mean / diag;
     std::printf("[ leave-one-out ] %s without %s: shell %.3f%%, linear blend %.3f%% of the diagonal (mean); feet off by "
                 "%.2e\n",
                 GetParam(), all.names[j].c_str(), 100 * shell, 100 * linear, job.result.max_handle_error / diag);

@@ -11,9 +11,8 @@
 #include <numeric>
 #include <random>
 
-#include <Eigen/Dense>
-
 #include "alignment.h"
+#include "baselines.h"
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
 #include "shellik/energy.h"
@@ -191,29 +190,6 @@ INSTANTIATE_TEST_SUITE_P(SharedPoseSets, Reproduction,
                            return std::string(param_info.param).substr(7, 4) == "lion" ? std::string("lion") : std::string("cat");
                          });
 
-// Linear MeshIK baseline: x(α) = rest + Σ α_i (X_i − rest), α fitted in least
-// squares (lightly ridged) to the handle targets.
-std::vector<Vec3> linear_blend_fit(const PoseSet& poses, std::span<const std::int32_t> handles,
-                                   std::span<const Vec3> targets) {
-  const auto k = static_cast<Eigen::Index>(poses.examples.size());
-  Eigen::MatrixXd a(3 * static_cast<Eigen::Index>(handles.size()) + k, k);
-  Eigen::VectorXd b(a.rows());
-  a.setZero();
-  b.setZero();
-  for (std::size_t h = 0; h < handles.size(); ++h) {
-    const auto v = static_cast<std::size_t>(handles[h]);
-    for (Eigen::Index i = 0; i < k; ++i)
-      a.block<3, 1>(3 * static_cast<Eigen::Index>(h), i) = poses.examples[static_cast<std::size_t>(i)][v] - poses.rest[v];
-    b.segment<3>(3 * static_cast<Eigen::Index>(h)) = targets[h] - poses.rest[v];
-  }
-  a.bottomRows(k) = 1e-3 * Eigen::MatrixXd::Identity(k, k);
-  const Eigen::VectorXd alpha = a.colPivHouseholderQr().solve(b);
-  std::vector<Vec3> x = poses.rest;
-  for (std::size_t v = 0; v < x.size(); ++v)
-    for (Eigen::Index i = 0; i < k; ++i) x[v] += alpha[i] * (poses.examples[static_cast<std::size_t>(i)][v] - poses.rest[v]);
-  return x;
-}
-
 // Leave-one-out MeshIK on the lion: build the model without pose j, drive the
 // four feet to pose j's (registered) feet, and compare the mesh with pose j.
 // The baseline is the classic linear MeshIK answer: the examples blended with
@@ -268,7 +244,8 @@ TEST(ExampleDriven, LionFeetToAHeldOutPoseBeatTheLinearBlend) {
     const double diag = model.bbox_diagonal();
     const double shell = testing::aligned_pose_distance(solver->positions(), truth).mean / diag;
     const double start = testing::aligned_pose_distance(blend, truth).mean / diag;
-    const double linear = testing::aligned_pose_distance(linear_blend_fit(poses, handles, targets), truth).mean / diag;
+    const double linear =
+        testing::aligned_pose_distance(testing::linear_blend_fit(poses, handles, targets), truth).mean / diag;
     const double rest = testing::aligned_pose_distance(poses.rest, truth).mean / diag;
     // The example nearest to the held-out pose in shape space (feature distance).
     std::vector<double> feature_distance(poses.examples.size());

@@ -18,10 +18,7 @@
 
 #include "shellik/baker/import.h"
 #include "shellik/topology.h"
-
-#ifndef SHELLIK_SHARED_DATA_DIR
-#define SHELLIK_SHARED_DATA_DIR ""
-#endif
+#include "test_files.h"
 
 namespace shellik::baker {
 namespace {
@@ -34,26 +31,9 @@ const fs::path kLionGlb = kData / "poses" / "sumner_lion_poses.glb";
 const fs::path kCatGlb = kData / "poses" / "sumner_cat_poses.glb";
 const fs::path kLionObjDir = kData / "poses" / "lion_obj";
 
-#define SKIP_WITHOUT(path)                                                                  \
-  if (!fs::exists(path)) {                                                                  \
-    GTEST_SKIP() << "shared test data not found: " << (path).string()                       \
-                 << " (see ../shared/data/MANIFEST.md; SHELLIK_SHARED_DATA_DIR points at " \
-                 << kData.string() << ")";                                                  \
-  }
-
-std::string describe(const Status& s) {
-  return std::string(to_string(s.code())) + ": " + s.message();
-}
-
-std::vector<unsigned char> read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
-}
-
-void write_bytes(const fs::path& path, const void* data, std::size_t size) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
-}
+using testing::describe;
+using testing::read_bytes;
+using testing::write_bytes;
 
 void write_text(const fs::path& path, const std::string& text) {
   write_bytes(path, text.data(), text.size());
@@ -66,20 +46,9 @@ double max_difference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
 }
 
 // A scratch directory, removed after each test.
-class ImportTest : public ::testing::Test {
+class ImportTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() /
-           ("shellik_test_import_" + std::to_string(rd()) + "_" + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path path(const std::string& name) const { return dir_ / name; }
-  fs::path dir_;
+  ImportTest() : ScratchDirTest("shellik_test_import_") {}
 };
 
 // ------------------------------------------------------------ a tiny GLB writer
@@ -191,7 +160,7 @@ const std::vector<std::uint16_t> kTetraFaces = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2,
 // ------------------------------------------------------------ lion data
 
 TEST(ImportLion, GlbCountsNamesAndTopology) {
-  SKIP_WITHOUT(kLionGlb);
+  SHELLIK_SKIP_WITHOUT(kLionGlb);
   PoseSet set;
   const Status s = import_pose_set_gltf(kLionGlb.string(), &set);
   ASSERT_TRUE(s.ok()) << describe(s);
@@ -215,8 +184,8 @@ TEST(ImportLion, GlbCountsNamesAndTopology) {
 }
 
 TEST(ImportLion, GlbAndObjAgree) {
-  SKIP_WITHOUT(kLionGlb);
-  SKIP_WITHOUT(kLionObjDir / "lion-reference.obj");
+  SHELLIK_SKIP_WITHOUT(kLionGlb);
+  SHELLIK_SKIP_WITHOUT(kLionObjDir / "lion-reference.obj");
   PoseSet glb;
   Status s = import_pose_set_gltf(kLionGlb.string(), &glb);
   ASSERT_TRUE(s.ok()) << describe(s);
@@ -238,7 +207,7 @@ TEST(ImportLion, GlbAndObjAgree) {
 }
 
 TEST_F(ImportTest, TruncatedLionGlbFailsCleanly) {
-  SKIP_WITHOUT(kLionGlb);
+  SHELLIK_SKIP_WITHOUT(kLionGlb);
   const std::vector<unsigned char> bytes = read_bytes(kLionGlb);
   ASSERT_GT(bytes.size(), 1000u);
   // Cut inside the header, inside the JSON, at the BIN chunk header and in the
@@ -261,7 +230,7 @@ TEST_F(ImportTest, TruncatedLionGlbFailsCleanly) {
 }
 
 TEST_F(ImportTest, CorruptLionGlbNeverCrashes) {
-  SKIP_WITHOUT(kLionGlb);
+  SHELLIK_SKIP_WITHOUT(kLionGlb);
   std::vector<unsigned char> bytes = read_bytes(kLionGlb);
   std::uint32_t json_length = 0;
   std::memcpy(&json_length, bytes.data() + 12, 4);
@@ -294,7 +263,7 @@ TEST(ImportGltf, MissingFile) {
 }
 
 TEST(ImportGltf, CatImports) {
-  SKIP_WITHOUT(kCatGlb);
+  SHELLIK_SKIP_WITHOUT(kCatGlb);
   PoseSet set;
   const Status s = import_pose_set_gltf(kCatGlb.string(), &set);
   ASSERT_TRUE(s.ok()) << describe(s);
@@ -659,7 +628,7 @@ TEST_F(ImportTest, ObjMalformedAndNonFinite) {
 }
 
 TEST(ImportObj, MissingPoseFile) {
-  SKIP_WITHOUT(kLionObjDir / "lion-reference.obj");
+  SHELLIK_SKIP_WITHOUT(kLionObjDir / "lion-reference.obj");
   PoseSet set;
   const std::vector<std::string> poses = {(kLionObjDir / "lion-01.obj").string(),
                                           (kLionObjDir / "lion-99.obj").string()};

@@ -26,10 +26,7 @@
 #include "fixtures/skinned_reference.h"
 #include "shellik/baker/import_skinned.h"
 #include "shellik/topology.h"
-
-#ifndef SHELLIK_SHARED_DATA_DIR
-#define SHELLIK_SHARED_DATA_DIR ""
-#endif
+#include "test_files.h"
 
 namespace shellik::baker {
 namespace {
@@ -45,26 +42,9 @@ const fs::path kCesiumMan = kSkinned / "CesiumMan.glb";
 const fs::path kSimpleSkin = kSkinned / "SimpleSkin.gltf";
 const fs::path kRiggedSimple = kSkinned / "RiggedSimple.glb";
 
-#define SKIP_WITHOUT(path)                                                                 \
-  if (!fs::exists(path)) {                                                                 \
-    GTEST_SKIP() << "shared test data not found: " << (path).string()                      \
-                 << " (see ../shared/data/MANIFEST.md; SHELLIK_SHARED_DATA_DIR points at " \
-                 << kData.string() << ")";                                                 \
-  }
-
-std::string describe(const Status& s) {
-  return std::string(to_string(s.code())) + ": " + s.message();
-}
-
-std::vector<unsigned char> read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
-}
-
-void write_bytes(const fs::path& path, const void* data, std::size_t size) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
-}
+using testing::describe;
+using testing::read_bytes;
+using testing::write_bytes;
 
 double bbox_diagonal(const std::vector<Vec3>& p) {
   Vec3 lo = p[0];
@@ -147,20 +127,9 @@ class GlbFile {
 };
 
 // A scratch directory, removed after each test.
-class SkinnedTest : public ::testing::Test {
+class SkinnedTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() /
-           ("shellik_test_skinned_" + std::to_string(rd()) + "_" + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path path(const std::string& name) const { return dir_ / name; }
-  fs::path dir_;
+  SkinnedTest() : ScratchDirTest("shellik_test_skinned_") {}
 };
 
 // ------------------------------------------------- SimpleSkin, by hand
@@ -193,7 +162,7 @@ const Eigen::Quaterniond kKey1(0.924f, 0.0, 0.0, 0.383f);
 const Eigen::Quaterniond kKey2(0.707f, 0.0, 0.0, 0.707f);
 
 TEST(ImportSkinned, SimpleSkinMatchesTheSpecFormulaByHand) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   SkinnedGltf gltf;
   const Status s = SkinnedGltf::load(kSimpleSkin.string(), -1, &gltf);
   ASSERT_TRUE(s.ok()) << describe(s);
@@ -246,7 +215,7 @@ TEST(ImportSkinned, SimpleSkinMatchesTheSpecFormulaByHand) {
 }
 
 TEST(ImportSkinned, SimpleSkinPoseSetRestAndNames) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   SkinnedImportOptions options;
   options.samples = {{"animation_0", {0.0, 0.5, 1.0}, 0, 30.0}, {"#0", {}, 2, 4.0}};
   PoseSet set;
@@ -334,7 +303,7 @@ class SimpleSkinVariant : public SkinnedTest {
 };
 
 TEST_F(SimpleSkinVariant, StepHoldsTheEarlierKey) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   const fs::path file =
       variant("step", [](json& d) { d["animations"][0]["samplers"][0]["interpolation"] = "STEP"; });
   SkinnedGltf gltf;
@@ -348,7 +317,7 @@ TEST_F(SimpleSkinVariant, StepHoldsTheEarlierKey) {
 }
 
 TEST_F(SimpleSkinVariant, CubicSplineIsHermiteWithScaledTangents) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // Two keys, 0.5 s apart: identity and 60° about z; tangents (per second)
   // chosen non-zero so that a missing dt factor or swapped tangents show.
   const double s30 = std::sin(std::numbers::pi / 6.0);
@@ -397,7 +366,7 @@ TEST_F(SimpleSkinVariant, CubicSplineIsHermiteWithScaledTangents) {
 }
 
 TEST_F(SimpleSkinVariant, BindPoseSceneReproducesPosition) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // Inverse bind matrices that invert the joints' scene globals (T(0,1,0)):
   // the scene pose is then the bind pose, and the rest must be POSITION.
   const fs::path file = variant("bound", [](json& d) {
@@ -421,7 +390,7 @@ TEST_F(SimpleSkinVariant, BindPoseSceneReproducesPosition) {
 }
 
 TEST_F(SimpleSkinVariant, MeshNodeTransformIsTakenOut) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // Moving and turning the mesh node (the joints' parent) moves the joints in
   // the world, but the skinned mesh ignores its node's transform: in the mesh
   // node's frame nothing changes.
@@ -444,20 +413,20 @@ TEST_F(SimpleSkinVariant, MeshNodeTransformIsTakenOut) {
 }
 
 TEST_F(SimpleSkinVariant, NoSkin) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("no_skin", [](json& d) { d["nodes"][0].erase("skin"); }),
                  ErrorCode::kInvalidArgument, "no skin");
 }
 
 TEST_F(SimpleSkinVariant, JointIndexOutOfRange) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // One joint left: the weights on joint 1 name a joint that does not exist.
   expect_failure(variant("one_joint", [](json& d) { d["skins"][0]["joints"] = {1}; }),
                  ErrorCode::kIndexOutOfRange, "JOINTS_0 accessor 2");
 }
 
 TEST_F(SimpleSkinVariant, SkinJointNodeDoesNotExist) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("joint_node",
                          [](json& d) {
                            d["skins"][0]["joints"] = {1, 7};
@@ -466,7 +435,7 @@ TEST_F(SimpleSkinVariant, SkinJointNodeDoesNotExist) {
 }
 
 TEST_F(SimpleSkinVariant, NonFiniteInverseBindMatrix) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("nan_ibm",
                          [](json& d) {
                            std::vector<float> m(32, 0.0f);
@@ -478,7 +447,7 @@ TEST_F(SimpleSkinVariant, NonFiniteInverseBindMatrix) {
 }
 
 TEST_F(SimpleSkinVariant, NonFiniteKeyframe) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("nan_key",
                          [](json& d) {
                            std::vector<float> q(48, 0.0f);
@@ -491,7 +460,7 @@ TEST_F(SimpleSkinVariant, NonFiniteKeyframe) {
 }
 
 TEST_F(SimpleSkinVariant, KeyframeCountMismatch) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("short_output",
                          [](json& d) {
                            std::vector<float> q(44, 0.0f);
@@ -502,7 +471,7 @@ TEST_F(SimpleSkinVariant, KeyframeCountMismatch) {
 }
 
 TEST_F(SimpleSkinVariant, KeyframeTimesMustIncrease) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(
       variant("times",
               [](json& d) {
@@ -513,25 +482,25 @@ TEST_F(SimpleSkinVariant, KeyframeTimesMustIncrease) {
 }
 
 TEST_F(SimpleSkinVariant, WeightsAccessorOverrunsItsView) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("overrun", [](json& d) { d["accessors"][3]["count"] = 100; }),
                  ErrorCode::kInvalidArgument, "WEIGHTS_0 accessor 3");
 }
 
 TEST_F(SimpleSkinVariant, WrongWeightType) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("weights_vec3", [](json& d) { d["accessors"][3]["type"] = "VEC3"; }),
                  ErrorCode::kInvalidArgument, "WEIGHTS_0 accessor 3");
 }
 
 TEST_F(SimpleSkinVariant, NodeHierarchyCycle) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("cycle", [](json& d) { d["nodes"][2]["children"] = {1}; }),
                  ErrorCode::kInvalidArgument, "forest");
 }
 
 TEST_F(SimpleSkinVariant, ChannelOnAMatrixNode) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("matrix",
                          [](json& d) {
                            d["nodes"][2].erase("rotation");
@@ -542,7 +511,7 @@ TEST_F(SimpleSkinVariant, ChannelOnAMatrixNode) {
 }
 
 TEST_F(SimpleSkinVariant, WeightsRenormalised) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // Every weight doubled: renormalised, the poses are unchanged.
   const fs::path file = variant("heavy", [](json& d) {
     std::vector<float> w;
@@ -567,7 +536,7 @@ TEST_F(SimpleSkinVariant, WeightsRenormalised) {
 }
 
 TEST_F(SimpleSkinVariant, NormalisedByteWeights) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // WEIGHTS_0 as normalised UNSIGNED_BYTE: 255 · (1 − y/2, y/2), rounded.
   const fs::path file = variant("byte_weights", [](json& d) {
     std::vector<unsigned char> w;
@@ -602,7 +571,7 @@ TEST_F(SimpleSkinVariant, NormalisedByteWeights) {
 }
 
 TEST_F(SimpleSkinVariant, BadSampleRequests) {
-  SKIP_WITHOUT(kSimpleSkin);
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   const fs::path file = variant("copy", [](json&) {});
   SkinnedImportOptions options;
   options.samples = {{"animation_0", {6.0}, 0, 30.0}};
@@ -641,7 +610,7 @@ Loaded load_timed(const fs::path& file) {
 }
 
 TEST(ImportSkinnedFox, ClipsCountsAndDefaultSampling) {
-  SKIP_WITHOUT(kFox);
+  SHELLIK_SKIP_WITHOUT(kFox);
   SkinnedGltf gltf;
   Status s = SkinnedGltf::load(kFox.string(), -1, &gltf);
   ASSERT_TRUE(s.ok()) << describe(s);
@@ -689,7 +658,7 @@ TEST(ImportSkinnedFox, ClipsCountsAndDefaultSampling) {
 }
 
 TEST(ImportSkinnedFox, UnknownClipListsTheClips) {
-  SKIP_WITHOUT(kFox);
+  SHELLIK_SKIP_WITHOUT(kFox);
   SkinnedImportOptions options;
   options.samples = {{"Jump", {0.1}, 0, 30.0}};
   PoseSet set;
@@ -742,14 +711,14 @@ void expect_keyframes_reproduced(const fs::path& file, const SkinnedGltf& gltf, 
 }
 
 TEST(ImportSkinnedFox, KeyframesReproducedForEveryClip) {
-  SKIP_WITHOUT(kFox);
+  SHELLIK_SKIP_WITHOUT(kFox);
   SkinnedGltf gltf;
   ASSERT_TRUE(SkinnedGltf::load(kFox.string(), -1, &gltf).ok());
   for (int clip = 0; clip < 3; ++clip) expect_keyframes_reproduced(kFox, gltf, clip);
 }
 
 TEST(ImportSkinnedCesiumMan, KeyframesReproduced) {
-  SKIP_WITHOUT(kCesiumMan);
+  SHELLIK_SKIP_WITHOUT(kCesiumMan);
   SkinnedGltf gltf;
   ASSERT_TRUE(SkinnedGltf::load(kCesiumMan.string(), -1, &gltf).ok());
   expect_keyframes_reproduced(kCesiumMan, gltf, 0);
@@ -795,14 +764,14 @@ void expect_rigid_parts(const fs::path& file, const SkinnedGltf& gltf) {
 }
 
 TEST(ImportSkinnedFox, SingleJointVerticesMoveRigidly) {
-  SKIP_WITHOUT(kFox);
+  SHELLIK_SKIP_WITHOUT(kFox);
   SkinnedGltf gltf;
   ASSERT_TRUE(SkinnedGltf::load(kFox.string(), -1, &gltf).ok());
   expect_rigid_parts(kFox, gltf);
 }
 
 TEST(ImportSkinnedCesiumMan, SingleJointVerticesMoveRigidly) {
-  SKIP_WITHOUT(kCesiumMan);
+  SHELLIK_SKIP_WITHOUT(kCesiumMan);
   SkinnedGltf gltf;
   ASSERT_TRUE(SkinnedGltf::load(kCesiumMan.string(), -1, &gltf).ok());
   expect_rigid_parts(kCesiumMan, gltf);
@@ -825,14 +794,14 @@ void expect_continuous(const SkinnedGltf& gltf) {
 }
 
 TEST(ImportSkinnedFox, ContinuousInTime) {
-  SKIP_WITHOUT(kFox);
+  SHELLIK_SKIP_WITHOUT(kFox);
   SkinnedGltf gltf;
   ASSERT_TRUE(SkinnedGltf::load(kFox.string(), -1, &gltf).ok());
   expect_continuous(gltf);
 }
 
 TEST(ImportSkinnedCesiumMan, ContinuousInTime) {
-  SKIP_WITHOUT(kCesiumMan);
+  SHELLIK_SKIP_WITHOUT(kCesiumMan);
   SkinnedGltf gltf;
   ASSERT_TRUE(SkinnedGltf::load(kCesiumMan.string(), -1, &gltf).ok());
   expect_continuous(gltf);
@@ -853,14 +822,14 @@ void expect_scene_pose_is_bind_pose(const SkinnedGltf& gltf) {
 }
 
 TEST(ImportSkinnedFox, ScenePoseIsBindPose) {
-  SKIP_WITHOUT(kFox);
+  SHELLIK_SKIP_WITHOUT(kFox);
   SkinnedGltf gltf;
   ASSERT_TRUE(SkinnedGltf::load(kFox.string(), -1, &gltf).ok());
   expect_scene_pose_is_bind_pose(gltf);
 }
 
 TEST(ImportSkinnedCesiumMan, ScenePoseIsBindPose) {
-  SKIP_WITHOUT(kCesiumMan);
+  SHELLIK_SKIP_WITHOUT(kCesiumMan);
   SkinnedGltf gltf;
   ASSERT_TRUE(SkinnedGltf::load(kCesiumMan.string(), -1, &gltf).ok());
   expect_scene_pose_is_bind_pose(gltf);
@@ -870,8 +839,8 @@ TEST(ImportSkinnedCesiumMan, ScenePoseIsBindPose) {
 // frame. CesiumMan's mesh node sits under two rotated nodes, so a missing or
 // misplaced inverse(global(mesh node)) shows there.
 TEST(ImportSkinned, MatchesThreeJsReference) {
-  SKIP_WITHOUT(kFox);
-  SKIP_WITHOUT(kCesiumMan);
+  SHELLIK_SKIP_WITHOUT(kFox);
+  SHELLIK_SKIP_WITHOUT(kCesiumMan);
   std::map<std::string, Loaded> files;
   for (const char* name : {"Fox.glb", "CesiumMan.glb"})
     files.emplace(name, load_timed(kSkinned / name));
@@ -894,7 +863,7 @@ TEST(ImportSkinned, MatchesThreeJsReference) {
 }
 
 TEST(ImportSkinnedCesiumMan, PoseSetTimed) {
-  SKIP_WITHOUT(kCesiumMan);
+  SHELLIK_SKIP_WITHOUT(kCesiumMan);
   const auto start = std::chrono::steady_clock::now();
   PoseSet set;
   SkinnedImportOptions options;
@@ -913,7 +882,7 @@ TEST(ImportSkinnedCesiumMan, PoseSetTimed) {
 }
 
 TEST(ImportSkinned, RiggedSimpleImports) {
-  SKIP_WITHOUT(kRiggedSimple);
+  SHELLIK_SKIP_WITHOUT(kRiggedSimple);
   PoseSet set;
   const Status s = import_pose_set_skinned(kRiggedSimple.string(), {}, &set);
   ASSERT_TRUE(s.ok()) << describe(s);
@@ -923,7 +892,7 @@ TEST(ImportSkinned, RiggedSimpleImports) {
 
 TEST(ImportSkinned, GreenmanByteJointsAndNamedClips) {
   const fs::path file = kSkinned / "greenman.glb";
-  SKIP_WITHOUT(file);
+  SHELLIK_SKIP_WITHOUT(file);
   SkinnedImportOptions options;
   options.samples = {{"1_idle", {0.5, 1.0}, 0, 30.0}, {"3_attack", {}, 0, 30.0}};
   PoseSet set;
@@ -934,7 +903,7 @@ TEST(ImportSkinned, GreenmanByteJointsAndNamedClips) {
 }
 
 TEST_F(SkinnedTest, TruncatedAndCorruptFoxNeverCrashes) {
-  SKIP_WITHOUT(kFox);
+  SHELLIK_SKIP_WITHOUT(kFox);
   const std::vector<unsigned char> bytes = read_bytes(kFox);
   const fs::path file = path("fox.glb");
   for (std::size_t length = 0; length < bytes.size(); length += bytes.size() / 37 + 1) {

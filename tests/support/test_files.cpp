@@ -1,0 +1,32 @@
+#include "test_files.h"
+
+#include <fstream>
+#include <iterator>
+#include <random>
+
+namespace shellik::testing {
+
+std::string describe(const Status& s) { return std::string(to_string(s.code())) + ": " + s.message(); }
+
+std::vector<unsigned char> read_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_bytes(const std::filesystem::path& path, const void* data, std::size_t size) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+}
+
+void ScratchDirTest::SetUp() {
+  std::random_device rd;
+  dir_ = std::filesystem::temp_directory_path() / (prefix_ + std::to_string(rd()) + "_" + std::to_string(rd()));
+  std::filesystem::create_directories(dir_);
+}
+
+void ScratchDirTest::TearDown() {
+  std::error_code ec;
+  std::filesystem::remove_all(dir_, ec);
+}
+
+}  // namespace shellik::testing
