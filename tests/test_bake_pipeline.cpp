@@ -310,3 +310,54 @@ TEST(Bake, WarmFramesAllocateNothing) {
 
 }  // namespace
 }  // namespace shellik
+
+namespace shellik {
+namespace {
+
+// Bad per-frame input through the frame job: a clear error, the state kept;
+// an unreachable target: a finite pose, the handle as close as the shell allows.
+TEST(Bake, FrameJobRejectsBadTargetsAndSurvivesUnreachableOnes) {
+  const PoseSet bar = content::make_bar_pose_set();
+  baker::BakeDescription d;
+  d.levels = {150};
+  d.handles = {{"top", content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), 3.99), "", 1, "", false},
+               {"bottom", content::vertices_with_axis_coord_below(bar.rest, Vec3::UnitZ(), 0.01), "", 1, "", true}};
+  std::vector<std::byte> bytes;
+  ASSERT_TRUE(baker::bake(bar, {}, d, &bytes).ok());
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  std::unique_ptr<Instance> instance;
+  ASSERT_TRUE(Instance::create(asset, {}, &instance).ok());
+  std::vector<Float3> positions(asset.render_vertex_count());
+  HandleTarget target{0, HandleTarget::Kind::kPoint, Vec3(0.5, 0, 3.9)};
+  FrameJob job;
+  job.instance = instance.get();
+  job.targets = std::span(&target, 1);
+  job.positions = positions;
+  ASSERT_TRUE(job.run().ok());
+  const std::vector<Vec3> before(instance->coarse_positions().begin(), instance->coarse_positions().end());
+
+  target.point.x() = std::nan("");
+  EXPECT_EQ(job.run().code(), ErrorCode::kNonFiniteInput);
+  target.point = Vec3(0.5, 0, 3.9);
+  target.handle = 7;
+  EXPECT_EQ(job.run().code(), ErrorCode::kInvalidArgument);
+  target.handle = 1;  // frozen
+  EXPECT_EQ(job.run().code(), ErrorCode::kInvalidArgument);
+  std::vector<Float3> short_positions(10);
+  job.positions = short_positions;
+  target.handle = 0;
+  EXPECT_EQ(job.run().code(), ErrorCode::kInvalidArgument);
+  for (std::size_t v = 0; v < before.size(); ++v) EXPECT_EQ(instance->coarse_positions()[v], before[v]);
+
+  job.positions = positions;
+  target.point = Vec3(0, 0, 400);  // a hundred bar lengths away
+  job.settings.max_iterations = 20;
+  const Status s = job.run();
+  EXPECT_TRUE(s.ok()) << s.message();
+  for (const Float3& p : positions) ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
+  for (const double a : instance->alpha()) EXPECT_TRUE(std::isfinite(a));
+}
+
+}  // namespace
+}  // namespace shellik
