@@ -281,9 +281,28 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     BindingOptions binding_options;
     binding_options.max_influences = description.max_influences;
     binding_options.threads = description.threads;
-    if (Status s = compute_binding(shell.rest, shell.triangles, current_shell_vertex, binding_options, &level.influences);
-        !s.ok())
-      return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
+    if (output.levels.empty()) {
+      if (Status s = compute_binding(shell.rest, shell.triangles, current_shell_vertex, binding_options, &level.influences);
+          !s.ok())
+        return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
+    } else {
+      // Through the previous (finer) level: bi-harmonic weights on its small
+      // mesh, composed with its own binding of the shell.
+      const BakeOutput::Level& finer = output.levels.back();
+      std::vector<std::int32_t> in_finer;
+      {
+        std::vector<std::int32_t> finer_of_shell(static_cast<std::size_t>(ns), -1);
+        for (std::size_t c = 0; c < finer.shell_vertex.size(); ++c)
+          finer_of_shell[finer.shell_vertex[c]] = static_cast<std::int32_t>(c);
+        for (std::int32_t v : current_shell_vertex) in_finer.push_back(finer_of_shell[static_cast<std::size_t>(v)]);
+      }
+      std::vector<Influences> finer_to_this;
+      if (Status s = compute_binding(finer.model.rest_positions(), finer.model.topology().triangles(), in_finer,
+                                     binding_options, &finer_to_this);
+          !s.ok())
+        return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
+      level.influences = compose_binding(finer.influences, finer_to_this, description.max_influences);
+    }
     report.timings_ms.emplace_back("binding " + tag, ms_since(t));
 
     t = Clock::now();

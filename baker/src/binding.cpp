@@ -185,4 +185,43 @@ Status compute_binding(std::span<const Vec3> fine_rest, std::span<const Triangle
   return Status::ok_status();
 }
 
+std::vector<Influences> compose_binding(std::span<const Influences> fine_to_mid, std::span<const Influences> mid_to_coarse,
+                                        std::uint32_t max_influences) {
+  const std::uint32_t K = std::clamp<std::uint32_t>(max_influences, 1, kMaxInfluences);
+  std::vector<Influences> out(fine_to_mid.size());
+  std::vector<std::pair<std::uint32_t, double>> terms;  // (coarse index, weight)
+  for (std::size_t v = 0; v < fine_to_mid.size(); ++v) {
+    terms.clear();
+    for (std::uint32_t k = 0; k < kMaxInfluences; ++k) {
+      const float w = fine_to_mid[v].weight[k];
+      if (w == 0.0f) continue;
+      const Influences& mid = mid_to_coarse[fine_to_mid[v].index[k]];
+      for (std::uint32_t m = 0; m < kMaxInfluences; ++m)
+        if (mid.weight[m] != 0.0f) terms.emplace_back(mid.index[m], static_cast<double>(w) * mid.weight[m]);
+    }
+    // Sum per coarse vertex, then the K largest (ties by index: deterministic).
+    std::sort(terms.begin(), terms.end());
+    std::size_t unique = 0;
+    for (std::size_t i = 0; i < terms.size(); ++i) {
+      if (unique > 0 && terms[unique - 1].first == terms[i].first) terms[unique - 1].second += terms[i].second;
+      else terms[unique++] = terms[i];
+    }
+    terms.resize(unique);
+    std::sort(terms.begin(), terms.end(), [](const auto& a, const auto& b) {
+      return a.second != b.second ? a.second > b.second : a.first < b.first;
+    });
+    double sum = 0;
+    const std::size_t keep = std::min<std::size_t>(K, terms.size());
+    for (std::size_t i = 0; i < keep; ++i) sum += terms[i].second;
+    Influences& inf = out[v];
+    std::fill(std::begin(inf.index), std::end(inf.index), 0u);
+    std::fill(std::begin(inf.weight), std::end(inf.weight), 0.0f);
+    for (std::size_t i = 0; i < keep; ++i) {
+      inf.index[i] = terms[i].first;
+      inf.weight[i] = static_cast<float>(terms[i].second / sum);
+    }
+  }
+  return out;
+}
+
 }  // namespace shellik::baker

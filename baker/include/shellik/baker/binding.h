@@ -35,4 +35,12 @@ Status compute_binding(std::span<const Vec3> fine_rest, std::span<const Triangle
                        std::span<const std::int32_t> coarse_fine_vertex, const BindingOptions& options,
                        std::vector<Influences>* out);
 
+// The binding of a coarser level through a finer one: fine → mid influences
+// (per fine vertex, mid-level indices) composed with mid → coarse influences
+// (per mid vertex), the K largest products kept and renormalised. A
+// composition of two smooth prolongations is smooth, and it costs nothing
+// next to a second factorisation of the fine system (11 s of the Igea's bake).
+std::vector<Influences> compose_binding(std::span<const Influences> fine_to_mid, std::span<const Influences> mid_to_coarse,
+                                        std::uint32_t max_influences);
+
 }  // namespace shellik::baker
