@@ -361,3 +361,84 @@ TEST(Bake, FrameJobRejectsBadTargetsAndSurvivesUnreachableOnes) {
 
 }  // namespace
 }  // namespace shellik
+
+namespace shellik {
+namespace {
+
+// Review findings, each pinned by a test.
+TEST(Bake, ReviewFindingsStayFixed) {
+  const PoseSet bar = content::make_bar_pose_set();
+  const auto top_ring = content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), 3.99);
+  std::vector<std::byte> bytes;
+
+  // A vertex in a frozen and a target handle is refused at bake time.
+  baker::BakeDescription overlap;
+  overlap.levels = {150};
+  overlap.handles = {{"top", top_ring, "", 1, "", false}, {"top_frozen", top_ring, "", 1, "", true}};
+  const Status o = baker::bake(bar, {}, overlap, &bytes);
+  EXPECT_EQ(o.code(), ErrorCode::kInvalidArgument);
+  EXPECT_NE(std::strstr(o.message(), "frozen"), nullptr) << o.message();
+
+  baker::BakeDescription d;
+  d.levels = {150};
+  d.handles = {{"top", top_ring, "", 1, "", false}};
+  ASSERT_TRUE(baker::bake(bar, {}, d, &bytes).ok());
+
+  // A rejected frame job changes nothing (the α count is checked up front).
+  {
+    Asset asset;
+    ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+    InstanceConfig config;
+    config.solve_alpha = false;
+    std::unique_ptr<Instance> instance;
+    ASSERT_TRUE(Instance::create(asset, config, &instance).ok());
+    std::vector<double> alpha(asset.example_count() + 1, 0.0);
+    HandleTarget target{0, HandleTarget::Kind::kPoint, Vec3(1.5, 0, 3.5)};
+    FrameJob job;
+    job.instance = instance.get();
+    job.targets = std::span(&target, 1);
+    job.alpha = alpha;
+    EXPECT_FALSE(job.validate().ok());
+    EXPECT_EQ(job.run().code(), ErrorCode::kInvalidArgument);
+    alpha.pop_back();
+    job.alpha = alpha;
+    job.targets = {};
+    ASSERT_TRUE(job.run().ok());
+    EXPECT_LT(job.result.max_handle_error, 1e-6);
+    const Vec3 top = instance->coarse_positions()[asset.level(0).handle_vertices[0]];
+    EXPECT_NEAR(top.z(), 4.0, 1e-6);  // still at rest, not at the rejected 3.5
+  }
+
+  // Finite but absurd values that would overflow the float upsampler.
+  auto patched = [&](std::uint32_t type, std::size_t float_index, float value) {
+    std::vector<std::byte> copy = bytes;
+    asset::Container c;
+    EXPECT_TRUE(asset::Container::open(copy, &c).ok());
+    const asset::SectionInfo s = c.find(type);
+    const std::size_t offset = static_cast<std::size_t>(s.bytes.data() - copy.data()) + 4 * float_index;
+    std::memcpy(copy.data() + offset, &value, 4);
+    const std::uint32_t crc = asset::crc32(std::span(copy).subspan(20));
+    std::memcpy(copy.data() + 16, &crc, 4);
+    return copy;
+  };
+  Asset asset;
+  EXPECT_EQ(Asset::open(patched(asset::kShellRestSection, 0, 3e38f), &asset).code(), ErrorCode::kCorruptAsset);
+  EXPECT_EQ(Asset::open(patched(asset::level_section(0, asset::kLevelDetail), 0, 3e38f), &asset).code(),
+            ErrorCode::kCorruptAsset);
+  EXPECT_EQ(Asset::open(patched(asset::kRenderRestSection, 5, 50.0f), &asset).code(), ErrorCode::kCorruptAsset);
+  // A blob that does not start on a 16-byte boundary says so.
+  std::vector<std::byte> shifted(bytes.size() + 4);
+  std::memcpy(shifted.data() + 4, bytes.data(), bytes.size());
+  const Status m = Asset::open(std::span(shifted).subspan(4), &asset);
+  EXPECT_FALSE(m.ok());
+  EXPECT_NE(std::strstr(m.message(), "aligned"), nullptr) << m.message();
+}
+
+TEST(Bake, ReportSurvivesNamesThatAreNotUtf8) {
+  baker::BakeReport report;
+  report.example_names = {"pose_\xe9"};
+  EXPECT_NE(baker::report_to_json(report).find("pose_"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace shellik

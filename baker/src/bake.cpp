@@ -7,6 +7,7 @@
 #include <set>
 
 #include "bake_output.h"
+#include "shellik/asset_schema.h"
 #include "shellik/baker/binding.h"
 #include "shellik/baker/decimate.h"
 #include "shellik/baker/weld.h"
@@ -153,6 +154,9 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
   }
   if (!excluded.empty())
     return Status::error(ErrorCode::kInvalidArgument, "bake: no example named '%s' to exclude", excluded.begin()->c_str());
+  if (render.examples.size() > asset::kMaxExamples)
+    return Status::error(ErrorCode::kInvalidArgument, "bake: %zu examples; an asset holds at most %u",
+                         render.examples.size(), asset::kMaxExamples);
   if (render.rest.empty() || render.triangles.empty())
     return Status::error(ErrorCode::kEmptyMesh, "bake: the mesh has no vertices or no triangles");
   if (!std::isfinite(description.bend_drop_margin) || description.bend_drop_margin < 0 ||
@@ -208,6 +212,20 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     std::set<std::uint32_t> shell_vertices;
     for (std::int32_t v : render_vertices) shell_vertices.insert(welded.render_to_shell[static_cast<std::size_t>(v)]);
     output.handles.push_back({spec.name, {shell_vertices.begin(), shell_vertices.end()}, spec.frozen});
+  }
+  {
+    // A vertex cannot be both held at rest and driven.
+    std::set<std::uint32_t> frozen_vertices;
+    for (const auto& h : output.handles)
+      if (h.frozen) frozen_vertices.insert(h.shell_vertices.begin(), h.shell_vertices.end());
+    for (const auto& h : output.handles)
+      if (!h.frozen)
+        for (std::uint32_t v : h.shell_vertices)
+          if (frozen_vertices.count(v))
+            return Status::error(ErrorCode::kInvalidArgument,
+                                 "bake: handle '%s' shares vertex %u with a frozen handle (a vertex cannot be both "
+                                 "held at rest and driven)",
+                                 h.name.c_str(), welded.shell_to_render[v]);
   }
   std::vector<std::int32_t> locked;
   for (const auto& h : output.handles)

@@ -152,7 +152,9 @@ std::string report_to_json(const BakeReport& r) {
   for (const auto& [kind, bytes] : r.section_bytes) sections[kind] = bytes;
   j["asset_bytes"] = r.asset_bytes;
   j["asset_bytes_by_section"] = sections;
-  return j.dump(2) + "\n";
+  // Names come from files (OBJ stems, glTF strings): never let a byte that is
+  // not UTF-8 abort the report.
+  return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace shellik::baker

@@ -72,6 +72,9 @@ Status Asset::open(std::span<const std::byte> blob, Asset* out) {
     return Status::error(ErrorCode::kCorruptAsset, "asset: %u levels (1..%u allowed)", I.level_count, kMaxLevels);
   if (!std::isfinite(I.bbox_diagonal) || !(I.bbox_diagonal > 0.0) || !std::isfinite(I.bend_drop_margin))
     return Status::error(ErrorCode::kCorruptAsset, "asset: bounding-box diagonal or margin not finite and positive");
+  if (I.example_count > kMaxExamples)
+    return Status::error(ErrorCode::kCorruptAsset, "asset: %u examples (at most %u: the solver's α border is dense)",
+                         I.example_count, kMaxExamples);
   const std::size_t ns = I.shell_vertex_count, nr = I.render_vertex_count, k = I.example_count;
 
   if (Status s = section(c, kStringsSection, "string table", &a.strings_); !s.ok()) return s;
@@ -105,6 +108,18 @@ Status Asset::open(std::span<const std::byte> blob, Asset* out) {
   for (std::size_t v = 0; v < nr; ++v)
     if (!finite4(a.render_rest_[v]))
       return Status::error(ErrorCode::kCorruptAsset, "asset: render rest position %zu is not finite", v);
+  // The stored diagonal scales every tolerance below: recompute it. Then
+  // every position and offset must lie within a sane distance of the mesh
+  // (finite is not enough: 3e38 overflows the float upsampler into NaN).
+  Eigen::AlignedBox3d box;
+  for (const Float4& p : a.render_rest_) box.extend(Vec3(p.x, p.y, p.z));
+  const double diagonal = box.diagonal().norm();
+  if (!(std::fabs(diagonal - I.bbox_diagonal) <= 1e-5 * diagonal))
+    return Status::error(ErrorCode::kCorruptAsset, "asset: stored bounding-box diagonal %g, the render mesh's is %g",
+                         I.bbox_diagonal, diagonal);
+  const Vec3 centre = box.center();
+  const double reach = kMaxReach * diagonal;
+  auto far = [&](double x, double y, double z) { return !((Vec3(x, y, z) - centre).norm() <= reach); };
 
   std::span<const Float4> shell_rest;
   std::span<const std::uint32_t> shell_triangles, vt_offsets, vt_list;
@@ -116,6 +131,9 @@ Status Asset::open(std::span<const std::byte> blob, Asset* out) {
   if (Status s = sized_section(c, kVertexTriangleOffsetsSection, "vertex-triangle offsets", ns + 1, &vt_offsets); !s.ok())
     return s;
   if (Status s = section(c, kVertexTrianglesSection, "vertex-triangle list", &vt_list); !s.ok()) return s;
+  for (std::size_t v = 0; v < ns; ++v)
+    if (far(shell_rest[v].x, shell_rest[v].y, shell_rest[v].z))
+      return Status::error(ErrorCode::kCorruptAsset, "asset: shell rest position %zu lies far outside the mesh", v);
 
   for (std::uint32_t l = 0; l < I.level_count; ++l) {
     auto level = std::make_unique<AssetLevel>();
@@ -174,14 +192,23 @@ Status Asset::open(std::span<const std::byte> blob, Asset* out) {
                              l, j, sv, ns);
       seen[sv] = 1;
       const Float4& C = v.coarse_rest[j];
+      const Float4& S = shell_rest[sv];
       const Vec3& R = t.rest[j];
-      if (!finite4(C) || std::fabs(C.x - R.x()) + std::fabs(C.y - R.y()) + std::fabs(C.z - R.z()) > 1e-5 * I.bbox_diagonal)
-        return Status::error(ErrorCode::kCorruptAsset, "asset: level %u coarse rest %zu disagrees with its tables", l, j);
+      if (!finite4(C) || std::fabs(C.x - R.x()) + std::fabs(C.y - R.y()) + std::fabs(C.z - R.z()) > 1e-5 * diagonal ||
+          std::fabs(C.x - S.x) + std::fabs(C.y - S.y) + std::fabs(C.z - S.z) > 1e-5 * diagonal)
+        return Status::error(ErrorCode::kCorruptAsset,
+                             "asset: level %u coarse rest %zu disagrees with its tables or its shell vertex", l, j);
     }
     for (std::size_t i = 0; i < v.handle_vertices.size(); ++i)
       if (v.handle_vertices[i] >= nc || v.shell_vertex[v.handle_vertices[i]] != a.handle_vertices_[i])
         return Status::error(ErrorCode::kCorruptAsset,
                              "asset: level %u handle vertex entry %zu is not the coarse copy of its shell vertex", l, i);
+    for (const Vec3& p : t.example_positions)
+      if (far(p.x(), p.y(), p.z()))
+        return Status::error(ErrorCode::kCorruptAsset, "asset: level %u: an example position lies far outside the mesh", l);
+    for (std::size_t i = 0; i < v.detail.size(); ++i)
+      if (far(centre.x() + v.detail[i].x, centre.y() + v.detail[i].y, centre.z() + v.detail[i].z))
+        return Status::error(ErrorCode::kCorruptAsset, "asset: level %u: detail entry %zu is implausibly large", l, i);
     const std::size_t edge_count = ne;
     for (std::size_t i = 0; i < v.dropped.size(); ++i)
       if (v.dropped[i] < 0 || static_cast<std::size_t>(v.dropped[i]) >= edge_count)

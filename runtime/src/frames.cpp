@@ -42,8 +42,8 @@ Status FrameFitJob::validate() const {
   if (max_iterations < 1)
     return Status::error(ErrorCode::kInvalidArgument, "frame fit: max_iterations %d < 1", max_iterations);
   for (std::size_t v = 0; v < n; ++v)
-    if (!deformed[v].allFinite())
-      return Status::error(ErrorCode::kNonFiniteInput, "frame fit: deformed vertex %zu is not finite", v);
+    if (!deformed[v].allFinite() || !(deformed[v].cwiseAbs().maxCoeff() < 1e30))  // the frames are float
+      return Status::error(ErrorCode::kNonFiniteInput, "frame fit: deformed vertex %zu is not finite (or beyond float range)", v);
   return Status::ok_status();
 }
 

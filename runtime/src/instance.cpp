@@ -45,8 +45,9 @@ Status Instance::create(const Asset& asset, const InstanceConfig& config, std::u
   const auto rest = model.rest_positions();
 
   // Every handle vertex (target or frozen) is a hard handle of the solver; a
-  // frozen one simply keeps its rest target. A vertex in two handles is one
-  // hard handle, the later handle's target wins.
+  // frozen one simply keeps its rest target. A vertex in two target handles
+  // is one hard handle: the target set most recently wins. A vertex in a
+  // frozen and a target handle is refused (it could not stay frozen).
   std::vector<std::int32_t> hard_of(static_cast<std::size_t>(model.vertex_count()), -1);
   m.entry_hard.resize(m.level->handle_vertices.size());
   m.handle_centroid.assign(asset.handle_count(), Vec3::Zero());
@@ -55,6 +56,17 @@ Status Instance::create(const Asset& asset, const InstanceConfig& config, std::u
     const std::size_t count = asset.handle_shell_vertices(h).size();
     for (std::size_t e = first; e < first + count; ++e) {
       const std::uint32_t c = m.level->handle_vertices[e];
+      if (hard_of[c] >= 0) {
+        const bool frozen = asset.handle_kind(h) == asset::HandleKind::kFrozen;
+        for (std::uint32_t g = 0; g < h; ++g) {
+          const bool other_frozen = asset.handle_kind(g) == asset::HandleKind::kFrozen;
+          if (frozen == other_frozen) continue;
+          for (std::uint32_t sv : asset.handle_shell_vertices(g))
+            if (sv == asset.handle_shell_vertices(h)[e - first])
+              return Status::error(ErrorCode::kInvalidArgument,
+                                   "instance: shell vertex %u is in the frozen and in a target handle", sv);
+        }
+      }
       if (hard_of[c] < 0) {
         hard_of[c] = static_cast<std::int32_t>(m.hard.size());
         m.hard.push_back(static_cast<std::int32_t>(c));
@@ -132,6 +144,11 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
       result.status = Status::error(ErrorCode::kNonFiniteInput, "instance: non-finite example weight");
       return result;
     }
+  // Everything is checked before the cold start touches the pose.
+  if (Status s = Solver::validate_settings(settings); !s.ok()) {
+    result.status = s;
+    return result;
+  }
   const bool was_cold = m.cold;
   if (m.cold && !m.hard.empty()) {
     // Cold start. The handles live in the game's frame, the examples in the
@@ -240,6 +257,12 @@ Status FrameJob::validate() const {
     return Status::error(ErrorCode::kInvalidArgument, "frame job: %zu normals for %zu render vertices", normals.size(), n);
   if (positions.empty() && !normals.empty())
     return Status::error(ErrorCode::kInvalidArgument, "frame job: normals without positions");
+  const std::size_t k = instance->asset().example_count();
+  if (instance->solver_config().solve_alpha ? !alpha.empty() : alpha.size() != k)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "frame job: %zu example weights; this instance takes %zu (%s)", alpha.size(),
+                         instance->solver_config().solve_alpha ? std::size_t{0} : k,
+                         instance->solver_config().solve_alpha ? "it solves α itself" : "one per example");
   return Status::ok_status();
 }
 

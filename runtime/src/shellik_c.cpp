@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <new>
 
 #include "shellik/asset.h"
@@ -29,6 +30,19 @@ uint32_t fail(shellik::ErrorCode code, const char* message, shk_error* error) {
   return report(shellik::Status::error(code, "%s", message), error);
 }
 
+// No C++ exception may cross the C boundary: allocation failures become an
+// error code (the library itself throws nothing else).
+template <class F>
+uint32_t guarded(const char* what, shk_error* error, F&& f) {
+  try {
+    return f();
+  } catch (const std::bad_alloc&) {
+    return fail(shellik::ErrorCode::kOutOfMemory, what, error);
+  } catch (...) {
+    return fail(shellik::ErrorCode::kNumericalFailure, what, error);
+  }
+}
+
 // Float3 and float[3] have the same layout; the spans reinterpret caller arrays.
 static_assert(sizeof(shellik::Float3) == 3 * sizeof(float));
 
@@ -40,16 +54,12 @@ uint32_t shk_asset_open(const void* bytes, size_t size, shk_asset** out, shk_err
   if (out == nullptr || (bytes == nullptr && size > 0))
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_asset_open: null argument", error);
   *out = nullptr;
-  auto* a = new (std::nothrow) shk_asset;
-  if (a == nullptr) return fail(shellik::ErrorCode::kInvalidArgument, "shk_asset_open: out of memory", error);
-  const shellik::Status s =
-      shellik::Asset::open(std::span(static_cast<const std::byte*>(bytes), size), &a->asset);
-  if (!s.ok()) {
-    delete a;
+  return guarded("shk_asset_open: out of memory", error, [&] {
+    auto a = std::make_unique<shk_asset>();
+    const shellik::Status s = shellik::Asset::open(std::span(static_cast<const std::byte*>(bytes), size), &a->asset);
+    if (s.ok()) *out = a.release();
     return report(s, error);
-  }
-  *out = a;
-  return report(s, error);
+  });
 }
 
 void shk_asset_destroy(shk_asset* asset) { delete asset; }
@@ -68,18 +78,15 @@ uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t sol
   if (asset == nullptr || out == nullptr)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_create: null argument", error);
   *out = nullptr;
-  auto* i = new (std::nothrow) shk_instance;
-  if (i == nullptr) return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_create: out of memory", error);
-  shellik::InstanceConfig config;
-  config.level = level;
-  config.solve_alpha = solve_alpha != 0;
-  const shellik::Status s = shellik::Instance::create(asset->asset, config, &i->instance);
-  if (!s.ok()) {
-    delete i;
+  return guarded("shk_instance_create: out of memory", error, [&] {
+    auto i = std::make_unique<shk_instance>();
+    shellik::InstanceConfig config;
+    config.level = level;
+    config.solve_alpha = solve_alpha != 0;
+    const shellik::Status s = shellik::Instance::create(asset->asset, config, &i->instance);
+    if (s.ok()) *out = i.release();
     return report(s, error);
-  }
-  *out = i;
-  return report(s, error);
+  });
 }
 
 void shk_instance_destroy(shk_instance* instance) { delete instance; }
@@ -111,8 +118,13 @@ uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iterations, cons
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_solve: null argument", error);
   shellik::SolveSettings settings;
   settings.max_iterations = max_iterations;
-  const shellik::SolveResult r =
-      instance->instance->solve(settings, std::span(alpha, alpha == nullptr ? 0 : alpha_count));
+  shellik::SolveResult r;
+  if (uint32_t code = guarded("shk_instance_solve: out of memory", error, [&] {
+        r = instance->instance->solve(settings, std::span(alpha, alpha == nullptr ? 0 : alpha_count));
+        return 0u;
+      });
+      code != 0)
+    return code;
   if (result != nullptr) {
     result->converged = r.converged ? 1 : 0;
     result->iterations = r.iterations;

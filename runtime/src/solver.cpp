@@ -219,6 +219,8 @@ Status Solver::reset_to_fitted_blend(std::span<const Vec3> handle_targets, doubl
   return Status::ok_status();
 }
 
+Status Solver::validate_settings(const SolveSettings& settings) { return check_settings(settings); }
+
 std::span<const Vec3> Solver::positions() const { return impl_->x; }
 std::span<const double> Solver::alpha() const { return impl_->alpha; }
 const ShellModel& Solver::model() const { return *impl_->model; }

@@ -22,6 +22,7 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::kCorruptAsset: return "corrupt asset";
     case ErrorCode::kUnsupportedVersion: return "unsupported asset version";
     case ErrorCode::kGpuFailure: return "GPU failure";
+    case ErrorCode::kOutOfMemory: return "out of memory";
   }
   return "unknown error";
 }

@@ -5,7 +5,8 @@
 // malicious file yields an error, never a crash or an out-of-bounds read.
 //
 // The big arrays (binding, detail, render mesh) are used in place: the blob
-// must outlive the Asset and stay unchanged. The per-level shell tables are
+// must outlive the Asset (and its Instances) and stay unchanged, and it must
+// start on a 16-byte boundary (operator new and malloc give that). The per-level shell tables are
 // small (a few hundred coarse vertices) and are copied into a ShellModel at
 // open, because the solver's model owns its tables (docs/DECISIONS.md).
 #pragma once

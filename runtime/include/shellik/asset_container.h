@@ -56,10 +56,14 @@ class Container {
     const SectionInfo s = find(type);
     if (s.bytes.data() == nullptr && s.element_size == 0)
       return Status::error(ErrorCode::kCorruptAsset, "asset has no section of type %u", type);
-    if (s.element_size != sizeof(T) || reinterpret_cast<std::uintptr_t>(s.bytes.data()) % alignof(T) != 0)
+    if (s.element_size != sizeof(T))
       return Status::error(ErrorCode::kCorruptAsset,
                            "section of type %u holds %u-byte elements, expected %zu", type,
                            s.element_size, sizeof(T));
+    if (reinterpret_cast<std::uintptr_t>(s.bytes.data()) % alignof(T) != 0)
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "section of type %u is not %zu-byte aligned in memory: the blob must start "
+                           "on a 16-byte boundary", type, alignof(T));
     *out = {reinterpret_cast<const T*>(s.bytes.data()), s.element_count()};
     return Status::ok_status();
   }

@@ -56,6 +56,12 @@ enum LevelSection : std::uint32_t {
 };
 
 inline constexpr std::uint32_t kMaxLevels = 15;
+// The solver's α border is dense (O(k³) per cold start, O(k²) per iteration):
+// more examples than this are refused rather than stalling a game.
+inline constexpr std::uint32_t kMaxExamples = 256;
+// Every stored position (and detail offset) lies within this many bounding-box
+// diagonals of the render mesh's centre.
+inline constexpr double kMaxReach = 1000.0;
 inline constexpr std::uint32_t level_section(std::uint32_t level, std::uint32_t kind) {
   return 0x1000u * (level + 1u) + kind;
 }

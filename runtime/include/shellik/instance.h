@@ -63,7 +63,8 @@ class Instance {
   void reset();  // the next solve is a cold start (a teleport, a cut)
 
   // The CPU reference upsampler: render-mesh positions and (optionally)
-  // normals, render_vertex_count() each, into caller-owned spans.
+  // normals, render_vertex_count() each, into caller-owned spans. It uses the
+  // instance's scratch: one call at a time per instance (like solve()).
   Status upsample(std::span<Float3> positions, std::span<Float3> normals) const;
 
   const Asset& asset() const;

@@ -10,8 +10,11 @@
  *   shk_instance_upsample(lion, positions, normals, shk_asset_render_vertex_count(asset), &error);
  *
  * The bytes given to shk_asset_open must outlive the asset and stay
- * unchanged (it is read in place). An asset may be shared by instances on
- * several threads; one instance is used by one thread at a time.
+ * unchanged (it is read in place), and start on a 16-byte boundary (malloc's
+ * memory does). Destroy every instance before its asset. An asset may be
+ * shared by instances on several threads; one instance is used by one thread
+ * at a time. No C++ exception crosses this interface: an allocation failure
+ * returns the out-of-memory code (15).
  * Error codes are shellik::ErrorCode's values (shellik/status.h). */
 #ifndef SHELLIK_C_H
 #define SHELLIK_C_H

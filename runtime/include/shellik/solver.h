@@ -114,6 +114,8 @@ class Solver {
   Solver& operator=(const Solver&) = delete;
 
   SolveResult solve(const SolveInput& input, const SolveSettings& settings = {});
+  // The checks solve() makes of its settings (ranges, finite values).
+  static Status validate_settings(const SolveSettings& settings);
 
   // Back to rest with α = 0 (teleports, cuts), or to a given pose and α.
   void reset();

@@ -25,6 +25,7 @@ enum class ErrorCode : std::uint32_t {
   kCorruptAsset = 12,           // an asset blob fails validation (size, offsets, checksum, ...)
   kUnsupportedVersion = 13,     // an asset of a format version this runtime does not read
   kGpuFailure = 14,             // a Vulkan call failed, or the device lacks what the GPU pass needs
+  kOutOfMemory = 15,            // an allocation failed (C interface; C++ callers see std::bad_alloc)
 };
 
 const char* to_string(ErrorCode code);
