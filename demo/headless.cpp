@@ -94,13 +94,7 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
     Scene scene(player);
     const OrbitCamera camera = OrbitCamera::framing(player);
 
-    VkCommandBufferAllocateInfo ai{};
-    ai.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-    ai.commandPool = vk.command_pool();
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    VkCommandBuffer cmd = VK_NULL_HANDLE;
-    vk_check(vkAllocateCommandBuffers(vk.device(), &ai, &cmd), "vkAllocateCommandBuffers");
+    VkCommandBuffer cmd = vk.allocate_command_buffer();
     VkFenceCreateInfo fi{};
     fi.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
     VkFence fence = VK_NULL_HANDLE;

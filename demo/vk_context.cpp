@@ -97,6 +97,17 @@ void VulkanContext::create_device(VkSurfaceKHR surface) {
                                             VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, &device_, &queue_, &pool_));
 }
 
+VkCommandBuffer VulkanContext::allocate_command_buffer() const {
+  VkCommandBufferAllocateInfo ai{};
+  ai.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+  ai.commandPool = pool_;
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  vk_check(vkAllocateCommandBuffers(device_, &ai, &cmd), "vkAllocateCommandBuffers");
+  return cmd;
+}
+
 std::uint32_t VulkanContext::memory_type(std::uint32_t bits, VkMemoryPropertyFlags flags) const {
   const std::uint32_t type = vk_support::find_memory_type(memory_, bits, flags);
   if (type == VK_MAX_MEMORY_TYPES) throw VulkanError("no suitable Vulkan memory type");

@@ -60,6 +60,8 @@ class VulkanContext {
   // Warnings and errors the validation layer reported (printed on stderr as they come).
   int validation_messages() const { return validation_messages_; }
 
+  // A primary command buffer from the context's pool (free it with vkFreeCommandBuffers).
+  VkCommandBuffer allocate_command_buffer() const;
   std::uint32_t memory_type(std::uint32_t bits, VkMemoryPropertyFlags flags) const;
   Buffer create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, bool host_visible) const;
   void destroy(Buffer& buffer) const;

@@ -245,13 +245,7 @@ int run(Player& player, const WindowOptions& options) {
   Swapchain swapchain(vk);
   swapchain.create(surface, format, renderer, {options.width, options.height});
 
-  VkCommandBufferAllocateInfo ai{};
-  ai.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-  ai.commandPool = vk.command_pool();
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
-  vk_check(vkAllocateCommandBuffers(vk.device(), &ai, &cmd), "vkAllocateCommandBuffers");
+  VkCommandBuffer cmd = vk.allocate_command_buffer();
   VkSemaphoreCreateInfo si{};
   si.sType = VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO;
   VkFenceCreateInfo fi{};

@@ -15,24 +15,13 @@
 #include "shellik/instance.h"
 #include "shellik/rigid_fit.h"
 #include "allocation_counter.h"
+#include "baked_bar.h"
 #include "test_meshes.h"
 
 namespace shellik {
 namespace {
 
-// The bar with its bottom ring frozen and its top ring as one handle.
-baker::BakeDescription bar_description(const PoseSet& bar) {
-  baker::BakeDescription d;
-  d.levels = {150};
-  baker::HandleSpec bottom, top;
-  bottom.name = "bottom";
-  bottom.frozen = true;
-  bottom.vertices = content::vertices_with_axis_coord_below(bar.rest, Vec3::UnitZ(), 0.01);
-  top.name = "top";
-  top.vertices = content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), 3.99);
-  d.handles = {bottom, top};
-  return d;
-}
+using testing::bar_description;
 
 std::vector<std::byte> bake_or_die(const PoseSet& poses, const baker::BakeDescription& d) {
   std::vector<std::byte> bytes;
@@ -272,20 +261,11 @@ TEST(Bake, CorruptAssetsAreRejectedOrValid) {
   EXPECT_GT(rejected, 700);
 }
 
-}  // namespace
-}  // namespace shellik
-
-namespace shellik {
-namespace {
 
 // After the cold start a frame allocates nothing: solve, frames and upsampling.
 TEST(Bake, WarmFramesAllocateNothing) {
   const PoseSet bar = content::make_bar_pose_set();
-  baker::BakeDescription d;
-  d.levels = {150};
-  d.handles = {{"top", content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), 3.99), "", 1, "", false}};
-  std::vector<std::byte> bytes;
-  ASSERT_TRUE(baker::bake(bar, {}, d, &bytes).ok());
+  const auto bytes = bake_or_die(bar, bar_description(bar, /*frozen_bottom=*/false));
   Asset asset;
   ASSERT_TRUE(Asset::open(bytes, &asset).ok());
   std::unique_ptr<Instance> instance;
@@ -308,22 +288,12 @@ TEST(Bake, WarmFramesAllocateNothing) {
   EXPECT_EQ(allocations, 0);
 }
 
-}  // namespace
-}  // namespace shellik
-
-namespace shellik {
-namespace {
 
 // Bad per-frame input through the frame job: a clear error, the state kept;
 // an unreachable target: a finite pose, the handle as close as the shell allows.
 TEST(Bake, FrameJobRejectsBadTargetsAndSurvivesUnreachableOnes) {
   const PoseSet bar = content::make_bar_pose_set();
-  baker::BakeDescription d;
-  d.levels = {150};
-  d.handles = {{"top", content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), 3.99), "", 1, "", false},
-               {"bottom", content::vertices_with_axis_coord_below(bar.rest, Vec3::UnitZ(), 0.01), "", 1, "", true}};
-  std::vector<std::byte> bytes;
-  ASSERT_TRUE(baker::bake(bar, {}, d, &bytes).ok());
+  const auto bytes = bake_or_die(bar, bar_description(bar));
   Asset asset;
   ASSERT_TRUE(Asset::open(bytes, &asset).ok());
   std::unique_ptr<Instance> instance;
@@ -359,11 +329,6 @@ TEST(Bake, FrameJobRejectsBadTargetsAndSurvivesUnreachableOnes) {
   for (const double a : instance->alpha()) EXPECT_TRUE(std::isfinite(a));
 }
 
-}  // namespace
-}  // namespace shellik
-
-namespace shellik {
-namespace {
 
 // Review findings, each pinned by a test.
 TEST(Bake, ReviewFindingsStayFixed) {
@@ -379,10 +344,7 @@ TEST(Bake, ReviewFindingsStayFixed) {
   EXPECT_EQ(o.code(), ErrorCode::kInvalidArgument);
   EXPECT_NE(std::strstr(o.message(), "frozen"), nullptr) << o.message();
 
-  baker::BakeDescription d;
-  d.levels = {150};
-  d.handles = {{"top", top_ring, "", 1, "", false}};
-  ASSERT_TRUE(baker::bake(bar, {}, d, &bytes).ok());
+  bytes = bake_or_die(bar, bar_description(bar, /*frozen_bottom=*/false));
 
   // A rejected frame job changes nothing (the α count is checked up front).
   {

@@ -95,7 +95,6 @@ Status BakeOutput::write(std::vector<std::byte>* bytes,
   info.example_count = static_cast<std::uint32_t>(render->examples.size());
   info.level_count = static_cast<std::uint32_t>(levels.size());
   info.handle_count = static_cast<std::uint32_t>(handles.size());
-  info.bbox_diagonal = levels.empty() ? 0.0 : 0.0;
   {
     Eigen::AlignedBox3d box;
     for (const Vec3& p : render->rest) box.extend(p);

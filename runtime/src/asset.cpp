@@ -207,7 +207,7 @@ Status Asset::open(std::span<const std::byte> blob, Asset* out) {
       if (far(p.x(), p.y(), p.z()))
         return Status::error(ErrorCode::kCorruptAsset, "asset: level %u: an example position lies far outside the mesh", l);
     for (std::size_t i = 0; i < v.detail.size(); ++i)
-      if (far(centre.x() + v.detail[i].x, centre.y() + v.detail[i].y, centre.z() + v.detail[i].z))
+      if (!(Vec3(v.detail[i].x, v.detail[i].y, v.detail[i].z).norm() <= reach))
         return Status::error(ErrorCode::kCorruptAsset, "asset: level %u: detail entry %zu is implausibly large", l, i);
     const std::size_t edge_count = ne;
     for (std::size_t i = 0; i < v.dropped.size(); ++i)

@@ -49,6 +49,7 @@ Status Instance::create(const Asset& asset, const InstanceConfig& config, std::u
   // is one hard handle: the target set most recently wins. A vertex in a
   // frozen and a target handle is refused (it could not stay frozen).
   std::vector<std::int32_t> hard_of(static_cast<std::size_t>(model.vertex_count()), -1);
+  std::vector<std::uint8_t> frozen_of(hard_of.size(), 0);  // per hard vertex: in a frozen handle
   m.entry_hard.resize(m.level->handle_vertices.size());
   m.handle_centroid.assign(asset.handle_count(), Vec3::Zero());
   for (std::uint32_t h = 0; h < asset.handle_count(); ++h) {
@@ -56,20 +57,15 @@ Status Instance::create(const Asset& asset, const InstanceConfig& config, std::u
     const std::size_t count = asset.handle_shell_vertices(h).size();
     for (std::size_t e = first; e < first + count; ++e) {
       const std::uint32_t c = m.level->handle_vertices[e];
-      if (hard_of[c] >= 0) {
-        const bool frozen = asset.handle_kind(h) == asset::HandleKind::kFrozen;
-        for (std::uint32_t g = 0; g < h; ++g) {
-          const bool other_frozen = asset.handle_kind(g) == asset::HandleKind::kFrozen;
-          if (frozen == other_frozen) continue;
-          for (std::uint32_t sv : asset.handle_shell_vertices(g))
-            if (sv == asset.handle_shell_vertices(h)[e - first])
-              return Status::error(ErrorCode::kInvalidArgument,
-                                   "instance: shell vertex %u is in the frozen and in a target handle", sv);
-        }
-      }
+      const std::uint8_t frozen = asset.handle_kind(h) == asset::HandleKind::kFrozen ? 1 : 0;
       if (hard_of[c] < 0) {
         hard_of[c] = static_cast<std::int32_t>(m.hard.size());
         m.hard.push_back(static_cast<std::int32_t>(c));
+        frozen_of[c] = frozen;
+      } else if (frozen_of[c] != frozen) {
+        return Status::error(ErrorCode::kInvalidArgument,
+                             "instance: shell vertex %u is in a frozen and in a target handle",
+                             asset.handle_shell_vertices(h)[e - first]);
       }
       m.entry_hard[e] = static_cast<std::uint32_t>(hard_of[c]);
       m.handle_centroid[h] += rest[c];

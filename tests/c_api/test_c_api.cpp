@@ -1,8 +1,7 @@
 // The C interface, driven from C (c_api_scenario.c) on a baked bar.
 #include <gtest/gtest.h>
 
-#include "shellik/baker/bake.h"
-#include "shellik/content/selection.h"
+#include "baked_bar.h"
 #include "shellik/content/shapes.h"
 
 extern "C" int shk_test_c_api_scenario(const void* bytes, size_t size);
@@ -12,11 +11,8 @@ namespace {
 
 TEST(CApi, DrivesABakedBarFromC) {
   const PoseSet bar = content::make_bar_pose_set();
-  baker::BakeDescription d;
-  d.levels = {150};
-  d.handles = {{"top", content::vertices_with_axis_coord_above(bar.rest, Vec3::UnitZ(), 3.99), "", 1, "", false}};
   std::vector<std::byte> bytes;
-  ASSERT_TRUE(baker::bake(bar, {}, d, &bytes).ok());
+  ASSERT_TRUE(baker::bake(bar, {}, testing::bar_description(bar, /*frozen_bottom=*/false), &bytes).ok());
   EXPECT_EQ(shk_test_c_api_scenario(bytes.data(), bytes.size()), 0);
 }
 
