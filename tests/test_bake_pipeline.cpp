@@ -2,12 +2,16 @@
 // project's own content, untrusted asset bytes, and bad descriptions.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <unistd.h>
 #include <random>
 
 #include "shellik/asset.h"
 #include "shellik/asset_schema.h"
 #include "shellik/baker/bake.h"
+#include "shellik/baker/import_extras.h"
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
 #include "shellik/content/shapes.h"
@@ -400,6 +404,82 @@ TEST(Bake, ReportSurvivesNamesThatAreNotUtf8) {
   baker::BakeReport report;
   report.example_names = {"pose_\xe9"};
   EXPECT_NE(baker::report_to_json(report).find("pose_"), std::string::npos);
+}
+
+
+std::string base64(const std::vector<unsigned char>& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::uint32_t n = (std::uint32_t{bytes[i]} << 16) | (i + 1 < bytes.size() ? bytes[i + 1] << 8 : 0u) |
+                            (i + 2 < bytes.size() ? bytes[i + 2] : 0u);
+    out += table[(n >> 18) & 63];
+    out += table[(n >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(n >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? table[n & 63] : '=';
+  }
+  return out;
+}
+
+// The extras follow the mesh the poses came from: for a skinned file, the
+// skinned node's mesh with all its primitives merged (as the skinned importer
+// merges them) and positions in that node's frame; for morph targets,
+// meshes[0].primitives[0].
+TEST(Bake, ExtrasComeFromTheMeshThePosesCameFrom) {
+  // Two meshes: mesh 0 (one triangle, unskinned) and mesh 1 (two primitives
+  // of one triangle each, skinned, under a node translated by (0, 0, 5)).
+  std::vector<unsigned char> buffer;
+  auto floats = [&](std::initializer_list<float> values) {
+    const std::size_t offset = buffer.size();
+    for (float f : values) {
+      unsigned char b[4];
+      std::memcpy(b, &f, 4);
+      buffer.insert(buffer.end(), b, b + 4);
+    }
+    return offset;
+  };
+  const std::size_t p0 = floats({0, 0, 0, 1, 0, 0, 0, 1, 0}), a0 = floats({0.1f, 0.2f, 0.3f});
+  const std::size_t p1 = floats({0, 0, 0, 1, 0, 0, 0, 1, 0}), a1 = floats({1, 0, 1});
+  const std::size_t p2 = floats({0, 0, 1, 1, 0, 1, 0, 1, 1}), a2 = floats({0, 1, 0});
+  std::string views, accessors;
+  int index = 0;
+  for (auto [offset, vec3] : std::vector<std::pair<std::size_t, bool>>{{p0, true}, {a0, false}, {p1, true}, {a1, false},
+                                                                       {p2, true}, {a2, false}}) {
+    views += std::string(index ? "," : "") + "{\"buffer\":0,\"byteOffset\":" + std::to_string(offset) +
+             ",\"byteLength\":" + std::to_string(vec3 ? 36 : 12) + "}";
+    accessors += std::string(index ? "," : "") + "{\"bufferView\":" + std::to_string(index) +
+                 ",\"componentType\":5126,\"count\":3,\"type\":\"" + (vec3 ? "VEC3" : "SCALAR") + "\"" +
+                 (vec3 ? ",\"min\":[0,0,0],\"max\":[1,1,1]" : "") + "}";
+    ++index;
+  }
+  const std::string json =
+      "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0,1,2]}],"
+      "\"nodes\":[{\"mesh\":0},{\"mesh\":1,\"skin\":0,\"translation\":[0,0,5]},{\"name\":\"Joint\",\"translation\":[0,0,6]}],"
+      "\"skins\":[{\"joints\":[2]}],"
+      "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"_PAINT\":1}}]},"
+      "{\"primitives\":[{\"attributes\":{\"POSITION\":2,\"_PAINT\":3}},{\"attributes\":{\"POSITION\":4,\"_PAINT\":5}}]}],"
+      "\"buffers\":[{\"byteLength\":" + std::to_string(buffer.size()) +
+      ",\"uri\":\"data:application/octet-stream;base64," + base64(buffer) + "\"}],"
+      "\"bufferViews\":[" + views + "],\"accessors\":[" + accessors + "]}";
+  const std::string path = ::testing::TempDir() + "/shellik_extras_" + std::to_string(::getpid()) + ".gltf";
+  {
+    std::ofstream out(path);
+    out << json;
+  }
+  baker::BakeExtras first, skinned;
+  const Status f = baker::import_gltf_extras(path, baker::ExtrasMesh::kFirstMesh, &first);
+  const Status s = baker::import_gltf_extras(path, baker::ExtrasMesh::kSkinnedMesh, &skinned);
+  std::remove(path.c_str());
+  ASSERT_TRUE(f.ok()) << f.message();
+  ASSERT_TRUE(s.ok()) << s.message();
+  ASSERT_EQ(first.vertex_attributes.size(), 1u);
+  EXPECT_EQ(first.vertex_attributes[0].second, (std::vector<float>{0.1f, 0.2f, 0.3f}));
+  ASSERT_EQ(skinned.vertex_attributes.size(), 1u);
+  EXPECT_EQ(skinned.vertex_attributes[0].second, (std::vector<float>{1, 0, 1, 0, 1, 0}));
+  ASSERT_EQ(first.node_positions.size(), 1u);
+  EXPECT_LT((first.node_positions[0].second - Vec3(0, 0, 6)).norm(), 1e-12);    // mesh 0's node is at the origin
+  ASSERT_EQ(skinned.node_positions.size(), 1u);
+  EXPECT_LT((skinned.node_positions[0].second - Vec3(0, 0, 1)).norm(), 1e-12);  // in the skinned node's frame
 }
 
 }  // namespace

@@ -290,17 +290,22 @@ int main(int argc, char** argv) {
       }
       skinned.samples.push_back(std::move(clip));
     }
+    baker::ExtrasMesh posed = baker::ExtrasMesh::kFirstMesh;
     if (!clips.empty()) {
       s = baker::import_pose_set_skinned(input, skinned, &poses);
+      posed = baker::ExtrasMesh::kSkinnedMesh;
     } else {
       s = baker::import_pose_set_gltf(input, &poses);
       // No morph targets: a skinned character's clips are its examples.
       if (s.ok() && poses.examples.empty()) {
         PoseSet sampled;
-        if (baker::import_pose_set_skinned(input, skinned, &sampled).ok()) poses = std::move(sampled);
+        if (baker::import_pose_set_skinned(input, skinned, &sampled).ok()) {
+          poses = std::move(sampled);
+          posed = baker::ExtrasMesh::kSkinnedMesh;
+        }
       }
     }
-    if (s.ok()) s = baker::import_gltf_extras(input, &extras);
+    if (s.ok()) s = baker::import_gltf_extras(input, posed, &extras);
   }
   if (!s.ok()) {
     std::fprintf(stderr, "shellik-bake: %s (%s)\n", s.message(), to_string(s.code()));

@@ -25,35 +25,74 @@ Eigen::Matrix4d local_matrix(const tinygltf::Node& node) {
 
 struct Visit {
   std::vector<std::uint8_t> seen;
-  bool have_mesh_frame = false;
-  Eigen::Matrix4d mesh_frame = Eigen::Matrix4d::Identity();  // global of the first node showing meshes[0]
+  std::vector<Eigen::Matrix4d> global;  // per node (identity for nodes outside the scene)
 };
 
 void visit(const tinygltf::Model& model, int index, const Eigen::Matrix4d& parent, Visit* state, BakeExtras* out) {
-  std::vector<std::uint8_t>* seen = &state->seen;
-  if (index < 0 || static_cast<std::size_t>(index) >= model.nodes.size() || (*seen)[static_cast<std::size_t>(index)])
+  if (index < 0 || static_cast<std::size_t>(index) >= model.nodes.size() || state->seen[static_cast<std::size_t>(index)])
     return;  // out of range, or a cycle (invalid glTF): ignore rather than recurse forever
-  (*seen)[static_cast<std::size_t>(index)] = 1;
+  state->seen[static_cast<std::size_t>(index)] = 1;
   const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(index)];
   const Eigen::Matrix4d world = parent * local_matrix(node);
+  state->global[static_cast<std::size_t>(index)] = world;
   if (!node.name.empty() && world.allFinite())
     out->node_positions.emplace_back(node.name, Vec3(world(0, 3), world(1, 3), world(2, 3)));
-  if (node.mesh == 0 && !state->have_mesh_frame) {
-    state->have_mesh_frame = true;
-    state->mesh_frame = world;
-  }
   for (int child : node.children) visit(model, child, world, state, out);
+}
+
+// Reads one custom scalar attribute of a primitive into floats.
+Status read_scalar_attribute(const tinygltf::Model& model, const tinygltf::Primitive& primitive, const std::string& name,
+                             const std::string& file, const std::string& element, std::vector<float>* out) {
+  std::size_t vertex_count = 0;
+  if (const auto it = primitive.attributes.find("POSITION"); it != primitive.attributes.end() && it->second >= 0 &&
+                                                               static_cast<std::size_t>(it->second) < model.accessors.size())
+    vertex_count = model.accessors[static_cast<std::size_t>(it->second)].count;
+  const auto it = primitive.attributes.find(name);
+  if (it == primitive.attributes.end())
+    return Status::error(ErrorCode::kInvalidArgument, "%s: %s is missing (every merged primitive needs it)", file.c_str(),
+                         element.c_str());
+  const int index = it->second;
+  if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size())
+    return Status::error(ErrorCode::kInvalidArgument, "%s: %s: accessor %d does not exist", file.c_str(), element.c_str(),
+                         index);
+  const tinygltf::Accessor& accessor = model.accessors[static_cast<std::size_t>(index)];
+  if (accessor.count != vertex_count)
+    return Status::error(ErrorCode::kConnectivityMismatch, "%s: %s has %zu values for %zu vertices", file.c_str(),
+                         element.c_str(), accessor.count, vertex_count);
+  if (detail::component_size(accessor.componentType) == 0)
+    return Status::error(ErrorCode::kInvalidArgument, "%s: %s: invalid component type %d", file.c_str(),
+                         element.c_str(), accessor.componentType);
+  std::vector<double> values;
+  if (Status s = detail::read_accessor(model, accessor, detail::Where{file, element}, &values); !s.ok()) return s;
+  double scale = 1.0;
+  if (accessor.normalized) {
+    switch (accessor.componentType) {
+      case detail::kUnsignedByte: scale = 1.0 / 255.0; break;
+      case detail::kUnsignedShort: scale = 1.0 / 65535.0; break;
+      case detail::kByte: scale = 1.0 / 127.0; break;
+      case detail::kShort: scale = 1.0 / 32767.0; break;
+      default: break;
+    }
+  }
+  for (std::size_t v = 0; v < values.size(); ++v) {
+    const auto f = static_cast<float>(values[v] * scale);
+    if (!std::isfinite(f))
+      return Status::error(ErrorCode::kNonFiniteInput, "%s: %s: value %zu is not finite", file.c_str(), element.c_str(), v);
+    out->push_back(f);
+  }
+  return Status::ok_status();
 }
 
 }  // namespace
 
-Status import_gltf_extras(const std::string& path, BakeExtras* out) {
+Status import_gltf_extras(const std::string& path, ExtrasMesh which, BakeExtras* out) {
   const std::string file = detail::display_name(path);
   tinygltf::Model model;
   if (Status s = detail::load_model(path, file, &model); !s.ok()) return s;
   BakeExtras extras;
   Visit state;
   state.seen.assign(model.nodes.size(), 0);
+  state.global.assign(model.nodes.size(), Eigen::Matrix4d::Identity());
   std::vector<int> roots;
   const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (static_cast<std::size_t>(scene) < model.scenes.size()) {
@@ -67,54 +106,42 @@ Status import_gltf_extras(const std::string& path, BakeExtras* out) {
       if (!is_child[i]) roots.push_back(static_cast<int>(i));
   }
   for (int r : roots) visit(model, r, Eigen::Matrix4d::Identity(), &state, &extras);
-  // The importers give positions in the mesh's own frame (morph targets) or
-  // the skinned mesh node's frame: express the nodes there too.
-  if (state.have_mesh_frame && state.mesh_frame.allFinite() && std::abs(state.mesh_frame.determinant()) > 1e-300) {
-    const Eigen::Matrix4d to_mesh = state.mesh_frame.inverse();
-    for (auto& [name, p] : extras.node_positions) p = (to_mesh * p.homogeneous()).head<3>();
-  }
 
-  if (!model.meshes.empty() && !model.meshes[0].primitives.empty()) {
-    const tinygltf::Primitive& primitive = model.meshes[0].primitives[0];
-    std::size_t vertex_count = 0;
-    if (const auto it = primitive.attributes.find("POSITION"); it != primitive.attributes.end() && it->second >= 0 &&
-                                                                 static_cast<std::size_t>(it->second) < model.accessors.size())
-      vertex_count = model.accessors[static_cast<std::size_t>(it->second)].count;
-    for (const auto& [name, index] : primitive.attributes) {
+  // The mesh the pose importer read, and the node whose frame its positions are in:
+  // morph targets: meshes[0] (primitive 0) under the first node that shows it;
+  // skinned: the first node with a mesh and a skin, all its mesh's primitives
+  // merged in file order (as import_pose_set_skinned does).
+  int mesh = 0, mesh_node = -1;
+  for (std::size_t n = 0; n < model.nodes.size() && mesh_node < 0; ++n) {
+    const tinygltf::Node& node = model.nodes[n];
+    const bool match = which == ExtrasMesh::kSkinnedMesh ? node.mesh >= 0 && node.skin >= 0 : node.mesh == 0;
+    if (match) {
+      mesh_node = static_cast<int>(n);
+      mesh = node.mesh;
+    }
+  }
+  if (mesh_node >= 0) {
+    const Eigen::Matrix4d& frame = state.global[static_cast<std::size_t>(mesh_node)];
+    if (frame.allFinite() && std::abs(frame.determinant()) > 1e-300) {
+      const Eigen::Matrix4d to_mesh = frame.inverse();
+      for (auto& [name, p] : extras.node_positions) p = (to_mesh * p.homogeneous()).head<3>();
+    }
+  }
+  if (static_cast<std::size_t>(mesh) < model.meshes.size() && !model.meshes[static_cast<std::size_t>(mesh)].primitives.empty()) {
+    const auto& primitives = model.meshes[static_cast<std::size_t>(mesh)].primitives;
+    const std::size_t merged = which == ExtrasMesh::kSkinnedMesh ? primitives.size() : 1;
+    for (const auto& [name, index] : primitives[0].attributes) {
       if (name.empty() || name[0] != '_') continue;
-      const std::string element = "attribute " + name;
-      if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size())
-        return Status::error(ErrorCode::kInvalidArgument, "%s: %s: accessor %d does not exist", file.c_str(),
-                             element.c_str(), index);
-      const tinygltf::Accessor& accessor = model.accessors[static_cast<std::size_t>(index)];
-      if (accessor.type != TINYGLTF_TYPE_SCALAR) continue;  // only scalar attributes paint handles or stiffness
-      if (accessor.count != vertex_count)
-        return Status::error(ErrorCode::kConnectivityMismatch, "%s: %s has %zu values for %zu vertices", file.c_str(),
-                             element.c_str(), accessor.count, vertex_count);
-      std::vector<double> values;
-      const detail::Where where{file, element};
-      if (detail::component_size(accessor.componentType) == 0)
-        return Status::error(ErrorCode::kInvalidArgument, "%s: %s: invalid component type %d", file.c_str(),
-                             element.c_str(), accessor.componentType);
-      if (Status s = detail::read_accessor(model, accessor, where, &values); !s.ok()) return s;
-      double scale = 1.0;
-      if (accessor.normalized) {
-        switch (accessor.componentType) {
-          case detail::kUnsignedByte: scale = 1.0 / 255.0; break;
-          case detail::kUnsignedShort: scale = 1.0 / 65535.0; break;
-          case detail::kByte: scale = 1.0 / 127.0; break;
-          case detail::kShort: scale = 1.0 / 32767.0; break;
-          default: break;
-        }
+      if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size() ||
+          model.accessors[static_cast<std::size_t>(index)].type != TINYGLTF_TYPE_SCALAR)
+        continue;  // only scalar attributes paint handles or stiffness (bad indices: reported below)
+      std::vector<float> values;
+      for (std::size_t p = 0; p < merged; ++p) {
+        const std::string element = "meshes[" + std::to_string(mesh) + "].primitives[" + std::to_string(p) +
+                                    "] attribute " + name;
+        if (Status s = read_scalar_attribute(model, primitives[p], name, file, element, &values); !s.ok()) return s;
       }
-      std::vector<float> floats(values.size());
-      for (std::size_t v = 0; v < values.size(); ++v) {
-        floats[v] = static_cast<float>(values[v] * scale);
-        if (!std::isfinite(floats[v]))
-          return Status::error(ErrorCode::kNonFiniteInput, "%s: %s: value %zu is not finite", file.c_str(),
-                               element.c_str(), v);
-      }
-      extras.vertex_attributes.emplace_back(name, std::move(floats));
+      extras.vertex_attributes.emplace_back(name, std::move(values));
     }
   }
   *out = std::move(extras);
