@@ -25,7 +25,8 @@ struct Instance::Impl {
   std::vector<CoarseFrame> frames;
   mutable std::vector<Float3> shell_scratch;
   std::unique_ptr<Solver> solver;
-  bool cold = true;
+  bool cold = true;         // the next solve starts from a fitted blend
+  bool frames_cold = true;  // the next frame fit starts from the exact polar decomposition
 };
 
 Instance::Instance(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -145,7 +146,6 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
     result.status = s;
     return result;
   }
-  const bool was_cold = m.cold;
   if (m.cold && !m.hard.empty()) {
     // Cold start. The handles live in the game's frame, the examples in the
     // rest frame: bring the targets to the rest frame with the rigid motion
@@ -192,6 +192,8 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
   result = m.solver->solve(input, settings);
   if (!result.status.ok()) return result;
   m.cold = false;
+  const bool frames_cold = m.frames_cold;
+  m.frames_cold = false;
   const auto a = m.solver->alpha();
   for (std::size_t i = 0; i < k; ++i) m.alpha_f[i] = static_cast<float>(a[i]);
   FrameFitJob fit;
@@ -200,8 +202,8 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
   fit.ring_vertices = m.level->ring_vertices;
   fit.deformed = m.solver->positions();
   fit.frames = m.frames;
-  fit.max_iterations = was_cold ? 16 : 8;
-  fit.cold_start = was_cold;  // far from rest: start from the exact polar decomposition
+  fit.max_iterations = frames_cold ? 16 : 8;
+  fit.cold_start = frames_cold;  // far from rest: start from the exact polar decomposition
   if (Status s = fit.run(); !s.ok()) result.status = s;
   return result;
 }
@@ -209,8 +211,43 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
 void Instance::reset() {
   Impl& m = *impl_;
   m.cold = true;
+  m.frames_cold = true;
   m.solver->reset();
   reset_frames(m.level->model.rest_positions(), m.frames);
+}
+
+Status Instance::start_from(const Instance& coarser) {
+  Impl& m = *impl_;
+  const Impl& c = *coarser.impl_;
+  if (c.asset != m.asset)
+    return Status::error(ErrorCode::kInvalidArgument, "start_from: the coarser instance plays another asset");
+  if (c.level_index <= m.level_index)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "start_from: level %u is not coarser than this instance's level %u", c.level_index,
+                         m.level_index);
+  if (c.cold)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "start_from: the level-%u instance has not solved since its last reset", c.level_index);
+  // The coarser solution on every shell vertex (first upsampling pass), then
+  // on this level's vertices, which are shell vertices too.
+  UpsampleJob job;
+  job.data = &c.level->upsample;
+  job.frames = c.frames;
+  job.alpha = c.alpha_f;
+  job.shell_scratch = m.shell_scratch;
+  if (Status s = job.run(); !s.ok()) return s;
+  const std::span<const std::uint32_t> shell_of = m.level->shell_vertex;
+  for (std::size_t v = 0; v < m.scratch_positions.size(); ++v) {
+    const Float3& p = m.shell_scratch[shell_of[v]];
+    m.scratch_positions[v] = Vec3(p.x, p.y, p.z);
+  }
+  if (Status s = m.solver->reset(m.scratch_positions, c.solver->alpha()); !s.ok()) return s;
+  // Handle targets: every level holds every handle vertex, in the same entry
+  // order, at the same rest position, so the targets carry over entry by entry.
+  for (std::size_t e = 0; e < m.entry_hard.size(); ++e) m.targets[m.entry_hard[e]] = c.targets[c.entry_hard[e]];
+  m.cold = false;
+  m.frames_cold = true;
+  return Status::ok_status();
 }
 
 Status Instance::upsample(std::span<Float3> positions, std::span<Float3> normals) const {

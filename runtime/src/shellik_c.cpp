@@ -153,4 +153,10 @@ void shk_instance_reset(shk_instance* instance) {
   if (instance != nullptr) instance->instance->reset();
 }
 
+uint32_t shk_instance_start_from(shk_instance* instance, const shk_instance* coarser, shk_error* error) {
+  if (instance == nullptr || coarser == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_start_from: null argument", error);
+  return report(instance->instance->start_from(*coarser->instance), error);
+}
+
 }  // extern "C"

@@ -86,8 +86,9 @@ Status UpsampleData::validate() const {
 Status UpsampleJob::validate() const {
   if (data == nullptr) return Status::error(ErrorCode::kInvalidArgument, "upsample job: no data");
   if (frames.size() != data->coarse_vertex_count || alpha.size() != data->example_count ||
-      shell_scratch.size() != data->shell_vertex_count || positions.size() != data->render_vertex_count ||
-      (!normals.empty() && normals.size() != data->render_vertex_count))
+      shell_scratch.size() != data->shell_vertex_count ||
+      (!positions.empty() && positions.size() != data->render_vertex_count) ||
+      (!normals.empty() && normals.size() != data->render_vertex_count) || (positions.empty() && !normals.empty()))
     return Status::error(ErrorCode::kInvalidArgument,
                          "upsample job: span sizes (frames %zu, alpha %zu, scratch %zu, positions %zu, normals %zu) "
                          "do not match the data (coarse %u, examples %u, shell %u, render %u)",
@@ -149,6 +150,7 @@ Status UpsampleJob::run() const {
     shell_scratch[v] = {px, py, pz};
   }
 
+  if (positions.empty()) return Status::ok_status();  // shell pass only
   // Pass 2, per render vertex: copy the position, gather the normal.
   const std::span<const Float3> p = shell_scratch;
   for (std::uint32_t r = 0; r < d.render_vertex_count; ++r) {

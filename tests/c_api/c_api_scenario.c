@@ -38,6 +38,9 @@ int shk_test_c_api_scenario(const void* bytes, size_t size) {
   if (!failed && shk_instance_set_point_target(instance, top, nan_target, &error) == 0) failed = 13;
   if (!failed && shk_instance_upsample(instance, positions, normals, n - 1, &error) == 0) failed = 14;
   if (!failed && shk_instance_alpha(instance) == NULL) failed = 15;
+  /* One level only: nothing coarser to start from. */
+  if (!failed && (shk_instance_start_from(instance, instance, &error) == 0 || error.message[0] == 0)) failed = 16;
+  if (!failed && shk_instance_start_from(instance, NULL, &error) == 0) failed = 17;
   free(positions);
   free(normals);
   shk_instance_destroy(instance);

@@ -62,6 +62,21 @@ class Instance {
   SolveResult solve(const SolveSettings& settings, std::span<const double> alpha = {});
   void reset();  // the next solve is a cold start (a teleport, a cut)
 
+  // Refinement, the paper's hierarchical optimisation carried one step
+  // further: the next solve() starts from `coarser`'s last solution instead of
+  // a cold start. That solution is carried to this level's vertices by the
+  // coarser level's frames and the examples' detail (the upsampler's first
+  // pass), and its α and handle targets are copied. For a full-resolution
+  // pose (a still, an offline pass), bake with a level count of at least the
+  // mesh's vertex count, which keeps the whole shell as level 0; solve the
+  // coarsest level, then start_from() and solve() one level finer at a time.
+  // From such a start a full-resolution solve needs a handful of Gauss–Newton
+  // iterations where a cold start needs dozens (BENCHMARKS.md, FullRes/*/hierarchical).
+  // `coarser` must play the same asset at a coarser level (a larger level
+  // index) and have solved since its last reset. Reads `coarser` (no other
+  // thread may solve it meanwhile); allocation-free.
+  Status start_from(const Instance& coarser);
+
   // The CPU reference upsampler: render-mesh positions and (optionally)
   // normals, render_vertex_count() each, into caller-owned spans. It uses the
   // instance's scratch: one call at a time per instance (like solve()).

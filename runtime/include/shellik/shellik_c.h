@@ -77,6 +77,9 @@ uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, f
 /* The current example weights (shk_asset_example_count() entries). */
 const double* shk_instance_alpha(const shk_instance* instance);
 void shk_instance_reset(shk_instance* instance);
+/* The next solve starts from `coarser`'s last solution (same asset, a coarser
+ * level, solved since its reset), with its α and targets: Instance::start_from. */
+uint32_t shk_instance_start_from(shk_instance* instance, const shk_instance* coarser, shk_error* error);
 
 #ifdef __cplusplus
 }

@@ -56,7 +56,7 @@ struct SolveSettings {
   std::int32_t substeps = 1;
   double energy_tolerance = 1e-7;       // stop when (E_old − E_new) < tol · max(E_old, tiny)
   double step_tolerance = 1e-8;         // stop when max |Δx| < tol · bbox diagonal
-  double initial_damping = 1e-3;        // Levenberg–Marquardt ν (relative to diag(JᵀJ))
+  double initial_damping = 1e-8;        // Levenberg–Marquardt ν (relative to diag(JᵀJ)); see below
   double min_damping = 1e-10;           // ν never goes below this (gauge, rigid modes)
   // Lagged factorisation (kBlockCholesky only): the factor is refreshed every
   // `refactor_interval` Gauss–Newton iterations (counted across solves, so
