@@ -13,6 +13,7 @@ add_library(shellik_baker
   src/asset_writer.cpp
   src/weld.cpp
   src/binding.cpp
+  src/many_rhs_cholesky.cpp
   src/bake.cpp
   src/bake_output.cpp
   src/bake_description.cpp
@@ -25,17 +26,19 @@ target_link_libraries(shellik_baker
   PUBLIC shellik::runtime
   PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json shellik_warnings)
 
-# CHOLMOD (Debian libsuitesparse-dev, with OpenBLAS) makes the binding's
-# many-right-hand-side solve about 10x faster on big meshes; without it the
-# baker falls back to Eigen's SimplicialLDLT (same result, slower).
-find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
-find_library(CHOLMOD_LIBRARY cholmod)
-if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY)
+# The binding's linear algebra is Eigen's SimplicialLLT with our own blocked
+# many-right-hand-side substitution (binding.cpp). CHOLMOD can replace it, but
+# only on request: its supernodal module is GPL, and linking it makes the
+# baker binary GPL (docs/DECISIONS.md). OFF by default.
+option(SHELLIK_USE_CHOLMOD "Link CHOLMOD (GPL supernodal module) for the baker's binding" OFF)
+if(SHELLIK_USE_CHOLMOD)
+  find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+  find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+  message(STATUS "shellik: the baker links CHOLMOD (GPL): binaries built so are GPL")
   target_include_directories(shellik_baker PRIVATE ${CHOLMOD_INCLUDE_DIR})
   target_link_libraries(shellik_baker PRIVATE ${CHOLMOD_LIBRARY})
   target_compile_definitions(shellik_baker PRIVATE SHELLIK_HAVE_CHOLMOD=1)
 else()
-  message(STATUS "shellik: CHOLMOD not found (libsuitesparse-dev): the baker's binding uses the slower SimplicialLDLT")
   target_compile_definitions(shellik_baker PRIVATE SHELLIK_HAVE_CHOLMOD=0)
 endif()
 

@@ -9,7 +9,7 @@ set -euo pipefail
 # the demo's window (GLFW; Xvfb for its test).
 runtime_packages=(build-essential cmake libeigen3-dev)
 all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf-dev
-              nlohmann-json3-dev libstb-dev libcli11-dev libsuitesparse-dev libopenblas-dev
+              nlohmann-json3-dev libstb-dev libcli11-dev
               libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers
               libglfw3-dev xvfb xauth)
 case "${1:-all}" in

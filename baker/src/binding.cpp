@@ -10,6 +10,8 @@
 #include <Eigen/CholmodSupport>
 #endif
 
+#include "many_rhs_cholesky.h"
+
 namespace shellik::baker {
 namespace {
 
@@ -121,15 +123,16 @@ Status compute_binding(std::span<const Vec3> fine_rest, std::span<const Triangle
     Aff.setFromTriplets(ff.begin(), ff.end());
     Afa.setFromTriplets(fa.begin(), fa.end());
 #if SHELLIK_HAVE_CHOLMOD
-    // CHOLMOD's supernodal factor solves a block of right-hand sides with
-    // dense BLAS-3 kernels: on the 134k Igea about 10x faster than a
-    // simplicial factor solving column by column.
+    // Opt-in (SHELLIK_USE_CHOLMOD, GPL): CHOLMOD's supernodal factor solves a
+    // block of right-hand sides with dense BLAS-3 kernels.
     Eigen::CholmodSupernodalLLT<SparseMatrix> factor;
-#else
-    Eigen::SimplicialLDLT<SparseMatrix> factor;
-#endif
     factor.compute(Aff);
-    if (factor.info() != Eigen::Success)
+    const bool factored = factor.info() == Eigen::Success;
+#else
+    detail::ManyRhsCholesky factor;
+    const bool factored = factor.compute(Aff);
+#endif
+    if (!factored)
       return Status::error(ErrorCode::kNumericalFailure,
                            "binding: the bi-Laplacian of the fine mesh could not be factored (is every part of the mesh "
                            "connected to a coarse vertex?)");
@@ -138,21 +141,27 @@ Status compute_binding(std::span<const Vec3> fine_rest, std::span<const Triangle
     // the free vertices it reaches. The result does not depend on the batch.
     const Eigen::Index batch = std::max<Eigen::Index>(
         16, std::min<Eigen::Index>(256, static_cast<Eigen::Index>(32'000'000 / std::max<Eigen::Index>(nf, 1))));
-    Eigen::MatrixXd rhs, sol;
+    Eigen::MatrixXd rhs;
+    detail::RowMajorMatrix sol;
     for (Eigen::Index first = 0; first < static_cast<Eigen::Index>(nc); first += batch) {
       const Eigen::Index count = std::min<Eigen::Index>(batch, static_cast<Eigen::Index>(nc) - first);
       rhs = -Eigen::MatrixXd(Afa.middleCols(first, count));
+#if SHELLIK_HAVE_CHOLMOD
       sol = factor.solve(rhs);
+#else
+      factor.solve(rhs, &sol, options.threads);
+#endif
       // Rows split over the workers: each vertex's list is touched by one thread.
       const std::int32_t workers = std::max<std::int32_t>(1, options.threads);
       auto scan = [&](std::int32_t w) {
         const Eigen::Index begin = nf * w / workers, end = nf * (w + 1) / workers;
-        for (Eigen::Index c = 0; c < count; ++c)
-          for (Eigen::Index r = begin; r < end; ++r) {
+        for (Eigen::Index r = begin; r < end; ++r) {  // per vertex the columns in order, as before
+          TopK& list = best[static_cast<std::size_t>(free_vertex[static_cast<std::size_t>(r)])];
+          for (Eigen::Index c = 0; c < count; ++c) {
             const auto value = static_cast<float>(sol(r, c));
-            TopK& list = best[static_cast<std::size_t>(free_vertex[static_cast<std::size_t>(r)])];
             if (value >= list.weight[K - 1]) insert(&list, K, value, static_cast<std::uint32_t>(first + c));
           }
+        }
       };
       std::vector<std::thread> pool;
       for (std::int32_t w = 1; w < workers; ++w) pool.emplace_back(scan, w);
