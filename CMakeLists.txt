@@ -25,8 +25,11 @@ target_compile_options(shellik_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
   -Wno-sign-conversion $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
   $<$<BOOL:${SHELLIK_WARNINGS_AS_ERRORS}>:-Werror>)
 if(SHELLIK_SANITIZE)
-  target_compile_options(shellik_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
-  target_link_options(shellik_warnings INTERFACE -fsanitize=address,undefined)
+  # float-cast-overflow is not part of -fsanitize=undefined in GCC: a corrupt
+  # asset's huge float must not become an index or a count unnoticed.
+  target_compile_options(shellik_warnings INTERFACE -fsanitize=address,undefined,float-cast-overflow
+                         -fno-omit-frame-pointer)
+  target_link_options(shellik_warnings INTERFACE -fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

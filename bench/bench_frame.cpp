@@ -7,7 +7,8 @@
 // <level> is lion500 or lion150: the Sumner lion (5,000 render vertices) baked
 // with levels 500 and 150. The feet circle around their rest positions (radius
 // 2% of the diagonal, one turn per 120 frames), so each frame is a small step
-// from the last, as in a game. One thread.
+// from the last, as in a game: one Gauss–Newton iteration per frame
+// (frame_settings(), FrameJob's default). One thread.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -91,7 +92,7 @@ struct Player {
   }
   SolveResult step() {
     move();
-    return instance->solve({});
+    return instance->solve(frame_settings());  // the game budget: one iteration (FrameJob's default)
   }
 };
 

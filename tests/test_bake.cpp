@@ -70,6 +70,7 @@ RenderError reproduce_example(const Asset& asset, const PoseSet& render, std::ui
   std::vector<Float3> positions(asset.render_vertex_count()), normals(asset.render_vertex_count());
   FrameJob job;
   job.instance = instance.get();
+  job.settings = SolveSettings{};  // a solve to convergence, not a frame's budget
   job.targets = targets;
   job.alpha = alpha;
   job.positions = positions;

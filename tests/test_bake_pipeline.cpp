@@ -90,6 +90,7 @@ TEST(Bake, BarRoundTripBendsTheBarWithTheTopHandle) {
     FrameJob job;
     job.instance = instance.get();
     job.targets = std::span(&target, 1);
+    job.settings = SolveSettings{};  // each frame solved to convergence
     job.positions = positions;
     job.normals = normals;
     ASSERT_TRUE(job.run().ok()) << job.result.status.message();

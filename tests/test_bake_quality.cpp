@@ -78,6 +78,7 @@ TEST_P(LeaveOneOut, ShellThroughTheHierarchyBeatsTheLinearBlend) {
     job.instance = instance.get();
     job.targets = targets;
     job.positions = positions;
+    job.settings = SolveSettings{};  // a solve to convergence, not a frame's budget
     job.settings.substeps = 4;
     ASSERT_TRUE(job.run().ok()) << job.result.status.message();
     PoseSet rest_of;
@@ -202,6 +203,7 @@ TEST(UpsamplingQuality, AgainstAFullResolutionSolve) {
       job.targets = targets_of[c];
       job.alpha = alphas[c];
       job.positions = positions;
+      job.settings = SolveSettings{};  // a solve to convergence
       ASSERT_TRUE(job.run().ok());
       const auto e = testing::pose_distance(to_vec3(positions), references[c]);
       e2e_mean += e.mean / diag / static_cast<double>(references.size());

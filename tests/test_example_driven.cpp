@@ -201,7 +201,7 @@ INSTANTIATE_TEST_SUITE_P(SharedPoseSets, Reproduction,
 // space: on average at least half of Σ|α| on the 3 of 8 examples whose
 // features are closest to the held-out pose's (a uniform α puts 3/8 there, a
 // wrong α less). Four feet cannot tell every pose apart, so single poses may
-// lose (see BENCHMARKS.md for the per-pose figures).
+// lose (the test prints the per-pose figures).
 TEST(ExampleDriven, LionFeetToAHeldOutPoseBeatTheLinearBlend) {
   PoseSet all;
   if (!load("sumner_lion_poses.glb", &all)) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";

@@ -13,7 +13,8 @@ struct FrameJob {
   Instance* instance = nullptr;
   std::span<const HandleTarget> targets;  // handles to move this frame (others stay)
   std::span<const double> alpha;          // fixed-α instances: one per example; else empty
-  SolveSettings settings;                 // the iteration budget is settings.max_iterations
+  // The iteration budget is settings.max_iterations: one per frame by default.
+  SolveSettings settings = frame_settings();
   // Optional: the render mesh (both render_vertex_count, or both empty to skip
   // the CPU upsampler, e.g. when the GPU pass does it).
   std::span<Float3> positions;

@@ -77,6 +77,17 @@ struct SolveSettings {
   double cg_tolerance = 3e-2;
 };
 
+// The settings of one game frame (DESIGN.md §4): warm started from the last
+// frame, a fixed budget of Gauss–Newton iterations instead of a solve to
+// convergence, so that a frame costs the same every time. On the baked lion
+// (level 150, feet circling) one iteration per frame stays within 0.1% of the
+// energy of a converged solve (BENCHMARKS.md, bench_frame).
+inline SolveSettings frame_settings(std::int32_t iterations = 1) {
+  SolveSettings s;
+  s.max_iterations = iterations;
+  return s;
+}
+
 struct SolveInput {
   std::span<const Vec3> handle_targets;  // one per hard handle, in SolverConfig order
   std::span<const Vec3> soft_targets;    // one per soft handle (or empty: none active)
