@@ -163,7 +163,7 @@ int main(int argc, char** argv) {
   app.add_option("input", input, "glTF/GLB with morph targets as example poses, or a reference OBJ (with --pose)");
   app.add_option("-o,--output", output, "asset to write (.shk); written atomically, never half");
   app.add_option("-d,--description", description_file, "bake description (JSON, see the README); flags override it");
-  app.add_option("--levels", levels, "coarse vertex counts, e.g. --levels 500,150 (default: by mesh size)")
+  app.add_option("--levels", levels, "coarse vertex counts, e.g. --levels 500,150 (default: by mesh size); a count above the mesh's keeps the whole shell as level 0 (full-resolution solves)")
       ->delimiter(',');
   app.add_option("--handle", index_handles, "a handle from render vertex indices: NAME=V,V,... (repeatable)");
   app.add_option("--handle-node", node_handles,
