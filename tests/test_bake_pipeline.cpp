@@ -279,6 +279,7 @@ TEST(Bake, WarmFramesAllocateNothing) {
   HandleTarget target{0, HandleTarget::Kind::kPoint, Vec3(0, 0, 4)};
   FrameJob job;
   job.instance = instance.get();
+  job.settings.max_iterations = 3;  // several iterations per frame, not just the one of the default budget
   job.targets = std::span(&target, 1);
   job.positions = positions;
   job.normals = normals;

@@ -45,9 +45,9 @@ TEST(ManyRhsCholesky, SolvesLikeEigenForEveryColumnWhateverTheThreadCount) {
   ASSERT_EQ(reference.info(), Eigen::Success);
   const Eigen::MatrixXd want = reference.solve(b);
 
-  RowMajorMatrix one, three;
-  many.solve(b, &one, 1);
-  many.solve(b, &three, 3);
+  RowMajorMatrix one = b, three = b, work;
+  many.solve_in_place(&one, &work, 1);
+  many.solve_in_place(&three, &work, 3);
   ASSERT_EQ(one.rows(), b.rows());
   ASSERT_EQ(one.cols(), b.cols());
   EXPECT_LT((Eigen::MatrixXd(one) - want).cwiseAbs().maxCoeff(), 1e-8 * want.cwiseAbs().maxCoeff());

@@ -109,7 +109,12 @@ TEST(Refine, FullResolutionFinishFromTheCoarseSolveReachesTheDirectSolvesMinimum
             << 100 * apart.max / diag << "% of the diagonal at most\n";
   EXPECT_TRUE(r.converged);
   EXPECT_TRUE(d.converged);
-  EXPECT_LT(r.max_handle_error, 1e-9 * diag);  // the targets were carried over
+  // The refined instance was never given targets: its feet stand where the
+  // coarse instance's targets put them, so the targets came along.
+  for (std::uint32_t h = 0; h < 4; ++h) {
+    const Vec3 foot = refined->coarse_positions()[asset.handle_shell_vertices(h)[0]];
+    EXPECT_LT((foot - targets[h].point).norm(), 1e-12 * diag) << "foot " << h;
+  }
   EXPECT_LT(r.initial_energy, 0.1 * d.initial_energy);
   EXPECT_NEAR(r.energy, d.energy, 0.01 * d.energy);
   EXPECT_LT(apart.max, 1e-3 * diag);
@@ -144,7 +149,8 @@ TEST(Refine, AnExampleCarriedToFullResolutionIsThatExample) {
     std::cout << lion.poses.names[i] << ": carried to full resolution within " << 100 * carried.max / diag
               << "% of the diagonal, energy there " << r.initial_energy << "\n";
     EXPECT_LT(carried.max, 1e-5 * diag) << lion.poses.names[i];  // float upsampling
-    EXPECT_LT(r.initial_energy, 1e-6) << lion.poses.names[i];
+    // Float-rounded positions leave a tiny energy; from rest it is 10^2 to 10^3.
+    EXPECT_LT(r.initial_energy, 1e-5) << lion.poses.names[i];
   }
 }
 
@@ -170,12 +176,45 @@ TEST(Refine, RefusesWhatItCannotCarryAndKeepsItsState) {
   auto foreign = make_instance(twin.asset, 1, true);
   ASSERT_TRUE(foreign->solve({}).status.ok());
   const std::vector<Vec3> solved(fine->coarse_positions().begin(), fine->coarse_positions().end());
+  const std::vector<double> solved_alpha(fine->alpha().begin(), fine->alpha().end());
+  auto unchanged = [&] {
+    return std::equal(solved.begin(), solved.end(), fine->coarse_positions().begin()) &&
+           std::equal(solved_alpha.begin(), solved_alpha.end(), fine->alpha().begin());
+  };
   EXPECT_EQ(fine->start_from(*foreign).code(), ErrorCode::kInvalidArgument);  // another asset
-  EXPECT_TRUE(std::equal(solved.begin(), solved.end(), fine->coarse_positions().begin()));
+  EXPECT_TRUE(unchanged());
 
   coarse->reset();  // a reset instance has nothing to carry
   EXPECT_EQ(fine->start_from(*coarse).code(), ErrorCode::kInvalidArgument);
-  EXPECT_TRUE(std::equal(solved.begin(), solved.end(), fine->coarse_positions().begin()));
+  EXPECT_TRUE(unchanged());
+}
+
+// Three levels: an instance that was only started from a coarser one, and has
+// not solved since, carries nothing yet (its frames are not a solution).
+TEST(Refine, AnInstanceStartedButNotSolvedCannotBeCarriedFurther) {
+  const std::string path = testing::shared_data_file("poses/sumner_lion_poses.glb");
+  if (path.empty()) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";
+  PoseSet poses;
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, &poses).ok());
+  baker::BakeDescription d;
+  d.levels = {500, 250, 150};
+  std::vector<std::byte> bytes;
+  ASSERT_TRUE(baker::bake(poses, {}, d, &bytes, nullptr).ok());
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  ASSERT_EQ(asset.level_count(), 3u);
+  auto coarse = make_instance(asset, 2, true);
+  auto middle = make_instance(asset, 1, true);
+  auto fine = make_instance(asset, 0, true);
+  ASSERT_TRUE(coarse->solve({}).status.ok());
+  ASSERT_TRUE(middle->start_from(*coarse).ok());
+  const Status early = fine->start_from(*middle);
+  EXPECT_EQ(early.code(), ErrorCode::kInvalidArgument);
+  EXPECT_NE(std::string(early.message()).find("has not solved"), std::string::npos) << early.message();
+  ASSERT_TRUE(middle->solve({}).status.ok());
+  EXPECT_TRUE(fine->start_from(*middle).ok());
+  const SolveResult r = fine->solve({});
+  EXPECT_TRUE(r.status.ok()) << r.status.message();
 }
 
 }  // namespace

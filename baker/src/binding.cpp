@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <system_error>
 #include <thread>
 
 #include <Eigen/SparseCholesky>
@@ -141,15 +142,16 @@ Status compute_binding(std::span<const Vec3> fine_rest, std::span<const Triangle
     // the free vertices it reaches. The result does not depend on the batch.
     const Eigen::Index batch = std::max<Eigen::Index>(
         16, std::min<Eigen::Index>(256, static_cast<Eigen::Index>(32'000'000 / std::max<Eigen::Index>(nf, 1))));
-    Eigen::MatrixXd rhs;
-    detail::RowMajorMatrix sol;
+    detail::RowMajorMatrix sol, work;  // two nf x batch blocks, reused by every batch
     for (Eigen::Index first = 0; first < static_cast<Eigen::Index>(nc); first += batch) {
       const Eigen::Index count = std::min<Eigen::Index>(batch, static_cast<Eigen::Index>(nc) - first);
-      rhs = -Eigen::MatrixXd(Afa.middleCols(first, count));
 #if SHELLIK_HAVE_CHOLMOD
+      const Eigen::MatrixXd rhs = -Eigen::MatrixXd(Afa.middleCols(first, count));
       sol = factor.solve(rhs);
 #else
-      factor.solve(rhs, &sol, options.threads);
+      sol.setZero(nf, count);
+      sol -= Afa.middleCols(first, count);  // −A_fa, straight into the row-major block
+      factor.solve_in_place(&sol, &work, options.threads);
 #endif
       // Rows split over the workers: each vertex's list is touched by one thread.
       const std::int32_t workers = std::max<std::int32_t>(1, options.threads);
@@ -164,7 +166,12 @@ Status compute_binding(std::span<const Vec3> fine_rest, std::span<const Triangle
         }
       };
       std::vector<std::thread> pool;
-      for (std::int32_t w = 1; w < workers; ++w) pool.emplace_back(scan, w);
+      std::int32_t w = 1;
+      try {
+        for (; w < workers; ++w) pool.emplace_back(scan, w);
+      } catch (const std::system_error&) {  // no thread to spare: scan the rest here
+        for (std::int32_t rest = w; rest < workers; ++rest) scan(rest);
+      }
       scan(0);
       for (auto& t : pool) t.join();
     }

@@ -1,6 +1,7 @@
 #include "many_rhs_cholesky.h"
 
 #include <algorithm>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -11,9 +12,10 @@ bool ManyRhsCholesky::compute(const Eigen::SparseMatrix<double>& a) {
   return llt_.info() == Eigen::Success;
 }
 
-void ManyRhsCholesky::solve(const Eigen::MatrixXd& b, RowMajorMatrix* x, std::int32_t threads) const {
+void ManyRhsCholesky::solve_in_place(RowMajorMatrix* b, RowMajorMatrix* work, std::int32_t threads) const {
   // P A Pᵀ = L Lᵀ, so x = Pᵀ L⁻ᵀ L⁻¹ P b.
-  RowMajorMatrix y = llt_.permutationP() * b;
+  RowMajorMatrix& y = *work;
+  y = llt_.permutationP() * (*b);
   const Eigen::SparseMatrix<double>& l = llt_.matrixL().nestedExpression();  // column-major, diagonal first
   const Eigen::Index n = l.cols(), count = y.cols();
   const int* start = l.outerIndexPtr();
@@ -39,11 +41,15 @@ void ManyRhsCholesky::solve(const Eigen::MatrixXd& b, RowMajorMatrix* x, std::in
   };
   const Eigen::Index workers = std::clamp<Eigen::Index>(threads, 1, std::max<Eigen::Index>(count, 1));
   std::vector<std::thread> pool;
-  for (Eigen::Index w = 1; w < workers; ++w)
-    pool.emplace_back(substitute, count * w / workers, count * (w + 1) / workers);
+  Eigen::Index w = 1;
+  try {
+    for (; w < workers; ++w) pool.emplace_back(substitute, count * w / workers, count * (w + 1) / workers);
+  } catch (const std::system_error&) {
+    for (Eigen::Index rest = w; rest < workers; ++rest) substitute(count * rest / workers, count * (rest + 1) / workers);
+  }
   substitute(0, count / workers);
   for (std::thread& t : pool) t.join();
-  *x = llt_.permutationPinv() * y;
+  *b = llt_.permutationPinv() * y;
 }
 
 }  // namespace shellik::baker::detail

@@ -26,10 +26,12 @@ class ManyRhsCholesky {
   // False if it is not positive definite.
   bool compute(const Eigen::SparseMatrix<double>& a);
 
-  // x = A⁻¹ b for every column of b; the columns are split over `threads`
-  // workers (each solves its own column range, so the result does not
-  // depend on the thread count).
-  void solve(const Eigen::MatrixXd& b, RowMajorMatrix* x, std::int32_t threads) const;
+  // b = A⁻¹ b for every column of b, in place; `work` is scratch of b's size
+  // (kept by the caller between batches). The columns are split over
+  // `threads` workers, each solving its own column range, so the result does
+  // not depend on the thread count; if a worker cannot start, the calling
+  // thread solves its range.
+  void solve_in_place(RowMajorMatrix* b, RowMajorMatrix* work, std::int32_t threads) const;
 
  private:
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt_;

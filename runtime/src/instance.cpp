@@ -225,9 +225,12 @@ Status Instance::start_from(const Instance& coarser) {
     return Status::error(ErrorCode::kInvalidArgument,
                          "start_from: level %u is not coarser than this instance's level %u", c.level_index,
                          m.level_index);
-  if (c.cold)
+  // frames_cold is set until a solve after create(), reset() or start_from():
+  // only then do the coarser instance's frames and α describe a solution.
+  if (c.frames_cold)
     return Status::error(ErrorCode::kInvalidArgument,
-                         "start_from: the level-%u instance has not solved since its last reset", c.level_index);
+                         "start_from: the level-%u instance has not solved since its last reset or start_from",
+                         c.level_index);
   // The coarser solution on every shell vertex (first upsampling pass), then
   // on this level's vertices, which are shell vertices too.
   UpsampleJob job;
@@ -235,7 +238,7 @@ Status Instance::start_from(const Instance& coarser) {
   job.frames = c.frames;
   job.alpha = c.alpha_f;
   job.shell_scratch = m.shell_scratch;
-  if (Status s = job.run(); !s.ok()) return s;
+  if (Status s = job.run_shell_pass(); !s.ok()) return s;
   const std::span<const std::uint32_t> shell_of = m.level->shell_vertex;
   for (std::size_t v = 0; v < m.scratch_positions.size(); ++v) {
     const Float3& p = m.shell_scratch[shell_of[v]];

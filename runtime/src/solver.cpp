@@ -407,7 +407,8 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
       // factorisation, or no decrease along the step) raise the damping.
       bool accepted = false, negligible = false;
       double step_max = 0.0;
-      for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
+      // 16 tenfold raises: from ν = 1e-8 up to 1e7, about the range 1e-3 … 1e8 had.
+      for (int attempt = 0; attempt < 16 && !accepted; ++attempt) {
         if (!compute_step(damping, settings, &result.timings)) { damping *= 10.0; continue; }
         // A full step below the tolerance: (x, α) is stationary, nothing to do.
         if (equations.max_position_step(step) < step_limit &&

@@ -83,31 +83,49 @@ Status UpsampleData::validate() const {
   return Status::ok_status();
 }
 
-Status UpsampleJob::validate() const {
-  if (data == nullptr) return Status::error(ErrorCode::kInvalidArgument, "upsample job: no data");
-  if (frames.size() != data->coarse_vertex_count || alpha.size() != data->example_count ||
-      shell_scratch.size() != data->shell_vertex_count ||
-      (!positions.empty() && positions.size() != data->render_vertex_count) ||
-      (!normals.empty() && normals.size() != data->render_vertex_count) || (positions.empty() && !normals.empty()))
+namespace {
+
+// Everything but the render-mesh spans.
+Status validate_shell_inputs(const UpsampleJob& job) {
+  if (job.data == nullptr) return Status::error(ErrorCode::kInvalidArgument, "upsample job: no data");
+  const UpsampleData& d = *job.data;
+  if (job.frames.size() != d.coarse_vertex_count || job.alpha.size() != d.example_count ||
+      job.shell_scratch.size() != d.shell_vertex_count)
     return Status::error(ErrorCode::kInvalidArgument,
-                         "upsample job: span sizes (frames %zu, alpha %zu, scratch %zu, positions %zu, normals %zu) "
-                         "do not match the data (coarse %u, examples %u, shell %u, render %u)",
-                         frames.size(), alpha.size(), shell_scratch.size(), positions.size(), normals.size(),
-                         data->coarse_vertex_count, data->example_count, data->shell_vertex_count,
-                         data->render_vertex_count);
-  for (std::size_t j = 0; j < frames.size(); ++j)
+                         "upsample job: span sizes (frames %zu, alpha %zu, scratch %zu) do not match the data "
+                         "(coarse %u, examples %u, shell %u)",
+                         job.frames.size(), job.alpha.size(), job.shell_scratch.size(), d.coarse_vertex_count,
+                         d.example_count, d.shell_vertex_count);
+  for (std::size_t j = 0; j < job.frames.size(); ++j)
     for (int c = 0; c < 4; ++c)
-      if (!std::isfinite(frames[j].rotation[c]) || !std::isfinite(frames[j].translation[c]))
+      if (!std::isfinite(job.frames[j].rotation[c]) || !std::isfinite(job.frames[j].translation[c]))
         return Status::error(ErrorCode::kNonFiniteInput, "upsample job: frame %zu is not finite", j);
-  for (std::size_t i = 0; i < alpha.size(); ++i)
-    if (!std::isfinite(alpha[i]))
+  for (std::size_t i = 0; i < job.alpha.size(); ++i)
+    if (!std::isfinite(job.alpha[i]))
       return Status::error(ErrorCode::kNonFiniteInput, "upsample job: alpha[%zu] is not finite", i);
   return Status::ok_status();
 }
 
-Status UpsampleJob::run() const {
-  if (Status s = validate(); !s.ok()) return s;
-  const UpsampleData& d = *data;
+}  // namespace
+
+Status UpsampleJob::validate() const {
+  if (Status s = validate_shell_inputs(*this); !s.ok()) return s;
+  if (positions.size() != data->render_vertex_count ||
+      (!normals.empty() && normals.size() != data->render_vertex_count))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample job: %zu positions and %zu normals for %u render vertices (normals may be empty)",
+                         positions.size(), normals.size(), data->render_vertex_count);
+  return Status::ok_status();
+}
+
+namespace {
+
+// Pass 1, unchecked (the callers validated).
+void shell_pass(const UpsampleJob& job) {
+  const UpsampleData& d = *job.data;
+  const std::span<const CoarseFrame> frames = job.frames;
+  const std::span<const float> alpha = job.alpha;
+  const std::span<Float3> shell_scratch = job.shell_scratch;
   const std::uint32_t ns = d.shell_vertex_count;
 
   // Pass 1, per shell vertex: blend the frames and add the examples' detail.
@@ -150,7 +168,20 @@ Status UpsampleJob::run() const {
     shell_scratch[v] = {px, py, pz};
   }
 
-  if (positions.empty()) return Status::ok_status();  // shell pass only
+}
+
+}  // namespace
+
+Status UpsampleJob::run_shell_pass() const {
+  if (Status s = validate_shell_inputs(*this); !s.ok()) return s;
+  shell_pass(*this);
+  return Status::ok_status();
+}
+
+Status UpsampleJob::run() const {
+  if (Status s = validate(); !s.ok()) return s;
+  shell_pass(*this);
+  const UpsampleData& d = *data;
   // Pass 2, per render vertex: copy the position, gather the normal.
   const std::span<const Float3> p = shell_scratch;
   for (std::uint32_t r = 0; r < d.render_vertex_count; ++r) {

@@ -70,11 +70,14 @@ class Instance {
   // pose (a still, an offline pass), bake with a level count of at least the
   // mesh's vertex count, which keeps the whole shell as level 0; solve the
   // coarsest level, then start_from() and solve() one level finer at a time.
-  // From such a start a full-resolution solve needs a handful of Gauss–Newton
-  // iterations where a cold start needs dozens (BENCHMARKS.md, FullRes/*/hierarchical).
-  // `coarser` must play the same asset at a coarser level (a larger level
-  // index) and have solved since its last reset. Reads `coarser` (no other
-  // thread may solve it meanwhile); allocation-free.
+  // The start is much closer than a cold start (the lion at full resolution:
+  // energy 5 against 940) and exact at α = e_i; the iterations it saves are
+  // few, since the solve's tail costs most of them (BENCHMARKS.md,
+  // FullRes/*/hierarchical). `coarser` must play the same asset at a coarser
+  // level (a larger level index) and have solved since its last reset() or
+  // start_from(); no other thread may modify it meanwhile. Until the next
+  // solve(), this instance's frames() and upsample() still show its previous
+  // pose. Allocation-free; a refused call changes nothing.
   Status start_from(const Instance& coarser);
 
   // The CPU reference upsampler: render-mesh positions and (optionally)

@@ -86,19 +86,20 @@ struct UpsampleData {
 // The CPU reference upsampler, a job in the ozz-animation style: fill the
 // fields, validate(), run(). Allocation-free; `shell_scratch` holds the shell
 // positions between the two passes (shell_vertex_count entries, caller-owned).
-// With `positions` (and `normals`) empty only the first pass runs: the shell
-// positions are left in `shell_scratch` (Instance::start_from carries a coarse
-// solve to a finer level that way).
+// run_shell_pass() runs the first pass only and leaves the shell positions in
+// `shell_scratch` (`positions` and `normals` unused): Instance::start_from
+// carries a coarse solve to a finer level that way.
 struct UpsampleJob {
   const UpsampleData* data = nullptr;
   std::span<const CoarseFrame> frames;   // coarse_vertex_count
   std::span<const float> alpha;          // example_count
   std::span<Float3> shell_scratch;       // shell_vertex_count
-  std::span<Float3> positions;           // render_vertex_count (output), or empty: shell pass only
+  std::span<Float3> positions;           // render_vertex_count (output)
   std::span<Float3> normals;             // render_vertex_count (output), or empty: skip normals
 
-  Status validate() const;  // counts, finite frames and α (not the data: see UpsampleData)
-  Status run() const;       // validate(), then both passes (or the first only)
+  Status validate() const;        // counts, finite frames and α (not the data: see UpsampleData)
+  Status run() const;             // validate(), then both passes
+  Status run_shell_pass() const;  // the same checks without the render spans, then the first pass
 };
 
 // The blended frame rotation R_v of shell vertex v as a unit quaternion,
