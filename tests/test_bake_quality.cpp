@@ -116,9 +116,12 @@ INSTANTIATE_TEST_SUITE_P(Sumner, LeaveOneOut, ::testing::Values("sumner_lion_pos
 //   upsampling only: the full-resolution answer at the coarse vertices, then
 //     frames and upsampling: what the binding + detail lose;
 //   end to end: the coarse solve + upsampling. Here the two solves can differ
-//     for a reason unrelated to upsampling: on the lion the full-resolution
-//     Gauss–Newton stalls near its start (energy stays high, see issue 2)
-//     while the coarse one converges, so this is reported, not asserted.
+//     for a reason unrelated to upsampling: each resolution's Gauss–Newton
+//     lands in its own local minimum (Sumner's poses are far from isometric;
+//     from the blend, the full-resolution solve moves 1–3% of the diagonal and
+//     the coarse ones 1–5%), so this is reported, not asserted. It read
+//     1.7–2.6% while heavy damping (ν = 1e-3) kept every solve near the blend;
+//     10.2% (500) and 9.3% (150) since.
 TEST(UpsamplingQuality, AgainstAFullResolutionSolve) {
   PoseSet all;
   std::array<std::int32_t, 4> feet{};
