@@ -24,3 +24,14 @@ cmake --build "$asan_build" -j"$(nproc)" --target baker_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   "$asan_build/tests/baker_tests" \
   --gtest_filter='*Corrupt*:*Truncat*:*RandomByteFlips*:AssetContainer.*:BakeCli.BadInput*'
+
+# Threads under ThreadSanitizer: instances sharing an asset on several
+# threads, and the baker's threaded binding (a separate build of the baker
+# tests only; TSan cannot share a build with ASan).
+tsan_build=${SHELLIK_TSAN_BUILD_DIR:-$build-tsan}
+cmake -S "$root" -B "$tsan_build" -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=-O1 -fsanitize=thread" \
+  -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_BUILD_VULKAN=OFF \
+  -DSHELLIK_BUILD_BENCHMARKS=OFF
+cmake --build "$tsan_build" -j"$(nproc)" --target baker_tests
+TSAN_OPTIONS=halt_on_error=1 "$tsan_build/tests/baker_tests" \
+  --gtest_filter='Threads.*:ManyRhsCholesky.*:Bake.SameInputGivesIdenticalBytesWhateverTheThreadCount'
