@@ -12,25 +12,13 @@
 #include "shellik/content/shapes.h"
 #include "shellik/frame_job.h"
 #include "shellik/instance.h"
+#include "quadruped_feet.h"
 #include "test_meshes.h"
 
 namespace shellik {
 namespace {
 
-// Foot handles of a Sumner quadruped (up +y, forward +z).
-baker::BakeDescription feet_description(const PoseSet& poses, std::vector<std::int32_t> levels) {
-  baker::BakeDescription d;
-  d.levels = std::move(levels);
-  const auto feet = content::lowest_vertex_per_quadrant(poses.rest, Vec3::UnitY(), Vec3::UnitZ());
-  const char* names[4] = {"foot_fl", "foot_fr", "foot_bl", "foot_br"};
-  for (int f = 0; f < 4; ++f) {
-    baker::HandleSpec h;
-    h.name = names[f];
-    h.vertices = {feet[static_cast<std::size_t>(f)]};
-    d.handles.push_back(h);
-  }
-  return d;
-}
+using testing::feet_description;
 
 struct RenderError {
   double mean = 0, max = 0;  // in bbox diagonals

@@ -7,6 +7,7 @@
 
 #include "alignment.h"
 #include "baselines.h"
+#include "quadruped_feet.h"
 #include "shellik/asset.h"
 #include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
@@ -20,7 +21,7 @@
 namespace shellik {
 namespace {
 
-const char* kFeet[4] = {"foot_fl", "foot_fr", "foot_bl", "foot_br"};
+const auto& kFeet = testing::kFootNames;
 
 bool load_quadruped(const char* file, PoseSet* poses, std::array<std::int32_t, 4>* feet) {
   const std::string path = testing::shared_data_file(std::string("poses/") + file);
@@ -32,12 +33,7 @@ bool load_quadruped(const char* file, PoseSet* poses, std::array<std::int32_t, 4
   return true;
 }
 
-baker::BakeDescription feet_description(const std::array<std::int32_t, 4>& feet) {
-  baker::BakeDescription d;
-  d.levels = {500, 150};
-  for (int f = 0; f < 4; ++f) d.handles.push_back({kFeet[f], {feet[static_cast<std::size_t>(f)]}, "", 1, "", false});
-  return d;
-}
+using testing::feet_description;
 
 std::vector<Vec3> to_vec3(std::span<const Float3> p) {
   std::vector<Vec3> out;

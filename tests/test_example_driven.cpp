@@ -272,6 +272,10 @@ TEST(ExampleDriven, LionFeetToAHeldOutPoseBeatTheLinearBlend) {
     std::cout << "\n";
     ++cases;
     if (shell < linear) ++wins;
+    // A lower-energy minimum need not be nearer the truth (lion-07 ends 2.7%
+    // of the diagonal further from it than its blend); a solve that wanders
+    // off (folds, diverges) ends much further.
+    EXPECT_LT(shell, start + 0.03) << all.names[held_out];
     shell_sum += shell;
     linear_sum += linear;
     near_share_sum += nearest_three / total;

@@ -13,6 +13,7 @@
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
 #include "shellik/instance.h"
+#include "quadruped_feet.h"
 #include "test_meshes.h"
 
 namespace shellik {
@@ -31,16 +32,7 @@ bool bake_lion(BakedLion* out) {
   const std::string path = testing::shared_data_file("poses/sumner_lion_poses.glb");
   if (path.empty()) return false;
   EXPECT_TRUE(baker::import_pose_set_gltf(path, &out->poses).ok());
-  baker::BakeDescription d;
-  d.levels = {kWholeShell, 150};
-  const auto feet = content::lowest_vertex_per_quadrant(out->poses.rest, Vec3::UnitY(), Vec3::UnitZ());
-  const char* names[4] = {"foot_fl", "foot_fr", "foot_bl", "foot_br"};
-  for (int f = 0; f < 4; ++f) {
-    baker::HandleSpec h;
-    h.name = names[f];
-    h.vertices = {feet[static_cast<std::size_t>(f)]};
-    d.handles.push_back(h);
-  }
+  const baker::BakeDescription d = testing::feet_description(out->poses, {kWholeShell, 150});
   const Status s = baker::bake(out->poses, {}, d, &out->bytes, nullptr);
   EXPECT_TRUE(s.ok()) << s.message();
   const Status o = Asset::open(out->bytes, &out->asset);
