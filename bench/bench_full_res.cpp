@@ -17,6 +17,9 @@
 // solve, start_from to the whole shell and solve there with the settings
 // above (block factorisation). The counters describe the full-resolution
 // solve; the time is the whole chain.
+// FullRes/<model>/instance: the same baked whole-shell level through an
+// Instance from its cold start (fitted blend, rigidly aligned): the chain's
+// like-for-like baseline.
 //
 // Counters: gn_iterations (Gauss–Newton iterations per solve), converged
 // (1 when the solve met its stopping test), initial_energy / energy (at the
@@ -151,7 +154,9 @@ const BakedScenario& baked(const Scenario& scenario) {
   return *slot;
 }
 
-void hierarchical_solve(benchmark::State& state, ScenarioGetter get) {
+// through_hierarchy: 150 -> 500 -> whole shell; else the whole-shell Instance
+// alone from its cold start (the like-for-like baseline of the chain).
+void baked_solve(benchmark::State& state, ScenarioGetter get, bool through_hierarchy) {
   const Scenario& scenario = get();
   if (!scenario.ok()) {
     state.SkipWithError(scenario.error.c_str());
@@ -172,6 +177,7 @@ void hierarchical_solve(benchmark::State& state, ScenarioGetter get) {
       return;
     }
   }
+  if (!through_hierarchy) chain.resize(1);
   Instance& coarsest = *chain.back();
   if (Status s = coarsest.set_targets(b.targets); !s.ok()) {
     state.SkipWithError(s.message());
@@ -217,10 +223,12 @@ const bool registered = [] {
     }
 #if SHELLIK_BENCH_HAVE_BAKER
     if (std::string(c.name) != "helix") {  // the helix has no examples to bake
-      auto* b = benchmark::RegisterBenchmark((std::string("FullRes/") + c.name + "/hierarchical").c_str(),
-                                             hierarchical_solve, c.scenario);
-      b->Unit(benchmark::kMillisecond);
-      if (c.iterations > 0) b->Iterations(c.iterations);
+      for (const bool through : {true, false}) {
+        const std::string name = std::string("FullRes/") + c.name + (through ? "/hierarchical" : "/instance");
+        auto* b = benchmark::RegisterBenchmark(name.c_str(), baked_solve, c.scenario, through);
+        b->Unit(benchmark::kMillisecond);
+        if (c.iterations > 0) b->Iterations(c.iterations);
+      }
     }
 #endif
   }
