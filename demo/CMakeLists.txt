@@ -21,35 +21,13 @@ find_package(CLI11 2 REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
 
 # The renderer's shaders (shaders/demo_*), compiled with glslangValidator and
-# embedded as SPIR-V words by shaders/embed_spirv.cmake:
+# embedded as SPIR-V words (shaders/compile_shaders.cmake):
 # demo_mesh.vert -> <shellik/demo/spirv/demo_mesh_vert.spv.h>, kDemoMeshVert.
-set(demo_shaders demo_mesh.vert demo_mesh.frag demo_line.vert demo_line.frag)
-set(demo_spirv_dir "${CMAKE_CURRENT_BINARY_DIR}/include/shellik/demo/spirv")
-file(MAKE_DIRECTORY "${demo_spirv_dir}")
+include(${PROJECT_SOURCE_DIR}/shaders/compile_shaders.cmake)
 set(demo_spirv_headers "")
-foreach(source IN LISTS demo_shaders)
-  string(REPLACE "." "_" stem "${source}")
-  string(REPLACE "_" ";" parts "${stem}")
-  set(name "k")
-  foreach(part IN LISTS parts)
-    string(SUBSTRING "${part}" 0 1 first)
-    string(TOUPPER "${first}" first)
-    string(SUBSTRING "${part}" 1 -1 rest)
-    string(APPEND name "${first}${rest}")
-  endforeach()
-  set(input "${PROJECT_SOURCE_DIR}/shaders/${source}")
-  set(spv "${CMAKE_CURRENT_BINARY_DIR}/${stem}.spv")
-  set(header "${demo_spirv_dir}/${stem}.spv.h")
-  add_custom_command(
-    OUTPUT "${header}"
-    COMMAND "${SHELLIK_GLSLANG_VALIDATOR}" -V --target-env vulkan1.0 -o "${spv}" "${input}"
-    COMMAND "${CMAKE_COMMAND}" -DINPUT=${spv} -DOUTPUT=${header} -DNAME=${name}
-            -P "${PROJECT_SOURCE_DIR}/shaders/embed_spirv.cmake"
-    DEPENDS "${input}" "${PROJECT_SOURCE_DIR}/shaders/embed_spirv.cmake"
-    COMMENT "Compiling and embedding shader ${source}"
-    VERBATIM)
-  list(APPEND demo_spirv_headers "${header}")
-endforeach()
+shellik_compile_shaders(demo_spirv_headers KEEP_EXTENSION
+  OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/include/shellik/demo/spirv"
+  SOURCES demo_mesh.vert demo_mesh.frag demo_line.vert demo_line.frag)
 add_custom_target(shellik_demo_shaders_compile DEPENDS ${demo_spirv_headers})
 
 # The parts without Vulkan (tracks, playback, glTF export): the tests link them.

@@ -33,16 +33,7 @@ struct Offscreen {
                             VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
     depth = vk.create_image(size.width, size.height, renderer.depth_format(), VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                             VK_IMAGE_ASPECT_DEPTH_BIT);
-    const VkImageView views[2] = {color.view, depth.view};
-    VkFramebufferCreateInfo fi{};
-    fi.sType = VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO;
-    fi.renderPass = renderer.render_pass();
-    fi.attachmentCount = 2;
-    fi.pAttachments = views;
-    fi.width = size.width;
-    fi.height = size.height;
-    fi.layers = 1;
-    vk_check(vkCreateFramebuffer(vk.device(), &fi, nullptr, &framebuffer), "vkCreateFramebuffer");
+    framebuffer = renderer.create_framebuffer(color.view, depth.view, size);
     pixels = vk.create_buffer(VkDeviceSize{4} * size.width * size.height, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
   }
   ~Offscreen() {

@@ -308,4 +308,19 @@ void Renderer::record(VkCommandBuffer cmd, VkFramebuffer framebuffer, VkExtent2D
   vkCmdEndRenderPass(cmd);
 }
 
+VkFramebuffer Renderer::create_framebuffer(VkImageView color, VkImageView depth, VkExtent2D extent) const {
+  const VkImageView views[2] = {color, depth};
+  VkFramebufferCreateInfo fi{};
+  fi.sType = VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO;
+  fi.renderPass = render_pass_;
+  fi.attachmentCount = 2;
+  fi.pAttachments = views;
+  fi.width = extent.width;
+  fi.height = extent.height;
+  fi.layers = 1;
+  VkFramebuffer framebuffer = VK_NULL_HANDLE;
+  vk_check(vkCreateFramebuffer(vk_.device(), &fi, nullptr, &framebuffer), "vkCreateFramebuffer");
+  return framebuffer;
+}
+
 }  // namespace shellik::demo

@@ -46,6 +46,9 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   VkRenderPass render_pass() const { return render_pass_; }
+  // A framebuffer of this render pass over a colour and a depth view (the
+  // caller destroys it): the offscreen target and each swapchain image use one.
+  VkFramebuffer create_framebuffer(VkImageView color, VkImageView depth, VkExtent2D extent) const;
   VkFormat depth_format() const { return depth_format_; }
   static constexpr float kClearColor[3] = {0.11f, 0.12f, 0.15f};
 

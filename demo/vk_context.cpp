@@ -98,13 +98,8 @@ void VulkanContext::create_device(VkSurfaceKHR surface) {
 }
 
 VkCommandBuffer VulkanContext::allocate_command_buffer() const {
-  VkCommandBufferAllocateInfo ai{};
-  ai.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-  ai.commandPool = pool_;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
-  vk_check(vkAllocateCommandBuffers(device_, &ai, &cmd), "vkAllocateCommandBuffers");
+  throw_if_failed(vk_support::allocate_command_buffer(device_, pool_, &cmd));
   return cmd;
 }
 

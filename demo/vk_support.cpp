@@ -135,16 +135,22 @@ std::string create_buffer(VkDevice device, const VkPhysicalDeviceMemoryPropertie
   return error;
 }
 
-std::string submit_and_wait(VkDevice device, VkQueue queue, VkCommandPool pool,
-                            const std::function<void(VkCommandBuffer)>& fill) {
+std::string allocate_command_buffer(VkDevice device, VkCommandPool pool, VkCommandBuffer* cmd) {
   VkCommandBufferAllocateInfo ai{};
   ai.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
   ai.commandPool = pool;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   ai.commandBufferCount = 1;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
-  if (VkResult r = vkAllocateCommandBuffers(device, &ai, &cmd); r != VK_SUCCESS)
+  *cmd = VK_NULL_HANDLE;
+  if (VkResult r = vkAllocateCommandBuffers(device, &ai, cmd); r != VK_SUCCESS)
     return failure("vkAllocateCommandBuffers", r);
+  return {};
+}
+
+std::string submit_and_wait(VkDevice device, VkQueue queue, VkCommandPool pool,
+                            const std::function<void(VkCommandBuffer)>& fill) {
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  if (std::string error = allocate_command_buffer(device, pool, &cmd); !error.empty()) return error;
   std::string error;
   VkCommandBufferBeginInfo bi{};
   bi.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;

@@ -53,6 +53,9 @@ std::string create_buffer(VkDevice device, const VkPhysicalDeviceMemoryPropertie
                           VkBufferUsageFlags usage, VkMemoryPropertyFlags flags, VkBuffer* buffer,
                           VkDeviceMemory* allocation);
 
+// One primary command buffer from `pool`.
+std::string allocate_command_buffer(VkDevice device, VkCommandPool pool, VkCommandBuffer* cmd);
+
 // Records with `fill` into a fresh primary command buffer from `pool`,
 // submits it to `queue` with a fence and waits for that fence.
 std::string submit_and_wait(VkDevice device, VkQueue queue, VkCommandPool pool,
