@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <system_error>
-#include <thread>
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -12,6 +10,7 @@
 #endif
 
 #include "many_rhs_cholesky.h"
+#include "run_workers.h"
 
 namespace shellik::baker {
 namespace {
@@ -155,7 +154,7 @@ Status compute_binding(std::span<const Vec3> fine_rest, std::span<const Triangle
 #endif
       // Rows split over the workers: each vertex's list is touched by one thread.
       const std::int32_t workers = std::max<std::int32_t>(1, options.threads);
-      auto scan = [&](std::int32_t w) {
+      auto scan = [&](std::int64_t w) {
         const Eigen::Index begin = nf * w / workers, end = nf * (w + 1) / workers;
         for (Eigen::Index r = begin; r < end; ++r) {  // per vertex the columns in order, as before
           TopK& list = best[static_cast<std::size_t>(free_vertex[static_cast<std::size_t>(r)])];
@@ -165,15 +164,7 @@ Status compute_binding(std::span<const Vec3> fine_rest, std::span<const Triangle
           }
         }
       };
-      std::vector<std::thread> pool;
-      std::int32_t w = 1;
-      try {
-        for (; w < workers; ++w) pool.emplace_back(scan, w);
-      } catch (const std::system_error&) {  // no thread to spare: scan the rest here
-        for (std::int32_t rest = w; rest < workers; ++rest) scan(rest);
-      }
-      scan(0);
-      for (auto& t : pool) t.join();
+      detail::run_workers(workers, scan);
     }
   }
 

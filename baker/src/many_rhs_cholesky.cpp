@@ -1,9 +1,8 @@
 #include "many_rhs_cholesky.h"
 
 #include <algorithm>
-#include <system_error>
-#include <thread>
-#include <vector>
+
+#include "run_workers.h"
 
 namespace shellik::baker::detail {
 
@@ -40,15 +39,7 @@ void ManyRhsCholesky::solve_in_place(RowMajorMatrix* b, RowMajorMatrix* work, st
     }
   };
   const Eigen::Index workers = std::clamp<Eigen::Index>(threads, 1, std::max<Eigen::Index>(count, 1));
-  std::vector<std::thread> pool;
-  Eigen::Index w = 1;
-  try {
-    for (; w < workers; ++w) pool.emplace_back(substitute, count * w / workers, count * (w + 1) / workers);
-  } catch (const std::system_error&) {
-    for (Eigen::Index rest = w; rest < workers; ++rest) substitute(count * rest / workers, count * (rest + 1) / workers);
-  }
-  substitute(0, count / workers);
-  for (std::thread& t : pool) t.join();
+  run_workers(workers, [&](std::int64_t w) { substitute(count * w / workers, count * (w + 1) / workers); });
   *b = llt_.permutationPinv() * y;
 }
 

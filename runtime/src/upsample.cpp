@@ -106,20 +106,6 @@ Status validate_shell_inputs(const UpsampleJob& job) {
   return Status::ok_status();
 }
 
-}  // namespace
-
-Status UpsampleJob::validate() const {
-  if (Status s = validate_shell_inputs(*this); !s.ok()) return s;
-  if (positions.size() != data->render_vertex_count ||
-      (!normals.empty() && normals.size() != data->render_vertex_count))
-    return Status::error(ErrorCode::kInvalidArgument,
-                         "upsample job: %zu positions and %zu normals for %u render vertices (normals may be empty)",
-                         positions.size(), normals.size(), data->render_vertex_count);
-  return Status::ok_status();
-}
-
-namespace {
-
 // Pass 1, unchecked (the callers validated).
 void shell_pass(const UpsampleJob& job) {
   const UpsampleData& d = *job.data;
@@ -167,10 +153,19 @@ void shell_pass(const UpsampleJob& job) {
     }
     shell_scratch[v] = {px, py, pz};
   }
-
 }
 
 }  // namespace
+
+Status UpsampleJob::validate() const {
+  if (Status s = validate_shell_inputs(*this); !s.ok()) return s;
+  if (positions.size() != data->render_vertex_count ||
+      (!normals.empty() && normals.size() != data->render_vertex_count))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample job: %zu positions and %zu normals for %u render vertices (normals may be empty)",
+                         positions.size(), normals.size(), data->render_vertex_count);
+  return Status::ok_status();
+}
 
 Status UpsampleJob::run_shell_pass() const {
   if (Status s = validate_shell_inputs(*this); !s.ok()) return s;
