@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "fast_atan2.h"
+
 namespace shellik {
 
 double dihedral_angle(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) {
@@ -14,7 +16,7 @@ double dihedral_angle(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3
   const double sine = n1.cross(n2).dot(e);
   const double cosine = n1.dot(n2) * e_len;
   if (sine == 0.0 && cosine == 0.0) return 0.0;
-  return std::atan2(sine, cosine);
+  return detail::fast_atan2(sine, cosine);
 }
 
 bool dihedral_angle_gradient(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3,
@@ -33,7 +35,7 @@ bool dihedral_angle_gradient(const Vec3& p0, const Vec3& p1, const Vec3& p2, con
     for (int k = 0; k < 4; ++k) gradient[k].setZero();
     return false;
   }
-  *angle = std::atan2(n1.cross(n2).dot(e), n1.dot(n2) * e_len);
+  *angle = detail::fast_atan2(n1.cross(n2).dot(e), n1.dot(n2) * e_len);
   const Vec3 e_hat = e / e_len;
   const Vec3 t1 = -n1 / n1_sq;
   const Vec3 t2 = -n2 / n2_sq;

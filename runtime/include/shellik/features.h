@@ -16,6 +16,7 @@ inline double edge_length(const Vec3& a, const Vec3& b) { return (b - a).norm();
 inline double wrap_angle(double a) {
   constexpr double kPi = std::numbers::pi;
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  if (a > -kPi && a <= kPi) return a;  // the common case; fmod is slow
   a = std::fmod(a + kPi, kTwoPi);
   if (a <= 0.0) a += kTwoPi;
   return a - kPi;
