@@ -7,6 +7,7 @@ add_library(shellik_runtime
   src/rigid_fit.cpp
   src/asset_container.cpp
   src/energy.cpp
+  src/block_kernels.cpp
   src/block_cholesky.cpp
   src/normal_equations.cpp
   src/solver.cpp

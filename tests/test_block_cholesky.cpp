@@ -3,6 +3,8 @@
 
 #include <iostream>
 #include <random>
+#include <string>
+#include <tuple>
 
 #include <Eigen/SparseCholesky>
 
@@ -44,19 +46,42 @@ void make_system(const ShellModel& model, bool border, double damping, System* s
   s->dense.diagonal() += s->shift;
 }
 
-class BlockCholeskyTest : public ::testing::TestWithParam<bool> {};
+// Selects a kernel set for one test and restores the automatic choice after it.
+class KernelChoice {
+ public:
+  explicit KernelChoice(detail::KernelIsa isa) : ok_(detail::set_block_kernels(isa)) {}
+  ~KernelChoice() { detail::set_block_kernels(detail::KernelIsa::kBest); }
+  bool ok() const { return ok_; }
+
+ private:
+  bool ok_;
+};
+
+// An icosphere with `example_count` examples (twists and jitters): 2 and 5
+// give α borders padded to 4 and 8 columns.
+PoseSet sphere_with_examples(int example_count) {
+  PoseSet mesh = testing::icosphere(2);
+  for (int i = 0; i < example_count; ++i)
+    mesh.examples.push_back(i % 2 == 0 ? content::twist(mesh.rest, Vec3::Zero(), Vec3::UnitZ(), 0.5 + 0.3 * i, -1.0, 1.0)
+                                       : testing::jitter(mesh.rest, 0.05, static_cast<unsigned>(i)));
+  return mesh;
+}
+
+using CholeskyParam = std::tuple<bool, int, detail::KernelIsa>;
+class BlockCholeskyTest : public ::testing::TestWithParam<CholeskyParam> {};
 
 TEST_P(BlockCholeskyTest, SolvesLikeDenseCholesky) {
-  const bool border = GetParam();
-  PoseSet mesh = testing::icosphere(2);
-  mesh.examples.push_back(content::twist(mesh.rest, Vec3::Zero(), Vec3::UnitZ(), 1.0, -1.0, 1.0));
-  mesh.examples.push_back(testing::jitter(mesh.rest, 0.05, 1));
+  const auto [border, example_count, isa] = GetParam();
+  const KernelChoice kernels(isa);
+  if (!kernels.ok()) GTEST_SKIP() << "this CPU has no AVX2/FMA";
+  PoseSet mesh = sphere_with_examples(example_count);
   ShellModel model;
   ASSERT_TRUE(ShellModel::build(mesh, &model).ok());
   System s;
   make_system(model, border, 1e-6, &s);
   detail::BlockCholesky chol;
   chol.analyze(s.eq.pattern(), s.eq.border_size());
+  EXPECT_STREQ(chol.kernel_name(), isa == detail::KernelIsa::kAvx2 ? "avx2" : "portable");
   ASSERT_TRUE(chol.factorize(s.eq.blocks(), s.eq.border_cols(), s.eq.border_diag(), s.shift));
   std::mt19937 rng(3);
   std::normal_distribution<double> g;
@@ -84,7 +109,53 @@ TEST_P(BlockCholeskyTest, SolvesLikeDenseCholesky) {
   EXPECT_LT(chol.factor_block_count(), free_count * (free_count + 1) / 2 / 2);
 }
 
-INSTANTIATE_TEST_SUITE_P(WithAndWithoutAlphaBorder, BlockCholeskyTest, ::testing::Bool());
+INSTANTIATE_TEST_SUITE_P(
+    BorderExamplesKernels, BlockCholeskyTest,
+    ::testing::Combine(::testing::Bool(), ::testing::Values(2, 5),
+                       ::testing::Values(detail::KernelIsa::kPortable, detail::KernelIsa::kAvx2)),
+    [](const ::testing::TestParamInfo<CholeskyParam>& param_info) {
+      return std::string(std::get<0>(param_info.param) ? "border" : "noborder") + "_" +
+             std::to_string(std::get<1>(param_info.param)) + "examples_" +
+             (std::get<2>(param_info.param) == detail::KernelIsa::kAvx2 ? "avx2" : "portable");
+    });
+
+// The two kernel sets compute the same factor up to rounding: the AVX2 one
+// fuses multiply-adds, nothing else differs.
+TEST(BlockCholesky, Avx2AndPortableKernelsAgreeToRounding) {
+  if (!detail::avx2_kernels_available()) GTEST_SKIP() << "this CPU has no AVX2/FMA";
+  PoseSet mesh = sphere_with_examples(5);
+  ShellModel model;
+  ASSERT_TRUE(ShellModel::build(mesh, &model).ok());
+  System s;
+  make_system(model, true, 1e-6, &s);
+  Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(s.eq.unknown_count(), -1.0, 2.0);
+  Eigen::VectorXd x[2];
+  const detail::KernelIsa isas[2] = {detail::KernelIsa::kPortable, detail::KernelIsa::kAvx2};
+  for (int k = 0; k < 2; ++k) {
+    const KernelChoice kernels(isas[k]);
+    detail::BlockCholesky chol;
+    chol.analyze(s.eq.pattern(), s.eq.border_size());
+    ASSERT_TRUE(chol.factorize(s.eq.blocks(), s.eq.border_cols(), s.eq.border_diag(), s.shift));
+    x[k] = b;
+    chol.solve(x[k]);
+  }
+  EXPECT_GT((x[0] - x[1]).norm(), 0.0) << "the AVX2 path did not run";
+  EXPECT_LT((x[0] - x[1]).norm(), 1e-10 * x[0].norm());
+}
+
+TEST(BlockCholesky, KernelChoiceRefusesWhatTheCpuCannotRun) {
+  if (detail::avx2_kernels_available()) {
+    EXPECT_TRUE(detail::set_block_kernels(detail::KernelIsa::kAvx2));
+    EXPECT_STREQ(detail::block_kernels().name, "avx2");
+  } else {
+    EXPECT_FALSE(detail::set_block_kernels(detail::KernelIsa::kAvx2));
+    EXPECT_STREQ(detail::block_kernels().name, "portable");
+  }
+  EXPECT_TRUE(detail::set_block_kernels(detail::KernelIsa::kPortable));
+  EXPECT_STREQ(detail::block_kernels().name, "portable");
+  EXPECT_TRUE(detail::set_block_kernels(detail::KernelIsa::kBest));
+  EXPECT_STREQ(detail::block_kernels().name, detail::avx2_kernels_available() ? "avx2" : "portable");
+}
 
 TEST(BlockCholesky, ReportsAnIndefiniteMatrixInsteadOfProducingNaN) {
   PoseSet mesh = testing::icosphere(1);

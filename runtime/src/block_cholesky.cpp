@@ -71,9 +71,10 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border) {
     l_start_[static_cast<std::size_t>(j) + 1] = static_cast<std::int32_t>(l_row_.size());
     if (!column.empty()) children[static_cast<std::size_t>(column.front())].push_back(j);
   }
-  l_.assign(l_row_.size(), Block3::Zero());
-  inv_diag_.assign(un, Block3::Identity());
-  work_.assign(un, Block3::Zero());
+  kernels_ = &block_kernels();
+  l_.assign(l_row_.size(), PaddedBlock{});
+  inv_diag_.assign(un, PaddedBlock{});
+  work_.assign(un, PaddedBlock{});
 
   // Row lists: for each row i, the columns k < i holding a block in row i.
   row_start_.assign(un + 1, 0);
@@ -112,8 +113,18 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border) {
       // A(row, col) in new numbering, which is the transpose when pi < pj.
       input_transposed_[static_cast<std::size_t>(p)] = pi < pj ? 1 : 0;
     }
+  // Every input block lands on its own block of L; the rest is fill, zeroed
+  // before each factorisation (the input blocks overwrite theirs).
+  {
+    std::vector<std::uint8_t> covered(l_row_.size(), 0);
+    for (std::int32_t q : input_to_l_) covered[static_cast<std::size_t>(q)] = 1;
+    fill_positions_.clear();
+    for (std::size_t q = 0; q < covered.size(); ++q)
+      if (!covered[q]) fill_positions_.push_back(static_cast<std::int32_t>(q));
+  }
 
-  z_.setZero(3 * n, border);
+  border_stride_ = (border + 3) / 4 * 4;
+  z_.assign(static_cast<std::size_t>(3 * n) * static_cast<std::size_t>(border_stride_), 0.0);
   // Size the Schur factor now (solve() must not allocate); factorising an
   // identity also initialises its status, which Eigen's LLT(size) leaves unset.
   schur_.setIdentity(border, border);
@@ -123,75 +134,99 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border) {
   border_work_.setZero(border);
 }
 
+namespace {
+
+PaddedBlock pad(const Block3& m, bool transpose) {
+  PaddedBlock b{};
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) b.v[4 * c + r] = transpose ? m(c, r) : m(r, c);
+  return b;
+}
+
+// y = M x and y = Mᵀ x for a padded block.
+Eigen::Vector3d times(const PaddedBlock& m, const Eigen::Vector3d& x) {
+  return Eigen::Map<const Eigen::Matrix<double, 4, 3>>(m.v).topRows<3>() * x;
+}
+Eigen::Vector3d transpose_times(const PaddedBlock& m, const Eigen::Vector3d& x) {
+  return Eigen::Map<const Eigen::Matrix<double, 4, 3>>(m.v).topRows<3>().transpose() * x;
+}
+
+}  // namespace
+
 bool BlockCholesky::factorize(std::span<const Block3> blocks, const BorderMatrix& border_cols,
                               const Eigen::MatrixXd& border_diag, const Eigen::VectorXd& diag_shift) {
-  for (Block3& b : l_) b.setZero();
-  for (std::size_t p = 0; p < blocks.size(); ++p) {
-    Block3& dst = l_[static_cast<std::size_t>(input_to_l_[p])];
-    if (input_transposed_[p]) dst += blocks[p].transpose(); else dst += blocks[p];
-  }
+  for (std::int32_t q : fill_positions_) l_[static_cast<std::size_t>(q)] = PaddedBlock{};
+  for (std::size_t p = 0; p < blocks.size(); ++p)
+    l_[static_cast<std::size_t>(input_to_l_[p])] = pad(blocks[p], input_transposed_[p] != 0);
   for (std::int32_t j = 0; j < n_; ++j) {
-    Block3& diag = l_[static_cast<std::size_t>(l_start_[static_cast<std::size_t>(j)])];
-    diag.diagonal() += diag_shift.segment<3>(3 * old_of_new_[static_cast<std::size_t>(j)]);
+    PaddedBlock& diag = l_[static_cast<std::size_t>(l_start_[static_cast<std::size_t>(j)])];
+    for (int c = 0; c < 3; ++c) diag.v[5 * c] += diag_shift[3 * old_of_new_[static_cast<std::size_t>(j)] + c];
   }
 
+  const BlockKernels& k = *kernels_;
   for (std::int32_t j = 0; j < n_; ++j) {
     const auto uj = static_cast<std::size_t>(j);
     const std::int32_t begin = l_start_[uj], end = l_start_[uj + 1];
     for (std::int32_t p = begin; p < end; ++p) work_[static_cast<std::size_t>(l_row_[static_cast<std::size_t>(p)])] = l_[static_cast<std::size_t>(p)];
-    // Left-looking update from every column k with a block in row j.
+    // Left-looking update from every column c with a block in row j.
     for (std::int32_t q = row_start_[uj]; q < row_start_[uj + 1]; ++q) {
-      const std::int32_t k = row_col_[static_cast<std::size_t>(q)];
+      const std::int32_t col = row_col_[static_cast<std::size_t>(q)];
       const std::int32_t pos_j = row_pos_[static_cast<std::size_t>(q)];
-      const Block3 ljk_t = l_[static_cast<std::size_t>(pos_j)].transpose();
-      const std::int32_t k_end = l_start_[static_cast<std::size_t>(k) + 1];
-      for (std::int32_t p = pos_j; p < k_end; ++p)
-        work_[static_cast<std::size_t>(l_row_[static_cast<std::size_t>(p)])].noalias() -= l_[static_cast<std::size_t>(p)] * ljk_t;
+      const std::int32_t col_end = l_start_[static_cast<std::size_t>(col) + 1];
+      k.subtract_products_t(work_.data(), l_.data() + pos_j, l_row_.data() + pos_j, col_end - pos_j,
+                            l_[static_cast<std::size_t>(pos_j)]);
     }
-    // Diagonal: 3x3 Cholesky.
-    const Block3 d = work_[uj];
-    const double a00 = d(0, 0);
+    // Diagonal: 3x3 Cholesky (d(r, c) = v[4c + r]).
+    const double* d = work_[uj].v;
+    const double a00 = d[0];
     if (!(a00 > 0.0)) return false;
     const double l00 = std::sqrt(a00);
-    const double l10 = d(1, 0) / l00, l20 = d(2, 0) / l00;
-    const double a11 = d(1, 1) - l10 * l10;
+    const double l10 = d[1] / l00, l20 = d[2] / l00;
+    const double a11 = d[5] - l10 * l10;
     if (!(a11 > 0.0)) return false;
     const double l11 = std::sqrt(a11);
-    const double l21 = (d(2, 1) - l20 * l10) / l11;
-    const double a22 = d(2, 2) - l20 * l20 - l21 * l21;
+    const double l21 = (d[6] - l20 * l10) / l11;
+    const double a22 = d[10] - l20 * l20 - l21 * l21;
     if (!(a22 > 0.0)) return false;
     const double l22 = std::sqrt(a22);
-    Block3 l;
-    l << l00, 0, 0, l10, l11, 0, l20, l21, l22;
+    PaddedBlock l{};
+    l.v[0] = l00; l.v[1] = l10; l.v[2] = l20;
+    l.v[5] = l11; l.v[6] = l21;
+    l.v[10] = l22;
     // Inverse of a lower-triangular 3x3.
-    Block3 inv;
-    inv.setZero();
-    inv(0, 0) = 1.0 / l00;
-    inv(1, 1) = 1.0 / l11;
-    inv(2, 2) = 1.0 / l22;
-    inv(1, 0) = -l10 * inv(0, 0) / l11;
-    inv(2, 1) = -l21 * inv(1, 1) / l22;
-    inv(2, 0) = -(l20 * inv(0, 0) + l21 * inv(1, 0)) / l22;
+    PaddedBlock inv{};
+    inv.v[0] = 1.0 / l00;
+    inv.v[5] = 1.0 / l11;
+    inv.v[10] = 1.0 / l22;
+    inv.v[1] = -l10 * inv.v[0] / l11;                  // (1, 0)
+    inv.v[6] = -l21 * inv.v[5] / l22;                  // (2, 1)
+    inv.v[2] = -(l20 * inv.v[0] + l21 * inv.v[1]) / l22;  // (2, 0)
     l_[static_cast<std::size_t>(begin)] = l;
     inv_diag_[uj] = inv;
-    const Block3 inv_t = inv.transpose();
-    for (std::int32_t p = begin + 1; p < end; ++p)
-      l_[static_cast<std::size_t>(p)].noalias() = work_[static_cast<std::size_t>(l_row_[static_cast<std::size_t>(p)])] * inv_t;
+    k.products_t(l_.data() + begin + 1, work_.data(), l_row_.data() + begin + 1, end - begin - 1, inv);
   }
 
   if (border_ == 0) return true;
-  // Z = L^-1 P B, row-major by block node.
-  for (std::int32_t i = 0; i < n_; ++i)
-    z_.middleRows(3 * i, 3) = border_cols.middleRows(3 * old_of_new_[static_cast<std::size_t>(i)], 3);
+  // Z = L^-1 P B, row-major by block node, columns padded to border_stride_.
+  const auto kp = static_cast<std::size_t>(border_stride_);
+  for (std::int32_t i = 0; i < n_; ++i) {
+    const auto src = static_cast<Eigen::Index>(3 * old_of_new_[static_cast<std::size_t>(i)]);
+    for (int r = 0; r < 3; ++r)
+      for (std::int32_t c = 0; c < border_; ++c)
+        z_[(3 * static_cast<std::size_t>(i) + static_cast<std::size_t>(r)) * kp + static_cast<std::size_t>(c)] =
+            border_cols(src + r, c);
+  }
   for (std::int32_t j = 0; j < n_; ++j) {
     const auto uj = static_cast<std::size_t>(j);
-    z_.middleRows(3 * j, 3) = inv_diag_[uj] * z_.middleRows(3 * j, 3);
-    for (std::int32_t p = l_start_[uj] + 1; p < l_start_[uj + 1]; ++p)
-      z_.middleRows(3 * l_row_[static_cast<std::size_t>(p)], 3).noalias() -= l_[static_cast<std::size_t>(p)] * z_.middleRows(3 * j, 3);
+    double* zj = z_.data() + 3 * kp * uj;
+    k.multiply_panel(zj, border_stride_, inv_diag_[uj]);
+    const std::int32_t begin = l_start_[uj] + 1;
+    k.subtract_border_products(z_.data(), border_stride_, l_.data() + begin, l_row_.data() + begin,
+                               l_start_[uj + 1] - begin, zj);
   }
   schur_ = border_diag;
   schur_.diagonal() += diag_shift.tail(border_);
-  schur_.noalias() -= z_.transpose() * z_;
+  schur_.noalias() -= z_map().transpose() * z_map();
   schur_llt_.compute(schur_);
   return schur_llt_.info() == Eigen::Success;
 }
@@ -202,17 +237,17 @@ void BlockCholesky::solve(Eigen::Ref<Eigen::VectorXd> rhs) {
     x_perm_.segment<3>(3 * i) = rhs.segment<3>(3 * old_of_new_[static_cast<std::size_t>(i)]);
   for (std::int32_t j = 0; j < n_; ++j) {
     const auto uj = static_cast<std::size_t>(j);
-    const Eigen::Vector3d xj = inv_diag_[uj] * x_perm_.segment<3>(3 * j);
+    const Eigen::Vector3d xj = times(inv_diag_[uj], x_perm_.segment<3>(3 * j));
     x_perm_.segment<3>(3 * j) = xj;
     for (std::int32_t p = l_start_[uj] + 1; p < l_start_[uj + 1]; ++p)
-      x_perm_.segment<3>(3 * l_row_[static_cast<std::size_t>(p)]).noalias() -= l_[static_cast<std::size_t>(p)] * xj;
+      x_perm_.segment<3>(3 * l_row_[static_cast<std::size_t>(p)]) -= times(l_[static_cast<std::size_t>(p)], xj);
   }
   if (border_ > 0) {
     // w = Ls^-1 (h - Zᵀu); δα = Ls^-ᵀ w; then u -= Z δα.
     border_work_ = rhs.tail(border_);
-    border_work_.noalias() -= z_.transpose() * x_perm_;
+    border_work_.noalias() -= z_map().transpose() * x_perm_;
     schur_llt_.solveInPlace(border_work_);
-    x_perm_.noalias() -= z_ * border_work_;
+    x_perm_.noalias() -= z_map() * border_work_;
     rhs.tail(border_) = border_work_;
   }
   // Backward: x = L^-ᵀ u.
@@ -220,21 +255,21 @@ void BlockCholesky::solve(Eigen::Ref<Eigen::VectorXd> rhs) {
     const auto uj = static_cast<std::size_t>(j);
     Eigen::Vector3d acc = x_perm_.segment<3>(3 * j);
     for (std::int32_t p = l_start_[uj] + 1; p < l_start_[uj + 1]; ++p)
-      acc.noalias() -= l_[static_cast<std::size_t>(p)].transpose() * x_perm_.segment<3>(3 * l_row_[static_cast<std::size_t>(p)]);
-    x_perm_.segment<3>(3 * j) = inv_diag_[uj].transpose() * acc;
+      acc -= transpose_times(l_[static_cast<std::size_t>(p)], x_perm_.segment<3>(3 * l_row_[static_cast<std::size_t>(p)]));
+    x_perm_.segment<3>(3 * j) = transpose_times(inv_diag_[uj], acc);
   }
   for (std::int32_t i = 0; i < n_; ++i)
     rhs.segment<3>(3 * old_of_new_[static_cast<std::size_t>(i)]) = x_perm_.segment<3>(3 * i);
 }
 
 std::size_t BlockCholesky::memory_bytes() const {
-  return sizeof(Block3) * (l_.size() + inv_diag_.size() + work_.size()) +
+  return sizeof(PaddedBlock) * (l_.size() + inv_diag_.size() + work_.size()) +
          sizeof(std::int32_t) * (new_of_old_.size() + old_of_new_.size() + input_to_l_.size() +
-                                 l_start_.size() + l_row_.size() + row_start_.size() +
-                                 row_col_.size() + row_pos_.size()) +
+                                 fill_positions_.size() + l_start_.size() + l_row_.size() +
+                                 row_start_.size() + row_col_.size() + row_pos_.size()) +
          input_transposed_.size() +
-         sizeof(double) * static_cast<std::size_t>(z_.size() + schur_.size() * 2 + x_perm_.size() +
-                                                   border_work_.size());
+         sizeof(double) * (z_.size() + static_cast<std::size_t>(schur_.size() * 2 + x_perm_.size() +
+                                                                border_work_.size()));
 }
 
 }  // namespace shellik::detail

@@ -7,7 +7,8 @@
 //
 // Why not Eigen's SimplicialLDLT: it works scalar by scalar, so every
 // multiply-add pays an index lookup. Here the inner operation is a fixed-size
-// 3x3 product (27 FMAs, vectorised), the symbolic analysis (AMD ordering on the
+// 3x3 product on padded blocks (block_kernels.h: 9 AVX2 fused multiply-adds
+// where the CPU has them), the symbolic analysis (AMD ordering on the
 // vertex graph, elimination tree, the pattern of L) is done once per problem,
 // and factorisation and solves allocate nothing.
 #pragma once
@@ -18,6 +19,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+
+#include "block_kernels.h"
 
 namespace shellik::detail {
 
@@ -51,27 +54,39 @@ class BlockCholesky {
 
   std::int32_t factor_block_count() const { return static_cast<std::int32_t>(l_row_.size()); }
   std::size_t memory_bytes() const;
+  // The kernels chosen at analyze() (block_kernels()).
+  const char* kernel_name() const { return kernels_->name; }
 
  private:
+  // std::allocator honours alignas(32) (C++17 aligned new): the AVX2 kernels load aligned.
+  using BlockVector = std::vector<PaddedBlock>;
+  const BlockKernels* kernels_ = &block_kernels();
   std::int32_t n_ = 0, border_ = 0;
+  std::int32_t border_stride_ = 0;  // border rounded up to a multiple of 4
   std::vector<std::int32_t> new_of_old_, old_of_new_;
   // Where each input block lands in L (lower, permuted) and whether it is transposed.
   std::vector<std::int32_t> input_to_l_;
   std::vector<std::uint8_t> input_transposed_;
+  std::vector<std::int32_t> fill_positions_;  // blocks of L no input block lands on
   // L: block CSC, column j = diagonal first then rows ascending.
   std::vector<std::int32_t> l_start_, l_row_;
-  std::vector<Block3, Eigen::aligned_allocator<Block3>> l_;
-  std::vector<Block3, Eigen::aligned_allocator<Block3>> inv_diag_;  // L(j,j)^-1
+  BlockVector l_;
+  BlockVector inv_diag_;  // L(j,j)^-1
   // Row lists of L: for row j, the (column, position) pairs of its off-diagonal blocks.
   std::vector<std::int32_t> row_start_, row_col_, row_pos_;
-  // Work space.
-  std::vector<Block3, Eigen::aligned_allocator<Block3>> work_;
-  // Border: Z = L^-1 B (3n x border, row-major: 3 rows per block node) and chol(S).
-  BorderMatrix z_;
+  // Work space: one block per block row.
+  BlockVector work_;
+  // Border: Z = L^-1 B (3 rows of border_stride_ per block node, row-major,
+  // zero beyond border_) and chol(S).
+  std::vector<double> z_;
   Eigen::MatrixXd schur_;
   Eigen::LLT<Eigen::MatrixXd> schur_llt_;
   Eigen::VectorXd x_perm_;
   Eigen::VectorXd border_work_;
+
+  using ZMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
+                          Eigen::OuterStride<>>;
+  ZMap z_map() const { return ZMap(z_.data(), 3 * n_, border_, Eigen::OuterStride<>(border_stride_)); }
 };
 
 }  // namespace shellik::detail

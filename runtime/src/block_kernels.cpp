@@ -1,0 +1,196 @@
+#include "block_kernels.h"
+
+#include <atomic>
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define SHELLIK_HAVE_AVX2_KERNELS 1
+#include <immintrin.h>
+#else
+#define SHELLIK_HAVE_AVX2_KERNELS 0
+#endif
+
+namespace shellik::detail {
+namespace {
+
+// ---- portable: plain loops over 4-row columns (SSE2 vectorises them) ----
+
+void subtract_products_t_portable(PaddedBlock* work, const PaddedBlock* a, const std::int32_t* rows,
+                                  std::int32_t count, const PaddedBlock& b) {
+  for (std::int32_t p = 0; p < count; ++p) {
+    double* w = work[rows[p]].v;
+    const double* x = a[p].v;
+    // W.col(c) -= Σ_m A.col(m) B(c, m)
+    for (int c = 0; c < 3; ++c)
+      for (int m = 0; m < 3; ++m) {
+        const double s = b.v[4 * m + c];
+        for (int r = 0; r < 4; ++r) w[4 * c + r] -= x[4 * m + r] * s;
+      }
+  }
+}
+
+void products_t_portable(PaddedBlock* out, const PaddedBlock* work, const std::int32_t* rows,
+                         std::int32_t count, const PaddedBlock& b) {
+  for (std::int32_t p = 0; p < count; ++p) {
+    const double* x = work[rows[p]].v;
+    double* o = out[p].v;
+    for (int c = 0; c < 3; ++c) {
+      double col[4] = {0, 0, 0, 0};
+      for (int m = 0; m < 3; ++m) {
+        const double s = b.v[4 * m + c];
+        for (int r = 0; r < 4; ++r) col[r] += x[4 * m + r] * s;
+      }
+      for (int r = 0; r < 4; ++r) o[4 * c + r] = col[r];
+    }
+  }
+}
+
+void subtract_border_products_portable(double* z, std::int32_t kp, const PaddedBlock* a,
+                                       const std::int32_t* rows, std::int32_t count, const double* zj) {
+  for (std::int32_t p = 0; p < count; ++p) {
+    double* zr = z + static_cast<std::ptrdiff_t>(3 * kp) * rows[p];
+    for (int r = 0; r < 3; ++r) {
+      const double a0 = a[p].v[r], a1 = a[p].v[4 + r], a2 = a[p].v[8 + r];
+      double* out = zr + r * kp;
+      for (std::int32_t k = 0; k < kp; ++k) out[k] -= a0 * zj[k] + a1 * zj[kp + k] + a2 * zj[2 * kp + k];
+    }
+  }
+}
+
+void multiply_panel_portable(double* panel, std::int32_t kp, const PaddedBlock& b) {
+  for (std::int32_t k = 0; k < kp; ++k) {
+    const double x0 = panel[k], x1 = panel[kp + k], x2 = panel[2 * kp + k];
+    for (int r = 0; r < 3; ++r) panel[r * kp + k] = b.v[r] * x0 + b.v[4 + r] * x1 + b.v[8 + r] * x2;
+  }
+}
+
+constexpr BlockKernels kPortableKernels{"portable", subtract_products_t_portable, products_t_portable,
+                                        subtract_border_products_portable, multiply_panel_portable};
+
+#if SHELLIK_HAVE_AVX2_KERNELS
+// ---- AVX2 + FMA: one register per block column ----
+#define SHELLIK_AVX2 __attribute__((target("avx2,fma")))
+
+SHELLIK_AVX2 void subtract_products_t_avx2(PaddedBlock* work, const PaddedBlock* a, const std::int32_t* rows,
+                                          std::int32_t count, const PaddedBlock& b) {
+  // B(c, m) broadcast once for the whole column.
+  __m256d s[3][3];
+  for (int c = 0; c < 3; ++c)
+    for (int m = 0; m < 3; ++m) s[c][m] = _mm256_broadcast_sd(&b.v[4 * m + c]);
+  for (std::int32_t p = 0; p < count; ++p) {
+    double* w = work[rows[p]].v;
+    const __m256d x0 = _mm256_load_pd(a[p].v), x1 = _mm256_load_pd(a[p].v + 4), x2 = _mm256_load_pd(a[p].v + 8);
+    for (int c = 0; c < 3; ++c) {
+      __m256d acc = _mm256_load_pd(w + 4 * c);
+      acc = _mm256_fnmadd_pd(x0, s[c][0], acc);
+      acc = _mm256_fnmadd_pd(x1, s[c][1], acc);
+      acc = _mm256_fnmadd_pd(x2, s[c][2], acc);
+      _mm256_store_pd(w + 4 * c, acc);
+    }
+  }
+}
+
+SHELLIK_AVX2 void products_t_avx2(PaddedBlock* out, const PaddedBlock* work, const std::int32_t* rows,
+                                 std::int32_t count, const PaddedBlock& b) {
+  __m256d s[3][3];
+  for (int c = 0; c < 3; ++c)
+    for (int m = 0; m < 3; ++m) s[c][m] = _mm256_broadcast_sd(&b.v[4 * m + c]);
+  for (std::int32_t p = 0; p < count; ++p) {
+    const double* x = work[rows[p]].v;
+    const __m256d x0 = _mm256_load_pd(x), x1 = _mm256_load_pd(x + 4), x2 = _mm256_load_pd(x + 8);
+    for (int c = 0; c < 3; ++c) {
+      __m256d acc = _mm256_mul_pd(x0, s[c][0]);
+      acc = _mm256_fmadd_pd(x1, s[c][1], acc);
+      acc = _mm256_fmadd_pd(x2, s[c][2], acc);
+      _mm256_store_pd(out[p].v + 4 * c, acc);
+    }
+  }
+}
+
+SHELLIK_AVX2 void subtract_border_products_avx2(double* z, std::int32_t kp, const PaddedBlock* a,
+                                               const std::int32_t* rows, std::int32_t count, const double* zj) {
+  for (std::int32_t p = 0; p < count; ++p) {
+    double* zr = z + static_cast<std::ptrdiff_t>(3 * kp) * rows[p];
+    for (int r = 0; r < 3; ++r) {
+      const __m256d a0 = _mm256_broadcast_sd(&a[p].v[r]);
+      const __m256d a1 = _mm256_broadcast_sd(&a[p].v[4 + r]);
+      const __m256d a2 = _mm256_broadcast_sd(&a[p].v[8 + r]);
+      double* out = zr + r * kp;
+      for (std::int32_t k = 0; k < kp; k += 4) {
+        __m256d acc = _mm256_loadu_pd(out + k);
+        acc = _mm256_fnmadd_pd(a0, _mm256_loadu_pd(zj + k), acc);
+        acc = _mm256_fnmadd_pd(a1, _mm256_loadu_pd(zj + kp + k), acc);
+        acc = _mm256_fnmadd_pd(a2, _mm256_loadu_pd(zj + 2 * kp + k), acc);
+        _mm256_storeu_pd(out + k, acc);
+      }
+    }
+  }
+}
+
+SHELLIK_AVX2 void multiply_panel_avx2(double* panel, std::int32_t kp, const PaddedBlock& b) {
+  for (std::int32_t k = 0; k < kp; k += 4) {
+    const __m256d x0 = _mm256_loadu_pd(panel + k), x1 = _mm256_loadu_pd(panel + kp + k),
+                  x2 = _mm256_loadu_pd(panel + 2 * kp + k);
+    for (int r = 0; r < 3; ++r) {
+      __m256d acc = _mm256_mul_pd(_mm256_broadcast_sd(&b.v[r]), x0);
+      acc = _mm256_fmadd_pd(_mm256_broadcast_sd(&b.v[4 + r]), x1, acc);
+      acc = _mm256_fmadd_pd(_mm256_broadcast_sd(&b.v[8 + r]), x2, acc);
+      _mm256_storeu_pd(panel + r * kp + k, acc);
+    }
+  }
+}
+
+constexpr BlockKernels kAvx2Kernels{"avx2", subtract_products_t_avx2, products_t_avx2,
+                                    subtract_border_products_avx2, multiply_panel_avx2};
+
+bool cpu_runs_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
+#endif
+
+const BlockKernels* best_kernels() {
+#if SHELLIK_HAVE_AVX2_KERNELS
+  static const bool avx2 = cpu_runs_avx2();
+  if (avx2) return &kAvx2Kernels;
+#endif
+  return &kPortableKernels;
+}
+
+std::atomic<const BlockKernels*> g_chosen{nullptr};
+
+}  // namespace
+
+bool avx2_kernels_available() {
+#if SHELLIK_HAVE_AVX2_KERNELS
+  return best_kernels() == &kAvx2Kernels;
+#else
+  return false;
+#endif
+}
+
+const BlockKernels& block_kernels() {
+  const BlockKernels* chosen = g_chosen.load(std::memory_order_acquire);
+  return chosen != nullptr ? *chosen : *best_kernels();
+}
+
+bool set_block_kernels(KernelIsa isa) {
+  switch (isa) {
+    case KernelIsa::kBest:
+      g_chosen.store(nullptr, std::memory_order_release);
+      return true;
+    case KernelIsa::kPortable:
+      g_chosen.store(&kPortableKernels, std::memory_order_release);
+      return true;
+    case KernelIsa::kAvx2:
+#if SHELLIK_HAVE_AVX2_KERNELS
+      if (!avx2_kernels_available()) return false;
+      g_chosen.store(&kAvx2Kernels, std::memory_order_release);
+      return true;
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+}  // namespace shellik::detail

@@ -1,0 +1,55 @@
+// The inner loops of the block Cholesky factorisation, on 3x3 blocks padded
+// to 4x3 (column-major, each column 4 doubles, the 4th zero), in two builds:
+// portable C++ and AVX2+FMA, picked once at run time from the CPU.
+//
+// Why padded blocks: a 3-double column fits no vector register, so Eigen's
+// fixed 3x3 products mix scalar and packed SSE2 instructions. A 4-double
+// column is one AVX register, and the left-looking update of one block,
+// W -= A Bᵀ, becomes 9 fused multiply-adds on whole columns. The border
+// (the α columns, row-major, `kp` = border rounded up to 4) gets the same
+// treatment. Measured gain and the dispatch rule: docs/DECISIONS.md.
+//
+// The AVX2 path rounds differently (fused multiply-adds), so the same problem
+// factorised on an AVX2 machine and on an older one differs in the last bits;
+// on one machine the results are deterministic. set_block_kernels(kPortable)
+// forces the portable path (tests, or a game that needs bit-identical replays
+// across CPUs).
+#pragma once
+
+#include <cstdint>
+
+namespace shellik::detail {
+
+// A 3x3 block stored as 3 columns of 4 doubles (v[4c + r] = M(r, c), v[4c + 3] = 0).
+struct alignas(32) PaddedBlock {
+  double v[12];
+};
+
+struct BlockKernels {
+  const char* name;
+  // work[rows[p]] -= a[p] * bᵀ, p in [0, count): the left-looking update of
+  // one column by the column holding `a` (b = that column's block in this row).
+  void (*subtract_products_t)(PaddedBlock* work, const PaddedBlock* a, const std::int32_t* rows,
+                              std::int32_t count, const PaddedBlock& b);
+  // out[p] = work[rows[p]] * bᵀ: a finished column scaled by L(j,j)^-ᵀ.
+  void (*products_t)(PaddedBlock* out, const PaddedBlock* work, const std::int32_t* rows,
+                     std::int32_t count, const PaddedBlock& b);
+  // For the border Z (3 rows of `kp` doubles per block node, row-major):
+  // z[rows[p]] -= a[p] * zj, p in [0, count); zj is the 3 x kp panel of this column.
+  void (*subtract_border_products)(double* z, std::int32_t kp, const PaddedBlock* a,
+                                   const std::int32_t* rows, std::int32_t count, const double* zj);
+  // panel (3 x kp, row-major) = b * panel, b a 3x3 block.
+  void (*multiply_panel)(double* panel, std::int32_t kp, const PaddedBlock& b);
+};
+
+enum class KernelIsa { kBest, kPortable, kAvx2 };
+
+// True if this build has the AVX2 kernels and this CPU runs them.
+bool avx2_kernels_available();
+// The kernels in use: the best this CPU runs, unless set_block_kernels chose.
+const BlockKernels& block_kernels();
+// kBest: back to the automatic choice. kAvx2 where unavailable: returns false
+// and changes nothing. Affects factorisations set up (analyze) after the call.
+bool set_block_kernels(KernelIsa isa);
+
+}  // namespace shellik::detail
