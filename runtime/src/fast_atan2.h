@@ -7,7 +7,7 @@
 // Method (the textbook addition formula, no fitted coefficients):
 //   1. octant reduction: t = min(|x|,|y|) / max(|x|,|y|) in [0, 1];
 //   2. anchor c = k/8 nearest to t and atan(t) = atan(c) + atan(v),
-//      v = (t − c) / (1 + t c), so |v| <= 1/16;
+//      v = (t − c) / (1 + t c), so |v| <= 1/16 (one division in all);
 //   3. atan(v) by its Taylor series to v^13: the first omitted term is below
 //      (1/16)^14 / 15 < 1e-18 relative;
 //   4. undo the reduction with π/2 − r, π − r and the sign of y.
@@ -36,12 +36,16 @@ inline double fast_atan2(double y, double x) {
   const double ax = std::fabs(x), ay = std::fabs(y);
   const bool steep = ay > ax;
   const double num = steep ? ax : ay, den = steep ? ay : ax;
-  // Also false for NaN; den == 0 means both are zero.
-  if (!(den > 0.0 && den <= 1.79769313486231570e308)) return std::atan2(y, x);
-  const double t = num / den;  // in [0, 1]
-  const int k = static_cast<int>(t * 8.0 + 0.5);
+  // Also false for NaN; den == 0 means both are zero; the bound keeps 16 den finite.
+  if (!(den > 0.0 && den <= 1e300)) return std::atan2(y, x);
+  // The anchor nearest t = num / den, found without dividing: k counts the
+  // midpoints (2j + 1) / 16 below t (exact comparisons, independent of each other).
+  const double num16 = 16.0 * num;
+  int k = 0;
+  for (int j = 0; j < 8; ++j) k += num16 > (2 * j + 1) * den ? 1 : 0;
   const double c = 0.125 * k;
-  const double v = (t - c) / (1.0 + t * c);
+  // v = (t − c) / (1 + t c) with t = num / den, as one division.
+  const double v = (num - c * den) / (den + c * num);
   const double v2 = v * v;
   // v − v³/3 + v⁵/5 − … − v¹³/13, Horner in v².
   double series = -1.0 / 13.0;

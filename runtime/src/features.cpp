@@ -36,9 +36,10 @@ bool dihedral_angle_gradient(const Vec3& p0, const Vec3& p1, const Vec3& p2, con
     return false;
   }
   *angle = detail::fast_atan2(n1.cross(n2).dot(e), n1.dot(n2) * e_len);
-  const Vec3 e_hat = e / e_len;
-  const Vec3 t1 = -n1 / n1_sq;
-  const Vec3 t2 = -n2 / n2_sq;
+  // Three reciprocals instead of nine component divisions.
+  const Vec3 e_hat = e * (1.0 / e_len);
+  const Vec3 t1 = n1 * (-1.0 / n1_sq);
+  const Vec3 t2 = n2 * (-1.0 / n2_sq);
   gradient[0] = e_len * t1;
   gradient[3] = e_len * t2;
   gradient[1] = (p0 - p2).dot(e_hat) * t1 + (p3 - p2).dot(e_hat) * t2;
