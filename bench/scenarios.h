@@ -70,7 +70,8 @@ const Scenario& coarse_lion_scenario(std::int32_t vertices);
 
 // The linear solver paths, with the names used in benchmark names: a fresh
 // block factorisation every iteration, the block factor lagged over 8
-// iterations (conjugate gradients in between), and the simplicial reference.
+// iterations (conjugate gradients in between), the simplicial reference, and
+// the block factorisation with its portable kernels (no AVX2).
 struct LinearSolverKind {
   LinearSolver solver;
   const char* name;
@@ -80,6 +81,7 @@ inline constexpr LinearSolverKind kLinearSolverKinds[] = {
     {LinearSolver::kBlockCholesky, "block", 1},
     {LinearSolver::kBlockCholesky, "lagged", 8},
     {LinearSolver::kSimplicialLDLT, "simplicial", 1},
+    {LinearSolver::kBlockCholeskyPortable, "portable", 1},
 };
 
 // Creates a solver for the scenario, or calls state.SkipWithError and returns null.

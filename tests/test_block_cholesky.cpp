@@ -46,17 +46,6 @@ void make_system(const ShellModel& model, bool border, double damping, System* s
   s->dense.diagonal() += s->shift;
 }
 
-// Selects a kernel set for one test and restores the automatic choice after it.
-class KernelChoice {
- public:
-  explicit KernelChoice(detail::KernelIsa isa) : ok_(detail::set_block_kernels(isa)) {}
-  ~KernelChoice() { detail::set_block_kernels(detail::KernelIsa::kBest); }
-  bool ok() const { return ok_; }
-
- private:
-  bool ok_;
-};
-
 // An icosphere with `example_count` examples (twists and jitters): 2 and 5
 // give α borders padded to 4 and 8 columns.
 PoseSet sphere_with_examples(int example_count) {
@@ -72,15 +61,15 @@ class BlockCholeskyTest : public ::testing::TestWithParam<CholeskyParam> {};
 
 TEST_P(BlockCholeskyTest, SolvesLikeDenseCholesky) {
   const auto [border, example_count, isa] = GetParam();
-  const KernelChoice kernels(isa);
-  if (!kernels.ok()) GTEST_SKIP() << "this CPU has no AVX2/FMA";
+  const detail::BlockKernels* kernels = detail::find_block_kernels(isa);
+  if (kernels == nullptr) GTEST_SKIP() << "this CPU has no AVX2/FMA";
   PoseSet mesh = sphere_with_examples(example_count);
   ShellModel model;
   ASSERT_TRUE(ShellModel::build(mesh, &model).ok());
   System s;
   make_system(model, border, 1e-6, &s);
   detail::BlockCholesky chol;
-  chol.analyze(s.eq.pattern(), s.eq.border_size());
+  chol.analyze(s.eq.pattern(), s.eq.border_size(), kernels);
   EXPECT_STREQ(chol.kernel_name(), isa == detail::KernelIsa::kAvx2 ? "avx2" : "portable");
   ASSERT_TRUE(chol.factorize(s.eq.blocks(), s.eq.border_cols(), s.eq.border_diag(), s.shift));
   std::mt19937 rng(3);
@@ -132,9 +121,8 @@ TEST(BlockCholesky, Avx2AndPortableKernelsAgreeToRounding) {
   Eigen::VectorXd x[2];
   const detail::KernelIsa isas[2] = {detail::KernelIsa::kPortable, detail::KernelIsa::kAvx2};
   for (int k = 0; k < 2; ++k) {
-    const KernelChoice kernels(isas[k]);
     detail::BlockCholesky chol;
-    chol.analyze(s.eq.pattern(), s.eq.border_size());
+    chol.analyze(s.eq.pattern(), s.eq.border_size(), detail::find_block_kernels(isas[k]));
     ASSERT_TRUE(chol.factorize(s.eq.blocks(), s.eq.border_cols(), s.eq.border_diag(), s.shift));
     x[k] = b;
     chol.solve(x[k]);
@@ -143,18 +131,17 @@ TEST(BlockCholesky, Avx2AndPortableKernelsAgreeToRounding) {
   EXPECT_LT((x[0] - x[1]).norm(), 1e-10 * x[0].norm());
 }
 
-TEST(BlockCholesky, KernelChoiceRefusesWhatTheCpuCannotRun) {
-  if (detail::avx2_kernels_available()) {
-    EXPECT_TRUE(detail::set_block_kernels(detail::KernelIsa::kAvx2));
-    EXPECT_STREQ(detail::block_kernels().name, "avx2");
-  } else {
-    EXPECT_FALSE(detail::set_block_kernels(detail::KernelIsa::kAvx2));
-    EXPECT_STREQ(detail::block_kernels().name, "portable");
+TEST(BlockCholesky, KernelLookupRefusesWhatTheCpuCannotRun) {
+  const detail::BlockKernels* avx2 = detail::find_block_kernels(detail::KernelIsa::kAvx2);
+  EXPECT_EQ(avx2 != nullptr, detail::avx2_kernels_available());
+  if (avx2 != nullptr) {
+    EXPECT_STREQ(avx2->name, "avx2");
   }
-  EXPECT_TRUE(detail::set_block_kernels(detail::KernelIsa::kPortable));
-  EXPECT_STREQ(detail::block_kernels().name, "portable");
-  EXPECT_TRUE(detail::set_block_kernels(detail::KernelIsa::kBest));
-  EXPECT_STREQ(detail::block_kernels().name, detail::avx2_kernels_available() ? "avx2" : "portable");
+  EXPECT_STREQ(detail::find_block_kernels(detail::KernelIsa::kPortable)->name, "portable");
+  EXPECT_STREQ(detail::find_block_kernels(detail::KernelIsa::kBest)->name,
+               detail::avx2_kernels_available() ? "avx2" : "portable");
+  detail::BlockCholesky chol;  // no kernels given: the best
+  EXPECT_STREQ(chol.kernel_name(), detail::find_block_kernels(detail::KernelIsa::kBest)->name);
 }
 
 TEST(BlockCholesky, ReportsAnIndefiniteMatrixInsteadOfProducingNaN) {

@@ -2,6 +2,8 @@
 // solvers, allocation-free solves and the rejection of bad input.
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -130,9 +132,13 @@ TEST(SolverModes, ExampleDrivenFindsTheExampleFromItsHandles) {
             0.01 * s.model.bbox_diagonal());
 }
 
-TEST(SolverModes, BlockCholeskyAndSimplicialLDLTAgree) {
+class BlockPaths : public ::testing::TestWithParam<LinearSolver> {};
+
+// Both block paths (AVX2 kernels where the CPU has them, and the portable
+// ones) against the simplicial reference.
+TEST_P(BlockPaths, AgreeWithSimplicialLDLT) {
   BarScenario fast, reference;
-  ASSERT_TRUE(fast.init(true, true, LinearSolver::kBlockCholesky).ok());
+  ASSERT_TRUE(fast.init(true, true, GetParam()).ok());
   ASSERT_TRUE(reference.init(true, true, LinearSolver::kSimplicialLDLT).ok());
   const auto targets = fast.top_of(content::twist(fast.bar.rest, Vec3::Zero(), Vec3::UnitZ(), 0.8, 0.0, 4.0));
   SolveInput input;
@@ -147,6 +153,21 @@ TEST(SolverModes, BlockCholeskyAndSimplicialLDLTAgree) {
   EXPECT_LT(testing::pose_distance(fast.solver->positions(), reference.solver->positions()).max, 1e-8);
   for (std::size_t i = 0; i < fast.solver->alpha().size(); ++i)
     EXPECT_NEAR(fast.solver->alpha()[i], reference.solver->alpha()[i], 1e-8);
+}
+
+INSTANTIATE_TEST_SUITE_P(SolverModes, BlockPaths,
+                         ::testing::Values(LinearSolver::kBlockCholesky, LinearSolver::kBlockCholeskyPortable),
+                         [](const ::testing::TestParamInfo<LinearSolver>& param_info) {
+                           return param_info.param == LinearSolver::kBlockCholesky ? std::string("best_kernels")
+                                                                                   : std::string("portable_kernels");
+                         });
+
+TEST(SolverModes, RefusesALinearSolverOutsideTheEnum) {
+  BarScenario s;
+  const Status st = s.init(true, true, static_cast<LinearSolver>(7));
+  EXPECT_EQ(st.code(), ErrorCode::kInvalidArgument);
+  EXPECT_NE(std::string(st.message()).find("linear solver 7"), std::string::npos) << st.message();
+  EXPECT_EQ(s.solver, nullptr);
 }
 
 TEST(SolverModes, LaggedFactorizationReachesTheSameAnswerWithFewerFactorizations) {

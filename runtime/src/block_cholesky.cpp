@@ -7,7 +7,7 @@
 
 namespace shellik::detail {
 
-void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border) {
+void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border, const BlockKernels* kernels) {
   const std::int32_t n = pattern.block_count;
   n_ = n;
   border_ = border;
@@ -71,7 +71,7 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border) {
     l_start_[static_cast<std::size_t>(j) + 1] = static_cast<std::int32_t>(l_row_.size());
     if (!column.empty()) children[static_cast<std::size_t>(column.front())].push_back(j);
   }
-  kernels_ = &block_kernels();
+  kernels_ = kernels != nullptr ? kernels : find_block_kernels(KernelIsa::kBest);
   l_.assign(l_row_.size(), PaddedBlock{});
   inv_diag_.assign(un, PaddedBlock{});
   work_.assign(un, PaddedBlock{});

@@ -38,8 +38,9 @@ struct BlockPattern {
 
 class BlockCholesky {
  public:
-  // Symbolic analysis. `border` is the number of dense trailing unknowns.
-  void analyze(const BlockPattern& pattern, std::int32_t border);
+  // Symbolic analysis. `border` is the number of dense trailing unknowns;
+  // `kernels` the inner loops to use (null: the best this CPU runs).
+  void analyze(const BlockPattern& pattern, std::int32_t border, const BlockKernels* kernels = nullptr);
 
   // Numeric factorisation. `blocks` follows `pattern` (upper blocks, A(i,j) for
   // i <= j); `border_cols` is B (3n x border, column-major), `border_diag` is C
@@ -54,13 +55,13 @@ class BlockCholesky {
 
   std::int32_t factor_block_count() const { return static_cast<std::int32_t>(l_row_.size()); }
   std::size_t memory_bytes() const;
-  // The kernels chosen at analyze() (block_kernels()).
+  // The kernels chosen at analyze().
   const char* kernel_name() const { return kernels_->name; }
 
  private:
   // std::allocator honours alignas(32) (C++17 aligned new): the AVX2 kernels load aligned.
   using BlockVector = std::vector<PaddedBlock>;
-  const BlockKernels* kernels_ = &block_kernels();
+  const BlockKernels* kernels_ = find_block_kernels(KernelIsa::kBest);
   std::int32_t n_ = 0, border_ = 0;
   std::int32_t border_stride_ = 0;  // border rounded up to a multiple of 4
   std::vector<std::int32_t> new_of_old_, old_of_new_;

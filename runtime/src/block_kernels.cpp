@@ -1,6 +1,5 @@
 #include "block_kernels.h"
 
-#include <atomic>
 
 #if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
 #define SHELLIK_HAVE_AVX2_KERNELS 1
@@ -156,8 +155,6 @@ const BlockKernels* best_kernels() {
   return &kPortableKernels;
 }
 
-std::atomic<const BlockKernels*> g_chosen{nullptr};
-
 }  // namespace
 
 bool avx2_kernels_available() {
@@ -168,29 +165,20 @@ bool avx2_kernels_available() {
 #endif
 }
 
-const BlockKernels& block_kernels() {
-  const BlockKernels* chosen = g_chosen.load(std::memory_order_acquire);
-  return chosen != nullptr ? *chosen : *best_kernels();
-}
-
-bool set_block_kernels(KernelIsa isa) {
+const BlockKernels* find_block_kernels(KernelIsa isa) {
   switch (isa) {
     case KernelIsa::kBest:
-      g_chosen.store(nullptr, std::memory_order_release);
-      return true;
+      return best_kernels();
     case KernelIsa::kPortable:
-      g_chosen.store(&kPortableKernels, std::memory_order_release);
-      return true;
+      return &kPortableKernels;
     case KernelIsa::kAvx2:
 #if SHELLIK_HAVE_AVX2_KERNELS
-      if (!avx2_kernels_available()) return false;
-      g_chosen.store(&kAvx2Kernels, std::memory_order_release);
-      return true;
+      return avx2_kernels_available() ? &kAvx2Kernels : nullptr;
 #else
-      return false;
+      return nullptr;
 #endif
   }
-  return false;
+  return nullptr;
 }
 
 }  // namespace shellik::detail

@@ -11,9 +11,9 @@
 //
 // The AVX2 path rounds differently (fused multiply-adds), so the same problem
 // factorised on an AVX2 machine and on an older one differs in the last bits;
-// on one machine the results are deterministic. set_block_kernels(kPortable)
-// forces the portable path (tests, or a game that needs bit-identical replays
-// across CPUs).
+// on one machine the results are deterministic. LinearSolver::
+// kBlockCholeskyPortable asks for the portable kernels on every CPU (replays
+// that must match across machines).
 #pragma once
 
 #include <cstdint>
@@ -46,10 +46,7 @@ enum class KernelIsa { kBest, kPortable, kAvx2 };
 
 // True if this build has the AVX2 kernels and this CPU runs them.
 bool avx2_kernels_available();
-// The kernels in use: the best this CPU runs, unless set_block_kernels chose.
-const BlockKernels& block_kernels();
-// kBest: back to the automatic choice. kAvx2 where unavailable: returns false
-// and changes nothing. Affects factorisations set up (analyze) after the call.
-bool set_block_kernels(KernelIsa isa);
+// kBest: the fastest set this CPU runs. Null for kAvx2 where it cannot run.
+const BlockKernels* find_block_kernels(KernelIsa isa);
 
 }  // namespace shellik::detail

@@ -101,6 +101,10 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   if (Status s = mark(config.hard_handles, 1, "hard handle"); !s.ok()) return s;
   if (Status s = mark(config.frozen, 2, "frozen vertex"); !s.ok()) return s;
   if (Status s = mark(config.soft_handles, 3, "soft handle"); !s.ok()) return s;
+  if (config.linear_solver != LinearSolver::kBlockCholesky && config.linear_solver != LinearSolver::kSimplicialLDLT &&
+      config.linear_solver != LinearSolver::kBlockCholeskyPortable)
+    return Status::error(ErrorCode::kInvalidArgument, "linear solver %d is not one of LinearSolver's values",
+                         static_cast<int>(config.linear_solver));
   if (config.solve_alpha && model.example_count() == 0)
     return Status::error(ErrorCode::kInvalidArgument,
                          "solve_alpha needs example poses, and the model has none");
@@ -120,8 +124,11 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
                          "every vertex is a handle or frozen and α is fixed: nothing to solve");
 
   detail::NormalEquations& eq = impl->equations;
-  if (config.linear_solver == LinearSolver::kBlockCholesky) {
-    impl->block_cholesky.analyze(eq.pattern(), eq.border_size());
+  if (config.linear_solver != LinearSolver::kSimplicialLDLT) {
+    impl->block_cholesky.analyze(eq.pattern(), eq.border_size(),
+                                 detail::find_block_kernels(config.linear_solver == LinearSolver::kBlockCholeskyPortable
+                                                                ? detail::KernelIsa::kPortable
+                                                                : detail::KernelIsa::kBest));
   } else {
     eq.build_scalar_pattern(&impl->scalar_matrix, &impl->scalar_diag_pos);
     impl->ldlt.analyzePattern(impl->scalar_matrix);
@@ -244,7 +251,7 @@ bool Solver::Impl::factorize(double damping, SolveTimings* timings) {
   const auto start = Clock::now();
   equations.damping_shift(damping, &shift);
   bool ok;
-  if (linear_solver == LinearSolver::kBlockCholesky) {
+  if (linear_solver != LinearSolver::kSimplicialLDLT) {
     ok = block_cholesky.factorize(equations.blocks(), equations.border_cols(),
                                   equations.border_diag(), shift);
   } else {
@@ -294,7 +301,7 @@ bool Solver::Impl::lagged_step(double damping, const SolveSettings& settings, So
 }
 
 bool Solver::Impl::compute_step(double damping, const SolveSettings& settings, SolveTimings* timings) {
-  const bool may_lag = linear_solver == LinearSolver::kBlockCholesky && settings.refactor_interval > 1 &&
+  const bool may_lag = linear_solver != LinearSolver::kSimplicialLDLT && settings.refactor_interval > 1 &&
                        factor_age >= 0 && factor_age < settings.refactor_interval;
   if (may_lag && lagged_step(damping, settings, timings)) {
     ++factor_age;
@@ -309,7 +316,7 @@ bool Solver::Impl::compute_step(double damping, const SolveSettings& settings, S
 void Solver::Impl::solve_step(SolveTimings* timings) {
   const auto start = Clock::now();
   step = -equations.gradient();
-  if (linear_solver == LinearSolver::kBlockCholesky) {
+  if (linear_solver != LinearSolver::kSimplicialLDLT) {
     block_cholesky.solve(step);
   } else {
     step = ldlt.solve(step);

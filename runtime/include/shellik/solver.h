@@ -24,8 +24,15 @@
 namespace shellik {
 
 enum class LinearSolver : std::uint8_t {
-  kBlockCholesky = 0,   // 3x3-block sparse Cholesky with the α border (fast path)
+  // 3x3-block sparse Cholesky with the α border (fast path). Its inner loops
+  // use AVX2 + FMA where the CPU has them (picked at run time), which rounds
+  // differently from CPUs without them.
+  kBlockCholesky = 0,
   kSimplicialLDLT = 1,  // Eigen's SimplicialLDLT on the scalar matrix (reference path)
+  // The block Cholesky with its portable kernels only: the same results, bit
+  // for bit, on every CPU the library runs on (replays, lockstep networking),
+  // at about half the factorisation speed of the AVX2 kernels.
+  kBlockCholeskyPortable = 2,
 };
 
 // Fixed for the solver's life: it decides the unknowns and the sparsity pattern.
@@ -63,7 +70,7 @@ struct SolveSettings {
   // their starting α (held-out lion error 7.3% against 6.4% now).
   double initial_damping = 1e-8;
   double min_damping = 1e-10;           // ν never goes below this (gauge, rigid modes)
-  // Lagged factorisation (kBlockCholesky only): the factor is refreshed every
+  // Lagged factorisation (the block Cholesky paths only): the factor is refreshed every
   // `refactor_interval` Gauss–Newton iterations (counted across solves, so
   // frames share it) and in between serves as the preconditioner of a conjugate
   // gradient solve of the current system. 1 = a fresh factor every iteration
