@@ -1,5 +1,7 @@
 #include "block_kernels.h"
 
+#include <Eigen/Core>
+
 
 #if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
 #define SHELLIK_HAVE_AVX2_KERNELS 1
@@ -11,50 +13,53 @@
 namespace shellik::detail {
 namespace {
 
-// ---- portable: plain loops over 4-row columns (SSE2 vectorises them) ----
+// ---- portable: Eigen's fixed-size products on the padded blocks ----
+// (Eigen emits SSE2 packets for 4-row columns; plain loops over the same
+// layout stay scalar under GCC 12, measured.)
+using Block4x3 = Eigen::Matrix<double, 4, 3>;
+using BlockMap = Eigen::Map<Block4x3, Eigen::Aligned16>;
+using ConstBlockMap = Eigen::Map<const Block4x3, Eigen::Aligned16>;
+
+// Bᵀ of a padded block, as a 3x3 (its top three rows, transposed).
+Eigen::Matrix3d transposed_top(const PaddedBlock& b) {
+  return ConstBlockMap(b.v).topRows<3>().transpose();
+}
 
 void subtract_products_t_portable(PaddedBlock* work, const PaddedBlock* a, const std::int32_t* rows,
                                   std::int32_t count, const PaddedBlock& b) {
-  for (std::int32_t p = 0; p < count; ++p) {
-    double* w = work[rows[p]].v;
-    const double* x = a[p].v;
-    // W.col(c) -= Σ_m A.col(m) B(c, m)
-    for (int c = 0; c < 3; ++c)
-      for (int m = 0; m < 3; ++m) {
-        const double s = b.v[4 * m + c];
-        for (int r = 0; r < 4; ++r) w[4 * c + r] -= x[4 * m + r] * s;
-      }
-  }
+  const Eigen::Matrix3d bt = transposed_top(b);
+  for (std::int32_t p = 0; p < count; ++p)
+    BlockMap(work[rows[p]].v).noalias() -= ConstBlockMap(a[p].v) * bt;
 }
 
 void products_t_portable(PaddedBlock* out, const PaddedBlock* work, const std::int32_t* rows,
                          std::int32_t count, const PaddedBlock& b) {
-  for (std::int32_t p = 0; p < count; ++p) {
-    const double* x = work[rows[p]].v;
-    double* o = out[p].v;
-    for (int c = 0; c < 3; ++c) {
-      double col[4] = {0, 0, 0, 0};
-      for (int m = 0; m < 3; ++m) {
-        const double s = b.v[4 * m + c];
-        for (int r = 0; r < 4; ++r) col[r] += x[4 * m + r] * s;
-      }
-      for (int r = 0; r < 4; ++r) o[4 * c + r] = col[r];
-    }
-  }
+  const Eigen::Matrix3d bt = transposed_top(b);
+  for (std::int32_t p = 0; p < count; ++p)
+    BlockMap(out[p].v).noalias() = ConstBlockMap(work[rows[p]].v) * bt;
 }
+
+// Border panels are at most 16 wide (4 x 4 doubles) on the fast path; wider
+// ones take the plain loop.
+constexpr std::int32_t kMaxLocalPanel = 16;
 
 void subtract_border_products_portable(double* z, std::int32_t kp, const PaddedBlock* a,
                                        const std::int32_t* rows, std::int32_t count, const double* zj) {
+  double local[3 * kMaxLocalPanel];
+  const bool fits = kp <= kMaxLocalPanel;
+  if (fits)
+    for (std::int32_t k = 0; k < 3 * kp; ++k) local[k] = zj[k];
+  const double* panel = fits ? local : zj;
   for (std::int32_t p = 0; p < count; ++p) {
     double* zr = z + static_cast<std::ptrdiff_t>(3 * kp) * rows[p];
     for (int r = 0; r < 3; ++r) {
       const double a0 = a[p].v[r], a1 = a[p].v[4 + r], a2 = a[p].v[8 + r];
       double* out = zr + r * kp;
-      for (std::int32_t k = 0; k < kp; ++k) out[k] -= a0 * zj[k] + a1 * zj[kp + k] + a2 * zj[2 * kp + k];
+      for (std::int32_t k = 0; k < kp; ++k)
+        out[k] -= a0 * panel[k] + a1 * panel[kp + k] + a2 * panel[2 * kp + k];
     }
   }
 }
-
 void multiply_panel_portable(double* panel, std::int32_t kp, const PaddedBlock& b) {
   for (std::int32_t k = 0; k < kp; ++k) {
     const double x0 = panel[k], x1 = panel[kp + k], x2 = panel[2 * kp + k];
