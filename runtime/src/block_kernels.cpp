@@ -67,7 +67,35 @@ void multiply_panel_portable(double* panel, std::int32_t kp, const PaddedBlock& 
   }
 }
 
-constexpr BlockKernels kPortableKernels{"portable", subtract_products_t_portable, products_t_portable,
+void scatter_term_portable(const TermScatter& out, const double* g, const std::int32_t* f,
+                           const std::int32_t* slots, int count, double r, const double* coeff) {
+  using Block3 = Eigen::Matrix3d;
+  const std::int32_t k = out.border;
+  for (int a = 0; a < count; ++a) {
+    if (f[a] < 0) continue;
+    const Eigen::Map<const Eigen::Vector3d> ga(g + 3 * a);
+    Eigen::Map<Eigen::Vector3d>(out.gradient + 3 * f[a]) += r * ga;
+    double* rows = out.border_rows + static_cast<std::ptrdiff_t>(3 * f[a]) * k;
+    for (int c = 0; c < 3; ++c) {
+      double* row = rows + c * k;
+      for (std::int32_t i = 0; i < k; ++i) row[i] += ga[c] * coeff[i];
+    }
+  }
+  int pair = 0;
+  for (int a = 0; a < count; ++a)
+    for (int b = a; b < count; ++b, ++pair) {
+      const std::int32_t slot = slots[pair];
+      if (slot < 0) continue;
+      Eigen::Map<Block3> block(out.blocks + 9 * static_cast<std::ptrdiff_t>(slot));
+      const Eigen::Map<const Eigen::Vector3d> ga(g + 3 * a), gb(g + 3 * b);
+      if (f[a] <= f[b]) block.noalias() += ga * gb.transpose();
+      else block.noalias() += gb * ga.transpose();
+    }
+  for (std::int32_t i = 0; i < k; ++i) out.gradient[out.alpha_offset + i] += r * coeff[i];
+}
+
+constexpr BlockKernels kPortableKernels{"portable", scatter_term_portable, subtract_products_t_portable,
+                                        products_t_portable,
                                         subtract_border_products_portable, multiply_panel_portable};
 
 #if SHELLIK_HAVE_AVX2_KERNELS
@@ -143,7 +171,54 @@ SHELLIK_AVX2 void multiply_panel_avx2(double* panel, std::int32_t kp, const Padd
   }
 }
 
-constexpr BlockKernels kAvx2Kernels{"avx2", subtract_products_t_avx2, products_t_avx2,
+// A 3x3 outer product x yᵀ, column-major, is 9 consecutive doubles:
+//   [x0y0 x1y0 x2y0 x0y1 | x1y1 x2y1 x0y2 x1y2 | x2y2]
+//  = (x0 x1 x2 x0)(y0 y0 y0 y1), (x1 x2 x0 x1)(y1 y1 y2 y2), x2 y2,
+// so per vertex the "tiled" and "repeated" forms are built once and each pair
+// costs two fused multiply-adds and one scalar one.
+SHELLIK_AVX2 void scatter_term_avx2(const TermScatter& out, const double* g, const std::int32_t* f,
+                                   const std::int32_t* slots, int count, double r, const double* coeff) {
+  const std::int32_t k = out.border;
+  __m256d tile1[4], tile2[4], rep1[4], rep2[4];
+  for (int a = 0; a < count; ++a) {
+    const double* ga = g + 3 * a;
+    tile1[a] = _mm256_setr_pd(ga[0], ga[1], ga[2], ga[0]);
+    tile2[a] = _mm256_setr_pd(ga[1], ga[2], ga[0], ga[1]);
+    rep1[a] = _mm256_setr_pd(ga[0], ga[0], ga[0], ga[1]);
+    rep2[a] = _mm256_setr_pd(ga[1], ga[1], ga[2], ga[2]);
+    if (f[a] < 0) continue;
+    double* grad = out.gradient + 3 * f[a];
+    for (int c = 0; c < 3; ++c) grad[c] += r * ga[c];
+    double* rows = out.border_rows + static_cast<std::ptrdiff_t>(3 * f[a]) * k;
+    for (int c = 0; c < 3; ++c) {
+      double* row = rows + c * k;
+      const __m256d gc = _mm256_set1_pd(ga[c]);
+      std::int32_t i = 0;
+      for (; i + 4 <= k; i += 4)
+        _mm256_storeu_pd(row + i, _mm256_fmadd_pd(gc, _mm256_loadu_pd(coeff + i), _mm256_loadu_pd(row + i)));
+      for (; i < k; ++i) row[i] += ga[c] * coeff[i];
+    }
+  }
+  int pair = 0;
+  for (int a = 0; a < count; ++a)
+    for (int b = a; b < count; ++b, ++pair) {
+      const std::int32_t slot = slots[pair];
+      if (slot < 0) continue;
+      const int x = f[a] <= f[b] ? a : b, y = x == a ? b : a;
+      double* block = out.blocks + 9 * static_cast<std::ptrdiff_t>(slot);
+      _mm256_storeu_pd(block, _mm256_fmadd_pd(tile1[x], rep1[y], _mm256_loadu_pd(block)));
+      _mm256_storeu_pd(block + 4, _mm256_fmadd_pd(tile2[x], rep2[y], _mm256_loadu_pd(block + 4)));
+      block[8] += g[3 * x + 2] * g[3 * y + 2];
+    }
+  double* alpha_grad = out.gradient + out.alpha_offset;
+  const __m256d rv = _mm256_set1_pd(r);
+  std::int32_t i = 0;
+  for (; i + 4 <= k; i += 4)
+    _mm256_storeu_pd(alpha_grad + i, _mm256_fmadd_pd(rv, _mm256_loadu_pd(coeff + i), _mm256_loadu_pd(alpha_grad + i)));
+  for (; i < k; ++i) alpha_grad[i] += r * coeff[i];
+}
+
+constexpr BlockKernels kAvx2Kernels{"avx2", scatter_term_avx2, subtract_products_t_avx2, products_t_avx2,
                                     subtract_border_products_avx2, multiply_panel_avx2};
 
 bool cpu_runs_avx2() {

@@ -1,6 +1,7 @@
 // The inner loops of the block Cholesky factorisation, on 3x3 blocks padded
-// to 4x3 (column-major, each column 4 doubles, the 4th zero), in two builds:
-// portable C++ and AVX2+FMA, picked once at run time from the CPU.
+// to 4x3 (column-major, each column 4 doubles, the 4th zero), and the scatter
+// of one residual into the normal equations, in two builds: portable C++ and
+// AVX2+FMA, picked once at run time from the CPU.
 //
 // Why padded blocks: a 3-double column fits no vector register, so Eigen's
 // fixed 3x3 products mix scalar and packed SSE2 instructions. A 4-double
@@ -25,8 +26,27 @@ struct alignas(32) PaddedBlock {
   double v[12];
 };
 
+// Where one residual's Gauss–Newton contributions go (NormalEquations'
+// arrays): JᵀJ blocks (plain 3x3, 9 doubles column-major), the α border B
+// (3 rows of `border` doubles per free vertex, row-major) and Jᵀr (3 per free
+// vertex, then `border` for α).
+struct TermScatter {
+  double* blocks;
+  double* border_rows;
+  double* gradient;
+  std::int32_t border;
+  std::int32_t alpha_offset;  // index of ∂/∂α_0 in the gradient
+};
+
 struct BlockKernels {
   const char* name;
+  // One residual r with gradients g (count x 3: stencil vertex a at g + 3a) on
+  // `count` stencil vertices (free unknown f[a], or -1 if fixed), α
+  // coefficients coeff (border of them): blocks[slots[pair]] += g_a g_bᵀ for
+  // each pair a <= b (as stored: the lower unknown's side first), B rows of
+  // each free vertex += g_a coeffᵀ, gradient += r (g, coeff).
+  void (*scatter_term)(const TermScatter& out, const double* g, const std::int32_t* f,
+                       const std::int32_t* slots, int count, double r, const double* coeff);
   // work[rows[p]] -= a[p] * bᵀ, p in [0, count): the left-looking update of
   // one column by the column holding `a` (b = that column's block in this row).
   void (*subtract_products_t)(PaddedBlock* work, const PaddedBlock* a, const std::int32_t* rows,

@@ -16,17 +16,13 @@ std::int32_t find_slot(const BlockPattern& p, std::int32_t i, std::int32_t j) {
   return static_cast<std::int32_t>(it - p.row.begin());
 }
 
-// Adds g_a g_bᵀ (as seen at unknown blocks fa, fb) into the stored upper block.
-inline void add_pair(Block3& block, const Vec3& ga, const Vec3& gb, bool a_first) {
-  if (a_first) block.noalias() += ga * gb.transpose();
-  else block.noalias() += gb * ga.transpose();
-}
-
 }  // namespace
 
 void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_t> fixed,
-                            std::span<const std::int32_t> soft_handles, bool solve_alpha) {
+                            std::span<const std::int32_t> soft_handles, bool solve_alpha,
+                            const BlockKernels* kernels) {
   model_ = &model;
+  kernels_ = kernels != nullptr ? kernels : find_block_kernels(KernelIsa::kBest);
   const std::int32_t n = model.vertex_count();
   border_ = solve_alpha ? model.example_count() : 0;
   free_index_.assign(static_cast<std::size_t>(n), -1);
@@ -134,30 +130,15 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
   double* coeff = border_ > 0 ? coeff_.data() : nullptr;
   auto gradient_block = [&](std::int32_t f) { return gradient_.segment<3>(3 * f); };
 
+  static_assert(sizeof(Block3) == 9 * sizeof(double) && sizeof(Vec3) == 3 * sizeof(double),
+                "the scatter kernels address blocks and gradients as packed doubles");
+  const TermScatter scatter{reinterpret_cast<double*>(blocks_.data()), border_cols_.data(), gradient_.data(), border_,
+                            3 * free_count_};
+  const auto scatter_term = kernels_->scatter_term;
   auto accumulate = [&](const std::int32_t* verts, int count, const std::int32_t* slots, double r) {
     std::int32_t f[4];
-    for (int a = 0; a < count; ++a) {
-      f[a] = free_index_[static_cast<std::size_t>(verts[a])];
-      if (f[a] < 0) continue;
-      gradient_block(f[a]) += r * g[a];
-      // B rows of this vertex += g_a coeffᵀ (three contiguous rows of `border_` values).
-      if (border_ == 0) continue;
-      double* rows = border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f[a]) * border_;
-      for (int c = 0; c < 3; ++c) {
-        const double gc = g[a][c];
-        double* row = rows + c * border_;
-        for (std::int32_t i = 0; i < border_; ++i) row[i] += gc * coeff[i];
-      }
-    }
-    int pair = 0;
-    for (int a = 0; a < count; ++a)
-      for (int b = a; b < count; ++b, ++pair) {
-        const std::int32_t slot = slots[pair];
-        if (slot < 0) continue;
-        add_pair(blocks_[static_cast<std::size_t>(slot)], g[a], g[b], f[a] <= f[b]);
-      }
-    if (border_ > 0)
-      gradient_.tail(border_) += r * Eigen::Map<const Eigen::VectorXd>(coeff, border_);
+    for (int a = 0; a < count; ++a) f[a] = free_index_[static_cast<std::size_t>(verts[a])];
+    scatter_term(scatter, g[0].data(), f, slots, count, r, coeff);
   };
 
   for (std::int32_t e = 0; e < m.edge_count(); ++e) {

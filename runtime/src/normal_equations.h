@@ -30,9 +30,11 @@ struct EnergyBreakdown {
 
 class NormalEquations {
  public:
-  // fixed[v] != 0: vertex v is data (hard handle or frozen).
+  // fixed[v] != 0: vertex v is data (hard handle or frozen). `kernels`: the
+  // scatter of each residual (null: the best this CPU runs).
   void build(const ShellModel& model, std::span<const std::uint8_t> fixed,
-             std::span<const std::int32_t> soft_handles, bool solve_alpha);
+             std::span<const std::int32_t> soft_handles, bool solve_alpha,
+             const BlockKernels* kernels = nullptr);
 
   // Stiffness-dependent constants (the α block JαᵀJα does not depend on x).
   void set_stiffness(const EnergyParams& params);
@@ -73,6 +75,7 @@ class NormalEquations {
 
  private:
   const ShellModel* model_ = nullptr;
+  const BlockKernels* kernels_ = nullptr;
   std::int32_t free_count_ = 0, border_ = 0;
   std::vector<std::int32_t> free_index_;  // per vertex, -1 when fixed
   std::vector<std::int32_t> free_vertex_; // per free unknown block

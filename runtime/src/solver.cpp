@@ -118,17 +118,19 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   std::vector<std::uint8_t> fixed(static_cast<std::size_t>(n), 0);
   for (std::int32_t v : impl->hard) fixed[static_cast<std::size_t>(v)] = 1;
   for (std::int32_t v : impl->frozen) fixed[static_cast<std::size_t>(v)] = 1;
-  impl->equations.build(model, fixed, impl->soft, config.solve_alpha);
+  // kBlockCholeskyPortable: portable kernels in the assembly too, so that
+  // nothing the solve computes depends on the CPU.
+  const detail::BlockKernels* kernels = detail::find_block_kernels(
+      config.linear_solver == LinearSolver::kBlockCholeskyPortable ? detail::KernelIsa::kPortable
+                                                                   : detail::KernelIsa::kBest);
+  impl->equations.build(model, fixed, impl->soft, config.solve_alpha, kernels);
   if (impl->equations.unknown_count() == 0)
     return Status::error(ErrorCode::kInvalidArgument,
                          "every vertex is a handle or frozen and α is fixed: nothing to solve");
 
   detail::NormalEquations& eq = impl->equations;
   if (config.linear_solver != LinearSolver::kSimplicialLDLT) {
-    impl->block_cholesky.analyze(eq.pattern(), eq.border_size(),
-                                 detail::find_block_kernels(config.linear_solver == LinearSolver::kBlockCholeskyPortable
-                                                                ? detail::KernelIsa::kPortable
-                                                                : detail::KernelIsa::kBest));
+    impl->block_cholesky.analyze(eq.pattern(), eq.border_size(), kernels);
   } else {
     eq.build_scalar_pattern(&impl->scalar_matrix, &impl->scalar_diag_pos);
     impl->ldlt.analyzePattern(impl->scalar_matrix);
