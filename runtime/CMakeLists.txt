@@ -8,6 +8,7 @@ add_library(shellik_runtime
   src/asset_container.cpp
   src/energy.cpp
   src/block_kernels.cpp
+  src/hinge_kernels.cpp
   src/block_cholesky.cpp
   src/normal_equations.cpp
   src/solver.cpp

@@ -16,6 +16,7 @@ target_compile_definitions(shellik_test_support PUBLIC
 add_executable(runtime_tests
   test_features.cpp
   test_fast_atan2.cpp
+  test_hinge_kernels.cpp
   test_topology.cpp
   test_energy.cpp
   test_block_cholesky.cpp

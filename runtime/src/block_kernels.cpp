@@ -94,7 +94,7 @@ void scatter_term_portable(const TermScatter& out, const double* g, const std::i
   for (std::int32_t i = 0; i < k; ++i) out.gradient[out.alpha_offset + i] += r * coeff[i];
 }
 
-constexpr BlockKernels kPortableKernels{"portable", scatter_term_portable, subtract_products_t_portable,
+constexpr BlockKernels kPortableKernels{"portable", hinge_angles_x4_portable, scatter_term_portable, subtract_products_t_portable,
                                         products_t_portable,
                                         subtract_border_products_portable, multiply_panel_portable};
 
@@ -218,7 +218,7 @@ SHELLIK_AVX2 void scatter_term_avx2(const TermScatter& out, const double* g, con
   for (; i < k; ++i) alpha_grad[i] += r * coeff[i];
 }
 
-constexpr BlockKernels kAvx2Kernels{"avx2", scatter_term_avx2, subtract_products_t_avx2, products_t_avx2,
+constexpr BlockKernels kAvx2Kernels{"avx2", hinge_angles_x4_avx2, scatter_term_avx2, subtract_products_t_avx2, products_t_avx2,
                                     subtract_border_products_avx2, multiply_panel_avx2};
 
 bool cpu_runs_avx2() {

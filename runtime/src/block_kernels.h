@@ -19,6 +19,8 @@
 
 #include <cstdint>
 
+#include "hinge_kernels.h"
+
 namespace shellik::detail {
 
 // A 3x3 block stored as 3 columns of 4 doubles (v[4c + r] = M(r, c), v[4c + 3] = 0).
@@ -40,6 +42,8 @@ struct TermScatter {
 
 struct BlockKernels {
   const char* name;
+  // Dihedral angles (and gradients) of four bending hinges (hinge_kernels.h).
+  HingeAnglesX4 hinge_angles_x4;
   // One residual r with gradients g (count x 3: stencil vertex a at g + 3a) on
   // `count` stencil vertices (free unknown f[a], or -1 if fixed), α
   // coefficients coeff (border of them): blocks[slots[pair]] += g_a g_bᵀ for

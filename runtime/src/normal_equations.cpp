@@ -148,13 +148,23 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
     const std::int32_t verts[2] = {s.p1, s.p2};
     accumulate(verts, 2, &stretch_slot_[static_cast<std::size_t>(e) * 3], r);
   }
+  // Bending terms four at a time: their hinge angles and gradients come from
+  // one kernel call (AVX2 lanes where the CPU has them).
   const auto bend_count = static_cast<std::int32_t>(m.bend_edges().size());
-  for (std::int32_t t = 0; t < bend_count; ++t) {
-    const double r = bend_residual(m, t, x, alpha, params.mu, g, coeff);
-    energy.bend += r * r;
-    const EdgeStencil& s = edges[static_cast<std::size_t>(m.bend_edges()[static_cast<std::size_t>(t)])];
-    const std::int32_t verts[4] = {s.p0, s.p1, s.p2, s.p3};
-    accumulate(verts, 4, &bend_slot_[static_cast<std::size_t>(t) * 10], r);
+  double theta[4], dtheta[48];
+  const double* points[16];
+  for (std::int32_t t0 = 0; t0 < bend_count; t0 += 4) {
+    const int lanes = static_cast<int>(std::min<std::int32_t>(4, bend_count - t0));
+    hinge_points(x, t0, lanes, points);
+    kernels_->hinge_angles_x4(points, theta, dtheta);
+    for (int lane = 0; lane < lanes; ++lane) {
+      const std::int32_t t = t0 + lane;
+      const double r = bend_residual_at(m, t, alpha, params.mu, theta[lane], dtheta + 12 * lane, g, coeff);
+      energy.bend += r * r;
+      const EdgeStencil& s = edges[static_cast<std::size_t>(m.bend_edges()[static_cast<std::size_t>(t)])];
+      const std::int32_t verts[4] = {s.p0, s.p1, s.p2, s.p3};
+      accumulate(verts, 4, &bend_slot_[static_cast<std::size_t>(t) * 10], r);
+    }
   }
   for (std::size_t i = 0; i < params.soft_targets.size(); ++i) {
     const double w = params.soft_weights[i];
@@ -184,9 +194,16 @@ EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<con
     energy.stretch += r * r;
   }
   const auto bend_count = static_cast<std::int32_t>(m.bend_edges().size());
-  for (std::int32_t t = 0; t < bend_count; ++t) {
-    const double r = bend_residual(m, t, x, alpha, params.mu, nullptr, nullptr);
-    energy.bend += r * r;
+  double theta[4];
+  const double* points[16];
+  for (std::int32_t t0 = 0; t0 < bend_count; t0 += 4) {
+    const int lanes = static_cast<int>(std::min<std::int32_t>(4, bend_count - t0));
+    hinge_points(x, t0, lanes, points);
+    kernels_->hinge_angles_x4(points, theta, nullptr);
+    for (int lane = 0; lane < lanes; ++lane) {
+      const double r = bend_residual_at(m, t0 + lane, alpha, params.mu, theta[lane], nullptr, nullptr, nullptr);
+      energy.bend += r * r;
+    }
   }
   for (std::size_t i = 0; i < params.soft_targets.size(); ++i)
     energy.soft += params.soft_weights[i] *
@@ -196,6 +213,19 @@ EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<con
     energy.regularizer += params.rho * d * d;
   }
   return energy;
+}
+
+void NormalEquations::hinge_points(std::span<const Vec3> x, std::int32_t first, int lanes,
+                                   const double** points) const {
+  const ShellModel& m = *model_;
+  const auto edges = m.topology().edges();
+  for (int lane = 0; lane < 4; ++lane) {
+    // Lanes past the last term repeat it (computed, then ignored).
+    const std::int32_t t = first + std::min(lane, lanes - 1);
+    const EdgeStencil& s = edges[static_cast<std::size_t>(m.bend_edges()[static_cast<std::size_t>(t)])];
+    const std::int32_t verts[4] = {s.p0, s.p1, s.p2, s.p3};
+    for (int v = 0; v < 4; ++v) points[4 * lane + v] = x[static_cast<std::size_t>(verts[v])].data();
+  }
 }
 
 void NormalEquations::damping_shift(double damping, Eigen::VectorXd* shift) const {

@@ -74,6 +74,10 @@ class NormalEquations {
   std::size_t memory_bytes() const;
 
  private:
+  // points[4 lane + v]: vertex v of bending term first + lane (lanes past the
+  // count repeat the last term), as hinge_kernels.h reads them.
+  void hinge_points(std::span<const Vec3> x, std::int32_t first, int lanes, const double** points) const;
+
   const ShellModel* model_ = nullptr;
   const BlockKernels* kernels_ = nullptr;
   std::int32_t free_count_ = 0, border_ = 0;

@@ -63,4 +63,19 @@ inline double bend_residual(const ShellModel& m, std::int32_t term, std::span<co
   return sw * wrap_angle(theta - target);
 }
 
+// The same residual from a hinge angle computed elsewhere (hinge_kernels.h):
+// dtheta (4 x 3 doubles, or null) is ∂θ/∂p0..p3, scaled into gradient[0..3].
+inline double bend_residual_at(const ShellModel& m, std::int32_t term, std::span<const double> alpha, double mu,
+                               double theta, const double* dtheta, Vec3* gradient, double* alpha_coeff) {
+  const double sw = std::sqrt(mu * m.bend_weight()[static_cast<std::size_t>(term)]);
+  const auto deltas = m.angle_delta(term);
+  double target = m.rest_angle()[static_cast<std::size_t>(term)];
+  for (std::size_t i = 0; i < alpha.size(); ++i) target += alpha[i] * deltas[i];
+  if (gradient != nullptr)
+    for (int k = 0; k < 4; ++k) gradient[k] = sw * Vec3(dtheta[3 * k], dtheta[3 * k + 1], dtheta[3 * k + 2]);
+  if (alpha_coeff != nullptr)
+    for (std::size_t i = 0; i < deltas.size(); ++i) alpha_coeff[i] = -sw * deltas[i];
+  return sw * wrap_angle(theta - target);
+}
+
 }  // namespace shellik::detail
