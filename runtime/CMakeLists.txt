@@ -9,6 +9,7 @@ add_library(shellik_runtime
   src/energy.cpp
   src/block_kernels.cpp
   src/hinge_kernels.cpp
+  src/block_ordering.cpp
   src/block_cholesky.cpp
   src/normal_equations.cpp
   src/solver.cpp

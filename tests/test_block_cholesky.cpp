@@ -9,8 +9,10 @@
 #include <Eigen/SparseCholesky>
 
 #include "block_cholesky.h"
+#include "block_ordering.h"
 #include "normal_equations.h"
 #include "shellik/content/deformers.h"
+#include "shellik/content/shapes.h"
 #include "shellik/shell_model.h"
 #include "test_meshes.h"
 
@@ -156,6 +158,77 @@ TEST(BlockCholesky, ReportsAnIndefiniteMatrixInsteadOfProducingNaN) {
   Eigen::VectorXd shift = s.shift;
   shift[4] = -1e6;
   EXPECT_FALSE(chol.factorize(s.eq.blocks(), s.eq.border_cols(), s.eq.border_diag(), shift));
+}
+
+}  // namespace
+}  // namespace shellik
+
+namespace shellik {
+namespace {
+
+// A long bar (12 x 41 vertices): AMD scatters its fill, a banded ordering does not.
+ShellModel long_bar_model() {
+  content::BarParams params;
+  params.rings = 41;
+  params.length = 8.0;
+  PoseSet bar = content::make_bar(params);
+  bar.examples.push_back(content::twist(bar.rest, Vec3::Zero(), Vec3::UnitZ(), 0.7, 0.0, 8.0));
+  ShellModel model;
+  EXPECT_TRUE(ShellModel::build(bar, &model).ok());
+  return model;
+}
+
+TEST(BlockOrdering, ReverseCuthillMcKeeIsAPermutationThatBandsATube) {
+  const ShellModel model = long_bar_model();
+  System s;
+  make_system(model, false, 1e-6, &s);
+  const detail::BlockPattern& pattern = s.eq.pattern();
+  const std::vector<std::int32_t> order = detail::reverse_cuthill_mckee_ordering(pattern);
+  ASSERT_EQ(static_cast<std::int32_t>(order.size()), pattern.block_count);
+  std::vector<std::int32_t> new_of_old(order.size(), -1);
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    ASSERT_GE(order[i], 0);
+    ASSERT_LT(order[i], pattern.block_count);
+    ASSERT_EQ(new_of_old[static_cast<std::size_t>(order[i])], -1) << "vertex block listed twice";
+    new_of_old[static_cast<std::size_t>(order[i])] = static_cast<std::int32_t>(i);
+  }
+  // Bandwidth: a coupling reaches at most two rings (the hinge stencils) plus a ring of slack.
+  std::int32_t bandwidth = 0;
+  for (std::int32_t j = 0; j < pattern.block_count; ++j)
+    for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)]; p < pattern.col_start[static_cast<std::size_t>(j) + 1]; ++p)
+      bandwidth = std::max(bandwidth, std::abs(new_of_old[static_cast<std::size_t>(j)] -
+                                               new_of_old[static_cast<std::size_t>(pattern.row[static_cast<std::size_t>(p)])]));
+  EXPECT_LE(bandwidth, 3 * 12);
+  const detail::SymbolicFactor banded = detail::symbolic_factor(pattern, order);
+  const detail::SymbolicFactor amd = detail::symbolic_factor(pattern, detail::amd_ordering(pattern));
+  std::cout << "block updates: rcm " << banded.block_updates << ", amd " << amd.block_updates << "\n";
+  EXPECT_LT(banded.block_updates, amd.block_updates);
+  // A limit below the full cost abandons the candidate.
+  EXPECT_FALSE(detail::symbolic_factor(pattern, order, 0.5 * banded.block_updates).complete);
+}
+
+TEST(BlockOrdering, TheCheaperOrderingIsChosenAndSolvesLikeDenseCholesky) {
+  const ShellModel bar = long_bar_model();
+  PoseSet sphere = testing::icosphere(2);
+  sphere.examples.push_back(testing::jitter(sphere.rest, 0.05, 3));
+  ShellModel ball;
+  ASSERT_TRUE(ShellModel::build(sphere, &ball).ok());
+  struct Case {
+    const ShellModel* model;
+    const char* expected;
+  };
+  for (const Case& c : {Case{&bar, "rcm"}, Case{&ball, "amd"}}) {
+    System s;
+    make_system(*c.model, true, 1e-6, &s);
+    detail::BlockCholesky chol;
+    chol.analyze(s.eq.pattern(), s.eq.border_size());
+    EXPECT_STREQ(chol.ordering_name(), c.expected);
+    ASSERT_TRUE(chol.factorize(s.eq.blocks(), s.eq.border_cols(), s.eq.border_diag(), s.shift));
+    Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(s.eq.unknown_count(), -1.0, 1.0);
+    Eigen::VectorXd x = b;
+    chol.solve(x);
+    EXPECT_LT((s.dense * x - b).norm(), 1e-9 * b.norm()) << c.expected;
+  }
 }
 
 }  // namespace

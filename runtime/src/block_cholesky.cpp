@@ -2,8 +2,7 @@
 
 #include <algorithm>
 
-#include <Eigen/OrderingMethods>
-#include <Eigen/SparseCore>
+#include "block_ordering.h"
 
 namespace shellik::detail {
 
@@ -13,63 +12,24 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border, co
   border_ = border;
   const auto un = static_cast<std::size_t>(n);
 
-  // Fill-reducing ordering of the vertex graph (AMD, from Eigen).
+  // Fill-reducing ordering: AMD or reverse Cuthill–McKee, whichever needs
+  // fewer block updates (block_ordering.h). Ties keep AMD.
   {
-    std::vector<Eigen::Triplet<double, std::int32_t>> entries;
-    entries.reserve(pattern.row.size());
-    for (std::int32_t j = 0; j < n; ++j)
-      for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)];
-           p < pattern.col_start[static_cast<std::size_t>(j) + 1]; ++p)
-        entries.emplace_back(pattern.row[static_cast<std::size_t>(p)], j, 1.0);
-    Eigen::SparseMatrix<double, Eigen::ColMajor, std::int32_t> graph(n, n);
-    graph.setFromTriplets(entries.begin(), entries.end());
-    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, std::int32_t> perm;
-    Eigen::AMDOrdering<std::int32_t> amd;
-    amd(graph.selfadjointView<Eigen::Upper>(), perm);
-    // Eigen's convention: perm.indices()(new) = old.
-    old_of_new_.assign(perm.indices().data(), perm.indices().data() + n);
+    std::vector<std::int32_t> amd = amd_ordering(pattern);
+    SymbolicFactor best = symbolic_factor(pattern, amd);
+    old_of_new_ = std::move(amd);
+    ordering_ = "amd";
+    std::vector<std::int32_t> rcm = reverse_cuthill_mckee_ordering(pattern);
+    SymbolicFactor banded = symbolic_factor(pattern, rcm, best.block_updates, best.row.size());
+    if (banded.complete && banded.block_updates < best.block_updates) {
+      best = std::move(banded);
+      old_of_new_ = std::move(rcm);
+      ordering_ = "rcm";
+    }
+    l_start_ = std::move(best.col_start);
+    l_row_ = std::move(best.row);
     new_of_old_.assign(un, 0);
     for (std::int32_t i = 0; i < n; ++i) new_of_old_[static_cast<std::size_t>(old_of_new_[static_cast<std::size_t>(i)])] = i;
-  }
-
-  // Lower pattern of the permuted matrix, column by column.
-  std::vector<std::vector<std::int32_t>> a_lower(un);
-  for (std::int32_t j = 0; j < n; ++j)
-    for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)];
-         p < pattern.col_start[static_cast<std::size_t>(j) + 1]; ++p) {
-      const std::int32_t pi = new_of_old_[static_cast<std::size_t>(pattern.row[static_cast<std::size_t>(p)])];
-      const std::int32_t pj = new_of_old_[static_cast<std::size_t>(j)];
-      if (pi != pj) a_lower[static_cast<std::size_t>(std::min(pi, pj))].push_back(std::max(pi, pj));
-    }
-
-  // Symbolic factorisation: struct(L_j) = struct(A_j) ∪ struct(L_c) for the
-  // elimination-tree children c of j, minus rows <= j.
-  std::vector<std::vector<std::int32_t>> children(un);
-  std::vector<std::int32_t> mark(un, -1);
-  l_start_.assign(un + 1, 0);
-  l_row_.clear();
-  std::vector<std::int32_t> column;
-  for (std::int32_t j = 0; j < n; ++j) {
-    column.clear();
-    mark[static_cast<std::size_t>(j)] = j;
-    for (std::int32_t i : a_lower[static_cast<std::size_t>(j)])
-      if (mark[static_cast<std::size_t>(i)] != j) {
-        mark[static_cast<std::size_t>(i)] = j;
-        column.push_back(i);
-      }
-    for (std::int32_t c : children[static_cast<std::size_t>(j)])
-      for (std::int32_t p = l_start_[static_cast<std::size_t>(c)] + 1; p < l_start_[static_cast<std::size_t>(c) + 1]; ++p) {
-        const std::int32_t i = l_row_[static_cast<std::size_t>(p)];
-        if (i > j && mark[static_cast<std::size_t>(i)] != j) {
-          mark[static_cast<std::size_t>(i)] = j;
-          column.push_back(i);
-        }
-      }
-    std::sort(column.begin(), column.end());
-    l_row_.push_back(j);  // diagonal first
-    l_row_.insert(l_row_.end(), column.begin(), column.end());
-    l_start_[static_cast<std::size_t>(j) + 1] = static_cast<std::int32_t>(l_row_.size());
-    if (!column.empty()) children[static_cast<std::size_t>(column.front())].push_back(j);
   }
   kernels_ = kernels != nullptr ? kernels : find_block_kernels(KernelIsa::kBest);
   l_.assign(l_row_.size(), PaddedBlock{});

@@ -8,9 +8,9 @@
 // Why not Eigen's SimplicialLDLT: it works scalar by scalar, so every
 // multiply-add pays an index lookup. Here the inner operation is a fixed-size
 // 3x3 product on padded blocks (block_kernels.h: 9 AVX2 fused multiply-adds
-// where the CPU has them), the symbolic analysis (AMD ordering on the
-// vertex graph, elimination tree, the pattern of L) is done once per problem,
-// and factorisation and solves allocate nothing.
+// where the CPU has them); the symbolic analysis (an ordering of the vertex
+// graph, block_ordering.h, the elimination tree, the pattern of L) is done
+// once per problem; and factorisation and solves allocate nothing.
 #pragma once
 
 #include <cstdint>
@@ -57,11 +57,14 @@ class BlockCholesky {
   std::size_t memory_bytes() const;
   // The kernels chosen at analyze().
   const char* kernel_name() const { return kernels_->name; }
+  // The ordering chosen at analyze(): "amd" or "rcm" (block_ordering.h).
+  const char* ordering_name() const { return ordering_; }
 
  private:
   // std::allocator honours alignas(32) (C++17 aligned new): the AVX2 kernels load aligned.
   using BlockVector = std::vector<PaddedBlock>;
   const BlockKernels* kernels_ = find_block_kernels(KernelIsa::kBest);
+  const char* ordering_ = "amd";
   std::int32_t n_ = 0, border_ = 0;
   std::int32_t border_stride_ = 0;  // border rounded up to a multiple of 4
   std::vector<std::int32_t> new_of_old_, old_of_new_;

@@ -1,0 +1,35 @@
+// Fill-reducing orderings of the vertex graph and the symbolic factorisation
+// they lead to, for BlockCholesky::analyze. Two candidates are tried and the
+// one with fewer block updates kept: AMD (Eigen's), which suits compact
+// meshes, and reverse Cuthill–McKee, which suits long thin ones (a limb, the
+// benchmark bar) where AMD's greedy choices scatter the fill.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace shellik::detail {
+
+struct BlockPattern;
+
+// old_of_new[new] = old vertex block.
+std::vector<std::int32_t> amd_ordering(const BlockPattern& pattern);
+std::vector<std::int32_t> reverse_cuthill_mckee_ordering(const BlockPattern& pattern);
+
+// The pattern of L (block CSC, each column's diagonal first, then rows
+// ascending) of the matrix permuted by old_of_new, and its cost: the number of
+// 3x3 block updates of a left-looking factorisation, Σ_j c_j (c_j + 1) / 2
+// over the columns' off-diagonal counts c_j.
+// A candidate is abandoned (complete = false, the pattern partial) as soon as
+// it needs more than `max_updates` block updates or `max_blocks` blocks of L,
+// so that a poor ordering of a large mesh costs neither time nor memory.
+struct SymbolicFactor {
+  std::vector<std::int32_t> col_start, row;
+  double block_updates = 0;
+  bool complete = true;
+};
+SymbolicFactor symbolic_factor(const BlockPattern& pattern, const std::vector<std::int32_t>& old_of_new,
+                               double max_updates = 1e300, std::size_t max_blocks = SIZE_MAX);
+
+}  // namespace shellik::detail
