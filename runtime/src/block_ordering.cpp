@@ -75,10 +75,14 @@ std::vector<std::int32_t> reverse_cuthill_mckee_ordering(const BlockPattern& pat
     std::sort(a.begin(), a.end());
     a.erase(std::unique(a.begin(), a.end()), a.end());
   }
-  // Neighbours by increasing degree: Cuthill–McKee's visiting rule.
+  // Neighbours by increasing degree (Cuthill–McKee's visiting rule), ties by
+  // index, so the order does not depend on the sort's stability.
+  std::vector<std::size_t> degree(n);
+  for (std::size_t v = 0; v < n; ++v) degree[v] = adj[v].size();
   for (auto& a : adj)
-    std::stable_sort(a.begin(), a.end(), [&](std::int32_t x, std::int32_t y) {
-      return adj[static_cast<std::size_t>(x)].size() < adj[static_cast<std::size_t>(y)].size();
+    std::sort(a.begin(), a.end(), [&](std::int32_t x, std::int32_t y) {
+      const std::size_t dx = degree[static_cast<std::size_t>(x)], dy = degree[static_cast<std::size_t>(y)];
+      return dx != dy ? dx < dy : x < y;
     });
   std::vector<std::int32_t> order, level(n, -1);
   order.reserve(n);
