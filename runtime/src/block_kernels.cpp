@@ -102,12 +102,16 @@ constexpr BlockKernels kPortableKernels{"portable", hinge_angles_x4_portable, sc
 // ---- AVX2 + FMA: one register per block column ----
 #define SHELLIK_AVX2 __attribute__((target("avx2,fma")))
 
-SHELLIK_AVX2 void subtract_products_t_avx2(PaddedBlock* work, const PaddedBlock* a, const std::int32_t* rows,
-                                          std::int32_t count, const PaddedBlock& b) {
-  // B(c, m) broadcast once for the whole column.
-  __m256d s[3][3];
+// s[c][m] = B(c, m) in every lane, once per column: W.col(c) -= Σ_m A.col(m) B(c, m).
+SHELLIK_AVX2 inline void broadcast_transposed(const PaddedBlock& b, __m256d (&s)[3][3]) {
   for (int c = 0; c < 3; ++c)
     for (int m = 0; m < 3; ++m) s[c][m] = _mm256_broadcast_sd(&b.v[4 * m + c]);
+}
+
+SHELLIK_AVX2 void subtract_products_t_avx2(PaddedBlock* work, const PaddedBlock* a, const std::int32_t* rows,
+                                          std::int32_t count, const PaddedBlock& b) {
+  __m256d s[3][3];
+  broadcast_transposed(b, s);
   for (std::int32_t p = 0; p < count; ++p) {
     double* w = work[rows[p]].v;
     const __m256d x0 = _mm256_load_pd(a[p].v), x1 = _mm256_load_pd(a[p].v + 4), x2 = _mm256_load_pd(a[p].v + 8);
@@ -124,8 +128,7 @@ SHELLIK_AVX2 void subtract_products_t_avx2(PaddedBlock* work, const PaddedBlock*
 SHELLIK_AVX2 void products_t_avx2(PaddedBlock* out, const PaddedBlock* work, const std::int32_t* rows,
                                  std::int32_t count, const PaddedBlock& b) {
   __m256d s[3][3];
-  for (int c = 0; c < 3; ++c)
-    for (int m = 0; m < 3; ++m) s[c][m] = _mm256_broadcast_sd(&b.v[4 * m + c]);
+  broadcast_transposed(b, s);
   for (std::int32_t p = 0; p < count; ++p) {
     const double* x = work[rows[p]].v;
     const __m256d x0 = _mm256_load_pd(x), x1 = _mm256_load_pd(x + 4), x2 = _mm256_load_pd(x + 8);

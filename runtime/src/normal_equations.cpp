@@ -152,11 +152,8 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
   // one kernel call (AVX2 lanes where the CPU has them).
   const auto bend_count = static_cast<std::int32_t>(m.bend_edges().size());
   double theta[4], dtheta[48];
-  const double* points[16];
   for (std::int32_t t0 = 0; t0 < bend_count; t0 += 4) {
-    const int lanes = static_cast<int>(std::min<std::int32_t>(4, bend_count - t0));
-    hinge_points(x, t0, lanes, points);
-    kernels_->hinge_angles_x4(points, theta, dtheta);
+    const int lanes = hinge_batch(x, t0, theta, dtheta);
     for (int lane = 0; lane < lanes; ++lane) {
       const std::int32_t t = t0 + lane;
       const double r = bend_residual_at(m, t, alpha, params.mu, theta[lane], dtheta + 12 * lane, g, coeff);
@@ -195,11 +192,8 @@ EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<con
   }
   const auto bend_count = static_cast<std::int32_t>(m.bend_edges().size());
   double theta[4];
-  const double* points[16];
   for (std::int32_t t0 = 0; t0 < bend_count; t0 += 4) {
-    const int lanes = static_cast<int>(std::min<std::int32_t>(4, bend_count - t0));
-    hinge_points(x, t0, lanes, points);
-    kernels_->hinge_angles_x4(points, theta, nullptr);
+    const int lanes = hinge_batch(x, t0, theta, nullptr);
     for (int lane = 0; lane < lanes; ++lane) {
       const double r = bend_residual_at(m, t0 + lane, alpha, params.mu, theta[lane], nullptr, nullptr, nullptr);
       energy.bend += r * r;
@@ -215,10 +209,12 @@ EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<con
   return energy;
 }
 
-void NormalEquations::hinge_points(std::span<const Vec3> x, std::int32_t first, int lanes,
-                                   const double** points) const {
+int NormalEquations::hinge_batch(std::span<const Vec3> x, std::int32_t first, double* theta,
+                                 double* dtheta) const {
   const ShellModel& m = *model_;
   const auto edges = m.topology().edges();
+  const int lanes = static_cast<int>(std::min<std::size_t>(4, m.bend_edges().size() - static_cast<std::size_t>(first)));
+  const double* points[16];
   for (int lane = 0; lane < 4; ++lane) {
     // Lanes past the last term repeat it (computed, then ignored).
     const std::int32_t t = first + std::min(lane, lanes - 1);
@@ -226,6 +222,8 @@ void NormalEquations::hinge_points(std::span<const Vec3> x, std::int32_t first, 
     const std::int32_t verts[4] = {s.p0, s.p1, s.p2, s.p3};
     for (int v = 0; v < 4; ++v) points[4 * lane + v] = x[static_cast<std::size_t>(verts[v])].data();
   }
+  kernels_->hinge_angles_x4(points, theta, dtheta);
+  return lanes;
 }
 
 void NormalEquations::damping_shift(double damping, Eigen::VectorXd* shift) const {

@@ -74,9 +74,10 @@ class NormalEquations {
   std::size_t memory_bytes() const;
 
  private:
-  // points[4 lane + v]: vertex v of bending term first + lane (lanes past the
-  // count repeat the last term), as hinge_kernels.h reads them.
-  void hinge_points(std::span<const Vec3> x, std::int32_t first, int lanes, const double** points) const;
+  // Hinge angles (and, with dtheta, their gradients: 12 doubles per term) of
+  // bending terms first … first + 3 at x, in one kernel call; returns how many
+  // of those terms exist (1–4).
+  int hinge_batch(std::span<const Vec3> x, std::int32_t first, double* theta, double* dtheta) const;
 
   const ShellModel* model_ = nullptr;
   const BlockKernels* kernels_ = nullptr;
