@@ -355,6 +355,9 @@ TEST(SolverBadInput, RejectsNonFiniteTargetsAndKeepsItsState) {
   bad = {};
   bad.refactor_interval = 0;
   EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kInvalidArgument);
+  bad = {};
+  bad.max_step_expansions = -1;
+  EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kInvalidArgument);
 }
 
 TEST(SolverBadInput, RejectsBadConfigurations) {

@@ -36,12 +36,13 @@ Status check_settings(const SolveSettings& s) {
   if (s.stretch_stiffness + s.bend_stiffness <= 0.0)
     return Status::error(ErrorCode::kInvalidArgument, "solve settings: λ and μ are both zero");
   if (s.max_iterations < 0 || s.substeps < 1 || s.refactor_interval < 1 || s.max_cg_iterations < 0 ||
-      !std::isfinite(s.cg_tolerance) || s.cg_tolerance <= 0.0)
+      s.max_step_expansions < 0 || !std::isfinite(s.cg_tolerance) || s.cg_tolerance <= 0.0)
     return Status::error(ErrorCode::kInvalidArgument,
                          "solve settings: max_iterations %d must be >= 0, substeps %d and "
-                         "refactor_interval %d >= 1, max_cg_iterations %d >= 0, cg_tolerance %g > 0",
+                         "refactor_interval %d >= 1, max_cg_iterations %d and max_step_expansions %d "
+                         ">= 0, cg_tolerance %g > 0",
                          s.max_iterations, s.substeps, s.refactor_interval, s.max_cg_iterations,
-                         s.cg_tolerance);
+                         s.max_step_expansions, s.cg_tolerance);
   return Status::ok_status();
 }
 
@@ -58,8 +59,9 @@ struct Solver::Impl {
   std::vector<std::int32_t> scalar_diag_pos;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
 
-  std::vector<Vec3> x, x_trial;
-  std::vector<double> alpha, alpha_trial, alpha_prev;
+  // x_expanded: the line search's extra trial point (expand_step).
+  std::vector<Vec3> x, x_trial, x_expanded;
+  std::vector<double> alpha, alpha_trial, alpha_expanded, alpha_prev;
   std::vector<Vec3> handle_start;
   Eigen::VectorXd step, shift;
   // Lagged factorisation: iterations since the factor was made (-1: none yet)
@@ -71,6 +73,8 @@ struct Solver::Impl {
   void solve_step(SolveTimings* timings);
   bool lagged_step(double damping, const SolveSettings& settings, SolveTimings* timings);
   bool compute_step(double damping, const SolveSettings& settings, SolveTimings* timings);
+  double expand_step(double slope, double energy, const detail::EnergyParams& params,
+                     std::int32_t max_expansions, detail::EnergyBreakdown* trial_energy);
   SolveResult run(const SolveInput& input, const SolveSettings& settings);
 };
 
@@ -138,8 +142,10 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   const auto k = static_cast<std::size_t>(model.example_count());
   impl->x.assign(model.rest_positions().begin(), model.rest_positions().end());
   impl->x_trial = impl->x;
+  impl->x_expanded = impl->x;
   impl->alpha.assign(k, 0.0);
   impl->alpha_trial = impl->alpha;
+  impl->alpha_expanded = impl->alpha;
   impl->alpha_prev = impl->alpha;
   impl->handle_start.resize(impl->hard.size());
   impl->step.setZero(eq.unknown_count());
@@ -237,8 +243,8 @@ const ShellModel& Solver::model() const { return *impl_->model; }
 std::size_t Solver::memory_bytes() const {
   const Impl& m = *impl_;
   std::size_t bytes = sizeof(Impl) + m.equations.memory_bytes() + m.block_cholesky.memory_bytes();
-  bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.handle_start.size());
-  bytes += sizeof(double) * (m.alpha.size() * 3 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
+  bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.x_expanded.size() + m.handle_start.size());
+  bytes += sizeof(double) * (m.alpha.size() * 4 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
   bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size() + m.scalar_diag_pos.size());
   if (m.linear_solver == LinearSolver::kSimplicialLDLT) {
     bytes += static_cast<std::size_t>(m.scalar_matrix.nonZeros()) * (sizeof(double) + sizeof(int)) +
@@ -326,6 +332,30 @@ void Solver::Impl::solve_step(SolveTimings* timings) {
   timings->back_substitution_ms += ms_since(start);
 }
 
+double Solver::Impl::expand_step(double slope, double energy, const detail::EnergyParams& params,
+                                 std::int32_t max_expansions, detail::EnergyBreakdown* trial_energy) {
+  // x_trial holds the full step (h = 1), already accepted. Along the step,
+  // E(h) ≈ E(0) + 2·slope·h + c·h². The Gauss–Newton model has c = −slope,
+  // its minimum at h = 1; fit c to the best point so far instead and try that
+  // parabola's minimum, at most 4x further out each time. Returns the h kept.
+  double best_h = 1.0;
+  for (std::int32_t k = 0; k < max_expansions; ++k) {
+    const double c = (trial_energy->total() - energy - 2.0 * slope * best_h) / (best_h * best_h);
+    const double h_next = c > 0.0 ? std::min(-slope / c, 4.0 * best_h) : 4.0 * best_h;
+    // Only worth an energy evaluation if it goes well beyond the current point
+    // (the Gauss–Newton model is right when the parabola's minimum is near 1).
+    if (!(h_next >= 1.5 * best_h)) break;
+    equations.apply_step(step, h_next, x, alpha, &x_expanded, &alpha_expanded);
+    const detail::EnergyBreakdown e = equations.evaluate(x_expanded, alpha_expanded, params);
+    if (!(e.total() < trial_energy->total())) break;
+    *trial_energy = e;
+    best_h = h_next;
+    std::swap(x_trial, x_expanded);
+    std::swap(alpha_trial, alpha_expanded);
+  }
+  return best_h;
+}
+
 SolveResult Solver::solve(const SolveInput& input, const SolveSettings& settings) {
   return impl_->run(input, settings);
 }
@@ -403,6 +433,8 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
                                             : alpha_prev[i] + t * (input.alpha[i] - alpha_prev[i]);
     x_trial = x;
     alpha_trial = alpha;
+    x_expanded = x;
+    alpha_expanded = alpha;
     bool converged = false;
     std::int32_t iter = 0;
     for (; iter < settings.max_iterations; ++iter) {
@@ -439,10 +471,12 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
             break;
           }
         }
+        if (accepted && h == 1.0 && settings.max_step_expansions > 0)
+          h = expand_step(slope, energy.total(), params, settings.max_step_expansions, &trial_energy);
         result.timings.line_search_ms += ms_since(ls_start);
         if (!accepted) { damping *= 10.0; continue; }
         step_max = h * equations.max_position_step(step);
-        damping = h == 1.0 ? std::max(damping / 3.0, settings.min_damping) : damping * 2.0;
+        damping = h >= 1.0 ? std::max(damping / 3.0, settings.min_damping) : damping * 2.0;
       }
       ++result.iterations;
       if (negligible) { converged = true; break; }

@@ -69,7 +69,21 @@ struct SolveSettings {
   // 1e-8 needs 8 to the same minimum, and kept example-driven solves near
   // their starting α (held-out lion error 7.3% against 6.4% now).
   double initial_damping = 1e-8;
-  double min_damping = 1e-10;           // ν never goes below this (gauge, rigid modes)
+  // ν never goes below this: it keeps rigid motions (no handles) regular.
+  // Tiny on purpose. The smoothest modes of a large mesh have curvatures near
+  // 1e-11 of diag(JᵀJ); a floor of 1e-10 damped them and held the elephant's
+  // (42k vertices) solve to 0.4% per iteration, not converged after 100,
+  // where 1e-15 converges in 24 (docs/DECISIONS.md).
+  double min_damping = 1e-15;
+  // Line-search expansion: when a full Gauss–Newton step lowers the energy by
+  // much more than the Gauss–Newton model predicts, JᵀJ overestimates the
+  // curvature along the step (the residuals' own curvature cancels part of
+  // it) and the minimum along the step lies further out. The step is then
+  // stretched to the minimum of the parabola through E(0), E'(0) and the best
+  // point so far, at most 4x each time and up to this many times: one energy
+  // evaluation each, no factorisation. 0 turns it off. The elephant's solve
+  // takes 18 iterations with it, 24 without.
+  std::int32_t max_step_expansions = 3;
   // Lagged factorisation (the block Cholesky paths only): the factor is refreshed every
   // `refactor_interval` Gauss–Newton iterations (counted across solves, so
   // frames share it) and in between serves as the preconditioner of a conjugate
