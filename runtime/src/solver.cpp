@@ -67,6 +67,9 @@ struct Solver::Impl {
   // Lagged factorisation: iterations since the factor was made (-1: none yet)
   // and the conjugate-gradient work vectors.
   std::int32_t factor_age = -1;
+  // The last step solved the damped system exactly (a fresh factor), not by
+  // the lagged CG: only such steps are expanded (expand_step).
+  bool step_is_exact = true;
   Eigen::VectorXd cg_r, cg_z, cg_p, cg_ap;
 
   bool factorize(double damping, SolveTimings* timings);
@@ -313,8 +316,10 @@ bool Solver::Impl::compute_step(double damping, const SolveSettings& settings, S
                        factor_age >= 0 && factor_age < settings.refactor_interval;
   if (may_lag && lagged_step(damping, settings, timings)) {
     ++factor_age;
+    step_is_exact = false;
     return true;
   }
+  step_is_exact = true;
   if (!factorize(damping, timings)) return false;
   solve_step(timings);
   ++factor_age;
@@ -471,7 +476,10 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
             break;
           }
         }
-        if (accepted && h == 1.0 && settings.max_step_expansions > 0)
+        // A lagged CG step is only a rough solve (cg_tolerance): the fit below
+        // assumes a Gauss–Newton direction, and stretching a rough one would
+        // amplify its error as well.
+        if (accepted && h == 1.0 && step_is_exact && settings.max_step_expansions > 0)
           h = expand_step(slope, energy.total(), params, settings.max_step_expansions, &trial_energy);
         result.timings.line_search_ms += ms_since(ls_start);
         if (!accepted) { damping *= 10.0; continue; }
