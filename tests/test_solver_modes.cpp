@@ -217,6 +217,68 @@ TEST(SolverModes, WarmStartNeedsNoWorkForTheSameTargets) {
   EXPECT_EQ(testing::pose_distance(s.solver->positions(), s.bar.rest).max, 0.0);
 }
 
+// SolveSettings::predict_motion: a frame starts where the mesh would be if
+// it kept moving, but only when that start is lower than the last solution
+// (at the new targets); a stop keeps the last solution; reset() forgets the
+// motion; with the prediction off the start is exactly the last solution.
+TEST(SolverModes, MotionPredictionStartsLowerAndResetForgetsIt) {
+  BarScenario a, b;
+  ASSERT_TRUE(a.init(false, false).ok());
+  ASSERT_TRUE(b.init(false, false).ok());
+  const auto rest_top = a.top_of(a.bar.rest);
+  auto targets_at = [&](double t) {
+    auto out = rest_top;
+    for (Vec3& p : out) p += t * Vec3(0.06, 0.0, -0.01);
+    return out;
+  };
+  // The energy of the last solution with the handles moved to `targets`:
+  // where a solve without prediction starts.
+  auto plain_start = [&](const BarScenario& s, const std::vector<Vec3>& targets) {
+    std::vector<Vec3> x(s.solver->positions().begin(), s.solver->positions().end());
+    for (std::size_t h = 0; h < s.top.size(); ++h) x[static_cast<std::size_t>(s.top[h])] = targets[h];
+    return shell_energy(s.model, x, {}).total();
+  };
+  const SolveSettings frame = frame_settings(1);
+  SolveSettings no_prediction = frame;
+  no_prediction.predict_motion = false;
+  int lower = 0;
+  for (int k = 1; k <= 8; ++k) {
+    const auto targets = targets_at(k);
+    SolveInput input;
+    input.handle_targets = targets;
+    const double plain_a = plain_start(a, targets), plain_b = plain_start(b, targets);
+    const SolveResult ra = a.solver->solve(input, frame);
+    const SolveResult rb = b.solver->solve(input, no_prediction);
+    ASSERT_TRUE(ra.status.ok() && rb.status.ok());
+    EXPECT_LE(ra.initial_energy, plain_a * (1.0 + 1e-12)) << "frame " << k;
+    EXPECT_NEAR(rb.initial_energy, plain_b, 1e-12 * plain_b) << "frame " << k;
+    if (k >= 2 && ra.initial_energy < 0.5 * plain_a) ++lower;
+  }
+  // Moving steadily, the prediction starts far lower from the second frame on.
+  EXPECT_GE(lower, 6);
+  // The handles stop: moving on would overshoot, so the start is the last
+  // solution itself (a lower start is allowed, never a higher one).
+  {
+    const auto targets = targets_at(8);
+    SolveInput input;
+    input.handle_targets = targets;
+    const double plain = plain_start(a, targets);
+    const SolveResult r = a.solver->solve(input, frame);
+    EXPECT_LE(r.initial_energy, plain * (1.0 + 1e-12));
+  }
+  // After reset() both solvers start from rest with no motion to predict:
+  // the same targets give the same result, bit for bit.
+  a.solver->reset();
+  b.solver->reset();
+  const auto targets = targets_at(3);
+  SolveInput input;
+  input.handle_targets = targets;
+  const SolveResult ra = a.solver->solve(input, frame);
+  const SolveResult rb = b.solver->solve(input, frame);
+  EXPECT_EQ(ra.initial_energy, rb.initial_energy);
+  EXPECT_EQ(testing::pose_distance(a.solver->positions(), b.solver->positions()).max, 0.0);
+}
+
 TEST(SolverModes, SolveDoesNotAllocate) {
   BarScenario s;
   ASSERT_TRUE(s.init(true, true).ok());

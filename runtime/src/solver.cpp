@@ -59,8 +59,11 @@ struct Solver::Impl {
   std::vector<std::int32_t> scalar_diag_pos;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
 
-  // x_expanded: the line search's extra trial point (expand_step).
-  std::vector<Vec3> x, x_trial, x_expanded;
+  // x_expanded: the line search's extra trial point (expand_step), and the
+  // motion prediction's candidate. x_previous: the positions the last solve
+  // started from (the solution before it), valid while has_previous.
+  std::vector<Vec3> x, x_trial, x_expanded, x_previous;
+  bool has_previous = false;
   std::vector<double> alpha, alpha_trial, alpha_expanded, alpha_prev;
   std::vector<Vec3> handle_start;
   Eigen::VectorXd step, shift;
@@ -78,6 +81,7 @@ struct Solver::Impl {
   bool compute_step(double damping, const SolveSettings& settings, SolveTimings* timings);
   double expand_step(double slope, double energy, const detail::EnergyParams& params,
                      std::int32_t max_expansions, detail::EnergyBreakdown* trial_energy);
+  void predict_motion(const detail::EnergyParams& params, SolveTimings* timings);
   SolveResult run(const SolveInput& input, const SolveSettings& settings);
 };
 
@@ -146,6 +150,7 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   impl->x.assign(model.rest_positions().begin(), model.rest_positions().end());
   impl->x_trial = impl->x;
   impl->x_expanded = impl->x;
+  impl->x_previous = impl->x;
   impl->alpha.assign(k, 0.0);
   impl->alpha_trial = impl->alpha;
   impl->alpha_expanded = impl->alpha;
@@ -164,6 +169,7 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
 void Solver::reset() {
   impl_->x.assign(impl_->model->rest_positions().begin(), impl_->model->rest_positions().end());
   std::fill(impl_->alpha.begin(), impl_->alpha.end(), 0.0);
+  impl_->has_previous = false;
 }
 
 Status Solver::reset(std::span<const Vec3> positions, std::span<const double> alpha) {
@@ -175,6 +181,7 @@ Status Solver::reset(std::span<const Vec3> positions, std::span<const double> al
     return Status::error(ErrorCode::kNonFiniteInput, "reset: non-finite position or weight");
   std::copy(positions.begin(), positions.end(), impl_->x.begin());
   std::copy(alpha.begin(), alpha.end(), impl_->alpha.begin());
+  impl_->has_previous = false;
   return Status::ok_status();
 }
 
@@ -193,6 +200,7 @@ Status Solver::reset_to_blend(std::span<const double> alpha) {
     m.x[v] = p;
   }
   std::copy(alpha.begin(), alpha.end(), m.alpha.begin());
+  m.has_previous = false;
   return Status::ok_status();
 }
 
@@ -234,6 +242,7 @@ Status Solver::reset_to_fitted_blend(std::span<const Vec3> handle_targets, doubl
     m.x[v] = p;
   }
   for (std::int32_t i = 0; i < k; ++i) m.alpha[static_cast<std::size_t>(i)] = solution[i];
+  m.has_previous = false;
   return Status::ok_status();
 }
 
@@ -246,7 +255,8 @@ const ShellModel& Solver::model() const { return *impl_->model; }
 std::size_t Solver::memory_bytes() const {
   const Impl& m = *impl_;
   std::size_t bytes = sizeof(Impl) + m.equations.memory_bytes() + m.block_cholesky.memory_bytes();
-  bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.x_expanded.size() + m.handle_start.size());
+  bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.x_expanded.size() + m.x_previous.size() +
+                           m.handle_start.size());
   bytes += sizeof(double) * (m.alpha.size() * 4 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
   bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size() + m.scalar_diag_pos.size());
   if (m.linear_solver == LinearSolver::kSimplicialLDLT) {
@@ -361,6 +371,22 @@ double Solver::Impl::expand_step(double slope, double energy, const detail::Ener
   return best_h;
 }
 
+void Solver::Impl::predict_motion(const detail::EnergyParams& params, SolveTimings* timings) {
+  // x: the last solution, with the handles already at this solve's (first
+  // substep's) targets. Candidate: every other vertex moves on as it moved in
+  // the last solve, x + (x − x_previous); frozen vertices do not move, hard
+  // handles keep their targets. Kept only if it starts lower than x itself,
+  // which also covers a stop or a reversal of the handles.
+  const auto start = Clock::now();
+  for (std::size_t v = 0; v < x.size(); ++v) x_expanded[v] = x[v] + (x[v] - x_previous[v]);
+  for (std::int32_t v : hard) x_expanded[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
+  for (std::int32_t v : frozen) x_expanded[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
+  x_previous = x;  // this solve's start, for the next prediction (no allocation: same size)
+  const double predicted = equations.evaluate(x_expanded, alpha, params).total();
+  if (std::isfinite(predicted) && predicted < equations.evaluate(x, alpha, params).total()) std::swap(x, x_expanded);
+  timings->line_search_ms += ms_since(start);
+}
+
 SolveResult Solver::solve(const SolveInput& input, const SolveSettings& settings) {
   return impl_->run(input, settings);
 }
@@ -421,6 +447,11 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   equations.set_stiffness(params);
 
   for (std::size_t h = 0; h < hard.size(); ++h) handle_start[h] = x[static_cast<std::size_t>(hard[h])];
+  // x_previous becomes this solve's start, for the next solve's prediction
+  // (predict_motion sets it when it runs).
+  const bool predict = settings.predict_motion && has_previous && settings.max_iterations > 0;
+  if (!predict) x_previous = x;
+  has_previous = true;
   const double step_limit = settings.step_tolerance * m.bbox_diagonal();
   double damping = std::max(settings.initial_damping, settings.min_damping);
   detail::EnergyBreakdown energy{}, trial_energy{};
@@ -436,6 +467,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
       for (std::size_t i = 0; i < alpha.size(); ++i)
         alpha[i] = sub == settings.substeps ? input.alpha[i]
                                             : alpha_prev[i] + t * (input.alpha[i] - alpha_prev[i]);
+    if (sub == 1 && predict) predict_motion(params, &result.timings);
     x_trial = x;
     alpha_trial = alpha;
     x_expanded = x;
