@@ -4,9 +4,11 @@
 
 #include <string>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <utility>
 
 #include "alignment.h"
 #include "allocation_counter.h"
@@ -217,11 +219,12 @@ TEST(SolverModes, WarmStartNeedsNoWorkForTheSameTargets) {
   EXPECT_EQ(testing::pose_distance(s.solver->positions(), s.bar.rest).max, 0.0);
 }
 
-// SolveSettings::predict_motion: a frame starts where the mesh would be if
-// it kept moving, but only when that start is lower than the last solution
-// (at the new targets); a stop keeps the last solution; reset() forgets the
-// motion; with the prediction off the start is exactly the last solution.
-TEST(SolverModes, MotionPredictionStartsLowerAndResetForgetsIt) {
+// SolveSettings::predict_motion: while the handles keep moving, a frame
+// starts where the mesh would be if it kept moving, far lower than the last
+// solution; after a stop or a reversal it starts at the last solution itself;
+// reset() forgets the motion; with the prediction off the start is always the
+// last solution.
+TEST(SolverModes, MotionPredictionFollowsSteadyMotionOnlyAndResetForgetsIt) {
   BarScenario a, b;
   ASSERT_TRUE(a.init(false, false).ok());
   ASSERT_TRUE(b.init(false, false).ok());
@@ -241,30 +244,35 @@ TEST(SolverModes, MotionPredictionStartsLowerAndResetForgetsIt) {
   const SolveSettings frame = frame_settings(1);
   SolveSettings no_prediction = frame;
   no_prediction.predict_motion = false;
-  int lower = 0;
-  for (int k = 1; k <= 8; ++k) {
-    const auto targets = targets_at(k);
-    SolveInput input;
-    input.handle_targets = targets;
-    const double plain_a = plain_start(a, targets), plain_b = plain_start(b, targets);
-    const SolveResult ra = a.solver->solve(input, frame);
-    const SolveResult rb = b.solver->solve(input, no_prediction);
-    ASSERT_TRUE(ra.status.ok() && rb.status.ok());
-    EXPECT_LE(ra.initial_energy, plain_a * (1.0 + 1e-12)) << "frame " << k;
-    EXPECT_NEAR(rb.initial_energy, plain_b, 1e-12 * plain_b) << "frame " << k;
-    if (k >= 2 && ra.initial_energy < 0.5 * plain_a) ++lower;
-  }
-  // Moving steadily, the prediction starts far lower from the second frame on.
-  EXPECT_GE(lower, 6);
-  // The handles stop: moving on would overshoot, so the start is the last
-  // solution itself (a lower start is allowed, never a higher one).
-  {
-    const auto targets = targets_at(8);
+  auto solve_a = [&](double t) {
+    const auto targets = targets_at(t);
     SolveInput input;
     input.handle_targets = targets;
     const double plain = plain_start(a, targets);
     const SolveResult r = a.solver->solve(input, frame);
-    EXPECT_LE(r.initial_energy, plain * (1.0 + 1e-12));
+    EXPECT_TRUE(r.status.ok());
+    return std::make_pair(r.initial_energy, plain);
+  };
+  int lower = 0;
+  for (int k = 1; k <= 8; ++k) {
+    const auto [start, plain] = solve_a(k);
+    if (k == 1) {
+      EXPECT_NEAR(start, plain, 1e-12 * plain);  // no motion yet to continue
+    }
+    if (k >= 2 && start < 0.5 * plain) ++lower;
+    const auto targets = targets_at(k);
+    SolveInput input;
+    input.handle_targets = targets;
+    const double plain_b = plain_start(b, targets);
+    const SolveResult rb = b.solver->solve(input, no_prediction);
+    ASSERT_TRUE(rb.status.ok());
+    EXPECT_NEAR(rb.initial_energy, plain_b, 1e-12 * plain_b) << "frame " << k;
+  }
+  EXPECT_EQ(lower, 7);  // from the second frame on
+  // A stop, a move after the stop, and a reversal: nothing to continue.
+  for (double t : {8.0, 9.0, 8.0}) {
+    const auto [start, plain] = solve_a(t);
+    EXPECT_NEAR(start, plain, 1e-12 * std::max(plain, 1e-30)) << "t = " << t;
   }
   // After reset() both solvers start from rest with no motion to predict:
   // the same targets give the same result, bit for bit.

@@ -66,6 +66,10 @@ struct Solver::Impl {
   bool has_previous = false;
   std::vector<double> alpha, alpha_trial, alpha_expanded, alpha_prev;
   std::vector<Vec3> handle_start;
+  // What drove the last solve: each hard handle's move and, in fixed-α mode,
+  // each weight's change (the motion prediction compares this solve's with them).
+  std::vector<Vec3> handle_motion;
+  std::vector<double> alpha_motion;
   Eigen::VectorXd step, shift;
   // Lagged factorisation: iterations since the factor was made (-1: none yet)
   // and the conjugate-gradient work vectors.
@@ -81,7 +85,8 @@ struct Solver::Impl {
   bool compute_step(double damping, const SolveSettings& settings, SolveTimings* timings);
   double expand_step(double slope, double energy, const detail::EnergyParams& params,
                      std::int32_t max_expansions, detail::EnergyBreakdown* trial_energy);
-  void predict_motion(const detail::EnergyParams& params, SolveTimings* timings);
+  double motion_agreement(const SolveInput& input, bool alpha_path);
+  void predict_motion(double gamma);
   SolveResult run(const SolveInput& input, const SolveSettings& settings);
 };
 
@@ -156,6 +161,8 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   impl->alpha_expanded = impl->alpha;
   impl->alpha_prev = impl->alpha;
   impl->handle_start.resize(impl->hard.size());
+  impl->handle_motion.assign(impl->hard.size(), Vec3::Zero());
+  impl->alpha_motion.assign(k, 0.0);
   impl->step.setZero(eq.unknown_count());
   impl->shift.setZero(eq.unknown_count());
   impl->cg_r.setZero(eq.unknown_count());
@@ -256,8 +263,8 @@ std::size_t Solver::memory_bytes() const {
   const Impl& m = *impl_;
   std::size_t bytes = sizeof(Impl) + m.equations.memory_bytes() + m.block_cholesky.memory_bytes();
   bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.x_expanded.size() + m.x_previous.size() +
-                           m.handle_start.size());
-  bytes += sizeof(double) * (m.alpha.size() * 4 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
+                           m.handle_start.size() + m.handle_motion.size());
+  bytes += sizeof(double) * (m.alpha.size() * 5 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
   bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size() + m.scalar_diag_pos.size());
   if (m.linear_solver == LinearSolver::kSimplicialLDLT) {
     bytes += static_cast<std::size_t>(m.scalar_matrix.nonZeros()) * (sizeof(double) + sizeof(int)) +
@@ -371,20 +378,37 @@ double Solver::Impl::expand_step(double slope, double energy, const detail::Ener
   return best_h;
 }
 
-void Solver::Impl::predict_motion(const detail::EnergyParams& params, SolveTimings* timings) {
-  // x: the last solution, with the handles already at this solve's (first
-  // substep's) targets. Candidate: every other vertex moves on as it moved in
-  // the last solve, x + (x − x_previous); frozen vertices do not move, hard
-  // handles keep their targets. Kept only if it starts lower than x itself,
-  // which also covers a stop or a reversal of the handles.
-  const auto start = Clock::now();
-  for (std::size_t v = 0; v < x.size(); ++v) x_expanded[v] = x[v] + (x[v] - x_previous[v]);
+double Solver::Impl::motion_agreement(const SolveInput& input, bool alpha_path) {
+  // γ = <d_now, d_last> / |d_last|², clamped to [0, 1]: how much of the last
+  // solve's motion this one continues. d: the hard handles' moves (over the
+  // bbox diagonal, to be dimensionless like α) and, with α given, the weights'
+  // changes. Steady motion gives γ ≈ 1, a stop or a reversal 0.
+  const double scale = 1.0 / std::max(model->bbox_diagonal(), 1e-300);
+  double along = 0.0, last = 0.0;
+  for (std::size_t h = 0; h < hard.size(); ++h) {
+    const Vec3 now = scale * (input.handle_targets[h] - handle_start[h]);
+    const Vec3 before = scale * handle_motion[h];
+    along += now.dot(before);
+    last += before.squaredNorm();
+  }
+  if (alpha_path)
+    for (std::size_t i = 0; i < alpha.size(); ++i) {
+      along += (input.alpha[i] - alpha[i]) * alpha_motion[i];
+      last += alpha_motion[i] * alpha_motion[i];
+    }
+  const double gamma = last > 0.0 ? along / last : 0.0;
+  return std::isfinite(gamma) ? std::clamp(gamma, 0.0, 1.0) : 0.0;
+}
+
+void Solver::Impl::predict_motion(double gamma) {
+  // x: the last solution, its handles already at this solve's (first
+  // substep's) targets. Every free vertex moves on by γ times its motion in
+  // the last solve; frozen vertices and hard handles stay.
+  for (std::size_t v = 0; v < x.size(); ++v) x_expanded[v] = x[v] + gamma * (x[v] - x_previous[v]);
   for (std::int32_t v : hard) x_expanded[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
   for (std::int32_t v : frozen) x_expanded[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
-  x_previous = x;  // this solve's start, for the next prediction (no allocation: same size)
-  const double predicted = equations.evaluate(x_expanded, alpha, params).total();
-  if (std::isfinite(predicted) && predicted < equations.evaluate(x, alpha, params).total()) std::swap(x, x_expanded);
-  timings->line_search_ms += ms_since(start);
+  x_previous = x;  // this solve's start, for the next prediction (same size: no allocation)
+  std::swap(x, x_expanded);
 }
 
 SolveResult Solver::solve(const SolveInput& input, const SolveSettings& settings) {
@@ -447,9 +471,14 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   equations.set_stiffness(params);
 
   for (std::size_t h = 0; h < hard.size(); ++h) handle_start[h] = x[static_cast<std::size_t>(hard[h])];
-  // x_previous becomes this solve's start, for the next solve's prediction
-  // (predict_motion sets it when it runs).
-  const bool predict = settings.predict_motion && has_previous && settings.max_iterations > 0;
+  // Motion prediction: γ of the last solve's motion, then remember this
+  // solve's drivers. x_previous becomes this solve's start, for the next
+  // solve (predict_motion sets it when it runs).
+  const double gamma = settings.predict_motion && has_previous && settings.max_iterations > 0
+                           ? motion_agreement(input, alpha_path) : 0.0;
+  for (std::size_t h = 0; h < hard.size(); ++h) handle_motion[h] = input.handle_targets[h] - handle_start[h];
+  for (std::size_t i = 0; i < alpha.size(); ++i) alpha_motion[i] = alpha_path ? input.alpha[i] - alpha[i] : 0.0;
+  const bool predict = gamma > 0.0;
   if (!predict) x_previous = x;
   has_previous = true;
   const double step_limit = settings.step_tolerance * m.bbox_diagonal();
@@ -467,7 +496,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
       for (std::size_t i = 0; i < alpha.size(); ++i)
         alpha[i] = sub == settings.substeps ? input.alpha[i]
                                             : alpha_prev[i] + t * (input.alpha[i] - alpha_prev[i]);
-    if (sub == 1 && predict) predict_motion(params, &result.timings);
+    if (sub == 1 && predict) predict_motion(gamma);
     x_trial = x;
     alpha_trial = alpha;
     x_expanded = x;

@@ -84,15 +84,17 @@ struct SolveSettings {
   // evaluation each, no factorisation. 0 turns it off. The elephant's solve
   // takes 18 iterations with it, 24 without.
   std::int32_t max_step_expansions = 3;
-  // Motion prediction (game frames): the solve starts every free vertex where
-  // it would be if it kept moving as it moved in the last solve,
-  // x + (x − x_before_last_solve), if that start has a lower energy at the new
-  // targets than the last solution itself (two energy evaluations). Any
-  // reset() forgets the motion; a solve with max_iterations = 0 never
-  // predicts. On the baker's 250-vertex lion with the feet circling (one
-  // iteration per frame, 1,500 frames) it lowers the mean start energy of a
-  // frame from 10.8 to 0.13, and the worst end energy from 14.9 to 0.16; with a
-  // lagged factor from a fold (331) to 0.21 (BENCHMARKS.md).
+  // Motion prediction (game frames): the solve starts every free vertex
+  // where it would be if it kept moving as it moved in the last solve,
+  // x + γ (x − x_before_last_solve). γ in [0, 1] says how much of the last
+  // solve's motion this one continues: the hard handles' moves (and, with α
+  // given, the weights' changes) projected on the last solve's, so steady
+  // motion gives γ ≈ 1 and a stop or a reversal 0 (no prediction). No energy
+  // evaluation, O(vertices). Any reset() forgets the motion; a solve with
+  // max_iterations = 0 never predicts. On the baker's 250-vertex lion with the
+  // feet circling (one iteration per frame, 1,500 frames) it lowers the mean
+  // start energy of a frame from 10.8 to 0.13 and the worst end energy from
+  // 14.9 to 0.16; with a lagged factor from a fold (331) to 0.21 (docs/DECISIONS.md).
   bool predict_motion = true;
   // Lagged factorisation (the block Cholesky paths only): the factor is refreshed every
   // `refactor_interval` Gauss–Newton iterations (counted across solves, so
@@ -133,7 +135,7 @@ struct SolveInput {
 
 struct SolveTimings {
   // line_search_ms: every energy evaluation outside the assembly (the line
-  // search, its expansion, the motion prediction's check).
+  // search and its expansion).
   double assembly_ms = 0, factorization_ms = 0, back_substitution_ms = 0, line_search_ms = 0;
   std::int32_t factorizations = 0;   // numeric factorisations made
   std::int32_t cg_iterations = 0;    // conjugate-gradient iterations of lagged steps
