@@ -6,7 +6,8 @@
 // length strains them by up to 20%. Without a warm start that follows the
 // motion, one iteration per frame falls behind once per circle (end energies
 // up to 15 where the converged solution is ~0.1), and with a lagged factor it
-// can fold for good. SolveSettings::predict_motion keeps it on track.
+// can fold for good. SolveSettings::predict_motion (opt-in; it does not help
+// the smooth bars, see solver.h) keeps it on track.
 #include <gtest/gtest.h>
 
 #include <algorithm>

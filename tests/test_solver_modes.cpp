@@ -221,9 +221,9 @@ TEST(SolverModes, WarmStartNeedsNoWorkForTheSameTargets) {
 
 // SolveSettings::predict_motion: while the handles keep moving, a frame
 // starts where the mesh would be if it kept moving, far lower than the last
-// solution; after a stop or a reversal it starts at the last solution itself;
-// reset() forgets the motion; with the prediction off the start is always the
-// last solution.
+// solution and never higher; after a stop or a reversal it starts at the last
+// solution itself; reset() forgets the motion; with the prediction off (the
+// default) the start is always the last solution.
 TEST(SolverModes, MotionPredictionFollowsSteadyMotionOnlyAndResetForgetsIt) {
   BarScenario a, b;
   ASSERT_TRUE(a.init(false, false).ok());
@@ -241,9 +241,10 @@ TEST(SolverModes, MotionPredictionFollowsSteadyMotionOnlyAndResetForgetsIt) {
     for (std::size_t h = 0; h < s.top.size(); ++h) x[static_cast<std::size_t>(s.top[h])] = targets[h];
     return shell_energy(s.model, x, {}).total();
   };
-  const SolveSettings frame = frame_settings(1);
-  SolveSettings no_prediction = frame;
-  no_prediction.predict_motion = false;
+  SolveSettings frame = frame_settings(1);
+  frame.predict_motion = true;
+  const SolveSettings no_prediction = frame_settings(1);
+  EXPECT_FALSE(no_prediction.predict_motion);
   auto solve_a = [&](double t) {
     const auto targets = targets_at(t);
     SolveInput input;
@@ -256,6 +257,7 @@ TEST(SolverModes, MotionPredictionFollowsSteadyMotionOnlyAndResetForgetsIt) {
   int lower = 0;
   for (int k = 1; k <= 8; ++k) {
     const auto [start, plain] = solve_a(k);
+    EXPECT_LE(start, plain * (1.0 + 1e-12)) << "frame " << k;
     if (k == 1) {
       EXPECT_NEAR(start, plain, 1e-12 * plain);  // no motion yet to continue
     }
@@ -317,6 +319,17 @@ TEST(SolverModes, SolveDoesNotAllocate) {
   }
   ASSERT_TRUE(r.status.ok());
   EXPECT_GT(r.timings.cg_iterations, 0);
+  EXPECT_EQ(allocations, 0);
+  // Nor does the motion prediction (the handles keep moving the same way).
+  settings.refactor_interval = 1;
+  settings.predict_motion = true;
+  for (Vec3& t : targets) t += Vec3(0.05, 0.0, 0.0);
+  {
+    testing::AllocationCounter counter;
+    r = s.solver->solve(input, settings);
+    allocations = counter.count();
+  }
+  ASSERT_TRUE(r.status.ok());
   EXPECT_EQ(allocations, 0);
 }
 

@@ -86,7 +86,7 @@ struct Solver::Impl {
   double expand_step(double slope, double energy, const detail::EnergyParams& params,
                      std::int32_t max_expansions, detail::EnergyBreakdown* trial_energy);
   double motion_agreement(const SolveInput& input, bool alpha_path);
-  void predict_motion(double gamma);
+  void predict_motion(double gamma, const detail::EnergyParams& params, SolveTimings* timings);
   SolveResult run(const SolveInput& input, const SolveSettings& settings);
 };
 
@@ -400,15 +400,21 @@ double Solver::Impl::motion_agreement(const SolveInput& input, bool alpha_path) 
   return std::isfinite(gamma) ? std::clamp(gamma, 0.0, 1.0) : 0.0;
 }
 
-void Solver::Impl::predict_motion(double gamma) {
+void Solver::Impl::predict_motion(double gamma, const detail::EnergyParams& params, SolveTimings* timings) {
   // x: the last solution, its handles already at this solve's (first
   // substep's) targets. Every free vertex moves on by γ times its motion in
-  // the last solve; frozen vertices and hard handles stay.
+  // the last solve; frozen vertices and hard handles stay. The prediction is
+  // kept only if it starts lower than x itself: unchecked, one bad frame's
+  // large motion is extrapolated into a worse start, and so on (the coarse
+  // lion reached energies of 1e9 that way with γ halved).
+  const auto start = Clock::now();
   for (std::size_t v = 0; v < x.size(); ++v) x_expanded[v] = x[v] + gamma * (x[v] - x_previous[v]);
   for (std::int32_t v : hard) x_expanded[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
   for (std::int32_t v : frozen) x_expanded[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
   x_previous = x;  // this solve's start, for the next prediction (same size: no allocation)
-  std::swap(x, x_expanded);
+  const double predicted = equations.evaluate(x_expanded, alpha, params).total();
+  if (std::isfinite(predicted) && predicted < equations.evaluate(x, alpha, params).total()) std::swap(x, x_expanded);
+  timings->line_search_ms += ms_since(start);
 }
 
 SolveResult Solver::solve(const SolveInput& input, const SolveSettings& settings) {
@@ -496,7 +502,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
       for (std::size_t i = 0; i < alpha.size(); ++i)
         alpha[i] = sub == settings.substeps ? input.alpha[i]
                                             : alpha_prev[i] + t * (input.alpha[i] - alpha_prev[i]);
-    if (sub == 1 && predict) predict_motion(gamma);
+    if (sub == 1 && predict) predict_motion(gamma, params, &result.timings);
     x_trial = x;
     alpha_trial = alpha;
     x_expanded = x;

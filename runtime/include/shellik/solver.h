@@ -84,18 +84,21 @@ struct SolveSettings {
   // evaluation each, no factorisation. 0 turns it off. The elephant's solve
   // takes 18 iterations with it, 24 without.
   std::int32_t max_step_expansions = 3;
-  // Motion prediction (game frames): the solve starts every free vertex
-  // where it would be if it kept moving as it moved in the last solve,
-  // x + γ (x − x_before_last_solve). γ in [0, 1] says how much of the last
-  // solve's motion this one continues: the hard handles' moves (and, with α
-  // given, the weights' changes) projected on the last solve's, so steady
-  // motion gives γ ≈ 1 and a stop or a reversal 0 (no prediction). No energy
-  // evaluation, O(vertices). Any reset() forgets the motion; a solve with
-  // max_iterations = 0 never predicts. On the baker's 250-vertex lion with the
-  // feet circling (one iteration per frame, 1,500 frames) it lowers the mean
-  // start energy of a frame from 10.8 to 0.13 and the worst end energy from
-  // 14.9 to 0.16; with a lagged factor from a fold (331) to 0.21 (docs/DECISIONS.md).
-  bool predict_motion = true;
+  // Motion prediction (off by default): the solve starts every free vertex
+  // where it would be if it kept moving as in the last solve,
+  // x + γ (x − x_before_last_solve), where γ in [0, 1] is how much of the
+  // last solve's handle moves (and, with α given, weight changes) this one
+  // continues: ≈ 1 in steady motion, 0 at a stop or a reversal. The
+  // prediction is kept only if its energy at the new targets is lower than
+  // the last solution's (two energy evaluations, ~0.05 ms at 250 vertices).
+  // Any reset() forgets the motion; max_iterations = 0 never predicts.
+  // Measured with one iteration per frame (docs/DECISIONS.md,
+  // tests/test_frame_tracking.cpp): it keeps the baker's 250-vertex lion, whose
+  // feet are single vertices at sharp tips, on track (worst end energy of a
+  // frame 14.9 → 0.16; with a lagged factor a fold, 331, → 0.21). On the
+  // smooth benchmark bars it makes one iteration per frame worse (mean end
+  // energy 0.27 → 0.34 at 252 vertices, 0.31 → 0.67 at 504), hence off.
+  bool predict_motion = false;
   // Lagged factorisation (the block Cholesky paths only): the factor is refreshed every
   // `refactor_interval` Gauss–Newton iterations (counted across solves, so
   // frames share it) and in between serves as the preconditioner of a conjugate
@@ -135,7 +138,7 @@ struct SolveInput {
 
 struct SolveTimings {
   // line_search_ms: every energy evaluation outside the assembly (the line
-  // search and its expansion).
+  // search, its expansion, the motion prediction's check).
   double assembly_ms = 0, factorization_ms = 0, back_substitution_ms = 0, line_search_ms = 0;
   std::int32_t factorizations = 0;   // numeric factorisations made
   std::int32_t cg_iterations = 0;    // conjugate-gradient iterations of lagged steps
