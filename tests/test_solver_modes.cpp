@@ -245,15 +245,17 @@ TEST(SolverModes, MotionPredictionFollowsSteadyMotionOnlyAndResetForgetsIt) {
   frame.predict_motion = true;
   const SolveSettings no_prediction = frame_settings(1);
   EXPECT_FALSE(no_prediction.predict_motion);
-  auto solve_a = [&](double t) {
+  // Solves s at the targets of time t; returns (start energy, plain start energy).
+  auto solve_at = [&](BarScenario& s, const SolveSettings& settings, double t) {
     const auto targets = targets_at(t);
     SolveInput input;
     input.handle_targets = targets;
-    const double plain = plain_start(a, targets);
-    const SolveResult r = a.solver->solve(input, frame);
+    const double plain = plain_start(s, targets);
+    const SolveResult r = s.solver->solve(input, settings);
     EXPECT_TRUE(r.status.ok());
     return std::make_pair(r.initial_energy, plain);
   };
+  auto solve_a = [&](double t) { return solve_at(a, frame, t); };
   int lower = 0;
   for (int k = 1; k <= 8; ++k) {
     const auto [start, plain] = solve_a(k);
@@ -262,13 +264,8 @@ TEST(SolverModes, MotionPredictionFollowsSteadyMotionOnlyAndResetForgetsIt) {
       EXPECT_NEAR(start, plain, 1e-12 * plain);  // no motion yet to continue
     }
     if (k >= 2 && start < 0.5 * plain) ++lower;
-    const auto targets = targets_at(k);
-    SolveInput input;
-    input.handle_targets = targets;
-    const double plain_b = plain_start(b, targets);
-    const SolveResult rb = b.solver->solve(input, no_prediction);
-    ASSERT_TRUE(rb.status.ok());
-    EXPECT_NEAR(rb.initial_energy, plain_b, 1e-12 * plain_b) << "frame " << k;
+    const auto [start_b, plain_b] = solve_at(b, no_prediction, k);
+    EXPECT_NEAR(start_b, plain_b, 1e-12 * plain_b) << "frame " << k;
   }
   EXPECT_EQ(lower, 7);  // from the second frame on
   // A stop, a move after the stop, and a reversal: nothing to continue.
