@@ -15,7 +15,8 @@
 // Counters: the per-iteration phase split in ms (assembly, factorization,
 // back-substitution, line search), gn_iterations (per frame: 1 unless the
 // stopping test fired first), warmup_energy (at the working point, after the
-// untimed warm-up), energy after the last frame, converged_energy (untimed: a
+// untimed warm-up), energy after the last frame, mean_frame_energy and
+// max_frame_energy (over all frames of the run), converged_energy (untimed: a
 // full solve at the last frame's targets, to show the lag of one iteration per
 // frame), vertices.
 //
@@ -23,6 +24,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -36,7 +38,9 @@ const Vec3 kLean(0.6, 0.0, -0.1);
 constexpr double kCircleRadius = 0.2;
 constexpr int kFramesPerCircle = 64;
 
-void coarse_iteration(benchmark::State& state, const Scenario& scenario, LinearSolverKind kind) {
+// predict: SolveSettings::predict_motion for the frames (the `predicted` rows).
+void coarse_iteration(benchmark::State& state, const Scenario& scenario, LinearSolverKind kind,
+                      bool predict = false) {
   std::unique_ptr<Solver> solver = make_solver(state, scenario, kind.solver);
   if (!solver) return;
 
@@ -64,9 +68,10 @@ void coarse_iteration(benchmark::State& state, const Scenario& scenario, LinearS
   SolveSettings settings;
   settings.max_iterations = 1;
   settings.refactor_interval = kind.refactor_interval;
+  settings.predict_motion = predict;
   SolveTimings sum;
   SolveResult result;
-  double gn_iterations = 0;
+  double gn_iterations = 0, energy_sum = 0, energy_max = 0;
   int frame = 0;
   for (auto _ : state) {
     ++frame;
@@ -77,6 +82,8 @@ void coarse_iteration(benchmark::State& state, const Scenario& scenario, LinearS
     if (skip_if_failed(state, scenario, result)) break;
     accumulate(&sum, result.timings);
     gn_iterations += result.iterations;
+    energy_sum += result.energy;
+    energy_max = std::max(energy_max, result.energy);
   }
   if (state.error_occurred()) return;
 
@@ -86,6 +93,10 @@ void coarse_iteration(benchmark::State& state, const Scenario& scenario, LinearS
   state.counters["gn_iterations"] = benchmark::Counter(gn_iterations, benchmark::Counter::kAvgIterations);
   state.counters["warmup_energy"] = warm.energy;  // at the working point, before the frames
   state.counters["energy"] = result.energy;         // after the last frame
+  // How well the frames track, over all of this run's frames: a frame that
+  // falls behind (or a fold) shows in the worst one.
+  state.counters["mean_frame_energy"] = energy_sum / std::max(frame, 1);
+  state.counters["max_frame_energy"] = energy_max;
   // Untimed: how far one iteration per frame lags behind the converged answer
   // at the last frame's targets.
   SolveSettings full;
@@ -117,6 +128,22 @@ const bool registered = [] {
                                      coarse_iteration(st, coarse_lion_scenario(vertices), kind);
                                    })
           ->Unit(benchmark::kMillisecond);
+  // The opt-in motion prediction on the fresh-factor path (docs/DECISIONS.md):
+  // what it costs per frame and how well the frames track with it.
+  const LinearSolverKind block = kLinearSolverKinds[0];
+  for (const CoarseSize& size : coarse_sizes())
+    if (size.nominal <= 500)
+      benchmark::RegisterBenchmark(("CoarseIteration/" + std::to_string(size.nominal) + "/predicted").c_str(),
+                                   [size, block](benchmark::State& st) {
+                                     coarse_iteration(st, coarse_scenario(size), block, true);
+                                   })
+          ->Unit(benchmark::kMillisecond);
+  for (std::int32_t vertices : {150, 250, 500})
+    benchmark::RegisterBenchmark(("CoarseIteration/lion" + std::to_string(vertices) + "/predicted").c_str(),
+                                 [vertices, block](benchmark::State& st) {
+                                   coarse_iteration(st, coarse_lion_scenario(vertices), block, true);
+                                 })
+        ->Unit(benchmark::kMillisecond);
   return true;
 }();
 
