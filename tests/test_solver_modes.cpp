@@ -317,9 +317,12 @@ TEST(SolverModes, SolveDoesNotAllocate) {
   ASSERT_TRUE(r.status.ok());
   EXPECT_GT(r.timings.cg_iterations, 0);
   EXPECT_EQ(allocations, 0);
-  // Nor does the motion prediction (the handles keep moving the same way).
+  // Nor does the motion prediction (the handles keep moving the same way; the
+  // first solve with it on only records the motion, the second predicts).
   settings.refactor_interval = 1;
   settings.predict_motion = true;
+  for (Vec3& t : targets) t += Vec3(0.05, 0.0, 0.0);
+  s.solver->solve(input, settings);
   for (Vec3& t : targets) t += Vec3(0.05, 0.0, 0.0);
   {
     testing::AllocationCounter counter;

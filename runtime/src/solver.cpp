@@ -61,7 +61,8 @@ struct Solver::Impl {
 
   // x_expanded: the line search's extra trial point (expand_step), and the
   // motion prediction's candidate. x_previous: the positions the last solve
-  // started from (the solution before it), valid while has_previous.
+  // started from (the solution before it), valid while has_previous (the last
+  // solve asked for the prediction, and no reset came since).
   std::vector<Vec3> x, x_trial, x_expanded, x_previous;
   bool has_previous = false;
   std::vector<double> alpha, alpha_trial, alpha_expanded, alpha_prev;
@@ -478,15 +479,18 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
 
   for (std::size_t h = 0; h < hard.size(); ++h) handle_start[h] = x[static_cast<std::size_t>(hard[h])];
   // Motion prediction: γ of the last solve's motion, then remember this
-  // solve's drivers. x_previous becomes this solve's start, for the next
-  // solve (predict_motion sets it when it runs).
-  const double gamma = settings.predict_motion && has_previous && settings.max_iterations > 0
-                           ? motion_agreement(input, alpha_path) : 0.0;
-  for (std::size_t h = 0; h < hard.size(); ++h) handle_motion[h] = input.handle_targets[h] - handle_start[h];
-  for (std::size_t i = 0; i < alpha.size(); ++i) alpha_motion[i] = alpha_path ? input.alpha[i] - alpha[i] : 0.0;
+  // solve's drivers and start (predict_motion stores the start when it runs).
+  // Only solves that ask for the prediction keep that history, so the default
+  // frame does no extra work; a solve that turns it on predicts from the next.
+  double gamma = 0.0;
+  if (settings.predict_motion) {
+    if (has_previous && settings.max_iterations > 0) gamma = motion_agreement(input, alpha_path);
+    for (std::size_t h = 0; h < hard.size(); ++h) handle_motion[h] = input.handle_targets[h] - handle_start[h];
+    for (std::size_t i = 0; i < alpha.size(); ++i) alpha_motion[i] = alpha_path ? input.alpha[i] - alpha[i] : 0.0;
+    if (gamma == 0.0) x_previous = x;
+  }
+  has_previous = settings.predict_motion;
   const bool predict = gamma > 0.0;
-  if (!predict) x_previous = x;
-  has_previous = true;
   const double step_limit = settings.step_tolerance * m.bbox_diagonal();
   double damping = std::max(settings.initial_damping, settings.min_damping);
   detail::EnergyBreakdown energy{}, trial_energy{};

@@ -91,7 +91,9 @@ struct SolveSettings {
   // continues: ≈ 1 in steady motion, 0 at a stop or a reversal. The
   // prediction is kept only if its energy at the new targets is lower than
   // the last solution's (two energy evaluations, ~0.05 ms at 250 vertices).
-  // Any reset() forgets the motion; max_iterations = 0 never predicts.
+  // Any reset() forgets the motion, and so does a solve without it (the next
+  // solve that asks starts predicting one solve later); max_iterations = 0
+  // never predicts.
   // Measured with one iteration per frame (docs/DECISIONS.md,
   // tests/test_frame_tracking.cpp): it keeps the baker's 250-vertex lion, whose
   // feet are single vertices at sharp tips, on track (worst end energy of a
