@@ -555,7 +555,13 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
         result.timings.line_search_ms += ms_since(ls_start);
         if (!accepted) { damping *= 10.0; continue; }
         step_max = h * equations.max_position_step(step);
-        damping = h >= 1.0 ? std::max(damping / 3.0, settings.min_damping) : damping * 2.0;
+        // Tenfold down after a full step (Marquardt's rule), not threefold: ν
+        // starts at 1e-8 of diag(JᵀJ) while a large mesh's smoothest modes
+        // have curvatures near 1e-11, and at a third per step the first six
+        // steps barely moved along them (elephant: 18 iterations, now 14;
+        // from the hierarchy's start 31, now 23). One-iteration frames use
+        // initial_damping only and do not change (docs/DECISIONS.md).
+        damping = h >= 1.0 ? std::max(damping / 10.0, settings.min_damping) : damping * 2.0;
       }
       ++result.iterations;
       if (negligible) { converged = true; break; }
