@@ -7,8 +7,10 @@
 //   diagonal: the energy then fell by 0.4% per iteration and 100 iterations
 //   did not converge. At 1e-15 the solve converges in 24;
 // - the line-search expansion (SolveSettings::max_step_expansions), which
-//   takes it from 24 iterations to 18.
-// About 20 s per solve in a release build on a 2-core VM.
+//   takes it from 24 iterations to 18;
+// and a third takes it further: ν falling tenfold after a full step, not
+// threefold (solver.cpp), 18 -> 14 (19 without the expansion).
+// About 15 s per solve in a release build on a 2-core VM.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -107,8 +109,9 @@ TEST(LargeMeshConvergence, ElephantExampleDrivenSolveConvergesAndExpansionSavesI
       previous = e;
     }
   }
-  // Measured: 18 with, 24 without (AVX2 kernels; BENCHMARKS.md).
-  EXPECT_LE(with.result.iterations, 21);
+  // Measured: 14 with, 19 without (AVX2 kernels; BENCHMARKS.md). With ν
+  // falling threefold per step it was 18 with, 24 without.
+  EXPECT_LE(with.result.iterations, 16);
   EXPECT_LT(with.result.iterations, without.result.iterations);
   // Both reach the same minimum.
   EXPECT_NEAR(with.result.energy, without.result.energy, 1e-4 * without.result.energy);
