@@ -83,7 +83,7 @@ struct SolveSettings {
   // stretched to the minimum of the parabola through E(0), E'(0) and the best
   // point so far, at most 4x each time and up to this many times: one energy
   // evaluation each, no factorisation. 0 turns it off. The elephant's solve
-  // takes 18 iterations with it, 24 without.
+  // takes 14 iterations with it, 19 without.
   std::int32_t max_step_expansions = 3;
   // Motion prediction (off by default): the solve starts every free vertex
   // where it would be if it kept moving as in the last solve,
