@@ -65,10 +65,10 @@ struct SolveSettings {
   double step_tolerance = 1e-8;         // stop when max |Δx| < tol · bbox diagonal
   // Levenberg–Marquardt ν at the start of a solve, relative to diag(JᵀJ);
   // divided by 10 after a full step, doubled after a shortened one, raised
-  // 10x after a failed one. Small on
-  // purpose: 1e-3 held the lion's full-resolution solve to 24 iterations where
-  // 1e-8 needs 8 to the same minimum, and kept example-driven solves near
-  // their starting α (held-out lion error 7.3% against 6.4% now).
+  // 10x after a failed one. Small on purpose: 1e-3 held the lion's
+  // full-resolution solve to 24 iterations where 1e-8 needs 8 to the same
+  // minimum, and kept example-driven solves near their starting α (held-out
+  // lion error 7.3% against 6.4% now).
   double initial_damping = 1e-8;
   // ν never goes below this: it keeps rigid motions (no handles) regular.
   // Tiny on purpose. The smoothest modes of a large mesh have curvatures near
