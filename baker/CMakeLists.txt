@@ -19,6 +19,7 @@ add_library(shellik_baker
   src/bake_description.cpp
   src/import_extras.cpp
   src/export_gltf.cpp
+  src/fidelity.cpp
 )
 add_library(shellik::baker ALIAS shellik_baker)
 target_include_directories(shellik_baker PUBLIC include PRIVATE src)

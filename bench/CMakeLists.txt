@@ -53,3 +53,11 @@ if(TARGET shellik::baker)
     target_compile_definitions(${name} PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}")
   endforeach()
 endif()
+
+# bench_fidelity: quality against ground truth on the in-house truth sets
+# (issue 12). A table CLI, not a timing benchmark.
+if(TARGET shellik::baker)
+  add_executable(bench_fidelity bench_fidelity.cpp truth_sets.cpp)
+  target_link_libraries(bench_fidelity PRIVATE shellik::baker shellik::content shellik_warnings)
+  target_compile_definitions(bench_fidelity PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}")
+endif()

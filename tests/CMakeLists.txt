@@ -44,6 +44,13 @@ if(SHELLIK_BUILD_BAKER)
   target_compile_definitions(baker_tests PRIVATE SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>")
   gtest_discover_tests(baker_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+  # Fidelity against ground truth (issue 12): the truth sets are shared with
+  # bench_fidelity (bench/truth_sets.*).
+  add_executable(fidelity_tests test_fidelity.cpp ${PROJECT_SOURCE_DIR}/bench/truth_sets.cpp)
+  target_include_directories(fidelity_tests PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+  target_link_libraries(fidelity_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main shellik_warnings)
+  gtest_discover_tests(fidelity_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
   # The C interface, called from a C file (so the header must be C).
   enable_language(C)
   add_executable(c_api_tests c_api/test_c_api.cpp c_api/c_api_scenario.c)

@@ -5,7 +5,6 @@
 
 #include "shellik/frame_job.h"
 #include "shellik/frames.h"
-#include "shellik/rigid_fit.h"
 
 namespace shellik {
 
@@ -20,6 +19,8 @@ struct Instance::Impl {
   std::vector<Vec3> targets;                  // per hard handle
   std::vector<Vec3> scratch_targets, scratch_positions;
   std::vector<Vec3> handle_rest;              // per hard handle: its rest position
+  Eigen::Isometry3d model_from_world = Eigen::Isometry3d::Identity();  // inverse of the root transform
+  Eigen::Isometry3d world_from_model = Eigen::Isometry3d::Identity();
   std::vector<double> zero_alpha;
   std::vector<float> alpha_f;
   std::vector<CoarseFrame> frames;
@@ -108,15 +109,19 @@ Status Instance::set_targets(std::span<const HandleTarget> targets) {
       return Status::error(ErrorCode::kNonFiniteInput, "target %zu (handle %d) is not finite", i, t.handle);
   }
   const auto rest = m.level->model.rest_positions();
+  const Eigen::Matrix3d to_model_linear = m.model_from_world.linear();
+  const Vec3 to_model_shift = m.model_from_world.translation();
   for (const HandleTarget& t : targets) {
     const auto h = static_cast<std::uint32_t>(t.handle);
     const std::uint32_t first = m.asset->handle_first_vertex(h);
     const std::size_t count = m.asset->handle_shell_vertices(h).size();
     for (std::size_t e = first; e < first + count; ++e) {
       const Vec3& r = rest[m.level->handle_vertices[e]];
-      m.targets[m.entry_hard[e]] = t.kind == HandleTarget::Kind::kPoint
-                                       ? Vec3(r + (t.point - m.handle_centroid[h]))
-                                       : Vec3(t.transform.leftCols<3>() * r + t.transform.col(3));
+      // Targets arrive in world space and are kept in model space.
+      m.targets[m.entry_hard[e]] =
+          t.kind == HandleTarget::Kind::kPoint
+              ? Vec3(r + (to_model_linear * t.point + to_model_shift - m.handle_centroid[h]))
+              : Vec3(to_model_linear * (t.transform.leftCols<3>() * r + t.transform.col(3)) + to_model_shift);
     }
   }
   return Status::ok_status();
@@ -146,41 +151,16 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
     result.status = s;
     return result;
   }
-  if (m.cold && !m.hard.empty()) {
-    // Cold start. The handles live in the game's frame, the examples in the
-    // rest frame: bring the targets to the rest frame with the rigid motion
-    // that best maps the rest handles onto them, pick the blend there, and
-    // move it back.
-    const Eigen::Isometry3d to_game = best_rigid_motion(m.handle_rest, m.targets);
-    Status s;
-    if (fixed_alpha || k == 0) {
-      s = m.solver->reset_to_blend(fixed_alpha ? alpha : std::span<const double>(m.zero_alpha));
-      if (s.ok()) {
-        // Align the blend itself to the targets (exact when the blend is the
-        // example the targets came from).
-        const auto x = m.solver->positions();
-        for (std::size_t j = 0; j < m.hard.size(); ++j) m.scratch_targets[j] = x[static_cast<std::size_t>(m.hard[j])];
-        const Eigen::Isometry3d align = best_rigid_motion(m.scratch_targets, m.targets);
-        for (std::size_t v = 0; v < x.size(); ++v) m.scratch_positions[v] = align * x[v];
-        s = m.solver->reset(m.scratch_positions, m.solver->alpha());
-      }
-    } else {
-      const Eigen::Isometry3d to_rest = to_game.inverse();
-      for (std::size_t j = 0; j < m.hard.size(); ++j) m.scratch_targets[j] = to_rest * m.targets[j];
-      s = m.solver->reset_to_fitted_blend(m.scratch_targets);
-      if (s.ok()) {
-        const auto x = m.solver->positions();
-        for (std::size_t v = 0; v < x.size(); ++v) m.scratch_positions[v] = to_game * x[v];
-        s = m.solver->reset(m.scratch_positions, m.solver->alpha());
-      }
-    }
-    if (!s.ok()) {
+  if (m.cold && m.config.solve_alpha) {
+    // Cold start: the blend of the examples fitted to the targets. The
+    // targets are in model space (set_root_transform), the examples' own
+    // frame, so no rigid pre-alignment: when the targets are a pose's
+    // handles, a rigid map of the rest handles onto them is wrong (issue 12).
+    if (Status s = m.solver->reset_to_fitted_blend(m.targets, settings.blend_ridge); !s.ok()) {
       result.status = s;
       return result;
     }
-  }
-  if (m.cold && m.hard.empty() && fixed_alpha && k > 0) {
-    // No handles: the blend itself is the start (and the gauge stays there).
+  } else if (m.cold && fixed_alpha && k > 0) {
     if (Status s = m.solver->reset_to_blend(alpha); !s.ok()) {
       result.status = s;
       return result;
@@ -207,6 +187,45 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
   if (Status s = fit.run(); !s.ok()) result.status = s;
   return result;
 }
+
+Status Instance::pose_example(std::uint32_t example) {
+  Impl& m = *impl_;
+  if (example >= m.zero_alpha.size())
+    return Status::error(ErrorCode::kInvalidArgument, "pose_example: example %u of %zu", example, m.zero_alpha.size());
+  std::vector<double>& unit = m.zero_alpha;  // borrowed, restored below: no allocation
+  unit[example] = 1.0;
+  const Status s = m.solver->reset_to_blend(unit);
+  unit[example] = 0.0;
+  if (!s.ok()) return s;
+  for (std::size_t j = 0; j < m.hard.size(); ++j) m.targets[j] = m.solver->positions()[static_cast<std::size_t>(m.hard[j])];
+  for (std::size_t i = 0; i < m.alpha_f.size(); ++i) m.alpha_f[i] = i == example ? 1.0f : 0.0f;
+  FrameFitJob fit;
+  fit.rest = m.level->model.rest_positions();
+  fit.ring_offsets = m.level->ring_offsets;
+  fit.ring_vertices = m.level->ring_vertices;
+  fit.deformed = m.solver->positions();
+  fit.frames = m.frames;
+  fit.max_iterations = 16;
+  fit.cold_start = true;
+  if (Status f = fit.run(); !f.ok()) return f;
+  m.cold = false;
+  m.frames_cold = false;
+  return Status::ok_status();
+}
+
+Status Instance::set_root_transform(const Eigen::Isometry3d& world_from_model) {
+  const Eigen::Matrix3d r = world_from_model.linear();
+  if (!r.allFinite() || !world_from_model.translation().allFinite())
+    return Status::error(ErrorCode::kNonFiniteInput, "root transform: not finite");
+  if (!(r.transpose() * r).isIdentity(1e-6) || !(r.determinant() > 0.0))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "root transform: not a rotation and a translation (scale or shear is not allowed)");
+  impl_->world_from_model = world_from_model;
+  impl_->model_from_world = world_from_model.inverse(Eigen::Isometry);
+  return Status::ok_status();
+}
+
+const Eigen::Isometry3d& Instance::root_transform() const { return impl_->world_from_model; }
 
 void Instance::reset() {
   Impl& m = *impl_;

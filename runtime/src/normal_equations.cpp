@@ -110,11 +110,43 @@ void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_
       alpha_gram_bend_.noalias() += model.bend_weight()[static_cast<std::size_t>(t)] * d * d.transpose();
     }
   }
+
+  const auto rest = model.rest_positions();
+  anchor_weight_.assign(static_cast<std::size_t>(n), 0.0);
+  double total_area = 0.0;
+  for (const Triangle& t : model.topology().triangles()) {
+    const double a = 0.5 * (rest[static_cast<std::size_t>(t[1])] - rest[static_cast<std::size_t>(t[0])])
+                               .cross(rest[static_cast<std::size_t>(t[2])] - rest[static_cast<std::size_t>(t[0])])
+                               .norm();
+    total_area += a;
+    for (int c = 0; c < 3; ++c) anchor_weight_[static_cast<std::size_t>(t[c])] += a / 3.0;
+  }
+  const double diag = model.bbox_diagonal();
+  const double scale = total_area > 0.0 && diag > 0.0 ? n / (total_area * diag * diag) : 0.0;
+  for (double& w : anchor_weight_) w *= scale;
+  alpha_gram_anchor_.setZero(border_, border_);
+  for (std::int32_t v = 0; v < n && border_ > 0; ++v)
+    for (std::int32_t i = 0; i < k; ++i)
+      for (std::int32_t j = i; j < k; ++j) {
+        const double g = anchor_weight_[static_cast<std::size_t>(v)] * example_offset(v, i).dot(example_offset(v, j));
+        alpha_gram_anchor_(i, j) += g;
+        if (j != i) alpha_gram_anchor_(j, i) += g;
+      }
+}
+
+Vec3 NormalEquations::example_offset(std::int32_t v, std::int32_t i) const {
+  return model_->example_positions(i)[static_cast<std::size_t>(v)] - model_->rest_positions()[static_cast<std::size_t>(v)];
+}
+
+Vec3 NormalEquations::anchor_offset(std::int32_t v, std::span<const Vec3> x, std::span<const double> alpha) const {
+  Vec3 d = x[static_cast<std::size_t>(v)] - model_->rest_positions()[static_cast<std::size_t>(v)];
+  for (std::size_t i = 0; i < alpha.size(); ++i) d -= alpha[i] * example_offset(v, static_cast<std::int32_t>(i));
+  return d;
 }
 
 void NormalEquations::set_stiffness(const EnergyParams& params) {
   if (border_ == 0) return;
-  border_diag_ = params.lambda * alpha_gram_stretch_ + params.mu * alpha_gram_bend_;
+  border_diag_ = params.lambda * alpha_gram_stretch_ + params.mu * alpha_gram_bend_ + params.anchor * alpha_gram_anchor_;
   border_diag_.diagonal().array() += params.rho;
 }
 
@@ -172,6 +204,26 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
     blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
     gradient_block(f) += w * d;
   }
+  if (params.anchor > 0.0 && m.example_count() > 0) {
+    // Residual √(η a_v) (x_v − B_v(α)): ∂/∂x_v = √(η a_v) I, ∂/∂α_i = −√(η a_v) D_iv.
+    // Handles are data, but their residuals still inform α.
+    const Eigen::Index nx = 3 * free_count_;
+    for (std::int32_t v = 0; v < m.vertex_count(); ++v) {
+      const double w = params.anchor * anchor_weight_[static_cast<std::size_t>(v)];
+      const Vec3 d = anchor_offset(v, x, alpha);
+      energy.anchor += w * d.squaredNorm();
+      const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
+      if (f >= 0) {
+        blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+        gradient_block(f) += w * d;
+      }
+      for (std::int32_t i = 0; i < border_; ++i) {
+        const Vec3 offset = example_offset(v, i);
+        gradient_[nx + i] -= w * offset.dot(d);
+        if (f >= 0) border_cols_.block<3, 1>(3 * f, i) -= w * offset;
+      }
+    }
+  }
   if (border_ > 0) {
     for (std::int32_t i = 0; i < border_; ++i) {
       const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
@@ -202,6 +254,9 @@ EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<con
   for (std::size_t i = 0; i < params.soft_targets.size(); ++i)
     energy.soft += params.soft_weights[i] *
                    (x[static_cast<std::size_t>(soft_[i])] - params.soft_targets[i]).squaredNorm();
+  if (params.anchor > 0.0 && m.example_count() > 0)
+    for (std::int32_t v = 0; v < m.vertex_count(); ++v)
+      energy.anchor += params.anchor * anchor_weight_[static_cast<std::size_t>(v)] * anchor_offset(v, x, alpha).squaredNorm();
   for (std::int32_t i = 0; i < border_; ++i) {
     const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
     energy.regularizer += params.rho * d * d;
@@ -342,8 +397,9 @@ std::size_t NormalEquations::memory_bytes() const {
          sizeof(Block3) * blocks_.size() +
          sizeof(double) * static_cast<std::size_t>(border_cols_.size() + border_diag_.size() +
                                                    alpha_gram_stretch_.size() + alpha_gram_bend_.size() +
+                                                   alpha_gram_anchor_.size() +
                                                    gradient_.size()) +
-         sizeof(double) * coeff_.size();
+         sizeof(double) * (coeff_.size() + anchor_weight_.size());
 }
 
 }  // namespace shellik::detail

@@ -21,11 +21,15 @@ struct EnergyParams {
   std::span<const double> alpha_prev;    // regulariser centre (border mode only)
   std::span<const Vec3> soft_targets;    // empty: no soft target active
   std::span<const double> soft_weights;
+  // η of the placement anchor η Σ_v a_v |x_v − B_v(α)|² (zero: off), where
+  // B(α) = rest + Σ α_i (X_i − rest) is the examples' linear blend in their
+  // common frame and a_v the vertex's dimensionless area weight (anchor_weight).
+  double anchor = 0.0;
 };
 
 struct EnergyBreakdown {
-  double stretch = 0, bend = 0, soft = 0, regularizer = 0;
-  double total() const { return stretch + bend + soft + regularizer; }
+  double stretch = 0, bend = 0, soft = 0, regularizer = 0, anchor = 0;
+  double total() const { return stretch + bend + soft + regularizer + anchor; }
 };
 
 class NormalEquations {
@@ -78,6 +82,9 @@ class NormalEquations {
   // bending terms first … first + 3 at x, in one kernel call; returns how many
   // of those terms exist (1–4).
   int hinge_batch(std::span<const Vec3> x, std::int32_t first, double* theta, double* dtheta) const;
+  // D_iv = X_iv − rest_v, and x_v − B_v(α) (the placement anchor's offset).
+  Vec3 example_offset(std::int32_t v, std::int32_t i) const;
+  Vec3 anchor_offset(std::int32_t v, std::span<const Vec3> x, std::span<const double> alpha) const;
 
   const ShellModel* model_ = nullptr;
   const BlockKernels* kernels_ = nullptr;
@@ -93,6 +100,13 @@ class NormalEquations {
   BorderMatrix border_cols_;
   Eigen::MatrixXd border_diag_;
   Eigen::MatrixXd alpha_gram_stretch_, alpha_gram_bend_;  // Σ w ΔΔᵀ
+  // Placement anchor: per vertex a_v = n A_v / (A_total · diag²), A_v a third
+  // of the rest area of the vertex's triangles (so that Σ a_v |d|² is the
+  // mean squared distance over the surface, in diagonals, times n: the same
+  // scale as the shell energy's sum over edges, on every level), and the
+  // α block Σ_v a_v D_vᵀ D_v of the example offsets D_v = X_v − rest_v.
+  std::vector<double> anchor_weight_;
+  Eigen::MatrixXd alpha_gram_anchor_;
   Eigen::VectorXd gradient_;
   std::vector<double> coeff_;
   std::vector<std::int32_t> scalar_source_;  // per scalar nonzero: where its value comes from

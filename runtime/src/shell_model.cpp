@@ -6,7 +6,6 @@
 #include <Eigen/Geometry>
 
 #include "shellik/features.h"
-#include "shellik/rigid_fit.h"
 
 namespace shellik {
 namespace {
@@ -20,12 +19,6 @@ Status check_finite(std::span<const Vec3> points, const char* what, std::int32_t
                                          "%s %d: vertex %zu has a non-finite coordinate", what,
                                          example, v);
   return Status::ok_status();
-}
-
-// Appends `pose` moved by the rigid motion that best aligns it with `target`.
-void register_rigidly(std::span<const Vec3> pose, std::span<const Vec3> target, std::vector<Vec3>* out) {
-  const Eigen::Isometry3d t = best_rigid_motion(pose, target);
-  for (const Vec3& p : pose) out->push_back(t * p);
 }
 
 }  // namespace
@@ -86,7 +79,11 @@ Status ShellModel::build(const ShellModelDesc& desc, ShellModel* out) {
   model.example_count_ = k;
   model.rest_.assign(rest.begin(), rest.end());
   model.example_positions_.reserve(rest.size() * static_cast<std::size_t>(k));
-  for (const auto& example : desc.examples) register_rigidly(example, rest, &model.example_positions_);
+  // As given: the examples' common frame is the one thing that knows where the
+  // body stands (the placement anchor, the fitted blend); the features do not
+  // depend on it.
+  for (const auto& example : desc.examples)
+    model.example_positions_.insert(model.example_positions_.end(), example.begin(), example.end());
   Eigen::AlignedBox3d box;
   for (const Vec3& p : rest) box.extend(p);
   model.bbox_diagonal_ = box.diagonal().norm();

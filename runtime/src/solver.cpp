@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include <Eigen/QR>
+#include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
 
 #include "block_cholesky.h"
@@ -27,7 +27,8 @@ bool all_finite(std::span<const double> v) {
 
 Status check_settings(const SolveSettings& s) {
   const double values[] = {s.stretch_stiffness, s.bend_stiffness, s.alpha_regularization,
-                           s.energy_tolerance, s.step_tolerance, s.initial_damping, s.min_damping};
+                           s.energy_tolerance, s.step_tolerance, s.initial_damping, s.min_damping,
+                           s.placement_anchor, s.blend_ridge};
   for (double v : values)
     if (!std::isfinite(v) || v < 0.0)
       return Status::error(ErrorCode::kInvalidArgument,
@@ -79,6 +80,19 @@ struct Solver::Impl {
   // the lagged CG: only such steps are expanded (expand_step).
   bool step_is_exact = true;
   Eigen::VectorXd cg_r, cg_z, cg_p, cg_ap;
+  // The fitted blend (example-driven mode with hard handles): the linear
+  // blend of the examples, in their common frame, whose handle vertices best
+  // match the targets (ridge-regularised least squares, k unknowns). Work
+  // space allocated in create(), so the per-frame restart test allocates nothing.
+  Eigen::MatrixXd fit_offsets;  // 3h x k: the examples' handle offsets X_i − rest
+  Eigen::MatrixXd fit_normal;   // k x k
+  Eigen::VectorXd fit_rhs, fit_alpha, fit_residual;
+  Eigen::LDLT<Eigen::MatrixXd> fit_ldlt;
+  double fit_scale = 0.0;       // ‖fit_offsets‖ / √k, the ridge's unit
+  std::vector<Vec3> x_blend;
+  std::vector<double> alpha_blend;
+
+  bool fit_blend(std::span<const Vec3> targets, double ridge);  // into x_blend, alpha_blend
 
   bool factorize(double damping, SolveTimings* timings);
   void solve_step(SolveTimings* timings);
@@ -170,6 +184,23 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   impl->cg_z.setZero(eq.unknown_count());
   impl->cg_p.setZero(eq.unknown_count());
   impl->cg_ap.setZero(eq.unknown_count());
+  const auto h = static_cast<Eigen::Index>(impl->hard.size());
+  const auto kk = static_cast<Eigen::Index>(k);
+  impl->fit_offsets.setZero(3 * h, kk);
+  for (Eigen::Index j = 0; j < h; ++j) {
+    const auto v = static_cast<std::size_t>(impl->hard[static_cast<std::size_t>(j)]);
+    for (Eigen::Index i = 0; i < kk; ++i)
+      impl->fit_offsets.block<3, 1>(3 * j, i) =
+          model.example_positions(static_cast<std::int32_t>(i))[v] - model.rest_positions()[v];
+  }
+  impl->fit_scale = kk > 0 ? impl->fit_offsets.norm() / std::sqrt(static_cast<double>(kk)) : 0.0;
+  impl->fit_normal.setZero(kk, kk);
+  impl->fit_rhs.setZero(kk);
+  impl->fit_alpha.setZero(kk);
+  impl->fit_residual.setZero(3 * h);
+  impl->fit_ldlt = Eigen::LDLT<Eigen::MatrixXd>(kk);
+  impl->x_blend = impl->x;
+  impl->alpha_blend = impl->alpha;
   out->reset(new Solver(std::move(impl)));
   return Status::ok_status();
 }
@@ -212,44 +243,45 @@ Status Solver::reset_to_blend(std::span<const double> alpha) {
   return Status::ok_status();
 }
 
+bool Solver::Impl::fit_blend(std::span<const Vec3> targets, double ridge) {
+  const ShellModel& m = *model;
+  const auto rest = m.rest_positions();
+  for (std::size_t j = 0; j < hard.size(); ++j)
+    fit_residual.segment<3>(3 * static_cast<Eigen::Index>(j)) = targets[j] - rest[static_cast<std::size_t>(hard[j])];
+  // min ‖A α − b‖² + (ridge · scale)² ‖α‖²: examples the handles cannot tell
+  // apart stay small instead of cancelling each other out.
+  const double r = ridge * std::max(fit_scale, 1e-12);
+  fit_normal.noalias() = fit_offsets.transpose() * fit_offsets;
+  fit_normal.diagonal().array() += r * r;
+  fit_rhs.noalias() = fit_offsets.transpose() * fit_residual;
+  fit_ldlt.compute(fit_normal);
+  if (fit_ldlt.info() != Eigen::Success) return false;
+  fit_alpha = fit_ldlt.solve(fit_rhs);
+  if (!fit_alpha.allFinite()) return false;
+  const auto k = static_cast<std::int32_t>(alpha.size());
+  for (std::size_t v = 0; v < x_blend.size(); ++v) {
+    Vec3 p = rest[v];
+    for (std::int32_t i = 0; i < k; ++i) p += fit_alpha[i] * (m.example_positions(i)[v] - rest[v]);
+    x_blend[v] = p;
+  }
+  for (std::int32_t i = 0; i < k; ++i) alpha_blend[static_cast<std::size_t>(i)] = fit_alpha[i];
+  return all_finite(x_blend);
+}
+
 Status Solver::reset_to_fitted_blend(std::span<const Vec3> handle_targets, double ridge) {
   Impl& m = *impl_;
-  const ShellModel& model = *m.model;
-  const std::int32_t k = model.example_count();
   if (handle_targets.size() != m.hard.size())
     return Status::error(ErrorCode::kInvalidArgument, "reset_to_fitted_blend: %zu targets for %zu hard handles",
                          handle_targets.size(), m.hard.size());
   if (!all_finite(handle_targets) || !std::isfinite(ridge) || ridge < 0.0)
     return Status::error(ErrorCode::kNonFiniteInput, "reset_to_fitted_blend: non-finite target or ridge");
-  if (k == 0 || m.hard.empty())
+  if (m.alpha.empty() || m.hard.empty())
     return Status::error(ErrorCode::kInvalidArgument,
                          "reset_to_fitted_blend needs example poses and hard handles");
-  const auto rest = model.rest_positions();
-  const auto h = static_cast<Eigen::Index>(m.hard.size());
-  // Unknowns: α (k) and a translation (3), since the handles live in the
-  // game's frame and the registered examples in the rest pose's.
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3 * h + k, k + 3);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(3 * h + k);
-  for (Eigen::Index j = 0; j < h; ++j) {
-    const auto v = static_cast<std::size_t>(m.hard[static_cast<std::size_t>(j)]);
-    for (std::int32_t i = 0; i < k; ++i)
-      a.block<3, 1>(3 * j, i) = model.example_positions(i)[v] - rest[v];
-    a.block<3, 3>(3 * j, k) = Eigen::Matrix3d::Identity();
-    b.segment<3>(3 * j) = handle_targets[static_cast<std::size_t>(j)] - rest[v];
-  }
-  // Ridge relative to the handle displacement scale of the examples.
-  const double scale = a.leftCols(k).norm() / std::sqrt(static_cast<double>(k));
-  a.bottomLeftCorner(k, k) = ridge * std::max(scale, 1e-12) * Eigen::MatrixXd::Identity(k, k);
-  const Eigen::VectorXd solution = a.colPivHouseholderQr().solve(b);
-  if (!solution.allFinite())
+  if (!m.fit_blend(handle_targets, ridge))
     return Status::error(ErrorCode::kNumericalFailure, "reset_to_fitted_blend: the least-squares fit failed");
-  const Vec3 shift = solution.tail<3>();
-  for (std::size_t v = 0; v < m.x.size(); ++v) {
-    Vec3 p = rest[v] + shift;
-    for (std::int32_t i = 0; i < k; ++i) p += solution[i] * (model.example_positions(i)[v] - rest[v]);
-    m.x[v] = p;
-  }
-  for (std::int32_t i = 0; i < k; ++i) m.alpha[static_cast<std::size_t>(i)] = solution[i];
+  m.x = m.x_blend;
+  m.alpha = m.alpha_blend;
   m.has_previous = false;
   return Status::ok_status();
 }
@@ -467,14 +499,50 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   const bool alpha_path = !input.alpha.empty() && !equations.solves_alpha();
   if (!input.alpha.empty() && equations.solves_alpha())
     std::copy(input.alpha.begin(), input.alpha.end(), alpha.begin());
-  alpha_prev = alpha;
   detail::EnergyParams params;
   params.lambda = settings.stretch_stiffness;
   params.mu = settings.bend_stiffness;
-  params.rho = settings.alpha_regularization;
-  params.alpha_prev = alpha_prev;
   params.soft_targets = input.soft_targets;
   params.soft_weights = input.soft_weights;
+  params.anchor = m.example_count() > 0 ? settings.placement_anchor : 0.0;
+  equations.set_stiffness(params);
+  // Per-frame restart test (example-driven mode with hard handles): the warm
+  // start against the blend fitted to this solve's targets, both with the
+  // handles on their targets; the solve starts from the lower energy. A warm
+  // start that slid into a valley far from the examples (issue 12) comes back
+  // as soon as the fitted blend beats it. The comparison leaves out the α
+  // regulariser, whose centre is the warm start's own α.
+  alpha_prev = alpha;
+  params.alpha_prev = alpha_prev;  // ρ = 0 here: the centre does not matter yet
+  result.blend_energy = -1.0;
+  if (settings.restart_from_blend && equations.solves_alpha() && !hard.empty()) {
+    const auto start = Clock::now();
+    x_trial = x;
+    for (std::size_t h = 0; h < hard.size(); ++h) x_trial[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
+    double best = equations.evaluate(x_trial, alpha, params).total();
+    // Two fits: the ridge's, which keeps examples the handles cannot tell
+    // apart small, and a hundredfold weaker one, exact when the targets are
+    // an example's own handles (that example then has zero energy).
+    for (const double ridge : {settings.blend_ridge, 1e-2 * settings.blend_ridge}) {
+      if (!fit_blend(input.handle_targets, ridge)) continue;
+      for (std::size_t h = 0; h < hard.size(); ++h) x_blend[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
+      for (std::int32_t v : frozen) x_blend[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
+      const double e = equations.evaluate(x_blend, alpha_blend, params).total();
+      if (!std::isfinite(e)) continue;
+      if (result.blend_energy < 0.0 || e < result.blend_energy) result.blend_energy = e;
+      if (!(best <= e)) {
+        best = e;
+        std::swap(x, x_blend);
+        alpha = alpha_blend;
+        has_previous = false;
+        result.restarted = true;
+      }
+    }
+    result.timings.line_search_ms += ms_since(start);
+  }
+  alpha_prev = alpha;
+  params.rho = settings.alpha_regularization;
+  params.alpha_prev = alpha_prev;
   equations.set_stiffness(params);
 
   for (std::size_t h = 0; h < hard.size(); ++h) handle_start[h] = x[static_cast<std::size_t>(hard[h])];
@@ -591,6 +659,8 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   result.bend_energy = energy.bend;
   result.soft_energy = energy.soft;
   result.regularizer_energy = energy.regularizer;
+  result.anchor_energy = energy.anchor;
+  result.far_above_blend = result.blend_energy >= 0.0 && result.energy > 2.0 * result.blend_energy + 1e-12;
   result.damping = damping;
   double worst = 0.0;
   for (std::size_t h = 0; h < hard.size(); ++h)

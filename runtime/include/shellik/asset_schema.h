@@ -40,7 +40,8 @@ enum LevelSection : std::uint32_t {
   kLevelShellVertex = 1,          // uint32 per coarse vertex: its shell vertex
   kLevelTriangles = 2,            // int32 × 3 per coarse triangle
   kLevelRest = 3,                 // double × 3 per coarse vertex
-  kLevelExamplePositions = 4,     // double × 3, example-major (registered to rest)
+  kLevelExamplePositions = 4,     // double × 3, example-major, in the examples' common frame
+                                  // (assets baked before issue 12: registered to rest)
   kLevelRestLength = 5,           // double per edge (edges in MeshTopology's order)
   kLevelStretchWeight = 6,        // double per edge
   kLevelLengthDelta = 7,          // double, edge-major × example_count

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "shellik/asset.h"
 #include "shellik/solver.h"
@@ -49,18 +50,37 @@ class Instance {
   Instance(const Instance&) = delete;
   Instance& operator=(const Instance&) = delete;
 
-  // Moves some handles' targets; the others keep theirs (at first: rest).
-  // Frozen handles cannot be moved. Checks everything before changing anything.
+  // The character's placement in the game's world (world_from_model, a
+  // rotation and a translation; identity at creation): what an engine knows
+  // as the root motion. Targets given afterwards are in world space and are
+  // brought into model space, the frame the examples share, where the solve
+  // happens: the placement anchor (SolveSettings::placement_anchor) and the
+  // fitted blend need the targets there. Every output (coarse_positions,
+  // frames, upsample) stays in model space; draw it with this transform.
+  // Targets already set keep their model-space positions.
+  Status set_root_transform(const Eigen::Isometry3d& world_from_model);
+  const Eigen::Isometry3d& root_transform() const;
+
+  // Moves some handles' targets (world space, see set_root_transform); the
+  // others keep theirs (at first: rest). Frozen handles cannot be moved.
+  // Checks everything before changing anything.
   Status set_targets(std::span<const HandleTarget> targets);
 
   // Solves one frame and fits the coarse frames. `alpha` (fixed-α instances
   // only, one per example) is the blend to show. The first solve after
-  // create() or reset() is a cold start: the pose starts from a linear blend
-  // of the examples fitted to the targets (α given: that blend), rigidly
-  // aligned to the handles; later solves start from the previous frame.
-  // Allocation-free except in a cold start's small dense fit.
+  // create() or reset() is a cold start: the pose starts from the linear
+  // blend of the examples fitted to the targets (α given: that blend); later
+  // solves start from the previous frame or, when it is lower in energy, from
+  // a freshly fitted blend (SolveSettings::restart_from_blend). The result's
+  // energy, blend_energy and far_above_blend tell how good the frame is.
+  // Allocation-free.
   SolveResult solve(const SolveSettings& settings, std::span<const double> alpha = {});
   void reset();  // the next solve is a cold start (a teleport, a cut)
+  // Shows example `example` exactly, in the examples' frame: the coarse pose
+  // and α = e_i, the handle targets where the example has them, the frames
+  // fitted; upsample() then gives the example on the render mesh. For tools
+  // (previews, the demo's linear-blend baseline) and as a warm start.
+  Status pose_example(std::uint32_t example);
 
   // Refinement, the paper's hierarchical optimisation carried one step
   // further: the next solve() starts from `coarser`'s last solution instead of

@@ -34,7 +34,7 @@ struct ShellModelTables {
   std::span<const Vec3> rest;
   std::span<const Triangle> triangles;
   std::int32_t example_count = 0;
-  std::span<const Vec3> example_positions;  // example-major, registered to rest
+  std::span<const Vec3> example_positions;  // example-major, in the examples' common frame
   std::span<const double> rest_length, stretch_weight;
   std::span<const double> length_delta;     // edge-major, example_count per edge
   std::span<const std::int32_t> bend_edges; // ascending edge indices of interior edges
@@ -61,10 +61,11 @@ class ShellModel {
   std::int32_t example_count() const { return example_count_; }
   std::int32_t edge_count() const { return static_cast<std::int32_t>(topology_.edges().size()); }
   std::span<const Vec3> rest_positions() const { return rest_; }
-  // Example i's vertex positions, rigidly registered to the rest pose (the
-  // best rotation and translation, Kabsch): artists' files place poses
-  // anywhere, and the linear-blend predictor of Solver::reset_to_blend and reset_to_fitted_blend need
-  // them in one frame. The features do not depend on the registration.
+  // Example i's vertex positions as the artist's file placed them, in the
+  // frame all poses share (rest included). Until issue 12 they were rigidly
+  // registered to the rest pose; that threw away where the body stands in
+  // each pose, which the placement anchor and the fitted blend need. The
+  // features do not depend on it.
   std::span<const Vec3> example_positions(std::int32_t i) const {
     return {example_positions_.data() + static_cast<std::size_t>(i) * rest_.size(), rest_.size()};
   }
@@ -100,7 +101,7 @@ class ShellModel {
   std::int32_t dropped_bend_count_ = 0;
   double bbox_diagonal_ = 0.0;
   std::vector<Vec3> rest_;
-  std::vector<Vec3> example_positions_;  // example-major, registered to rest
+  std::vector<Vec3> example_positions_;  // example-major, common frame
   std::vector<double> rest_length_, stretch_weight_, length_delta_;
   std::vector<std::int32_t> bend_edge_;
   std::vector<double> rest_angle_, bend_weight_, angle_delta_;

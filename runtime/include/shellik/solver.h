@@ -55,6 +55,28 @@ struct SolveSettings {
   // ρ of the regulariser ρ‖α − α_prev‖² (example-driven mode): larger values
   // keep α from jumping between frames at the cost of a slower response.
   double alpha_regularization = 1e-4;
+  // η of the placement anchor η Σ_v a_v |x_v − B_v(α)|²/diag², B(α) the linear
+  // blend of the examples in their common frame (a_v: area weights that sum
+  // to the vertex count). The shell energy is blind to rigid motion; the
+  // examples are not (they share one frame: body level, feet on the ground).
+  // With a few point handles the body could tilt or swing at no cost, which
+  // alone put it farther from the true pose than a linear blend (issue 12).
+  // The anchor gives the rigid gauge, and α, what the examples' frame says.
+  // It needs the targets in the examples' frame (Instance: model space, see
+  // Instance::set_root_transform). 0 turns it off; models without examples
+  // have none. 10 won over 0, 0.1, 1, 3 and 100 on the truth sets
+  // (docs/DECISIONS.md): weaker lets the body swing (Fox walk, held-out mean
+  // error 3.6% at 0 against 1.5%), stronger copies the blend's distortions.
+  double placement_anchor = 10.0;
+  // Per-frame restart test (example-driven mode with hard handles): before
+  // iterating, the warm start's energy at the new targets is compared with
+  // those of the linear blend fitted to them (reset_to_fitted_blend) with
+  // blend_ridge and with a hundredth of it (exact at an example's own
+  // handles), and the solve starts from the lowest. Three energy evaluations
+  // and two k x k fits per solve; warm frames no longer drift into valleys
+  // far from the examples, and come back after bad targets.
+  bool restart_from_blend = true;
+  double blend_ridge = 0.1;  // the fit's ridge (reset_to_fitted_blend)
   std::int32_t max_iterations = 50;     // Gauss–Newton iterations per substep
   // Continuation: the handle targets (and, with α given, the example weights)
   // move from their current values to the requested ones in this many equal
@@ -155,10 +177,20 @@ struct SolveResult {
   bool stalled = false;
   std::int32_t iterations = 0;
   double initial_energy = 0;   // at the start of the solve (after the handles moved)
-  double energy = 0;           // total, = stretch + bend + soft + regulariser
-  double stretch_energy = 0, bend_energy = 0, soft_energy = 0, regularizer_energy = 0;
+  double energy = 0;           // total, = stretch + bend + soft + regulariser + anchor
+  double stretch_energy = 0, bend_energy = 0, soft_energy = 0, regularizer_energy = 0, anchor_energy = 0;
   double max_handle_error = 0; // largest |x_v − target| over hard and active soft handles
   double damping = 0;          // final Levenberg–Marquardt ν
+  // Quality at run time. blend_energy: the energy (without the α
+  // regulariser) of the linear blend fitted to this solve's targets, or -1
+  // when it was not computed (restart_from_blend off, α given, no handles).
+  // restarted: the solve started from that blend instead of the warm start.
+  // far_above_blend: the solve ended above twice that energy, a frame an
+  // engine may want to redo (reset()) or flag; it cannot happen while the
+  // restart test is on and substeps is 1.
+  double blend_energy = -1.0;
+  bool restarted = false;
+  bool far_above_blend = false;
   SolveTimings timings;
 };
 
@@ -178,15 +210,17 @@ class Solver {
   void reset();
   Status reset(std::span<const Vec3> positions, std::span<const double> alpha);
   // Cold start for example-driven posing: picks α by fitting a linear blend of
-  // the (registered) example poses to the handle targets in least squares,
-  // with a ridge (relative to the examples' handle motion) so that examples the
-  // handles cannot tell apart stay small (0.1 beat 1e-3 and 0.3 on the lion's
-  // leave-one-out test), plus a free translation, and sets the
+  // the example poses (in their common frame) to the handle targets (in the
+  // same frame) in least squares, with a ridge (relative to the examples'
+  // handle motion) so that examples the handles cannot tell apart stay small
+  // (0.1 beat 1e-3 and 0.3 on the lion's leave-one-out test), and sets the
   // positions to that blend, x = rest + Σ α_i (X_i − rest). The next solve()
   // then only has to correct the blend's distortions instead of discovering α
-  // from rest, where Gauss–Newton keeps α near 0 (DESIGN.md §4). Allocates.
+  // from rest, where Gauss–Newton keeps α near 0 (DESIGN.md §4). No rigid
+  // pre-alignment: when the targets are a pose's handles, a rigid map of the
+  // rest handles onto them is wrong (issue 12). Allocation-free.
   Status reset_to_fitted_blend(std::span<const Vec3> handle_targets, double ridge = 0.1);
-  // Positions to the linear blend of the registered examples with the given
+  // Positions to the linear blend of the examples with the given
   // weights, x = rest + Σ α_i (X_i − rest), and α to them: the start for an
   // interpolation solve far from rest (the blend is exact at α = e_i).
   Status reset_to_blend(std::span<const double> alpha);

@@ -1,0 +1,115 @@
+// Fidelity against ground truth (issue 12): how close does example-driven
+// posing land to the true pose, on real motion where every frame is known?
+//
+//   truth clip (every frame of a skinned clip or morph cycle)
+//     → a few evenly spaced frames become the examples (baked in memory)
+//     → per frame: the true foot positions drive the runtime (Instance)
+//     → the upsampled render mesh is compared with the true frame
+//
+// beside two references measured on the same frames:
+//   linear blend   the examples blended with weights fitted to the feet by
+//                  least squares: the plainest thing a user could do instead;
+//   oracle         the weights that best fit the true frame's edge lengths and
+//                  dihedral angles, then the shell solved with those weights
+//                  fixed: what the representation can do with a perfect α.
+//
+// Errors are vertex distances on the render mesh in % of the rest pose's
+// bounding-box diagonal, unaligned and after the best rigid motion onto the
+// true frame ("aligned": the shape alone). Unaligned minus aligned is the
+// placement. A hard handle is met by construction, so foot error is no
+// measure of quality and is not reported.
+//
+// Offline code (it bakes): allocates freely, deterministic.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "shellik/baker/bake.h"
+#include "shellik/pose_set.h"
+#include "shellik/solver.h"
+#include "shellik/status.h"
+
+namespace shellik::baker {
+
+// A motion with its truth: mesh.rest and mesh.triangles are the render mesh,
+// mesh.examples[f] the true pose of frame f (render vertices), in order.
+struct TruthClip {
+  std::string name;
+  PoseSet mesh;
+  double fps = 24.0;
+};
+
+// Every frame of a skinned clip at `fps` over [start, end): a cycle's last
+// key repeats its first, so the end is left out. Rest: the scene pose.
+Status load_truth_skinned(const std::string& path, const std::string& clip, double fps, TruthClip* out);
+// A glTF pose set (morph targets) whose targets are the frames, in order.
+Status load_truth_morph(const std::string& path, TruthClip* out);
+
+// Frames round(i · n / count), i = 0 .. count − 1: evenly spaced over a cycle.
+std::vector<std::int32_t> evenly_spaced_frames(std::int32_t frame_count, std::int32_t count);
+
+struct FidelitySetup {
+  std::vector<std::int32_t> example_frames;  // the frames that become the examples
+  std::vector<std::int32_t> feet;            // render vertices, one point handle each
+  // Render vertices of a torso patch, driven by its true rigid motion (the
+  // "feet + root" rows); empty: no such rows.
+  std::vector<std::int32_t> root_patch;
+  std::vector<std::int32_t> levels;          // bake levels (empty: the baker's default)
+  std::int32_t loops = 2;                    // warm playback runs the cycle this often
+  bool oracle = true;                        // measure the oracle rows (a solve per frame)
+  // The solver's settings: cold rows (solved to convergence) and warm rows
+  // (one game frame each). Defaults: the library's.
+  SolveSettings cold_settings{};
+  SolveSettings warm_settings = frame_settings();
+};
+
+// Mean over the held-out frames of each frame's mean vertex error, and the
+// largest vertex error of any held-out frame, both in % of the diagonal.
+struct ErrorStats {
+  double mean = 0, max = 0, aligned_mean = 0, aligned_max = 0;
+};
+
+struct FidelityRow {
+  std::string method;   // "shellik", "oracle", "linear blend"
+  std::string start;    // "cold": every frame from a fresh start, converged; "warm": game playback
+  std::string handles;  // "feet" or "feet+root"
+  std::int32_t loop = 1;
+  std::int32_t level = 0;
+  std::int32_t level_vertices = 0;
+  ErrorStats held_out;
+  double example_max = 0;      // largest vertex error at the example frames (% of the diagonal)
+  double mean_iterations = 0;  // Gauss–Newton iterations per frame (shellik, oracle)
+  std::int32_t restarts = 0;   // frames that restarted from the fitted blend (shellik warm)
+  std::vector<double> frame_mean;  // per frame (all frames, examples included) of this row's loop
+};
+
+struct FidelityReport {
+  std::string set;
+  std::int32_t frames = 0, render_vertices = 0;
+  std::vector<std::int32_t> example_frames;
+  std::vector<FidelityRow> rows;
+};
+
+// Bakes the examples (FidelitySetup::levels, handles "foot_0".. and "root"),
+// then measures, at every level: the linear blend; shellik cold and warm
+// (every loop), with the feet and (root_patch non-empty) feet + root; the
+// oracle (cold, with the feet). The solver runs with its defaults.
+Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, FidelityReport* out);
+
+// Render-mesh error of one pose against the truth, in % of `diagonal`.
+struct PoseError {
+  double mean = 0, max = 0;
+};
+PoseError pose_error(std::span<const Vec3> pose, std::span<const Vec3> truth, double diagonal);
+PoseError aligned_pose_error(std::span<const Vec3> pose, std::span<const Vec3> truth, double diagonal);
+// The examples blended with weights fitted to `targets` at `vertices` (least
+// squares with a 1e-3 ridge for conditioning): the baseline's pose.
+std::vector<Vec3> fitted_linear_blend(const PoseSet& examples, std::span<const std::int32_t> vertices,
+                                      std::span<const Vec3> targets);
+
+// One table per report: a header line, then one line per row.
+std::string fidelity_table(const FidelityReport& report);
+
+}  // namespace shellik::baker

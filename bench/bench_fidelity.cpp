@@ -1,0 +1,47 @@
+// bench_fidelity: fidelity against ground truth on every in-house truth set
+// (bench/truth_sets.h), one table per set and level: shellik, the oracle and
+// the linear blend, mean and max vertex error in % of the diagonal, unaligned
+// and rigidly aligned, cold and warm, first and second loop, feet only and
+// feet + root. Not a timing benchmark: quality, with the solver's defaults.
+//
+//   bench_fidelity [SET ...]        (default: every set whose data is present)
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "truth_sets.h"
+
+int main(int argc, char** argv) {
+  using namespace shellik;
+  std::vector<std::string> sets(argv + 1, argv + argc);
+  if (sets.empty()) sets = truth_sets::names();
+  int failures = 0;
+  for (const std::string& name : sets) {
+    if (!truth_sets::available(name, SHELLIK_SHARED_DATA_DIR)) {
+      std::printf("%s: skipped (its data is not in %s)\n\n", name.c_str(), SHELLIK_SHARED_DATA_DIR);
+      continue;
+    }
+    truth_sets::TruthSet set;
+    baker::FidelityReport report;
+    Status s = truth_sets::load(name, SHELLIK_SHARED_DATA_DIR, &set);
+    // Experiments: SHELLIK_ANCHOR overrides the placement anchor's η.
+    if (const char* eta = std::getenv("SHELLIK_ANCHOR")) {
+      set.setup.cold_settings.placement_anchor = std::atof(eta);
+      set.setup.warm_settings.placement_anchor = std::atof(eta);
+    }
+    if (const char* ridge = std::getenv("SHELLIK_RIDGE")) {
+      set.setup.cold_settings.blend_ridge = std::atof(ridge);
+      set.setup.warm_settings.blend_ridge = std::atof(ridge);
+    }
+    if (s.ok()) s = baker::measure_fidelity(set.clip, set.setup, &report);
+    if (!s.ok()) {
+      std::fprintf(stderr, "%s: %s\n", name.c_str(), s.message());
+      ++failures;
+      continue;
+    }
+    std::printf("%s\n", baker::fidelity_table(report).c_str());
+    std::fflush(stdout);
+  }
+  return failures == 0 ? 0 : 1;
+}

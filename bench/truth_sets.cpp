@@ -1,0 +1,139 @@
+#include "truth_sets.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "shellik/content/creature.h"
+#include "shellik/content/selection.h"
+
+namespace shellik::truth_sets {
+namespace {
+
+struct SharedSet {
+  const char* name;
+  const char* file;   // under the shared data folder
+  const char* clip;
+  bool quadruped;
+  Vec3 up, forward_or_side;  // quadrupeds: forward; bipeds: the side axis
+};
+
+// Up and forward read off each file's rest pose (its bounding box and where
+// the feet are); everything else is the same rule for every set.
+const SharedSet kShared[] = {
+    {"fox_run", "skinned/Fox.glb", "Run", true, Vec3::UnitY(), Vec3::UnitZ()},
+    {"fox_walk", "skinned/Fox.glb", "Walk", true, Vec3::UnitY(), Vec3::UnitZ()},
+    {"cesium_man_walk", "skinned/CesiumMan.glb", "animation_0", false, Vec3::UnitZ(), Vec3::UnitY()},
+    {"greenman_move", "skinned/greenman.glb", "2_move", false, Vec3::UnitY(), Vec3::UnitX()},
+};
+
+const SharedSet* find_shared(const std::string& name) {
+  for (const SharedSet& s : kShared)
+    if (name == s.name) return &s;
+  return nullptr;
+}
+
+void finish_setup(TruthSet* set) {
+  const auto frames = static_cast<std::int32_t>(set->clip.mesh.examples.size());
+  set->setup.example_frames = baker::evenly_spaced_frames(frames, 4);
+  const auto n = static_cast<std::int32_t>(set->clip.mesh.rest.size());
+  set->setup.root_patch = torso_patch(set->clip.mesh.rest, set->clip.mesh.triangles, std::max(6, n / 200));
+}
+
+}  // namespace
+
+std::vector<std::string> names() {
+  std::vector<std::string> out;
+  for (const SharedSet& s : kShared) out.emplace_back(s.name);
+  out.emplace_back("creature_gallop");
+  return out;
+}
+
+bool available(const std::string& name, const std::string& shared_data_dir) {
+  if (name == "creature_gallop") return true;
+  const SharedSet* s = find_shared(name);
+  return s != nullptr && std::filesystem::exists(std::filesystem::path(shared_data_dir) / s->file);
+}
+
+Status load(const std::string& name, const std::string& shared_data_dir, TruthSet* out) {
+  TruthSet set;
+  if (name == "creature_gallop") {
+    content::CreatureParams params;
+    params.edge_length = 0.08;  // ~1,100 vertices: a game's coarse creature, quick to bake
+    const content::Creature creature = content::make_creature(params);
+    if (creature.poses.rest.empty())
+      return Status::error(ErrorCode::kInvalidArgument, "truth set creature_gallop: the creature is empty");
+    set.clip.name = name;
+    set.clip.mesh.rest = creature.poses.rest;
+    set.clip.mesh.triangles = creature.poses.triangles;
+    set.clip.mesh.examples = creature.gallop;
+    set.setup.feet.assign(creature.feet.begin(), creature.feet.end());
+  } else {
+    const SharedSet* s = find_shared(name);
+    if (s == nullptr) return Status::error(ErrorCode::kInvalidArgument, "no truth set '%s'", name.c_str());
+    const std::string path = (std::filesystem::path(shared_data_dir) / s->file).string();
+    if (Status st = baker::load_truth_skinned(path, s->clip, 24.0, &set.clip); !st.ok()) return st;
+    set.clip.name = name;
+    if (s->quadruped) {
+      const auto feet = content::lowest_vertex_per_quadrant(set.clip.mesh.rest, s->up, s->forward_or_side);
+      set.setup.feet.assign(feet.begin(), feet.end());
+    } else {
+      set.setup.feet = biped_feet(set.clip.mesh.rest, s->up, s->forward_or_side);
+    }
+  }
+  finish_setup(&set);
+  *out = std::move(set);
+  return Status::ok_status();
+}
+
+std::vector<std::int32_t> biped_feet(std::span<const Vec3> rest, const Vec3& up, const Vec3& side) {
+  // The lowest vertex on each side of the body's midplane (ties: the lowest index).
+  double lo = 1e300, hi = -1e300;
+  for (const Vec3& p : rest) {
+    lo = std::min(lo, p.dot(side));
+    hi = std::max(hi, p.dot(side));
+  }
+  const double mid = 0.5 * (lo + hi);
+  std::int32_t best[2] = {-1, -1};
+  for (std::size_t v = 0; v < rest.size(); ++v) {
+    const int s = rest[v].dot(side) < mid ? 0 : 1;
+    if (best[s] < 0 || rest[v].dot(up) < rest[static_cast<std::size_t>(best[s])].dot(up))
+      best[s] = static_cast<std::int32_t>(v);
+  }
+  return {best[0], best[1]};
+}
+
+std::vector<std::int32_t> torso_patch(std::span<const Vec3> rest, std::span<const Triangle> triangles,
+                                      std::int32_t count) {
+  // Grown over the surface from the vertex nearest the centroid, so that it
+  // is one connected piece of the torso (the nearest vertices by distance
+  // alone can include a hand resting on the hip). Seam copies (bit-identical
+  // positions) join together.
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& p : rest) c += p;
+  c /= static_cast<double>(std::max<std::size_t>(rest.size(), 1));
+  const std::int32_t seed = content::nearest_vertex(rest, c);
+  std::vector<std::vector<std::int32_t>> neighbours(rest.size());
+  for (const Triangle& t : triangles)
+    for (int a = 0; a < 3; ++a) {
+      neighbours[static_cast<std::size_t>(t[a])].push_back(t[(a + 1) % 3]);
+      neighbours[static_cast<std::size_t>(t[(a + 1) % 3])].push_back(t[a]);
+    }
+  std::vector<std::uint8_t> taken(rest.size(), 0);
+  std::vector<std::int32_t> patch{seed};
+  taken[static_cast<std::size_t>(seed)] = 1;
+  for (std::size_t next = 0; next < patch.size() && static_cast<std::int32_t>(patch.size()) < count; ++next) {
+    const std::int32_t v = patch[next];
+    std::vector<std::int32_t> around = neighbours[static_cast<std::size_t>(v)];
+    for (std::size_t u = 0; u < rest.size(); ++u)
+      if (rest[u] == rest[static_cast<std::size_t>(v)]) around.push_back(static_cast<std::int32_t>(u));
+    for (std::int32_t u : around)
+      if (!taken[static_cast<std::size_t>(u)] && static_cast<std::int32_t>(patch.size()) < count) {
+        taken[static_cast<std::size_t>(u)] = 1;
+        patch.push_back(u);
+      }
+  }
+  std::sort(patch.begin(), patch.end());
+  return patch;
+}
+
+}  // namespace shellik::truth_sets

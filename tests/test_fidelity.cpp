@@ -1,0 +1,82 @@
+// Fidelity against ground truth (issue 12) on every in-house truth set
+// (bench/truth_sets.h): four evenly spaced frames of real motion are the
+// examples, one vertex per foot follows its true path, and the render mesh is
+// compared with the true frame. Quality is the distance to the true pose, not
+// the foot error (a hard handle is met by construction). The same figures are
+// printed by bench_fidelity; BENCHMARKS.md has the tables.
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "test_files.h"
+#include "truth_sets.h"
+
+namespace shellik {
+namespace {
+
+const baker::FidelityRow* find_row(const baker::FidelityReport& report, std::int32_t level, const char* method,
+                                   const char* start, const char* handles, std::int32_t loop = 1) {
+  for (const baker::FidelityRow& r : report.rows)
+    if (r.level == level && r.method == method && r.start == start && r.handles == handles && r.loop == loop) return &r;
+  return nullptr;
+}
+
+class Fidelity : public ::testing::TestWithParam<const char*> {
+ protected:
+  // Loads and measures the set once per test (each test is one set).
+  bool measure(baker::FidelityReport* report) {
+    const std::string dir = SHELLIK_SHARED_DATA_DIR;
+    if (!truth_sets::available(GetParam(), dir)) return false;
+    truth_sets::TruthSet set;
+    const Status s = truth_sets::load(GetParam(), dir, &set);
+    EXPECT_TRUE(s.ok()) << s.message();
+    if (!s.ok()) return false;
+    const Status m = baker::measure_fidelity(set.clip, set.setup, report);
+    EXPECT_TRUE(m.ok()) << m.message();
+    if (m.ok()) std::cout << baker::fidelity_table(*report);
+    return m.ok();
+  }
+};
+
+TEST_P(Fidelity, FeetAloneLandNearerTheTruthThanTheLinearBlend) {
+  baker::FidelityReport report;
+  if (!measure(&report)) GTEST_SKIP() << GetParam() << ": truth data not found";
+  const std::int32_t coarsest = report.rows.back().level;
+  for (const std::int32_t level : {0, coarsest}) {
+    const auto* blend = find_row(report, level, "linear blend", "-", "feet");
+    ASSERT_NE(blend, nullptr);
+    for (const char* start : {"cold", "warm"}) {
+      const auto* shellik = find_row(report, level, "shellik", start, "feet");
+      ASSERT_NE(shellik, nullptr);
+      SCOPED_TRACE(std::string(GetParam()) + " level " + std::to_string(level) + " " + start);
+      EXPECT_LE(shellik->held_out.mean, blend->held_out.mean);
+      // Shape alone: at most the linear blend's aligned error.
+      EXPECT_LE(shellik->held_out.aligned_mean, blend->held_out.aligned_mean);
+    }
+  }
+}
+
+TEST_P(Fidelity, ExampleFramesAreReproducedAndTheSecondLoopDoesNotDrift) {
+  baker::FidelityReport report;
+  if (!measure(&report)) GTEST_SKIP() << GetParam() << ": truth data not found";
+  const std::int32_t coarsest = report.rows.back().level;
+  for (const std::int32_t level : {0, coarsest}) {
+    SCOPED_TRACE(std::string(GetParam()) + " level " + std::to_string(level));
+    const auto* cold = find_row(report, level, "shellik", "cold", "feet");
+    const auto* first = find_row(report, level, "shellik", "warm", "feet", 1);
+    const auto* second = find_row(report, level, "shellik", "warm", "feet", 2);
+    ASSERT_TRUE(cold != nullptr && first != nullptr && second != nullptr);
+    // Cold, each example frame is the example (1e-3 of the diagonal = 0.1%).
+    EXPECT_LE(cold->example_max, 0.1);
+    EXPECT_LE(second->held_out.mean, 1.1 * first->held_out.mean);
+    EXPECT_GE(second->held_out.mean, 0.9 * first->held_out.mean);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(TruthSets, Fidelity,
+                         ::testing::Values("creature_gallop", "fox_run", "fox_walk", "cesium_man_walk",
+                                           "greenman_move"),
+                         [](const auto& info) { return std::string(info.param); });
+
+}  // namespace
+}  // namespace shellik
