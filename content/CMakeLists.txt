@@ -18,7 +18,8 @@ target_link_libraries(shellik_content PUBLIC shellik::runtime PRIVATE shellik_wa
 # The project's own baked assets, made the way a game's pipeline makes them:
 # shellik-make-content writes each shape's glb, bake description and track,
 # then shellik-bake turns each glb into a .shk. A normal build (ALL) leaves
-# ${SHELLIK_CONTENT_DIR}/{creature,bar,helix}.shk and .track.json; the demo and
+# ${SHELLIK_CONTENT_DIR}/{creature,bar,helix}.shk and .track.json (and
+# creature_gallop.glb, the creature's true gallop as morph targets); the demo and
 # the tests find the folder through the SHELLIK_CONTENT_DIR variable and the
 # compile definition of the same name (on shellik::content).
 if(SHELLIK_BUILD_BAKER)
@@ -35,6 +36,7 @@ if(SHELLIK_BUILD_BAKER)
     list(APPEND content_sources "${SHELLIK_CONTENT_DIR}/${asset}.glb" "${SHELLIK_CONTENT_DIR}/${asset}.bake.json"
          "${SHELLIK_CONTENT_DIR}/${asset}.track.json")
   endforeach()
+  list(APPEND content_sources "${SHELLIK_CONTENT_DIR}/creature_gallop.glb")  # the true gallop, not baked
   add_custom_command(OUTPUT ${content_sources}
     COMMAND shellik-make-content "${SHELLIK_CONTENT_DIR}" -q
     DEPENDS shellik-make-content

@@ -264,12 +264,179 @@ std::vector<PoseSpec> pose_specs() {
   return specs;
 }
 
+// ---------------------------------------------------------------------------
+// The gallop: one cycle, phase t in [0, 1). The body's placement comes first;
+// the legs in stance then reach the ground by inverse kinematics (so their
+// paws rest on it, flat) and the legs in the air follow key poses. Everything
+// is a smooth function of t that repeats with period 1, so the frames close
+// into a loop.
+
+// Stance fraction and touchdown phases (fl, fr, bl, br): make_gallop_track's,
+// so that the true gallop and the foot track are the same rotary gallop.
+constexpr double kDuty = 0.4;
+constexpr std::array<double, 4> kTouchdown = {0.55, 0.45, 0.0, 0.1};
+// A paw's travel on the ground, each way from its rest spot (the track's is 0.22).
+constexpr double kHalfStride = 0.2;
+
+// A leg's own phase: 0 at touchdown, kDuty at lift-off.
+double leg_phase(int leg, double t) {
+  const double u = t - kTouchdown[static_cast<std::size_t>(leg)];
+  return u - std::floor(u);
+}
+
+// 0 to 1 with zero slope at both ends: motions eased with it join smoothly.
+double ease(double s) { return 0.5 * (1 - std::cos(std::numbers::pi * s)); }
+
+const Vec3& pivot(const Rig& rig, int leg, int segment) {
+  return rig.joints[static_cast<std::size_t>(leg_bone(leg, segment))].pivot;
+}
+
+// The body's vertical offsets at the shoulders and at the hips. The hips dip
+// while the hind legs bear (their stance is centred at t = 0.25): the bent
+// hind legs give. The nearly straight front legs vault instead: the shoulders
+// rise a little over their stance (centred at t = 0.7), but stay low enough
+// for the paws to reach the ground at the ends of the stride. The whole body
+// is lowest while both ends bear and highest in the suspension (t = 0.95 to 1,
+// no paw on the ground).
+struct BodyBob {
+  double front, hind;
+};
+BodyBob body_bob(double t) {
+  const double w = 2 * std::numbers::pi;
+  const double both = -0.01 * std::cos(w * (t - 0.475));
+  return {both - 0.04 + 0.01 * std::cos(w * (t - 0.7)), both - 0.03 - 0.03 * std::cos(w * (t - 0.25))};
+}
+
+// The pitch (about +x; + lowers the front) that puts the shoulders at their offset.
+double body_pitch(const Rig& rig, double t) {
+  const BodyBob bob = body_bob(t);
+  return std::asin((bob.hind - bob.front) / (pivot(rig, 0, 0).z() - pivot(rig, 2, 0).z()));
+}
+
+// The body's rigid motion: pitched about the hips, which then bob.
+Eigen::Isometry3d body_transform(const Rig& rig, double t) {
+  const Vec3& hip = pivot(rig, 2, 0);
+  Eigen::Isometry3d body = Eigen::Isometry3d::Identity();
+  body.translate(Vec3(0, hip.y() + body_bob(t).hind, hip.z()));
+  body.rotate(Eigen::AngleAxisd(body_pitch(rig, t), Vec3::UnitX()));
+  body.translate(Vec3(0, -hip.y(), -hip.z()));
+  return body;
+}
+
+// The angle of a vector in the (y, z) plane, the way rotations about +x turn it.
+double plane_angle(const Vec3& v) { return std::atan2(v.z(), v.y()); }
+double wrap_angle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
+
+// Upper, lower and foot rotations (radians) that put a leg's ankle at `ankle`
+// (body frame) with its paw turned by `paw`: two-link inverse kinematics in
+// the leg's plane, the knee bent the way the rest pose bends it. Out of reach,
+// the leg stops just short of straight.
+Vec3 leg_ik(const Rig& rig, int leg, const Vec3& ankle, double paw) {
+  const Vec3 upper = pivot(rig, leg, 1) - pivot(rig, leg, 0);
+  const Vec3 lower = pivot(rig, leg, 2) - pivot(rig, leg, 1);
+  const double l1 = upper.norm(), l2 = lower.norm();
+  const double rest_bend = wrap_angle(plane_angle(lower) - plane_angle(upper));
+  const Vec3 reach = ankle - pivot(rig, leg, 0);
+  const double d = std::clamp(std::hypot(reach.y(), reach.z()), std::abs(l1 - l2) + 1e-6, 0.999 * (l1 + l2));
+  const double bend =
+      std::copysign(std::acos(std::clamp((d * d - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)), rest_bend);
+  const double up =
+      wrap_angle(plane_angle(reach) - std::atan2(l2 * std::sin(bend), l1 + l2 * std::cos(bend)) - plane_angle(upper));
+  const double low = bend - rest_bend;
+  return {up, low, paw - up - low};
+}
+
+// A leg in stance at phase t, progress s in [0, 1]: its sole on the ground and
+// flat, eased from kHalfStride ahead of its rest spot to kHalfStride behind it
+// (eased, so that stance and swing meet without a jolt).
+Vec3 stance_angles(const Rig& rig, int leg, double t, double s) {
+  const Vec3 ankle = pivot(rig, leg, 2) + Vec3(0, 0, kHalfStride * (1 - 2 * ease(s)));
+  return leg_ik(rig, leg, body_transform(rig, t).inverse() * ankle, -body_pitch(rig, t));
+}
+
+// Key poses of a leg in the air, at fractions of the swing, in degrees (as
+// PoseSpec's). Front: folded at the wrist (about front_lift), then stretched
+// forward (about gallop_extend) before it comes down. Hind: pushed back
+// (about gallop_extend), folded at the hock (about hind_lift), then reaching
+// under the belly (about gallop_gather).
+struct SwingKey {
+  double s;
+  Vec3 angles;
+};
+std::vector<SwingKey> swing_keys(bool front) {
+  if (front) return {{0.3, {8, 65, 25}}, {0.5, {-28, 70, 30}}, {0.78, {-38, 20, 15}}};
+  return {{0.2, {32, 6, -22}}, {0.5, {4, 20, -40}}, {0.78, {-20, 10, 8}}};
+}
+
+// How fast a leg's stance angles change at stance progress s (0 or 1), per
+// unit of swing progress: second-order one-sided differences, inside the stance.
+Vec3 stance_rate(const Rig& rig, int leg, double t, double s) {
+  const double h = 1e-3, into = s > 0.5 ? -1.0 : 1.0;
+  auto at = [&](double k) { return stance_angles(rig, leg, t + into * k * h, s + into * k * h / kDuty); };
+  return into * (-3 * at(0) + 4 * at(1) - at(2)) / (2 * h) * (1 - kDuty);
+}
+
+// A leg in the air at phase t, progress s in [0, 1]: from its lift-off pose
+// through the key poses to its next touchdown pose, eased between keys. Two
+// cubics that vanish at both ends give it the stance's rates at lift-off and
+// touchdown, so that the joints move smoothly (C1) across them.
+Vec3 swing_angles(const Rig& rig, int leg, double t, double s) {
+  const double lift_off = t - s * (1 - kDuty), touchdown = lift_off + 1 - kDuty;
+  std::vector<SwingKey> keys = {{0.0, stance_angles(rig, leg, lift_off, 1.0)}};
+  for (const SwingKey& key : swing_keys(leg < 2)) keys.push_back({key.s, key.angles * kDeg});
+  keys.push_back({1.0, stance_angles(rig, leg, touchdown, 0.0)});
+  std::size_t k = 0;
+  while (k + 2 < keys.size() && keys[k + 1].s <= s) ++k;
+  const double e = ease((s - keys[k].s) / (keys[k + 1].s - keys[k].s));
+  const double r = 1 - s;
+  return (1 - e) * keys[k].angles + e * keys[k + 1].angles + stance_rate(rig, leg, lift_off, 1.0) * (s * r * r) -
+         stance_rate(rig, leg, touchdown, 0.0) * (s * s * r);
+}
+
+Vec3 leg_angles(const Rig& rig, int leg, double t) {
+  const double u = leg_phase(leg, t);
+  return u < kDuty ? stance_angles(rig, leg, t, u / kDuty) : swing_angles(rig, leg, t, (u - kDuty) / (1 - kDuty));
+}
+
+// Every bone's rotation at phase t. The neck dips as the front legs bear and
+// the head counters half of it (a steadier gaze); the tail rises and falls
+// once per stride and sways sideways, each segment a little later (a wave).
+Rotations gallop_rotations(const Rig& rig, double t) {
+  Rotations rotation;
+  rotation.fill(Vec3::Zero());
+  for (int leg = 0; leg < 4; ++leg) {
+    const Vec3 angles = leg_angles(rig, leg, t);
+    for (int segment = 0; segment < 3; ++segment)
+      rotation[static_cast<std::size_t>(leg_bone(leg, segment))] = Vec3::UnitX() * angles[segment];
+  }
+  const double w = 2 * std::numbers::pi;
+  const double neck = 8 * std::cos(w * (t - 0.7));
+  rotation[kNeck] = Vec3::UnitX() * (neck * kDeg);
+  rotation[kHead] = Vec3::UnitX() * (-0.5 * neck * kDeg);
+  for (int k = 0; k < 3; ++k) {
+    const double lag = 0.1 * k;
+    rotation[static_cast<std::size_t>(kTail1 + k)] =
+        (Vec3::UnitX() * (10 * std::cos(w * (t - 0.2 - lag))) + Vec3::UnitY() * (6 * std::sin(w * (t - lag)))) * kDeg;
+  }
+  return rotation;
+}
+
+// The frame at phase t. The body's motion moves the root, and so every bone:
+// applied after skinning, since every vertex's weights sum to 1.
+std::vector<Vec3> gallop_frame(const Rig& rig, const std::vector<Vec3>& rest,
+                               const std::vector<std::array<double, kBoneCount>>& weights, double t) {
+  const Eigen::Isometry3d body = body_transform(rig, t);
+  std::vector<Vec3> frame = skin(rig, rest, weights, gallop_rotations(rig, t));
+  for (Vec3& p : frame) p = body * p;
+  return frame;
+}
+
 }  // namespace
 
 Creature make_creature(const CreatureParams& params) {
   Creature creature;
   if (!(params.edge_length >= 0.02 && params.edge_length <= 0.2) || params.remesh_iterations < 1 ||
-      params.remesh_iterations > 50)
+      params.remesh_iterations > 50 || params.gallop_frames < 0 || params.gallop_frames > 1000)
     return creature;
   const Rig rig = make_rig();
   const detail::ScalarField field = [&rig](const Vec3& p) { return creature_field(rig, p); };
@@ -293,6 +460,8 @@ Creature make_creature(const CreatureParams& params) {
     poses.examples.push_back(skin(rig, poses.rest, weights, rotation));
     poses.names.emplace_back(spec.name);
   }
+  for (std::int32_t f = 0; f < params.gallop_frames; ++f)
+    creature.gallop.push_back(gallop_frame(rig, poses.rest, weights, static_cast<double>(f) / params.gallop_frames));
 
   creature.feet = lowest_vertex_per_quadrant(poses.rest, Vec3::UnitY(), Vec3::UnitZ());
   // The torso patch: vertices on the top of the back, mid-body.

@@ -5,7 +5,9 @@
 //   NAME.glb         the rest mesh and one morph target per example pose
 //   NAME.bake.json   the bake description (levels, handles, frozen regions)
 //   NAME.track.json  a looping track of handle targets for the demo
-// The build then runs shellik-bake on each (content/CMakeLists.txt). Every
+// and creature_gallop.glb, the creature's true gallop (Creature::gallop): the
+// rest mesh and one morph target per frame, named gallop_00, gallop_01, ...
+// The build then runs shellik-bake on each asset (content/CMakeLists.txt). Every
 // file is written atomically, and the same program writes the same bytes.
 // Exit codes: 0 done, 1 bad arguments, 2 a file could not be written or the
 // content failed its own checks.
@@ -73,6 +75,26 @@ bool write_asset(const std::filesystem::path& dir, const std::string& name, cons
   return true;
 }
 
+// Writes creature_gallop.glb: the gallop's frames as morph targets of the
+// rest mesh (not baked: it is the ground truth to compare a solve with).
+bool write_gallop(const std::filesystem::path& dir, const shellik::content::Creature& creature) {
+  shellik::PoseSet gallop;
+  gallop.rest = creature.poses.rest;
+  gallop.triangles = creature.poses.triangles;
+  gallop.examples = creature.gallop;
+  for (std::size_t f = 0; f < creature.gallop.size(); ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "gallop_%02zu", f);
+    gallop.names.emplace_back(name);
+  }
+  const std::filesystem::path path = dir / "creature_gallop.glb";
+  if (Status s = shellik::baker::export_pose_set_glb(gallop, path.string()); !s.ok()) {
+    std::fprintf(stderr, "shellik-make-content: %s\n", s.message());
+    return false;
+  }
+  return true;
+}
+
 double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
@@ -121,11 +143,13 @@ int main(int argc, char** argv) {
     handles.push_back({"torso", creature.torso, true});
     const shellik::PoseSet poses = shellik::baker::quantize_pose_set_for_gltf(creature.poses);
     if (!write_asset(dir, "creature", poses, {500, 150}, handles, content::make_gallop_track(creature))) return 2;
+    if (!write_gallop(dir, creature)) return 2;
   }
   if (!quiet)
-    std::printf("shellik-make-content: creature: %zu vertices, %zu triangles, %zu examples, generated in %.0f ms\n",
+    std::printf("shellik-make-content: creature: %zu vertices, %zu triangles, %zu examples, %zu gallop frames, "
+                "generated in %.0f ms\n",
                 creature.poses.rest.size(), creature.poses.triangles.size(), creature.poses.examples.size(),
-                creature_ms);
+                creature.gallop.size(), creature_ms);
 
   // The bar: bottom ring frozen, the top ring a region handle that bends it.
   {

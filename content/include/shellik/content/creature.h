@@ -16,6 +16,8 @@
 //      minimum: the same blend that shaped the surface), so joints bend
 //      smoothly. The rig stays inside the generator: the poses are plain
 //      vertex positions with the rest pose's connectivity.
+//   4. Optionally, a true gallop by the same rig (Creature::gallop): frames of
+//      one periodic cycle, a ground truth for the creature's own motion.
 #pragma once
 
 #include <array>
@@ -31,6 +33,8 @@ struct CreatureParams {
   // long): 0.04 gives about 4,400 vertices. Must be in [0.02, 0.2].
   double edge_length = 0.04;
   std::int32_t remesh_iterations = 8;  // in [1, 50]
+  // Frames of the true gallop (Creature::gallop), in [0, 1000]; 0: none.
+  std::int32_t gallop_frames = 24;
 };
 
 struct Creature {
@@ -49,6 +53,17 @@ struct Creature {
   std::vector<std::int32_t> torso;
   double body_length = 0;  // extent of the rest pose along +z (nose to tail tip)
   double leg_length = 0;   // shoulder and hip pivot height above the ground
+  // One cycle of a rotary gallop posed by the rig (linear blend skinning, as
+  // the examples), in place (no forward travel): frame f is at phase
+  // f / gallop_frames of a smooth periodic motion, so the cycle closes on
+  // frame 0. Each frame is a full vertex list with the rest connectivity.
+  // Footfalls and stance as make_gallop_track's (back-left touches down at
+  // phase 0, then back-right, front-right, front-left; 40% stance). The body
+  // bobs and pitches a little; the paws in stance rest flat on the ground
+  // (y = 0, up to the skinning's blend) and slide back under the body; in the
+  // air the legs fold (about front_lift, hind_lift) and swing between about
+  // gallop_gather and gallop_extend. The neck, head and tail bob and sway.
+  std::vector<std::vector<Vec3>> gallop;
 };
 
 // Invalid parameters give an empty Creature (no vertices).
