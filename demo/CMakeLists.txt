@@ -30,14 +30,15 @@ shellik_compile_shaders(demo_spirv_headers KEEP_EXTENSION
   SOURCES demo_mesh.vert demo_mesh.frag demo_line.vert demo_line.frag)
 add_custom_target(shellik_demo_shaders_compile DEPENDS ${demo_spirv_headers})
 
-# The parts without Vulkan (tracks, playback, glTF export): the tests link them.
-add_library(shellik_demo_core STATIC track.cpp player.cpp export_glb.cpp)
+# The parts without Vulkan (tracks, playback, glTF export, errors against a
+# truth): the tests link them.
+add_library(shellik_demo_core STATIC track.cpp player.cpp export_glb.cpp truth.cpp)
 target_include_directories(shellik_demo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shellik_demo_core PUBLIC shellik::runtime
                       PRIVATE shellik::baker nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF shellik_warnings)
 
 add_executable(shellik-demo shellik_demo.cpp vk_context.cpp upsampler.cpp renderer.cpp scene.cpp text.cpp
-               headless.cpp window.cpp)
+               headless.cpp side_by_side.cpp window.cpp)
 add_dependencies(shellik-demo shellik_demo_shaders_compile)
 target_include_directories(shellik-demo PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/include")
 target_link_libraries(shellik-demo PRIVATE shellik_demo_core shellik_vk_support shellik::gpu glfw CLI11::CLI11

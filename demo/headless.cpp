@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
@@ -12,6 +13,7 @@
 #include <stb/stb_image_write.h>
 
 #include "renderer.h"
+#include "side_by_side.h"
 #include "upsampler.h"
 #include "vk_context.h"
 #include "vk_support.h"
@@ -63,6 +65,19 @@ bool all_finite(std::span<const RenderVertex> v) {
   return true;
 }
 
+// A non-finite error is written as -1 (JSON has no NaN or Inf), as foot_error is.
+double finite_or(double x) { return std::isfinite(x) ? x : -1.0; }
+
+nlohmann::json truth_json(const TruthFrameError& e) {
+  return {{"frame", e.truth_frame},
+          {"mean", finite_or(e.mean)},
+          {"max", finite_or(e.max)},
+          {"aligned_mean", finite_or(e.aligned_mean)},
+          {"blend_mean", finite_or(e.blend_mean)},
+          {"blend_max", finite_or(e.blend_max)},
+          {"blend_aligned_mean", finite_or(e.blend_aligned_mean)}};
+}
+
 }  // namespace
 
 int run_headless(Player& player, const HeadlessOptions& options, std::vector<std::vector<RenderVertex>>* played) {
@@ -83,7 +98,11 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
     Renderer renderer(vk, player.asset(), format, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
     Offscreen target(vk, renderer, format, {options.width, options.height});
     Scene scene(player);
-    const OrbitCamera camera = OrbitCamera::framing(player);
+    const float aspect = static_cast<float>(options.width) / static_cast<float>(options.height);
+    std::unique_ptr<SideBySide> side;
+    if (options.side_by_side && options.truth != nullptr)
+      side = std::make_unique<SideBySide>(vk, player, OrbitCamera::framing(player), aspect);
+    const OrbitCamera camera = side ? side->camera() : OrbitCamera::framing(player);
 
     VkCommandBuffer cmd = vk.allocate_command_buffer();
     VkFenceCreateInfo fi{};
@@ -95,6 +114,23 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
       VkFence f;
       ~FenceGuard() { vkDestroyFence(d, f, nullptr); }
     } guard{vk.device(), fence};
+    auto submit_and_wait = [&] {
+      vk_check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
+      VkSubmitInfo si{};
+      si.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+      si.commandBufferCount = 1;
+      si.pCommandBuffers = &cmd;
+      vk_check(vkQueueSubmit(vk.queue(), 1, &si, fence), "vkQueueSubmit");
+      vk_check(vkWaitForFences(vk.device(), 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+      vk_check(vkResetFences(vk.device(), 1, &fence), "vkResetFences");
+    };
+    auto begin = [&] {
+      vk_check(vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
+      VkCommandBufferBeginInfo bi{};
+      bi.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+      bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+      vk_check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
+    };
 
     const double diag = player.asset().bbox_diagonal();
     nlohmann::json report = nlohmann::json::object();
@@ -104,6 +140,7 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
     report["device"] = vk.properties().deviceName;
     nlohmann::json& rows = report["frames"] = nlohmann::json::array();
     std::vector<LineVertex> depth_lines, top_lines, overlay;
+    std::vector<Float3> truth_positions;  // the pass's output, measured against --truth
     double last_gpu_ms = 0;  // the HUD shows the previous frame's pass (this one's is not measured yet)
     double worst = 0;
     bool any_nan = false;
@@ -121,17 +158,30 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
         std::fprintf(stderr, "shellik-demo: %s\n", e.c_str());
         return 1;
       }
+      if (options.truth != nullptr) options.truth->prepare(player, t);
+      if (side) side->update(options.truth->truth_pose(), options.truth->blend_pose());
       scene.build(player, options.toggles, &depth_lines, &top_lines);
-      vk_check(vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
-      VkCommandBufferBeginInfo bi{};
-      bi.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-      bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-      vk_check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
+      begin();
       upsampler.record(cmd);
       upsampler.record_readback(cmd);
+      TruthFrameError truth_error;
+      if (options.truth != nullptr) {
+        // The HUD drawn into this frame shows this frame's error: the pass's
+        // output is read back and measured before the draw is recorded (the
+        // pass's barrier still orders the draw, later in submission order).
+        submit_and_wait();
+        truth_positions.resize(upsampler.vertices().size());
+        for (std::size_t v = 0; v < truth_positions.size(); ++v) {
+          const RenderVertex& r = upsampler.vertices()[v];
+          truth_positions[v] = {r.position[0], r.position[1], r.position[2]};
+        }
+        truth_error = options.truth->measure(truth_positions);
+        begin();
+      }
       DrawInputs in;
       in.mesh_vertices = upsampler.vertex_buffer();
-      in.view_proj = camera.view_proj(static_cast<float>(options.width) / static_cast<float>(options.height));
+      if (side) in.extra_meshes = side->meshes();
+      in.view_proj = camera.view_proj(aspect);
       in.eye = camera.eye();
       in.depth_lines = depth_lines;
       in.top_lines = top_lines;
@@ -139,19 +189,16 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
         HudInfo hud;
         hud.upsample_ms = options.cpu_upsample ? player.stats().upsample_ms : last_gpu_ms;
         hud.cpu = options.cpu_upsample;
+        if (options.truth != nullptr) hud.truth = &truth_error;
         build_hud(player, hud, target.extent, &overlay);
-        in.overlay = overlay;
+      } else {
+        overlay.clear();
       }
+      if (side) side->add_labels(in.view_proj, target.extent, &overlay);
+      in.overlay = overlay;
       renderer.record(cmd, target.framebuffer, target.extent, in);
       target.record_readback(cmd);
-      vk_check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
-      VkSubmitInfo si{};
-      si.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
-      si.commandBufferCount = 1;
-      si.pCommandBuffers = &cmd;
-      vk_check(vkQueueSubmit(vk.queue(), 1, &si, fence), "vkQueueSubmit");
-      vk_check(vkWaitForFences(vk.device(), 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
-      vk_check(vkResetFences(vk.device(), 1, &fence), "vkResetFences");
+      submit_and_wait();
 
       const std::span<const RenderVertex> vertices = upsampler.vertices();
       std::vector<Float3> frame_positions(vertices.size());
@@ -169,9 +216,9 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
       sum_gpu += gpu_ms;
       sum_upsample += st.upsample_ms;
       if (!options.quiet)
-        std::printf("%5d  %6.3f  %5d   %15.3e  %12.2e  %8.3f  %9.3f  %8.3f%s\n", f, t, st.iterations, error,
+        std::printf("%5d  %6.3f  %5d   %15.3e  %12.2e  %8.3f  %9.3f  %8.3f%s%s\n", f, t, st.iterations, error,
                     error / diag, st.solve_ms, st.frames_ms, options.cpu_upsample ? st.upsample_ms : gpu_ms,
-                    finite ? "" : "  NaN!");
+                    finite ? "" : "  NaN!", options.truth != nullptr ? ("  " + truth_text(truth_error)).c_str() : "");
       nlohmann::json row;
       row["frame"] = f;
       row["t"] = t;
@@ -185,6 +232,11 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
       row["gpu_ms"] = gpu_ms;
       row["cpu_upsample_ms"] = st.upsample_ms;
       row["alpha"] = std::vector<double>(player.instance().alpha().begin(), player.instance().alpha().end());
+      row["energy"] = st.energy;
+      row["blend_energy"] = st.blend_energy;
+      row["restarted"] = st.restarted;
+      row["far_above_blend"] = st.far_above_blend;
+      if (options.truth != nullptr) row["truth"] = truth_json(truth_error);
       rows.push_back(row);
 
       if (!options.out_dir.empty()) {
@@ -208,6 +260,21 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
                 options.cpu_upsample ? "CPU upsample" : "GPU pass", (options.cpu_upsample ? sum_upsample : sum_gpu) / n);
     report["worst_foot_error"] = worst;
     report["all_finite"] = !any_nan;
+    if (options.truth != nullptr) {
+      const Truth& truth = *options.truth;
+      const TruthSummary& sum = truth.summary();
+      std::printf("%s\n", sum.line().c_str());
+      report["truth"] = {{"path", truth.source().path},
+                         {"clip", truth.source().clip},
+                         {"truth_frames", truth.frame_count()},
+                         {"frames", sum.frames},
+                         {"mean", finite_or(sum.mean)},
+                         {"max", finite_or(sum.max)},
+                         {"aligned_mean", finite_or(sum.aligned_mean)},
+                         {"blend_mean", finite_or(sum.blend_mean)},
+                         {"blend_max", finite_or(sum.blend_max)},
+                         {"blend_aligned_mean", finite_or(sum.blend_aligned_mean)}};
+    }
     if (!options.report_path.empty()) {
       std::ofstream out(options.report_path);
       out << report.dump(1) << "\n";

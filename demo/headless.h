@@ -1,7 +1,8 @@
 // Headless playback (CI, the README's pictures): no display, no surface. Each
 // frame is solved, upsampled (GPU pass, or the CPU reference), drawn into an
 // offscreen image, read back and written as DIR/frame_NNNN.png; the render
-// mesh is read back too, for the per-frame foot error and the glTF export.
+// mesh is read back too, for the per-frame foot error, the error against
+// --truth and the glTF export.
 #pragma once
 
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "player.h"
 #include "scene.h"
+#include "truth.h"
 
 namespace shellik::demo {
 
@@ -23,6 +25,9 @@ struct HeadlessOptions {
   std::string report_path;  // optional JSON: per-frame errors and timings
   bool quiet = false;       // no per-frame lines on stdout
   bool hud = true;          // draw the text (time, timings, α) into the frames
+  // --truth: per-frame errors (report, HUD, stdout) and the summary line.
+  Truth* truth = nullptr;
+  bool side_by_side = false;  // truth | shellik | linear blend in each PNG (needs truth)
 };
 
 // The render-mesh vertices of every frame (for --export), [frame][vertex];

@@ -92,6 +92,10 @@ std::string Player::step(double time) {
   stats_.solve_ms = t.assembly_ms + t.factorization_ms + t.back_substitution_ms + t.line_search_ms;
   stats_.frames_ms = std::max(0.0, total - stats_.solve_ms);
   stats_.coarse_error = job.result.max_handle_error;
+  stats_.energy = job.result.energy;
+  stats_.blend_energy = job.result.blend_energy;
+  stats_.restarted = job.result.restarted;
+  stats_.far_above_blend = job.result.far_above_blend;
 
   // Each handle vertex's target, as Instance::set_targets places it.
   for (std::size_t e = 0; e < handle_vertices_.size(); ++e) {
@@ -111,6 +115,19 @@ std::string Player::upsample_cpu(std::span<Float3> positions, std::span<Float3> 
   const Status s = instance_->upsample(positions, normals);
   stats_.upsample_ms = ms_since(start);
   return s.ok() ? "" : std::string("CPU upsampler: ") + s.message();
+}
+
+void Player::driven_vertices(std::vector<std::int32_t>* render, std::vector<Vec3>* targets) const {
+  render->clear();
+  targets->clear();
+  for (std::size_t e = 0; e < handle_vertices_.size(); ++e) {
+    const HandleVertex& hv = handle_vertices_[e];
+    bool driven = false;
+    for (const HandleTarget& target : targets_) driven = driven || target.handle == hv.handle;
+    if (!driven) continue;
+    render->push_back(static_cast<std::int32_t>(hv.render));
+    targets->push_back(vertex_targets_[e]);
+  }
 }
 
 Vec3 Player::target_point(const HandleTarget& target) const {

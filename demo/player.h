@@ -32,6 +32,12 @@ struct FrameStats {
   double frames_ms = 0;     // the rest of the frame job: targets, cold start, residuals, frame fitting
   double upsample_ms = 0;   // CPU reference upsampler (only with --cpu-upsample)
   double coarse_error = 0;  // the solver's largest handle error on the coarse shell
+  // The solve's quality (SolveResult): a hard handle is met by construction,
+  // so the foot error says nothing about the pose; these do.
+  double energy = 0;
+  double blend_energy = -1;  // the fitted linear blend's energy, -1: not computed
+  bool restarted = false;    // started from the fitted blend instead of the warm start
+  bool far_above_blend = false;
 };
 
 class Player {
@@ -56,6 +62,9 @@ class Player {
   // Where every vertex of the driven handles should be this frame, and the
   // render vertex that shows it (for markers and the foot error).
   const std::vector<Vec3>& handle_vertex_targets() const { return vertex_targets_; }
+  // The render vertices of the handles the track drives this frame, one per
+  // handle vertex, and their targets (the linear-blend baseline's fit).
+  void driven_vertices(std::vector<std::int32_t>* render, std::vector<Vec3>* targets) const;
   // Where the handle's rest centroid goes under `target` (its marker).
   Vec3 target_point(const HandleTarget& target) const;
   // Largest distance between a driven handle vertex on the render mesh and its target.

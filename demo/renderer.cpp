@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <Eigen/Geometry>
+
 #include "shellik/demo/spirv/demo_line_frag.spv.h"
 #include "shellik/demo/spirv/demo_line_vert.spv.h"
 #include "shellik/demo/spirv/demo_mesh_frag.spv.h"
@@ -279,22 +281,27 @@ void Renderer::record(VkCommandBuffer cmd, VkFramebuffer framebuffer, VkExtent2D
   vkCmdSetScissor(cmd, 0, 1, &scissor);
   const VkDeviceSize zero = 0;
 
-  if (in.mesh_vertices != VK_NULL_HANDLE && index_count_ > 0) {
+  // The offset goes into the transform; the eye moves the other way, so the
+  // shading of each copy is that of the mesh seen from where it is.
+  auto draw_mesh = [&](VkBuffer vertices, const Eigen::Vector3f& offset, const Eigen::Vector3f& color) {
+    if (vertices == VK_NULL_HANDLE || index_count_ == 0) return;
     MeshPush push{};
-    std::memcpy(push.view_proj, in.view_proj.data(), sizeof(push.view_proj));  // column-major, as GLSL
-    push.eye[0] = in.eye.x();
-    push.eye[1] = in.eye.y();
-    push.eye[2] = in.eye.z();
-    push.color[0] = 0.55f;
-    push.color[1] = 0.30f;
-    push.color[2] = 0.16f;
+    const Eigen::Matrix4f view_proj = in.view_proj * Eigen::Affine3f(Eigen::Translation3f(offset)).matrix();
+    std::memcpy(push.view_proj, view_proj.data(), sizeof(push.view_proj));  // column-major, as GLSL
+    const Eigen::Vector3f eye = in.eye - offset;
+    for (int c = 0; c < 3; ++c) {
+      push.eye[c] = eye[c];
+      push.color[c] = color[c];
+    }
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, mesh_pipeline_);
     vkCmdPushConstants(cmd, mesh_layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(push),
                        &push);
-    vkCmdBindVertexBuffers(cmd, 0, 1, &in.mesh_vertices, &zero);
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vertices, &zero);
     vkCmdBindIndexBuffer(cmd, indices_.buffer, 0, VK_INDEX_TYPE_UINT32);
     vkCmdDrawIndexed(cmd, index_count_, 1, 0, 0, 0);
-  }
+  };
+  draw_mesh(in.mesh_vertices, Eigen::Vector3f::Zero(), Eigen::Vector3f(kMeshColor[0], kMeshColor[1], kMeshColor[2]));
+  for (const MeshDraw& m : in.extra_meshes) draw_mesh(m.vertices, m.offset, m.color);
   auto draw_lines = [&](VkPipeline pipeline, const Buffer& buffer, std::uint32_t count, const Eigen::Matrix4f& m) {
     if (count == 0) return;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);

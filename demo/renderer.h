@@ -27,8 +27,17 @@ struct LineVertex {
   float color[3];
 };
 
+// One more copy of the render mesh (--side-by-side: truth | shellik | blend),
+// moved by `offset` in world space and shaded in its own colour.
+struct MeshDraw {
+  VkBuffer vertices = VK_NULL_HANDLE;  // render_vertex_count RenderVertex
+  Eigen::Vector3f offset = Eigen::Vector3f::Zero();
+  Eigen::Vector3f color = Eigen::Vector3f::Zero();
+};
+
 struct DrawInputs {
   VkBuffer mesh_vertices = VK_NULL_HANDLE;  // render_vertex_count RenderVertex
+  std::span<const MeshDraw> extra_meshes;   // drawn beside it
   Eigen::Matrix4f view_proj = Eigen::Matrix4f::Identity();
   Eigen::Vector3f eye = Eigen::Vector3f::Zero();
   std::span<const LineVertex> depth_lines;  // line list
@@ -51,6 +60,7 @@ class Renderer {
   VkFramebuffer create_framebuffer(VkImageView color, VkImageView depth, VkExtent2D extent) const;
   VkFormat depth_format() const { return depth_format_; }
   static constexpr float kClearColor[3] = {0.11f, 0.12f, 0.15f};
+  static constexpr float kMeshColor[3] = {0.55f, 0.30f, 0.16f};
 
   // Copies the lines into this renderer's host buffers (the previous frame's
   // commands must be finished) and records the pass into `cmd`.

@@ -119,6 +119,15 @@ std::string alpha_text(const Player& player) {
   return s;
 }
 
+std::string truth_text(const TruthFrameError& e) {
+  char buf[192];
+  std::snprintf(buf, sizeof(buf),
+                "truth frame %d  shellik mean %.2f%% max %.2f%% aligned %.2f%%  |  linear blend mean %.2f%% max %.2f%% "
+                "aligned %.2f%%",
+                e.truth_frame, e.mean, e.max, e.aligned_mean, e.blend_mean, e.blend_max, e.blend_aligned_mean);
+  return buf;
+}
+
 void build_hud(const Player& player, const HudInfo& info, VkExtent2D extent, std::vector<LineVertex>* overlay) {
   overlay->clear();
   const FrameStats& st = player.stats();
@@ -145,6 +154,19 @@ void build_hud(const Player& player, const HudInfo& info, VkExtent2D extent, std
     text += entry;
   }
   add_text(text, 8, y, scale, {0.95f, 0.8f, 0.45f}, extent, overlay);
+  if (info.truth != nullptr) {
+    // One line where it fits, else shellik's and the blend's on two.
+    const std::string truth = truth_text(*info.truth);
+    const std::size_t bar = truth.find("  |  ");
+    const Eigen::Vector3f color(0.6f, 0.9f, 0.7f);
+    y += 10 * scale;
+    if (truth.size() <= per_line || bar == std::string::npos) {
+      add_text(truth, 8, y, scale, color, extent, overlay);
+    } else {
+      add_text(truth.substr(0, bar), 8, y, scale, color, extent, overlay);
+      add_text("     " + truth.substr(bar + 5), 8, y + 10 * scale, scale, color, extent, overlay);
+    }
+  }
   if (info.keys)
     add_text("space pause  right step  +/- speed  c coarse  h handles  g grid  r restart  mouse orbit/zoom/pan", 8,
              static_cast<float>(extent.height) - 8 - 7 * scale, scale, {0.6f, 0.62f, 0.7f}, extent, overlay);

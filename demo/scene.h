@@ -11,6 +11,7 @@
 
 #include "player.h"
 #include "renderer.h"
+#include "truth.h"
 
 namespace shellik::demo {
 
@@ -31,14 +32,18 @@ struct OrbitCamera {
 };
 
 // The on-screen text: time, speed, timings (solve, frames, GPU pass or CPU
-// upsampler), α per example by name, and (window) the keys.
+// upsampler), α per example by name, the frame's error against --truth and
+// (window) the keys.
 struct HudInfo {
   double upsample_ms = 0;  // GPU pass, or CPU upsampler with cpu = true
   bool cpu = false;
   double speed = 1;
   bool paused = false;
   bool keys = false;
+  const TruthFrameError* truth = nullptr;  // this frame's errors, with --truth
 };
+// "truth frame 3  shellik mean 0.12% max 0.50% aligned 0.10%  |  linear blend ...".
+std::string truth_text(const TruthFrameError& e);
 void build_hud(const Player& player, const HudInfo& info, VkExtent2D extent, std::vector<LineVertex>* overlay);
 // α as "name value  name value ...".
 std::string alpha_text(const Player& player);

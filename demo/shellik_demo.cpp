@@ -5,10 +5,14 @@
 //
 //   shellik-demo [ASSET] [--track TRACK.json] [--headless --frames N --out DIR]
 //                [--export OUT.glb] [--level L] [--width W --height H] [--fps 60]
+//                [--truth TRUTH.glb [--truth-clip NAME]] [--side-by-side]
 //
-// Exit codes: 0 ok, 1 any error (bad asset, bad track, no display, Vulkan).
+// Exit codes: 0 ok, 1 any error (bad asset, bad track, no display, Vulkan),
+// 2 a truth file that cannot be read or does not fit the asset (a tool that
+// scores a run can tell "no score" from "the run failed").
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -17,6 +21,7 @@
 #include "headless.h"
 #include "player.h"
 #include "track.h"
+#include "truth.h"
 #include "window.h"
 
 #ifndef SHELLIK_CONTENT_DIR
@@ -43,9 +48,9 @@ std::string sibling_track(const std::string& asset) {
 
 int main(int argc, char** argv) {
   CLI::App app{"shellik-demo: plays a baked shellik character (.shk) from key-framed handle targets.\n"
-               "Exit codes: 0 ok, 1 error."};
-  std::string asset_path, track_path, out_dir, export_path, report_path;
-  bool headless = false, cpu_upsample = false, validation = false, quiet = false;
+               "Exit codes: 0 ok, 1 error, 2 bad truth file (--truth)."};
+  std::string asset_path, track_path, out_dir, export_path, report_path, truth_path, truth_clip;
+  bool headless = false, cpu_upsample = false, validation = false, quiet = false, side_by_side = false;
   bool show_coarse = false, show_handles = false, no_grid = false, no_text = false;
   int frames = -1;
   std::int32_t level = -1;
@@ -59,7 +64,17 @@ int main(int argc, char** argv) {
                  "frames to play (headless: default one loop of the track; window: quit after N frames)");
   app.add_option("--out", out_dir, "headless: folder for frame_NNNN.png");
   app.add_option("--export", export_path, "headless: write the played animation as glTF (.glb), one morph target per frame");
-  app.add_option("--report", report_path, "headless: write per-frame foot errors, timings and alpha as JSON");
+  app.add_option("--report", report_path,
+                 "headless: write per-frame foot errors, timings, alpha and the solve's energy, blend_energy, "
+                 "restarted and far_above_blend as JSON (with --truth also the per-frame \"truth\" errors)");
+  app.add_option("--truth", truth_path,
+                 "glTF with the true pose of each played frame on the render mesh: morph targets (one per frame, in "
+                 "order) or a skinned clip (--truth-clip); played frame f is compared with truth frame f, wrapping. "
+                 "Per frame, shellik's and a linear blend's (the examples, weights fitted to the feet) vertex error "
+                 "in % of the bbox diagonal: in the HUD, on stdout and in --report; a summary line at the end");
+  app.add_option("--truth-clip", truth_clip, "with --truth: the skinned clip to sample at --fps (default: morph targets)");
+  app.add_flag("--side-by-side", side_by_side,
+               "headless, with --truth: draw truth | shellik | linear blend side by side in each frame");
   app.add_option("--level", level, "level of detail of the asset (0 = finest coarse shell; default: the coarsest)");
   app.add_option("--width", width, "image / window width in pixels");
   app.add_option("--height", height, "image / window height in pixels");
@@ -89,6 +104,8 @@ int main(int argc, char** argv) {
   }
   if (!export_path.empty() && !headless) return fail("--export needs --headless (it records the frames played offscreen)");
   if (!out_dir.empty() && !headless) return fail("--out needs --headless");
+  if (!truth_clip.empty() && truth_path.empty()) return fail("--truth-clip needs --truth");
+  if (side_by_side && (!headless || truth_path.empty())) return fail("--side-by-side needs --headless and --truth");
 
   PlayerOptions player_options;
   player_options.level = level;
@@ -115,6 +132,16 @@ int main(int argc, char** argv) {
                 player->track().duration(), player->track().loop() ? " loop" : "",
                 player->track().interpolation() == Interpolation::kLinear ? "linear" : "Catmull-Rom");
 
+  std::unique_ptr<Truth> truth;
+  if (!truth_path.empty()) {
+    if (std::string e = Truth::open({truth_path, truth_clip, fps}, *player, &truth); !e.empty()) {
+      fail(e);
+      return 2;
+    }
+    std::printf("%s: %d truth frames%s\n", truth_path.c_str(), truth->frame_count(),
+                truth_clip.empty() ? " (morph targets)" : (" (clip " + truth_clip + ")").c_str());
+  }
+
   ViewToggles toggles;
   toggles.coarse = show_coarse;
   toggles.handles = show_handles;
@@ -134,6 +161,8 @@ int main(int argc, char** argv) {
     o.report_path = report_path;
     o.quiet = quiet;
     o.hud = !no_text;
+    o.truth = truth.get();
+    o.side_by_side = side_by_side;
     std::vector<std::vector<shellik::RenderVertex>> played;
     if (int rc = run_headless(*player, o, export_path.empty() ? nullptr : &played); rc != 0) return rc;
     if (!export_path.empty()) {
@@ -151,5 +180,6 @@ int main(int argc, char** argv) {
   o.cpu_upsample = cpu_upsample;
   o.validation = validation;
   o.toggles = toggles;
+  o.truth = truth.get();
   return run_window(*player, o);
 }

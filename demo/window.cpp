@@ -261,6 +261,7 @@ int run(Player& player, const WindowOptions& options) {
   auto last_print = std::chrono::steady_clock::now();
   double acc_solve = 0, acc_frames = 0, acc_gpu = 0;
   int acc_count = 0;
+  TruthFrameError truth_error;
   while (!glfwWindowShouldClose(glfw.window)) {
     glfwPollEvents();
     if (options.frames > 0 && frame >= options.frames) break;
@@ -282,6 +283,12 @@ int run(Player& player, const WindowOptions& options) {
       if (std::string e = player.step(track_time); !e.empty()) {
         std::fprintf(stderr, "shellik-demo: %s\n", e.c_str());
         return 1;
+      }
+      if (options.truth != nullptr) {
+        // The window does not read the GPU pass back: the CPU upsampler
+        // gives the same mesh, here, for the step just taken.
+        options.truth->prepare(player, track_time);
+        truth_error = options.truth->measure(player);
       }
     }
     vk_check(vkWaitForFences(vk.device(), 1, &sync.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
@@ -309,6 +316,7 @@ int run(Player& player, const WindowOptions& options) {
     hud.speed = controls.speed;
     hud.paused = controls.paused;
     hud.keys = true;
+    if (options.truth != nullptr) hud.truth = &truth_error;
     build_hud(player, hud, ext2, &overlay);
     vk_check(vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
     VkCommandBufferBeginInfo bi{};
@@ -364,7 +372,8 @@ int run(Player& player, const WindowOptions& options) {
                     st.time, acc_solve / acc_count, acc_frames / acc_count,
                     options.cpu_upsample ? "cpu upsample" : "gpu pass", acc_gpu / acc_count);
       glfwSetWindowTitle(glfw.window, title);
-      std::printf("%s  |  alpha %s\n", title + 14, alpha_text(player).c_str());
+      std::printf("%s  |  alpha %s%s\n", title + 14, alpha_text(player).c_str(),
+                  options.truth != nullptr ? ("  |  " + truth_text(truth_error)).c_str() : "");
       std::fflush(stdout);
       last_print = now;
       acc_solve = acc_frames = acc_gpu = 0;
@@ -374,6 +383,7 @@ int run(Player& player, const WindowOptions& options) {
   vkDeviceWaitIdle(vk.device());
   vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmd);
   std::printf("window: %d frames shown on %s\n", frame, vk.properties().deviceName);
+  if (options.truth != nullptr) std::printf("%s\n", options.truth->summary().line().c_str());
   return 0;
 }
 

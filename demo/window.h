@@ -5,13 +5,15 @@
 //   r      restart             esc / q  quit
 // The current α (per example, by name) and the per-frame timings (solve,
 // frames, GPU pass) are drawn as text in the corner, and written to the title
-// and once a second to stdout.
+// and once a second to stdout. With --truth, each frame's error against it
+// (measured on the CPU upsampler's output) is shown too, and summarised at the end.
 #pragma once
 
 #include <cstdint>
 
 #include "player.h"
 #include "scene.h"
+#include "truth.h"
 
 namespace shellik::demo {
 
@@ -22,6 +24,7 @@ struct WindowOptions {
   bool cpu_upsample = false;
   bool validation = false;
   ViewToggles toggles;
+  Truth* truth = nullptr;
 };
 
 // Returns 0, or 1 after printing the error on stderr.

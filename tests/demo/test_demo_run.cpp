@@ -1,12 +1,15 @@
 // shellik-demo as a program: a headless run (feet on their targets every
 // frame, no NaN, the pictures show the character and it moves), bad input
-// (exit code 1 with a message), and the window under Xvfb.
+// (exit code 1 with a message), --truth (errors against a known pose per
+// frame, the side-by-side picture, bad truth files: exit code 2), and the
+// window under Xvfb.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -177,6 +180,250 @@ TEST(DemoErrors, BadAssetsExitWithCode1AndSayWhy) {
   }
 }
 
+// The quality fields of the solve are in every report row, with or without --truth.
+void expect_solve_quality_fields(const nlohmann::json& row) {
+  for (const char* key : {"energy", "blend_energy", "restarted", "far_above_blend"})
+    EXPECT_TRUE(row.contains(key)) << "frame " << row["frame"] << ": no \"" << key << "\"";
+  EXPECT_TRUE(row["restarted"].is_boolean());
+  EXPECT_TRUE(row["far_above_blend"].is_boolean());
+  EXPECT_GE(row["energy"].get<double>(), 0);
+}
+
+struct TruthLine {
+  bool found = false;
+  double mean = 0, max = 0, aligned = 0, blend_mean = 0, blend_max = 0, blend_aligned = 0;
+  int frames = 0;
+};
+
+TruthLine parse_truth_line(const std::string& out) {
+  static const std::regex line(
+      R"(truth: shellik mean ([0-9.]+)% max ([0-9.]+)% \(aligned ([0-9.]+)%\) \| linear blend mean ([0-9.]+)% )"
+      R"(max ([0-9.]+)% \(aligned ([0-9.]+)%\) over ([0-9]+) frames)");
+  std::smatch m;
+  TruthLine t;
+  if (!std::regex_search(out, m, line)) return t;
+  t.found = true;
+  t.mean = std::stod(m[1]);
+  t.max = std::stod(m[2]);
+  t.aligned = std::stod(m[3]);
+  t.blend_mean = std::stod(m[4]);
+  t.blend_max = std::stod(m[5]);
+  t.blend_aligned = std::stod(m[6]);
+  t.frames = std::stoi(m[7]);
+  return t;
+}
+
+// The demo's own played animation is a truth that shellik meets exactly (the
+// same solve again) and that the linear blend of the examples does not.
+TEST(DemoTruth, OwnExportAsTruthGivesZeroForShellikAndMoreForTheLinearBlend) {
+  REQUIRE_DEMO_ASSET();
+  const std::string dir = scratch_dir("truth_export");
+  const std::string glb = dir + "/played.glb", plain = dir + "/plain.json", report = dir + "/truth.json";
+  const std::string play = demo_exe() + " " + quote(demo.asset) + " --track " + quote(demo.track) + " --headless -q --fps 24";
+  CommandResult r = run_command(play + " --frames 12 --export " + quote(glb) + " --report " + quote(plain));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out.find("truth:"), std::string::npos) << "no summary without --truth";
+  {
+    std::ifstream in(plain);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_FALSE(j.contains("truth"));
+    for (const auto& row : j["frames"]) {
+      expect_solve_quality_fields(row);
+      EXPECT_FALSE(row.contains("truth"));
+    }
+  }
+
+  // 18 frames against the 12 of the truth: frames 12.. wrap to truth frame f - 12.
+  r = run_command(play + " --frames 18 --truth " + quote(glb) + " --report " + quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const TruthLine line = parse_truth_line(r.out);
+  ASSERT_TRUE(line.found) << r.out;
+  EXPECT_EQ(line.frames, 18);
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["frames"].size(), 18u);
+  double sum_mean = 0, sum_blend = 0, max = 0, blend_max = 0;
+  for (const auto& row : j["frames"]) {
+    const int f = row["frame"].get<int>();
+    expect_solve_quality_fields(row);
+    ASSERT_TRUE(row.contains("truth")) << "frame " << f;
+    const nlohmann::json& t = row["truth"];
+    EXPECT_EQ(t["frame"].get<int>(), f % 12);
+    for (const char* key : {"mean", "max", "aligned_mean", "blend_mean", "blend_max", "blend_aligned_mean"})
+      EXPECT_GE(t[key].get<double>(), 0) << "frame " << f << " " << key;
+    EXPECT_LE(t["mean"].get<double>(), t["max"].get<double>());
+    EXPECT_LE(t["blend_mean"].get<double>(), t["blend_max"].get<double>());
+    EXPECT_LE(t["aligned_mean"].get<double>(), t["mean"].get<double>() + 1e-9);
+    EXPECT_LE(t["blend_aligned_mean"].get<double>(), t["blend_mean"].get<double>() + 1e-9);
+    if (f < 12) {
+      // The same frames again: float storage in the glb is all that differs (% of the diagonal).
+      EXPECT_LT(t["mean"].get<double>(), 1e-4) << "frame " << f;
+      EXPECT_LT(t["max"].get<double>(), 1e-3) << "frame " << f;
+      EXPECT_LT(t["aligned_mean"].get<double>(), 1e-4) << "frame " << f;
+    }
+    sum_mean += t["mean"].get<double>();
+    sum_blend += t["blend_mean"].get<double>();
+    max = std::max(max, t["max"].get<double>());
+    blend_max = std::max(blend_max, t["blend_max"].get<double>());
+  }
+  // The summary (JSON and stdout) is the mean of the means and the max of the maxima.
+  const nlohmann::json& sum = j["truth"];
+  EXPECT_EQ(sum["frames"].get<int>(), 18);
+  EXPECT_EQ(sum["truth_frames"].get<int>(), 12);
+  EXPECT_EQ(sum["path"].get<std::string>(), glb);
+  EXPECT_NEAR(sum["mean"].get<double>(), sum_mean / 18, 1e-9);
+  EXPECT_NEAR(sum["blend_mean"].get<double>(), sum_blend / 18, 1e-9);
+  EXPECT_DOUBLE_EQ(sum["max"].get<double>(), max);
+  EXPECT_DOUBLE_EQ(sum["blend_max"].get<double>(), blend_max);
+  EXPECT_NEAR(line.mean, sum["mean"].get<double>(), 0.006);
+  EXPECT_NEAR(line.blend_mean, sum["blend_mean"].get<double>(), 0.006);
+  EXPECT_NEAR(line.blend_max, blend_max, 0.006);
+  EXPECT_GT(sum["blend_mean"].get<double>(), 0.05) << "the linear blend cannot be exact on a gallop";
+  EXPECT_GT(line.blend_mean, 0);
+}
+
+// Writes a one-triangle glTF (3 vertices, one morph target), its buffer inline.
+void write_triangle_gltf(const std::string& path) {
+  std::vector<unsigned char> bytes;
+  auto put = [&](const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    bytes.insert(bytes.end(), c, c + n);
+  };
+  const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const float delta[9] = {0, 0, 0.1f, 0, 0, 0.1f, 0, 0, 0.1f};
+  const std::uint16_t indices[4] = {0, 1, 2, 0};
+  put(positions, sizeof(positions));
+  put(delta, sizeof(delta));
+  put(indices, 6);
+  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string b64;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::uint32_t n = (std::uint32_t{bytes[i]} << 16) | (i + 1 < bytes.size() ? std::uint32_t{bytes[i + 1]} << 8 : 0) |
+                            (i + 2 < bytes.size() ? std::uint32_t{bytes[i + 2]} : 0);
+    b64 += digits[(n >> 18) & 63];
+    b64 += digits[(n >> 12) & 63];
+    b64 += i + 1 < bytes.size() ? digits[(n >> 6) & 63] : '=';
+    b64 += i + 2 < bytes.size() ? digits[n & 63] : '=';
+  }
+  const nlohmann::json gltf = {
+      {"asset", {{"version", "2.0"}}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"nodes", {{{"mesh", 0}}}},
+      {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 2}, {"targets", {{{"POSITION", 1}}}}}}}}}},
+      {"buffers", {{{"byteLength", bytes.size()}, {"uri", "data:application/octet-stream;base64," + b64}}}},
+      {"bufferViews", {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
+                       {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 36}},
+                       {{"buffer", 0}, {"byteOffset", 72}, {"byteLength", 6}}}},
+      {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+                      {"min", {0, 0, 0}}, {"max", {1, 1, 0}}},
+                     {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+                      {"min", {0, 0, 0.1}}, {"max", {0, 0, 0.1}}},
+                     {{"bufferView", 2}, {"componentType", 5123}, {"count", 3}, {"type", "SCALAR"}}}}};
+  std::ofstream(path) << gltf.dump();
+}
+
+TEST(DemoTruth, BadTruthFilesExitWithCode2AndNameTheFile) {
+  REQUIRE_DEMO_ASSET();
+  const std::string dir = scratch_dir("truth_bad");
+  const std::string play = demo_exe() + " " + quote(demo.asset) + " --track " + quote(demo.track) + " --headless -q --frames 2";
+  const std::string missing = dir + "/missing.glb";
+  CommandResult r = run_command(play + " --truth " + quote(missing));
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("truth '" + missing + "'"), std::string::npos) << r.err;
+
+  const std::string triangle = dir + "/triangle.gltf";
+  write_triangle_gltf(triangle);
+  r = run_command(play + " --truth " + quote(triangle));
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("truth '" + triangle + "': 3 vertices per frame, the asset's render mesh has "), std::string::npos)
+      << r.err;
+
+  const std::string garbage = dir + "/garbage.glb";
+  std::ofstream(garbage) << "not a glTF file";
+  r = run_command(play + " --truth " + quote(garbage));
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("truth '" + garbage + "'"), std::string::npos) << r.err;
+
+  // A morph-target file has no skinned clip.
+  r = run_command(play + " --truth " + quote(triangle) + " --truth-clip Run");
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("truth '" + triangle + "'"), std::string::npos) << r.err;
+
+  // Flags that need others are command-line errors (1), not truth errors.
+  r = run_command(play + " --truth-clip Run");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("--truth-clip needs --truth"), std::string::npos) << r.err;
+  r = run_command(play + " --side-by-side");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("--side-by-side needs --headless and --truth"), std::string::npos) << r.err;
+}
+
+// --side-by-side: truth (green) | shellik (warm) | linear blend (blue), left to right.
+TEST(DemoTruth, SideBySideDrawsTruthShellikAndBlendLeftToRight) {
+  REQUIRE_DEMO_ASSET();
+  const std::string dir = scratch_dir("truth_side");
+  const std::string glb = dir + "/played.glb";
+  const std::string play = demo_exe() + " " + quote(demo.asset) + " --track " + quote(demo.track) + " --headless -q --fps 24";
+  CommandResult r = run_command(play + " --frames 4 --export " + quote(glb));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  r = run_command(play + " --frames 4 --truth " + quote(glb) + " --side-by-side --no-text --validation --width 600 "
+                  "--height 200 --out " + quote(dir));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.err.find("validation:"), std::string::npos) << r.err;
+  const Picture p = load_png(dir + "/frame_0003.png");
+  ASSERT_EQ(p.width, 600);
+  ASSERT_EQ(p.height, 200);
+  // Mean x of each tint's pixels, and how many there are.
+  double sum_x[3] = {0, 0, 0}, count[3] = {0, 0, 0};
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x) {
+      const unsigned char* c = &p.rgba[static_cast<std::size_t>(4 * (y * p.width + x))];
+      const int red = c[0], green = c[1], blue = c[2];
+      int k = -1;
+      if (green > red + 30 && green > blue + 15) k = 0;                           // truth
+      if (red > blue + 40 && red > 60 && !(red > 200 && green > 170)) k = 1;      // shellik (not the markers)
+      if (blue > red + 40 && blue > green + 15) k = 2;                            // linear blend
+      if (k < 0) continue;
+      sum_x[k] += x;
+      count[k] += 1;
+    }
+  const double pixels = static_cast<double>(p.width * p.height);
+  for (int k = 0; k < 3; ++k) ASSERT_GT(count[k] / pixels, 0.005) << "copy " << k << " is missing";
+  EXPECT_LT(sum_x[0] / count[0], sum_x[1] / count[1]);
+  EXPECT_LT(sum_x[1] / count[1], sum_x[2] / count[2]);
+}
+
+// A skinned clip as the truth (--truth-clip), sampled at --fps: the Fox's Run
+// against the Fox baked from it, at rest without a track.
+TEST(DemoTruth, SkinnedClipIsSampledAtTheDemosFpsAndWraps) {
+  const std::string fox = std::string(SHELLIK_SHARED_DATA_DIR) + "/skinned/Fox.glb";
+  if (!std::filesystem::exists(fox)) GTEST_SKIP() << fox << " is not available";
+  const std::string dir = scratch_dir("truth_skinned");
+  const std::string asset = dir + "/fox.shk", report = dir + "/r.json";
+  CommandResult r = run_command(quote(SHELLIK_BAKE_EXE) + " " + quote(fox) + " -o " + quote(asset) +
+                                " -q --clip Run/6 --levels 150 --handle paw=100");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  r = run_command(demo_exe() + " " + quote(asset) + " --headless -q --fps 24 --frames 40 --truth " + quote(fox) +
+                  " --truth-clip Run --report " + quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const TruthLine line = parse_truth_line(r.out);
+  ASSERT_TRUE(line.found) << r.out;
+  EXPECT_EQ(line.frames, 40);
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["truth"]["clip"], "Run");
+  const int n = j["truth"]["truth_frames"].get<int>();
+  ASSERT_GT(n, 1);
+  ASSERT_LT(n, 40) << "the test wants the clip to wrap";
+  double most = 0;
+  for (const auto& row : j["frames"]) {
+    EXPECT_EQ(row["truth"]["frame"].get<int>(), row["frame"].get<int>() % n);
+    most = std::max(most, row["truth"]["mean"].get<double>());
+  }
+  EXPECT_GT(most, 0.1) << "the rest pose is not the run";
+}
+
 TEST(DemoWindow, OpensAndRendersFramesUnderXvfb) {
   REQUIRE_DEMO_ASSET();
   if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run is not installed (Debian xvfb)";
@@ -184,6 +431,20 @@ TEST(DemoWindow, OpensAndRendersFramesUnderXvfb) {
                                       " --track " + quote(demo.track) + " --frames 5 --width 640 --height 480");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("window: 5 frames shown"), std::string::npos) << r.out;
+
+  // With --truth the window measures every frame it steps and prints the summary.
+  const std::string glb = scratch_dir("window_truth") + "/played.glb";
+  const CommandResult e = run_command(demo_exe() + " " + quote(demo.asset) + " --track " + quote(demo.track) +
+                                      " --headless -q --frames 5 --export " + quote(glb));
+  ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
+  const CommandResult t = run_command("xvfb-run -a -s '-screen 0 800x600x24' " + demo_exe() + " " + quote(demo.asset) +
+                                      " --track " + quote(demo.track) + " --frames 5 --width 640 --height 480 --truth " +
+                                      quote(glb));
+  ASSERT_EQ(t.exit_code, 0) << t.out << t.err;
+  const TruthLine line = parse_truth_line(t.out);
+  ASSERT_TRUE(line.found) << t.out;
+  EXPECT_EQ(line.frames, 5);
+  EXPECT_LT(line.max, 0.01) << "the window plays the exported frames again";
 }
 
 }  // namespace
