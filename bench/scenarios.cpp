@@ -14,6 +14,7 @@
 
 #if SHELLIK_BENCH_HAVE_BAKER
 #include "shellik/baker/decimate.h"
+#include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
 #endif
 
@@ -54,6 +55,7 @@ std::unique_ptr<Scenario> build_creature(const char* name, const char* file) {
   if (!std::filesystem::exists(path)) return failed(std::move(s), path + " not found");
   if (Status st = baker::import_pose_set_gltf(path, &s->poses); !st.ok())
     return failed(std::move(s), std::string(name) + ": " + st.message());
+  baker::register_examples_to_rest(&s->poses);  // Sumner places poses arbitrarily
   if (Status st = ShellModel::build(s->poses, &s->model); !st.ok())
     return failed(std::move(s), std::string(name) + ": " + st.message());
 #else
@@ -125,6 +127,7 @@ std::unique_ptr<Scenario> build_coarse_lion(std::int32_t vertices) {
   PoseSet fine;
   if (Status st = baker::import_pose_set_gltf(path, &fine); !st.ok())
     return failed(std::move(s), s->name + ": " + st.message());
+  baker::register_examples_to_rest(&fine);  // Sumner places poses arbitrarily
   const auto feet = content::lowest_vertex_per_quadrant(fine.rest, Vec3::UnitY(), Vec3::UnitZ());
   baker::DecimateOptions options;
   options.target_vertices = vertices;

@@ -13,6 +13,7 @@
 
 #include "alignment.h"
 #include "baselines.h"
+#include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
 #include "shellik/energy.h"
@@ -28,6 +29,9 @@ bool load(const char* file, PoseSet* poses) {
   if (path.empty()) return false;
   const Status s = baker::import_pose_set_gltf(path, poses);
   EXPECT_TRUE(s.ok()) << s.message();
+  // Sumner places poses arbitrarily (lion-01 lifted, lion-05 sunk): what these
+  // tests measure is shape, so the poses share the rest pose's frame.
+  baker::register_examples_to_rest(poses);
   return s.ok();
 }
 
@@ -154,13 +158,13 @@ TEST_P(Reproduction, HalfwayBetweenTwoExamplesImprovesOnTheLinearBlend) {
   }
 }
 
-// KNOWN FAILURE, disabled (see the issue note): solved from rest with
-// continuation in α, the lion and cat do not reach their examples. Their poses
-// are far from isometric (1% of the edges halve or double in length, some by
-// 20x), the path of minimisers folds some triangles, and the solve stalls at
-// energies of 10² to 10³ instead of 0. The same lion mesh with generated twist
-// examples reaches E < 1e-20. Run with --gtest_also_run_disabled_tests.
-TEST_P(Reproduction, DISABLED_AlphaEqualsUnitVectorFromRestReproducesEachExample) {
+// From rest, with continuation in α (as frames would do), each example is
+// reached: α = e_i has zero energy there. Until issue 12 the lion and cat
+// stalled at energies of 10² to 10³ (their poses are far from isometric: 1% of
+// the edges halve or double in length, and the path of minimisers folded some
+// triangles). The placement anchor keeps the path near the examples' blend,
+// which is exact at α = e_i.
+TEST_P(Reproduction, AlphaEqualsUnitVectorFromRestReproducesEachExample) {
   RealPoses data;
   if (!load_real(GetParam(), &data)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
   ASSERT_NE(data.solver, nullptr);
@@ -174,6 +178,7 @@ TEST_P(Reproduction, DISABLED_AlphaEqualsUnitVectorFromRestReproducesEachExample
     SolveSettings settings;
     settings.substeps = 10;  // continuation in α, as frames would do
     settings.max_iterations = 100;
+    settings.interpolation_anchor = 10.0;  // the path stays near the blend (solver.h)
     const SolveResult r = solver->solve(input, settings);
     ASSERT_TRUE(r.status.ok()) << r.status.message();
     const auto d = testing::aligned_pose_distance(solver->positions(), poses.examples[i]);
@@ -185,9 +190,11 @@ TEST_P(Reproduction, DISABLED_AlphaEqualsUnitVectorFromRestReproducesEachExample
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedPoseSets, Reproduction,
-                         ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb"),
+                         ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb",
+                                           "sumner_horse_poses.glb"),
                          [](const auto& param_info) {
-                           return std::string(param_info.param).substr(7, 4) == "lion" ? std::string("lion") : std::string("cat");
+                           const std::string name(param_info.param);  // sumner_<animal>_poses.glb
+                           return name.substr(7, name.find('_', 7) - 7);
                          });
 
 // Leave-one-out MeshIK on the lion: build the model without pose j, drive the

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "shellik/baker/decimate.h"
+#include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
 #include "shellik/shell_model.h"
@@ -41,6 +42,7 @@ bool load_coarse_lion(CoarseLion* out) {
   const Status st = baker::import_pose_set_gltf(path, &fine);
   EXPECT_TRUE(st.ok()) << st.message();
   if (!st.ok()) return false;
+  baker::register_examples_to_rest(&fine);  // Sumner places poses arbitrarily
   const auto feet = content::lowest_vertex_per_quadrant(fine.rest, Vec3::UnitY(), Vec3::UnitZ());
   baker::DecimateOptions options;
   options.target_vertices = 250;

@@ -19,6 +19,7 @@
 #include <memory>
 #include <vector>
 
+#include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
 #include "shellik/shell_model.h"
@@ -42,6 +43,7 @@ bool load_elephant(ElephantScenario* s) {
   const Status st = baker::import_pose_set_gltf(path, &s->poses);
   EXPECT_TRUE(st.ok()) << st.message();
   if (!st.ok()) return false;
+  baker::register_examples_to_rest(&s->poses);  // Sumner places poses arbitrarily
   EXPECT_TRUE(ShellModel::build(s->poses, &s->model).ok());
   const auto& rest = s->poses.rest;
   const auto feet = content::lowest_vertex_per_quadrant(rest, Vec3::UnitY(), Vec3::UnitZ());

@@ -387,7 +387,7 @@ TEST(SolverModes, PaintedStiffnessMakesARegionDeformLess) {
 TEST(SolverModes, AlphaRegularizerHoldsTheWeightsBack) {
   // The same handle move with a larger ρ leaves α closer to its previous value.
   std::vector<double> moved;
-  for (double rho : {1e-6, 1.0}) {
+  for (double rho : {1e-6, 100.0}) {
     BarScenario s;
     ASSERT_TRUE(s.init(true, true).ok());
     std::size_t bend = 0;
@@ -398,12 +398,16 @@ TEST(SolverModes, AlphaRegularizerHoldsTheWeightsBack) {
     SolveSettings settings;
     settings.substeps = 10;
     settings.alpha_regularization = rho;
+    // ρ alone: the fitted blend's restart would jump straight to the example
+    // these targets came from, and the anchor would pull α there too.
+    settings.restart_from_blend = false;
+    settings.placement_anchor = 0.0;
     ASSERT_TRUE(s.solver->solve(input, settings).status.ok());
     double norm = 0;
     for (double a : s.solver->alpha()) norm += a * a;
     moved.push_back(std::sqrt(norm));
   }
-  std::cout << "|α| after the move: ρ = 1e-6 " << moved[0] << ", ρ = 1 " << moved[1] << "\n";
+  std::cout << "|α| after the move: ρ = 1e-6 " << moved[0] << ", ρ = 100 " << moved[1] << "\n";
   EXPECT_LT(moved[1], 0.9 * moved[0]);
 }
 

@@ -156,6 +156,7 @@ int main(int argc, char** argv) {
                "shellik-bake"};
   std::string input, output, description_file, report_file, validate_file, stiffness_attribute;
   std::vector<std::int32_t> levels;
+  bool register_examples = false;
   std::vector<std::string> index_handles, node_handles, attribute_handles, frozen_handles, excluded, pose_files;
   std::int32_t threads = 0;
   double margin = -1;
@@ -173,6 +174,8 @@ int main(int argc, char** argv) {
   app.add_option("--frozen", frozen_handles, "a frozen region (held at rest) from vertex indices: NAME=V,V,...");
   app.add_option("--stiffness-attribute", stiffness_attribute, "vertex attribute that scales the stiffness (> 0)");
   app.add_option("--exclude-example", excluded, "leave an example out, by name (repeatable)");
+  app.add_flag("--register-examples", register_examples,
+               "register every example rigidly onto the rest pose (files that place poses arbitrarily)");
   std::vector<std::string> clips;
   app.add_option("--clip", clips,
                  "skinned glTF: sample a clip as example poses: NAME (8 times), NAME@T,T,... (seconds) or NAME/N "
@@ -214,6 +217,7 @@ int main(int argc, char** argv) {
   if (margin >= 0) description.bend_drop_margin = margin;
   if (threads > 0) description.threads = threads;
   for (const std::string& e : excluded) description.exclude_examples.push_back(e);
+  if (register_examples) description.register_examples = true;
   auto add_handle = [&](baker::HandleSpec spec) {
     for (auto& h : description.handles)
       if (h.name == spec.name) {  // a flag overrides the file's handle of that name

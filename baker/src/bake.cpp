@@ -1,5 +1,7 @@
 #include "shellik/baker/bake.h"
 
+#include "shellik/rigid_fit.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -126,6 +128,14 @@ void compute_detail(const UpsampleData& data, const ShellModel& coarse, const Po
 
 }  // namespace
 
+void register_examples_to_rest(PoseSet* poses) {
+  for (auto& example : poses->examples) {
+    if (example.size() != poses->rest.size()) continue;  // bake() reports the mismatch
+    const Eigen::Isometry3d t = best_rigid_motion(example, poses->rest);
+    for (Vec3& p : example) p = t * p;
+  }
+}
+
 Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescription& description,
             std::vector<std::byte>* asset_out, BakeReport* report_out, const ProgressFn& progress) {
   if (asset_out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "bake: output is null");
@@ -154,6 +164,7 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
   }
   if (!excluded.empty())
     return Status::error(ErrorCode::kInvalidArgument, "bake: no example named '%s' to exclude", excluded.begin()->c_str());
+  if (description.register_examples) register_examples_to_rest(&render);
   if (render.examples.size() > asset::kMaxExamples)
     return Status::error(ErrorCode::kInvalidArgument, "bake: %zu examples; an asset holds at most %u",
                          render.examples.size(), asset::kMaxExamples);

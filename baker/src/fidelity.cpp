@@ -206,7 +206,10 @@ struct Measurement {
       const std::vector<double> alpha = oracle_alpha(lv.model, coarse);
       instance->reset();
       if (Status s = instance->set_targets(frame_targets(truth, setup, asset, f, false)); !s.ok()) return s;
-      const SolveResult r = instance->solve(setup.cold_settings, alpha);
+      // The oracle is placed as shellik is: anchored to the blend with its α.
+      SolveSettings settings = setup.cold_settings;
+      settings.interpolation_anchor = settings.placement_anchor;
+      const SolveResult r = instance->solve(settings, alpha);
       if (!r.status.ok()) return r.status;
       pass->iterations += r.iterations;
       if (Status s = upsampled(*instance, &pose); !s.ok()) return s;

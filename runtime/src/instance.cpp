@@ -151,7 +151,7 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
     result.status = s;
     return result;
   }
-  if (m.cold && m.config.solve_alpha) {
+  if (m.cold && m.config.solve_alpha && !m.hard.empty()) {
     // Cold start: the blend of the examples fitted to the targets. The
     // targets are in model space (set_root_transform), the examples' own
     // frame, so no rigid pre-alignment: when the targets are a pose's

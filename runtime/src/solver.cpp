@@ -28,7 +28,7 @@ bool all_finite(std::span<const double> v) {
 Status check_settings(const SolveSettings& s) {
   const double values[] = {s.stretch_stiffness, s.bend_stiffness, s.alpha_regularization,
                            s.energy_tolerance, s.step_tolerance, s.initial_damping, s.min_damping,
-                           s.placement_anchor, s.blend_ridge};
+                           s.placement_anchor, s.interpolation_anchor, s.blend_ridge};
   for (double v : values)
     if (!std::isfinite(v) || v < 0.0)
       return Status::error(ErrorCode::kInvalidArgument,
@@ -504,7 +504,9 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   params.mu = settings.bend_stiffness;
   params.soft_targets = input.soft_targets;
   params.soft_weights = input.soft_weights;
-  params.anchor = m.example_count() > 0 ? settings.placement_anchor : 0.0;
+  params.anchor = m.example_count() == 0       ? 0.0
+                  : equations.solves_alpha() ? settings.placement_anchor
+                                             : settings.interpolation_anchor;
   equations.set_stiffness(params);
   // Per-frame restart test (example-driven mode with hard handles): the warm
   // start against the blend fitted to this solve's targets, both with the

@@ -43,6 +43,12 @@ struct BakeDescription {
   std::string stiffness_attribute;
   double bend_drop_margin = 0.3;            // the ±π rule (shell_model.h)
   std::vector<std::string> exclude_examples;  // left out (leave-one-out tests, trimming)
+  // Register every example rigidly onto the rest pose first (Kabsch over all
+  // vertices). Off by default: the examples' common frame says where the body
+  // stands in each pose, which the runtime's placement anchor uses (issue 12).
+  // For files that place poses arbitrarily (Sumner's lion-01 is lifted by
+  // 0.15, lion-05 sunk by 0.18), where that frame means nothing.
+  bool register_examples = false;
   std::uint32_t max_influences = 8;
   std::int32_t threads = 2;
 };
@@ -80,6 +86,10 @@ using ProgressFn = std::function<void(const char* step, double fraction)>;
 // solved. The messages name the handle, level or element.
 Status bake(const PoseSet& render, const BakeExtras& extras, const BakeDescription& description,
             std::vector<std::byte>* asset, BakeReport* report = nullptr, const ProgressFn& progress = {});
+
+// Moves each example by the rigid motion that best aligns it with the rest
+// pose (what BakeDescription::register_examples does).
+void register_examples_to_rest(PoseSet* poses);
 
 // JSON (nlohmann) for the bake description file and the --report output.
 // The description format is documented in the README ("Bake description").
