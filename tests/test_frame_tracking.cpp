@@ -84,11 +84,18 @@ Tracking track(const CoarseLion& lion, bool predict, std::int32_t refactor_inter
   SolveInput input;
   input.handle_targets = targets;
   place(lean);
+  // The motion prediction on the shell energy alone: these targets lean far
+  // from every example, where the placement anchor's energy would dominate
+  // the figures below and the restart test would reset the prediction.
   SolveSettings warmup;
   warmup.substeps = 10;
   warmup.max_iterations = 50;
+  warmup.placement_anchor = 0.0;
+  warmup.restart_from_blend = false;
   EXPECT_TRUE(solver->solve(input, warmup).status.ok());
   SolveSettings frame = frame_settings(1);
+  frame.placement_anchor = 0.0;
+  frame.restart_from_blend = false;
   frame.predict_motion = predict;
   frame.refactor_interval = refactor_interval;
   for (int f = 1; f <= frames; ++f) {
