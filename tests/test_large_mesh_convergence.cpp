@@ -92,6 +92,12 @@ TEST(LargeMeshConvergence, ElephantExampleDrivenSolveConvergesAndExpansionSavesI
   ASSERT_EQ(s.feet.size(), 4u);
   SolveSettings settings;
   settings.max_iterations = 40;
+  // Gauss–Newton's convergence on the shell energy, as the iteration counts
+  // recorded in BENCHMARKS.md (FullRes) were measured: the front feet move
+  // away from every example, where the placement anchor would hold the
+  // minimum's energy well above zero (issue 12).
+  settings.placement_anchor = 0.0;
+  settings.restart_from_blend = false;
   const Outcome with = solve_from_fitted_blend(s, settings);
   settings.max_step_expansions = 0;
   const Outcome without = solve_from_fitted_blend(s, settings);
