@@ -72,10 +72,9 @@ struct SolveSettings {
   // default: there the nonlinear blend is the point, and η = 10 pulled the
   // 180° bar bend to its collapsing linear blend (aligned error 0.84 of the
   // diagonal). Far from rest, with substeps, it keeps the path of minimisers
-  // near the blend instead of folding: Sumner's lion and cat reach α = e_i
-  // from rest with it (tests/test_example_driven.cpp), where they stalled at
-  // energies of 10² to 10³ without. At α = e_i the anchor's target is the
-  // example itself, so it does not bias the end of such a solve.
+  // near the blend; it was not enough for Sumner's lion to reach α = e_i from
+  // rest within 1e-3 (that test stays disabled). At α = e_i the anchor's
+  // target is the example itself, so it does not bias the end of such a solve.
   double interpolation_anchor = 0.0;
   // Per-frame restart test (example-driven mode with hard handles): before
   // iterating, the warm start's energy at the new targets is compared with
