@@ -28,6 +28,22 @@ struct Instance::Impl {
   std::unique_ptr<Solver> solver;
   bool cold = true;         // the next solve starts from a fitted blend
   bool frames_cold = true;  // the next frame fit starts from the exact polar decomposition
+
+  // The solver's α for the upsamplers, and the coarse frames of its pose.
+  Status fit_frames() {
+    const auto a = solver->alpha();
+    for (std::size_t i = 0; i < alpha_f.size(); ++i) alpha_f[i] = static_cast<float>(a[i]);
+    FrameFitJob fit;
+    fit.rest = level->model.rest_positions();
+    fit.ring_offsets = level->ring_offsets;
+    fit.ring_vertices = level->ring_vertices;
+    fit.deformed = solver->positions();
+    fit.frames = frames;
+    fit.max_iterations = frames_cold ? 16 : 8;
+    fit.cold_start = frames_cold;  // far from rest: start from the exact polar decomposition
+    frames_cold = false;
+    return fit.run();
+  }
 };
 
 Instance::Instance(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -172,19 +188,7 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
   result = m.solver->solve(input, settings);
   if (!result.status.ok()) return result;
   m.cold = false;
-  const bool frames_cold = m.frames_cold;
-  m.frames_cold = false;
-  const auto a = m.solver->alpha();
-  for (std::size_t i = 0; i < k; ++i) m.alpha_f[i] = static_cast<float>(a[i]);
-  FrameFitJob fit;
-  fit.rest = m.level->model.rest_positions();
-  fit.ring_offsets = m.level->ring_offsets;
-  fit.ring_vertices = m.level->ring_vertices;
-  fit.deformed = m.solver->positions();
-  fit.frames = m.frames;
-  fit.max_iterations = frames_cold ? 16 : 8;
-  fit.cold_start = frames_cold;  // far from rest: start from the exact polar decomposition
-  if (Status s = fit.run(); !s.ok()) result.status = s;
+  if (Status s = m.fit_frames(); !s.ok()) result.status = s;
   return result;
 }
 
@@ -198,19 +202,9 @@ Status Instance::pose_example(std::uint32_t example) {
   unit[example] = 0.0;
   if (!s.ok()) return s;
   for (std::size_t j = 0; j < m.hard.size(); ++j) m.targets[j] = m.solver->positions()[static_cast<std::size_t>(m.hard[j])];
-  for (std::size_t i = 0; i < m.alpha_f.size(); ++i) m.alpha_f[i] = i == example ? 1.0f : 0.0f;
-  FrameFitJob fit;
-  fit.rest = m.level->model.rest_positions();
-  fit.ring_offsets = m.level->ring_offsets;
-  fit.ring_vertices = m.level->ring_vertices;
-  fit.deformed = m.solver->positions();
-  fit.frames = m.frames;
-  fit.max_iterations = 16;
-  fit.cold_start = true;
-  if (Status f = fit.run(); !f.ok()) return f;
   m.cold = false;
-  m.frames_cold = false;
-  return Status::ok_status();
+  m.frames_cold = true;  // the example may be far from the last pose
+  return m.fit_frames();
 }
 
 Status Instance::set_root_transform(const Eigen::Isometry3d& world_from_model) {
