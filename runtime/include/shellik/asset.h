@@ -19,6 +19,7 @@
 
 #include "shellik/asset_container.h"
 #include "shellik/asset_schema.h"
+#include "shellik/export.h"
 #include "shellik/shell_model.h"
 #include "shellik/status.h"
 #include "shellik/upsample.h"
@@ -35,7 +36,7 @@ struct AssetLevel {
   std::vector<std::uint32_t> ring_offsets, ring_vertices;  // coarse one-rings (frames)
 };
 
-class Asset {
+class SHELLIK_API Asset {
  public:
   static Status open(std::span<const std::byte> blob, Asset* out);
 

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <span>
 
+#include "shellik/export.h"
 #include "shellik/status.h"
 
 namespace shellik::asset {
@@ -30,7 +31,7 @@ inline constexpr std::size_t kAlignment = 16;
 inline constexpr std::uint32_t kMaxSections = 4096;
 
 // CRC-32 (IEEE 802.3, reflected, as zlib's crc32).
-std::uint32_t crc32(std::span<const std::byte> bytes, std::uint32_t seed = 0);
+SHELLIK_API std::uint32_t crc32(std::span<const std::byte> bytes, std::uint32_t seed = 0);
 
 struct SectionInfo {
   std::uint32_t type = 0;
@@ -39,7 +40,7 @@ struct SectionInfo {
   std::size_t element_count() const { return element_size ? bytes.size() / element_size : 0; }
 };
 
-class Container {
+class SHELLIK_API Container {
  public:
   // Validates the whole container. On failure `out` is left empty.
   static Status open(std::span<const std::byte> blob, Container* out);

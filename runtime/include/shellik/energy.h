@@ -6,6 +6,7 @@
 
 #include <Eigen/SparseCore>
 
+#include "shellik/export.h"
 #include "shellik/shell_model.h"
 
 namespace shellik {
@@ -18,12 +19,12 @@ struct ShellEnergy {
 
 // E(x, α) of DESIGN.md §3 for all-vertex positions x and example weights α
 // (alpha.size() == model.example_count(), or empty for α = 0).
-ShellEnergy shell_energy(const ShellModel& model, std::span<const Vec3> x,
+SHELLIK_API ShellEnergy shell_energy(const ShellModel& model, std::span<const Vec3> x,
                          std::span<const double> alpha, double lambda = 1.0, double mu = 1.0);
 
 // Residual vector r (E = rᵀr; rows: one per edge, then one per bending term) and,
 // if `jacobian` is not null, ∂r/∂(x, α) with 3 columns per vertex then one per example.
-void shell_residuals(const ShellModel& model, std::span<const Vec3> x,
+SHELLIK_API void shell_residuals(const ShellModel& model, std::span<const Vec3> x,
                      std::span<const double> alpha, double lambda, double mu,
                      Eigen::VectorXd* residuals, Eigen::SparseMatrix<double>* jacobian);
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "shellik/export.h"
 #include "shellik/types.h"
 
 namespace shellik {
@@ -25,11 +26,11 @@ inline double wrap_angle(double a) {
 // Signed dihedral angle of the hinge (p1, p2) between the triangles
 // (p0, p1, p2) and (p3, p2, p1): 0 when flat, positive when the hinge folds
 // towards the normals (convex for an outward-oriented closed surface).
-double dihedral_angle(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3);
+SHELLIK_API double dihedral_angle(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3);
 
 // Same angle and its gradient with respect to p0..p3 (the four sum to zero).
 // Returns false (gradient zeroed) if a triangle of the hinge is degenerate.
-bool dihedral_angle_gradient(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3,
+SHELLIK_API bool dihedral_angle_gradient(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3,
                              double* angle, Vec3 gradient[4]);
 
 // Area of triangle (a, b, c).

@@ -5,11 +5,12 @@
 
 #include <span>
 
+#include "shellik/export.h"
 #include "shellik/instance.h"
 
 namespace shellik {
 
-struct FrameJob {
+struct SHELLIK_API FrameJob {
   Instance* instance = nullptr;
   std::span<const HandleTarget> targets;  // handles to move this frame (others stay)
   std::span<const double> alpha;          // fixed-α instances: one per example; else empty

@@ -17,6 +17,7 @@
 #include <span>
 #include <vector>
 
+#include "shellik/export.h"
 #include "shellik/status.h"
 #include "shellik/topology.h"
 #include "shellik/types.h"
@@ -26,10 +27,10 @@ namespace shellik {
 
 // The one-ring of every vertex as a CSR table: neighbours of v are
 // ring_vertices[ring_offsets[v] .. ring_offsets[v+1]). Allocates (setup time).
-void build_one_rings(const MeshTopology& topology, std::vector<std::uint32_t>* ring_offsets,
+SHELLIK_API void build_one_rings(const MeshTopology& topology, std::vector<std::uint32_t>* ring_offsets,
                      std::vector<std::uint32_t>* ring_vertices);
 
-struct FrameFitJob {
+struct SHELLIK_API FrameFitJob {
   std::span<const Vec3> rest;                    // coarse rest positions C_j
   std::span<const std::uint32_t> ring_offsets;   // rest.size() + 1
   std::span<const std::uint32_t> ring_vertices;
@@ -52,6 +53,6 @@ struct FrameFitJob {
 };
 
 // Identity rotations and the rest positions as translations (a cold start).
-void reset_frames(std::span<const Vec3> rest, std::span<CoarseFrame> frames);
+SHELLIK_API void reset_frames(std::span<const Vec3> rest, std::span<CoarseFrame> frames);
 
 }  // namespace shellik

@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include "shellik/asset.h"
+#include "shellik/export.h"
 #include "shellik/solver.h"
 #include "shellik/status.h"
 #include "shellik/upsample.h"
@@ -43,7 +44,7 @@ struct HandleTarget {
   Eigen::Matrix<double, 3, 4> transform = Eigen::Matrix<double, 3, 4>::Identity();  // [R | t]
 };
 
-class Instance {
+class SHELLIK_API Instance {
  public:
   static Status create(const Asset& asset, const InstanceConfig& config, std::unique_ptr<Instance>* out);
   ~Instance();

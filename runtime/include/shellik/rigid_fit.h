@@ -7,12 +7,13 @@
 
 #include <Eigen/Geometry>
 
+#include "shellik/export.h"
 #include "shellik/types.h"
 
 namespace shellik {
 
 // Returns T with Σ |T(from_i) − to_i|² minimal over rotations and translations.
 // Needs from.size() == to.size() > 0; degenerate sets give some minimiser.
-Eigen::Isometry3d best_rigid_motion(std::span<const Vec3> from, std::span<const Vec3> to);
+SHELLIK_API Eigen::Isometry3d best_rigid_motion(std::span<const Vec3> from, std::span<const Vec3> to);
 
 }  // namespace shellik

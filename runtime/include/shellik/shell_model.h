@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "shellik/export.h"
 #include "shellik/pose_set.h"
 #include "shellik/status.h"
 #include "shellik/topology.h"
@@ -43,7 +44,7 @@ struct ShellModelTables {
   std::int32_t dropped_bend_count = 0;
 };
 
-class ShellModel {
+class SHELLIK_API ShellModel {
  public:
   // Adopts baked tables after checking them completely (counts, index ranges,
   // interior bend edges, finite values, positive weights): an asset loader

@@ -17,6 +17,7 @@
 #include <span>
 #include <vector>
 
+#include "shellik/export.h"
 #include "shellik/shell_model.h"
 #include "shellik/status.h"
 #include "shellik/types.h"
@@ -202,7 +203,7 @@ struct SolveResult {
   SolveTimings timings;
 };
 
-class Solver {
+class SHELLIK_API Solver {
  public:
   static Status create(const ShellModel& model, const SolverConfig& config,
                        std::unique_ptr<Solver>* out);

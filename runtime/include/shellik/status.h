@@ -6,6 +6,8 @@
 
 #include <cstdint>
 
+#include "shellik/export.h"
+
 namespace shellik {
 
 // Values are part of the API: never renumber, only append.
@@ -28,9 +30,9 @@ enum class ErrorCode : std::uint32_t {
   kOutOfMemory = 15,            // an allocation failed (C interface; C++ callers see std::bad_alloc)
 };
 
-const char* to_string(ErrorCode code);
+SHELLIK_API const char* to_string(ErrorCode code);
 
-class Status {
+class SHELLIK_API Status {
  public:
   Status() = default;
   static Status ok_status() { return Status(); }

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "shellik/export.h"
 #include "shellik/status.h"
 #include "shellik/types.h"
 
@@ -19,7 +20,7 @@ struct EdgeStencil {
   bool interior() const { return p3 != kNoVertex; }
 };
 
-class MeshTopology {
+class SHELLIK_API MeshTopology {
  public:
   // Validates the triangle list and builds the edge stencils. Edges are ordered
   // by (min vertex, max vertex), so the result is deterministic.

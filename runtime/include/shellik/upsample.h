@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <span>
 
+#include "shellik/export.h"
 #include "shellik/status.h"
 
 namespace shellik {
@@ -63,7 +64,7 @@ struct RenderVertex {
 static_assert(sizeof(RenderVertex) == 32);
 
 // Read-only views of one level's binding (normally straight into an asset).
-struct UpsampleData {
+struct SHELLIK_API UpsampleData {
   std::uint32_t shell_vertex_count = 0;
   std::uint32_t render_vertex_count = 0;
   std::uint32_t coarse_vertex_count = 0;
@@ -89,7 +90,7 @@ struct UpsampleData {
 // run_shell_pass() runs the first pass only and leaves the shell positions in
 // `shell_scratch` (`positions` and `normals` unused): Instance::start_from
 // carries a coarse solve to a finer level that way.
-struct UpsampleJob {
+struct SHELLIK_API UpsampleJob {
   const UpsampleData* data = nullptr;
   std::span<const CoarseFrame> frames;   // coarse_vertex_count
   std::span<const float> alpha;          // example_count
@@ -105,6 +106,6 @@ struct UpsampleJob {
 // The blended frame rotation R_v of shell vertex v as a unit quaternion,
 // computed exactly as UpsampleJob's first pass does (the baker expresses the
 // examples' detail in this frame).
-void blended_rotation(const UpsampleData& data, std::span<const CoarseFrame> frames, std::uint32_t v, float q[4]);
+SHELLIK_API void blended_rotation(const UpsampleData& data, std::span<const CoarseFrame> frames, std::uint32_t v, float q[4]);
 
 }  // namespace shellik

@@ -1,0 +1,23 @@
+/* SHELLIK_API: what a shared shellik runtime exports (the C interface of
+ * shellik_c.h and the public C++ API). The runtime is built with hidden
+ * visibility, so nothing else leaves a shared library. A static runtime sets
+ * SHELLIK_STATIC for its users (the CMake targets and shellik.pc carry it),
+ * and the macro is then empty. C and C++. */
+#ifndef SHELLIK_EXPORT_H
+#define SHELLIK_EXPORT_H
+
+#if defined(SHELLIK_STATIC)
+#define SHELLIK_API
+#elif defined(_WIN32) || defined(__CYGWIN__)
+#if defined(SHELLIK_BUILDING_RUNTIME)
+#define SHELLIK_API __declspec(dllexport)
+#else
+#define SHELLIK_API __declspec(dllimport)
+#endif
+#elif defined(__GNUC__) || defined(__clang__)
+#define SHELLIK_API __attribute__((visibility("default")))
+#else
+#define SHELLIK_API
+#endif
+
+#endif /* SHELLIK_EXPORT_H */
