@@ -198,7 +198,10 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   impl->fit_rhs.setZero(kk);
   impl->fit_alpha.setZero(kk);
   impl->fit_residual.setZero(3 * h);
-  impl->fit_ldlt = Eigen::LDLT<Eigen::MatrixXd>(kk);
+  // Factor once here so the storage exists before the first frame (fit_blend
+  // must not allocate). Not `fit_ldlt = LDLT(kk)`: that constructor leaves
+  // the info flag unset and the assignment copies it (UBSan reports it).
+  impl->fit_ldlt.compute(Eigen::MatrixXd::Identity(kk, kk));
   impl->x_blend = impl->x;
   impl->alpha_blend = impl->alpha;
   out->reset(new Solver(std::move(impl)));
