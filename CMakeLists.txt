@@ -1,23 +1,35 @@
 cmake_minimum_required(VERSION 3.25)
 project(shellik VERSION 0.1.0 LANGUAGES CXX)
 
-# A runtime-only build (what an engine embeds) needs Eigen alone:
+# As the top-level project everything is built, as before. Taken in by an
+# engine (add_subdirectory, FetchContent) only the runtime is: it needs Eigen
+# alone, and nothing else here is found, built or installed unless asked for.
+# A runtime-only build of the project itself:
 #   cmake -S . -B build -DSHELLIK_BUILD_VULKAN=OFF -DSHELLIK_BUILD_BAKER=OFF -DSHELLIK_BUILD_TESTS=OFF -DSHELLIK_BUILD_BENCHMARKS=OFF
-option(SHELLIK_BUILD_VULKAN "Build the optional Vulkan compute upsampler (runtime/gpu, shaders/)" ON)
-option(SHELLIK_BUILD_BAKER "Build the offline baker library and tools (tinygltf)" ON)
-option(SHELLIK_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(SHELLIK_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(SHELLIK_BUILD_VULKAN "Build the optional Vulkan compute upsampler (runtime/gpu, shaders/)" ${PROJECT_IS_TOP_LEVEL})
+option(SHELLIK_BUILD_BAKER "Build the offline baker library and tools (tinygltf)" ${PROJECT_IS_TOP_LEVEL})
+option(SHELLIK_BUILD_CONTENT "Build the project's own content (shapes, creature) and bake its assets"
+       ${PROJECT_IS_TOP_LEVEL})
+option(SHELLIK_BUILD_DEMO "Build shellik-demo (needs SHELLIK_BUILD_VULKAN and SHELLIK_BUILD_BAKER)" ${PROJECT_IS_TOP_LEVEL})
+option(SHELLIK_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(SHELLIK_BUILD_BENCHMARKS "Build the Google Benchmark executables" ${PROJECT_IS_TOP_LEVEL})
+option(SHELLIK_INSTALL "Generate the install rules and the CMake package" ${PROJECT_IS_TOP_LEVEL})
 option(SHELLIK_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI)" OFF)
 option(SHELLIK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
+# Directory scope only (a subproject's own scope): no cache entry, nothing
+# the consumer sees. The consumer gets C++20 from the targets' compile features.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-# Project-wide warning flags, applied to our own targets only.
+include(GNUInstallDirs)
+
+# Project-wide warning flags, applied to our own targets only (never exported:
+# targets link it as $<BUILD_INTERFACE:shellik_warnings>).
 add_library(shellik_warnings INTERFACE)
 # -Wno-restrict: GCC 12 reports a false positive inside std::string's own
 # operator+ at -O2 (GCC bug 105651); it is not about our code.
@@ -32,7 +44,11 @@ if(SHELLIK_SANITIZE)
   target_link_options(shellik_warnings INTERFACE -fsanitize=address,undefined,float-cast-overflow)
 endif()
 
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# An engine that already has an Eigen3::Eigen target (its own copy, a
+# vendored one) keeps it; otherwise the system's.
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+endif()
 
 add_subdirectory(runtime)
 if(SHELLIK_BUILD_VULKAN)
@@ -40,13 +56,23 @@ if(SHELLIK_BUILD_VULKAN)
   add_subdirectory(shaders)
   add_subdirectory(runtime/gpu)
 endif()
-add_subdirectory(content)
 if(SHELLIK_BUILD_BAKER)
   find_package(TinyGLTF REQUIRED)
   add_subdirectory(baker)
 endif()
-add_subdirectory(demo)
+# The tests, benchmarks and demo use the content library (shapes, tracks).
+if(SHELLIK_BUILD_CONTENT OR SHELLIK_BUILD_TESTS OR SHELLIK_BUILD_BENCHMARKS OR SHELLIK_BUILD_DEMO)
+  add_subdirectory(content)
+endif()
+if(SHELLIK_BUILD_DEMO OR SHELLIK_BUILD_TESTS OR SHELLIK_BUILD_BENCHMARKS)
+  add_subdirectory(demo)
+endif()
 if(SHELLIK_BUILD_TESTS)
+  if(BUILD_SHARED_LIBS)
+    # The white-box tests link the runtime's internals, which a shared runtime
+    # hides; CTest's Embedding.installed tests a shared build on its own.
+    message(FATAL_ERROR "shellik: BUILD_SHARED_LIBS=ON needs SHELLIK_BUILD_TESTS=OFF")
+  endif()
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
@@ -54,4 +80,7 @@ endif()
 if(SHELLIK_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(SHELLIK_INSTALL)
+  include(cmake/install.cmake)
 endif()

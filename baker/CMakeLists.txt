@@ -22,10 +22,16 @@ add_library(shellik_baker
   src/fidelity.cpp
 )
 add_library(shellik::baker ALIAS shellik_baker)
-target_include_directories(shellik_baker PUBLIC include PRIVATE src)
+target_include_directories(shellik_baker PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)
+target_compile_features(shellik_baker PUBLIC cxx_std_20)
+# nlohmann-json is header-only: nothing of it reaches a consumer's link.
 target_link_libraries(shellik_baker
   PUBLIC shellik::runtime
-  PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json shellik_warnings)
+  PRIVATE TinyGLTF::TinyGLTF $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:shellik_warnings>)
+# A tool-side library (default visibility; the FFI library is the runtime).
+set_target_properties(shellik_baker PROPERTIES EXPORT_NAME baker VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
 # The binding's linear algebra is Eigen's SimplicialLLT with our own blocked
 # many-right-hand-side substitution (binding.cpp). CHOLMOD can replace it, but

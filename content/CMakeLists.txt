@@ -18,12 +18,13 @@ target_link_libraries(shellik_content PUBLIC shellik::runtime PRIVATE shellik_wa
 # The project's own baked assets, made the way a game's pipeline makes them:
 # shellik-make-content writes each shape's glb, bake description and track,
 # then shellik-bake turns each glb into a .shk. A normal build (ALL) leaves
-# ${SHELLIK_CONTENT_DIR}/{creature,bar,helix}.shk and .track.json (and
-# creature_gallop.glb, the creature's true gallop as morph targets); the demo and
+# ${SHELLIK_CONTENT_DIR}/{creature,bar,helix,gallop}.shk and .track.json (and
+# creature_gallop.glb, the creature's true gallop as morph targets; gallop.shk
+# is baked from four of its frames, and its track is the true feet); the demo and
 # the tests find the folder through the SHELLIK_CONTENT_DIR variable and the
 # compile definition of the same name (on shellik::content).
 if(SHELLIK_BUILD_BAKER)
-  set(SHELLIK_CONTENT_DIR "${CMAKE_BINARY_DIR}/content")
+  set(SHELLIK_CONTENT_DIR "${PROJECT_BINARY_DIR}/content")
   set(SHELLIK_CONTENT_DIR "${SHELLIK_CONTENT_DIR}" PARENT_SCOPE)
   target_compile_definitions(shellik_content PUBLIC SHELLIK_CONTENT_DIR="${SHELLIK_CONTENT_DIR}")
 
@@ -32,7 +33,7 @@ if(SHELLIK_BUILD_BAKER)
 
   set(content_sources "")
   set(content_assets "")
-  foreach(asset creature bar helix)
+  foreach(asset creature bar helix gallop)
     list(APPEND content_sources "${SHELLIK_CONTENT_DIR}/${asset}.glb" "${SHELLIK_CONTENT_DIR}/${asset}.bake.json"
          "${SHELLIK_CONTENT_DIR}/${asset}.track.json")
   endforeach()
@@ -40,9 +41,9 @@ if(SHELLIK_BUILD_BAKER)
   add_custom_command(OUTPUT ${content_sources}
     COMMAND shellik-make-content "${SHELLIK_CONTENT_DIR}" -q
     DEPENDS shellik-make-content
-    COMMENT "Generating the project's content (creature, bar, helix)"
+    COMMENT "Generating the project's content (creature, bar, helix, gallop)"
     VERBATIM)
-  foreach(asset creature bar helix)
+  foreach(asset creature bar helix gallop)
     set(in "${SHELLIK_CONTENT_DIR}/${asset}")
     add_custom_command(OUTPUT "${in}.shk"
       COMMAND shellik-bake "${in}.glb" -o "${in}.shk" --description "${in}.bake.json" -q

@@ -12,6 +12,10 @@ if(TARGET shellik::gpu)
   target_link_libraries(shellik_vk_support PUBLIC Vulkan::Vulkan PRIVATE shellik_warnings)
 endif()
 
+# The demo's tests need the demo itself.
+if(NOT SHELLIK_BUILD_DEMO AND NOT SHELLIK_BUILD_TESTS)
+  return()
+endif()
 if(NOT TARGET shellik::gpu OR NOT TARGET shellik::baker)
   message(STATUS "shellik: shellik-demo needs SHELLIK_BUILD_VULKAN and SHELLIK_BUILD_BAKER; not built")
   return()
@@ -46,7 +50,7 @@ target_link_libraries(shellik-demo PRIVATE shellik_demo_core shellik_vk_support 
 if(DEFINED SHELLIK_CONTENT_DIR)
   target_compile_definitions(shellik-demo PRIVATE SHELLIK_CONTENT_DIR="${SHELLIK_CONTENT_DIR}")
 else()
-  target_compile_definitions(shellik-demo PRIVATE SHELLIK_CONTENT_DIR="${CMAKE_BINARY_DIR}/content")
+  target_compile_definitions(shellik-demo PRIVATE SHELLIK_CONTENT_DIR="${PROJECT_BINARY_DIR}/content")
 endif()
 # What the demo plays without arguments: the project's creature, baked by content/.
 if(TARGET shellik_content_assets)

@@ -6,6 +6,11 @@ add_library(shellik_gpu
   src/vk_buffers.cpp
 )
 add_library(shellik::gpu ALIAS shellik_gpu)
-target_include_directories(shellik_gpu PUBLIC include PRIVATE src)
+target_include_directories(shellik_gpu PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)
+target_compile_features(shellik_gpu PUBLIC cxx_std_20)
 target_link_libraries(shellik_gpu PUBLIC shellik::runtime Vulkan::Vulkan
-                      PRIVATE shellik_shaders shellik_warnings)
+                      PRIVATE $<BUILD_INTERFACE:shellik_shaders> $<BUILD_INTERFACE:shellik_warnings>)
+# A tool-side library (default visibility; the FFI library is the runtime).
+set_target_properties(shellik_gpu PROPERTIES EXPORT_NAME gpu VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
