@@ -5,9 +5,13 @@
 #include <cstring>
 #include <memory>
 #include <new>
+#include <span>
+#include <string_view>
 
 #include "shellik/asset.h"
 #include "shellik/instance.h"
+#include "shellik/status.h"
+#include "shellik/version.h"
 
 struct shk_asset {
   shellik::Asset asset;
@@ -46,9 +50,44 @@ uint32_t guarded(const char* what, shk_error* error, F&& f) {
 // Float3 and float[3] have the same layout; the spans reinterpret caller arrays.
 static_assert(sizeof(shellik::Float3) == 3 * sizeof(float));
 
+// The C enum is shellik::ErrorCode, value for value.
+constexpr bool same_code(shk_status c, shellik::ErrorCode e) {
+  return static_cast<std::uint32_t>(c) == static_cast<std::uint32_t>(e);
+}
+static_assert(same_code(SHK_OK, shellik::ErrorCode::kOk));
+static_assert(same_code(SHK_ERROR_INVALID_ARGUMENT, shellik::ErrorCode::kInvalidArgument));
+static_assert(same_code(SHK_ERROR_INDEX_OUT_OF_RANGE, shellik::ErrorCode::kIndexOutOfRange));
+static_assert(same_code(SHK_ERROR_DEGENERATE_TRIANGLE, shellik::ErrorCode::kDegenerateTriangle));
+static_assert(same_code(SHK_ERROR_NON_MANIFOLD_EDGE, shellik::ErrorCode::kNonManifoldEdge));
+static_assert(same_code(SHK_ERROR_INCONSISTENT_ORIENTATION, shellik::ErrorCode::kInconsistentOrientation));
+static_assert(same_code(SHK_ERROR_ISOLATED_VERTEX, shellik::ErrorCode::kIsolatedVertex));
+static_assert(same_code(SHK_ERROR_CONNECTIVITY_MISMATCH, shellik::ErrorCode::kConnectivityMismatch));
+static_assert(same_code(SHK_ERROR_NON_FINITE_INPUT, shellik::ErrorCode::kNonFiniteInput));
+static_assert(same_code(SHK_ERROR_EMPTY_MESH, shellik::ErrorCode::kEmptyMesh));
+static_assert(same_code(SHK_ERROR_NON_MANIFOLD_VERTEX, shellik::ErrorCode::kNonManifoldVertex));
+static_assert(same_code(SHK_ERROR_NUMERICAL_FAILURE, shellik::ErrorCode::kNumericalFailure));
+static_assert(same_code(SHK_ERROR_CORRUPT_ASSET, shellik::ErrorCode::kCorruptAsset));
+static_assert(same_code(SHK_ERROR_UNSUPPORTED_VERSION, shellik::ErrorCode::kUnsupportedVersion));
+static_assert(same_code(SHK_ERROR_GPU_FAILURE, shellik::ErrorCode::kGpuFailure));
+static_assert(same_code(SHK_ERROR_OUT_OF_MEMORY, shellik::ErrorCode::kOutOfMemory));
+
+// snprintf-style copy of a name that is not NUL-terminated.
+size_t copy_name(std::string_view name, char* buffer, size_t buffer_size) {
+  if (buffer != nullptr && buffer_size > 0) {
+    const size_t n = name.size() < buffer_size - 1 ? name.size() : buffer_size - 1;
+    if (n > 0) std::memcpy(buffer, name.data(), n);
+    buffer[n] = '\0';
+  }
+  return name.size();
+}
+
 }  // namespace
 
 extern "C" {
+
+uint32_t shk_version(void) { return SHELLIK_VERSION; }
+const char* shk_version_string(void) { return shellik::version(); }
+const char* shk_status_name(uint32_t code) { return shellik::to_string(static_cast<shellik::ErrorCode>(code)); }
 
 uint32_t shk_asset_open(const void* bytes, size_t size, shk_asset** out, shk_error* error) {
   if (out == nullptr || (bytes == nullptr && size > 0))
@@ -69,8 +108,51 @@ const uint32_t* shk_asset_render_triangles(const shk_asset* a) { return a ? a->a
 uint32_t shk_asset_example_count(const shk_asset* a) { return a ? a->asset.example_count() : 0; }
 uint32_t shk_asset_level_count(const shk_asset* a) { return a ? a->asset.level_count() : 0; }
 uint32_t shk_asset_handle_count(const shk_asset* a) { return a ? a->asset.handle_count() : 0; }
+double shk_asset_bbox_diagonal(const shk_asset* a) { return a ? a->asset.bbox_diagonal() : 0.0; }
 int32_t shk_asset_find_handle(const shk_asset* a, const char* name) {
   return a && name ? a->asset.find_handle(name) : -1;
+}
+
+size_t shk_asset_handle_name(const shk_asset* a, uint32_t handle, char* buffer, size_t buffer_size) {
+  const bool valid = a != nullptr && handle < a->asset.handle_count();
+  return copy_name(valid ? a->asset.handle_name(handle) : std::string_view(), buffer, buffer_size);
+}
+
+size_t shk_asset_example_name(const shk_asset* a, uint32_t example, char* buffer, size_t buffer_size) {
+  const bool valid = a != nullptr && example < a->asset.example_count();
+  return copy_name(valid ? a->asset.example_name(example) : std::string_view(), buffer, buffer_size);
+}
+
+int32_t shk_asset_handle_is_frozen(const shk_asset* a, uint32_t handle) {
+  if (a == nullptr || handle >= a->asset.handle_count()) return 0;
+  return a->asset.handle_kind(handle) == shellik::asset::HandleKind::kFrozen ? 1 : 0;
+}
+
+uint32_t shk_asset_handle_vertex_count(const shk_asset* a, uint32_t handle) {
+  if (a == nullptr || handle >= a->asset.handle_count()) return 0;
+  return static_cast<uint32_t>(a->asset.handle_shell_vertices(handle).size());
+}
+
+uint32_t shk_asset_handle_rest_centroid(const shk_asset* a, int32_t handle, double xyz[3], shk_error* error) {
+  if (a == nullptr || xyz == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_asset_handle_rest_centroid: null argument", error);
+  if (handle < 0 || static_cast<uint32_t>(handle) >= a->asset.handle_count())
+    return report(shellik::Status::error(shellik::ErrorCode::kInvalidArgument,
+                                         "shk_asset_handle_rest_centroid: handle %d out of range (the asset has %u)",
+                                         handle, a->asset.handle_count()),
+                  error);
+  // What Instance places: the mean of the handle's coarse rest positions
+  // (coarse vertices are shell vertices, so every level gives the same point).
+  const auto h = static_cast<uint32_t>(handle);
+  const shellik::AssetLevel& level = a->asset.level(0);
+  const std::span<const shellik::Vec3> rest = level.model.rest_positions();
+  const uint32_t first = a->asset.handle_first_vertex(h);
+  const size_t count = a->asset.handle_shell_vertices(h).size();
+  shellik::Vec3 sum = shellik::Vec3::Zero();
+  for (size_t e = first; e < first + count; ++e) sum += rest[level.handle_vertices[e]];
+  sum /= static_cast<double>(count);
+  for (int i = 0; i < 3; ++i) xyz[i] = sum[i];
+  return report(shellik::Status(), error);
 }
 
 uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t solve_alpha, shk_instance** out,

@@ -2,6 +2,7 @@
  * through it. Returns 0 on success, else the number of the failed check. */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "shellik/shellik_c.h"
 
@@ -16,9 +17,32 @@ int shk_test_c_api_scenario(const void* bytes, size_t size) {
     return 2;
   const int32_t top = shk_asset_find_handle(asset, "top");
   if (top < 0 || shk_asset_find_handle(asset, "nope") != -1) return 4;
+  /* Version, error enum, handle queries. */
+  if (shk_version() != SHELLIK_VERSION || strcmp(shk_version_string(), SHELLIK_VERSION_STRING) != 0) return 20;
+  if (error.code != SHK_ERROR_CORRUPT_ASSET || strcmp(shk_status_name(SHK_ERROR_CORRUPT_ASSET), "corrupt asset") != 0)
+    return 21;
+  char name[8];
+  if (shk_asset_handle_name(asset, (uint32_t)top, name, sizeof name) != 3 || strcmp(name, "top") != 0) return 22;
+  if (shk_asset_handle_name(asset, (uint32_t)top, name, 2) != 3 || strcmp(name, "t") != 0) return 23;
+  if (shk_asset_handle_name(asset, (uint32_t)top, NULL, 0) != 3) return 24;
+  if (shk_asset_handle_name(asset, 999, name, sizeof name) != 0 || name[0] != 0) return 25;
+  if (shk_asset_example_count(asset) == 0 || shk_asset_example_name(asset, 0, NULL, 0) == 0) return 26;
+  if (shk_asset_handle_is_frozen(asset, (uint32_t)top) != 0 || shk_asset_handle_vertex_count(asset, (uint32_t)top) == 0)
+    return 27;
+  if (shk_asset_handle_vertex_count(asset, 999) != 0 || !(shk_asset_bbox_diagonal(asset) > 0.0)) return 28;
+  double centroid[3];
+  if (shk_asset_handle_rest_centroid(asset, top, centroid, &error) != SHK_OK) return 29;
+  if (shk_asset_handle_rest_centroid(asset, 999, centroid, &error) != SHK_ERROR_INVALID_ARGUMENT) return 30;
+  if (shk_asset_handle_rest_centroid(asset, -1, centroid, &error) != SHK_ERROR_INVALID_ARGUMENT) return 31;
   shk_instance* bad_instance = NULL;
   if (shk_instance_create(asset, 99, 1, &bad_instance, &error) == 0 || bad_instance != NULL) return 6;
   if (shk_instance_create(asset, 0, 1, &instance, &error) != 0) return 7;
+  /* The rest centroid is the point a point target places: asking for it
+   * from rest leaves the handle where it is. */
+  shk_solve_result at_rest;
+  if (shk_instance_set_point_target(instance, top, centroid, &error) != SHK_OK ||
+      shk_instance_solve(instance, 10, NULL, 0, &at_rest, &error) != SHK_OK || !(at_rest.max_handle_error < 1e-9))
+    return 32;
 
   const size_t n = shk_asset_render_vertex_count(asset);
   float* positions = malloc(3 * n * sizeof(float));

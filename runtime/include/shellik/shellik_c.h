@@ -1,30 +1,67 @@
 /* The C interface of the shellik runtime (DESIGN.md §8): what C, C#, Rust or
  * any FFI binds. A thin layer over Asset, Instance and FrameJob
  * (shellik/frame_job.h): opaque handles, plain structs, error codes with a
- * message, no exceptions, no allocation per frame.
+ * message, no exceptions, no allocation per frame. For any asset:
  *
  *   shk_asset* asset;   shk_asset_open(bytes, size, &asset, &error);
- *   shk_instance* lion; shk_instance_create(asset, 1, 1, &lion, &error);
- *   shk_instance_set_point_target(lion, shk_asset_find_handle(asset, "foot_fl"), xyz, &error);
- *   shk_instance_solve(lion, 3, NULL, 0, &result, &error);
- *   shk_instance_upsample(lion, positions, normals, shk_asset_render_vertex_count(asset), &error);
+ *   shk_instance* body; shk_instance_create(asset, shk_asset_level_count(asset) - 1, 1, &body, &error);
+ *   int32_t foot = shk_asset_find_handle(asset, "foot_fl");      (or any h < shk_asset_handle_count)
+ *   double xyz[3];      shk_asset_handle_rest_centroid(asset, foot, xyz, &error);
+ *   xyz[1] += 0.1;      shk_instance_set_point_target(body, foot, xyz, &error);
+ *   shk_instance_solve(body, 3, NULL, 0, &result, &error);
+ *   shk_instance_upsample(body, positions, normals, shk_asset_render_vertex_count(asset), &error);
  *
+ * (level_count - 1 is the coarsest level, what a game runs per character; 0
+ * is the finest. examples/c_consumer.c does the above on any asset.)
  * The bytes given to shk_asset_open must outlive the asset and stay
  * unchanged (it is read in place), and start on a 16-byte boundary (malloc's
  * memory does). Destroy every instance before its asset. An asset may be
  * shared by instances on several threads; one instance is used by one thread
  * at a time. No C++ exception crosses this interface: an allocation failure
- * returns the out-of-memory code (15).
- * Error codes are shellik::ErrorCode's values (shellik/status.h). */
+ * returns SHK_ERROR_OUT_OF_MEMORY.
+ * Calls that can fail return a shk_status value as uint32_t (a fixed width
+ * for FFI); the values are shellik::ErrorCode's (shellik/status.h). */
 #ifndef SHELLIK_C_H
 #define SHELLIK_C_H
 
 #include <stddef.h>
 #include <stdint.h>
 
+#include "shellik/export.h"
+#include "shellik/version.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* Error codes: never renumbered, only appended (shellik::ErrorCode). */
+typedef enum shk_status {
+  SHK_OK = 0,
+  SHK_ERROR_INVALID_ARGUMENT = 1,         /* a count, size, handle or option that makes no sense */
+  SHK_ERROR_INDEX_OUT_OF_RANGE = 2,       /* a triangle or handle names a vertex that does not exist */
+  SHK_ERROR_DEGENERATE_TRIANGLE = 3,
+  SHK_ERROR_NON_MANIFOLD_EDGE = 4,
+  SHK_ERROR_INCONSISTENT_ORIENTATION = 5,
+  SHK_ERROR_ISOLATED_VERTEX = 6,
+  SHK_ERROR_CONNECTIVITY_MISMATCH = 7,
+  SHK_ERROR_NON_FINITE_INPUT = 8,         /* NaN or Inf in targets, weights or options */
+  SHK_ERROR_EMPTY_MESH = 9,
+  SHK_ERROR_NON_MANIFOLD_VERTEX = 10,
+  SHK_ERROR_NUMERICAL_FAILURE = 11,
+  SHK_ERROR_CORRUPT_ASSET = 12,           /* the bytes fail validation (size, offsets, checksum, ...) */
+  SHK_ERROR_UNSUPPORTED_VERSION = 13,     /* an asset format newer than this runtime reads */
+  SHK_ERROR_GPU_FAILURE = 14,
+  SHK_ERROR_OUT_OF_MEMORY = 15
+} shk_status;
+
+/* The library's version: SHELLIK_VERSION of the headers it was built with
+ * (major * 10000 + minor * 100 + patch), and as "MAJOR.MINOR.PATCH". A
+ * program compares it with its own SHELLIK_VERSION to detect a mismatched
+ * shared library. */
+SHELLIK_API uint32_t shk_version(void);
+SHELLIK_API const char* shk_version_string(void);
+/* A constant English name of the code ("invalid argument"); never NULL. */
+SHELLIK_API const char* shk_status_name(uint32_t code);
 
 typedef struct shk_asset shk_asset;
 typedef struct shk_instance shk_instance;
@@ -44,42 +81,62 @@ typedef struct shk_solve_result {
   double solve_ms;    /* assembly + factorisation + back-substitution + line search */
 } shk_solve_result;
 
-uint32_t shk_asset_open(const void* bytes, size_t size, shk_asset** out, shk_error* error);
-void shk_asset_destroy(shk_asset* asset);
-uint32_t shk_asset_render_vertex_count(const shk_asset* asset);
-uint32_t shk_asset_render_triangle_count(const shk_asset* asset);
+SHELLIK_API uint32_t shk_asset_open(const void* bytes, size_t size, shk_asset** out, shk_error* error);
+SHELLIK_API void shk_asset_destroy(shk_asset* asset);
+SHELLIK_API uint32_t shk_asset_render_vertex_count(const shk_asset* asset);
+SHELLIK_API uint32_t shk_asset_render_triangle_count(const shk_asset* asset);
 /* 3 indices per triangle, render_triangle_count * 3 entries, valid while the asset lives. */
-const uint32_t* shk_asset_render_triangles(const shk_asset* asset);
-uint32_t shk_asset_example_count(const shk_asset* asset);
-uint32_t shk_asset_level_count(const shk_asset* asset);
-uint32_t shk_asset_handle_count(const shk_asset* asset);
+SHELLIK_API const uint32_t* shk_asset_render_triangles(const shk_asset* asset);
+SHELLIK_API uint32_t shk_asset_example_count(const shk_asset* asset);
+SHELLIK_API uint32_t shk_asset_level_count(const shk_asset* asset);
+SHELLIK_API uint32_t shk_asset_handle_count(const shk_asset* asset);
+/* The rest pose's bounding-box diagonal (model units): a scale for targets. */
+SHELLIK_API double shk_asset_bbox_diagonal(const shk_asset* asset);
 /* The handle of that name (NUL-terminated), or -1. */
-int32_t shk_asset_find_handle(const shk_asset* asset, const char* name);
+SHELLIK_API int32_t shk_asset_find_handle(const shk_asset* asset, const char* name);
+/* Names, snprintf-style: copies the name, NUL-terminated and cut to
+ * buffer_size - 1 bytes, into buffer (which may be NULL when buffer_size is
+ * 0) and returns its full length; a handle (example) out of range gives 0 and
+ * an empty buffer. Names are UTF-8, as the artist's file had them. */
+SHELLIK_API size_t shk_asset_handle_name(const shk_asset* asset, uint32_t handle, char* buffer,
+                                         size_t buffer_size);
+SHELLIK_API size_t shk_asset_example_name(const shk_asset* asset, uint32_t example, char* buffer,
+                                          size_t buffer_size);
+/* 1 if the handle is frozen (held at rest; it takes no targets), 0 if it is
+ * a target handle or out of range. */
+SHELLIK_API int32_t shk_asset_handle_is_frozen(const shk_asset* asset, uint32_t handle);
+/* How many shell vertices the handle holds (0 out of range). */
+SHELLIK_API uint32_t shk_asset_handle_vertex_count(const shk_asset* asset, uint32_t handle);
+/* The mean rest position of the handle's vertices, in model space: the point
+ * shk_instance_set_point_target places (the same on every level). */
+SHELLIK_API uint32_t shk_asset_handle_rest_centroid(const shk_asset* asset, int32_t handle, double xyz[3],
+                                                    shk_error* error);
 
-/* level: 0 = finest; solve_alpha: 1 example-driven, 0 α given per solve. */
-uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t solve_alpha, shk_instance** out,
-                             shk_error* error);
-void shk_instance_destroy(shk_instance* instance);
+/* level: 0 = finest, shk_asset_level_count() - 1 the coarsest; solve_alpha: 1 example-driven, 0 α given per solve. */
+SHELLIK_API uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t solve_alpha,
+                                         shk_instance** out, shk_error* error);
+SHELLIK_API void shk_instance_destroy(shk_instance* instance);
 /* Moves a handle so that its rest centroid lands on xyz[0..2]. */
-uint32_t shk_instance_set_point_target(shk_instance* instance, int32_t handle, const double xyz[3], shk_error* error);
+SHELLIK_API uint32_t shk_instance_set_point_target(shk_instance* instance, int32_t handle, const double xyz[3],
+                                                   shk_error* error);
 /* Places a handle rigidly: row-major 3x4 [R | t] applied to its rest positions. */
-uint32_t shk_instance_set_transform_target(shk_instance* instance, int32_t handle, const double m[12],
-                                           shk_error* error);
+SHELLIK_API uint32_t shk_instance_set_transform_target(shk_instance* instance, int32_t handle, const double m[12],
+                                                       shk_error* error);
 /* One frame: solve (at most max_iterations Gauss–Newton iterations) and fit
  * the frames. alpha/alpha_count: the example weights of a fixed-α instance
  * (else NULL, 0). result may be NULL. */
-uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iterations, const double* alpha, size_t alpha_count,
-                            shk_solve_result* result, shk_error* error);
+SHELLIK_API uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iterations, const double* alpha,
+                                        size_t alpha_count, shk_solve_result* result, shk_error* error);
 /* The render mesh: 3 floats per vertex each; normals may be NULL. count must
  * be shk_asset_render_vertex_count(). */
-uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, float* normals, size_t count,
-                               shk_error* error);
+SHELLIK_API uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, float* normals,
+                                           size_t count, shk_error* error);
 /* The current example weights (shk_asset_example_count() entries). */
-const double* shk_instance_alpha(const shk_instance* instance);
-void shk_instance_reset(shk_instance* instance);
+SHELLIK_API const double* shk_instance_alpha(const shk_instance* instance);
+SHELLIK_API void shk_instance_reset(shk_instance* instance);
 /* The next solve starts from `coarser`'s last solution (same asset, a coarser
  * level, solved since its reset), with its α and targets: Instance::start_from. */
-uint32_t shk_instance_start_from(shk_instance* instance, const shk_instance* coarser, shk_error* error);
+SHELLIK_API uint32_t shk_instance_start_from(shk_instance* instance, const shk_instance* coarser, shk_error* error);
 
 #ifdef __cplusplus
 }
