@@ -11,6 +11,7 @@
 #include "shellik/baker/asset_writer.h"
 #include "shellik/baker/import.h"
 #include "shellik/content/shapes.h"
+#include "shellik/version.h"
 #include "test_meshes.h"
 
 namespace shellik {
@@ -74,7 +75,8 @@ TEST_F(BakeCli, HelpVersionAndBadFlags) {
   EXPECT_EQ(run("--help"), 0);
   EXPECT_NE(read(dir_ / "stdout.txt").find("--report"), std::string::npos);
   EXPECT_EQ(run("--version"), 0);
-  EXPECT_NE(read(dir_ / "stdout.txt").find("shellik-bake"), std::string::npos);
+  EXPECT_NE(read(dir_ / "stdout.txt").find(std::string("shellik-bake ") + SHELLIK_VERSION_STRING + " (asset format"),
+            std::string::npos);
   EXPECT_EQ(run("--no-such-flag", &err), 1);
   EXPECT_EQ(run("", &err), 1);
   EXPECT_NE(err.find("-o"), std::string::npos);

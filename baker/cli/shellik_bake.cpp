@@ -28,6 +28,7 @@
 #include "shellik/baker/import.h"
 #include "shellik/baker/import_extras.h"
 #include "shellik/baker/import_skinned.h"
+#include "shellik/version.h"
 
 namespace {
 
@@ -35,7 +36,11 @@ using namespace shellik;
 
 enum Exit : int { kExitOk = 0, kExitUsage = 1, kExitInput = 2, kExitBake = 3, kExitOutput = 4, kExitInvalid = 5 };
 
-constexpr const char* kVersion = "shellik-bake 0.1.0 (asset format 1)";
+// "shellik-bake 0.1.0 (asset format 1)": the library's version (shellik/version.h).
+std::string version_line() {
+  return std::string("shellik-bake ") + shellik::version() + " (asset format " +
+         std::to_string(asset::kFormatVersion) + ")";
+}
 
 bool read_text(const std::string& path, std::string* out) {
   std::ifstream in(path, std::ios::binary);
@@ -128,6 +133,8 @@ int validate_asset(const std::string& path) {
     return kExitInvalid;
   }
   std::printf("%s: valid shellik asset, format version %u, %zu bytes\n", path.c_str(), asset.version(), bytes.size());
+  if (!asset.writer().empty())
+    std::printf("  written by: %.*s\n", static_cast<int>(asset.writer().size()), asset.writer().data());
   std::printf("  render mesh: %u vertices, %u triangles (%u shell vertices after welding)\n",
               asset.render_vertex_count(), asset.render_triangle_count(), asset.shell_vertex_count());
   std::printf("  examples (%u):", asset.example_count());
@@ -186,7 +193,7 @@ int main(int argc, char** argv) {
   app.add_option("--report", report_file, "write a JSON report: counts, decimation error, timings, sizes");
   app.add_option("--validate", validate_file, "check an existing asset and print what it holds (no bake)");
   app.add_flag("-q,--quiet", quiet, "no progress output");
-  app.set_version_flag("--version", kVersion);
+  app.set_version_flag("--version", version_line());
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -5,6 +5,7 @@
 #include "shellik/asset_schema.h"
 #include "shellik/baker/asset_writer.h"
 #include "shellik/frames.h"
+#include "shellik/version.h"
 
 namespace shellik::baker {
 namespace {
@@ -109,6 +110,8 @@ Status BakeOutput::write(std::vector<std::byte>* bytes,
   for (const Vec3& p : render->rest) render_rest.push_back(to_float4(p));
 
   add(kInfoSection, "info", std::span<const AssetInfo>(&info, 1));
+  const std::string writer = std::string("shellik ") + shellik::version();
+  add(kWriterSection, "info", std::span<const char>(writer.data(), writer.size()));
   add(kStringsSection, "names", std::span<const char>(strings.data(), strings.size()));
   add(kExampleNamesSection, "names", std::span<const NameRef>(example_names));
   add(kHandlesSection, "handles", std::span<const HandleRecord>(handle_records));

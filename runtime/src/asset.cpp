@@ -78,6 +78,14 @@ Status Asset::open(std::span<const std::byte> blob, Asset* out) {
   const std::size_t ns = I.shell_vertex_count, nr = I.render_vertex_count, k = I.example_count;
 
   if (Status s = section(c, kStringsSection, "string table", &a.strings_); !s.ok()) return s;
+  if (c.find(kWriterSection).element_size != 0) {  // optional
+    if (Status s = section(c, kWriterSection, "writer", &a.writer_); !s.ok()) return s;
+    if (a.writer_.size() > kMaxWriterLength)
+      return Status::error(ErrorCode::kCorruptAsset, "asset: writer field of %zu bytes (at most %u)", a.writer_.size(),
+                           kMaxWriterLength);
+    for (char ch : a.writer_)
+      if (ch < 0x20 || ch > 0x7e) return Status::error(ErrorCode::kCorruptAsset, "asset: writer field not printable ASCII");
+  }
   if (Status s = sized_section(c, kExampleNamesSection, "example names", k, &a.example_names_); !s.ok()) return s;
   for (std::uint32_t i = 0; i < k; ++i)
     if (Status s = check_name(a.strings_, a.example_names_[i], "example", i); !s.ok()) return s;

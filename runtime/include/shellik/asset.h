@@ -48,6 +48,9 @@ class SHELLIK_API Asset {
   std::uint32_t level_count() const { return info_.level_count; }
   std::uint32_t handle_count() const { return info_.handle_count; }
   double bbox_diagonal() const { return info_.bbox_diagonal; }
+  // What wrote the asset ("shellik 0.1.0"); empty for assets without the
+  // writer section (baked before it existed).
+  std::string_view writer() const { return {writer_.data(), writer_.size()}; }
 
   std::string_view example_name(std::uint32_t example) const;
   std::string_view handle_name(std::uint32_t handle) const;
@@ -69,6 +72,7 @@ class SHELLIK_API Asset {
   asset::Container container_;
   asset::AssetInfo info_{};
   std::span<const char> strings_;
+  std::span<const char> writer_;
   std::span<const asset::NameRef> example_names_;
   std::span<const asset::HandleRecord> handles_;
   std::span<const std::uint32_t> handle_vertices_;

@@ -33,6 +33,8 @@ enum SectionType : std::uint32_t {
   kVertexTriangleOffsetsSection = 10,  // uint32, shell_vertex_count + 1
   kVertexTrianglesSection = 11,   // uint32
   kRenderRestSection = 12,        // Float4, render_vertex_count (rest positions of the render mesh)
+  kWriterSection = 13,            // char: what wrote the asset, "shellik <version>" (printable ASCII, at
+                                  // most kMaxWriterLength); optional: assets baked before 0.1.0 lack it
 };
 
 enum LevelSection : std::uint32_t {
@@ -57,6 +59,7 @@ enum LevelSection : std::uint32_t {
 };
 
 inline constexpr std::uint32_t kMaxLevels = 15;
+inline constexpr std::uint32_t kMaxWriterLength = 255;
 // The solver's α border is dense (O(k³) per cold start, O(k²) per iteration):
 // more examples than this are refused rather than stalling a game.
 inline constexpr std::uint32_t kMaxExamples = 256;
