@@ -35,7 +35,7 @@ if(SHELLIK_BUILD_BAKER)
   add_executable(baker_tests test_import.cpp test_import_skinned.cpp test_example_driven.cpp
                  test_decimate.cpp test_asset_container.cpp test_bake.cpp test_bake_pipeline.cpp test_refine.cpp
                  test_bake_quality.cpp test_bake_cli.cpp test_creature.cpp test_creature_gallop.cpp test_many_rhs_cholesky.cpp test_threads.cpp
-                 test_large_mesh_convergence.cpp test_frame_tracking.cpp
+                 test_large_mesh_convergence.cpp test_frame_tracking.cpp test_embedding.cpp
                  support/allocation_counter.cpp)
   target_include_directories(baker_tests PRIVATE ${PROJECT_SOURCE_DIR}/baker/src)
   target_link_libraries(baker_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main
@@ -91,7 +91,7 @@ endif()
 # project's creature where the build baked it, else the lion (shared data).
 if(TARGET shellik-demo AND TARGET shellik_demo_core AND TARGET shellik-bake AND TARGET shellik::gpu)
   if(NOT DEFINED SHELLIK_CONTENT_DIR)
-    set(demo_test_content_dir "${CMAKE_BINARY_DIR}/content")
+    set(demo_test_content_dir "${PROJECT_BINARY_DIR}/content")
   else()
     set(demo_test_content_dir "${SHELLIK_CONTENT_DIR}")
   endif()
@@ -112,3 +112,29 @@ if(TARGET shellik-demo AND TARGET shellik_demo_core AND TARGET shellik-bake AND 
   endif()
   gtest_discover_tests(demo_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${demo_test_environment})
 endif()
+
+# Engine embedding (issue 13, tests/embedding/consumers.cmake): a shared
+# runtime-only build installed to a fresh prefix (its files, SONAME and
+# exported symbols, find_package and pkg-config consumers in C++ and C11),
+# and examples/ taking shellik in with add_subdirectory. Each builds the
+# runtime once at -O0 in its own folder (about 1.5 min on two cores); the
+# consumers run on the project's baked content.
+enable_language(C)
+set(embedding_assets "")
+if(TARGET shellik_content_assets)
+  foreach(asset bar helix creature)
+    list(APPEND embedding_assets "${SHELLIK_CONTENT_DIR}/${asset}.shk")
+  endforeach()
+endif()
+list(JOIN embedding_assets "|" embedding_assets)
+get_target_property(embedding_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+foreach(mode installed subdirectory)
+  add_test(NAME Embedding.${mode}
+           COMMAND ${CMAKE_COMMAND} -DMODE=${mode} "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                   "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/embedding" "-DGENERATOR=${CMAKE_GENERATOR}"
+                   "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}" "-DC_COMPILER=${CMAKE_C_COMPILER}"
+                   "-DASSETS=${embedding_assets}" "-DEIGEN_INCLUDE_DIR=${embedding_eigen_include}"
+                   -P "${CMAKE_CURRENT_SOURCE_DIR}/embedding/consumers.cmake")
+  # COST: start them first, beside the long GoogleTest runs.
+  set_tests_properties(Embedding.${mode} PROPERTIES TIMEOUT 900 COST 1000 LABELS embedding)
+endforeach()
