@@ -11,7 +11,10 @@ cmake --build "$build" -j"$(nproc)"
 # no surface; the tests' own ENVIRONMENT property says the same.
 lavapipe=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json
 export VK_DRIVER_FILES=${VK_DRIVER_FILES:-$lavapipe} VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-$lavapipe}
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" | tee "$build/ctest-summary.log"
+# CTest's "100% tests passed" counts skipped tests (GTEST_SKIP: no
+# ../shared/data, no AVX2) as passed; say how many there were, last.
+skipped=$(grep -c '(Skipped)$' "$build/ctest-summary.log" || true)
 
 # Untrusted input under AddressSanitizer and UBSan: the asset loader and the
 # importers fed truncated and corrupted bytes (a separate, sanitized build of
@@ -35,3 +38,5 @@ cmake -S "$root" -B "$tsan_build" -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=-O1
 cmake --build "$tsan_build" -j"$(nproc)" --target baker_tests
 TSAN_OPTIONS=halt_on_error=1 "$tsan_build/tests/baker_tests" \
   --gtest_filter='Threads.*:ManyRhsCholesky.*:Bake.SameInputGivesIdenticalBytesWhateverTheThreadCount'
+
+echo "shellik: ctest skipped ${skipped} tests (listed under 'The following tests did not run' above; most need ../shared/data)"
