@@ -20,4 +20,13 @@
 #define SHELLIK_API
 #endif
 
+/* SHELLIK_HIDDEN: a class inside an exported one that must stay internal
+ * (a pimpl's Impl), since nested classes take the enclosing class's
+ * visibility. */
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(_WIN32) && !defined(__CYGWIN__)
+#define SHELLIK_HIDDEN __attribute__((visibility("hidden")))
+#else
+#define SHELLIK_HIDDEN
+#endif
+
 #endif /* SHELLIK_EXPORT_H */
