@@ -1,12 +1,14 @@
 // shellik-make-content OUT_DIR [-q]
 //
 // Writes the project's own content into OUT_DIR, the way an artist's export
-// would hand it to the baker: for each of creature, bar and helix
+// would hand it to the baker: for each of creature, bar, helix and gallop
 //   NAME.glb         the rest mesh and one morph target per example pose
 //   NAME.bake.json   the bake description (levels, handles, frozen regions)
 //   NAME.track.json  a looping track of handle targets for the demo
 // and creature_gallop.glb, the creature's true gallop (Creature::gallop): the
 // rest mesh and one morph target per frame, named gallop_00, gallop_01, ...
+// gallop is the creature again, its examples four frames of that gallop and
+// its track the true feet: the content whose every frame has a truth.
 // The build then runs shellik-bake on each asset (content/CMakeLists.txt). Every
 // file is written atomically, and the same program writes the same bytes.
 // Exit codes: 0 done, 1 bad arguments, 2 a file could not be written or the
@@ -99,6 +101,52 @@ double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
+// Writes gallop.{glb,bake.json,track.json}: the asset whose truth is known in
+// every frame. Its examples are four evenly spaced frames of the true gallop
+// (0, 6, 12, 18 of 24), its handles the four feet, and its track the true
+// feet at every frame (24 keys a second, Catmull–Rom through them, so at 24
+// fps each frame's targets are the true frame's feet exactly). Played with
+// --truth creature_gallop.glb, the demo then measures what shellik gets from
+// the feet alone, beside the linear blend (README, issue 12).
+bool write_gallop_asset(const std::filesystem::path& dir, const shellik::content::Creature& creature) {
+  namespace content = shellik::content;
+  const std::size_t frames = creature.gallop.size();
+  if (frames < 4) return true;  // no gallop generated: nothing to write
+  shellik::PoseSet all;
+  all.rest = creature.poses.rest;
+  all.triangles = creature.poses.triangles;
+  all.examples = creature.gallop;
+  all = shellik::baker::quantize_pose_set_for_gltf(all);  // what creature_gallop.glb holds
+  shellik::PoseSet poses;
+  poses.rest = all.rest;
+  poses.triangles = all.triangles;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const std::size_t f = i * frames / 4;
+    char name[32];
+    std::snprintf(name, sizeof name, "gallop_%02zu", f);
+    poses.examples.push_back(all.examples[f]);
+    poses.names.emplace_back(name);
+  }
+  std::vector<Handle> handles;
+  content::Track track;
+  track.loop = true;
+  track.interpolation = content::TrackInterpolation::kCatmullRom;
+  for (std::size_t foot = 0; foot < 4; ++foot) {
+    const std::int32_t v = creature.feet[foot];
+    handles.push_back({content::kFootHandleNames[foot], {v}, false});
+    content::HandleTrack keys;
+    keys.handle = content::kFootHandleNames[foot];
+    for (std::size_t f = 0; f <= frames; ++f) {
+      content::TrackKey key;
+      key.t = static_cast<double>(f) / 24.0;
+      key.p = all.examples[f % frames][static_cast<std::size_t>(v)];
+      keys.keys.push_back(key);
+    }
+    track.handles.push_back(std::move(keys));
+  }
+  return write_asset(dir, "gallop", poses, {500, 150}, handles, track);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,6 +192,7 @@ int main(int argc, char** argv) {
     const shellik::PoseSet poses = shellik::baker::quantize_pose_set_for_gltf(creature.poses);
     if (!write_asset(dir, "creature", poses, {500, 150}, handles, content::make_gallop_track(creature))) return 2;
     if (!write_gallop(dir, creature)) return 2;
+    if (!write_gallop_asset(dir, creature)) return 2;
   }
   if (!quiet)
     std::printf("shellik-make-content: creature: %zu vertices, %zu triangles, %zu examples, %zu gallop frames, "
