@@ -25,7 +25,9 @@ int main(int argc, char** argv) {
     truth_sets::TruthSet set;
     baker::FidelityReport report;
     Status s = truth_sets::load(name, SHELLIK_SHARED_DATA_DIR, &set);
-    // Experiments: SHELLIK_ANCHOR overrides the placement anchor's η.
+    // Experiments: SHELLIK_ANCHOR overrides the placement anchor's η,
+    // SHELLIK_RIDGE the blend ridge, SHELLIK_CARRY=0 drops the carried start,
+    // SHELLIK_WARM_ITERATIONS the warm rows' iterations per frame (default 1).
     if (const char* eta = std::getenv("SHELLIK_ANCHOR")) {
       set.setup.cold_settings.placement_anchor = std::atof(eta);
       set.setup.warm_settings.placement_anchor = std::atof(eta);
@@ -34,6 +36,12 @@ int main(int argc, char** argv) {
       set.setup.cold_settings.blend_ridge = std::atof(ridge);
       set.setup.warm_settings.blend_ridge = std::atof(ridge);
     }
+    if (const char* carry = std::getenv("SHELLIK_CARRY")) {  // 0: no carried warm start
+      set.setup.cold_settings.carry_warm_start = std::atoi(carry) != 0;
+      set.setup.warm_settings.carry_warm_start = std::atoi(carry) != 0;
+    }
+    if (const char* iterations = std::getenv("SHELLIK_WARM_ITERATIONS"))
+      set.setup.warm_settings.max_iterations = std::atoi(iterations);
     if (s.ok()) s = baker::measure_fidelity(set.clip, set.setup, &report);
     if (!s.ok()) {
       std::fprintf(stderr, "%s: %s\n", name.c_str(), s.message());

@@ -1,6 +1,7 @@
 // bench_frame: one character's frame through the baked pipeline (BENCHMARKS.md).
 //   Frame/solve/<level>     Instance::solve: coarse Gauss–Newton (warm started,
 //                           example-driven, 9 examples, 4 foot handles) + frame fit
+//   Frame/solve_no_restart/<level>  the same without the restart test
 //   Frame/frames/<level>    the frame fit alone (FrameFitJob, warm)
 //   Frame/upsample/<level>  the CPU reference upsampler to the 5k render mesh
 //   Frame/total/<level>     FrameJob: targets + solve + frames + upsampling
@@ -69,8 +70,10 @@ struct Player {
   std::vector<HandleTarget> targets;
   std::vector<Float3> positions, normals;
   int frame = 0;
+  SolveSettings settings = frame_settings();  // the game budget: one iteration (FrameJob's default)
 
-  explicit Player(std::uint32_t level) {
+  explicit Player(std::uint32_t level, bool restart_from_blend = true) {
+    settings.restart_from_blend = restart_from_blend;
     const Lion& L = lion();
     InstanceConfig config;
     config.level = level;
@@ -92,7 +95,7 @@ struct Player {
   }
   SolveResult step() {
     move();
-    return instance->solve(frame_settings());  // the game budget: one iteration (FrameJob's default)
+    return instance->solve(settings);
   }
 };
 
@@ -107,6 +110,16 @@ bool check(benchmark::State& state) {
 void BM_Solve(benchmark::State& state) {
   if (!check(state)) return;
   Player p(static_cast<std::uint32_t>(state.range(0)));
+  double iterations = 0;
+  for (auto _ : state) iterations += p.step().iterations;
+  state.counters["gn_iterations"] = iterations / static_cast<double>(state.iterations());
+}
+
+// The same frames without the per-frame restart test (SolveSettings::
+// restart_from_blend): what the test costs, as a ratio in one run.
+void BM_SolveWithoutRestart(benchmark::State& state) {
+  if (!check(state)) return;
+  Player p(static_cast<std::uint32_t>(state.range(0)), false);
   double iterations = 0;
   for (auto _ : state) iterations += p.step().iterations;
   state.counters["gn_iterations"] = iterations / static_cast<double>(state.iterations());
@@ -165,6 +178,7 @@ void levels(benchmark::internal::Benchmark* b) {
 }  // namespace
 
 BENCHMARK(BM_Solve)->Name("Frame/solve")->Apply(levels);
+BENCHMARK(BM_SolveWithoutRestart)->Name("Frame/solve_no_restart")->Apply(levels);
 BENCHMARK(BM_Frames)->Name("Frame/frames")->Apply(levels);
 BENCHMARK(BM_Upsample)->Name("Frame/upsample")->Apply(levels);
 BENCHMARK(BM_Total)->Name("Frame/total")->Apply(levels);

@@ -13,11 +13,13 @@
 
 #include "alignment.h"
 #include "baselines.h"
+#include "shellik/asset.h"
 #include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
 #include "shellik/energy.h"
 #include "shellik/solver.h"
+#include "quadruped_feet.h"
 #include "shell_checks.h"
 #include "test_meshes.h"
 
@@ -52,6 +54,7 @@ bool load_real(const char* file, RealPoses* out) {
 }
 
 class Reproduction : public ::testing::TestWithParam<const char*> {};
+class FromRest : public ::testing::TestWithParam<const char*> {};
 
 // The analytic Jacobian on real geometry: central differences for 60 random
 // vertex coordinates and every α column, at a pose between two examples.
@@ -158,13 +161,56 @@ TEST_P(Reproduction, HalfwayBetweenTwoExamplesImprovesOnTheLinearBlend) {
   }
 }
 
-// KNOWN FAILURE, disabled: from rest, with continuation in α, the lion and
-// cat do not reach their examples (their poses are far from isometric: 1% of
-// the edges halve or double in length, and the path of minimisers folds some
-// triangles; the solve stalls at energies of 10² to 10³). Issue 12 tried the
-// interpolation anchor (η = 10) along the path: the lion still fails within
-// the 1e-3 bound. Run with --gtest_also_run_disabled_tests.
-TEST_P(Reproduction, DISABLED_AlphaEqualsUnitVectorFromRestReproducesEachExample) {
+// Asking for α = e_i from rest, with the solver's defaults, gives example i:
+// the restart test (SolveSettings::restart_from_blend) compares the warm start
+// with the examples' blend at the requested α, which at e_i is the example.
+// Checked at full resolution and on every level of a default bake (500, 150).
+void expect_unit_alpha_from_rest_reproduces(const ShellModel& model, const std::string& what) {
+  std::unique_ptr<Solver> solver;
+  ASSERT_TRUE(Solver::create(model, {}, &solver).ok()) << what;
+  const double diag = model.bbox_diagonal();
+  double worst = 0.0;
+  for (std::int32_t i = 0; i < model.example_count(); ++i) {
+    solver->reset();
+    std::vector<double> alpha(static_cast<std::size_t>(model.example_count()), 0.0);
+    alpha[static_cast<std::size_t>(i)] = 1.0;
+    SolveInput input;
+    input.alpha = alpha;
+    const SolveResult r = solver->solve(input);
+    ASSERT_TRUE(r.status.ok()) << r.status.message();
+    const auto example = model.example_positions(i);
+    const std::vector<Vec3> truth(example.begin(), example.end());
+    const auto d = testing::aligned_pose_distance(solver->positions(), truth);
+    worst = std::max(worst, d.max / diag);
+    EXPECT_TRUE(r.restarted) << what << " example " << i;
+    EXPECT_LT(d.max, 1e-3 * diag) << what << " example " << i;
+  }
+  std::cout << what << " (" << model.vertex_count() << " vertices): worst aligned max error "
+            << 100 * worst << "% of the diagonal\n";
+}
+
+TEST_P(FromRest, AlphaEqualsUnitVectorFromRestReproducesEachExampleAtEveryLevel) {
+  PoseSet poses;
+  if (!load(GetParam(), &poses)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  ShellModel full;
+  ASSERT_TRUE(ShellModel::build(poses, &full).ok());
+  expect_unit_alpha_from_rest_reproduces(full, std::string(GetParam()) + " full resolution");
+  std::vector<std::byte> bytes;
+  ASSERT_TRUE(baker::bake(poses, {}, testing::feet_description(poses, {500, 150}), &bytes, nullptr).ok());
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  for (std::uint32_t l = 0; l < asset.level_count(); ++l)
+    expect_unit_alpha_from_rest_reproduces(asset.level(l).model,
+                                           std::string(GetParam()) + " level " + std::to_string(l));
+}
+
+// KNOWN LIMIT, disabled: Gauss–Newton alone (no restart test), from rest with
+// continuation in α and the interpolation anchor, does not reach the lion's
+// and the cat's examples (their poses are far from isometric: 1% of the edges
+// halve or double in length, and the path of minimisers folds some
+// triangles; the solve stalls at energies of 10² to 10³). Run with
+// --gtest_also_run_disabled_tests.
+TEST_P(Reproduction, DISABLED_GaussNewtonAloneFromRestReproducesEachExample) {
   RealPoses data;
   if (!load_real(GetParam(), &data)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
   ASSERT_NE(data.solver, nullptr);
@@ -179,6 +225,7 @@ TEST_P(Reproduction, DISABLED_AlphaEqualsUnitVectorFromRestReproducesEachExample
     settings.substeps = 10;  // continuation in α, as frames would do
     settings.max_iterations = 100;
     settings.interpolation_anchor = 10.0;  // the path stays near the blend (solver.h)
+    settings.restart_from_blend = false;
     const SolveResult r = solver->solve(input, settings);
     ASSERT_TRUE(r.status.ok()) << r.status.message();
     const auto d = testing::aligned_pose_distance(solver->positions(), poses.examples[i]);
@@ -192,6 +239,13 @@ TEST_P(Reproduction, DISABLED_AlphaEqualsUnitVectorFromRestReproducesEachExample
 INSTANTIATE_TEST_SUITE_P(SharedPoseSets, Reproduction,
                          ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb",
                                            "sumner_horse_poses.glb"),
+                         [](const auto& param_info) {
+                           const std::string name(param_info.param);  // sumner_<animal>_poses.glb
+                           return name.substr(7, name.find('_', 7) - 7);
+                         });
+INSTANTIATE_TEST_SUITE_P(SharedPoseSets, FromRest,
+                         ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb",
+                                           "sumner_horse_poses.glb", "sumner_elephant_poses.glb"),
                          [](const auto& param_info) {
                            const std::string name(param_info.param);  // sumner_<animal>_poses.glb
                            return name.substr(7, name.find('_', 7) - 7);

@@ -51,13 +51,34 @@ TEST_P(Fidelity, FeetAloneLandNearerTheTruthThanTheLinearBlend) {
       SCOPED_TRACE(std::string(GetParam()) + " level " + std::to_string(level) + " " + start);
       EXPECT_LE(shellik->held_out.mean, blend->held_out.mean);
       // Shape alone (rigidly aligned): cold at most the linear blend's; warm
-      // (one iteration per frame) within 5% of it. Issue 12 asks for 0.85x
-      // and for the max as well; neither holds on every set yet (Fox walk:
-      // aligned 1.29% cold, 1.49% warm against 1.45%; max 21.9% against
-      // 16.8%): BENCHMARKS.md has the tables.
+      // (one iteration per frame) within 5% of it. Issue 12 asks for 0.85x;
+      // that does not hold on the Fox (walk: aligned 1.33% cold, 1.49% warm
+      // against 1.45%): BENCHMARKS.md has the tables.
       EXPECT_LE(shellik->held_out.aligned_mean,
                 (std::string(start) == "cold" ? 1.0 : 1.05) * blend->held_out.aligned_mean);
+      // The worst vertex of any held-out frame: at most the blend's worst,
+      // on every set but the Fox's walk (21.9% cold, 18.8% warm against
+      // 16.8%: a known miss, BENCHMARKS.md).
+      if (std::string(GetParam()) != "fox_walk") {
+        EXPECT_LE(shellik->held_out.max, blend->held_out.max);
+      }
     }
+  }
+}
+
+// Feet plus a root (a torso patch on its best rigid motion per frame), solved
+// to convergence: the mean at most 0.85x the linear blend's (issue 12). Warm,
+// at one iteration per frame, the Fox misses it (BENCHMARKS.md).
+TEST_P(Fidelity, FeetAndRootColdBeatTheLinearBlendBy15Percent) {
+  baker::FidelityReport report;
+  if (!measure(&report)) GTEST_SKIP() << GetParam() << ": truth data not found";
+  const std::int32_t coarsest = report.rows.back().level;
+  for (const std::int32_t level : {0, coarsest}) {
+    SCOPED_TRACE(std::string(GetParam()) + " level " + std::to_string(level));
+    const auto* blend = find_row(report, level, "linear blend", "-", "feet");
+    const auto* rooted = find_row(report, level, "shellik", "cold", "feet+root");
+    ASSERT_TRUE(blend != nullptr && rooted != nullptr);
+    EXPECT_LE(rooted->held_out.mean, 0.85 * blend->held_out.mean);
   }
 }
 
@@ -71,8 +92,11 @@ TEST_P(Fidelity, ExampleFramesAreReproducedAndTheSecondLoopDoesNotDrift) {
     const auto* first = find_row(report, level, "shellik", "warm", "feet", 1);
     const auto* second = find_row(report, level, "shellik", "warm", "feet", 2);
     ASSERT_TRUE(cold != nullptr && first != nullptr && second != nullptr);
-    // Cold, each example frame is the example (1e-3 of the diagonal = 0.1%).
+    // Each example frame is the example (1e-3 of the diagonal = 0.1%), cold
+    // and in playback, in either loop.
     EXPECT_LE(cold->example_max, 0.1);
+    EXPECT_LE(first->example_max, 0.1);
+    EXPECT_LE(second->example_max, 0.1);
     EXPECT_LE(second->held_out.mean, 1.1 * first->held_out.mean);
     EXPECT_GE(second->held_out.mean, 0.9 * first->held_out.mean);
   }

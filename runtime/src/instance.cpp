@@ -188,6 +188,11 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
   result = m.solver->solve(input, settings);
   if (!result.status.ok()) return result;
   m.cold = false;
+  // A restarted solve may land far from the last pose (an example's own
+  // targets give that example exactly): the frames then start from the exact
+  // polar decomposition, or the warm iteration lags and the example frame is
+  // missed by up to 0.1% of the diagonal (issue 12).
+  if (result.restarted) m.frames_cold = true;
   if (Status s = m.fit_frames(); !s.ok()) result.status = s;
   return result;
 }

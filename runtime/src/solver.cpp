@@ -93,6 +93,10 @@ struct Solver::Impl {
   std::vector<double> alpha_blend;
 
   bool fit_blend(std::span<const Vec3> targets, double ridge);  // into x_blend, alpha_blend
+  // x_blend = rest + Σ w_i (X_i − rest): the examples' linear blend in their common frame.
+  void blend_into_x_blend(std::span<const double> weights);
+  // x_blend = x + Σ d_i (X_i − rest): x moved by the blend's change for d.
+  void blend_delta_into_x_blend(const Eigen::VectorXd& d);
 
   bool factorize(double damping, SolveTimings* timings);
   void solve_step(SolveTimings* timings);
@@ -261,14 +265,31 @@ bool Solver::Impl::fit_blend(std::span<const Vec3> targets, double ridge) {
   if (fit_ldlt.info() != Eigen::Success) return false;
   fit_alpha = fit_ldlt.solve(fit_rhs);
   if (!fit_alpha.allFinite()) return false;
-  const auto k = static_cast<std::int32_t>(alpha.size());
+  for (std::size_t i = 0; i < alpha_blend.size(); ++i) alpha_blend[i] = fit_alpha[static_cast<Eigen::Index>(i)];
+  blend_into_x_blend(alpha_blend);
+  return all_finite(x_blend);
+}
+
+void Solver::Impl::blend_delta_into_x_blend(const Eigen::VectorXd& d) {
+  const ShellModel& m = *model;
+  const auto rest = m.rest_positions();
   for (std::size_t v = 0; v < x_blend.size(); ++v) {
-    Vec3 p = rest[v];
-    for (std::int32_t i = 0; i < k; ++i) p += fit_alpha[i] * (m.example_positions(i)[v] - rest[v]);
+    Vec3 p = x[v];
+    for (Eigen::Index i = 0; i < d.size(); ++i)
+      p += d[i] * (m.example_positions(static_cast<std::int32_t>(i))[v] - rest[v]);
     x_blend[v] = p;
   }
-  for (std::int32_t i = 0; i < k; ++i) alpha_blend[static_cast<std::size_t>(i)] = fit_alpha[i];
-  return all_finite(x_blend);
+}
+
+void Solver::Impl::blend_into_x_blend(std::span<const double> weights) {
+  const ShellModel& m = *model;
+  const auto rest = m.rest_positions();
+  for (std::size_t v = 0; v < x_blend.size(); ++v) {
+    Vec3 p = rest[v];
+    for (std::size_t i = 0; i < weights.size(); ++i)
+      p += weights[i] * (m.example_positions(static_cast<std::int32_t>(i))[v] - rest[v]);
+    x_blend[v] = p;
+  }
 }
 
 Status Solver::reset_to_fitted_blend(std::span<const Vec3> handle_targets, double ridge) {
@@ -525,20 +546,61 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
     x_trial = x;
     for (std::size_t h = 0; h < hard.size(); ++h) x_trial[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
     double best = equations.evaluate(x_trial, alpha, params).total();
-    // Two fits: the ridge's, which keeps examples the handles cannot tell
-    // apart small, and a hundredfold weaker one, exact when the targets are
-    // an example's own handles (that example then has zero energy).
-    for (const double ridge : {settings.blend_ridge, 1e-2 * settings.blend_ridge}) {
-      if (!fit_blend(input.handle_targets, ridge)) continue;
+    bool from_warm = true;  // else x_expanded, alpha_expanded hold the chosen start
+    auto consider = [&](bool is_blend) {
       for (std::size_t h = 0; h < hard.size(); ++h) x_blend[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
       for (std::int32_t v : frozen) x_blend[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
       const double e = equations.evaluate(x_blend, alpha_blend, params).total();
-      if (!std::isfinite(e)) continue;
-      if (result.blend_energy < 0.0 || e < result.blend_energy) result.blend_energy = e;
+      if (!std::isfinite(e)) return;
+      if (is_blend && (result.blend_energy < 0.0 || e < result.blend_energy)) result.blend_energy = e;
       if (!(best <= e)) {
         best = e;
+        x_expanded = x_blend;  // same sizes: no allocation
+        alpha_expanded = alpha_blend;
+        from_warm = false;
+        result.restarted = is_blend;
+      }
+    };
+    // Two fits: the ridge's, which keeps examples the handles cannot tell
+    // apart small, and one 10⁴ times weaker, exact to 1e-8 when the targets are
+    // an example's own handles (that example then has zero energy).
+    for (const double ridge : {settings.blend_ridge, 1e-4 * settings.blend_ridge}) {
+      if (!fit_blend(input.handle_targets, ridge)) continue;
+      consider(true);
+      if (!settings.carry_warm_start) continue;
+      // The warm start carried along by the fitted blend: x + B(α_fit) − B(α),
+      // the last solve's nonlinear correction of its blend kept on the new
+      // one. The warm start alone has its handles jump while the limbs stay
+      // (thin legs then fold on the way, issue 12); the blend alone loses
+      // the correction.
+      for (std::size_t i = 0; i < alpha.size(); ++i) fit_alpha[static_cast<Eigen::Index>(i)] -= alpha[i];
+      blend_delta_into_x_blend(fit_alpha);
+      consider(false);
+    }
+    if (!from_warm) {
+      std::swap(x, x_expanded);
+      alpha = alpha_expanded;
+      has_previous = false;
+    }
+    result.timings.line_search_ms += ms_since(start);
+  } else if (settings.restart_from_blend && alpha_path) {
+    // The same test with α given: the warm start against the examples' own
+    // blend at the requested weights. At α = e_i that blend is example i
+    // (zero energy), so asking for an example gives it from any state; in
+    // between, the nonlinear solve starts from whichever is lower.
+    const auto start = Clock::now();
+    x_trial = x;
+    for (std::size_t h = 0; h < hard.size(); ++h) x_trial[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
+    const double warm = equations.evaluate(x_trial, input.alpha, params).total();
+    blend_into_x_blend(input.alpha);
+    for (std::size_t h = 0; h < hard.size(); ++h) x_blend[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
+    for (std::int32_t v : frozen) x_blend[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
+    const double e = equations.evaluate(x_blend, input.alpha, params).total();
+    if (std::isfinite(e)) {
+      result.blend_energy = e;
+      if (!(warm <= e)) {
         std::swap(x, x_blend);
-        alpha = alpha_blend;
+        std::copy(input.alpha.begin(), input.alpha.end(), alpha.begin());
         has_previous = false;
         result.restarted = true;
       }

@@ -74,17 +74,28 @@ struct SolveSettings {
   // 180° bar bend to its collapsing linear blend (aligned error 0.84 of the
   // diagonal). Far from rest, with substeps, it keeps the path of minimisers
   // near the blend; it was not enough for Sumner's lion to reach α = e_i from
-  // rest within 1e-3 (that test stays disabled). At α = e_i the anchor's
+  // rest within 1e-3 by iterating (restart_from_blend does it). At α = e_i the anchor's
   // target is the example itself, so it does not bias the end of such a solve.
   double interpolation_anchor = 0.0;
   // Per-frame restart test (example-driven mode with hard handles): before
   // iterating, the warm start's energy at the new targets is compared with
   // those of the linear blend fitted to them (reset_to_fitted_blend) with
-  // blend_ridge and with a hundredth of it (exact at an example's own
+  // blend_ridge and with 1e-4 of it (exact at an example's own
   // handles), and the solve starts from the lowest. Three energy evaluations
   // and two k x k fits per solve; warm frames no longer drift into valleys
-  // far from the examples, and come back after bad targets.
+  // far from the examples, and come back after bad targets. With α given
+  // (interpolation), the warm start is compared with the examples' blend at
+  // that α (two energy evaluations): α = e_i then gives example i from any
+  // state, which Gauss–Newton from rest alone does not (the lion and the cat
+  // stall at energies of 10² to 10³, docs/DECISIONS.md).
   bool restart_from_blend = true;
+  // With restart_from_blend, in example-driven mode: also weigh the warm start
+  // carried along by each fitted blend, x + B(α_fit) − B(α) (the last
+  // solution's correction of its own blend, kept on the new one). Two more
+  // energy evaluations per solve. A warm start whose handles jump while the
+  // limbs stay can fold a thin leg; the carried one moves the limbs as the
+  // examples do (docs/DECISIONS.md).
+  bool carry_warm_start = true;
   double blend_ridge = 0.1;  // the fit's ridge (reset_to_fitted_blend)
   std::int32_t max_iterations = 50;     // Gauss–Newton iterations per substep
   // Continuation: the handle targets (and, with α given, the example weights)
@@ -191,9 +202,10 @@ struct SolveResult {
   double max_handle_error = 0; // largest |x_v − target| over hard and active soft handles
   double damping = 0;          // final Levenberg–Marquardt ν
   // Quality at run time. blend_energy: the energy (without the α
-  // regulariser) of the linear blend fitted to this solve's targets, or -1
-  // when it was not computed (restart_from_blend off, α given, no handles).
-  // restarted: the solve started from that blend instead of the warm start.
+  // regulariser) of the linear blend fitted to this solve's targets (with α
+  // given: the blend at that α), or -1 when it was not computed
+  // (restart_from_blend off, or no handles and no α). restarted: the solve
+  // started from that blend, not from the warm start (plain or carried).
   // far_above_blend: the solve ended above twice that energy, a frame an
   // engine may want to redo (reset()) or flag; it cannot happen while the
   // restart test is on and substeps is 1.
