@@ -22,8 +22,12 @@
 
 /* SHELLIK_HIDDEN: a class inside an exported one that must stay internal
  * (a pimpl's Impl), since nested classes take the enclosing class's
- * visibility. */
-#if (defined(__GNUC__) || defined(__clang__)) && !defined(_WIN32) && !defined(__CYGWIN__)
+ * visibility. Only for a shared runtime: in a static one SHELLIK_API is
+ * empty, and GCC refuses (-Wattributes) a class of default visibility with a
+ * field of hidden type (the unique_ptr<Impl>) where users compile with
+ * default visibility. */
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(_WIN32) && !defined(__CYGWIN__) && \
+    !defined(SHELLIK_STATIC)
 #define SHELLIK_HIDDEN __attribute__((visibility("hidden")))
 #else
 #define SHELLIK_HIDDEN

@@ -115,7 +115,7 @@ class SHELLIK_API Instance {
   std::span<const CoarseFrame> frames() const;  // what the upsamplers take
   std::size_t memory_bytes() const;             // all of this instance's state
 
-  struct Impl;  // internal (its symbols carry the class's visibility; GCC refuses a hidden Impl behind an exported unique_ptr)
+  struct SHELLIK_HIDDEN Impl;  // internal, also in a shared runtime (export.h)
 
  private:
   explicit Instance(std::unique_ptr<Impl> impl);

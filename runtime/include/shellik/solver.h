@@ -253,7 +253,7 @@ class SHELLIK_API Solver {
   // Bytes held by this solver (pattern, factor, work space), excluding the model.
   std::size_t memory_bytes() const;
 
-  struct Impl;
+  struct SHELLIK_HIDDEN Impl;  // internal, also in a shared runtime (export.h)
 
  private:
   explicit Solver(std::unique_ptr<Impl> impl);
