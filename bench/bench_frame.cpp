@@ -110,9 +110,14 @@ bool check(benchmark::State& state) {
 void BM_Solve(benchmark::State& state) {
   if (!check(state)) return;
   Player p(static_cast<std::uint32_t>(state.range(0)));
-  double iterations = 0;
-  for (auto _ : state) iterations += p.step().iterations;
+  double iterations = 0, restarts = 0;
+  for (auto _ : state) {
+    const SolveResult r = p.step();
+    iterations += r.iterations;
+    restarts += r.restarted ? 1 : 0;
+  }
   state.counters["gn_iterations"] = iterations / static_cast<double>(state.iterations());
+  state.counters["restarted"] = restarts / static_cast<double>(state.iterations());  // share of frames
 }
 
 // The same frames without the per-frame restart test (SolveSettings::

@@ -92,7 +92,11 @@ struct Solver::Impl {
   std::vector<Vec3> x_blend;
   std::vector<double> alpha_blend;
 
-  bool fit_blend(std::span<const Vec3> targets, double ridge);  // into x_blend, alpha_blend
+  // The fit into alpha_blend (and fit_alpha), then its blend into x_blend.
+  // fit_misfit: the fit's largest handle miss |A α − b| (no blend needed).
+  bool fit_weights(std::span<const Vec3> targets, double ridge);
+  bool fit_blend(std::span<const Vec3> targets, double ridge);
+  double fit_misfit() const;
   // x_blend = rest + Σ w_i (X_i − rest): the examples' linear blend in their common frame.
   void blend_into_x_blend(std::span<const double> weights);
   // x_blend = x + Σ d_i (X_i − rest): x moved by the blend's change for d.
@@ -250,7 +254,7 @@ Status Solver::reset_to_blend(std::span<const double> alpha) {
   return Status::ok_status();
 }
 
-bool Solver::Impl::fit_blend(std::span<const Vec3> targets, double ridge) {
+bool Solver::Impl::fit_weights(std::span<const Vec3> targets, double ridge) {
   const ShellModel& m = *model;
   const auto rest = m.rest_positions();
   for (std::size_t j = 0; j < hard.size(); ++j)
@@ -266,8 +270,23 @@ bool Solver::Impl::fit_blend(std::span<const Vec3> targets, double ridge) {
   fit_alpha = fit_ldlt.solve(fit_rhs);
   if (!fit_alpha.allFinite()) return false;
   for (std::size_t i = 0; i < alpha_blend.size(); ++i) alpha_blend[i] = fit_alpha[static_cast<Eigen::Index>(i)];
+  return true;
+}
+
+bool Solver::Impl::fit_blend(std::span<const Vec3> targets, double ridge) {
+  if (!fit_weights(targets, ridge)) return false;
   blend_into_x_blend(alpha_blend);
   return all_finite(x_blend);
+}
+
+double Solver::Impl::fit_misfit() const {
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j + 2 < fit_offsets.rows(); j += 3) {
+    Vec3 miss = -fit_residual.segment<3>(j);
+    for (Eigen::Index i = 0; i < fit_offsets.cols(); ++i) miss += fit_alpha[i] * fit_offsets.block<3, 1>(j, i);
+    worst = std::max(worst, miss.norm());
+  }
+  return worst;
 }
 
 void Solver::Impl::blend_delta_into_x_blend(const Eigen::VectorXd& d) {
@@ -565,7 +584,13 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
     // apart small, and one 10⁴ times weaker, exact to 1e-8 when the targets are
     // an example's own handles (that example then has zero energy).
     for (const double ridge : {settings.blend_ridge, 1e-4 * settings.blend_ridge}) {
-      if (!fit_blend(input.handle_targets, ridge)) continue;
+      if (!fit_weights(input.handle_targets, ridge)) continue;
+      // The weak ridge is there for blends that meet the handles (an
+      // example's own targets, or a blend of them): any other such fit is
+      // the strong ridge's with wilder weights, not worth two evaluations.
+      if (ridge < settings.blend_ridge && !(fit_misfit() <= 1e-6 * m.bbox_diagonal())) continue;
+      blend_into_x_blend(alpha_blend);
+      if (!all_finite(x_blend)) continue;
       consider(true);
       if (!settings.carry_warm_start) continue;
       // The warm start carried along by the fitted blend: x + B(α_fit) − B(α),
