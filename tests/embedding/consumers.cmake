@@ -124,7 +124,8 @@ if(MODE STREQUAL "installed")
   endforeach()
   expect("the whole C API is exported (${c_count} shk_* functions, ${declared} declared)" c_count EQUAL ${declared})
   expect("the C++ API is exported (shellik::Instance::create)" step_output MATCHES shellik::Instance::create)
-  expect("internals stay hidden (no BlockCholesky)" NOT step_output MATCHES "BlockCholesky")
+  expect("internals stay hidden (no BlockCholesky, no pimpl Impl members)"
+         NOT step_output MATCHES "BlockCholesky|::Impl::")
 
   set(consumer "${WORK_DIR}/consumer-build")
   run_step("configure examples/ with find_package(shellik CONFIG REQUIRED)" "${CMAKE_COMMAND}"
