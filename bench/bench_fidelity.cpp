@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
     Status s = truth_sets::load(name, SHELLIK_SHARED_DATA_DIR, &set);
     // Experiments: SHELLIK_ANCHOR overrides the placement anchor's η,
     // SHELLIK_RIDGE the blend ridge, SHELLIK_CARRY=0 drops the carried start,
-    // SHELLIK_WARM_ITERATIONS the warm rows' iterations per frame (default 1).
+    // SHELLIK_WARM_ITERATIONS the warm rows' iterations per frame (default 1),
+    // SHELLIK_RHO the α regulariser's weight.
     if (const char* eta = std::getenv("SHELLIK_ANCHOR")) {
       set.setup.cold_settings.placement_anchor = std::atof(eta);
       set.setup.warm_settings.placement_anchor = std::atof(eta);
@@ -39,6 +40,10 @@ int main(int argc, char** argv) {
     if (const char* carry = std::getenv("SHELLIK_CARRY")) {  // 0: no carried warm start
       set.setup.cold_settings.carry_warm_start = std::atoi(carry) != 0;
       set.setup.warm_settings.carry_warm_start = std::atoi(carry) != 0;
+    }
+    if (const char* rho = std::getenv("SHELLIK_RHO")) {  // the α regulariser's weight
+      set.setup.cold_settings.alpha_regularization = std::atof(rho);
+      set.setup.warm_settings.alpha_regularization = std::atof(rho);
     }
     if (const char* iterations = std::getenv("SHELLIK_WARM_ITERATIONS"))
       set.setup.warm_settings.max_iterations = std::atoi(iterations);

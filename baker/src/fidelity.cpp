@@ -31,7 +31,11 @@ ErrorStats held_out_stats(const Pass& pass, const std::vector<std::uint8_t>& is_
     if (is_example[f]) continue;
     s.mean += pass.plain[f].mean;
     s.aligned_mean += pass.aligned[f].mean;
-    s.max = std::max(s.max, pass.plain[f].max);
+    if (s.max_frame < 0 || pass.plain[f].max > s.max) {
+      s.max = pass.plain[f].max;
+      s.max_frame = static_cast<std::int32_t>(f);
+      s.max_vertex = pass.plain[f].max_vertex;
+    }
     s.aligned_max = std::max(s.aligned_max, pass.aligned[f].max);
     ++count;
   }
@@ -299,7 +303,10 @@ PoseError pose_error(std::span<const Vec3> pose, std::span<const Vec3> truth, do
   for (std::size_t v = 0; v < pose.size(); ++v) {
     const double d = (pose[v] - truth[v]).norm();
     e.mean += d;
-    e.max = std::max(e.max, d);
+    if (d > e.max || e.max_vertex < 0) {
+      e.max = d;
+      e.max_vertex = static_cast<std::int32_t>(v);
+    }
   }
   const double scale = 100.0 / diagonal;
   e.mean *= scale / static_cast<double>(std::max<std::size_t>(pose.size(), 1));
@@ -412,14 +419,16 @@ std::string fidelity_table(const FidelityReport& report) {
   out += line;
   for (std::int32_t f : report.example_frames) out += " " + std::to_string(f);
   out += "\n";
-  std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4s %8s %8s %8s %8s %9s %6s\n", "level", "method", "start",
-                "handles", "loop", "mean%", "max%", "al.mean%", "al.max%", "example%", "iters");
+  std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4s %8s %8s %8s %8s %9s %6s  %s\n", "level", "method",
+                "start", "handles", "loop", "mean%", "max%", "al.mean%", "al.max%", "example%", "iters",
+                "max at frame:vertex");
   out += line;
   for (const FidelityRow& r : report.rows) {
-    std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4d %8.3f %8.3f %8.3f %8.3f %9.2e %6.2f\n",
+    std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4d %8.3f %8.3f %8.3f %8.3f %9.2e %6.2f  %d:%d\n",
                   (std::to_string(r.level) + "/" + std::to_string(r.level_vertices)).c_str(), r.method.c_str(),
                   r.start.c_str(), r.handles.c_str(), r.loop, r.held_out.mean, r.held_out.max, r.held_out.aligned_mean,
-                  r.held_out.aligned_max, r.example_max, r.mean_iterations);
+                  r.held_out.aligned_max, r.example_max, r.mean_iterations, r.held_out.max_frame,
+                  r.held_out.max_vertex);
     out += line;
   }
   return out;

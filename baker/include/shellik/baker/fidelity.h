@@ -69,6 +69,9 @@ struct FidelitySetup {
 // largest vertex error of any held-out frame, both in % of the diagonal.
 struct ErrorStats {
   double mean = 0, max = 0, aligned_mean = 0, aligned_max = 0;
+  // Where `max` is: the frame and the render vertex (-1: no held-out frame).
+  // A technical artist's first question: which part of the body is off.
+  std::int32_t max_frame = -1, max_vertex = -1;
 };
 
 struct FidelityRow {
@@ -101,6 +104,7 @@ Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, Fide
 // Render-mesh error of one pose against the truth, in % of `diagonal`.
 struct PoseError {
   double mean = 0, max = 0;
+  std::int32_t max_vertex = -1;  // the render vertex with the largest error
 };
 PoseError pose_error(std::span<const Vec3> pose, std::span<const Vec3> truth, double diagonal);
 PoseError aligned_pose_error(std::span<const Vec3> pose, std::span<const Vec3> truth, double diagonal);
