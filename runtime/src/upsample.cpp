@@ -1,5 +1,6 @@
 #include "shellik/upsample.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "quaternion_math.h"
@@ -106,8 +107,12 @@ Status validate_shell_inputs(const UpsampleJob& job) {
   return Status::ok_status();
 }
 
-// Pass 1, unchecked (the callers validated).
-void shell_pass(const UpsampleJob& job) {
+bool finite3(const Float3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+// Pass 1 (the callers validated the inputs). Finite frames far out (a pose
+// near float range) can still overflow: such an output is refused, never
+// returned as a success.
+Status shell_pass(const UpsampleJob& job) {
   const UpsampleData& d = *job.data;
   const std::span<const CoarseFrame> frames = job.frames;
   const std::span<const float> alpha = job.alpha;
@@ -152,7 +157,11 @@ void shell_pass(const UpsampleJob& job) {
       pz += r[2];
     }
     shell_scratch[v] = {px, py, pz};
+    if (!finite3(shell_scratch[v]))
+      return Status::error(ErrorCode::kNumericalFailure,
+                           "upsample: shell vertex %u is not finite (the pose overflows float range)", v);
   }
+  return Status::ok_status();
 }
 
 }  // namespace
@@ -169,13 +178,12 @@ Status UpsampleJob::validate() const {
 
 Status UpsampleJob::run_shell_pass() const {
   if (Status s = validate_shell_inputs(*this); !s.ok()) return s;
-  shell_pass(*this);
-  return Status::ok_status();
+  return shell_pass(*this);
 }
 
 Status UpsampleJob::run() const {
   if (Status s = validate(); !s.ok()) return s;
-  shell_pass(*this);
+  if (Status s = shell_pass(*this); !s.ok()) return s;
   const UpsampleData& d = *data;
   // Pass 2, per render vertex: copy the position, gather the normal.
   const std::span<const Float3> p = shell_scratch;
@@ -187,6 +195,16 @@ Status UpsampleJob::run() const {
     for (std::uint32_t t = d.vertex_triangle_offsets[v]; t < d.vertex_triangle_offsets[v + 1]; ++t) {
       const std::uint32_t* tri = &d.shell_triangles[3 * static_cast<std::size_t>(d.vertex_triangles[t])];
       detail::add_face_normal(p[tri[0]], p[tri[1]], p[tri[2]], n);
+    }
+    // Positions far apart (around 1e19 and beyond) overflow the float cross
+    // products: refused, never returned as NaN. A finite sum too long to
+    // square is scaled down first.
+    if (!std::isfinite(n[0]) || !std::isfinite(n[1]) || !std::isfinite(n[2]))
+      return Status::error(ErrorCode::kNumericalFailure,
+                           "upsample: the normal of render vertex %u (shell vertex %u) overflows float range", r, v);
+    if (!std::isfinite(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])) {
+      const float largest = std::max(std::fabs(n[0]), std::max(std::fabs(n[1]), std::fabs(n[2])));
+      for (float& c : n) c /= largest;
     }
     detail::normalize3(n);
     normals[r] = {n[0], n[1], n[2]};

@@ -99,7 +99,10 @@ struct SHELLIK_API UpsampleJob {
   std::span<Float3> normals;             // render_vertex_count (output), or empty: skip normals
 
   Status validate() const;        // counts, finite frames and α (not the data: see UpsampleData)
-  Status run() const;             // validate(), then both passes
+  // validate(), then both passes. A non-finite output (a pose near float
+  // range) is refused with kNumericalFailure naming the vertex; the spans
+  // then hold a partial result.
+  Status run() const;
   Status run_shell_pass() const;  // the same checks without the render spans, then the first pass
 };
 
