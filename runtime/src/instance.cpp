@@ -2,11 +2,25 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string_view>
 
 #include "shellik/frame_job.h"
 #include "shellik/frames.h"
 
 namespace shellik {
+namespace {
+
+Vec3 rest_bbox_centre(std::span<const Vec3> rest) {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& p : rest) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return rest.empty() ? Vec3::Zero() : Vec3(0.5 * (lo + hi));
+}
+
+}  // namespace
 
 struct Instance::Impl {
   const Asset* asset = nullptr;
@@ -28,6 +42,18 @@ struct Instance::Impl {
   std::unique_ptr<Solver> solver;
   bool cold = true;         // the next solve starts from a fitted blend
   bool frames_cold = true;  // the next frame fit starts from the exact polar decomposition
+  // The reach bound: targets farther than target_reach (Solver::kMaxTargetDiagonals
+  // bbox diagonals) from rest_centre, the centre of this level's rest bounding box, are refused.
+  Vec3 rest_centre = Vec3::Zero();
+  double target_reach = 0.0;
+
+  // Where target `t` of handle `h` puts the handle vertex with rest position `r`, in model space.
+  Vec3 model_target(const HandleTarget& t, std::uint32_t h, const Vec3& r, const Eigen::Matrix3d& to_model_linear,
+                    const Vec3& to_model_shift) const {
+    return t.kind == HandleTarget::Kind::kPoint
+               ? Vec3(r + (to_model_linear * t.point + to_model_shift - handle_centroid[h]))
+               : Vec3(to_model_linear * (t.transform.leftCols<3>() * r + t.transform.col(3)) + to_model_shift);
+  }
 
   // The solver's α for the upsamplers, and the coarse frames of its pose.
   Status fit_frames() {
@@ -99,6 +125,8 @@ Status Instance::create(const Asset& asset, const InstanceConfig& config, std::u
   m.frames.resize(rest.size());
   reset_frames(rest, m.frames);
   m.shell_scratch.resize(asset.shell_vertex_count());
+  m.rest_centre = rest_bbox_centre(rest);
+  m.target_reach = Solver::kMaxTargetDiagonals * model.bbox_diagonal();
 
   m.config.hard_handles = m.hard;
   m.config.solve_alpha = config.solve_alpha && model.example_count() > 0;
@@ -108,22 +136,47 @@ Status Instance::create(const Asset& asset, const InstanceConfig& config, std::u
   return Status::ok_status();
 }
 
-Status Instance::set_targets(std::span<const HandleTarget> targets) {
-  Impl& m = *impl_;
+Status Instance::validate_targets(std::span<const HandleTarget> targets) const {
+  const Impl& m = *impl_;
+  const auto rest = m.level->model.rest_positions();
+  const Eigen::Matrix3d to_model_linear = m.model_from_world.linear();
+  const Vec3 to_model_shift = m.model_from_world.translation();
   for (std::size_t i = 0; i < targets.size(); ++i) {
     const HandleTarget& t = targets[i];
     if (t.handle < 0 || static_cast<std::uint32_t>(t.handle) >= m.asset->handle_count())
       return Status::error(ErrorCode::kInvalidArgument, "target %zu: no handle %d (the asset has %u)", i, t.handle,
                            m.asset->handle_count());
-    if (m.asset->handle_kind(static_cast<std::uint32_t>(t.handle)) == asset::HandleKind::kFrozen)
+    const auto h = static_cast<std::uint32_t>(t.handle);
+    const std::string_view name = m.asset->handle_name(h);
+    if (m.asset->handle_kind(h) == asset::HandleKind::kFrozen)
       return Status::error(ErrorCode::kInvalidArgument, "target %zu: handle '%.*s' is frozen", i,
-                           static_cast<int>(m.asset->handle_name(static_cast<std::uint32_t>(t.handle)).size()),
-                           m.asset->handle_name(static_cast<std::uint32_t>(t.handle)).data());
+                           static_cast<int>(name.size()), name.data());
     if (t.kind != HandleTarget::Kind::kPoint && t.kind != HandleTarget::Kind::kTransform)
       return Status::error(ErrorCode::kInvalidArgument, "target %zu: unknown kind", i);
     if (!t.point.allFinite() || !t.transform.allFinite())
       return Status::error(ErrorCode::kNonFiniteInput, "target %zu (handle %d) is not finite", i, t.handle);
+    // The reach bound (Solver::kMaxTargetDiagonals), on every vertex the
+    // target would place, in model space: the same test the solver makes.
+    const std::uint32_t first = m.asset->handle_first_vertex(h);
+    const std::size_t count = m.asset->handle_shell_vertices(h).size();
+    for (std::size_t e = first; e < first + count; ++e) {
+      const Vec3 p = m.model_target(t, h, rest[m.level->handle_vertices[e]], to_model_linear, to_model_shift);
+      const double d = (p - m.rest_centre).norm();
+      if (!(d <= m.target_reach))
+        return Status::error(ErrorCode::kInvalidArgument,
+                             "target %zu (handle '%.*s'): it puts a handle vertex %g bbox diagonals from the rest "
+                             "bounding box's centre (model space); at most %g are allowed",
+                             i, static_cast<int>(name.size()), name.data(), d / m.level->model.bbox_diagonal(),
+                             Solver::kMaxTargetDiagonals);
+    }
   }
+  return Status::ok_status();
+}
+
+Status Instance::set_targets(std::span<const HandleTarget> targets) {
+  // Everything is checked before anything changes: a refused call leaves the targets as they were.
+  if (Status s = validate_targets(targets); !s.ok()) return s;
+  Impl& m = *impl_;
   const auto rest = m.level->model.rest_positions();
   const Eigen::Matrix3d to_model_linear = m.model_from_world.linear();
   const Vec3 to_model_shift = m.model_from_world.translation();
@@ -131,16 +184,26 @@ Status Instance::set_targets(std::span<const HandleTarget> targets) {
     const auto h = static_cast<std::uint32_t>(t.handle);
     const std::uint32_t first = m.asset->handle_first_vertex(h);
     const std::size_t count = m.asset->handle_shell_vertices(h).size();
-    for (std::size_t e = first; e < first + count; ++e) {
-      const Vec3& r = rest[m.level->handle_vertices[e]];
-      // Targets arrive in world space and are kept in model space.
-      m.targets[m.entry_hard[e]] =
-          t.kind == HandleTarget::Kind::kPoint
-              ? Vec3(r + (to_model_linear * t.point + to_model_shift - m.handle_centroid[h]))
-              : Vec3(to_model_linear * (t.transform.leftCols<3>() * r + t.transform.col(3)) + to_model_shift);
-    }
+    // Targets arrive in world space and are kept in model space.
+    for (std::size_t e = first; e < first + count; ++e)
+      m.targets[m.entry_hard[e]] = m.model_target(t, h, rest[m.level->handle_vertices[e]], to_model_linear, to_model_shift);
   }
   return Status::ok_status();
+}
+
+Status Instance::validate_solve(const SolveSettings& settings, std::span<const double> alpha) const {
+  const Impl& m = *impl_;
+  const bool fixed_alpha = !m.config.solve_alpha;
+  const std::size_t k = m.zero_alpha.size();
+  if (fixed_alpha && !(alpha.size() == k || (alpha.empty() && k == 0)))
+    return Status::error(ErrorCode::kInvalidArgument, "instance: %zu weights for %zu examples", alpha.size(), k);
+  if (!fixed_alpha && !alpha.empty())
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "instance: an example-driven instance solves α itself; pass no weights");
+  for (std::size_t i = 0; i < alpha.size(); ++i)
+    if (!std::isfinite(alpha[i]))
+      return Status::error(ErrorCode::kNonFiniteInput, "instance: example weight %zu is not finite", i);
+  return Solver::validate_settings(settings);
 }
 
 SolveResult Instance::solve(const SolveSettings& settings, std::span<const double> alpha) {
@@ -148,22 +211,8 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
   SolveResult result;
   const bool fixed_alpha = !m.config.solve_alpha;
   const std::size_t k = m.zero_alpha.size();
-  if (fixed_alpha && !(alpha.size() == k || (alpha.empty() && k == 0))) {
-    result.status = Status::error(ErrorCode::kInvalidArgument, "instance: %zu weights for %zu examples", alpha.size(), k);
-    return result;
-  }
-  if (!fixed_alpha && !alpha.empty()) {
-    result.status = Status::error(ErrorCode::kInvalidArgument,
-                                  "instance: an example-driven instance solves α itself; pass no weights");
-    return result;
-  }
-  for (double a : alpha)
-    if (!std::isfinite(a)) {
-      result.status = Status::error(ErrorCode::kNonFiniteInput, "instance: non-finite example weight");
-      return result;
-    }
   // Everything is checked before the cold start touches the pose.
-  if (Status s = Solver::validate_settings(settings); !s.ok()) {
+  if (Status s = validate_solve(settings, alpha); !s.ok()) {
     result.status = s;
     return result;
   }
@@ -322,7 +371,10 @@ Status FrameJob::validate() const {
 
 Status FrameJob::run() {
   result = SolveResult{};
+  // Every check before the first change: a refused job leaves the instance as it was.
   if (Status s = validate(); !s.ok()) return result.status = s;
+  if (Status s = instance->validate_targets(targets); !s.ok()) return result.status = s;
+  if (Status s = instance->validate_solve(settings, alpha); !s.ok()) return result.status = s;
   if (Status s = instance->set_targets(targets); !s.ok()) return result.status = s;
   result = instance->solve(settings, alpha);
   if (!result.status.ok()) return result.status;

@@ -91,6 +91,9 @@ struct Solver::Impl {
   double fit_scale = 0.0;       // ‖fit_offsets‖ / √k, the ridge's unit
   std::vector<Vec3> x_blend;
   std::vector<double> alpha_blend;
+  // The reach bound (kMaxTargetDiagonals): the rest bounding box's centre and the largest distance from it.
+  Vec3 rest_centre = Vec3::Zero();
+  double target_reach = 0.0;
 
   // The fit into alpha_blend (and fit_alpha), then its blend into x_blend.
   // fit_misfit: the fit's largest handle miss |A α − b| (no blend needed).
@@ -212,6 +215,13 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   impl->fit_ldlt.compute(Eigen::MatrixXd::Identity(kk, kk));
   impl->x_blend = impl->x;
   impl->alpha_blend = impl->alpha;
+  Vec3 lo = impl->x.front(), hi = impl->x.front();
+  for (const Vec3& p : impl->x) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  impl->rest_centre = 0.5 * (lo + hi);
+  impl->target_reach = Solver::kMaxTargetDiagonals * model.bbox_diagonal();
   out->reset(new Solver(std::move(impl)));
   return Status::ok_status();
 }
@@ -531,6 +541,20 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
     result.status = Status::error(ErrorCode::kNonFiniteInput,
                                   "a soft target, soft weight or example weight is not finite");
     return result;
+  }
+  for (std::size_t i = 0; i < input.handle_targets.size() + input.soft_targets.size(); ++i) {
+    const bool is_hard = i < input.handle_targets.size();
+    const Vec3& t = is_hard ? input.handle_targets[i] : input.soft_targets[i - input.handle_targets.size()];
+    const double d = (t - rest_centre).norm();
+    if (!(d <= target_reach)) {
+      const std::size_t j = is_hard ? i : i - input.handle_targets.size();
+      result.status = Status::error(ErrorCode::kInvalidArgument,
+                                    "%s target %zu (vertex %d) is %g bbox diagonals from the rest bounding box's "
+                                    "centre; at most %g are allowed",
+                                    is_hard ? "handle" : "soft", j, is_hard ? hard[j] : soft[j],
+                                    d / m.bbox_diagonal(), Solver::kMaxTargetDiagonals);
+      return result;
+    }
   }
   for (double w : input.soft_weights)
     if (w < 0.0) {

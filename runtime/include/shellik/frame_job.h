@@ -24,7 +24,10 @@ struct SHELLIK_API FrameJob {
   SolveResult result;  // out
 
   Status validate() const;
-  Status run();  // validate(), set_targets, solve, upsample; returns result.status
+  // validate(), then the checks of set_targets and solve, all before anything
+  // changes (a refused job leaves the instance bit-identical); then
+  // set_targets, solve, upsample. Returns result.status.
+  Status run();
 };
 
 }  // namespace shellik

@@ -64,8 +64,14 @@ class SHELLIK_API Instance {
 
   // Moves some handles' targets (world space, see set_root_transform); the
   // others keep theirs (at first: rest). Frozen handles cannot be moved.
-  // Checks everything before changing anything.
+  // Checks everything before changing anything: a refused call leaves the
+  // instance bit-identical. Refused: unknown or frozen handles, non-finite
+  // values, and targets that would put a handle vertex farther than
+  // Solver::kMaxTargetDiagonals (1000) bbox diagonals from the centre of the
+  // rest bounding box (model space), where float outputs lose all precision.
   Status set_targets(std::span<const HandleTarget> targets);
+  // The checks set_targets() makes, without changing anything.
+  Status validate_targets(std::span<const HandleTarget> targets) const;
 
   // Solves one frame and fits the coarse frames. `alpha` (fixed-α instances
   // only, one per example) is the blend to show. The first solve after
@@ -76,6 +82,8 @@ class SHELLIK_API Instance {
   // energy, blend_energy and far_above_blend tell how good the frame is.
   // Allocation-free.
   SolveResult solve(const SolveSettings& settings, std::span<const double> alpha = {});
+  // The checks solve() makes of its arguments before it changes anything.
+  Status validate_solve(const SolveSettings& settings, std::span<const double> alpha = {}) const;
   void reset();  // the next solve is a cold start (a teleport, a cut)
   // Shows example `example` exactly, in the examples' frame: the coarse pose
   // and α = e_i, the handle targets where the example has them, the frames

@@ -223,6 +223,12 @@ class SHELLIK_API Solver {
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;
 
+  // Handle targets (hard and soft) may lie at most this many bbox diagonals
+  // from the centre of the model's rest bounding box; solve() refuses
+  // farther ones (kInvalidArgument, nothing changed). Beyond that, poses
+  // lose float precision in the upsampler's output and blow up the state.
+  static constexpr double kMaxTargetDiagonals = 1000.0;
+
   SolveResult solve(const SolveInput& input, const SolveSettings& settings = {});
   // The checks solve() makes of its settings (ranges, finite values).
   static Status validate_settings(const SolveSettings& settings);
