@@ -44,6 +44,15 @@ if(SHELLIK_BUILD_BAKER)
   target_compile_definitions(baker_tests PRIVATE SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>")
   gtest_discover_tests(baker_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+  # Soak (issue 14): the build's creature under 10k frames of adversarial
+  # targets, refusals leave the state bit-identical, recovery without reset().
+  add_executable(soak_tests test_soak.cpp)
+  target_link_libraries(soak_tests PRIVATE shellik::runtime shellik::content GTest::gtest_main shellik_warnings)
+  if(TARGET shellik_content_assets)
+    add_dependencies(soak_tests shellik_content_assets)
+  endif()
+  gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
   # Fidelity against ground truth (issue 12): the truth sets are shared with
   # bench_fidelity (bench/truth_sets.*).
   add_executable(fidelity_tests test_fidelity.cpp ${PROJECT_SOURCE_DIR}/bench/truth_sets.cpp)
