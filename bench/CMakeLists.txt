@@ -29,7 +29,7 @@ endif()
 # binding (the tests' builder in tests/gpu). Needs the baker's importer.
 if(TARGET shellik::baker)
   set(gpu_support_dir ${PROJECT_SOURCE_DIR}/tests/gpu)
-  add_executable(bench_upsample bench_upsample.cpp ${gpu_support_dir}/synthetic_binding.cpp)
+  add_executable(bench_upsample bench_upsample.cpp lbs_baseline.cpp ${gpu_support_dir}/synthetic_binding.cpp)
   target_include_directories(bench_upsample PRIVATE ${gpu_support_dir})
   target_link_libraries(bench_upsample PRIVATE shellik::runtime shellik::baker benchmark::benchmark
                         shellik_warnings)

@@ -3,6 +3,12 @@
 //   Upsample/gpu/<size>          the Vulkan pass, one instance: update() + record() + submit + wait
 //   Upsample/gpu_batch16/<size>  16 instances of the same binding in one command buffer
 //                                (time per batch)
+//   Baseline/lbs/<size>          a plain linear-blend-skinning loop, K = 8, positions only
+//   Baseline/lbs_detail_normals/<size>  the same plus the 8 examples' detail and a
+//                                rotated rest normal (bench/lbs_baseline.h)
+// Upsample/cpu rows also report x_lbs and x_lbs_detail_normals: their time over
+// the yardstick's, from 15 interleaved calls of each after the timed loop
+// (medians), so the ratio is measured in one run on the same machine state.
 // The GPU rows use wall-clock time (the CPU mostly waits on the fence).
 // Sizes: 5k (sumner_lion_poses.glb, 5,000 vertices), 42k (sumner_elephant_poses.glb,
 // 42,321) and 134k (static/cyberware_igea_tris.glb, 134,345), each with a synthetic
@@ -12,13 +18,17 @@
 // VK_DRIVER_FILES); the benchmark names the device in its context.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "shellik/baker/import.h"
+#include "lbs_baseline.h"
 #include "shellik/upsample.h"
 #include "synthetic_binding.h"
 
@@ -78,6 +88,37 @@ void set_counters(benchmark::State& state, const Workload& w) {
   state.counters["coarse"] = w.data.coarse_vertex_count;
 }
 
+double median_seconds(const std::function<void()>& call, std::vector<double>* samples) {
+  samples->clear();
+  for (int i = 0; i < 15; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    call();
+    samples->push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::nth_element(samples->begin(), samples->begin() + 7, samples->end());
+  return (*samples)[7];
+}
+
+void baseline(benchmark::State& state, const Mesh* mesh, bool detail_normals) {
+  const Workload& w = workload(*mesh);
+  if (!w.error.empty()) {
+    state.SkipWithError(w.error.c_str());
+    return;
+  }
+  const LbsBaseline lbs(w.data);
+  std::vector<Float3> positions(w.data.render_vertex_count), normals(w.data.render_vertex_count);
+  for (auto _ : state) {
+    if (detail_normals)
+      lbs.run_detail_normals(w.data, w.frames, w.alpha, positions, normals);
+    else
+      lbs.run(w.data, w.frames, positions);
+    benchmark::DoNotOptimize(positions.data());
+    benchmark::DoNotOptimize(normals.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, w);
+}
+
 void cpu_upsample(benchmark::State& state, const Mesh* mesh) {
   const Workload& w = workload(*mesh);
   if (!w.error.empty()) {
@@ -103,6 +144,20 @@ void cpu_upsample(benchmark::State& state, const Mesh* mesh) {
     benchmark::ClobberMemory();
   }
   set_counters(state, w);
+  // The ratios to the yardsticks, interleaved so that both see the same machine.
+  const LbsBaseline lbs(w.data);
+  std::vector<Float3> base_positions(w.data.render_vertex_count), base_normals(w.data.render_vertex_count);
+  std::vector<double> samples;
+  double shellik = 0, plain = 0, full = 0;
+  for (int round = 0; round < 3; ++round) {
+    shellik += median_seconds([&] { (void)job.run(); }, &samples);
+    plain += median_seconds([&] { lbs.run(w.data, w.frames, base_positions); }, &samples);
+    full += median_seconds([&] { lbs.run_detail_normals(w.data, w.frames, w.alpha, base_positions, base_normals); },
+                           &samples);
+  }
+  benchmark::DoNotOptimize(base_positions.data());
+  state.counters["x_lbs"] = shellik / plain;
+  state.counters["x_lbs_detail_normals"] = shellik / full;
 }
 
 #if SHELLIK_BENCH_HAVE_GPU
@@ -221,6 +276,11 @@ int main(int argc, char** argv) {
   using namespace shellik::bench;
   for (const Mesh& mesh : kMeshes) {
     benchmark::RegisterBenchmark((std::string("Upsample/cpu/") + mesh.size).c_str(), cpu_upsample, &mesh)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((std::string("Baseline/lbs/") + mesh.size).c_str(), baseline, &mesh, false)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((std::string("Baseline/lbs_detail_normals/") + mesh.size).c_str(), baseline, &mesh,
+                                 true)
         ->Unit(benchmark::kMillisecond);
 #if SHELLIK_BENCH_HAVE_GPU
     benchmark::RegisterBenchmark((std::string("Upsample/gpu/") + mesh.size).c_str(), gpu_upsample, &mesh, 1)
