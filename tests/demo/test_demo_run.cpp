@@ -282,6 +282,37 @@ TEST(DemoTruth, OwnExportAsTruthGivesZeroForShellikAndMoreForTheLinearBlend) {
   EXPECT_GT(line.blend_mean, 0);
 }
 
+// The build's own truth-checked content (README, "Fidelity"): gallop.shk
+// (four frames of the creature's true gallop as examples) played along the
+// true feet against creature_gallop.glb. Over one loop shellik is nearer the
+// truth than the linear blend, mean and max, and the example frames are the
+// examples (1e-3 of the diagonal = 0.1%).
+TEST(DemoTruth, TheGallopContentBeatsTheLinearBlendAgainstItsTruth) {
+  const std::string content = SHELLIK_DEMO_CONTENT_DIR;
+  const std::string asset = content + "/gallop.shk", track = content + "/gallop.track.json",
+                    truth = content + "/creature_gallop.glb";
+  if (!std::filesystem::exists(asset) || !std::filesystem::exists(truth))
+    GTEST_SKIP() << "the build's content (" << asset << ", " << truth << ") is not there";
+  const std::string dir = scratch_dir("gallop_truth");
+  const std::string report = dir + "/report.json";
+  const CommandResult r = run_command(demo_exe() + " " + quote(asset) + " --track " + quote(track) +
+                                      " --headless --fps 24 --frames 24 --no-text --width 160 --height 120 -q"
+                                      " --truth " + quote(truth) + " --report " + quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const TruthLine line = parse_truth_line(r.out);
+  ASSERT_TRUE(line.found) << r.out;
+  EXPECT_EQ(line.frames, 24);
+  EXPECT_LT(line.mean, line.blend_mean);
+  EXPECT_LT(line.aligned, line.blend_aligned);
+  EXPECT_LE(line.max, line.blend_max);
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const int f : {0, 6, 12, 18}) {
+    const nlohmann::json& row = j["frames"][static_cast<std::size_t>(f)];
+    EXPECT_LT(row["truth"]["max"].get<double>(), 0.1) << "example frame " << f;
+  }
+}
+
 // Writes a one-triangle glTF (3 vertices, one morph target), its buffer inline.
 void write_triangle_gltf(const std::string& path) {
   std::vector<unsigned char> bytes;
