@@ -80,7 +80,9 @@ std::string Track::parse(std::string_view text, const Asset& asset, Track* out) 
   Json root;
   try {
     root = Json::parse(text.begin(), text.end());
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
+    // parse_error, and out_of_range for a number beyond double's range
+    // ("1e400"; found by fuzz_track, issue 14).
     return std::string("not valid JSON: ") + e.what();
   }
   if (!root.is_object()) return "the track must be a JSON object with \"handles\"";
