@@ -16,6 +16,7 @@ option(SHELLIK_BUILD_BENCHMARKS "Build the Google Benchmark executables" ${PROJE
 option(SHELLIK_INSTALL "Generate the install rules and the CMake package" ${PROJECT_IS_TOP_LEVEL})
 option(SHELLIK_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI)" OFF)
 option(SHELLIK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SHELLIK_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/, clang only; instruments the whole build)" OFF)
 
 # Directory scope only (a subproject's own scope): no cache entry, nothing
 # the consumer sees. The consumer gets C++20 from the targets' compile features.
@@ -42,6 +43,13 @@ if(SHELLIK_SANITIZE)
   target_compile_options(shellik_warnings INTERFACE -fsanitize=address,undefined,float-cast-overflow
                          -fno-omit-frame-pointer)
   target_link_options(shellik_warnings INTERFACE -fsanitize=address,undefined,float-cast-overflow)
+endif()
+
+if(SHELLIK_BUILD_FUZZERS)
+  # Everything the fuzzers reach is instrumented for coverage, ASan and UBSan;
+  # the fuzz targets themselves link libFuzzer (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # An engine that already has an Eigen3::Eigen target (its own copy, a
@@ -76,6 +84,9 @@ if(SHELLIK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(SHELLIK_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 if(SHELLIK_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

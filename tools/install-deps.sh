@@ -11,7 +11,8 @@ runtime_packages=(build-essential cmake libeigen3-dev)
 all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf-dev
               nlohmann-json3-dev libstb-dev libcli11-dev
               libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers
-              libglfw3-dev xvfb xauth)
+              libglfw3-dev xvfb xauth
+              clang libclang-rt-14-dev)  # the fuzzers (fuzz/: libFuzzer, ASan, UBSan)
 case "${1:-all}" in
   runtime) wanted=("${runtime_packages[@]}") ;;
   all) wanted=("${all_packages[@]}") ;;
