@@ -96,6 +96,32 @@ TEST_P(BakeRealData, ReproducesEveryExampleThroughTheHierarchy) {
   }
 }
 
+// A mesh with two primitives (one per material, as game meshes come):
+// MorphStressTest's 24 + 1,504 vertices share eight morph targets. Both are
+// baked, in file order, and every target is reproduced at α = e_i (issue 16).
+TEST(BakeMorphTargets, EveryPrimitiveOfTheMeshIsBakedAndEachTargetReproduced) {
+  const std::string path = testing::shared_data_file("morph/MorphStressTest.gltf");
+  if (path.empty()) GTEST_SKIP() << "shared data morph/MorphStressTest.gltf not found";
+  PoseSet render;
+  std::vector<std::string> notes;
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, &render, &notes).ok());
+  ASSERT_EQ(render.rest.size(), 1528u);
+  ASSERT_EQ(render.examples.size(), 8u);
+  ASSERT_FALSE(notes.empty());
+  EXPECT_NE(notes[0].find("2 primitives (24 + 1504 vertices"), std::string::npos) << notes[0];
+  std::vector<std::byte> bytes;
+  const Status s = baker::bake(render, {}, baker::BakeDescription{}, &bytes);
+  ASSERT_TRUE(s.ok()) << s.message();
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  ASSERT_EQ(asset.render_vertex_count(), 1528u);
+  for (std::uint32_t level = 0; level < asset.level_count(); ++level)
+    for (std::size_t i = 0; i < render.examples.size(); ++i) {
+      const RenderError e = reproduce_example(asset, render, level, i);
+      EXPECT_LT(e.max, 1e-3) << "level " << level << " target " << i;
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(Sumner, BakeRealData,
                          ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb", "sumner_horse_poses.glb",
                                            "sumner_elephant_poses.glb"));

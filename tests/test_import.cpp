@@ -103,6 +103,21 @@ class GltfBuilder {
     doc_["meshes"] = json::array({m});
   }
 
+  // Appends a primitive to mesh 0 (after mesh()).
+  void add_primitive(int position, int indices, const std::vector<int>& targets) {
+    json prim = {{"attributes", {{"POSITION", position}}}, {"mode", 4}, {"indices", indices}};
+    prim["targets"] = json::array();
+    for (int t : targets) prim["targets"].push_back(json{{"POSITION", t}});
+    if (targets.empty()) prim.erase("targets");
+    doc_["meshes"][0]["primitives"].push_back(prim);
+  }
+  // Appends another mesh (which the morph-target importer leaves out).
+  void add_mesh(int position, int indices, const std::string& name) {
+    doc_["meshes"].push_back({{"name", name},
+                              {"primitives", json::array({{{"attributes", {{"POSITION", position}}},
+                                                           {"indices", indices}}})}});
+  }
+
   std::vector<unsigned char> glb() {
     std::vector<unsigned char> bin = bin_;
     while (bin.size() % 4 != 0) bin.push_back(0);
@@ -341,6 +356,51 @@ TEST_F(ImportTest, GltfJsonWithDataUriAndUnnamedTargets) {
   EXPECT_EQ(set.triangles.size(), 4u);
   EXPECT_EQ(set.names, (std::vector<std::string>{"target_0", "target_1"}));
   EXPECT_EQ(set.examples[1][3], Vec3(0.125, 0.125, 1.125));
+}
+
+// Every primitive of mesh 0 is read, in file order, its triangles offset by
+// the vertices before it; primitives with different targets are refused,
+// naming the primitive; other meshes are named as left out (issue 16).
+TEST_F(ImportTest, GltfPrimitivesAreMergedAndOtherMeshesNamed) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  const std::vector<std::uint32_t> faces(kTetraFaces.begin(), kTetraFaces.end());
+  const int idx = b.accessor(b.view(faces), 0, kU32, 12, "SCALAR");
+  const int t0 = b.accessor(b.view(std::vector<float>(12, 0.125f)), 0, kF32, 4, "VEC3");
+  const int t1 = b.accessor(b.view(std::vector<float>(12, -0.5f)), 0, kF32, 4, "VEC3");
+  b.mesh(pos, idx, {t0});
+  b.add_primitive(pos, idx, {t1});
+  b.add_mesh(pos, idx, "hat");
+  const fs::path file = path("two_primitives.gltf");
+  write_text(file, b.gltf_data_uri());
+  PoseSet set;
+  std::vector<std::string> notes;
+  const Status s = import_pose_set_gltf(file.string(), &set, &notes);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  ASSERT_EQ(set.rest.size(), 8u);
+  ASSERT_EQ(set.triangles.size(), 8u);
+  EXPECT_EQ(set.triangles[4][0], static_cast<std::int32_t>(kTetraFaces[0]) + 4);
+  ASSERT_EQ(set.examples.size(), 1u);
+  EXPECT_EQ(set.examples[0][0], set.rest[0] + Vec3(0.125, 0.125, 0.125));
+  EXPECT_EQ(set.examples[0][4], set.rest[4] + Vec3(-0.5, -0.5, -0.5));
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_NE(notes[0].find("2 primitives (4 + 4 vertices, 1 morph targets)"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[1].find("mesh 1 'hat': left out"), std::string::npos) << notes[1];
+
+  GltfBuilder c;
+  const int pos2 = c.accessor(c.view(kTetra), 0, kF32, 4, "VEC3");
+  const int idx2 = c.accessor(c.view(faces), 0, kU32, 12, "SCALAR");
+  const int d0 = c.accessor(c.view(std::vector<float>(12, 0.125f)), 0, kF32, 4, "VEC3");
+  c.mesh(pos2, idx2, {d0, d0});
+  c.add_primitive(pos2, idx2, {d0});
+  const fs::path bad = path("mismatched_targets.gltf");
+  write_text(bad, c.gltf_data_uri());
+  PoseSet unchanged;
+  const Status e = import_pose_set_gltf(bad.string(), &unchanged);
+  EXPECT_EQ(e.code(), ErrorCode::kConnectivityMismatch) << describe(e);
+  EXPECT_NE(std::string(e.message()).find("mesh 0 primitive 1 has 1 morph targets, primitive 0 has 2"),
+            std::string::npos) << e.message();
+  EXPECT_TRUE(unchanged.rest.empty());
 }
 
 TEST_F(ImportTest, GlbDetectedByMagicNotExtension) {

@@ -306,7 +306,10 @@ int main(int argc, char** argv) {
       s = baker::import_pose_set_skinned(input, skinned, &poses);
       posed = baker::ExtrasMesh::kSkinnedMesh;
     } else {
-      s = baker::import_pose_set_gltf(input, &poses);
+      std::vector<std::string> notes;
+      s = baker::import_pose_set_gltf(input, &poses, &notes);
+      if (s.ok() && !quiet)
+        for (const std::string& note : notes) std::fprintf(stderr, "shellik-bake: %s: %s\n", input.c_str(), note.c_str());
       // No morph targets: a skinned character's clips are its examples.
       if (s.ok() && poses.examples.empty()) {
         PoseSet sampled;

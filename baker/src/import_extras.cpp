@@ -108,9 +108,9 @@ Status import_gltf_extras(const std::string& path, ExtrasMesh which, BakeExtras*
   for (int r : roots) visit(model, r, Eigen::Matrix4d::Identity(), &state, &extras);
 
   // The mesh the pose importer read, and the node whose frame its positions are in:
-  // morph targets: meshes[0] (primitive 0) under the first node that shows it;
-  // skinned: the first node with a mesh and a skin, all its mesh's primitives
-  // merged in file order (as import_pose_set_skinned does).
+  // morph targets: meshes[0] under the first node that shows it; skinned: the
+  // first node with a mesh and a skin. Either way all the mesh's primitives
+  // merged in file order (as import_pose_set_gltf and _skinned do).
   int mesh = 0, mesh_node = -1;
   for (std::size_t n = 0; n < model.nodes.size() && mesh_node < 0; ++n) {
     const tinygltf::Node& node = model.nodes[n];
@@ -129,7 +129,7 @@ Status import_gltf_extras(const std::string& path, ExtrasMesh which, BakeExtras*
   }
   if (static_cast<std::size_t>(mesh) < model.meshes.size() && !model.meshes[static_cast<std::size_t>(mesh)].primitives.empty()) {
     const auto& primitives = model.meshes[static_cast<std::size_t>(mesh)].primitives;
-    const std::size_t merged = which == ExtrasMesh::kSkinnedMesh ? primitives.size() : 1;
+    const std::size_t merged = primitives.size();
     for (const auto& [name, index] : primitives[0].attributes) {
       if (name.empty() || name[0] != '_') continue;
       if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size() ||

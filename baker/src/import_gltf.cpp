@@ -20,32 +20,24 @@ using detail::read_accessor;
 using detail::vec3_accessor;
 using detail::Where;
 
-Status import_pose_set_gltf(const std::string& path, PoseSet* out) {
-  const std::string file = display_name(path);
-  if (out == nullptr) {
-    return Status::error(ErrorCode::kInvalidArgument, "%s: output PoseSet is null", file.c_str());
-  }
-  tinygltf::Model model;
-  Status s = load_model(path, file, &model);
-  if (!s.ok()) return s;
+namespace {
 
-  if (model.meshes.empty()) {
-    return Status::error(ErrorCode::kInvalidArgument, "%s: no meshes", file.c_str());
-  }
-  const tinygltf::Mesh& mesh = model.meshes[0];
-  if (mesh.primitives.empty()) {
-    return Status::error(ErrorCode::kInvalidArgument, "%s: mesh 0 has no primitives", file.c_str());
-  }
-  const tinygltf::Primitive& prim = mesh.primitives[0];
-  const std::string prim_name = "mesh 0 primitive 0";
+// One primitive's rest positions, triangles (0-based within the primitive)
+// and morph-target poses.
+struct PrimitivePoses {
+  std::vector<Vec3> rest;
+  std::vector<Triangle> triangles;
+  std::vector<std::vector<Vec3>> examples;
+};
+
+Status read_primitive_poses(const tinygltf::Model& model, const tinygltf::Primitive& prim, const std::string& file,
+                            const std::string& prim_name, PrimitivePoses* out) {
   // tinygltf reports an absent mode as -1 or as TRIANGLES depending on version.
   if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) {
     return Status::error(ErrorCode::kInvalidArgument,
                          "%s: %s: mode %d is not TRIANGLES (4)", file.c_str(), prim_name.c_str(),
                          prim.mode);
   }
-
-  // Rest pose.
   const auto pos_it = prim.attributes.find("POSITION");
   if (pos_it == prim.attributes.end()) {
     return Status::error(ErrorCode::kInvalidArgument, "%s: %s: no POSITION attribute", file.c_str(),
@@ -53,7 +45,7 @@ Status import_pose_set_gltf(const std::string& path, PoseSet* out) {
   }
   const Where pos_where{file, accessor_element(prim_name + " POSITION", pos_it->second)};
   const tinygltf::Accessor* pos_accessor = nullptr;
-  s = vec3_accessor(model, pos_it->second, pos_where, &pos_accessor);
+  Status s = vec3_accessor(model, pos_it->second, pos_where, &pos_accessor);
   if (!s.ok()) return s;
   const std::size_t vertex_count = pos_accessor->count;
   if (vertex_count == 0) {
@@ -69,29 +61,22 @@ Status import_pose_set_gltf(const std::string& path, PoseSet* out) {
   if (!s.ok()) return s;
   s = check_finite(rest_xyz, pos_where);
   if (!s.ok()) return s;
-
-  // Triangles.
-  std::vector<Triangle> triangles;
-  s = detail::read_triangles(model, prim, file, prim_name, vertex_count, &triangles);
+  s = detail::read_triangles(model, prim, file, prim_name, vertex_count, &out->triangles);
   if (!s.ok()) return s;
-  if (triangles.empty()) {
+  if (out->triangles.empty()) {
     return Status::error(ErrorCode::kEmptyMesh, "%s: %s: no triangles", file.c_str(),
                          prim_name.c_str());
   }
-
-  // Examples.
-  PoseSet set;
-  set.rest.resize(vertex_count);
+  out->rest.resize(vertex_count);
   for (std::size_t v = 0; v < vertex_count; ++v) {
-    set.rest[v] = Vec3(rest_xyz[3 * v], rest_xyz[3 * v + 1], rest_xyz[3 * v + 2]);
+    out->rest[v] = Vec3(rest_xyz[3 * v], rest_xyz[3 * v + 1], rest_xyz[3 * v + 2]);
   }
-  set.triangles = std::move(triangles);
-  set.examples.reserve(prim.targets.size());
+  out->examples.reserve(prim.targets.size());
   for (std::size_t t = 0; t < prim.targets.size(); ++t) {
     const std::string target_name = prim_name + " target " + std::to_string(t);
     const auto it = prim.targets[t].find("POSITION");
     if (it == prim.targets[t].end()) {
-      set.examples.push_back(set.rest);  // no POSITION delta: the rest pose
+      out->examples.push_back(out->rest);  // no POSITION delta: the rest pose
       continue;
     }
     const Where where{file, accessor_element(target_name + " POSITION", it->second)};
@@ -110,9 +95,71 @@ Status import_pose_set_gltf(const std::string& path, PoseSet* out) {
     if (!s.ok()) return s;
     std::vector<Vec3> pose(vertex_count);
     for (std::size_t v = 0; v < vertex_count; ++v) {
-      pose[v] = set.rest[v] + Vec3(delta[3 * v], delta[3 * v + 1], delta[3 * v + 2]);
+      pose[v] = out->rest[v] + Vec3(delta[3 * v], delta[3 * v + 1], delta[3 * v + 2]);
     }
-    set.examples.push_back(std::move(pose));
+    out->examples.push_back(std::move(pose));
+  }
+  return Status::ok_status();
+}
+
+}  // namespace
+
+Status import_pose_set_gltf(const std::string& path, PoseSet* out) { return import_pose_set_gltf(path, out, nullptr); }
+
+Status import_pose_set_gltf(const std::string& path, PoseSet* out, std::vector<std::string>* notes) {
+  const std::string file = display_name(path);
+  if (out == nullptr) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: output PoseSet is null", file.c_str());
+  }
+  tinygltf::Model model;
+  Status s = load_model(path, file, &model);
+  if (!s.ok()) return s;
+
+  if (model.meshes.empty()) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: no meshes", file.c_str());
+  }
+  const tinygltf::Mesh& mesh = model.meshes[0];
+  if (mesh.primitives.empty()) {
+    return Status::error(ErrorCode::kInvalidArgument, "%s: mesh 0 has no primitives", file.c_str());
+  }
+  // Every primitive of mesh 0 (a game mesh has one per material), merged in
+  // file order into one render mesh: primitive p's vertices follow those of
+  // primitives 0..p-1. All must carry the same morph targets.
+  PoseSet set;
+  std::string sizes;
+  for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+    const std::string prim_name = "mesh 0 primitive " + std::to_string(p);
+    PrimitivePoses part;
+    s = read_primitive_poses(model, mesh.primitives[p], file, prim_name, &part);
+    if (!s.ok()) return s;
+    if (p > 0 && part.examples.size() != set.examples.size()) {
+      return Status::error(ErrorCode::kConnectivityMismatch,
+                           "%s: %s has %zu morph targets, primitive 0 has %zu: the primitives of one mesh must "
+                           "share their targets", file.c_str(), prim_name.c_str(), part.examples.size(),
+                           set.examples.size());
+    }
+    const auto offset = static_cast<std::int32_t>(set.rest.size());
+    if (set.rest.size() + part.rest.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+      return Status::error(ErrorCode::kInvalidArgument, "%s: mesh 0 has too many vertices", file.c_str());
+    }
+    set.rest.insert(set.rest.end(), part.rest.begin(), part.rest.end());
+    for (const Triangle& t : part.triangles) set.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+    if (p == 0) {
+      set.examples = std::move(part.examples);
+    } else {
+      for (std::size_t i = 0; i < set.examples.size(); ++i)
+        set.examples[i].insert(set.examples[i].end(), part.examples[i].begin(), part.examples[i].end());
+    }
+    sizes += (p ? " + " : "") + std::to_string(part.rest.size());
+  }
+  if (notes != nullptr) {
+    notes->clear();
+    notes->push_back("mesh 0: " + std::to_string(mesh.primitives.size()) + " primitive" +
+                     (mesh.primitives.size() == 1 ? "" : "s") + " (" + sizes + " vertices, " +
+                     std::to_string(set.examples.size()) + " morph targets)");
+    for (std::size_t m = 1; m < model.meshes.size(); ++m)
+      notes->push_back("mesh " + std::to_string(m) + (model.meshes[m].name.empty() ? "" : " '" + model.meshes[m].name + "'") +
+                       ": left out (only mesh 0 is read for morph targets)");
   }
 
   // Names: meshes[0].extras.targetNames when it is usable, else target_N.

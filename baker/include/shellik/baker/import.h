@@ -11,6 +11,7 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "shellik/pose_set.h"
 #include "shellik/status.h"
@@ -41,6 +42,11 @@ namespace shellik::baker {
 //   kEmptyMesh             no vertices or no triangles
 // On failure *out is left unchanged.
 Status import_pose_set_gltf(const std::string& path, PoseSet* out);
+// The same, and `notes` (if not null) says what was read and what was left
+// out: every primitive of mesh 0 is merged in file order (primitive p's
+// vertices after those of 0..p-1, so an engine splits the outputs back by
+// the primitives' vertex counts); other meshes are named as left out.
+Status import_pose_set_gltf(const std::string& path, PoseSet* out, std::vector<std::string>* notes);
 
 // Loads a reference OBJ and one OBJ per example pose. Only `v x y z [w]` and
 // `f` lines are used (f items may be v, v/vt, v/vt/vn or v//vn; negative
