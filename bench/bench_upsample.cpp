@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <map>
@@ -86,6 +87,11 @@ const Workload& workload(const Mesh& mesh) {
 void set_counters(benchmark::State& state, const Workload& w) {
   state.counters["render_vertices"] = w.data.render_vertex_count;
   state.counters["coarse"] = w.data.coarse_vertex_count;
+  // Subnormal influence weights make every multiply by them slow on x86.
+  double subnormal = 0;
+  for (const Influences& in : w.data.influences)
+    for (float weight : in.weight) subnormal += std::fpclassify(weight) == FP_SUBNORMAL ? 1 : 0;
+  state.counters["subnormal_weights"] = subnormal;
 }
 
 double median_seconds(const std::function<void()>& call, std::vector<double>* samples) {

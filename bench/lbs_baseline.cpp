@@ -62,19 +62,15 @@ void LbsBaseline::run(const UpsampleData& data, std::span<const CoarseFrame> fra
                       std::span<Float3> positions) const {
   build_bones(data, frames, &bones);
   const float* b = bones.data();
+  // The usual form: blend the bone matrices (12 contiguous floats, which the
+  // compiler vectorises), then transform the rest position once.
   for (std::uint32_t r = 0; r < data.render_vertex_count; ++r) {
     const std::uint32_t v = data.render_to_shell[r];
     const Float4& p = data.shell_rest[v];
-    const Influences& in = data.influences[v];
-    float x = 0, y = 0, z = 0;
-    for (std::uint32_t s = 0; s < kMaxInfluences; ++s) {
-      const float w = in.weight[s];
-      const float* m = b + 12 * static_cast<std::size_t>(in.index[s]);
-      x += w * (m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3]);
-      y += w * (m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7]);
-      z += w * (m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]);
-    }
-    positions[r] = {x, y, z};
+    float m[12];
+    blend_matrix(data.influences[v], b, m);
+    positions[r] = {m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3], m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
+                    m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]};
   }
 }
 
