@@ -107,9 +107,9 @@ bool check(benchmark::State& state) {
   return true;
 }
 
-void BM_Solve(benchmark::State& state) {
+void solve_frames(benchmark::State& state, bool restart_from_blend) {
   if (!check(state)) return;
-  Player p(static_cast<std::uint32_t>(state.range(0)));
+  Player p(static_cast<std::uint32_t>(state.range(0)), restart_from_blend);
   double iterations = 0, restarts = 0;
   for (auto _ : state) {
     const SolveResult r = p.step();
@@ -120,15 +120,10 @@ void BM_Solve(benchmark::State& state) {
   state.counters["restarted"] = restarts / static_cast<double>(state.iterations());  // share of frames
 }
 
+void BM_Solve(benchmark::State& state) { solve_frames(state, true); }
 // The same frames without the per-frame restart test (SolveSettings::
 // restart_from_blend): what the test costs, as a ratio in one run.
-void BM_SolveWithoutRestart(benchmark::State& state) {
-  if (!check(state)) return;
-  Player p(static_cast<std::uint32_t>(state.range(0)), false);
-  double iterations = 0;
-  for (auto _ : state) iterations += p.step().iterations;
-  state.counters["gn_iterations"] = iterations / static_cast<double>(state.iterations());
-}
+void BM_SolveWithoutRestart(benchmark::State& state) { solve_frames(state, false); }
 
 void BM_Frames(benchmark::State& state) {
   if (!check(state)) return;

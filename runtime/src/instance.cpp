@@ -2,25 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string_view>
 
 #include "shellik/frame_job.h"
 #include "shellik/frames.h"
 
 namespace shellik {
-namespace {
-
-Vec3 rest_bbox_centre(std::span<const Vec3> rest) {
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (const Vec3& p : rest) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  return rest.empty() ? Vec3::Zero() : Vec3(0.5 * (lo + hi));
-}
-
-}  // namespace
 
 struct Instance::Impl {
   const Asset* asset = nullptr;
@@ -42,10 +29,6 @@ struct Instance::Impl {
   std::unique_ptr<Solver> solver;
   bool cold = true;         // the next solve starts from a fitted blend
   bool frames_cold = true;  // the next frame fit starts from the exact polar decomposition
-  // The reach bound: targets farther than target_reach (Solver::kMaxTargetDiagonals
-  // bbox diagonals) from rest_centre, the centre of this level's rest bounding box, are refused.
-  Vec3 rest_centre = Vec3::Zero();
-  double target_reach = 0.0;
 
   // Where target `t` of handle `h` puts the handle vertex with rest position `r`, in model space.
   Vec3 model_target(const HandleTarget& t, std::uint32_t h, const Vec3& r, const Eigen::Matrix3d& to_model_linear,
@@ -125,8 +108,6 @@ Status Instance::create(const Asset& asset, const InstanceConfig& config, std::u
   m.frames.resize(rest.size());
   reset_frames(rest, m.frames);
   m.shell_scratch.resize(asset.shell_vertex_count());
-  m.rest_centre = rest_bbox_centre(rest);
-  m.target_reach = Solver::kMaxTargetDiagonals * model.bbox_diagonal();
 
   m.config.hard_handles = m.hard;
   m.config.solve_alpha = config.solve_alpha && model.example_count() > 0;
@@ -161,13 +142,12 @@ Status Instance::validate_targets(std::span<const HandleTarget> targets) const {
     const std::size_t count = m.asset->handle_shell_vertices(h).size();
     for (std::size_t e = first; e < first + count; ++e) {
       const Vec3 p = m.model_target(t, h, rest[m.level->handle_vertices[e]], to_model_linear, to_model_shift);
-      const double d = (p - m.rest_centre).norm();
-      if (!(d <= m.target_reach))
+      const double d = m.solver->reach_diagonals(p);
+      if (!(d <= Solver::kMaxTargetDiagonals))
         return Status::error(ErrorCode::kInvalidArgument,
                              "target %zu (handle '%.*s'): it puts a handle vertex %g bbox diagonals from the rest "
                              "bounding box's centre (model space); at most %g are allowed",
-                             i, static_cast<int>(name.size()), name.data(), d / m.level->model.bbox_diagonal(),
-                             Solver::kMaxTargetDiagonals);
+                             i, static_cast<int>(name.size()), name.data(), d, Solver::kMaxTargetDiagonals);
     }
   }
   return Status::ok_status();

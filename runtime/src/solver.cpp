@@ -91,19 +91,20 @@ struct Solver::Impl {
   double fit_scale = 0.0;       // ‖fit_offsets‖ / √k, the ridge's unit
   std::vector<Vec3> x_blend;
   std::vector<double> alpha_blend;
-  // The reach bound (kMaxTargetDiagonals): the rest bounding box's centre and the largest distance from it.
+  // The reach bound (kMaxTargetDiagonals): the rest bounding box's centre.
   Vec3 rest_centre = Vec3::Zero();
-  double target_reach = 0.0;
+  double reach_diagonals(const Vec3& p) const { return (p - rest_centre).norm() / model->bbox_diagonal(); }
 
   // The fit into alpha_blend (and fit_alpha), then its blend into x_blend.
   // fit_misfit: the fit's largest handle miss |A α − b| (no blend needed).
   bool fit_weights(std::span<const Vec3> targets, double ridge);
   bool fit_blend(std::span<const Vec3> targets, double ridge);
   double fit_misfit() const;
-  // x_blend = rest + Σ w_i (X_i − rest): the examples' linear blend in their common frame.
-  void blend_into_x_blend(std::span<const double> weights);
-  // x_blend = x + Σ d_i (X_i − rest): x moved by the blend's change for d.
-  void blend_delta_into_x_blend(const Eigen::VectorXd& d);
+  // out = base + Σ w_i (X_i − rest): with base = rest, the examples' linear
+  // blend in their common frame; with base = x, x moved by the blend's change.
+  void blend_onto(std::span<const Vec3> base, std::span<const double> weights, std::span<Vec3> out) const;
+  // Handles on `targets`, frozen vertices where x has them: a candidate start.
+  void pin_x_blend(std::span<const Vec3> targets);
 
   bool factorize(double damping, SolveTimings* timings);
   void solve_step(SolveTimings* timings);
@@ -221,7 +222,6 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
     hi = hi.cwiseMax(p);
   }
   impl->rest_centre = 0.5 * (lo + hi);
-  impl->target_reach = Solver::kMaxTargetDiagonals * model.bbox_diagonal();
   out->reset(new Solver(std::move(impl)));
   return Status::ok_status();
 }
@@ -252,13 +252,7 @@ Status Solver::reset_to_blend(std::span<const double> alpha) {
     return Status::error(ErrorCode::kInvalidArgument, "reset_to_blend: %zu weights for %zu examples",
                          alpha.size(), m.alpha.size());
   if (!all_finite(alpha)) return Status::error(ErrorCode::kNonFiniteInput, "reset_to_blend: non-finite weight");
-  const auto rest = model.rest_positions();
-  for (std::size_t v = 0; v < m.x.size(); ++v) {
-    Vec3 p = rest[v];
-    for (std::size_t i = 0; i < alpha.size(); ++i)
-      p += alpha[i] * (model.example_positions(static_cast<std::int32_t>(i))[v] - rest[v]);
-    m.x[v] = p;
-  }
+  m.blend_onto(model.rest_positions(), alpha, m.x);
   std::copy(alpha.begin(), alpha.end(), m.alpha.begin());
   m.has_previous = false;
   return Status::ok_status();
@@ -285,7 +279,7 @@ bool Solver::Impl::fit_weights(std::span<const Vec3> targets, double ridge) {
 
 bool Solver::Impl::fit_blend(std::span<const Vec3> targets, double ridge) {
   if (!fit_weights(targets, ridge)) return false;
-  blend_into_x_blend(alpha_blend);
+  blend_onto(model->rest_positions(), alpha_blend, x_blend);
   return all_finite(x_blend);
 }
 
@@ -299,26 +293,21 @@ double Solver::Impl::fit_misfit() const {
   return worst;
 }
 
-void Solver::Impl::blend_delta_into_x_blend(const Eigen::VectorXd& d) {
+void Solver::Impl::blend_onto(std::span<const Vec3> base, std::span<const double> weights,
+                              std::span<Vec3> out) const {
   const ShellModel& m = *model;
   const auto rest = m.rest_positions();
-  for (std::size_t v = 0; v < x_blend.size(); ++v) {
-    Vec3 p = x[v];
-    for (Eigen::Index i = 0; i < d.size(); ++i)
-      p += d[i] * (m.example_positions(static_cast<std::int32_t>(i))[v] - rest[v]);
-    x_blend[v] = p;
+  for (std::size_t v = 0; v < out.size(); ++v) {
+    Vec3 p = base[v];
+    for (std::size_t i = 0; i < weights.size(); ++i)
+      p += weights[i] * (m.example_positions(static_cast<std::int32_t>(i))[v] - rest[v]);
+    out[v] = p;
   }
 }
 
-void Solver::Impl::blend_into_x_blend(std::span<const double> weights) {
-  const ShellModel& m = *model;
-  const auto rest = m.rest_positions();
-  for (std::size_t v = 0; v < x_blend.size(); ++v) {
-    Vec3 p = rest[v];
-    for (std::size_t i = 0; i < weights.size(); ++i)
-      p += weights[i] * (m.example_positions(static_cast<std::int32_t>(i))[v] - rest[v]);
-    x_blend[v] = p;
-  }
+void Solver::Impl::pin_x_blend(std::span<const Vec3> targets) {
+  for (std::size_t h = 0; h < hard.size(); ++h) x_blend[static_cast<std::size_t>(hard[h])] = targets[h];
+  for (std::int32_t v : frozen) x_blend[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
 }
 
 Status Solver::reset_to_fitted_blend(std::span<const Vec3> handle_targets, double ridge) {
@@ -340,6 +329,8 @@ Status Solver::reset_to_fitted_blend(std::span<const Vec3> handle_targets, doubl
 }
 
 Status Solver::validate_settings(const SolveSettings& settings) { return check_settings(settings); }
+
+double Solver::reach_diagonals(const Vec3& p) const { return impl_->reach_diagonals(p); }
 
 std::span<const Vec3> Solver::positions() const { return impl_->x; }
 std::span<const double> Solver::alpha() const { return impl_->alpha; }
@@ -542,20 +533,19 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
                                   "a soft target, soft weight or example weight is not finite");
     return result;
   }
-  for (std::size_t i = 0; i < input.handle_targets.size() + input.soft_targets.size(); ++i) {
-    const bool is_hard = i < input.handle_targets.size();
-    const Vec3& t = is_hard ? input.handle_targets[i] : input.soft_targets[i - input.handle_targets.size()];
-    const double d = (t - rest_centre).norm();
-    if (!(d <= target_reach)) {
-      const std::size_t j = is_hard ? i : i - input.handle_targets.size();
-      result.status = Status::error(ErrorCode::kInvalidArgument,
-                                    "%s target %zu (vertex %d) is %g bbox diagonals from the rest bounding box's "
-                                    "centre; at most %g are allowed",
-                                    is_hard ? "handle" : "soft", j, is_hard ? hard[j] : soft[j],
-                                    d / m.bbox_diagonal(), Solver::kMaxTargetDiagonals);
-      return result;
-    }
-  }
+  auto out_of_reach = [&](std::span<const Vec3> targets, std::span<const std::int32_t> vertices, const char* what) {
+    for (std::size_t i = 0; i < targets.size(); ++i)
+      if (const double d = reach_diagonals(targets[i]); !(d <= Solver::kMaxTargetDiagonals)) {
+        result.status = Status::error(ErrorCode::kInvalidArgument,
+                                      "%s target %zu (vertex %d) is %g bbox diagonals from the rest bounding box's "
+                                      "centre; at most %g are allowed",
+                                      what, i, vertices[i], d, Solver::kMaxTargetDiagonals);
+        return true;
+      }
+    return false;
+  };
+  if (out_of_reach(input.handle_targets, hard, "handle") || out_of_reach(input.soft_targets, soft, "soft"))
+    return result;
   for (double w : input.soft_weights)
     if (w < 0.0) {
       result.status = Status::error(ErrorCode::kInvalidArgument, "soft weight %g is negative", w);
@@ -591,15 +581,14 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
     double best = equations.evaluate(x_trial, alpha, params).total();
     bool from_warm = true;  // else x_expanded, alpha_expanded hold the chosen start
     auto consider = [&](bool is_blend) {
-      for (std::size_t h = 0; h < hard.size(); ++h) x_blend[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
-      for (std::int32_t v : frozen) x_blend[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
+      pin_x_blend(input.handle_targets);
       const double e = equations.evaluate(x_blend, alpha_blend, params).total();
       if (!std::isfinite(e)) return;
       if (is_blend && (result.blend_energy < 0.0 || e < result.blend_energy)) result.blend_energy = e;
       if (!(best <= e)) {
         best = e;
-        x_expanded = x_blend;  // same sizes: no allocation
-        alpha_expanded = alpha_blend;
+        std::swap(x_expanded, x_blend);  // every candidate rewrites all of x_blend
+        alpha_expanded = alpha_blend;    // same size: no allocation
         from_warm = false;
         result.restarted = is_blend;
       }
@@ -613,7 +602,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
       // example's own targets, or a blend of them): any other such fit is
       // the strong ridge's with wilder weights, not worth two evaluations.
       if (ridge < settings.blend_ridge && !(fit_misfit() <= 1e-6 * m.bbox_diagonal())) continue;
-      blend_into_x_blend(alpha_blend);
+      blend_onto(m.rest_positions(), alpha_blend, x_blend);
       if (!all_finite(x_blend)) continue;
       consider(true);
       if (!settings.carry_warm_start) continue;
@@ -623,7 +612,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
       // (thin legs then fold on the way, issue 12); the blend alone loses
       // the correction.
       for (std::size_t i = 0; i < alpha.size(); ++i) fit_alpha[static_cast<Eigen::Index>(i)] -= alpha[i];
-      blend_delta_into_x_blend(fit_alpha);
+      blend_onto(x, std::span<const double>(fit_alpha.data(), alpha.size()), x_blend);
       consider(false);
     }
     if (!from_warm) {
@@ -641,9 +630,8 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
     x_trial = x;
     for (std::size_t h = 0; h < hard.size(); ++h) x_trial[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
     const double warm = equations.evaluate(x_trial, input.alpha, params).total();
-    blend_into_x_blend(input.alpha);
-    for (std::size_t h = 0; h < hard.size(); ++h) x_blend[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
-    for (std::int32_t v : frozen) x_blend[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
+    blend_onto(m.rest_positions(), input.alpha, x_blend);
+    pin_x_blend(input.handle_targets);
     const double e = equations.evaluate(x_blend, input.alpha, params).total();
     if (std::isfinite(e)) {
       result.blend_energy = e;

@@ -228,6 +228,9 @@ class SHELLIK_API Solver {
   // farther ones (kInvalidArgument, nothing changed). Beyond that, poses
   // lose float precision in the upsampler's output and blow up the state.
   static constexpr double kMaxTargetDiagonals = 1000.0;
+  // How far p is from the centre of the model's rest bounding box, in bbox
+  // diagonals: what solve() compares with kMaxTargetDiagonals.
+  double reach_diagonals(const Vec3& p) const;
 
   SolveResult solve(const SolveInput& input, const SolveSettings& settings = {});
   // The checks solve() makes of its settings (ranges, finite values).
