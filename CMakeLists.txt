@@ -67,6 +67,9 @@ endif()
 if(SHELLIK_BUILD_BAKER)
   find_package(TinyGLTF REQUIRED)
   add_subdirectory(baker)
+  # shellik_bake_asset() for the project's own content and for an engine
+  # that took shellik in with add_subdirectory (the package ships it too).
+  include(cmake/ShellikBake.cmake)
 endif()
 # The tests, benchmarks and demo use the content library (shapes, tracks).
 if(SHELLIK_BUILD_CONTENT OR SHELLIK_BUILD_TESTS OR SHELLIK_BUILD_BENCHMARKS OR SHELLIK_BUILD_DEMO)

@@ -53,3 +53,5 @@ endif()
 find_package(CLI11 2 REQUIRED)
 add_executable(shellik-bake cli/shellik_bake.cpp)
 target_link_libraries(shellik-bake PRIVATE shellik::baker CLI11::CLI11 shellik_warnings)
+# The name shellik_bake_asset() runs, the same in-tree and installed.
+add_executable(shellik::shellik-bake ALIAS shellik-bake)

@@ -3,7 +3,8 @@
 #   lib/libshellik.{a,so.*}            shellik::runtime (pkg-config: shellik)
 #   lib/libshellik_gpu.*, libshellik_baker.*   shellik::gpu, shellik::baker (when built)
 #   bin/shellik-bake, bin/shellik-demo (when built)
-#   lib/cmake/shellik/                 shellikConfig.cmake, shellikConfigVersion.cmake, shellikTargets.cmake
+#   lib/cmake/shellik/                 shellikConfig.cmake, shellikConfigVersion.cmake, shellikTargets.cmake,
+#                                      ShellikBake.cmake (shellik_bake_asset)
 #   lib/pkgconfig/shellik.pc
 include(CMakePackageConfigHelpers)
 
@@ -35,14 +36,14 @@ install(TARGETS ${shellik_installed_targets} EXPORT shellikTargets
   ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT shellik_development
   INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 
-set(shellik_tools "")
-foreach(tool shellik-bake shellik-demo)
-  if(TARGET ${tool})
-    list(APPEND shellik_tools ${tool})
-  endif()
-endforeach()
-if(shellik_tools)
-  install(TARGETS ${shellik_tools} RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT shellik_tools)
+# The baker is exported (shellik::shellik-bake, which shellik_bake_asset()
+# runs); the demo is only installed.
+if(TARGET shellik-bake)
+  install(TARGETS shellik-bake EXPORT shellikTargets RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}"
+          COMPONENT shellik_tools)
+endif()
+if(TARGET shellik-demo)
+  install(TARGETS shellik-demo RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT shellik_tools)
 endif()
 
 install(FILES "${PROJECT_SOURCE_DIR}/LICENSE" "${PROJECT_SOURCE_DIR}/THIRD_PARTY_LICENSES.md"
@@ -72,6 +73,7 @@ configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/shellikConfig.cmake.i
 write_basic_package_version_file("${PROJECT_BINARY_DIR}/shellikConfigVersion.cmake"
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/shellikConfig.cmake" "${PROJECT_BINARY_DIR}/shellikConfigVersion.cmake"
+              "${PROJECT_SOURCE_DIR}/cmake/ShellikBake.cmake"
         DESTINATION "${SHELLIK_INSTALL_CMAKEDIR}" COMPONENT shellik_development)
 
 # pkg-config, for the runtime only (the C API and the C++ API).

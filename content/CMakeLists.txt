@@ -43,13 +43,10 @@ if(SHELLIK_BUILD_BAKER)
     DEPENDS shellik-make-content
     COMMENT "Generating the project's content (creature, bar, helix, gallop)"
     VERBATIM)
+  # Baked the way an engine's build bakes its own (cmake/ShellikBake.cmake).
   foreach(asset creature bar helix gallop)
     set(in "${SHELLIK_CONTENT_DIR}/${asset}")
-    add_custom_command(OUTPUT "${in}.shk"
-      COMMAND shellik-bake "${in}.glb" -o "${in}.shk" --description "${in}.bake.json" -q
-      DEPENDS shellik-bake "${in}.glb" "${in}.bake.json"
-      COMMENT "Baking ${asset}.shk"
-      VERBATIM)
+    shellik_bake_asset(OUTPUT "${in}.shk" INPUT "${in}.glb" DESCRIPTION "${in}.bake.json")
     list(APPEND content_assets "${in}.shk" "${in}.track.json")
   endforeach()
   add_custom_target(shellik_content_assets ALL DEPENDS ${content_assets})

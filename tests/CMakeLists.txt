@@ -137,12 +137,17 @@ if(TARGET shellik_content_assets)
 endif()
 list(JOIN embedding_assets "|" embedding_assets)
 get_target_property(embedding_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
-foreach(mode installed subdirectory)
+set(embedding_modes installed subdirectory)
+if(TARGET shellik_content_assets)
+  list(APPEND embedding_modes fetchcontent)  # bakes the bar's glb through shellik_bake_asset()
+endif()
+foreach(mode IN LISTS embedding_modes)
   add_test(NAME Embedding.${mode}
            COMMAND ${CMAKE_COMMAND} -DMODE=${mode} "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
                    "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/embedding" "-DGENERATOR=${CMAKE_GENERATOR}"
                    "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}" "-DC_COMPILER=${CMAKE_C_COMPILER}"
                    "-DASSETS=${embedding_assets}" "-DEIGEN_INCLUDE_DIR=${embedding_eigen_include}"
+                   "-DBAKE_INPUT=${SHELLIK_CONTENT_DIR}/bar.glb" "-DBAKE_DESCRIPTION=${SHELLIK_CONTENT_DIR}/bar.bake.json"
                    -P "${CMAKE_CURRENT_SOURCE_DIR}/embedding/consumers.cmake")
   # COST: start them first, beside the long GoogleTest runs.
   set_tests_properties(Embedding.${mode} PROPERTIES TIMEOUT 900 COST 1000 LABELS embedding)

@@ -1,5 +1,5 @@
 # Engine embedding, end to end (issue 13): run by CTest as
-#   cmake -DMODE=installed|subdirectory -DSOURCE_DIR=... -DWORK_DIR=... [-DASSETS=a.shk|b.shk] ... -P consumers.cmake
+#   cmake -DMODE=installed|subdirectory|fetchcontent -DSOURCE_DIR=... -DWORK_DIR=... [-DASSETS=a.shk|b.shk] ... -P consumers.cmake
 #
 # installed:    a runtime-only shared build of shellik (its own build folder),
 #               `cmake --install` to a fresh prefix, then: the installed files,
@@ -10,7 +10,10 @@
 # subdirectory: examples/ with add_subdirectory(shellik) and the consumer's
 #               own Eigen3::Eigen target: no cache writes, nothing but the
 #               runtime built, and the same consumers run.
-# Both build at -O0 (compile time, not speed, is what matters here).
+# fetchcontent: examples/ with FetchContent from this clone's HEAD and the
+#               baker, baking an asset through shellik_bake_asset() (rebaked
+#               on edits, not otherwise) that the consumers then load.
+# All build at -O0 (compile time, not speed, is what matters here).
 cmake_minimum_required(VERSION 3.25)
 
 foreach(var MODE SOURCE_DIR WORK_DIR GENERATOR CXX_COMPILER C_COMPILER)
@@ -173,6 +176,51 @@ elseif(MODE STREQUAL "subdirectory")
   file(GLOB_RECURSE built LIST_DIRECTORIES false RELATIVE "${consumer}" "${consumer}/*.a" "${consumer}/*.so*")
   expect("only the runtime was built (${built})" built STREQUAL shellik/runtime/libshellik.a)
   run_consumers("${consumer}")
+elseif(MODE STREQUAL "fetchcontent")
+  # FetchContent from this clone at its HEAD commit (what CI's clean clone
+  # is; a working tree's uncommitted edits are not in it), with the baker,
+  # and an asset baked by the consumer's build through shellik_bake_asset().
+  foreach(var BAKE_INPUT BAKE_DESCRIPTION)
+    if(NOT EXISTS "${${var}}")
+      message(FATAL_ERROR "consumers.cmake: -D${var}=... is missing or does not exist ('${${var}}')")
+    endif()
+  endforeach()
+  find_program(GIT NAMES git REQUIRED)
+  # A clone owned by another user (CI runs as root) must still be readable.
+  set(ENV{GIT_CONFIG_COUNT} 1)
+  set(ENV{GIT_CONFIG_KEY_0} safe.directory)
+  set(ENV{GIT_CONFIG_VALUE_0} *)
+  run_step("git rev-parse HEAD" "${GIT}" -C "${SOURCE_DIR}" rev-parse HEAD)
+  string(STRIP "${step_output}" head)
+  run_step("git status" "${GIT}" -C "${SOURCE_DIR}" status --porcelain --untracked-files=no)
+  if(NOT step_output STREQUAL "")
+    message(STATUS "note: the working tree has uncommitted edits; FetchContent takes the commit ${head}")
+  endif()
+  set(consumer "${WORK_DIR}/fetchcontent-build")
+  set(inputs "${WORK_DIR}/fetchcontent-inputs")
+  file(REMOVE_RECURSE "${consumer}" "${inputs}")
+  file(MAKE_DIRECTORY "${inputs}")
+  file(COPY_FILE "${BAKE_INPUT}" "${inputs}/mesh.glb")
+  file(COPY_FILE "${BAKE_DESCRIPTION}" "${inputs}/mesh.bake.json")
+  run_step("configure examples/ with FetchContent(shellik ${head}) and the baker" "${CMAKE_COMMAND}"
+           -S "${SOURCE_DIR}/examples" -B "${consumer}" ${tools} "-DSHELLIK_FETCH_REPOSITORY=${SOURCE_DIR}"
+           "-DSHELLIK_FETCH_TAG=${head}" -DCMAKE_CXX_FLAGS=-O0 -DSHELLIK_WARNINGS_AS_ERRORS=ON
+           "-DSHELLIK_CONSUMER_BAKE_INPUT=${inputs}/mesh.glb"
+           "-DSHELLIK_CONSUMER_BAKE_DESCRIPTION=${inputs}/mesh.bake.json")
+  run_step("build the consumers, the baker and consumer_asset.shk" "${CMAKE_COMMAND}" --build "${consumer}"
+           --parallel ${jobs})
+  expect("shellik_bake_asset baked consumer_asset.shk" step_output MATCHES "Baking consumer_asset.shk")
+  expect("consumer_asset.shk exists" EXISTS "${consumer}/consumer_asset.shk")
+  run_step("build again, nothing touched" "${CMAKE_COMMAND}" --build "${consumer}" --parallel ${jobs})
+  expect("an untouched asset is not rebaked" NOT step_output MATCHES "Baking consumer_asset.shk")
+  file(TOUCH "${inputs}/mesh.bake.json")
+  run_step("build after touching the description" "${CMAKE_COMMAND}" --build "${consumer}" --parallel ${jobs})
+  expect("an edited description rebakes the asset" step_output MATCHES "Baking consumer_asset.shk")
+  file(TOUCH "${inputs}/mesh.glb")
+  run_step("build after touching the mesh" "${CMAKE_COMMAND}" --build "${consumer}" --parallel ${jobs})
+  expect("an edited mesh rebakes the asset" step_output MATCHES "Baking consumer_asset.shk")
+  list(APPEND ASSETS "${consumer}/consumer_asset.shk")
+  run_consumers("${consumer}")
 else()
-  message(FATAL_ERROR "consumers.cmake: MODE must be installed or subdirectory, not '${MODE}'")
+  message(FATAL_ERROR "consumers.cmake: MODE must be installed, subdirectory or fetchcontent, not '${MODE}'")
 endif()
