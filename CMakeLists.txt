@@ -52,6 +52,20 @@ if(SHELLIK_BUILD_FUZZERS)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Real third-party test data (meshes, pose sets, skinned clips): never
+# committed, looked for beside the clone. The tests and benchmarks that need
+# it skip, saying so, when it is absent; the test run's last line counts them.
+# (SHELLIK_SHARED_DATA_DIR was its name before 0.1; a cache that has it keeps its value.)
+if(SHELLIK_BUILD_TESTS OR SHELLIK_BUILD_BENCHMARKS)
+  if(DEFINED SHELLIK_SHARED_DATA_DIR)
+    set(shellik_default_test_data "${SHELLIK_SHARED_DATA_DIR}")
+  else()
+    set(shellik_default_test_data "${PROJECT_SOURCE_DIR}/../shared/data")
+  endif()
+  set(SHELLIK_TEST_DATA_DIR "${shellik_default_test_data}" CACHE PATH
+      "Folder of the real test meshes, pose sets and clips (see ../shared/data/MANIFEST.md)")
+endif()
+
 # An engine that already has an Eigen3::Eigen target (its own copy, a
 # vendored one) keeps it; otherwise the system's.
 if(NOT TARGET Eigen3::Eigen)

@@ -2,10 +2,9 @@
 #   bench_solver: full-resolution solves (FullRes/*), one real-time iteration on
 #   coarse meshes (CoarseIteration/*) and solver memory (Memory/*).
 
-# Real third-party meshes live beside the project (../shared/data), never in it;
+# Real third-party meshes live beside the project (SHELLIK_TEST_DATA_DIR, set in
+# the top-level CMakeLists.txt; ../shared/data by default), never in it;
 # a benchmark whose data is absent is skipped with an error saying so.
-set(SHELLIK_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Folder of the shared test meshes and pose sets (see ../shared/data/MANIFEST.md)")
 
 add_executable(bench_solver
   scenarios.cpp
@@ -16,7 +15,7 @@ target_link_libraries(bench_solver PRIVATE
   shellik::runtime shellik::content benchmark::benchmark benchmark::benchmark_main
   shellik_warnings)
 target_compile_definitions(bench_solver PRIVATE
-  SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}")
+  SHELLIK_SHARED_DATA_DIR="${SHELLIK_TEST_DATA_DIR}")
 if(TARGET shellik::baker)
   target_link_libraries(bench_solver PRIVATE shellik::baker)
   target_compile_definitions(bench_solver PRIVATE SHELLIK_BENCH_HAVE_BAKER=1)
@@ -33,7 +32,7 @@ if(TARGET shellik::baker)
   target_include_directories(bench_upsample PRIVATE ${gpu_support_dir})
   target_link_libraries(bench_upsample PRIVATE shellik::runtime shellik::baker benchmark::benchmark
                         shellik_warnings)
-  target_compile_definitions(bench_upsample PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}")
+  target_compile_definitions(bench_upsample PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_TEST_DATA_DIR}")
   if(TARGET shellik::gpu)
     target_sources(bench_upsample PRIVATE ${gpu_support_dir}/vk_test_device.cpp)
     target_link_libraries(bench_upsample PRIVATE shellik::gpu shellik_vk_support)
@@ -50,7 +49,7 @@ if(TARGET shellik::baker)
     add_executable(${name} ${name}.cpp)
     target_link_libraries(${name} PRIVATE shellik::runtime shellik::baker shellik::content benchmark::benchmark
                           benchmark::benchmark_main shellik_warnings)
-    target_compile_definitions(${name} PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}")
+    target_compile_definitions(${name} PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_TEST_DATA_DIR}")
   endforeach()
 endif()
 
@@ -59,5 +58,5 @@ endif()
 if(TARGET shellik::baker)
   add_executable(bench_fidelity bench_fidelity.cpp truth_sets.cpp)
   target_link_libraries(bench_fidelity PRIVATE shellik::baker shellik::content shellik_warnings)
-  target_compile_definitions(bench_fidelity PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}")
+  target_compile_definitions(bench_fidelity PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_TEST_DATA_DIR}")
 endif()

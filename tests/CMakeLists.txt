@@ -1,9 +1,8 @@
 include(GoogleTest)
 
-# Real third-party data lives beside the project, never in it; tests that need
-# it skip (saying why) when it is absent.
-set(SHELLIK_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Folder of the shared test meshes and pose sets (see ../shared/data/MANIFEST.md)")
+# Real third-party data lives beside the project, never in it
+# (SHELLIK_TEST_DATA_DIR, the top-level CMakeLists.txt); tests that need it
+# skip (saying why) when it is absent.
 
 add_library(shellik_test_support STATIC support/test_meshes.cpp support/alignment.cpp
             support/shell_checks.cpp support/baselines.cpp support/test_files.cpp)
@@ -11,7 +10,7 @@ target_include_directories(shellik_test_support PUBLIC support)
 target_link_libraries(shellik_test_support PUBLIC shellik::runtime shellik::content GTest::gtest
                       PRIVATE shellik_warnings)
 target_compile_definitions(shellik_test_support PUBLIC
-                           SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}")
+                           SHELLIK_TEST_DATA_DIR="${SHELLIK_TEST_DATA_DIR}")
 
 add_executable(runtime_tests
   test_features.cpp
@@ -107,11 +106,11 @@ if(TARGET shellik-demo AND TARGET shellik_demo_core AND TARGET shellik-bake AND 
   find_package(nlohmann_json 3 REQUIRED)
   add_executable(demo_tests demo/test_demo_run.cpp demo/test_demo_track_export.cpp demo/demo_test_support.cpp)
   target_include_directories(demo_tests PRIVATE demo)
-  target_link_libraries(demo_tests PRIVATE shellik_demo_core TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
-                        GTest::gtest_main shellik_warnings)
+  target_link_libraries(demo_tests PRIVATE shellik_demo_core shellik_test_support TinyGLTF::TinyGLTF
+                        nlohmann_json::nlohmann_json GTest::gtest_main shellik_warnings)
   target_compile_definitions(demo_tests PRIVATE
     SHELLIK_DEMO_EXE="$<TARGET_FILE:shellik-demo>" SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>"
-    SHELLIK_DEMO_CONTENT_DIR="${demo_test_content_dir}" SHELLIK_SHARED_DATA_DIR="${SHELLIK_SHARED_DATA_DIR}"
+    SHELLIK_DEMO_CONTENT_DIR="${demo_test_content_dir}"
     SHELLIK_DEMO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   add_dependencies(demo_tests shellik-demo shellik-bake)
   set(demo_test_environment "")

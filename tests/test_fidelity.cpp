@@ -25,8 +25,10 @@ class Fidelity : public ::testing::TestWithParam<const char*> {
  protected:
   // Loads and measures the set once per test (each test is one set).
   bool measure(baker::FidelityReport* report) {
-    const std::string dir = SHELLIK_SHARED_DATA_DIR;
-    if (!truth_sets::available(GetParam(), dir)) return false;
+    const std::string dir = testing::test_data_dir().string();
+    const bool found = truth_sets::available(GetParam(), dir);
+    testing::note_test_data(found ? testing::test_data_dir() : testing::test_data_dir() / GetParam());
+    if (!found) return false;
     truth_sets::TruthSet set;
     const Status s = truth_sets::load(GetParam(), dir, &set);
     EXPECT_TRUE(s.ok()) << s.message();
@@ -40,7 +42,7 @@ class Fidelity : public ::testing::TestWithParam<const char*> {
 
 TEST_P(Fidelity, FeetAloneLandNearerTheTruthThanTheLinearBlend) {
   baker::FidelityReport report;
-  if (!measure(&report)) GTEST_SKIP() << GetParam() << ": truth data not found";
+  if (!measure(&report)) GTEST_SKIP() << GetParam() << ": shared test data not found";
   const std::int32_t coarsest = report.rows.back().level;
   for (const std::int32_t level : {0, coarsest}) {
     const auto* blend = find_row(report, level, "linear blend", "-", "feet");
@@ -71,7 +73,7 @@ TEST_P(Fidelity, FeetAloneLandNearerTheTruthThanTheLinearBlend) {
 // at one iteration per frame, the Fox misses it (BENCHMARKS.md).
 TEST_P(Fidelity, FeetAndRootColdBeatTheLinearBlendBy15Percent) {
   baker::FidelityReport report;
-  if (!measure(&report)) GTEST_SKIP() << GetParam() << ": truth data not found";
+  if (!measure(&report)) GTEST_SKIP() << GetParam() << ": shared test data not found";
   const std::int32_t coarsest = report.rows.back().level;
   for (const std::int32_t level : {0, coarsest}) {
     SCOPED_TRACE(std::string(GetParam()) + " level " + std::to_string(level));

@@ -26,7 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const fs::path kData = fs::path(SHELLIK_SHARED_DATA_DIR);
+const fs::path kData = shellik::testing::test_data_dir();
 const fs::path kLionGlb = kData / "poses" / "sumner_lion_poses.glb";
 const fs::path kCatGlb = kData / "poses" / "sumner_cat_poses.glb";
 const fs::path kLionObjDir = kData / "poses" / "lion_obj";

@@ -35,7 +35,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Mat4 = Eigen::Matrix4d;
 
-const fs::path kData = fs::path(SHELLIK_SHARED_DATA_DIR);
+const fs::path kData = shellik::testing::test_data_dir();
 const fs::path kSkinned = kData / "skinned";
 const fs::path kFox = kSkinned / "Fox.glb";
 const fs::path kCesiumMan = kSkinned / "CesiumMan.glb";

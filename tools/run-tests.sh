@@ -11,10 +11,10 @@ cmake --build "$build" -j"$(nproc)"
 # no surface; the tests' own ENVIRONMENT property says the same.
 lavapipe=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json
 export VK_DRIVER_FILES=${VK_DRIVER_FILES:-$lavapipe} VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-$lavapipe}
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)" | tee "$build/ctest-summary.log"
-# CTest's "100% tests passed" counts skipped tests (GTEST_SKIP: no
-# ../shared/data, no AVX2) as passed; say how many there were, last.
-skipped=$(grep -c '(Skipped)$' "$build/ctest-summary.log" || true)
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --output-junit "$build/ctest-junit.xml"
+# CTest's "100% tests passed" counts skipped tests (GTEST_SKIP: no real data
+# in SHELLIK_TEST_DATA_DIR, no AVX2) as passed; the last lines say how many.
+data_summary=$("$root/tools/count-real-data-tests.sh" "$build/ctest-junit.xml")
 
 # Untrusted input under AddressSanitizer and UBSan: the asset loader and the
 # importers fed truncated and corrupted bytes (a separate, sanitized build of
@@ -55,4 +55,4 @@ if [ "${SHELLIK_SKIP_FUZZ:-0}" != 1 ]; then
   "$root/tools/run-fuzzers.sh" "$fuzz_build" "${SHELLIK_FUZZ_SECONDS:-20}"
 fi
 
-echo "shellik: ctest skipped ${skipped} tests (listed under 'The following tests did not run' above; most need ../shared/data)"
+echo "$data_summary"

@@ -37,8 +37,8 @@ DemoAsset find_asset() {
     a.label = "creature gallop";
     return a;
   }
-  const std::string lion = std::string(SHELLIK_SHARED_DATA_DIR) + "/poses/sumner_lion_poses.glb";
-  if (!std::filesystem::exists(lion)) {
+  const std::string lion = (testing::test_data_dir() / "poses/sumner_lion_poses.glb").string();
+  if (!testing::note_test_data(lion)) {
     a.skip_reason = "neither the project's creature (" + content + "/creature.shk) nor " + lion + " is available";
     return a;
   }

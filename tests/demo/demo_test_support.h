@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include "test_files.h"
+
 namespace shellik::testing {
 
 struct CommandResult {

@@ -428,8 +428,8 @@ TEST(DemoTruth, SideBySideDrawsTruthShellikAndBlendLeftToRight) {
 // A skinned clip as the truth (--truth-clip), sampled at --fps: the Fox's Run
 // against the Fox baked from it, at rest without a track.
 TEST(DemoTruth, SkinnedClipIsSampledAtTheDemosFpsAndWraps) {
-  const std::string fox = std::string(SHELLIK_SHARED_DATA_DIR) + "/skinned/Fox.glb";
-  if (!std::filesystem::exists(fox)) GTEST_SKIP() << fox << " is not available";
+  const std::string fox = (testing::test_data_dir() / "skinned/Fox.glb").string();
+  if (!testing::note_test_data(fox)) GTEST_SKIP() << "shared test data not found: " << fox;
   const std::string dir = scratch_dir("truth_skinned");
   const std::string asset = dir + "/fox.shk", report = dir + "/r.json";
   CommandResult r = run_command(quote(SHELLIK_BAKE_EXE) + " " + quote(fox) + " -o " + quote(asset) +

@@ -165,7 +165,7 @@ elseif(MODE STREQUAL "subdirectory")
   file(READ "${consumer}/CMakeCache.txt" cache)
   expect("the consumer's CMAKE_BUILD_TYPE stays empty" cache MATCHES "\nCMAKE_BUILD_TYPE:STRING=\n")
   foreach(entry Eigen3_DIR Vulkan_INCLUDE_DIR GTest_DIR TinyGLTF_DIR benchmark_DIR glfw3_DIR CLI11_DIR
-          SHELLIK_INSTALL_CMAKEDIR SHELLIK_SHARED_DATA_DIR)
+          SHELLIK_INSTALL_CMAKEDIR SHELLIK_TEST_DATA_DIR SHELLIK_SHARED_DATA_DIR)
     expect("no ${entry} in the consumer's cache" NOT cache MATCHES "\n${entry}:")
   endforeach()
   foreach(option VULKAN BAKER CONTENT DEMO TESTS BENCHMARKS INSTALL)

@@ -13,6 +13,7 @@
 #include "shellik/gpu/upsample_pass.h"
 #include "shellik/upsample.h"
 #include "synthetic_binding.h"
+#include "test_files.h"
 #include "test_meshes.h"
 #include "vk_test_device.h"
 
@@ -174,7 +175,7 @@ class UpsamplePassTest : public ::testing::Test {
   void expect_real_mesh_matches(const char* file, std::uint32_t coarse) {
 #if SHELLIK_GPU_TESTS_HAVE_BAKER
     const std::string path = testing::shared_data_file(file);
-    if (path.empty()) GTEST_SKIP() << file << " is missing under SHELLIK_SHARED_DATA_DIR=" << SHELLIK_SHARED_DATA_DIR;
+    if (path.empty()) GTEST_SKIP() << "shared test data not found: " << file << " under " << testing::test_data_dir().string();
     PoseSet poses;
     const Status s = baker::import_pose_set_gltf(path, &poses);
     ASSERT_TRUE(s.ok()) << s.message();
@@ -306,7 +307,7 @@ TEST_F(UpsamplePassTest, BakedBarMatchesCpuReference) {
 TEST_F(UpsamplePassTest, BakedLionMatchesCpuReference) {
 #if SHELLIK_GPU_TESTS_HAVE_BAKER
   const std::string path = testing::shared_data_file("poses/sumner_lion_poses.glb");
-  if (path.empty()) GTEST_SKIP() << "poses/sumner_lion_poses.glb is missing under " << SHELLIK_SHARED_DATA_DIR;
+  if (path.empty()) GTEST_SKIP() << "shared test data not found: poses/sumner_lion_poses.glb under " << testing::test_data_dir().string();
   PoseSet lion;
   ASSERT_TRUE(baker::import_pose_set_gltf(path, &lion).ok());
   baker::BakeDescription description;

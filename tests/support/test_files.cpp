@@ -1,10 +1,24 @@
 #include "test_files.h"
 
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <random>
 
 namespace shellik::testing {
+
+std::filesystem::path test_data_dir() {
+  const char* env = std::getenv("SHELLIK_TEST_DATA_DIR");
+  return std::filesystem::path(env != nullptr && *env != '\0' ? env : SHELLIK_TEST_DATA_DIR);
+}
+
+bool note_test_data(const std::filesystem::path& path) {
+  const bool found = std::filesystem::exists(path);
+  std::printf("shellik-test-data: %s %s\n", found ? "used" : "missing", path.string().c_str());
+  std::fflush(stdout);
+  return found;
+}
 
 std::string describe(const Status& s) { return std::string(to_string(s.code())) + ": " + s.message(); }
 

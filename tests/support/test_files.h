@@ -14,14 +14,24 @@
 
 // Skips the test, saying what is missing and where it was looked for, when
 // `path` (a std::filesystem::path) does not exist.
-#define SHELLIK_SKIP_WITHOUT(path)                                                           \
-  if (!std::filesystem::exists(path)) {                                                      \
-    GTEST_SKIP() << "shared test data not found: " << (path).string()                        \
-                 << " (see ../shared/data/MANIFEST.md; SHELLIK_SHARED_DATA_DIR points at "   \
-                 << SHELLIK_SHARED_DATA_DIR << ")";                                          \
+#define SHELLIK_SKIP_WITHOUT(path)                                                      \
+  if (!::shellik::testing::note_test_data(path)) {                                      \
+    GTEST_SKIP() << "shared test data not found: " << (path).string()                   \
+                 << " (see ../shared/data/MANIFEST.md; the test data folder is "         \
+                 << ::shellik::testing::test_data_dir().string() << ")";                \
   }
 
 namespace shellik::testing {
+
+// The folder of real third-party test data (never committed): the
+// environment's SHELLIK_TEST_DATA_DIR when set (a run without it:
+// SHELLIK_TEST_DATA_DIR=/nonexistent ctest ...), else the CMake cache
+// variable of the same name (default ../shared/data).
+std::filesystem::path test_data_dir();
+// Whether `path` (under test_data_dir()) exists. Says so in the test's
+// output, "shellik-test-data: used|missing PATH", which the test command's
+// closing line counts (tools/count-real-data-tests.sh).
+bool note_test_data(const std::filesystem::path& path);
 
 // "CODE: message".
 std::string describe(const Status& s);

@@ -6,11 +6,13 @@
 
 #include <Eigen/Geometry>
 
+#include "test_files.h"
+
 namespace shellik::testing {
 
 std::string shared_data_file(const std::string& relative) {
-  const std::filesystem::path path = std::filesystem::path(SHELLIK_SHARED_DATA_DIR) / relative;
-  return std::filesystem::exists(path) ? path.string() : std::string();
+  const std::filesystem::path path = test_data_dir() / relative;
+  return note_test_data(path) ? path.string() : std::string();
 }
 
 PoseSet icosphere(int subdivisions, double radius) {
