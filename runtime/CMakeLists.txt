@@ -1,5 +1,6 @@
 # The runtime: what a game links. Eigen only.
 add_library(shellik_runtime
+  src/allocator.cpp
   src/status.cpp
   src/version.cpp
   src/topology.cpp

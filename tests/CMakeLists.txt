@@ -43,6 +43,13 @@ if(SHELLIK_BUILD_BAKER)
   target_compile_definitions(baker_tests PRIVATE SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>")
   gtest_discover_tests(baker_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+  # The engine's allocator (issue 13): its own executable, since counting the
+  # C heap means defining malloc for the whole program (malloc_counter.h).
+  add_executable(allocator_tests test_allocator.cpp support/allocation_counter.cpp support/malloc_counter.cpp)
+  target_link_libraries(allocator_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main
+                        shellik_warnings)
+  gtest_discover_tests(allocator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
   # Soak (issue 14): the build's creature under 10k frames of adversarial
   # targets, refusals leave the state bit-identical, recovery without reset().
   add_executable(soak_tests test_soak.cpp)

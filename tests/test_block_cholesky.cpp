@@ -38,9 +38,9 @@ void make_system(const ShellModel& model, bool border, double damping, System* s
   s->eq.assemble(testing::jitter(std::vector<Vec3>(model.rest_positions().begin(), model.rest_positions().end()), 0.05, 2),
                  alpha, params);
   s->shift.setZero(s->eq.unknown_count());
-  s->eq.damping_shift(damping, &s->shift);
+  s->eq.damping_shift(damping, s->shift);
   Eigen::SparseMatrix<double> scalar;
-  std::vector<std::int32_t> diag;
+  Vector<std::int32_t> diag;
   s->eq.build_scalar_pattern(&scalar, &diag);
   s->eq.fill_scalar_values(&scalar);
   const Eigen::MatrixXd upper = Eigen::MatrixXd(scalar);
@@ -87,7 +87,7 @@ TEST_P(BlockCholeskyTest, SolvesLikeDenseCholesky) {
   // scalar matrix (counted in 3x3 blocks), and far less than a dense factor.
   if (!border) {
     Eigen::SparseMatrix<double> scalar;
-    std::vector<std::int32_t> diag;
+    Vector<std::int32_t> diag;
     s.eq.build_scalar_pattern(&scalar, &diag);
     s.eq.fill_scalar_values(&scalar);
     Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Upper> llt(scalar);
@@ -183,7 +183,7 @@ TEST(BlockOrdering, ReverseCuthillMcKeeIsAPermutationThatBandsATube) {
   System s;
   make_system(model, false, 1e-6, &s);
   const detail::BlockPattern& pattern = s.eq.pattern();
-  const std::vector<std::int32_t> order = detail::reverse_cuthill_mckee_ordering(pattern);
+  const Vector<std::int32_t> order = detail::reverse_cuthill_mckee_ordering(pattern);
   ASSERT_EQ(static_cast<std::int32_t>(order.size()), pattern.block_count);
   std::vector<std::int32_t> new_of_old(order.size(), -1);
   for (std::size_t i = 0; i < order.size(); ++i) {

@@ -153,7 +153,7 @@ TEST(Energy, DirectAssemblyEqualsExplicitNormalEquations) {
   EXPECT_NEAR(energy.total(), r.squaredNorm(), 1e-12 * r.squaredNorm());
   EXPECT_LT((eq.gradient() - jtr).norm(), 1e-10 * jtr.norm());
   Eigen::SparseMatrix<double> scalar;
-  std::vector<std::int32_t> diag;
+  Vector<std::int32_t> diag;
   eq.build_scalar_pattern(&scalar, &diag);
   eq.fill_scalar_values(&scalar);
   const Eigen::MatrixXd upper = Eigen::MatrixXd(scalar);

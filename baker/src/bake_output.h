@@ -27,7 +27,7 @@ struct BakeOutput {
     std::vector<Influences> influences;       // per shell vertex
     std::vector<Float4> detail;               // example-major
     std::vector<Float4> coarse_rest;
-    std::vector<std::uint32_t> ring_offsets, ring_vertices;
+    Vector<std::uint32_t> ring_offsets, ring_vertices;  // build_one_rings fills them
   };
 
   const PoseSet* render = nullptr;

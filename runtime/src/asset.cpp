@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "shellik/frames.h"
+#include "shellik/allocator.h"
 
 namespace shellik {
 namespace {
@@ -55,6 +56,16 @@ struct LevelViews {
 }  // namespace
 
 Status Asset::open(std::span<const std::byte> blob, Asset* out) {
+  // The installed Allocator may run dry (allocator.h): a clean error, with
+  // what was allocated so far freed on the way out.
+  try {
+    return open_checked(blob, out);
+  } catch (const std::bad_alloc&) {
+    return Status::error(ErrorCode::kOutOfMemory, "asset: out of memory (the allocator returned no block)");
+  }
+}
+
+Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
   if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "asset: output is null");
   Asset a;
   if (Status s = Container::open(blob, &a.container_); !s.ok()) return s;
@@ -192,7 +203,7 @@ Status Asset::open(std::span<const std::byte> blob, Asset* out) {
                            level->model.edge_count());
 
     // The coarse vertices are distinct shell vertices at the same place.
-    std::vector<std::uint8_t> seen(ns, 0);
+    Vector<std::uint8_t> seen(ns, 0);
     for (std::size_t j = 0; j < nc; ++j) {
       const std::uint32_t sv = v.shell_vertex[j];
       if (sv >= ns || seen[sv])

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "block_ordering.h"
+#include "shellik/allocator.h"
 
 namespace shellik::detail {
 
@@ -15,11 +16,11 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border, co
   // Fill-reducing ordering: AMD or reverse Cuthill–McKee, whichever needs
   // fewer block updates (block_ordering.h). Ties keep AMD.
   {
-    std::vector<std::int32_t> amd = amd_ordering(pattern);
+    Vector<std::int32_t> amd = amd_ordering(pattern);
     SymbolicFactor best = symbolic_factor(pattern, amd);
     old_of_new_ = std::move(amd);
     ordering_ = "amd";
-    std::vector<std::int32_t> rcm = reverse_cuthill_mckee_ordering(pattern);
+    Vector<std::int32_t> rcm = reverse_cuthill_mckee_ordering(pattern);
     SymbolicFactor banded = symbolic_factor(pattern, rcm, best.block_updates, best.row.size());
     if (banded.complete && banded.block_updates < best.block_updates) {
       best = std::move(banded);
@@ -45,7 +46,7 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border, co
   row_col_.assign(static_cast<std::size_t>(row_start_.back()), 0);
   row_pos_.assign(static_cast<std::size_t>(row_start_.back()), 0);
   {
-    std::vector<std::int32_t> fill(row_start_.begin(), row_start_.end() - 1);
+    Vector<std::int32_t> fill(row_start_.begin(), row_start_.end() - 1);
     for (std::int32_t k = 0; k < n; ++k)
       for (std::int32_t p = l_start_[static_cast<std::size_t>(k)] + 1; p < l_start_[static_cast<std::size_t>(k) + 1]; ++p) {
         const auto i = static_cast<std::size_t>(l_row_[static_cast<std::size_t>(p)]);
@@ -76,7 +77,7 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border, co
   // Every input block lands on its own block of L; the rest is fill, zeroed
   // before each factorisation (the input blocks overwrite theirs).
   {
-    std::vector<std::uint8_t> covered(l_row_.size(), 0);
+    Vector<std::uint8_t> covered(l_row_.size(), 0);
     for (std::int32_t q : input_to_l_) covered[static_cast<std::size_t>(q)] = 1;
     fill_positions_.clear();
     for (std::size_t q = 0; q < covered.size(); ++q)
@@ -85,10 +86,12 @@ void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border, co
 
   border_stride_ = (border + 3) / 4 * 4;
   z_.assign(static_cast<std::size_t>(3 * n) * static_cast<std::size_t>(border_stride_), 0.0);
-  // Size the Schur factor now (solve() must not allocate); factorising an
-  // identity also initialises its status, which Eigen's LLT(size) leaves unset.
+  // Size the Schur factor now (solve() must not allocate). Its LLT works in
+  // place over schur_, so it is made after schur_ has its final storage;
+  // factorising an identity also gives it a status.
+  schur_llt_.reset();
   schur_.setIdentity(border, border);
-  schur_llt_.compute(schur_);
+  schur_llt_.emplace(schur_);
   schur_.setZero();
   x_perm_.setZero(3 * n);
   border_work_.setZero(border);
@@ -113,8 +116,9 @@ Eigen::Vector3d transpose_times(const PaddedBlock& m, const Eigen::Vector3d& x) 
 
 }  // namespace
 
-bool BlockCholesky::factorize(std::span<const Block3> blocks, const BorderMatrix& border_cols,
-                              const Eigen::MatrixXd& border_diag, const Eigen::VectorXd& diag_shift) {
+bool BlockCholesky::factorize(std::span<const Block3> blocks, Eigen::Ref<const BorderMatrix> border_cols,
+                              Eigen::Ref<const Eigen::MatrixXd> border_diag,
+                              Eigen::Ref<const Eigen::VectorXd> diag_shift) {
   for (std::int32_t q : fill_positions_) l_[static_cast<std::size_t>(q)] = PaddedBlock{};
   for (std::size_t p = 0; p < blocks.size(); ++p)
     l_[static_cast<std::size_t>(input_to_l_[p])] = pad(blocks[p], input_transposed_[p] != 0);
@@ -187,8 +191,8 @@ bool BlockCholesky::factorize(std::span<const Block3> blocks, const BorderMatrix
   schur_ = border_diag;
   schur_.diagonal() += diag_shift.tail(border_);
   schur_.noalias() -= z_map().transpose() * z_map();
-  schur_llt_.compute(schur_);
-  return schur_llt_.info() == Eigen::Success;
+  schur_llt_->compute(schur_);
+  return schur_llt_->info() == Eigen::Success;
 }
 
 void BlockCholesky::solve(Eigen::Ref<Eigen::VectorXd> rhs) {
@@ -206,7 +210,7 @@ void BlockCholesky::solve(Eigen::Ref<Eigen::VectorXd> rhs) {
     // w = Ls^-1 (h - Zᵀu); δα = Ls^-ᵀ w; then u -= Z δα.
     border_work_ = rhs.tail(border_);
     border_work_.noalias() -= z_map().transpose() * x_perm_;
-    schur_llt_.solveInPlace(border_work_);
+    schur_llt_->solveInPlace(border_work_);
     x_perm_.noalias() -= z_map() * border_work_;
     rhs.tail(border_) = border_work_;
   }
@@ -228,7 +232,7 @@ std::size_t BlockCholesky::memory_bytes() const {
                                  fill_positions_.size() + l_start_.size() + l_row_.size() +
                                  row_start_.size() + row_col_.size() + row_pos_.size()) +
          input_transposed_.size() +
-         sizeof(double) * (z_.size() + static_cast<std::size_t>(schur_.size() * 2 + x_perm_.size() +
+         sizeof(double) * (z_.size() + static_cast<std::size_t>(schur_.size() + x_perm_.size() +
                                                                 border_work_.size()));
 }
 

@@ -20,7 +20,12 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include <optional>
+
+#include "dense.h"
+
 #include "block_kernels.h"
+#include "shellik/allocator.h"
 
 namespace shellik::detail {
 
@@ -32,12 +37,16 @@ using BorderMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen
 // column j holds the blocks (i, j), i <= j, rows ascending, diagonal last.
 struct BlockPattern {
   std::int32_t block_count = 0;
-  std::vector<std::int32_t> col_start;  // block_count + 1
-  std::vector<std::int32_t> row;        // one per stored block
+  Vector<std::int32_t> col_start;  // block_count + 1
+  Vector<std::int32_t> row;        // one per stored block
 };
 
 class BlockCholesky {
  public:
+  BlockCholesky() = default;
+  // The Schur factor refers to this object's own storage: no copies.
+  BlockCholesky(const BlockCholesky&) = delete;
+  BlockCholesky& operator=(const BlockCholesky&) = delete;
   // Symbolic analysis. `border` is the number of dense trailing unknowns;
   // `kernels` the inner loops to use (null: the best this CPU runs).
   void analyze(const BlockPattern& pattern, std::int32_t border, const BlockKernels* kernels = nullptr);
@@ -47,8 +56,8 @@ class BlockCholesky {
   // (border x border, column-major); `diag_shift` (3n + border entries, original
   // order) is added to the diagonal (Levenberg–Marquardt damping). Returns false
   // if the matrix is not positive definite (the caller raises its damping).
-  bool factorize(std::span<const Block3> blocks, const BorderMatrix& border_cols,
-                 const Eigen::MatrixXd& border_diag, const Eigen::VectorXd& diag_shift);
+  bool factorize(std::span<const Block3> blocks, Eigen::Ref<const BorderMatrix> border_cols,
+                 Eigen::Ref<const Eigen::MatrixXd> border_diag, Eigen::Ref<const Eigen::VectorXd> diag_shift);
 
   // Solves in place: rhs has 3n + border entries (x part first).
   void solve(Eigen::Ref<Eigen::VectorXd> rhs);
@@ -62,31 +71,32 @@ class BlockCholesky {
 
  private:
   // std::allocator honours alignas(32) (C++17 aligned new): the AVX2 kernels load aligned.
-  using BlockVector = std::vector<PaddedBlock>;
+  using BlockVector = Vector<PaddedBlock>;
   const BlockKernels* kernels_ = find_block_kernels(KernelIsa::kBest);
   const char* ordering_ = "amd";
   std::int32_t n_ = 0, border_ = 0;
   std::int32_t border_stride_ = 0;  // border rounded up to a multiple of 4
-  std::vector<std::int32_t> new_of_old_, old_of_new_;
+  Vector<std::int32_t> new_of_old_, old_of_new_;
   // Where each input block lands in L (lower, permuted) and whether it is transposed.
-  std::vector<std::int32_t> input_to_l_;
-  std::vector<std::uint8_t> input_transposed_;
-  std::vector<std::int32_t> fill_positions_;  // blocks of L no input block lands on
+  Vector<std::int32_t> input_to_l_;
+  Vector<std::uint8_t> input_transposed_;
+  Vector<std::int32_t> fill_positions_;  // blocks of L no input block lands on
   // L: block CSC, column j = diagonal first then rows ascending.
-  std::vector<std::int32_t> l_start_, l_row_;
+  Vector<std::int32_t> l_start_, l_row_;
   BlockVector l_;
   BlockVector inv_diag_;  // L(j,j)^-1
   // Row lists of L: for row j, the (column, position) pairs of its off-diagonal blocks.
-  std::vector<std::int32_t> row_start_, row_col_, row_pos_;
+  Vector<std::int32_t> row_start_, row_col_, row_pos_;
   // Work space: one block per block row.
   BlockVector work_;
   // Border: Z = L^-1 B (3 rows of border_stride_ per block node, row-major,
   // zero beyond border_) and chol(S).
-  std::vector<double> z_;
-  Eigen::MatrixXd schur_;
-  Eigen::LLT<Eigen::MatrixXd> schur_llt_;
-  Eigen::VectorXd x_perm_;
-  Eigen::VectorXd border_work_;
+  Vector<double> z_;
+  // chol(S) in place over schur_ (an LLT of a Ref allocates nothing).
+  DenseMatrix schur_;
+  std::optional<Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>>> schur_llt_;
+  DenseVector x_perm_;
+  DenseVector border_work_;
 
   using ZMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
                           Eigen::OuterStride<>>;

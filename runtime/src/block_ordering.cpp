@@ -7,13 +7,14 @@
 #include <Eigen/SparseCore>
 
 #include "block_cholesky.h"
+#include "shellik/allocator.h"
 
 namespace shellik::detail {
 namespace {
 
 // Symmetric adjacency of the vertex graph (the pattern stores the upper triangle).
-std::vector<std::vector<std::int32_t>> adjacency(const BlockPattern& pattern) {
-  std::vector<std::vector<std::int32_t>> adj(static_cast<std::size_t>(pattern.block_count));
+Vector<Vector<std::int32_t>> adjacency(const BlockPattern& pattern) {
+  Vector<Vector<std::int32_t>> adj(static_cast<std::size_t>(pattern.block_count));
   for (std::int32_t j = 0; j < pattern.block_count; ++j)
     for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)];
          p < pattern.col_start[static_cast<std::size_t>(j) + 1]; ++p) {
@@ -27,10 +28,10 @@ std::vector<std::vector<std::int32_t>> adjacency(const BlockPattern& pattern) {
 
 // Breadth-first levels from `root` inside its component; returns the last
 // vertex reached with the smallest degree (a far end of the component).
-std::int32_t farthest_from(const std::vector<std::vector<std::int32_t>>& adj, std::int32_t root,
-                           std::vector<std::int32_t>* level) {
+std::int32_t farthest_from(const Vector<Vector<std::int32_t>>& adj, std::int32_t root,
+                           Vector<std::int32_t>* level) {
   std::fill(level->begin(), level->end(), -1);
-  std::deque<std::int32_t> queue{root};
+  Deque<std::int32_t> queue{root};
   (*level)[static_cast<std::size_t>(root)] = 0;
   std::int32_t best = root;
   while (!queue.empty()) {
@@ -51,9 +52,9 @@ std::int32_t farthest_from(const std::vector<std::vector<std::int32_t>>& adj, st
 
 }  // namespace
 
-std::vector<std::int32_t> amd_ordering(const BlockPattern& pattern) {
+Vector<std::int32_t> amd_ordering(const BlockPattern& pattern) {
   const std::int32_t n = pattern.block_count;
-  std::vector<Eigen::Triplet<double, std::int32_t>> entries;
+  Vector<Eigen::Triplet<double, std::int32_t>> entries;
   entries.reserve(pattern.row.size());
   for (std::int32_t j = 0; j < n; ++j)
     for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)];
@@ -65,10 +66,10 @@ std::vector<std::int32_t> amd_ordering(const BlockPattern& pattern) {
   Eigen::AMDOrdering<std::int32_t> amd;
   amd(graph.selfadjointView<Eigen::Upper>(), perm);
   // Eigen's convention: perm.indices()(new) = old.
-  return std::vector<std::int32_t>(perm.indices().data(), perm.indices().data() + n);
+  return Vector<std::int32_t>(perm.indices().data(), perm.indices().data() + n);
 }
 
-std::vector<std::int32_t> reverse_cuthill_mckee_ordering(const BlockPattern& pattern) {
+Vector<std::int32_t> reverse_cuthill_mckee_ordering(const BlockPattern& pattern) {
   const auto n = static_cast<std::size_t>(pattern.block_count);
   auto adj = adjacency(pattern);
   for (auto& a : adj) {
@@ -77,16 +78,16 @@ std::vector<std::int32_t> reverse_cuthill_mckee_ordering(const BlockPattern& pat
   }
   // Neighbours by increasing degree (Cuthill–McKee's visiting rule), ties by
   // index, so the order does not depend on the sort's stability.
-  std::vector<std::size_t> degree(n);
+  Vector<std::size_t> degree(n);
   for (std::size_t v = 0; v < n; ++v) degree[v] = adj[v].size();
   for (auto& a : adj)
     std::sort(a.begin(), a.end(), [&](std::int32_t x, std::int32_t y) {
       const std::size_t dx = degree[static_cast<std::size_t>(x)], dy = degree[static_cast<std::size_t>(y)];
       return dx != dy ? dx < dy : x < y;
     });
-  std::vector<std::int32_t> order, level(n, -1);
+  Vector<std::int32_t> order, level(n, -1);
   order.reserve(n);
-  std::vector<std::uint8_t> placed(n, 0);
+  Vector<std::uint8_t> placed(n, 0);
   for (std::size_t seed = 0; seed < n; ++seed) {
     if (placed[seed]) continue;
     // A pseudo-peripheral start: two sweeps to a far end of the component.
@@ -108,15 +109,15 @@ std::vector<std::int32_t> reverse_cuthill_mckee_ordering(const BlockPattern& pat
   return order;
 }
 
-SymbolicFactor symbolic_factor(const BlockPattern& pattern, const std::vector<std::int32_t>& old_of_new,
+SymbolicFactor symbolic_factor(const BlockPattern& pattern, const Vector<std::int32_t>& old_of_new,
                                double max_updates, std::size_t max_blocks) {
   const std::int32_t n = pattern.block_count;
   const auto un = static_cast<std::size_t>(n);
-  std::vector<std::int32_t> new_of_old(un, 0);
+  Vector<std::int32_t> new_of_old(un, 0);
   for (std::int32_t i = 0; i < n; ++i) new_of_old[static_cast<std::size_t>(old_of_new[static_cast<std::size_t>(i)])] = i;
 
   // Lower pattern of the permuted matrix, column by column.
-  std::vector<std::vector<std::int32_t>> a_lower(un);
+  Vector<Vector<std::int32_t>> a_lower(un);
   for (std::int32_t j = 0; j < n; ++j)
     for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)];
          p < pattern.col_start[static_cast<std::size_t>(j) + 1]; ++p) {
@@ -128,10 +129,10 @@ SymbolicFactor symbolic_factor(const BlockPattern& pattern, const std::vector<st
   // struct(L_j) = struct(A_j) ∪ struct(L_c) for the elimination-tree children
   // c of j, minus rows <= j.
   SymbolicFactor out;
-  std::vector<std::vector<std::int32_t>> children(un);
-  std::vector<std::int32_t> mark(un, -1);
+  Vector<Vector<std::int32_t>> children(un);
+  Vector<std::int32_t> mark(un, -1);
   out.col_start.assign(un + 1, 0);
-  std::vector<std::int32_t> column;
+  Vector<std::int32_t> column;
   for (std::int32_t j = 0; j < n; ++j) {
     column.clear();
     mark[static_cast<std::size_t>(j)] = j;

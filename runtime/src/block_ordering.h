@@ -8,14 +8,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <vector>
+#include "shellik/allocator.h"
 
 namespace shellik::detail {
 
 struct BlockPattern;
 
 // old_of_new[new] = old vertex block.
-std::vector<std::int32_t> amd_ordering(const BlockPattern& pattern);
-std::vector<std::int32_t> reverse_cuthill_mckee_ordering(const BlockPattern& pattern);
+Vector<std::int32_t> amd_ordering(const BlockPattern& pattern);
+Vector<std::int32_t> reverse_cuthill_mckee_ordering(const BlockPattern& pattern);
 
 // The pattern of L (block CSC, each column's diagonal first, then rows
 // ascending) of the matrix permuted by old_of_new, and its cost: the number of
@@ -25,11 +26,11 @@ std::vector<std::int32_t> reverse_cuthill_mckee_ordering(const BlockPattern& pat
 // it needs more than `max_updates` block updates or `max_blocks` blocks of L,
 // so that a poor ordering of a large mesh costs neither time nor memory.
 struct SymbolicFactor {
-  std::vector<std::int32_t> col_start, row;
+  Vector<std::int32_t> col_start, row;
   double block_updates = 0;
   bool complete = true;
 };
-SymbolicFactor symbolic_factor(const BlockPattern& pattern, const std::vector<std::int32_t>& old_of_new,
+SymbolicFactor symbolic_factor(const BlockPattern& pattern, const Vector<std::int32_t>& old_of_new,
                                double max_updates = 1e300, std::size_t max_blocks = SIZE_MAX);
 
 }  // namespace shellik::detail

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "shell_terms.h"
+#include "shellik/allocator.h"
 
 namespace shellik {
 
@@ -29,8 +30,8 @@ void shell_residuals(const ShellModel& model, std::span<const Vec3> x,
   const std::int32_t k = model.example_count();
   const std::int32_t columns = 3 * model.vertex_count() + k;
   residuals->resize(edge_count + bend_count);
-  std::vector<Eigen::Triplet<double>> entries;
-  std::vector<double> coeff(static_cast<std::size_t>(k));
+  Vector<Eigen::Triplet<double>> entries;
+  Vector<double> coeff(static_cast<std::size_t>(k));
   Vec3 g[4];
   const auto edges = model.topology().edges();
   auto add_row = [&](std::int32_t row, const std::int32_t* verts, int count) {

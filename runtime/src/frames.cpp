@@ -5,11 +5,12 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include "shellik/allocator.h"
 
 namespace shellik {
 
-void build_one_rings(const MeshTopology& topology, std::vector<std::uint32_t>* ring_offsets,
-                     std::vector<std::uint32_t>* ring_vertices) {
+void build_one_rings(const MeshTopology& topology, Vector<std::uint32_t>* ring_offsets,
+                     Vector<std::uint32_t>* ring_vertices) {
   const auto n = static_cast<std::size_t>(topology.vertex_count());
   ring_offsets->assign(n + 1, 0);
   for (const EdgeStencil& e : topology.edges()) {
@@ -18,7 +19,7 @@ void build_one_rings(const MeshTopology& topology, std::vector<std::uint32_t>* r
   }
   for (std::size_t v = 0; v < n; ++v) (*ring_offsets)[v + 1] += (*ring_offsets)[v];
   ring_vertices->assign(ring_offsets->back(), 0);
-  std::vector<std::uint32_t> fill(ring_offsets->begin(), ring_offsets->end() - 1);
+  Vector<std::uint32_t> fill(ring_offsets->begin(), ring_offsets->end() - 1);
   for (const EdgeStencil& e : topology.edges()) {
     (*ring_vertices)[fill[static_cast<std::size_t>(e.p1)]++] = static_cast<std::uint32_t>(e.p2);
     (*ring_vertices)[fill[static_cast<std::size_t>(e.p2)]++] = static_cast<std::uint32_t>(e.p1);

@@ -6,26 +6,27 @@
 
 #include "shellik/frame_job.h"
 #include "shellik/frames.h"
+#include "shellik/allocator.h"
 
 namespace shellik {
 
-struct Instance::Impl {
+struct Instance::Impl : AllocatedObject {
   const Asset* asset = nullptr;
   const AssetLevel* level = nullptr;
   std::uint32_t level_index = 0;
   SolverConfig config;
-  std::vector<std::int32_t> hard;             // coarse vertices, the solver's hard handles
-  std::vector<std::uint32_t> entry_hard;      // per handle-vertex entry: index into `hard`
-  std::vector<Vec3> handle_centroid;          // per handle: rest centroid of its coarse vertices
-  std::vector<Vec3> targets;                  // per hard handle
-  std::vector<Vec3> scratch_targets, scratch_positions;
-  std::vector<Vec3> handle_rest;              // per hard handle: its rest position
+  Vector<std::int32_t> hard;             // coarse vertices, the solver's hard handles
+  Vector<std::uint32_t> entry_hard;      // per handle-vertex entry: index into `hard`
+  Vector<Vec3> handle_centroid;          // per handle: rest centroid of its coarse vertices
+  Vector<Vec3> targets;                  // per hard handle
+  Vector<Vec3> scratch_targets, scratch_positions;
+  Vector<Vec3> handle_rest;              // per hard handle: its rest position
   Eigen::Isometry3d model_from_world = Eigen::Isometry3d::Identity();  // inverse of the root transform
   Eigen::Isometry3d world_from_model = Eigen::Isometry3d::Identity();
-  std::vector<double> zero_alpha;
-  std::vector<float> alpha_f;
-  std::vector<CoarseFrame> frames;
-  mutable std::vector<Float3> shell_scratch;
+  Vector<double> zero_alpha;
+  Vector<float> alpha_f;
+  Vector<CoarseFrame> frames;
+  mutable Vector<Float3> shell_scratch;
   std::unique_ptr<Solver> solver;
   bool cold = true;         // the next solve starts from a fitted blend
   bool frames_cold = true;  // the next frame fit starts from the exact polar decomposition
@@ -59,6 +60,14 @@ Instance::Instance(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Instance::~Instance() = default;
 
 Status Instance::create(const Asset& asset, const InstanceConfig& config, std::unique_ptr<Instance>* out) {
+  try {
+    return create_checked(asset, config, out);
+  } catch (const std::bad_alloc&) {
+    return Status::error(ErrorCode::kOutOfMemory, "instance: out of memory (the allocator returned no block)");
+  }
+}
+
+Status Instance::create_checked(const Asset& asset, const InstanceConfig& config, std::unique_ptr<Instance>* out) {
   if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "instance: output is null");
   if (config.level >= asset.level_count())
     return Status::error(ErrorCode::kInvalidArgument, "instance: level %u of an asset with %u levels", config.level,
@@ -75,8 +84,8 @@ Status Instance::create(const Asset& asset, const InstanceConfig& config, std::u
   // frozen one simply keeps its rest target. A vertex in two target handles
   // is one hard handle: the target set most recently wins. A vertex in a
   // frozen and a target handle is refused (it could not stay frozen).
-  std::vector<std::int32_t> hard_of(static_cast<std::size_t>(model.vertex_count()), -1);
-  std::vector<std::uint8_t> frozen_of(hard_of.size(), 0);  // per hard vertex: in a frozen handle
+  Vector<std::int32_t> hard_of(static_cast<std::size_t>(model.vertex_count()), -1);
+  Vector<std::uint8_t> frozen_of(hard_of.size(), 0);  // per hard vertex: in a frozen handle
   m.entry_hard.resize(m.level->handle_vertices.size());
   m.handle_centroid.assign(asset.handle_count(), Vec3::Zero());
   for (std::uint32_t h = 0; h < asset.handle_count(); ++h) {
@@ -230,7 +239,7 @@ Status Instance::pose_example(std::uint32_t example) {
   Impl& m = *impl_;
   if (example >= m.zero_alpha.size())
     return Status::error(ErrorCode::kInvalidArgument, "pose_example: example %u of %zu", example, m.zero_alpha.size());
-  std::vector<double>& unit = m.zero_alpha;  // borrowed, restored below: no allocation
+  Vector<double>& unit = m.zero_alpha;  // borrowed, restored below: no allocation
   unit[example] = 1.0;
   const Status s = m.solver->reset_to_blend(unit);
   unit[example] = 0.0;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "shell_terms.h"
+#include "shellik/allocator.h"
 
 namespace shellik::detail {
 namespace {
@@ -37,7 +38,7 @@ void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_
 
   // Pattern: every pair of free vertices that share a stencil.
   const auto edges = model.topology().edges();
-  std::vector<std::vector<std::int32_t>> rows(static_cast<std::size_t>(free_count_));
+  Vector<Vector<std::int32_t>> rows(static_cast<std::size_t>(free_count_));
   for (std::int32_t f = 0; f < free_count_; ++f) rows[static_cast<std::size_t>(f)].push_back(f);
   auto add_stencil = [&](const std::int32_t* verts, int count) {
     for (int a = 0; a < count; ++a)
@@ -70,7 +71,7 @@ void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_
   for (std::int32_t f = 0; f < free_count_; ++f) diag_slot_[static_cast<std::size_t>(f)] = find_slot(pattern_, f, f);
 
   // Scatter slots of every stencil pair (a <= b in stencil order).
-  auto slots_of = [&](const std::int32_t* verts, int count, std::vector<std::int32_t>* out) {
+  auto slots_of = [&](const std::int32_t* verts, int count, Vector<std::int32_t>* out) {
     for (int a = 0; a < count; ++a)
       for (int b = a; b < count; ++b) {
         const std::int32_t fa = free_index_[static_cast<std::size_t>(verts[a])];
@@ -281,7 +282,7 @@ int NormalEquations::hinge_batch(std::span<const Vec3> x, std::int32_t first, do
   return lanes;
 }
 
-void NormalEquations::damping_shift(double damping, Eigen::VectorXd* shift) const {
+void NormalEquations::damping_shift(double damping, Eigen::Ref<Eigen::VectorXd> shift) const {
   double mean = 0.0;
   for (std::int32_t f = 0; f < free_count_; ++f)
     mean += blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].trace();
@@ -291,14 +292,15 @@ void NormalEquations::damping_shift(double damping, Eigen::VectorXd* shift) cons
   const double floor = 1e-6 * mean + 1e-300;
   for (std::int32_t f = 0; f < free_count_; ++f) {
     const Block3& d = blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])];
-    for (int c = 0; c < 3; ++c) (*shift)[3 * f + c] = damping * std::max(d(c, c), floor);
+    for (int c = 0; c < 3; ++c) shift[3 * f + c] = damping * std::max(d(c, c), floor);
   }
   for (std::int32_t i = 0; i < border_; ++i)
-    (*shift)[3 * free_count_ + i] = damping * std::max(border_diag_(i, i), floor);
+    shift[3 * free_count_ + i] = damping * std::max(border_diag_(i, i), floor);
 }
 
-void NormalEquations::multiply(const Eigen::VectorXd& shift, const Eigen::VectorXd& in,
-                               Eigen::VectorXd* out) const {
+void NormalEquations::multiply(Eigen::Ref<const Eigen::VectorXd> shift, Eigen::Ref<const Eigen::VectorXd> in,
+                               Eigen::Ref<Eigen::VectorXd> out_ref) const {
+  Eigen::Ref<Eigen::VectorXd>* out = &out_ref;
   out->noalias() = shift.cwiseProduct(in);
   for (std::int32_t j = 0; j < free_count_; ++j) {
     const auto xj = in.segment<3>(3 * j);
@@ -318,9 +320,9 @@ void NormalEquations::multiply(const Eigen::VectorXd& shift, const Eigen::Vector
   }
 }
 
-void NormalEquations::apply_step(const Eigen::VectorXd& step, double h, std::span<const Vec3> x,
-                                 std::span<const double> alpha, std::vector<Vec3>* x_out,
-                                 std::vector<double>* alpha_out) const {
+void NormalEquations::apply_step(Eigen::Ref<const Eigen::VectorXd> step, double h, std::span<const Vec3> x,
+                                 std::span<const double> alpha, Vector<Vec3>* x_out,
+                                 Vector<double>* alpha_out) const {
   std::copy(x.begin(), x.end(), x_out->begin());
   for (std::int32_t f = 0; f < free_count_; ++f)
     (*x_out)[static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)])] += h * step.segment<3>(3 * f);
@@ -329,22 +331,22 @@ void NormalEquations::apply_step(const Eigen::VectorXd& step, double h, std::spa
     (*alpha_out)[static_cast<std::size_t>(i)] += h * step[3 * free_count_ + i];
 }
 
-double NormalEquations::max_position_step(const Eigen::VectorXd& step) const {
+double NormalEquations::max_position_step(Eigen::Ref<const Eigen::VectorXd> step) const {
   return free_count_ > 0 ? step.head(3 * free_count_).cwiseAbs().maxCoeff() : 0.0;
 }
 
-double NormalEquations::max_alpha_step(const Eigen::VectorXd& step) const {
+double NormalEquations::max_alpha_step(Eigen::Ref<const Eigen::VectorXd> step) const {
   return border_ > 0 ? step.tail(border_).cwiseAbs().maxCoeff() : 0.0;
 }
 
 void NormalEquations::build_scalar_pattern(Eigen::SparseMatrix<double>* matrix,
-                                           std::vector<std::int32_t>* diag_pos) {
+                                           Vector<std::int32_t>* diag_pos) {
   // Each nonzero's value is first set to its source code (exact in a double),
   // then read back after compression to learn where every source landed.
   const std::int32_t size = unknown_count();
   const std::int32_t border_base = static_cast<std::int32_t>(blocks_.size()) * 9;
   const std::int32_t diag_base = border_base + 3 * free_count_ * border_;
-  std::vector<Eigen::Triplet<double>> entries;
+  Vector<Eigen::Triplet<double>> entries;
   for (std::int32_t j = 0; j < free_count_; ++j)
     for (std::int32_t p = pattern_.col_start[static_cast<std::size_t>(j)];
          p < pattern_.col_start[static_cast<std::size_t>(j) + 1]; ++p) {

@@ -13,6 +13,7 @@
 
 #include "block_cholesky.h"
 #include "shellik/shell_model.h"
+#include "shellik/allocator.h"
 
 namespace shellik::detail {
 
@@ -51,28 +52,29 @@ class NormalEquations {
                            const EnergyParams& params) const;
 
   // Levenberg–Marquardt shift: ν · max(diag(JᵀJ), floor) per unknown.
-  void damping_shift(double damping, Eigen::VectorXd* shift) const;
+  void damping_shift(double damping, Eigen::Ref<Eigen::VectorXd> shift) const;
   // out = (JᵀJ + diag(shift)) in, with the matrix as last assembled.
-  void multiply(const Eigen::VectorXd& shift, const Eigen::VectorXd& in, Eigen::VectorXd* out) const;
+  void multiply(Eigen::Ref<const Eigen::VectorXd> shift, Eigen::Ref<const Eigen::VectorXd> in,
+                Eigen::Ref<Eigen::VectorXd> out) const;
   // (x_out, α_out) = (x, α) + h · step on the unknowns.
-  void apply_step(const Eigen::VectorXd& step, double h, std::span<const Vec3> x,
-                  std::span<const double> alpha, std::vector<Vec3>* x_out,
-                  std::vector<double>* alpha_out) const;
-  double max_position_step(const Eigen::VectorXd& step) const;
-  double max_alpha_step(const Eigen::VectorXd& step) const;
+  void apply_step(Eigen::Ref<const Eigen::VectorXd> step, double h, std::span<const Vec3> x,
+                  std::span<const double> alpha, Vector<Vec3>* x_out,
+                  Vector<double>* alpha_out) const;
+  double max_position_step(Eigen::Ref<const Eigen::VectorXd> step) const;
+  double max_alpha_step(Eigen::Ref<const Eigen::VectorXd> step) const;
 
   std::int32_t unknown_count() const { return 3 * free_count_ + border_; }
   std::int32_t border_size() const { return border_; }
   bool solves_alpha() const { return border_ > 0; }
   const BlockPattern& pattern() const { return pattern_; }
   std::span<const Block3> blocks() const { return blocks_; }
-  const BorderMatrix& border_cols() const { return border_cols_; }
-  const Eigen::MatrixXd& border_diag() const { return border_diag_; }
-  const Eigen::VectorXd& gradient() const { return gradient_; }  // Jᵀr
+  const DenseRowMatrix& border_cols() const { return border_cols_; }
+  const DenseMatrix& border_diag() const { return border_diag_; }
+  const DenseVector& gradient() const { return gradient_; }  // Jᵀr
 
   // Reference path: the same matrix as a scalar upper-triangular sparse matrix.
   void build_scalar_pattern(Eigen::SparseMatrix<double>* matrix,
-                            std::vector<std::int32_t>* diag_pos);
+                            Vector<std::int32_t>* diag_pos);
   void fill_scalar_values(Eigen::SparseMatrix<double>* matrix) const;
 
   std::size_t memory_bytes() const;
@@ -89,27 +91,27 @@ class NormalEquations {
   const ShellModel* model_ = nullptr;
   const BlockKernels* kernels_ = nullptr;
   std::int32_t free_count_ = 0, border_ = 0;
-  std::vector<std::int32_t> free_index_;  // per vertex, -1 when fixed
-  std::vector<std::int32_t> free_vertex_; // per free unknown block
-  std::vector<std::int32_t> soft_;
+  Vector<std::int32_t> free_index_;  // per vertex, -1 when fixed
+  Vector<std::int32_t> free_vertex_; // per free unknown block
+  Vector<std::int32_t> soft_;
   BlockPattern pattern_;
-  std::vector<std::int32_t> diag_slot_;    // per free vertex
-  std::vector<std::int32_t> stretch_slot_; // 3 per edge: (p1,p1) (p1,p2) (p2,p2)
-  std::vector<std::int32_t> bend_slot_;    // 10 per bend term: pairs a <= b of p0..p3
-  std::vector<Block3, Eigen::aligned_allocator<Block3>> blocks_;
-  BorderMatrix border_cols_;
-  Eigen::MatrixXd border_diag_;
-  Eigen::MatrixXd alpha_gram_stretch_, alpha_gram_bend_;  // Σ w ΔΔᵀ
+  Vector<std::int32_t> diag_slot_;    // per free vertex
+  Vector<std::int32_t> stretch_slot_; // 3 per edge: (p1,p1) (p1,p2) (p2,p2)
+  Vector<std::int32_t> bend_slot_;    // 10 per bend term: pairs a <= b of p0..p3
+  Vector<Block3> blocks_;
+  DenseRowMatrix border_cols_;
+  DenseMatrix border_diag_;
+  DenseMatrix alpha_gram_stretch_, alpha_gram_bend_;  // Σ w ΔΔᵀ
   // Placement anchor: per vertex a_v = n A_v / (A_total · diag²), A_v a third
   // of the rest area of the vertex's triangles (so that Σ a_v |d|² is the
   // mean squared distance over the surface, in diagonals, times n: the same
   // scale as the shell energy's sum over edges, on every level), and the
   // α block Σ_v a_v D_vᵀ D_v of the example offsets D_v = X_v − rest_v.
-  std::vector<double> anchor_weight_;
-  Eigen::MatrixXd alpha_gram_anchor_;
-  Eigen::VectorXd gradient_;
-  std::vector<double> coeff_;
-  std::vector<std::int32_t> scalar_source_;  // per scalar nonzero: where its value comes from
+  Vector<double> anchor_weight_;
+  DenseMatrix alpha_gram_anchor_;
+  DenseVector gradient_;
+  Vector<double> coeff_;
+  Vector<std::int32_t> scalar_source_;  // per scalar nonzero: where its value comes from
 };
 
 }  // namespace shellik::detail

@@ -1,6 +1,7 @@
 // The C interface (shellik/shellik_c.h) over Asset, Instance and FrameJob.
 #include "shellik/shellik_c.h"
 
+#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -13,12 +14,35 @@
 #include "shellik/status.h"
 #include "shellik/version.h"
 
-struct shk_asset {
+struct shk_asset : shellik::AllocatedObject {
   shellik::Asset asset;
 };
-struct shk_instance {
+struct shk_instance : shellik::AllocatedObject {
   std::unique_ptr<shellik::Instance> instance;
 };
+
+namespace {
+
+// shk_set_allocator's function pointers as a shellik::Allocator.
+class CAllocator final : public shellik::Allocator {
+ public:
+  CAllocator(const shk_allocator& a, CAllocator* older) : next(older), a_(a) {}
+  void* allocate(std::size_t size, std::size_t alignment) noexcept override {
+    return a_.allocate(a_.user, size, alignment);
+  }
+  void deallocate(void* block, std::size_t size, std::size_t alignment) noexcept override {
+    a_.deallocate(a_.user, block, size, alignment);
+  }
+
+ CAllocator* next;  // the ones installed before, kept (see shk_set_allocator)
+
+ private:
+  shk_allocator a_;
+};
+
+std::atomic<CAllocator*> g_c_allocators{nullptr};
+
+}  // namespace
 
 namespace {
 
@@ -86,6 +110,29 @@ size_t copy_name(std::string_view name, char* buffer, size_t buffer_size) {
 extern "C" {
 
 uint32_t shk_version(void) { return SHELLIK_VERSION; }
+
+uint32_t shk_set_allocator(const shk_allocator* allocator) {
+  // One slot per process, like the C++ set_allocator; the C wrapper lives on
+  // for as long as objects made under it may (it is never freed: a few bytes,
+  // and the objects' own headers point at it).
+  if (allocator != nullptr && (allocator->allocate == nullptr || allocator->deallocate == nullptr))
+    return static_cast<uint32_t>(shellik::ErrorCode::kInvalidArgument);
+  if (allocator == nullptr) {
+    shellik::set_allocator(nullptr);
+    return SHK_OK;
+  }
+  try {
+    // The wrapper itself from the system heap: it must outlive every object.
+    void* block = shellik::system_allocator().allocate(sizeof(CAllocator), alignof(CAllocator));
+    if (block == nullptr) return SHK_ERROR_OUT_OF_MEMORY;
+    auto* wrapper = new (block) CAllocator(*allocator, g_c_allocators.load());
+    g_c_allocators.store(wrapper);
+    shellik::set_allocator(wrapper);
+  } catch (...) {
+    return SHK_ERROR_OUT_OF_MEMORY;
+  }
+  return SHK_OK;
+}
 const char* shk_version_string(void) { return shellik::version(); }
 const char* shk_status_name(uint32_t code) { return shellik::to_string(static_cast<shellik::ErrorCode>(code)); }
 

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
 
 #include "block_cholesky.h"
 #include "normal_equations.h"
+#include "shellik/allocator.h"
 
 namespace shellik {
 namespace {
@@ -49,48 +51,55 @@ Status check_settings(const SolveSettings& s) {
 
 }  // namespace
 
-struct Solver::Impl {
+struct Solver::Impl : AllocatedObject {
   const ShellModel* model = nullptr;
   LinearSolver linear_solver = LinearSolver::kBlockCholesky;
-  std::vector<std::int32_t> hard, frozen, soft;
+  Vector<std::int32_t> hard, frozen, soft;
   detail::NormalEquations equations;
   detail::BlockCholesky block_cholesky;
   // Reference path: the same system as one scalar sparse matrix (upper triangle).
-  Eigen::SparseMatrix<double> scalar_matrix;
-  std::vector<std::int32_t> scalar_diag_pos;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
+  // Made only for LinearSolver::kSimplicialLDLT: Eigen's sparse types
+  // allocate on Eigen's own heap even when empty (allocator.h).
+  struct SparseReference : AllocatedObject {
+    Eigen::SparseMatrix<double> scalar_matrix;
+    Vector<std::int32_t> scalar_diag_pos;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
+  };
+  std::unique_ptr<SparseReference> sparse;
 
   // x_expanded: the line search's extra trial point (expand_step), and the
   // motion prediction's candidate. x_previous: the positions the last solve
   // started from (the solution before it), valid while has_previous (the last
   // solve asked for the prediction, and no reset came since).
-  std::vector<Vec3> x, x_trial, x_expanded, x_previous;
+  Vector<Vec3> x, x_trial, x_expanded, x_previous;
   bool has_previous = false;
-  std::vector<double> alpha, alpha_trial, alpha_expanded, alpha_prev;
-  std::vector<Vec3> handle_start;
+  Vector<double> alpha, alpha_trial, alpha_expanded, alpha_prev;
+  Vector<Vec3> handle_start;
   // What drove the last solve: each hard handle's move and, in fixed-α mode,
   // each weight's change (the motion prediction compares this solve's with them).
-  std::vector<Vec3> handle_motion;
-  std::vector<double> alpha_motion;
-  Eigen::VectorXd step, shift;
+  Vector<Vec3> handle_motion;
+  Vector<double> alpha_motion;
+  detail::DenseVector step, shift;
   // Lagged factorisation: iterations since the factor was made (-1: none yet)
   // and the conjugate-gradient work vectors.
   std::int32_t factor_age = -1;
   // The last step solved the damped system exactly (a fresh factor), not by
   // the lagged CG: only such steps are expanded (expand_step).
   bool step_is_exact = true;
-  Eigen::VectorXd cg_r, cg_z, cg_p, cg_ap;
+  detail::DenseVector cg_r, cg_z, cg_p, cg_ap;
   // The fitted blend (example-driven mode with hard handles): the linear
   // blend of the examples, in their common frame, whose handle vertices best
   // match the targets (ridge-regularised least squares, k unknowns). Work
   // space allocated in create(), so the per-frame restart test allocates nothing.
-  Eigen::MatrixXd fit_offsets;  // 3h x k: the examples' handle offsets X_i − rest
-  Eigen::MatrixXd fit_normal;   // k x k
-  Eigen::VectorXd fit_rhs, fit_alpha, fit_residual;
-  Eigen::LDLT<Eigen::MatrixXd> fit_ldlt;
+  detail::DenseMatrix fit_offsets;  // 3h x k: the examples' handle offsets X_i − rest
+  detail::DenseMatrix fit_normal;   // k x k, factored in place by fit_llt
+  detail::DenseVector fit_rhs, fit_alpha, fit_residual;
+  // In place over fit_normal (allocates nothing). The ridge keeps the normal
+  // matrix positive definite, so the LLT needs no pivoting.
+  std::optional<Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>>> fit_llt;
   double fit_scale = 0.0;       // ‖fit_offsets‖ / √k, the ridge's unit
-  std::vector<Vec3> x_blend;
-  std::vector<double> alpha_blend;
+  Vector<Vec3> x_blend;
+  Vector<double> alpha_blend;
   // The reach bound (kMaxTargetDiagonals): the rest bounding box's centre.
   Vec3 rest_centre = Vec3::Zero();
   double reach_diagonals(const Vec3& p) const { return (p - rest_centre).norm() / model->bbox_diagonal(); }
@@ -122,11 +131,20 @@ Solver::~Solver() = default;
 
 Status Solver::create(const ShellModel& model, const SolverConfig& config,
                       std::unique_ptr<Solver>* out) {
+  try {
+    return create_checked(model, config, out);
+  } catch (const std::bad_alloc&) {
+    return Status::error(ErrorCode::kOutOfMemory, "solver: out of memory (the allocator returned no block)");
+  }
+}
+
+Status Solver::create_checked(const ShellModel& model, const SolverConfig& config,
+                              std::unique_ptr<Solver>* out) {
   if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "output solver is null");
   if (model.vertex_count() == 0)
     return Status::error(ErrorCode::kEmptyMesh, "the shell model is empty (not built?)");
   const std::int32_t n = model.vertex_count();
-  std::vector<std::uint8_t> role(static_cast<std::size_t>(n), 0);
+  Vector<std::uint8_t> role(static_cast<std::size_t>(n), 0);
   auto mark = [&](std::span<const std::int32_t> list, std::uint8_t value, const char* what) {
     for (std::size_t i = 0; i < list.size(); ++i) {
       const std::int32_t v = list[i];
@@ -158,7 +176,7 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   impl->hard.assign(config.hard_handles.begin(), config.hard_handles.end());
   impl->frozen.assign(config.frozen.begin(), config.frozen.end());
   impl->soft.assign(config.soft_handles.begin(), config.soft_handles.end());
-  std::vector<std::uint8_t> fixed(static_cast<std::size_t>(n), 0);
+  Vector<std::uint8_t> fixed(static_cast<std::size_t>(n), 0);
   for (std::int32_t v : impl->hard) fixed[static_cast<std::size_t>(v)] = 1;
   for (std::int32_t v : impl->frozen) fixed[static_cast<std::size_t>(v)] = 1;
   // kBlockCholeskyPortable: portable kernels in the assembly too, so that
@@ -175,8 +193,9 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
   if (config.linear_solver != LinearSolver::kSimplicialLDLT) {
     impl->block_cholesky.analyze(eq.pattern(), eq.border_size(), kernels);
   } else {
-    eq.build_scalar_pattern(&impl->scalar_matrix, &impl->scalar_diag_pos);
-    impl->ldlt.analyzePattern(impl->scalar_matrix);
+    impl->sparse = std::make_unique<Impl::SparseReference>();
+    eq.build_scalar_pattern(&impl->sparse->scalar_matrix, &impl->sparse->scalar_diag_pos);
+    impl->sparse->ldlt.analyzePattern(impl->sparse->scalar_matrix);
   }
   const auto k = static_cast<std::size_t>(model.example_count());
   impl->x.assign(model.rest_positions().begin(), model.rest_positions().end());
@@ -206,14 +225,12 @@ Status Solver::create(const ShellModel& model, const SolverConfig& config,
           model.example_positions(static_cast<std::int32_t>(i))[v] - model.rest_positions()[v];
   }
   impl->fit_scale = kk > 0 ? impl->fit_offsets.norm() / std::sqrt(static_cast<double>(kk)) : 0.0;
-  impl->fit_normal.setZero(kk, kk);
+  impl->fit_normal.setIdentity(kk, kk);
   impl->fit_rhs.setZero(kk);
   impl->fit_alpha.setZero(kk);
   impl->fit_residual.setZero(3 * h);
-  // Factor once here so the storage exists before the first frame (fit_blend
-  // must not allocate). Not `fit_ldlt = LDLT(kk)`: that constructor leaves
-  // the info flag unset and the assignment copies it (UBSan reports it).
-  impl->fit_ldlt.compute(Eigen::MatrixXd::Identity(kk, kk));
+  // Made once fit_normal has its storage (an identity: the LLT's status is set).
+  impl->fit_llt.emplace(impl->fit_normal);
   impl->x_blend = impl->x;
   impl->alpha_blend = impl->alpha;
   Vec3 lo = impl->x.front(), hi = impl->x.front();
@@ -269,9 +286,10 @@ bool Solver::Impl::fit_weights(std::span<const Vec3> targets, double ridge) {
   fit_normal.noalias() = fit_offsets.transpose() * fit_offsets;
   fit_normal.diagonal().array() += r * r;
   fit_rhs.noalias() = fit_offsets.transpose() * fit_residual;
-  fit_ldlt.compute(fit_normal);
-  if (fit_ldlt.info() != Eigen::Success) return false;
-  fit_alpha = fit_ldlt.solve(fit_rhs);
+  fit_llt->compute(fit_normal);
+  if (fit_llt->info() != Eigen::Success) return false;
+  fit_alpha = fit_rhs;
+  fit_llt->solveInPlace(fit_alpha);
   if (!fit_alpha.allFinite()) return false;
   for (std::size_t i = 0; i < alpha_blend.size(); ++i) alpha_blend[i] = fit_alpha[static_cast<Eigen::Index>(i)];
   return true;
@@ -342,11 +360,13 @@ std::size_t Solver::memory_bytes() const {
   bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.x_expanded.size() + m.x_previous.size() +
                            m.handle_start.size() + m.handle_motion.size());
   bytes += sizeof(double) * (m.alpha.size() * 5 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
-  bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size() + m.scalar_diag_pos.size());
+  bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size());
   if (m.linear_solver == LinearSolver::kSimplicialLDLT) {
-    bytes += static_cast<std::size_t>(m.scalar_matrix.nonZeros()) * (sizeof(double) + sizeof(int)) +
-             static_cast<std::size_t>(m.scalar_matrix.cols() + 1) * sizeof(int);
-    bytes += static_cast<std::size_t>(m.ldlt.matrixL().nestedExpression().nonZeros()) *
+    const Impl::SparseReference& r = *m.sparse;
+    bytes += sizeof(std::int32_t) * r.scalar_diag_pos.size();
+    bytes += static_cast<std::size_t>(r.scalar_matrix.nonZeros()) * (sizeof(double) + sizeof(int)) +
+             static_cast<std::size_t>(r.scalar_matrix.cols() + 1) * sizeof(int);
+    bytes += static_cast<std::size_t>(r.ldlt.matrixL().nestedExpression().nonZeros()) *
              (sizeof(double) + sizeof(int));
   }
   return bytes;
@@ -354,18 +374,19 @@ std::size_t Solver::memory_bytes() const {
 
 bool Solver::Impl::factorize(double damping, SolveTimings* timings) {
   const auto start = Clock::now();
-  equations.damping_shift(damping, &shift);
+  equations.damping_shift(damping, shift);
   bool ok;
   if (linear_solver != LinearSolver::kSimplicialLDLT) {
     ok = block_cholesky.factorize(equations.blocks(), equations.border_cols(),
                                   equations.border_diag(), shift);
   } else {
-    equations.fill_scalar_values(&scalar_matrix);
-    double* values = scalar_matrix.valuePtr();
-    for (std::size_t i = 0; i < scalar_diag_pos.size(); ++i)
-      values[scalar_diag_pos[i]] += shift[static_cast<Eigen::Index>(i)];
-    ldlt.factorize(scalar_matrix);
-    ok = ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0.0).all();
+    SparseReference& r = *sparse;
+    equations.fill_scalar_values(&r.scalar_matrix);
+    double* values = r.scalar_matrix.valuePtr();
+    for (std::size_t i = 0; i < r.scalar_diag_pos.size(); ++i)
+      values[r.scalar_diag_pos[i]] += shift[static_cast<Eigen::Index>(i)];
+    r.ldlt.factorize(r.scalar_matrix);
+    ok = r.ldlt.info() == Eigen::Success && (r.ldlt.vectorD().array() > 0.0).all();
   }
   timings->factorization_ms += ms_since(start);
   ++timings->factorizations;
@@ -377,7 +398,7 @@ bool Solver::Impl::lagged_step(double damping, const SolveSettings& settings, So
   // Preconditioned CG on the current damped system, preconditioned by the
   // factor of an earlier one; starts from the preconditioned right-hand side.
   const auto start = Clock::now();
-  equations.damping_shift(damping, &shift);
+  equations.damping_shift(damping, shift);
   cg_r = -equations.gradient();
   const double target = settings.cg_tolerance * cg_r.norm();
   step.setZero();
@@ -387,7 +408,7 @@ bool Solver::Impl::lagged_step(double damping, const SolveSettings& settings, So
   cg_p = cg_z;
   double rz = cg_r.dot(cg_z);
   for (std::int32_t it = 0; it < settings.max_cg_iterations && !converged; ++it) {
-    equations.multiply(shift, cg_p, &cg_ap);
+    equations.multiply(shift, cg_p, cg_ap);
     const double curvature = cg_p.dot(cg_ap);
     if (!(curvature > 0.0)) break;
     const double a = rz / curvature;
@@ -426,7 +447,7 @@ void Solver::Impl::solve_step(SolveTimings* timings) {
   if (linear_solver != LinearSolver::kSimplicialLDLT) {
     block_cholesky.solve(step);
   } else {
-    step = ldlt.solve(step);
+    step = sparse->ldlt.solve(step);
   }
   timings->back_substitution_ms += ms_since(start);
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <vector>
+#include "shellik/allocator.h"
 
 namespace shellik {
 namespace {
@@ -16,7 +17,7 @@ struct HalfEdge {
 };
 
 // Union-find root with path halving (bow-tie detection).
-std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
+std::int32_t find_root(Vector<std::int32_t>& parent, std::int32_t i) {
   while (parent[i] != i) {
     parent[i] = parent[parent[i]];
     i = parent[i];
@@ -33,9 +34,9 @@ Status MeshTopology::build(std::int32_t vertex_count, std::span<const Triangle> 
     return Status::error(ErrorCode::kEmptyMesh, "mesh has %d vertices and %zu triangles",
                          vertex_count, triangles.size());
 
-  std::vector<HalfEdge> half_edges;
+  Vector<HalfEdge> half_edges;
   half_edges.reserve(triangles.size() * 3);
-  std::vector<std::uint8_t> used(static_cast<std::size_t>(vertex_count), 0);
+  Vector<std::uint8_t> used(static_cast<std::size_t>(vertex_count), 0);
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     const Triangle& tri = triangles[t];
     for (int k = 0; k < 3; ++k) {
@@ -98,19 +99,19 @@ Status MeshTopology::build(std::int32_t vertex_count, std::span<const Triangle> 
   // Manifold vertices: the triangles around each vertex must form a single fan,
   // connected through the edges at that vertex (otherwise the mesh is a bow-tie).
   {
-    std::vector<std::int32_t> first(static_cast<std::size_t>(vertex_count) + 1, 0);
+    Vector<std::int32_t> first(static_cast<std::size_t>(vertex_count) + 1, 0);
     for (const Triangle& tri : triangles)
       for (int k = 0; k < 3; ++k) ++first[static_cast<std::size_t>(tri[k]) + 1];
     for (std::size_t v = 0; v < static_cast<std::size_t>(vertex_count); ++v) first[v + 1] += first[v];
-    std::vector<std::int32_t> incident(static_cast<std::size_t>(first.back()));
-    std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
+    Vector<std::int32_t> incident(static_cast<std::size_t>(first.back()));
+    Vector<std::int32_t> fill(first.begin(), first.end() - 1);
     for (std::size_t t = 0; t < triangles.size(); ++t)
       for (int k = 0; k < 3; ++k)
         incident[static_cast<std::size_t>(fill[static_cast<std::size_t>(triangles[t][k])]++)] =
             static_cast<std::int32_t>(t);
     // Every interior edge joins its two triangles in the fans of both endpoints:
     // union-find over the (vertex, triangle) slots of `incident`.
-    std::vector<std::int32_t> slot_parent(incident.size());
+    Vector<std::int32_t> slot_parent(incident.size());
     for (std::size_t s = 0; s < slot_parent.size(); ++s) slot_parent[s] = static_cast<std::int32_t>(s);
     auto slot_of = [&](std::int32_t v, std::int32_t t) {
       for (std::int32_t s = first[static_cast<std::size_t>(v)]; s < first[static_cast<std::size_t>(v) + 1]; ++s)

@@ -23,21 +23,23 @@
 #include "shellik/shell_model.h"
 #include "shellik/status.h"
 #include "shellik/upsample.h"
+#include "shellik/allocator.h"
 
 namespace shellik {
 
 // One level of detail: a coarse shell and its binding to the render mesh.
-struct AssetLevel {
+struct AssetLevel : AllocatedObject {
   ShellModel model;                                // the coarse shell problem
   UpsampleData upsample;                           // views into the blob
   std::span<const std::uint32_t> shell_vertex;     // per coarse vertex: its shell vertex
   std::span<const std::uint32_t> handle_vertices;  // per handle-vertex entry: its coarse vertex
   std::span<const std::int32_t> dropped_edges;     // hinges without bending (±π rule)
-  std::vector<std::uint32_t> ring_offsets, ring_vertices;  // coarse one-rings (frames)
+  Vector<std::uint32_t> ring_offsets, ring_vertices;  // coarse one-rings (frames)
 };
 
 class SHELLIK_API Asset {
  public:
+  // kOutOfMemory when the installed Allocator has no block (allocator.h).
   static Status open(std::span<const std::byte> blob, Asset* out);
 
   std::uint32_t version() const { return container_.version(); }
@@ -69,6 +71,8 @@ class SHELLIK_API Asset {
   const asset::Container& container() const { return container_; }
 
  private:
+  static Status open_checked(std::span<const std::byte> blob, Asset* out);
+
   asset::Container container_;
   asset::AssetInfo info_{};
   std::span<const char> strings_;
@@ -78,7 +82,7 @@ class SHELLIK_API Asset {
   std::span<const std::uint32_t> handle_vertices_;
   std::span<const Float4> render_rest_;
   std::span<const std::uint32_t> render_triangles_, render_to_shell_;
-  std::vector<std::unique_ptr<AssetLevel>> levels_;  // stable addresses: instances point here
+  Vector<std::unique_ptr<AssetLevel>> levels_;  // stable addresses: instances point here
 };
 
 }  // namespace shellik

@@ -22,13 +22,14 @@
 #include "shellik/topology.h"
 #include "shellik/types.h"
 #include "shellik/upsample.h"
+#include "shellik/allocator.h"
 
 namespace shellik {
 
 // The one-ring of every vertex as a CSR table: neighbours of v are
 // ring_vertices[ring_offsets[v] .. ring_offsets[v+1]). Allocates (setup time).
-SHELLIK_API void build_one_rings(const MeshTopology& topology, std::vector<std::uint32_t>* ring_offsets,
-                     std::vector<std::uint32_t>* ring_vertices);
+SHELLIK_API void build_one_rings(const MeshTopology& topology, Vector<std::uint32_t>* ring_offsets,
+                     Vector<std::uint32_t>* ring_vertices);
 
 struct SHELLIK_API FrameFitJob {
   std::span<const Vec3> rest;                    // coarse rest positions C_j

@@ -44,7 +44,7 @@ struct HandleTarget {
   Eigen::Matrix<double, 3, 4> transform = Eigen::Matrix<double, 3, 4>::Identity();  // [R | t]
 };
 
-class SHELLIK_API Instance {
+class SHELLIK_API Instance : public AllocatedObject {
  public:
   static Status create(const Asset& asset, const InstanceConfig& config, std::unique_ptr<Instance>* out);
   ~Instance();
@@ -127,6 +127,7 @@ class SHELLIK_API Instance {
 
  private:
   explicit Instance(std::unique_ptr<Impl> impl);
+  static Status create_checked(const Asset& asset, const InstanceConfig& config, std::unique_ptr<Instance>* out);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -11,6 +11,7 @@
 #include "shellik/status.h"
 #include "shellik/topology.h"
 #include "shellik/types.h"
+#include "shellik/allocator.h"
 
 namespace shellik {
 
@@ -101,11 +102,11 @@ class SHELLIK_API ShellModel {
   std::int32_t example_count_ = 0;
   std::int32_t dropped_bend_count_ = 0;
   double bbox_diagonal_ = 0.0;
-  std::vector<Vec3> rest_;
-  std::vector<Vec3> example_positions_;  // example-major, common frame
-  std::vector<double> rest_length_, stretch_weight_, length_delta_;
-  std::vector<std::int32_t> bend_edge_;
-  std::vector<double> rest_angle_, bend_weight_, angle_delta_;
+  Vector<Vec3> rest_;
+  Vector<Vec3> example_positions_;  // example-major, common frame
+  Vector<double> rest_length_, stretch_weight_, length_delta_;
+  Vector<std::int32_t> bend_edge_;
+  Vector<double> rest_angle_, bend_weight_, angle_delta_;
 };
 
 }  // namespace shellik

@@ -58,6 +58,20 @@ typedef enum shk_status {
  * (major * 10000 + minor * 100 + patch), and as "MAJOR.MINOR.PATCH". A
  * program compares it with its own SHELLIK_VERSION to detect a mismatched
  * shared library. */
+/* The engine's allocator (shellik/allocator.h): every block the runtime
+ * allocates from now on comes from `allocate` and goes back to `deallocate`
+ * (with the size and alignment it was asked for; `user` is passed through).
+ * allocate returns NULL when it has no block: the call that needed it fails
+ * with SHK_ERROR_OUT_OF_MEMORY. Install it before the first shk_asset_open;
+ * objects keep the allocator they were made under. NULL restores the system
+ * heap. Both functions must be thread-safe if several threads create objects. */
+typedef struct shk_allocator {
+  void* user;
+  void* (*allocate)(void* user, size_t size, size_t alignment);
+  void (*deallocate)(void* user, void* block, size_t size, size_t alignment);
+} shk_allocator;
+SHELLIK_API uint32_t shk_set_allocator(const shk_allocator* allocator);
+
 SHELLIK_API uint32_t shk_version(void);
 SHELLIK_API const char* shk_version_string(void);
 /* A constant English name of the code ("invalid argument"); never NULL. */

@@ -17,6 +17,7 @@
 #include <span>
 #include <vector>
 
+#include "shellik/allocator.h"
 #include "shellik/export.h"
 #include "shellik/shell_model.h"
 #include "shellik/status.h"
@@ -215,7 +216,7 @@ struct SolveResult {
   SolveTimings timings;
 };
 
-class SHELLIK_API Solver {
+class SHELLIK_API Solver : public AllocatedObject {
  public:
   static Status create(const ShellModel& model, const SolverConfig& config,
                        std::unique_ptr<Solver>* out);
@@ -266,6 +267,7 @@ class SHELLIK_API Solver {
 
  private:
   explicit Solver(std::unique_ptr<Impl> impl);
+  static Status create_checked(const ShellModel& model, const SolverConfig& config, std::unique_ptr<Solver>* out);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -9,6 +9,7 @@
 #include "shellik/export.h"
 #include "shellik/status.h"
 #include "shellik/types.h"
+#include "shellik/allocator.h"
 
 namespace shellik {
 
@@ -35,8 +36,8 @@ class SHELLIK_API MeshTopology {
  private:
   std::int32_t vertex_count_ = 0;
   std::int32_t boundary_edge_count_ = 0;
-  std::vector<Triangle> triangles_;
-  std::vector<EdgeStencil> edges_;
+  Vector<Triangle> triangles_;
+  Vector<EdgeStencil> edges_;
 };
 
 }  // namespace shellik
