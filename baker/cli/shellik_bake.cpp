@@ -188,6 +188,14 @@ int main(int argc, char** argv) {
                  "skinned glTF: sample a clip as example poses: NAME (8 times), NAME@T,T,... (seconds) or NAME/N "
                  "(every Nth frame at 30 fps); repeatable. A skinned file without morph targets samples every clip");
   app.add_option("--pose", pose_files, "OBJ input: one OBJ per example pose, same connectivity (repeatable)");
+  std::string mesh_choice;
+  std::vector<std::int32_t> primitive_choice;
+  app.add_option("--mesh", mesh_choice,
+                 "glTF morph targets: the mesh to read, by name or index (default: mesh 0); the others are listed as left out");
+  app.add_option("--primitive", primitive_choice,
+                 "glTF morph targets: the primitives of that mesh to merge, in this order, e.g. --primitive 0,2 "
+                 "(default: all, in file order)")
+      ->delimiter(',');
   app.add_option("--bend-drop-margin", margin, "radians; hinges whose example angles come this close to ±π lose bending");
   app.add_option("--threads", threads, "worker threads for the binding (default 2)");
   app.add_option("--report", report_file, "write a JSON report: counts, decimation error, timings, sizes");
@@ -286,10 +294,21 @@ int main(int argc, char** argv) {
   const std::string extension = std::filesystem::path(input).extension().string();
   Status s;
   if (extension == ".obj" || extension == ".OBJ") {
+    if (!mesh_choice.empty() || !primitive_choice.empty()) {
+      std::fprintf(stderr, "shellik-bake: --mesh and --primitive are for glTF input\n");
+      return kExitUsage;
+    }
     s = baker::import_pose_set_obj(input, pose_files, &poses);
   } else {
     if (!pose_files.empty()) {
       std::fprintf(stderr, "shellik-bake: --pose is for OBJ input only\n");
+      return kExitUsage;
+    }
+    const baker::GltfSelection selection{mesh_choice, primitive_choice};
+    const bool selects = !mesh_choice.empty() || !primitive_choice.empty();
+    if (selects && !clips.empty()) {
+      std::fprintf(stderr, "shellik-bake: --mesh and --primitive choose a morph-target mesh; a skinned file's "
+                           "--clip reads the first mesh with a skin\n");
       return kExitUsage;
     }
     baker::SkinnedImportOptions skinned;
@@ -307,11 +326,11 @@ int main(int argc, char** argv) {
       posed = baker::ExtrasMesh::kSkinnedMesh;
     } else {
       std::vector<std::string> notes;
-      s = baker::import_pose_set_gltf(input, &poses, &notes);
+      s = baker::import_pose_set_gltf(input, selection, &poses, &notes);
       if (s.ok() && !quiet)
         for (const std::string& note : notes) std::fprintf(stderr, "shellik-bake: %s: %s\n", input.c_str(), note.c_str());
       // No morph targets: a skinned character's clips are its examples.
-      if (s.ok() && poses.examples.empty()) {
+      if (s.ok() && poses.examples.empty() && !selects) {
         PoseSet sampled;
         if (baker::import_pose_set_skinned(input, skinned, &sampled).ok()) {
           poses = std::move(sampled);
@@ -319,7 +338,7 @@ int main(int argc, char** argv) {
         }
       }
     }
-    if (s.ok()) s = baker::import_gltf_extras(input, posed, &extras);
+    if (s.ok()) s = baker::import_gltf_extras(input, posed, selection, &extras);
   }
   if (!s.ok()) {
     std::fprintf(stderr, "shellik-bake: %s (%s)\n", s.message(), to_string(s.code()));

@@ -1,6 +1,9 @@
 // Bounds-checked glTF reading shared by the importers; see gltf_read.h.
 #include "gltf_read.h"
 
+#include <algorithm>
+#include <cstdlib>
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -10,6 +13,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "shellik/baker/import.h"
 
 #include "file_io.h"
 
@@ -473,6 +478,56 @@ Status read_triangles(const tinygltf::Model& model, const tinygltf::Primitive& p
     }
   }
   *out = std::move(triangles);
+  return Status::ok_status();
+}
+
+Status select_mesh(const tinygltf::Model& model, const GltfSelection& selection, const std::string& file,
+                   int* mesh, std::vector<std::size_t>* primitives) {
+  if (model.meshes.empty()) return Status::error(ErrorCode::kInvalidArgument, "%s: no meshes", file.c_str());
+  auto list_meshes = [&] {
+    std::string names;
+    for (std::size_t m = 0; m < model.meshes.size() && m < 16; ++m)
+      names += (m ? ", " : "") + std::to_string(m) +
+               (model.meshes[m].name.empty() ? std::string() : " '" + model.meshes[m].name + "'");
+    if (model.meshes.size() > 16) names += ", ...";
+    return names;
+  };
+  int chosen = 0;
+  if (!selection.mesh.empty()) {
+    chosen = -1;
+    for (std::size_t m = 0; m < model.meshes.size(); ++m)
+      if (model.meshes[m].name == selection.mesh) {
+        chosen = static_cast<int>(m);
+        break;
+      }
+    const bool digits = std::all_of(selection.mesh.begin(), selection.mesh.end(),
+                                    [](char c) { return c >= '0' && c <= '9'; });
+    if (chosen < 0 && digits && selection.mesh.size() < 10) {
+      const long index = std::strtol(selection.mesh.c_str(), nullptr, 10);
+      if (index < static_cast<long>(model.meshes.size())) chosen = static_cast<int>(index);
+    }
+    if (chosen < 0)
+      return Status::error(ErrorCode::kInvalidArgument, "%s: no mesh '%s' (by name or index); the file has %zu: %s",
+                           file.c_str(), selection.mesh.c_str(), model.meshes.size(), list_meshes().c_str());
+  }
+  const tinygltf::Mesh& m = model.meshes[static_cast<std::size_t>(chosen)];
+  if (m.primitives.empty())
+    return Status::error(ErrorCode::kInvalidArgument, "%s: mesh %d has no primitives", file.c_str(), chosen);
+  std::vector<std::size_t> list;
+  if (selection.primitives.empty()) {
+    for (std::size_t p = 0; p < m.primitives.size(); ++p) list.push_back(p);
+  } else {
+    for (std::int32_t p : selection.primitives) {
+      if (p < 0 || static_cast<std::size_t>(p) >= m.primitives.size())
+        return Status::error(ErrorCode::kInvalidArgument, "%s: mesh %d has primitives 0..%zu, not %d", file.c_str(),
+                             chosen, m.primitives.size() - 1, p);
+      if (std::find(list.begin(), list.end(), static_cast<std::size_t>(p)) != list.end())
+        return Status::error(ErrorCode::kInvalidArgument, "%s: primitive %d is listed twice", file.c_str(), p);
+      list.push_back(static_cast<std::size_t>(p));
+    }
+  }
+  *mesh = chosen;
+  *primitives = std::move(list);
   return Status::ok_status();
 }
 

@@ -23,7 +23,16 @@
 #include "shellik/status.h"
 #include "shellik/types.h"
 
+namespace shellik::baker {
+struct GltfSelection;
+}
+
 namespace shellik::baker::detail {
+
+// Resolves a GltfSelection against the model: the mesh index and the
+// primitives to merge, in order. Errors name the file and what it has.
+Status select_mesh(const tinygltf::Model& model, const GltfSelection& selection, const std::string& file,
+                   int* mesh, std::vector<std::size_t>* primitives);
 
 inline constexpr int kByte = TINYGLTF_COMPONENT_TYPE_BYTE;
 inline constexpr int kUnsignedByte = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;

@@ -86,9 +86,25 @@ Status read_scalar_attribute(const tinygltf::Model& model, const tinygltf::Primi
 }  // namespace
 
 Status import_gltf_extras(const std::string& path, ExtrasMesh which, BakeExtras* out) {
+  return import_gltf_extras(path, which, GltfSelection{}, out);
+}
+
+Status import_gltf_extras(const std::string& path, const GltfSelection& selection, BakeExtras* out) {
+  return import_gltf_extras(path, ExtrasMesh::kFirstMesh, selection, out);
+}
+
+Status import_gltf_extras(const std::string& path, ExtrasMesh which, const GltfSelection& selection,
+                          BakeExtras* out) {
   const std::string file = detail::display_name(path);
   tinygltf::Model model;
   if (Status s = detail::load_model(path, file, &model); !s.ok()) return s;
+  // The morph-target mesh and primitives, as import_pose_set_gltf chose them.
+  int selected_mesh = 0;
+  std::vector<std::size_t> selected_primitives;
+  if (which == ExtrasMesh::kFirstMesh && !model.meshes.empty()) {
+    if (Status s = detail::select_mesh(model, selection, file, &selected_mesh, &selected_primitives); !s.ok())
+      return s;
+  }
   BakeExtras extras;
   Visit state;
   state.seen.assign(model.nodes.size(), 0);
@@ -108,13 +124,15 @@ Status import_gltf_extras(const std::string& path, ExtrasMesh which, BakeExtras*
   for (int r : roots) visit(model, r, Eigen::Matrix4d::Identity(), &state, &extras);
 
   // The mesh the pose importer read, and the node whose frame its positions are in:
-  // morph targets: meshes[0] under the first node that shows it; skinned: the
-  // first node with a mesh and a skin. Either way all the mesh's primitives
-  // merged in file order (as import_pose_set_gltf and _skinned do).
-  int mesh = 0, mesh_node = -1;
+  // morph targets: the selected mesh (meshes[0] by default) under the first
+  // node that shows it, its selected primitives merged in order; skinned: the
+  // first node with a mesh and a skin, all its primitives merged in file order
+  // (as import_pose_set_gltf and _skinned do).
+  int mesh = selected_mesh, mesh_node = -1;
   for (std::size_t n = 0; n < model.nodes.size() && mesh_node < 0; ++n) {
     const tinygltf::Node& node = model.nodes[n];
-    const bool match = which == ExtrasMesh::kSkinnedMesh ? node.mesh >= 0 && node.skin >= 0 : node.mesh == 0;
+    const bool match =
+        which == ExtrasMesh::kSkinnedMesh ? node.mesh >= 0 && node.skin >= 0 : node.mesh == selected_mesh;
     if (match) {
       mesh_node = static_cast<int>(n);
       mesh = node.mesh;
@@ -129,14 +147,17 @@ Status import_gltf_extras(const std::string& path, ExtrasMesh which, BakeExtras*
   }
   if (static_cast<std::size_t>(mesh) < model.meshes.size() && !model.meshes[static_cast<std::size_t>(mesh)].primitives.empty()) {
     const auto& primitives = model.meshes[static_cast<std::size_t>(mesh)].primitives;
-    const std::size_t merged = primitives.size();
-    for (const auto& [name, index] : primitives[0].attributes) {
+    if (which == ExtrasMesh::kSkinnedMesh) {
+      selected_primitives.clear();
+      for (std::size_t p = 0; p < primitives.size(); ++p) selected_primitives.push_back(p);
+    }
+    for (const auto& [name, index] : primitives[selected_primitives.front()].attributes) {
       if (name.empty() || name[0] != '_') continue;
       if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size() ||
           model.accessors[static_cast<std::size_t>(index)].type != TINYGLTF_TYPE_SCALAR)
         continue;  // only scalar attributes paint handles or stiffness (bad indices: reported below)
       std::vector<float> values;
-      for (std::size_t p = 0; p < merged; ++p) {
+      for (std::size_t p : selected_primitives) {
         const std::string element = "meshes[" + std::to_string(mesh) + "].primitives[" + std::to_string(p) +
                                     "] attribute " + name;
         if (Status s = read_scalar_attribute(model, primitives[p], name, file, element, &values); !s.ok()) return s;

@@ -1,5 +1,6 @@
 // glTF 2.0 pose-set import from morph targets. The bounds-checked accessor
 // reading lives in gltf_read.h, shared with the skinned importer.
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -107,6 +108,11 @@ Status read_primitive_poses(const tinygltf::Model& model, const tinygltf::Primit
 Status import_pose_set_gltf(const std::string& path, PoseSet* out) { return import_pose_set_gltf(path, out, nullptr); }
 
 Status import_pose_set_gltf(const std::string& path, PoseSet* out, std::vector<std::string>* notes) {
+  return import_pose_set_gltf(path, GltfSelection{}, out, notes);
+}
+
+Status import_pose_set_gltf(const std::string& path, const GltfSelection& selection, PoseSet* out,
+                            std::vector<std::string>* notes) {
   const std::string file = display_name(path);
   if (out == nullptr) {
     return Status::error(ErrorCode::kInvalidArgument, "%s: output PoseSet is null", file.c_str());
@@ -115,54 +121,60 @@ Status import_pose_set_gltf(const std::string& path, PoseSet* out, std::vector<s
   Status s = load_model(path, file, &model);
   if (!s.ok()) return s;
 
-  if (model.meshes.empty()) {
-    return Status::error(ErrorCode::kInvalidArgument, "%s: no meshes", file.c_str());
-  }
-  const tinygltf::Mesh& mesh = model.meshes[0];
-  if (mesh.primitives.empty()) {
-    return Status::error(ErrorCode::kInvalidArgument, "%s: mesh 0 has no primitives", file.c_str());
-  }
-  // Every primitive of mesh 0 (a game mesh has one per material), merged in
-  // file order into one render mesh: primitive p's vertices follow those of
-  // primitives 0..p-1. All must carry the same morph targets.
+  int mesh_index = 0;
+  std::vector<std::size_t> chosen;
+  s = detail::select_mesh(model, selection, file, &mesh_index, &chosen);
+  if (!s.ok()) return s;
+  const tinygltf::Mesh& mesh = model.meshes[static_cast<std::size_t>(mesh_index)];
+  const std::string mesh_label = "mesh " + std::to_string(mesh_index) + (mesh.name.empty() ? "" : " '" + mesh.name + "'");
+  // The chosen primitives of the mesh (by default all: a game mesh has one
+  // per material), merged in order into one render mesh: entry k's vertices
+  // follow those of entries 0..k-1. All must carry the same morph targets.
   PoseSet set;
   std::string sizes;
-  for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
-    const std::string prim_name = "mesh 0 primitive " + std::to_string(p);
+  for (std::size_t k = 0; k < chosen.size(); ++k) {
+    const std::size_t p = chosen[k];
+    const std::string prim_name = "mesh " + std::to_string(mesh_index) + " primitive " + std::to_string(p);
     PrimitivePoses part;
     s = read_primitive_poses(model, mesh.primitives[p], file, prim_name, &part);
     if (!s.ok()) return s;
-    if (p > 0 && part.examples.size() != set.examples.size()) {
+    if (k > 0 && part.examples.size() != set.examples.size()) {
       return Status::error(ErrorCode::kConnectivityMismatch,
-                           "%s: %s has %zu morph targets, primitive 0 has %zu: the primitives of one mesh must "
-                           "share their targets", file.c_str(), prim_name.c_str(), part.examples.size(),
-                           set.examples.size());
+                           "%s: %s has %zu morph targets, primitive %zu has %zu: the primitives of one mesh must "
+                           "share their targets (--primitive picks some)", file.c_str(), prim_name.c_str(),
+                           part.examples.size(), chosen[0], set.examples.size());
     }
     const auto offset = static_cast<std::int32_t>(set.rest.size());
     if (set.rest.size() + part.rest.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
-      return Status::error(ErrorCode::kInvalidArgument, "%s: mesh 0 has too many vertices", file.c_str());
+      return Status::error(ErrorCode::kInvalidArgument, "%s: %s has too many vertices", file.c_str(), mesh_label.c_str());
     }
     set.rest.insert(set.rest.end(), part.rest.begin(), part.rest.end());
     for (const Triangle& t : part.triangles) set.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
-    if (p == 0) {
+    if (k == 0) {
       set.examples = std::move(part.examples);
     } else {
       for (std::size_t i = 0; i < set.examples.size(); ++i)
         set.examples[i].insert(set.examples[i].end(), part.examples[i].begin(), part.examples[i].end());
     }
-    sizes += (p ? " + " : "") + std::to_string(part.rest.size());
+    sizes += (k ? " + " : "") + std::to_string(part.rest.size());
   }
   if (notes != nullptr) {
     notes->clear();
-    notes->push_back("mesh 0: " + std::to_string(mesh.primitives.size()) + " primitive" +
-                     (mesh.primitives.size() == 1 ? "" : "s") + " (" + sizes + " vertices, " +
+    std::string taken;
+    for (std::size_t k = 0; k < chosen.size(); ++k) taken += (k ? ", " : "") + std::to_string(chosen[k]);
+    notes->push_back(mesh_label + ": primitive" + (chosen.size() == 1 ? " " : "s ") + taken + " of " +
+                     std::to_string(mesh.primitives.size()) + " (" + sizes + " vertices, " +
                      std::to_string(set.examples.size()) + " morph targets)");
-    for (std::size_t m = 1; m < model.meshes.size(); ++m)
-      notes->push_back("mesh " + std::to_string(m) + (model.meshes[m].name.empty() ? "" : " '" + model.meshes[m].name + "'") +
-                       ": left out (only mesh 0 is read for morph targets)");
+    for (std::size_t p = 0; p < mesh.primitives.size(); ++p)
+      if (std::find(chosen.begin(), chosen.end(), p) == chosen.end())
+        notes->push_back(mesh_label + " primitive " + std::to_string(p) + ": left out (not in --primitive)");
+    for (std::size_t m = 0; m < model.meshes.size(); ++m)
+      if (static_cast<int>(m) != mesh_index)
+        notes->push_back("mesh " + std::to_string(m) + (model.meshes[m].name.empty() ? "" : " '" + model.meshes[m].name + "'") +
+                         ": left out (one mesh is read for morph targets; --mesh picks it)");
   }
 
-  // Names: meshes[0].extras.targetNames when it is usable, else target_N.
+  // Names: the mesh's extras.targetNames when it is usable, else target_N.
   std::vector<std::string> names;
   if (mesh.extras.IsObject() && mesh.extras.Has("targetNames")) {
     const tinygltf::Value& list = mesh.extras.Get("targetNames");

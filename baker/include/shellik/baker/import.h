@@ -48,6 +48,22 @@ Status import_pose_set_gltf(const std::string& path, PoseSet* out);
 // the primitives' vertex counts); other meshes are named as left out.
 Status import_pose_set_gltf(const std::string& path, PoseSet* out, std::vector<std::string>* notes);
 
+// Which mesh and which of its primitives a glTF file's poses come from
+// (shellik-bake --mesh, --primitive). The defaults read mesh 0, every
+// primitive. The chosen primitives are merged in the order given, so
+// primitive list entry k's vertices follow those of entries 0..k-1.
+struct GltfSelection {
+  std::string mesh;                 // a mesh's name, or its index as digits; empty: mesh 0
+  std::vector<std::int32_t> primitives;  // indices into that mesh's primitives; empty: all, in file order
+};
+// As above, from the selected mesh and primitives. Besides the codes above,
+// kInvalidArgument for a mesh name or index the file does not have (the
+// message lists the meshes there are), a primitive index out of range, or a
+// primitive listed twice. The notes name what was taken and what was left
+// out, and why.
+Status import_pose_set_gltf(const std::string& path, const GltfSelection& selection, PoseSet* out,
+                            std::vector<std::string>* notes);
+
 // Loads a reference OBJ and one OBJ per example pose. Only `v x y z [w]` and
 // `f` lines are used (f items may be v, v/vt, v/vt/vn or v//vn; negative
 // indices count back from the last vertex read so far); other statements are

@@ -15,16 +15,22 @@
 #include <string>
 
 #include "shellik/baker/bake.h"
+#include "shellik/baker/import.h"
 #include "shellik/status.h"
 
 namespace shellik::baker {
 
 // Which mesh the pose set came from, so that attributes and the frame match it.
 enum class ExtrasMesh {
-  kFirstMesh,    // import_pose_set_gltf: meshes[0], primitive 0
+  kFirstMesh,    // import_pose_set_gltf: meshes[0] (or the GltfSelection), its primitives merged
   kSkinnedMesh,  // import_pose_set_skinned: the first node with a mesh and a skin, all primitives merged
 };
 
 Status import_gltf_extras(const std::string& path, ExtrasMesh which, BakeExtras* out);
+// Morph-target input from a chosen mesh and primitives (import.h's
+// GltfSelection, as given to import_pose_set_gltf).
+Status import_gltf_extras(const std::string& path, const GltfSelection& selection, BakeExtras* out);
+Status import_gltf_extras(const std::string& path, ExtrasMesh which, const GltfSelection& selection,
+                          BakeExtras* out);
 
 }  // namespace shellik::baker
