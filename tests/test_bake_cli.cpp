@@ -2,11 +2,14 @@
 // output file (and an old one untouched) whenever something is wrong.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "shellik/baker/asset_writer.h"
 #include "shellik/baker/import.h"
@@ -29,12 +32,27 @@ class BakeCli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  // Runs shellik-bake with `args`; returns its exit code, stderr in *err.
-  int run(const std::string& args, std::string* err = nullptr) {
+  // Runs shellik-bake with `args`; returns its exit code (-1 when a signal
+  // ended it), stderr in *err. A nonzero `file_size_limit` runs it under that
+  // RLIMIT_FSIZE, the way a full disk looks to a writer (SIGXFSZ left at its
+  // default: the baker must ignore it itself, or be killed mid-write).
+  int run(const std::string& args, std::string* err = nullptr, rlim_t file_size_limit = 0) {
     const fs::path log = dir_ / "stderr.txt";
     const std::string command = std::string(SHELLIK_BAKE_EXE) + " " + args + " > " + (dir_ / "stdout.txt").string() +
                                 " 2> " + log.string();
-    const int status = std::system(command.c_str());
+    int status = -1;
+    if (file_size_limit == 0) {
+      status = std::system(command.c_str());
+    } else {
+      const pid_t child = ::fork();
+      if (child == 0) {
+        const rlimit limit{file_size_limit, file_size_limit};
+        std::signal(SIGXFSZ, SIG_DFL);
+        if (::setrlimit(RLIMIT_FSIZE, &limit) == 0) ::execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
+        ::_exit(127);
+      }
+      if (child < 0 || ::waitpid(child, &status, 0) != child) return -1;
+    }
     if (err != nullptr) *err = read(log);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
@@ -172,6 +190,32 @@ TEST_F(BakeCli, UnwritableOutputIsExitCode4) {
   std::string err;
   EXPECT_EQ(run(bar_obj_args() + " -q -o " + (dir_ / "no_such_dir" / "out.shk").string(), &err), 4);
   EXPECT_NE(err.find("no_such_dir"), std::string::npos) << err;
+}
+
+// A full disk (issue 14): the output cannot grow past 4 KiB (RLIMIT_FSIZE,
+// EFBIG; ENOSPC takes the same path). Exit code 4, a message naming the file
+// and why, no temporary file beside it, and the previous asset's bytes as they
+// were; a fresh output path gets no file at all.
+TEST_F(BakeCli, FullDiskIsExitCode4AndKeepsTheOldFile) {
+  const std::string args = bar_obj_args();
+  const fs::path out = dir_ / "bar.shk", fresh = dir_ / "fresh.shk";
+  std::string err;
+  ASSERT_EQ(run(args + " -q -o " + out.string() + " --levels 100"), 0);
+  const std::string previous = read(out);
+  ASSERT_GT(previous.size(), 4096u);  // the new bake cannot fit under the limit
+  // A different bake (other levels), so that a written file would differ.
+  EXPECT_EQ(run(args + " -q -o " + out.string() + " --levels 60", &err, 4096), 4) << err;
+  EXPECT_NE(err.find(out.string()), std::string::npos) << err;
+  EXPECT_NE(err.find("File too large"), std::string::npos) << err;
+  EXPECT_EQ(read(out), previous);
+  EXPECT_EQ(run(args + " -q -o " + fresh.string() + " --levels 60", &err, 4096), 4) << err;
+  EXPECT_NE(err.find(fresh.string()), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(fresh));
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
+  // The same bake without the limit is written (the failure was the limit).
+  EXPECT_EQ(run(args + " -q -o " + out.string() + " --levels 60", &err), 0) << err;
+  EXPECT_NE(read(out), previous);
 }
 
 }  // namespace

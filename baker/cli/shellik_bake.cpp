@@ -13,6 +13,7 @@
 //   4  the output could not be written (nothing is left behind)
 //   5  --validate: the asset is invalid
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -157,6 +158,11 @@ int validate_asset(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Past a file size limit (ulimit -f, RLIMIT_FSIZE) the kernel sends SIGXFSZ,
+  // which by default kills the process mid-write and leaves the temporary
+  // file behind. Ignored, the write fails with EFBIG instead, handled like a
+  // full disk (ENOSPC): exit code 4, nothing left, an old output untouched.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"shellik-bake: bakes a render mesh and its example poses (glTF morph targets, or OBJ files) into a "
                "shellik asset (.shk) for the runtime.\nExit codes: 0 ok, 1 bad command line, 2 bad input, 3 bake "
                "failed, 4 output not written, 5 invalid asset (--validate).",

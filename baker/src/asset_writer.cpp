@@ -1,7 +1,11 @@
 #include "shellik/baker/asset_writer.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
-#include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <system_error>
 
@@ -64,14 +68,43 @@ Status write_file_atomically(const std::string& path, std::span<const std::byte>
   const std::filesystem::path target(path);
   std::filesystem::path temp = target;
   temp += ".tmp-shellik";
-  std::FILE* f = std::fopen(temp.string().c_str(), "wb");
-  if (f == nullptr) return Status::error(ErrorCode::kInvalidArgument, "%s: cannot create a temporary file beside it", path.c_str());
-  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const bool closed = std::fclose(f) == 0;
+  const std::string temp_name = temp.string();
+  const int fd = ::open(temp_name.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) {
+    const int err = errno;
+    return Status::error(ErrorCode::kInvalidArgument, "%s: cannot create a temporary file beside it: %s", path.c_str(),
+                         std::strerror(err));
+  }
+  // Every way the bytes may fail to reach the disk is checked: a short or
+  // failed write (ENOSPC on a full disk; EFBIG past RLIMIT_FSIZE, once SIGXFSZ
+  // is ignored), fsync (delayed allocation can report ENOSPC only here) and
+  // close. Any failure removes the temporary file, and the rename never
+  // happens, so the file at `path`, if any, is left as it was.
+  int err = 0;
+  const char* step = "writing";
+  for (std::size_t done = 0; done < bytes.size() && err == 0;) {
+    const ::ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n > 0)
+      done += static_cast<std::size_t>(n);
+    else if (n < 0 && errno != EINTR)
+      err = errno;
+    else if (n == 0)
+      err = EIO;
+  }
+  if (err == 0 && ::fsync(fd) != 0) {
+    err = errno;
+    step = "flushing";
+  }
+  if (::close(fd) != 0 && err == 0) {
+    err = errno;
+    step = "closing";
+  }
   std::error_code ec;
-  if (!written || !closed) {
+  if (err != 0) {
     std::filesystem::remove(temp, ec);
-    return Status::error(ErrorCode::kInvalidArgument, "%s: writing %zu bytes failed (disk full?)", path.c_str(), bytes.size());
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%s: not written: %s %zu bytes failed: %s (the previous file, if any, is unchanged)",
+                         path.c_str(), step, bytes.size(), std::strerror(err));
   }
   std::filesystem::rename(temp, target, ec);
   if (ec) {

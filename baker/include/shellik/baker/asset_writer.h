@@ -35,7 +35,10 @@ class AssetWriter {
 };
 
 // Writes `bytes` to `path` through a temporary file in the same folder and a
-// rename, so readers see either the old file or the complete new one.
+// rename, so readers see either the old file or the complete new one. Every
+// write, the fsync and the close are checked: on a full disk (ENOSPC) or past
+// a file size limit (EFBIG) the temporary file is removed, the old file at
+// `path` is left as it was, and the message names the path and the reason.
 Status write_file_atomically(const std::string& path, std::span<const std::byte> bytes);
 
 }  // namespace shellik::baker
