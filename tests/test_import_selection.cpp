@@ -56,7 +56,7 @@ TEST_F(ImportSelection, PrimitivesAreMergedInTheOrderAskedAndTheRestIsNamedAsLef
   ASSERT_EQ(all.rest.size(), 1528u);
   ASSERT_EQ(all.examples.size(), 8u);
   ASSERT_EQ(notes.size(), 1u);
-  EXPECT_NE(notes[0].find("primitives 0, 1 of 2 (24 + 1504 vertices, 8 morph targets)"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[0].find("2 primitives (24 + 1504 vertices, 8 morph targets)"), std::string::npos) << notes[0];
 
   ASSERT_TRUE(baker::import_pose_set_gltf(file_.string(), GltfSelection{"", {1}}, &second, &notes).ok());
   ASSERT_EQ(second.rest.size(), 1504u);
@@ -74,6 +74,7 @@ TEST_F(ImportSelection, PrimitivesAreMergedInTheOrderAskedAndTheRestIsNamedAsLef
   // 1, 0: primitive 1's vertices first.
   ASSERT_TRUE(baker::import_pose_set_gltf(file_.string(), GltfSelection{"0", {1, 0}}, &swapped, &notes).ok());
   ASSERT_EQ(swapped.rest.size(), 1528u);
+  EXPECT_NE(notes[0].find("primitives 1, 0 of 2 (1504 + 24 vertices"), std::string::npos) << notes[0];
   for (std::size_t v = 0; v < 1504; ++v) ASSERT_EQ(swapped.rest[v], all.rest[24 + v]);
   for (std::size_t v = 0; v < 24; ++v) ASSERT_EQ(swapped.rest[1504 + v], all.rest[v]);
 }

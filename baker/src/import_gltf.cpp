@@ -162,9 +162,14 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
     notes->clear();
     std::string taken;
     for (std::size_t k = 0; k < chosen.size(); ++k) taken += (k ? ", " : "") + std::to_string(chosen[k]);
-    notes->push_back(mesh_label + ": primitive" + (chosen.size() == 1 ? " " : "s ") + taken + " of " +
-                     std::to_string(mesh.primitives.size()) + " (" + sizes + " vertices, " +
-                     std::to_string(set.examples.size()) + " morph targets)");
+    const std::string counts = " (" + sizes + " vertices, " + std::to_string(set.examples.size()) + " morph targets)";
+    if (selection.primitives.empty()) {  // all of them, in file order
+      notes->push_back(mesh_label + ": " + std::to_string(chosen.size()) + " primitive" +
+                       (chosen.size() == 1 ? "" : "s") + counts);
+    } else {
+      notes->push_back(mesh_label + ": primitive" + (chosen.size() == 1 ? " " : "s ") + taken + " of " +
+                       std::to_string(mesh.primitives.size()) + counts);
+    }
     for (std::size_t p = 0; p < mesh.primitives.size(); ++p)
       if (std::find(chosen.begin(), chosen.end(), p) == chosen.end())
         notes->push_back(mesh_label + " primitive " + std::to_string(p) + ": left out (not in --primitive)");
