@@ -6,8 +6,13 @@
 // printed by bench_fidelity; BENCHMARKS.md has the tables.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
+#include <random>
+#include <string>
 
+#include "skinned_bar.h"
 #include "test_files.h"
 #include "truth_sets.h"
 
@@ -21,16 +26,51 @@ const baker::FidelityRow* find_row(const baker::FidelityReport& report, std::int
   return nullptr;
 }
 
+// Two more sets of the project's own, for the tests only: the clips of the
+// skinned bar (tests/support/skinned_bar.h) read as any skinned truth clip is
+// (baker::load_truth_skinned), with a vertex of each end ring as the "feet"
+// and the same root patch rule as bench/truth_sets.cpp.
+Status load_skinned_bar_set(const std::string& clip, truth_sets::TruthSet* out) {
+  std::random_device rd;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("shellik_fidelity_" + std::to_string(rd()) + "_" + std::to_string(rd()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = testing::write_skinned_bar_glb(dir / "skinned_bar.glb");
+  truth_sets::TruthSet set;
+  const Status s = baker::load_truth_skinned(file.string(), clip, 24.0, &set.clip);
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  if (!s.ok()) return s;
+  set.clip.name = "skinned_bar_" + clip;
+  constexpr std::int32_t kSegments = 12;
+  set.setup.feet = {0, testing::kSkinnedBarVertices - kSegments};
+  const auto frames = static_cast<std::int32_t>(set.clip.mesh.examples.size());
+  set.setup.example_frames = baker::evenly_spaced_frames(frames, 4);
+  const auto n = static_cast<std::int32_t>(set.clip.mesh.rest.size());
+  set.setup.root_patch = truth_sets::torso_patch(set.clip.mesh.rest, set.clip.mesh.triangles, std::max(6, n / 200));
+  *out = std::move(set);
+  return Status::ok_status();
+}
+
 class Fidelity : public ::testing::TestWithParam<const char*> {
  protected:
   // Loads and measures the set once per test (each test is one set).
   bool measure(baker::FidelityReport* report) {
+    const std::string name = GetParam();
     const std::string dir = testing::test_data_dir().string();
-    const bool found = truth_sets::available(GetParam(), dir);
-    testing::note_test_data(found ? testing::test_data_dir() : testing::test_data_dir() / GetParam());
-    if (!found) return false;
     truth_sets::TruthSet set;
-    const Status s = truth_sets::load(GetParam(), dir, &set);
+    Status s = Status::ok_status();
+    if (name.rfind("skinned_bar_", 0) == 0) {
+      s = load_skinned_bar_set(name.substr(12), &set);
+    } else {
+      // The project's own set (creature_gallop) needs no real data: only the
+      // shared sets are noted as such.
+      const bool own = name == "creature_gallop";
+      const bool found = truth_sets::available(name, dir);
+      if (!own) testing::note_test_data(found ? testing::test_data_dir() : testing::test_data_dir() / name);
+      if (!found) return false;
+      s = truth_sets::load(name, dir, &set);
+    }
     EXPECT_TRUE(s.ok()) << s.message();
     if (!s.ok()) return false;
     const Status m = baker::measure_fidelity(set.clip, set.setup, report);
@@ -105,8 +145,8 @@ TEST_P(Fidelity, ExampleFramesAreReproducedAndTheSecondLoopDoesNotDrift) {
 }
 
 INSTANTIATE_TEST_SUITE_P(TruthSets, Fidelity,
-                         ::testing::Values("creature_gallop", "fox_run", "fox_walk", "cesium_man_walk",
-                                           "greenman_move"),
+                         ::testing::Values("creature_gallop", "skinned_bar_Bend", "skinned_bar_Twist", "fox_run",
+                                           "fox_walk", "cesium_man_walk", "greenman_move"),
                          [](const auto& param_info) { return std::string(param_info.param); });
 
 }  // namespace

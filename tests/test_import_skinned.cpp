@@ -1,8 +1,11 @@
-// Skinned glTF import: SimpleSkin evaluated by hand from the glTF formula
-// (LINEAR slerp, STEP, CUBICSPLINE), the Fox and CesiumMan clips against the
-// keyframes read independently from the files, rigid single-joint parts,
-// continuity in time, three.js reference positions, and malformed files that
-// must fail cleanly with the right code and a message naming the file.
+// Skinned glTF import: SimpleSkin (the project's own copy of the glTF
+// tutorial's skin, tests/support/simple_skin.h, checked against the tutorial's
+// file where the shared data has it) evaluated by hand from the glTF formula
+// (LINEAR slerp, STEP, CUBICSPLINE); the Fox, CesiumMan and the project's
+// skinned bar (tests/support/skinned_bar.h) against the keyframes read
+// independently from the files, rigid single-joint parts, continuity in time;
+// three.js reference positions; and malformed files that must fail cleanly
+// with the right code and a message naming the file.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -26,6 +29,8 @@
 #include "fixtures/skinned_reference.h"
 #include "shellik/baker/import_skinned.h"
 #include "shellik/topology.h"
+#include "simple_skin.h"
+#include "skinned_bar.h"
 #include "test_files.h"
 
 namespace shellik::baker {
@@ -134,7 +139,31 @@ class SkinnedTest : public testing::ScratchDirTest {
 
 // ------------------------------------------------- SimpleSkin, by hand
 
-// SimpleSkin.gltf (the glTF tutorial's skin): a 1 × 2 strip of 10 vertices at
+// The project's own SimpleSkin (tests/support/simple_skin.h), written once per
+// run to a scratch folder that is removed at exit. It imports exactly as the
+// tutorial's file does (GeneratedSimpleSkinImportsAsTheTutorialFile, where
+// ../shared/data has that file), so the tests below hold for both.
+const fs::path& simple_skin() {
+  struct File {
+    fs::path dir;
+    fs::path path;
+    File() {
+      std::random_device rd;
+      dir = fs::temp_directory_path() /
+            ("shellik_simple_skin_" + std::to_string(rd()) + "_" + std::to_string(rd()));
+      fs::create_directories(dir);
+      path = testing::write_simple_skin_gltf(dir / "SimpleSkin.gltf");
+    }
+    ~File() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  };
+  static const File file;
+  return file.path;
+}
+
+// SimpleSkin (the glTF tutorial's skin): a 1 × 2 strip of 10 vertices at
 // x ∈ {0, 1}, y ∈ {0, 0.5, 1, 1.5, 2}; joint 0 = node 1 (translation (0,1,0)),
 // joint 1 = node 2 (its child, animated rotation about z); both inverse bind
 // matrices translate by (-0.5, -1, 0); a row at height y has weights
@@ -162,9 +191,8 @@ const Eigen::Quaterniond kKey1(0.924f, 0.0, 0.0, 0.383f);
 const Eigen::Quaterniond kKey2(0.707f, 0.0, 0.0, 0.707f);
 
 TEST(ImportSkinned, SimpleSkinMatchesTheSpecFormulaByHand) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   SkinnedGltf gltf;
-  const Status s = SkinnedGltf::load(kSimpleSkin.string(), -1, &gltf);
+  const Status s = SkinnedGltf::load(simple_skin().string(), -1, &gltf);
   ASSERT_TRUE(s.ok()) << describe(s);
   EXPECT_EQ(gltf.mesh_node(), 0);
   ASSERT_EQ(gltf.bind_positions().size(), 10u);
@@ -215,11 +243,10 @@ TEST(ImportSkinned, SimpleSkinMatchesTheSpecFormulaByHand) {
 }
 
 TEST(ImportSkinned, SimpleSkinPoseSetRestAndNames) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   SkinnedImportOptions options;
   options.samples = {{"animation_0", {0.0, 0.5, 1.0}, 0, 30.0}, {"#0", {}, 2, 4.0}};
   PoseSet set;
-  const Status s = import_pose_set_skinned(kSimpleSkin.string(), options, &set);
+  const Status s = import_pose_set_skinned(simple_skin().string(), options, &set);
   ASSERT_TRUE(s.ok()) << describe(s);
   // Every 2 frames at 4 fps over [0, 5.5]: 0, 0.5, ..., 5.5.
   ASSERT_EQ(set.examples.size(), 3u + 12u);
@@ -239,9 +266,72 @@ TEST(ImportSkinned, SimpleSkinPoseSetRestAndNames) {
               1e-9);
   }
   options.rest = SkinnedRest::kBindPose;
-  ASSERT_TRUE(import_pose_set_skinned(kSimpleSkin.string(), options, &set).ok());
+  ASSERT_TRUE(import_pose_set_skinned(simple_skin().string(), options, &set).ok());
   for (int v = 0; v < 10; ++v) {
     EXPECT_EQ(set.rest[static_cast<std::size_t>(v)], Vec3(kSimpleX[v], kSimpleY[v], 0));
+  }
+}
+
+// The generated SimpleSkin against the tutorial's file (real data): the same
+// document structure at the indices the variants below edit, and the same
+// import, bit for bit, at every evaluator.
+TEST(ImportSkinned, GeneratedSimpleSkinImportsAsTheTutorialFile) {
+  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
+  std::ifstream in(kSimpleSkin);
+  const json tutorial = json::parse(in);
+  const json generated = json::parse(testing::simple_skin_gltf());
+  for (const char* key : {"scenes", "nodes", "meshes", "skins", "animations"}) {
+    EXPECT_EQ(generated[key], tutorial[key]) << key;
+  }
+  ASSERT_EQ(generated["accessors"].size(), tutorial["accessors"].size());
+  for (std::size_t i = 0; i < tutorial["accessors"].size(); ++i) {
+    const json& a = generated["accessors"][i];
+    const json& b = tutorial["accessors"][i];
+    for (const char* key : {"bufferView", "componentType", "count", "type"}) {
+      EXPECT_EQ(a[key], b[key]) << "accessor " << i << " " << key;
+    }
+    EXPECT_EQ(a.value("byteOffset", 0), b.value("byteOffset", 0)) << "accessor " << i;
+    const json& va = generated["bufferViews"][a["bufferView"].get<std::size_t>()];
+    const json& vb = tutorial["bufferViews"][b["bufferView"].get<std::size_t>()];
+    EXPECT_EQ(va["byteLength"], vb["byteLength"]) << "accessor " << i;
+    EXPECT_EQ(va.value("byteStride", 0), vb.value("byteStride", 0)) << "accessor " << i;
+  }
+
+  SkinnedGltf ours;
+  SkinnedGltf theirs;
+  Status s = SkinnedGltf::load(simple_skin().string(), -1, &ours);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  s = SkinnedGltf::load(kSimpleSkin.string(), -1, &theirs);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  EXPECT_EQ(ours.mesh_node(), theirs.mesh_node());
+  EXPECT_EQ(ours.joints(), theirs.joints());
+  EXPECT_EQ(ours.bind_positions(), theirs.bind_positions());
+  EXPECT_EQ(ours.triangles(), theirs.triangles());
+  for (std::size_t v = 0; v < theirs.bind_positions().size(); ++v) {
+    const auto a = ours.influences(v);
+    const auto b = theirs.influences(v);
+    ASSERT_EQ(a.size(), b.size()) << "vertex " << v;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].joint, b[i].joint) << "vertex " << v;
+      EXPECT_EQ(a[i].weight, b[i].weight) << "vertex " << v;
+    }
+  }
+  ASSERT_EQ(ours.clips().size(), theirs.clips().size());
+  EXPECT_EQ(ours.clips()[0].name, theirs.clips()[0].name);
+  EXPECT_EQ(ours.clips()[0].start, theirs.clips()[0].start);
+  EXPECT_EQ(ours.clips()[0].end, theirs.clips()[0].end);
+  for (int k = -4; k <= 48; ++k) {
+    const double t = 0.125 * k;
+    std::vector<Mat4> a;
+    std::vector<Mat4> b;
+    ASSERT_TRUE(ours.joint_matrices(0, t, &a).ok());
+    ASSERT_TRUE(theirs.joint_matrices(0, t, &b).ok());
+    EXPECT_EQ(a, b) << "t=" << t;
+    std::vector<Vec3> pa;
+    std::vector<Vec3> pb;
+    ASSERT_TRUE(ours.skin(0, t, &pa).ok());
+    ASSERT_TRUE(theirs.skin(0, t, &pb).ok());
+    EXPECT_EQ(pa, pb) << "t=" << t;
   }
 }
 
@@ -279,10 +369,9 @@ int add_floats(json& doc, const std::vector<float>& values, const char* type, st
 
 class SimpleSkinVariant : public SkinnedTest {
  protected:
-  // SimpleSkin.gltf edited by `edit`, written to the scratch directory.
+  // The generated SimpleSkin edited by `edit`, written to the scratch directory.
   fs::path variant(const std::string& name, const std::function<void(json&)>& edit) {
-    std::ifstream in(kSimpleSkin);
-    json doc = json::parse(in);
+    json doc = json::parse(testing::simple_skin_gltf());
     edit(doc);
     const fs::path file = path(name + ".gltf");
     const std::string text = doc.dump();
@@ -303,7 +392,6 @@ class SimpleSkinVariant : public SkinnedTest {
 };
 
 TEST_F(SimpleSkinVariant, StepHoldsTheEarlierKey) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   const fs::path file =
       variant("step", [](json& d) { d["animations"][0]["samplers"][0]["interpolation"] = "STEP"; });
   SkinnedGltf gltf;
@@ -317,7 +405,6 @@ TEST_F(SimpleSkinVariant, StepHoldsTheEarlierKey) {
 }
 
 TEST_F(SimpleSkinVariant, CubicSplineIsHermiteWithScaledTangents) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // Two keys, 0.5 s apart: identity and 60° about z; tangents (per second)
   // chosen non-zero so that a missing dt factor or swapped tangents show.
   const double s30 = std::sin(std::numbers::pi / 6.0);
@@ -366,7 +453,6 @@ TEST_F(SimpleSkinVariant, CubicSplineIsHermiteWithScaledTangents) {
 }
 
 TEST_F(SimpleSkinVariant, BindPoseSceneReproducesPosition) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // Inverse bind matrices that invert the joints' scene globals (T(0,1,0)):
   // the scene pose is then the bind pose, and the rest must be POSITION.
   const fs::path file = variant("bound", [](json& d) {
@@ -390,7 +476,6 @@ TEST_F(SimpleSkinVariant, BindPoseSceneReproducesPosition) {
 }
 
 TEST_F(SimpleSkinVariant, MeshNodeTransformIsTakenOut) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // Moving and turning the mesh node (the joints' parent) moves the joints in
   // the world, but the skinned mesh ignores its node's transform: in the mesh
   // node's frame nothing changes.
@@ -402,7 +487,7 @@ TEST_F(SimpleSkinVariant, MeshNodeTransformIsTakenOut) {
   SkinnedGltf moved;
   SkinnedGltf plain;
   ASSERT_TRUE(SkinnedGltf::load(file.string(), -1, &moved).ok());
-  ASSERT_TRUE(SkinnedGltf::load(kSimpleSkin.string(), -1, &plain).ok());
+  ASSERT_TRUE(SkinnedGltf::load(simple_skin().string(), -1, &plain).ok());
   for (const double t : {0.0, 0.3, 1.0, 4.1}) {
     std::vector<Vec3> a;
     std::vector<Vec3> b;
@@ -413,20 +498,17 @@ TEST_F(SimpleSkinVariant, MeshNodeTransformIsTakenOut) {
 }
 
 TEST_F(SimpleSkinVariant, NoSkin) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("no_skin", [](json& d) { d["nodes"][0].erase("skin"); }),
                  ErrorCode::kInvalidArgument, "no skin");
 }
 
 TEST_F(SimpleSkinVariant, JointIndexOutOfRange) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // One joint left: the weights on joint 1 name a joint that does not exist.
   expect_failure(variant("one_joint", [](json& d) { d["skins"][0]["joints"] = {1}; }),
                  ErrorCode::kIndexOutOfRange, "JOINTS_0 accessor 2");
 }
 
 TEST_F(SimpleSkinVariant, SkinJointNodeDoesNotExist) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("joint_node",
                          [](json& d) {
                            d["skins"][0]["joints"] = {1, 7};
@@ -435,7 +517,6 @@ TEST_F(SimpleSkinVariant, SkinJointNodeDoesNotExist) {
 }
 
 TEST_F(SimpleSkinVariant, NonFiniteInverseBindMatrix) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("nan_ibm",
                          [](json& d) {
                            std::vector<float> m(32, 0.0f);
@@ -447,7 +528,6 @@ TEST_F(SimpleSkinVariant, NonFiniteInverseBindMatrix) {
 }
 
 TEST_F(SimpleSkinVariant, NonFiniteKeyframe) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("nan_key",
                          [](json& d) {
                            std::vector<float> q(48, 0.0f);
@@ -460,7 +540,6 @@ TEST_F(SimpleSkinVariant, NonFiniteKeyframe) {
 }
 
 TEST_F(SimpleSkinVariant, KeyframeCountMismatch) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("short_output",
                          [](json& d) {
                            std::vector<float> q(44, 0.0f);
@@ -471,7 +550,6 @@ TEST_F(SimpleSkinVariant, KeyframeCountMismatch) {
 }
 
 TEST_F(SimpleSkinVariant, KeyframeTimesMustIncrease) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(
       variant("times",
               [](json& d) {
@@ -482,25 +560,21 @@ TEST_F(SimpleSkinVariant, KeyframeTimesMustIncrease) {
 }
 
 TEST_F(SimpleSkinVariant, WeightsAccessorOverrunsItsView) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("overrun", [](json& d) { d["accessors"][3]["count"] = 100; }),
                  ErrorCode::kInvalidArgument, "WEIGHTS_0 accessor 3");
 }
 
 TEST_F(SimpleSkinVariant, WrongWeightType) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("weights_vec3", [](json& d) { d["accessors"][3]["type"] = "VEC3"; }),
                  ErrorCode::kInvalidArgument, "WEIGHTS_0 accessor 3");
 }
 
 TEST_F(SimpleSkinVariant, NodeHierarchyCycle) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("cycle", [](json& d) { d["nodes"][2]["children"] = {1}; }),
                  ErrorCode::kInvalidArgument, "forest");
 }
 
 TEST_F(SimpleSkinVariant, ChannelOnAMatrixNode) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   expect_failure(variant("matrix",
                          [](json& d) {
                            d["nodes"][2].erase("rotation");
@@ -511,7 +585,6 @@ TEST_F(SimpleSkinVariant, ChannelOnAMatrixNode) {
 }
 
 TEST_F(SimpleSkinVariant, WeightsRenormalised) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // Every weight doubled: renormalised, the poses are unchanged.
   const fs::path file = variant("heavy", [](json& d) {
     std::vector<float> w;
@@ -524,7 +597,7 @@ TEST_F(SimpleSkinVariant, WeightsRenormalised) {
   SkinnedGltf heavy;
   SkinnedGltf plain;
   ASSERT_TRUE(SkinnedGltf::load(file.string(), -1, &heavy).ok());
-  ASSERT_TRUE(SkinnedGltf::load(kSimpleSkin.string(), -1, &plain).ok());
+  ASSERT_TRUE(SkinnedGltf::load(simple_skin().string(), -1, &plain).ok());
   std::vector<Vec3> a;
   std::vector<Vec3> b;
   ASSERT_TRUE(heavy.skin(0, 0.8, &a).ok());
@@ -536,7 +609,6 @@ TEST_F(SimpleSkinVariant, WeightsRenormalised) {
 }
 
 TEST_F(SimpleSkinVariant, NormalisedByteWeights) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   // WEIGHTS_0 as normalised UNSIGNED_BYTE: 255 · (1 − y/2, y/2), rounded.
   const fs::path file = variant("byte_weights", [](json& d) {
     std::vector<unsigned char> w;
@@ -570,8 +642,40 @@ TEST_F(SimpleSkinVariant, NormalisedByteWeights) {
   }
 }
 
+TEST_F(SimpleSkinVariant, FramesAreCountedFromTheClipsFirstKey) {
+  // Every key 0.25 s later: the clip runs from 0.25 to 5.75, frames are
+  // counted from its start (not from t = 0), the last one at or before its end.
+  const fs::path file = variant("late", [](json& d) {
+    std::vector<float> t;
+    for (int k = 0; k < 12; ++k) t.push_back(0.25f + 0.5f * static_cast<float>(k));
+    d["animations"][0]["samplers"][0]["input"] = add_floats(d, t, "SCALAR", 12);
+  });
+  SkinnedImportOptions options;
+  options.samples = {{"animation_0", {}, 3, 4.0}};  // every 0.75 s from 0.25
+  PoseSet set;
+  const Status s = import_pose_set_skinned(file.string(), options, &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  ASSERT_EQ(set.examples.size(), 8u);  // 0.25, 1.0, ..., 5.5
+  EXPECT_EQ(set.names[0], "animation_0@0.250");
+  EXPECT_EQ(set.names[1], "animation_0@1.000");
+  EXPECT_EQ(set.names[7], "animation_0@5.500");
+  // At 1.25 s (key 2, 90°): the pose of the file's own key 2.
+  SkinnedGltf gltf;
+  ASSERT_TRUE(SkinnedGltf::load(file.string(), -1, &gltf).ok());
+  EXPECT_DOUBLE_EQ(gltf.clips()[0].start, 0.25);
+  EXPECT_DOUBLE_EQ(gltf.clips()[0].end, 5.75);
+  std::vector<Vec3> pose;
+  ASSERT_TRUE(gltf.skin(0, 1.25, &pose).ok());
+  EXPECT_LT((pose[9] - simple_skin_by_hand(9, kKey2)).norm(), 1e-9);
+  // Times in [0, start) hold the first key (glTF); beyond the end is refused.
+  options.samples = {{"animation_0", {0.1}, 0, 30.0}};
+  ASSERT_TRUE(import_pose_set_skinned(file.string(), options, &set).ok());
+  EXPECT_LT((set.examples[0][9] - set.examples[0][8] - Vec3(1, 0, 0)).norm(), 1e-12) << "key 0: joint 1 unturned";
+  options.samples = {{"animation_0", {5.9}, 0, 30.0}};
+  EXPECT_EQ(import_pose_set_skinned(file.string(), options, &set).code(), ErrorCode::kInvalidArgument);
+}
+
 TEST_F(SimpleSkinVariant, BadSampleRequests) {
-  SHELLIK_SKIP_WITHOUT(kSimpleSkin);
   const fs::path file = variant("copy", [](json&) {});
   SkinnedImportOptions options;
   options.samples = {{"animation_0", {6.0}, 0, 30.0}};
@@ -657,23 +761,7 @@ TEST(ImportSkinnedFox, ClipsCountsAndDefaultSampling) {
   EXPECT_EQ(set.names.back(), "Run@1.042");
 }
 
-TEST(ImportSkinnedFox, UnknownClipListsTheClips) {
-  SHELLIK_SKIP_WITHOUT(kFox);
-  SkinnedImportOptions options;
-  options.samples = {{"Jump", {0.1}, 0, 30.0}};
-  PoseSet set;
-  const Status s = import_pose_set_skinned(kFox.string(), options, &set);
-  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument);
-  const std::string message = s.message();
-  EXPECT_NE(message.find("Fox.glb"), std::string::npos) << message;
-  EXPECT_NE(message.find("\"Jump\""), std::string::npos) << message;
-  for (const char* clip : {"Survey", "Walk", "Run"}) {
-    EXPECT_NE(message.find(clip), std::string::npos) << message;
-  }
-  options.samples = {{"Walk", {0.8}, 0, 30.0}};  // Walk ends at 0.708 s
-  EXPECT_EQ(import_pose_set_skinned(kFox.string(), options, &set).code(),
-            ErrorCode::kInvalidArgument);
-}
+// An unknown clip's error lists the clips there are: SkinnedBar.ClipsCountsAndSampling.
 
 // At each keyframe time of a clip, every animated node's TRS equals the key
 // values read straight from the file.
@@ -835,6 +923,117 @@ TEST(ImportSkinnedCesiumMan, ScenePoseIsBindPose) {
   expect_scene_pose_is_bind_pose(gltf);
 }
 
+// ------------------------------------------------- the project's skinned bar
+
+// The same properties as the Fox's and CesiumMan's on the project's own
+// skinned glb (tests/support/skinned_bar.h), which needs no shared data, and
+// its chain evaluated by hand.
+class SkinnedBar : public SkinnedTest {
+ protected:
+  void SetUp() override {
+    SkinnedTest::SetUp();
+    file_ = testing::write_skinned_bar_glb(path("skinned_bar.glb"));
+    const Status s = SkinnedGltf::load(file_.string(), -1, &gltf_);
+    ASSERT_TRUE(s.ok()) << describe(s);
+  }
+  fs::path file_;
+  SkinnedGltf gltf_;
+};
+
+TEST_F(SkinnedBar, ClipsCountsAndSampling) {
+  EXPECT_EQ(gltf_.mesh_node(), 0);
+  EXPECT_EQ(gltf_.bind_positions().size(), static_cast<std::size_t>(testing::kSkinnedBarVertices));
+  EXPECT_EQ(gltf_.joints(), (std::vector<int>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(gltf_.node_names()[4], "j3");
+  ASSERT_EQ(gltf_.clips().size(), 2u);
+  EXPECT_EQ(gltf_.find_clip("Bend"), 0);
+  EXPECT_EQ(gltf_.find_clip("Twist"), 1);
+  EXPECT_EQ(gltf_.find_clip("#1"), 1);
+  EXPECT_EQ(gltf_.find_clip("Walk"), -1);
+  EXPECT_DOUBLE_EQ(gltf_.clips()[0].end, 1.0);
+  EXPECT_DOUBLE_EQ(gltf_.clips()[1].end, 1.5);
+  // Byte joints and float weights: a vertex at z = 0.875 is a quarter on j1.
+  const auto influences = gltf_.influences(7 * 12);
+  ASSERT_EQ(influences.size(), 2u);
+  EXPECT_EQ(influences[0].joint, 0);
+  EXPECT_NEAR(influences[0].weight, 0.75, 1e-7);
+  EXPECT_EQ(influences[1].joint, 1);
+  EXPECT_NEAR(influences[1].weight, 0.25, 1e-7);
+
+  PoseSet set;
+  Status s = import_pose_set_skinned(file_.string(), {}, &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  ASSERT_EQ(set.examples.size(), 2u * kDefaultSamplesPerClip);
+  EXPECT_EQ(set.names[0], "Bend@0.000");
+  EXPECT_EQ(set.names[kDefaultSamplesPerClip], "Twist@0.000");
+  EXPECT_EQ(set.triangles, gltf_.triangles());
+  EXPECT_GT(max_distance(set.examples[2], set.rest), 0.1);
+  SkinnedImportOptions options;
+  options.samples = {{"Twist", {0.5}, 0, 30.0}, {"Bend", {}, 6, 24.0}};
+  s = import_pose_set_skinned(file_.string(), options, &set);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  // Bend ends at 1 s: frames 0, 6, ..., 24 at 24 fps.
+  EXPECT_EQ(set.examples.size(), 1u + 5u);
+  EXPECT_EQ(set.names.front(), "Twist@0.500");
+  EXPECT_EQ(set.names.back(), "Bend@1.000");
+  options.samples = {{"Walk", {0.1}, 0, 30.0}};
+  s = import_pose_set_skinned(file_.string(), options, &set);
+  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument);
+  for (const char* clip : {"\"Walk\"", "Bend", "Twist"}) {
+    EXPECT_NE(std::string(s.message()).find(clip), std::string::npos) << s.message();
+  }
+}
+
+// At a key time every node's TRS is its key, so the skin is the chain's
+// product by hand: v' = Σ w_j · G_j · IBM_j · v with G_j = G_(j-1) · T_j · R_j
+// (j0's translation animated in Bend, its rotation in Twist).
+TEST_F(SkinnedBar, MatchesTheChainFormulaByHand) {
+  const auto rotation = [](double degrees, const Vec3& axis) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(degrees * std::numbers::pi / 180.0, axis));
+  };
+  for (const int clip : {0, 1}) {
+    const int keys = clip == 0 ? 25 : 37;
+    for (const int k : {0, 5, 11, 19, 24}) {
+      const double t = k / 24.0;
+      const double s = std::sin(2.0 * std::numbers::pi * k / (keys - 1));
+      std::vector<Eigen::Affine3d> global(4);
+      for (int j = 0; j < 4; ++j) {
+        Eigen::Affine3d local = Eigen::Affine3d::Identity();
+        if (j == 0) {
+          if (clip == 0) local.translate(Vec3(0, 0.2 * s, 0));
+          if (clip == 1) local.rotate(rotation(15 * s, Vec3::UnitY()));
+        } else {
+          local.translate(Vec3(0, 0, 1));
+          local.rotate(clip == 0 ? rotation((10 + 10 * j) * s, Vec3::UnitX()) : rotation(45 * s, Vec3::UnitZ()));
+        }
+        global[static_cast<std::size_t>(j)] = j == 0 ? local : global[static_cast<std::size_t>(j - 1)] * local;
+      }
+      std::vector<Vec3> pose;
+      ASSERT_TRUE(gltf_.skin(clip, t, &pose).ok());
+      double worst = 0;
+      for (std::size_t v = 0; v < pose.size(); ++v) {
+        const Vec3& p = gltf_.bind_positions()[v];
+        Vec3 expected = Vec3::Zero();
+        for (const JointInfluence& i : gltf_.influences(v)) {
+          expected += i.weight * (global[static_cast<std::size_t>(i.joint)] * (p - Vec3(0, 0, i.joint)));
+        }
+        worst = std::max(worst, (pose[v] - expected).norm());
+      }
+      EXPECT_LT(worst, 1e-5) << gltf_.clips()[static_cast<std::size_t>(clip)].name << " t=" << t;
+    }
+  }
+}
+
+TEST_F(SkinnedBar, KeyframesReproducedForEveryClip) {
+  for (int clip = 0; clip < 2; ++clip) expect_keyframes_reproduced(file_, gltf_, clip);
+}
+
+TEST_F(SkinnedBar, SingleJointVerticesMoveRigidly) { expect_rigid_parts(file_, gltf_); }
+
+TEST_F(SkinnedBar, ContinuousInTime) { expect_continuous(gltf_); }
+
+TEST_F(SkinnedBar, ScenePoseIsBindPose) { expect_scene_pose_is_bind_pose(gltf_); }
+
 // Against three.js (tests/fixtures/skinned_reference.h), in the mesh node's
 // frame. CesiumMan's mesh node sits under two rotated nodes, so a missing or
 // misplaced inverse(global(mesh node)) shows there.
@@ -902,16 +1101,16 @@ TEST(ImportSkinned, GreenmanByteJointsAndNamedClips) {
   EXPECT_EQ(set.names[1], "1_idle@1.000");
 }
 
-TEST_F(SkinnedTest, TruncatedAndCorruptFoxNeverCrashes) {
-  SHELLIK_SKIP_WITHOUT(kFox);
-  const std::vector<unsigned char> bytes = read_bytes(kFox);
-  const fs::path file = path("fox.glb");
+// Every truncation of `bytes` fails with a message naming the file; bit flips
+// fail cleanly or import finite poses.
+void expect_truncated_and_corrupt_never_crash(const std::vector<unsigned char>& bytes, const fs::path& file,
+                                              const char* what) {
   for (std::size_t length = 0; length < bytes.size(); length += bytes.size() / 37 + 1) {
     write_bytes(file, bytes.data(), length);
     PoseSet set;
     const Status s = import_pose_set_skinned(file.string(), {}, &set);
     EXPECT_FALSE(s.ok()) << "truncated to " << length;
-    EXPECT_NE(std::string(s.message()).find("fox.glb"), std::string::npos) << s.message();
+    EXPECT_NE(std::string(s.message()).find(file.filename().string()), std::string::npos) << s.message();
   }
   std::mt19937 rng(7);
   int accepted = 0;
@@ -933,7 +1132,13 @@ TEST_F(SkinnedTest, TruncatedAndCorruptFoxNeverCrashes) {
       EXPECT_GT(std::strlen(s.message()), 0u);
     }
   }
-  std::printf("[ result ] %d of 60 corrupted Fox.glb files still imported\n", accepted);
+  std::printf("[ result ] %d of 60 corrupted %s files still imported\n", accepted, what);
+}
+
+// On the project's skinned bar (a .glb with byte joints, two clips and every
+// channel path), so that it runs without the shared data.
+TEST_F(SkinnedTest, TruncatedAndCorruptSkinnedBarNeverCrashes) {
+  expect_truncated_and_corrupt_never_crash(testing::skinned_bar_glb(), path("skinned_bar.glb"), "skinned bar");
 }
 
 }  // namespace

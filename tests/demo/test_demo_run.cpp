@@ -19,6 +19,7 @@
 #include <stb/stb_image.h>
 
 #include "demo_test_support.h"
+#include "skinned_bar.h"
 
 namespace shellik::testing {
 namespace {
@@ -425,25 +426,23 @@ TEST(DemoTruth, SideBySideDrawsTruthShellikAndBlendLeftToRight) {
   EXPECT_LT(sum_x[1] / count[1], sum_x[2] / count[2]);
 }
 
-// A skinned clip as the truth (--truth-clip), sampled at --fps: the Fox's Run
-// against the Fox baked from it, at rest without a track.
-TEST(DemoTruth, SkinnedClipIsSampledAtTheDemosFpsAndWraps) {
-  const std::string fox = (testing::test_data_dir() / "skinned/Fox.glb").string();
-  if (!testing::note_test_data(fox)) GTEST_SKIP() << "shared test data not found: " << fox;
-  const std::string dir = scratch_dir("truth_skinned");
-  const std::string asset = dir + "/fox.shk", report = dir + "/r.json";
-  CommandResult r = run_command(quote(SHELLIK_BAKE_EXE) + " " + quote(fox) + " -o " + quote(asset) +
-                                " -q --clip Run/6 --levels 150 --handle paw=100");
+// A skinned clip as the truth (--truth-clip), sampled at --fps: the clip
+// against the asset baked from it (every sixth frame), at rest without a track.
+void expect_skinned_clip_sampled_and_wrapped(const std::string& file, const std::string& clip,
+                                             const std::string& handle, const std::string& dir) {
+  const std::string asset = dir + "/skinned.shk", report = dir + "/r.json";
+  CommandResult r = run_command(quote(SHELLIK_BAKE_EXE) + " " + quote(file) + " -o " + quote(asset) + " -q --clip " +
+                                clip + "/6 --levels 150 --handle " + handle);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  r = run_command(demo_exe() + " " + quote(asset) + " --headless -q --fps 24 --frames 40 --truth " + quote(fox) +
-                  " --truth-clip Run --report " + quote(report));
+  r = run_command(demo_exe() + " " + quote(asset) + " --headless -q --fps 24 --frames 40 --truth " + quote(file) +
+                  " --truth-clip " + clip + " --report " + quote(report));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const TruthLine line = parse_truth_line(r.out);
   ASSERT_TRUE(line.found) << r.out;
   EXPECT_EQ(line.frames, 40);
   std::ifstream in(report);
   const nlohmann::json j = nlohmann::json::parse(in);
-  EXPECT_EQ(j["truth"]["clip"], "Run");
+  EXPECT_EQ(j["truth"]["clip"], clip);
   const int n = j["truth"]["truth_frames"].get<int>();
   ASSERT_GT(n, 1);
   ASSERT_LT(n, 40) << "the test wants the clip to wrap";
@@ -452,7 +451,16 @@ TEST(DemoTruth, SkinnedClipIsSampledAtTheDemosFpsAndWraps) {
     EXPECT_EQ(row["truth"]["frame"].get<int>(), row["frame"].get<int>() % n);
     most = std::max(most, row["truth"]["mean"].get<double>());
   }
-  EXPECT_GT(most, 0.1) << "the rest pose is not the run";
+  EXPECT_GT(most, 0.1) << "the rest pose is not the " << clip;
+}
+
+// On the project's skinned bar (tests/support/skinned_bar.h), so that it runs
+// without the shared data: its one-second Bend (24 frames at 24 fps), the
+// first vertex of the bar's top ring as the handle.
+TEST(DemoTruth, SkinnedClipIsSampledAtTheDemosFpsAndWraps) {
+  const std::string dir = scratch_dir("truth_skinned_bar");
+  const std::string bar = write_skinned_bar_glb(dir + "/skinned_bar.glb").string();
+  expect_skinned_clip_sampled_and_wrapped(bar, "Bend", "top=" + std::to_string(kSkinnedBarVertices - 12), dir);
 }
 
 TEST(DemoWindow, OpensAndRendersFramesUnderXvfb) {
