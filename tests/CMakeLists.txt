@@ -6,7 +6,7 @@ include(GoogleTest)
 
 add_library(shellik_test_support STATIC support/test_meshes.cpp support/alignment.cpp
             support/shell_checks.cpp support/baselines.cpp support/test_files.cpp support/simple_skin.cpp
-            support/skinned_bar.cpp)
+            support/skinned_bar.cpp support/bar_and_helix.cpp)
 target_include_directories(shellik_test_support PUBLIC support)
 target_link_libraries(shellik_test_support PUBLIC shellik::runtime shellik::content GTest::gtest
                       PRIVATE shellik_warnings)

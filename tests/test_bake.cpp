@@ -1,18 +1,26 @@
 // Bake → load → solve → upsample, end to end (issue 3).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <string>
 
+#include "bar_and_helix.h"
 #include "shellik/asset.h"
 #include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
+#include "shellik/baker/import_skinned.h"
 #include "shellik/content/deformers.h"
 #include "shellik/content/selection.h"
 #include "shellik/content/shapes.h"
 #include "shellik/frame_job.h"
 #include "shellik/instance.h"
 #include "quadruped_feet.h"
+#include "skinned_bar.h"
+#include "test_files.h"
 #include "test_meshes.h"
 
 namespace shellik {
@@ -70,7 +78,7 @@ RenderError reproduce_example(const Asset& asset, const PoseSet& render, std::ui
 class BakeRealData : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(BakeRealData, ReproducesEveryExampleThroughTheHierarchy) {
-  const std::string path = testing::shared_data_file(std::string("poses/") + GetParam());
+  const std::string path = testing::pose_set_file(GetParam());
   if (path.empty()) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
   PoseSet render;
   ASSERT_TRUE(baker::import_pose_set_gltf(path, &render).ok());
@@ -122,9 +130,90 @@ TEST(BakeMorphTargets, EveryPrimitiveOfTheMeshIsBakedAndEachTargetReproduced) {
     }
 }
 
+// The same on a mesh of the project's own: the bar and the helix (beside it)
+// as two primitives of one mesh sharing three morph targets
+// (tests/support/bar_and_helix.h).
+TEST(BakeMorphTargets, BothGeneratedPrimitivesAreBakedAndEachTargetReproduced) {
+  const testing::BarAndHelix made = testing::bar_and_helix_glb();
+  const PoseSet& bar = made.bar;
+  const PoseSet& helix = made.helix;
+  constexpr std::size_t kTargets = 3;
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("shellik_two_primitives_" + std::to_string(::getpid()) + ".glb");
+  testing::write_bytes(path, made.glb.data(), made.glb.size());
+  PoseSet render;
+  std::vector<std::string> notes;
+  const Status imported = baker::import_pose_set_gltf(path.string(), &render, &notes);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(imported.ok()) << imported.message();
+  const std::size_t n = bar.rest.size() + helix.rest.size();
+  ASSERT_EQ(render.rest.size(), n);
+  ASSERT_EQ(render.examples.size(), kTargets);
+  EXPECT_EQ(render.names, (std::vector<std::string>{"first", "second", "third"}));
+  ASSERT_FALSE(notes.empty());
+  const std::string counts =
+      "(" + std::to_string(bar.rest.size()) + " + " + std::to_string(helix.rest.size()) + " vertices";
+  EXPECT_NE(notes[0].find(counts), std::string::npos) << notes[0];
+  std::vector<std::byte> bytes;
+  const Status s = baker::bake(render, {}, baker::BakeDescription{}, &bytes);
+  ASSERT_TRUE(s.ok()) << s.message();
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  ASSERT_EQ(asset.render_vertex_count(), n);
+  for (std::uint32_t level = 0; level < asset.level_count(); ++level)
+    for (std::size_t i = 0; i < render.examples.size(); ++i) {
+      const RenderError e = reproduce_example(asset, render, level, i);
+      EXPECT_LT(e.max, 1e-3) << "level " << level << " target " << i;
+    }
+}
+
+// A skinned clip baked as examples (every sixth frame of the skinned bar's
+// Bend, tests/support/skinned_bar.h, through the skinned importer), with
+// three vertices as handles (two opposite ones of the bottom ring, one of the
+// top ring: three points fix the rigid motion, two would leave the turn about
+// the line through them): each sampled frame is reproduced through the
+// hierarchy from its handles.
+TEST(BakeSkinned, SampledFramesOfAGeneratedClipAreReproducedThroughTheHierarchy) {
+  const std::vector<unsigned char> file = testing::skinned_bar_glb();
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("shellik_skinned_bar_" + std::to_string(::getpid()) + ".glb");
+  testing::write_bytes(path, file.data(), file.size());
+  baker::SkinnedImportOptions options;
+  options.samples = {{"Bend", {}, 6, 24.0}};
+  PoseSet render;
+  const Status imported = baker::import_pose_set_skinned(path.string(), options, &render);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(imported.ok()) << imported.message();
+  ASSERT_EQ(render.examples.size(), 5u);  // frames 0, 6, ..., 24
+  baker::BakeDescription description;
+  description.levels = {150};
+  constexpr std::int32_t kSegments = 12;
+  const std::pair<const char*, std::int32_t> handles[3] = {
+      {"bottom_a", 0}, {"bottom_b", kSegments / 2}, {"top", testing::kSkinnedBarVertices - kSegments}};
+  for (const auto& [name, vertex] : handles) {
+    baker::HandleSpec h;
+    h.name = name;
+    h.vertices = {vertex};
+    description.handles.push_back(h);
+  }
+  std::vector<std::byte> bytes;
+  const Status s = baker::bake(render, {}, description, &bytes);
+  ASSERT_TRUE(s.ok()) << s.message();
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  for (std::uint32_t level = 0; level < asset.level_count(); ++level)
+    for (std::size_t i = 0; i < render.examples.size(); ++i) {
+      const RenderError e = reproduce_example(asset, render, level, i);
+      EXPECT_LT(e.max, 0.005) << "level " << level << " " << render.names[i];
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(Sumner, BakeRealData,
                          ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb", "sumner_horse_poses.glb",
                                            "sumner_elephant_poses.glb"));
+// The project's own pose sets (the build's content/creature.glb and gallop.glb): no shared data.
+INSTANTIATE_TEST_SUITE_P(OwnContent, BakeRealData, ::testing::ValuesIn(testing::kOwnPoseSets),
+                         testing::own_pose_set_name);
 
 }  // namespace
 }  // namespace shellik

@@ -46,13 +46,16 @@ TEST(Bake, SameInputGivesIdenticalBytesWhateverTheThreadCount) {
   EXPECT_EQ(a, c);
 }
 
-TEST(Bake, LionBakesIdenticallyTwice) {
-  const std::string path = testing::shared_data_file("poses/sumner_lion_poses.glb");
-  if (path.empty()) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";
-  PoseSet lion;
-  ASSERT_TRUE(baker::import_pose_set_gltf(path, &lion).ok());
+// A character-sized mesh (the project's creature as the build writes it,
+// about 4,400 vertices and six examples) through the default decimation.
+TEST(Bake, CreatureBakesIdenticallyTwice) {
+  const std::string path = testing::pose_set_file(testing::kCreaturePoseSet);
+  PoseSet creature;
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, &creature).ok()) << path;
   baker::BakeDescription d;  // defaults: levels 500 and 150, no handles
-  EXPECT_EQ(bake_or_die(lion, d), bake_or_die(lion, d));
+  const auto a = bake_or_die(creature, d);
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, bake_or_die(creature, d));
 }
 
 TEST(Bake, BarRoundTripBendsTheBarWithTheTopHandle) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
 
 #include "alignment.h"
 #include "baselines.h"
@@ -24,8 +25,11 @@ namespace {
 const auto& kFeet = testing::kFootNames;
 
 bool load_quadruped(const char* file, PoseSet* poses, std::array<std::int32_t, 4>* feet) {
-  const std::string path = testing::shared_data_file(std::string("poses/") + file);
-  if (path.empty() || !baker::import_pose_set_gltf(path, poses).ok()) return false;
+  const std::string path = testing::pose_set_file(file);
+  if (path.empty()) return false;
+  const Status s = baker::import_pose_set_gltf(path, poses);
+  EXPECT_TRUE(s.ok()) << s.message();  // a file that is there must import
+  if (!s.ok()) return false;
   // Sumner's poses carry arbitrary rigid placements: register them to the
   // rest pose so that the feet say how the animal moved, not where the file put it.
   for (auto& example : poses->examples) example = testing::rigidly_aligned(example, poses->rest);
@@ -105,6 +109,11 @@ TEST_P(LeaveOneOut, ShellThroughTheHierarchyBeatsTheLinearBlend) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sumner, LeaveOneOut, ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb"));
+// The project's own pose sets (the build's content/creature.glb and gallop.glb): no shared data.
+// The bar's and the helix's three or four examples are too unlike each other
+// for one to be predicted from the rest: the quadrupeds only.
+INSTANTIATE_TEST_SUITE_P(OwnContent, LeaveOneOut, ::testing::ValuesIn(testing::kOwnQuadrupeds),
+                         testing::own_pose_set_name);
 
 // The upsampling against a full-resolution solve with the same handles and
 // α (each example's feet, α = that example blended halfway with the next).
@@ -118,10 +127,12 @@ INSTANTIATE_TEST_SUITE_P(Sumner, LeaveOneOut, ::testing::Values("sumner_lion_pos
 //     the coarse ones 1–5%), so this is reported, not asserted. It read
 //     1.7–2.6% while heavy damping (ν = 1e-3) kept every solve near the blend;
 //     10.2% (500) and 9.3% (150) since.
-TEST(UpsamplingQuality, AgainstAFullResolutionSolve) {
+class UpsamplingQuality : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(UpsamplingQuality, AgainstAFullResolutionSolve) {
   PoseSet all;
   std::array<std::int32_t, 4> feet{};
-  if (!load_quadruped("sumner_lion_poses.glb", &all, &feet)) GTEST_SKIP() << "shared data lion not found";
+  if (!load_quadruped(GetParam(), &all, &feet)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
   std::vector<std::byte> bytes;
   ASSERT_TRUE(baker::bake(all, {}, feet_description(feet), &bytes).ok());
   Asset asset;
@@ -135,7 +146,7 @@ TEST(UpsamplingQuality, AgainstAFullResolutionSolve) {
   ASSERT_TRUE(Solver::create(full, config, &reference).ok());
   const double diag = asset.bbox_diagonal();
   const std::size_t k = all.examples.size();
-  const std::size_t cases[3] = {0, 3, 6};
+  const std::size_t cases[3] = {0, k / 3, 2 * k / 3};  // the lion's 9 examples: 0, 3, 6
   std::vector<std::vector<Vec3>> references;
   std::vector<std::vector<double>> alphas;
   std::vector<std::vector<HandleTarget>> targets_of;
@@ -208,12 +219,18 @@ TEST(UpsamplingQuality, AgainstAFullResolutionSolve) {
       e2e_mean += e.mean / diag / static_cast<double>(references.size());
       e2e_max = std::max(e2e_max, e.max / diag);
     }
-    std::printf("[ upsampling ] lion level %u (%d vertices) vs full-resolution solve, %% of the diagonal: upsampling "
+    std::printf("[ upsampling ] %s level %u (%d vertices) vs full-resolution solve, %% of the diagonal: upsampling "
                 "only mean %.3f max %.3f; end to end mean %.3f max %.3f\n",
-                level, L.model.vertex_count(), 100 * up_mean, 100 * up_max, 100 * e2e_mean, 100 * e2e_max);
+                GetParam(), level, L.model.vertex_count(), 100 * up_mean, 100 * up_max, 100 * e2e_mean, 100 * e2e_max);
     EXPECT_LT(up_mean, 0.005);
   }
 }
+
+// On the project's own pose sets (what it asserts does not depend on the
+// mesh; the figures above were the lion's), so that it runs without the
+// shared data.
+INSTANTIATE_TEST_SUITE_P(OwnContent, UpsamplingQuality, ::testing::ValuesIn(testing::kOwnPoseSets),
+                         testing::own_pose_set_name);
 
 }  // namespace
 }  // namespace shellik

@@ -43,28 +43,35 @@ void expect_valid_coarse_shell(const baker::DecimatedMesh& coarse, const char* w
     EXPECT_GT(smallest_relative_area(coarse.poses.examples[i], coarse.poses.triangles), 1e-4) << what << " example " << i;
 }
 
-TEST(Decimate, LionToFiveHundredAndOneFiftyKeepsFeetAndValidity) {
-  const std::string path = testing::shared_data_file("poses/sumner_lion_poses.glb");
-  if (path.empty()) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";
-  PoseSet lion;
-  ASSERT_TRUE(baker::import_pose_set_gltf(path, &lion).ok());
-  const auto feet = content::lowest_vertex_per_quadrant(lion.rest, Vec3::UnitY(), Vec3::UnitZ());
+// A quadruped to the default levels (500 and 150 vertices), its feet locked.
+void expect_decimates_keeping_feet(const PoseSet& poses, const char* what) {
+  const auto feet = content::lowest_vertex_per_quadrant(poses.rest, Vec3::UnitY(), Vec3::UnitZ());
   for (std::int32_t target : {500, 150}) {
     baker::DecimateOptions options;
     options.target_vertices = target;
     options.locked = feet;
     baker::DecimatedMesh coarse;
     const auto start = std::chrono::steady_clock::now();
-    ASSERT_TRUE(baker::decimate(lion, options, &coarse).ok());
+    ASSERT_TRUE(baker::decimate(poses, options, &coarse).ok());
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    std::cout << "lion 5000 -> " << coarse.fine_vertex.size() << " vertices in " << ms << " ms; pose errors";
+    std::cout << what << " " << poses.rest.size() << " -> " << coarse.fine_vertex.size() << " vertices in " << ms
+              << " ms; pose errors";
     for (double e : coarse.pose_error) std::cout << " " << e;
     std::cout << "\n";
     EXPECT_EQ(static_cast<std::int32_t>(coarse.fine_vertex.size()), target);
     for (std::int32_t f : feet) EXPECT_GE(coarse.coarse_of_fine[static_cast<std::size_t>(f)], 0) << "foot " << f;
-    expect_valid_coarse_shell(coarse, "lion");
-    EXPECT_EQ(coarse.pose_error.size(), lion.examples.size() + 1);
+    expect_valid_coarse_shell(coarse, what);
+    EXPECT_EQ(coarse.pose_error.size(), poses.examples.size() + 1);
   }
+}
+
+// The project's creature as the build writes it (about 4,400 vertices, six
+// examples), so that it runs without the shared data.
+TEST(Decimate, CreatureToFiveHundredAndOneFiftyKeepsFeetAndValidity) {
+  const std::string path = testing::pose_set_file(testing::kCreaturePoseSet);
+  PoseSet creature;
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, &creature).ok()) << path;
+  expect_decimates_keeping_feet(creature, "creature");
 }
 
 TEST(Decimate, IsDeterministicAndKeepsFineVertexPositions) {

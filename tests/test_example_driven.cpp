@@ -1,4 +1,5 @@
-// The solver on real pose sets (../shared/data/poses): interpolation at α = e_i
+// The solver on real pose sets (../shared/data/poses) and on the project's own
+// (the build's creature and gallop): interpolation at α = e_i
 // reproduces each example of the lion and the cat, and MeshIK-style
 // example-driven posing from four foot handles beats a linear blend of the
 // examples on a held-out lion pose.
@@ -10,6 +11,7 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <string>
 
 #include "alignment.h"
 #include "baselines.h"
@@ -27,7 +29,7 @@ namespace shellik {
 namespace {
 
 bool load(const char* file, PoseSet* poses) {
-  const std::string path = testing::shared_data_file(std::string("poses/") + file);
+  const std::string path = testing::pose_set_file(file);
   if (path.empty()) return false;
   const Status s = baker::import_pose_set_gltf(path, poses);
   EXPECT_TRUE(s.ok()) << s.message();
@@ -204,13 +206,17 @@ TEST_P(FromRest, AlphaEqualsUnitVectorFromRestReproducesEachExampleAtEveryLevel)
                                            std::string(GetParam()) + " level " + std::to_string(l));
 }
 
-// KNOWN LIMIT, disabled: Gauss–Newton alone (no restart test), from rest with
-// continuation in α and the interpolation anchor, does not reach the lion's
-// and the cat's examples (their poses are far from isometric: 1% of the edges
+// Gauss–Newton alone (no restart test), from rest with continuation in α and
+// the interpolation anchor, reaches each example of the project's creature
+// (its poses come from a skinned rig: near isometric).
+// KNOWN LIMIT, disabled on the Sumner sets: it does not reach the lion's and
+// the cat's examples (their poses are far from isometric: 1% of the edges
 // halve or double in length, and the path of minimisers folds some
 // triangles; the solve stalls at energies of 10² to 10³). Run with
 // --gtest_also_run_disabled_tests.
-TEST_P(Reproduction, DISABLED_GaussNewtonAloneFromRestReproducesEachExample) {
+class GaussNewtonAlone : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(GaussNewtonAlone, FromRestReproducesEachExample) {
   RealPoses data;
   if (!load_real(GetParam(), &data)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
   ASSERT_NE(data.solver, nullptr);
@@ -243,6 +249,13 @@ INSTANTIATE_TEST_SUITE_P(SharedPoseSets, Reproduction,
                            const std::string name(param_info.param);  // sumner_<animal>_poses.glb
                            return name.substr(7, name.find('_', 7) - 7);
                          });
+INSTANTIATE_TEST_SUITE_P(DISABLED_SharedPoseSets, GaussNewtonAlone,
+                         ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb",
+                                           "sumner_horse_poses.glb"),
+                         [](const auto& param_info) {
+                           const std::string name(param_info.param);  // sumner_<animal>_poses.glb
+                           return name.substr(7, name.find('_', 7) - 7);
+                         });
 INSTANTIATE_TEST_SUITE_P(SharedPoseSets, FromRest,
                          ::testing::Values("sumner_lion_poses.glb", "sumner_cat_poses.glb",
                                            "sumner_horse_poses.glb", "sumner_elephant_poses.glb"),
@@ -250,6 +263,16 @@ INSTANTIATE_TEST_SUITE_P(SharedPoseSets, FromRest,
                            const std::string name(param_info.param);  // sumner_<animal>_poses.glb
                            return name.substr(7, name.find('_', 7) - 7);
                          });
+// The same on the project's own pose sets as the build writes them, which
+// need no shared data (testing::kOwnPoseSets: the creature, its gallop, the
+// bar and the helix). Gauss–Newton alone on the creature and its gallop (the
+// bar and the helix from rest: SolverModes.InterpolationReproducesEachExample...).
+INSTANTIATE_TEST_SUITE_P(OwnContent, Reproduction, ::testing::ValuesIn(testing::kOwnPoseSets),
+                         testing::own_pose_set_name);
+INSTANTIATE_TEST_SUITE_P(OwnContent, FromRest, ::testing::ValuesIn(testing::kOwnPoseSets),
+                         testing::own_pose_set_name);
+INSTANTIATE_TEST_SUITE_P(OwnContent, GaussNewtonAlone, ::testing::ValuesIn(testing::kOwnQuadrupeds),
+                         testing::own_pose_set_name);
 
 // Leave-one-out MeshIK on the lion: build the model without pose j, drive the
 // four feet to pose j's (registered) feet, and compare the mesh with pose j.

@@ -1,12 +1,17 @@
 // Baker importers: glTF (binary and JSON) and OBJ pose sets, on the shared
-// lion data and on small files written by the tests themselves, including
+// lion data, on the build's creature (content/creature.glb) and on small
+// files written by the tests themselves, including
 // malformed ones that must fail cleanly with the right code and a message
 // that names the file.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -17,8 +22,11 @@
 #include <nlohmann/json.hpp>
 
 #include "shellik/baker/import.h"
+#include "shellik/baker/import_extras.h"
 #include "shellik/topology.h"
+#include "bar_and_helix.h"
 #include "test_files.h"
+#include "test_meshes.h"
 
 namespace shellik::baker {
 namespace {
@@ -221,10 +229,14 @@ TEST(ImportLion, GlbAndObjAgree) {
   }
 }
 
-TEST_F(ImportTest, TruncatedLionGlbFailsCleanly) {
-  SHELLIK_SKIP_WITHOUT(kLionGlb);
-  const std::vector<unsigned char> bytes = read_bytes(kLionGlb);
-  ASSERT_GT(bytes.size(), 1000u);
+// The reader against damaged files, on the project's creature as the build
+// writes it (content/creature.glb: a rest mesh and six morph targets, like the
+// Sumner glbs), so that these run without the shared data.
+const fs::path kCreatureGlb = testing::pose_set_file(testing::kCreaturePoseSet);
+
+TEST_F(ImportTest, TruncatedCreatureGlbFailsCleanly) {
+  const std::vector<unsigned char> bytes = read_bytes(kCreatureGlb);
+  ASSERT_GT(bytes.size(), 1000u) << kCreatureGlb;
   // Cut inside the header, inside the JSON, at the BIN chunk header and in the
   // middle of the binary payload.
   std::uint32_t json_length = 0;
@@ -232,7 +244,7 @@ TEST_F(ImportTest, TruncatedLionGlbFailsCleanly) {
   const std::vector<std::size_t> cuts = {0, 3, 10, 19, 21, 20 + json_length / 2, 20 + json_length,
                                          24 + json_length, bytes.size() / 2, bytes.size() - 1};
   for (const std::size_t cut : cuts) {
-    const fs::path file = path("truncated_lion_" + std::to_string(cut) + ".glb");
+    const fs::path file = path("truncated_creature_" + std::to_string(cut) + ".glb");
     write_bytes(file, bytes.data(), cut);
     PoseSet set;
     set.names = {"untouched"};
@@ -244,9 +256,11 @@ TEST_F(ImportTest, TruncatedLionGlbFailsCleanly) {
   }
 }
 
-TEST_F(ImportTest, CorruptLionGlbNeverCrashes) {
-  SHELLIK_SKIP_WITHOUT(kLionGlb);
-  std::vector<unsigned char> bytes = read_bytes(kLionGlb);
+TEST_F(ImportTest, CorruptCreatureGlbNeverCrashes) {
+  std::vector<unsigned char> bytes = read_bytes(kCreatureGlb);
+  ASSERT_GT(bytes.size(), 1000u) << kCreatureGlb;
+  PoseSet intact;
+  ASSERT_TRUE(import_pose_set_gltf(kCreatureGlb.string(), &intact).ok());
   std::uint32_t json_length = 0;
   std::memcpy(&json_length, bytes.data() + 12, 4);
   // Flip bytes in the JSON and in the binary payload; every outcome must be a
@@ -263,9 +277,159 @@ TEST_F(ImportTest, CorruptLionGlbNeverCrashes) {
     if (!s.ok()) {
       EXPECT_NE(std::string(s.message()).find("corrupt.glb"), std::string::npos) << s.message();
     } else {
-      EXPECT_EQ(set.rest.size(), 5000u);
+      EXPECT_EQ(set.rest.size(), intact.rest.size());
     }
   }
+}
+
+// The glb and OBJ importers agree on a character-sized mesh: the project's
+// creature (content/creature.glb, as the build writes it) written out as OBJ
+// files by this test, one per pose, at full precision.
+TEST_F(ImportTest, CreatureGlbAndObjAgree) {
+  PoseSet glb;
+  Status s = import_pose_set_gltf(kCreatureGlb.string(), &glb);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  ASSERT_GT(glb.examples.size(), 2u);
+  const auto write_obj = [&](const std::vector<Vec3>& positions, const std::string& name) {
+    std::string text = "# " + name + "\n";
+    char line[128];
+    for (const Vec3& p : positions) {
+      std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
+      text += line;
+    }
+    for (const Triangle& t : glb.triangles) {
+      std::snprintf(line, sizeof line, "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1);
+      text += line;
+    }
+    const fs::path file = path(name + ".obj");
+    write_text(file, text);
+    return file.string();
+  };
+  const std::string reference = write_obj(glb.rest, "reference");
+  std::vector<std::string> poses;
+  for (std::size_t i = 0; i < glb.examples.size(); ++i) poses.push_back(write_obj(glb.examples[i], glb.names[i]));
+  PoseSet obj;
+  s = import_pose_set_obj(reference, poses, &obj);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  EXPECT_EQ(obj.triangles, glb.triangles);
+  EXPECT_EQ(obj.names, glb.names);  // file stems vs targetNames
+  EXPECT_EQ(max_difference(obj.rest, glb.rest), 0.0);  // written with 17 digits
+  ASSERT_EQ(obj.examples.size(), glb.examples.size());
+  for (std::size_t i = 0; i < glb.examples.size(); ++i) {
+    EXPECT_LT(max_difference(obj.examples[i], glb.examples[i]), 1e-6) << obj.names[i];
+  }
+}
+
+// Choosing the mesh and primitives (GltfSelection, shellik-bake --mesh
+// --primitive) on a file of the project's own (tests/support/bar_and_helix.h:
+// mesh 0 with the bar and the helix as primitives 0 and 1, three shared
+// targets, and mesh 1 with the helix alone), the twin of ImportSelection's
+// tests on MorphStressTest.
+TEST_F(ImportTest, GeneratedPrimitivesAreMergedInTheOrderAskedAndTheRestIsNamedAsLeftOut) {
+  const testing::BarAndHelix made = testing::bar_and_helix_glb(true);
+  const std::size_t nb = made.bar.rest.size(), nh = made.helix.rest.size();
+  const fs::path file = path("bar_and_helix.glb");
+  write_bytes(file, made.glb.data(), made.glb.size());
+  PoseSet all, second, swapped;
+  std::vector<std::string> notes;
+  ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{}, &all, &notes).ok());
+  ASSERT_EQ(all.rest.size(), nb + nh);
+  ASSERT_EQ(all.examples.size(), 3u);
+  ASSERT_FALSE(notes.empty());
+  const std::string merged = "2 primitives (" + std::to_string(nb) + " + " + std::to_string(nh) + " vertices";
+  EXPECT_NE(notes[0].find(merged), std::string::npos) << notes[0];
+  for (std::size_t v = 0; v < nb; ++v) ASSERT_LT((all.rest[v] - made.bar.rest[v]).norm(), 1e-6);
+  for (std::size_t v = 0; v < nh; ++v) ASSERT_LT((all.examples[2][nb + v] - made.helix.examples[2][v]).norm(), 1e-6);
+
+  ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{"", {1}}, &second, &notes).ok());
+  ASSERT_EQ(second.rest.size(), nh);
+  bool left_out = false;
+  for (const std::string& n : notes) left_out = left_out || n.find("primitive 0: left out") != std::string::npos;
+  EXPECT_TRUE(left_out) << notes.back();
+  // Primitive 1 alone is the tail of the merged mesh, with its triangles shifted back.
+  for (std::size_t v = 0; v < nh; ++v) {
+    ASSERT_EQ(second.rest[v], all.rest[nb + v]);
+    for (std::size_t i = 0; i < 3; ++i) ASSERT_EQ(second.examples[i][v], all.examples[i][nb + v]);
+  }
+  const std::size_t first_triangles = all.triangles.size() - second.triangles.size();
+  ASSERT_EQ(first_triangles, made.bar.triangles.size());
+  for (std::size_t t = 0; t < second.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(second.triangles[t][c] + static_cast<int>(nb), all.triangles[first_triangles + t][c]);
+
+  // 1, 0: the helix's vertices first.
+  ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{"0", {1, 0}}, &swapped, &notes).ok());
+  ASSERT_EQ(swapped.rest.size(), nb + nh);
+  const std::string order = "primitives 1, 0 of 2 (" + std::to_string(nh) + " + " + std::to_string(nb) + " vertices";
+  EXPECT_NE(notes[0].find(order), std::string::npos) << notes[0];
+  for (std::size_t v = 0; v < nh; ++v) ASSERT_EQ(swapped.rest[v], all.rest[nb + v]);
+  for (std::size_t v = 0; v < nb; ++v) ASSERT_EQ(swapped.rest[nh + v], all.rest[v]);
+}
+
+TEST_F(ImportTest, GeneratedMeshIsChosenByNameOrIndexAndTheOthersAreNamedAsLeftOut) {
+  const testing::BarAndHelix made = testing::bar_and_helix_glb(true);
+  const fs::path file = path("bar_and_helix.glb");
+  write_bytes(file, made.glb.data(), made.glb.size());
+  PoseSet by_name, by_index, first;
+  std::vector<std::string> notes;
+  ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{"HelixOnly", {}}, &by_name, &notes).ok());
+  ASSERT_EQ(by_name.rest.size(), made.helix.rest.size());
+  for (std::size_t v = 0; v < by_name.rest.size(); ++v) ASSERT_LT((by_name.rest[v] - made.helix.rest[v]).norm(), 1e-6);
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_NE(notes[0].find("mesh 1 'HelixOnly'"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[1].find("mesh 0 'BarAndHelix': left out"), std::string::npos) << notes[1];
+  ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{"1", {}}, &by_index, &notes).ok());
+  EXPECT_EQ(by_index.rest, by_name.rest);
+  EXPECT_EQ(by_index.triangles, by_name.triangles);
+  ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{}, &first, &notes).ok());
+  EXPECT_EQ(first.rest.size(), made.bar.rest.size() + made.helix.rest.size());
+  EXPECT_NE(notes.back().find("mesh 1 'HelixOnly': left out"), std::string::npos) << notes.back();
+  BakeExtras extras;
+  EXPECT_TRUE(import_gltf_extras(file.string(), GltfSelection{"HelixOnly", {}}, &extras).ok());
+}
+
+TEST_F(ImportTest, GeneratedSelectionOfWhatTheFileLacksIsAClearErrorAndTheOutputIsKept) {
+  const testing::BarAndHelix made = testing::bar_and_helix_glb(false);
+  const fs::path file = path("bar_and_helix.glb");
+  write_bytes(file, made.glb.data(), made.glb.size());
+  PoseSet set;
+  set.names = {"untouched"};
+  const struct {
+    GltfSelection selection;
+    const char* expected;
+  } cases[] = {
+      {{"Nope", {}}, "no mesh 'Nope'"},
+      {{"1", {}}, "no mesh '1'"},
+      {{"", {2}}, "primitives 0..1, not 2"},
+      {{"", {-1}}, "not -1"},
+      {{"", {0, 0}}, "primitive 0 is listed twice"},
+  };
+  for (const auto& c : cases) {
+    const Status s = import_pose_set_gltf(file.string(), c.selection, &set, nullptr);
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << c.expected;
+    EXPECT_NE(std::string(s.message()).find(c.expected), std::string::npos) << s.message();
+    EXPECT_NE(std::string(s.message()).find("bar_and_helix.glb"), std::string::npos) << s.message();
+  }
+  const Status s = import_pose_set_gltf(file.string(), GltfSelection{"Nope", {}}, &set, nullptr);
+  EXPECT_NE(std::string(s.message()).find("0 'BarAndHelix'"), std::string::npos) << "lists the meshes there are";
+  EXPECT_EQ(set.names, std::vector<std::string>{"untouched"});
+}
+
+TEST_F(ImportTest, BakerCliTakesMeshAndPrimitiveOnAGeneratedFile) {
+  const testing::BarAndHelix made = testing::bar_and_helix_glb(true);
+  const fs::path file = path("bar_and_helix.glb");
+  write_bytes(file, made.glb.data(), made.glb.size());
+  const std::string out = path("helix.shk").string();
+  const std::string base = std::string(SHELLIK_BAKE_EXE) + " '" + file.string() + "' --levels 100 -o '" + out + "'";
+  EXPECT_EQ(std::system((base + " --primitive 1 -q").c_str()), 0);
+  EXPECT_TRUE(fs::exists(out));
+  fs::remove(out);
+  EXPECT_EQ(std::system((base + " --mesh HelixOnly -q").c_str()), 0);
+  EXPECT_TRUE(fs::exists(out));
+  const int bad = std::system((base + " --mesh Nope -q 2>/dev/null").c_str());
+  EXPECT_TRUE(WIFEXITED(bad) && WEXITSTATUS(bad) == 2) << "bad input: exit 2";
+  const int usage = std::system((base + " --mesh 0 --clip Run -q 2>/dev/null").c_str());
+  EXPECT_TRUE(WIFEXITED(usage) && WEXITSTATUS(usage) == 1) << "--mesh with --clip: exit 1";
 }
 
 TEST(ImportGltf, MissingFile) {
@@ -687,14 +851,21 @@ TEST_F(ImportTest, ObjMalformedAndNonFinite) {
   }
 }
 
-TEST(ImportObj, MissingPoseFile) {
-  SHELLIK_SKIP_WITHOUT(kLionObjDir / "lion-reference.obj");
+TEST_F(ImportTest, ObjMissingPoseFile) {
+  const std::string tetra = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  write_text(path("reference.obj"), tetra);
+  write_text(path("pose-01.obj"), tetra);
   PoseSet set;
-  const std::vector<std::string> poses = {(kLionObjDir / "lion-01.obj").string(),
-                                          (kLionObjDir / "lion-99.obj").string()};
-  const Status s = import_pose_set_obj((kLionObjDir / "lion-reference.obj").string(), poses, &set);
+  set.names = {"untouched"};
+  const std::vector<std::string> poses = {path("pose-01.obj").string(), path("pose-99.obj").string()};
+  const Status s = import_pose_set_obj(path("reference.obj").string(), poses, &set);
   EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << describe(s);
-  EXPECT_NE(std::string(s.message()).find("lion-99.obj"), std::string::npos) << s.message();
+  EXPECT_NE(std::string(s.message()).find("pose-99.obj"), std::string::npos) << s.message();
+  EXPECT_EQ(set.names, std::vector<std::string>{"untouched"}) << "output left unchanged on failure";
+  // Without the missing one, the same files import.
+  const std::vector<std::string> present = {poses[0]};
+  ASSERT_TRUE(import_pose_set_obj(path("reference.obj").string(), present, &set).ok());
+  EXPECT_EQ(set.examples.size(), 1u);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
 #include <iostream>
 
 #include "alignment.h"
@@ -21,17 +22,19 @@ namespace {
 
 constexpr std::int32_t kWholeShell = 1 << 20;  // a level count above the mesh's keeps every vertex
 
-struct BakedLion {
+struct BakedQuadruped {
   PoseSet poses;
   std::vector<std::byte> bytes;
   Asset asset;
 };
 
-// The lion with one handle per foot and the levels {whole shell, 150}.
-bool bake_lion(BakedLion* out) {
-  const std::string path = testing::shared_data_file("poses/sumner_lion_poses.glb");
+// A quadruped pose set (testing::pose_set_file: the Sumner lion, or the
+// project's creature, which needs no shared data) with one handle per foot
+// and the levels {whole shell, 150}. False if the shared file is absent.
+bool bake_quadruped(const char* file, BakedQuadruped* out) {
+  const std::string path = testing::pose_set_file(file);
   if (path.empty()) return false;
-  EXPECT_TRUE(baker::import_pose_set_gltf(path, &out->poses).ok());
+  EXPECT_TRUE(baker::import_pose_set_gltf(path, &out->poses).ok()) << path;
   const baker::BakeDescription d = testing::feet_description(out->poses, {kWholeShell, 150});
   const Status s = baker::bake(out->poses, {}, d, &out->bytes, nullptr);
   EXPECT_TRUE(s.ok()) << s.message();
@@ -69,10 +72,13 @@ std::vector<HandleTarget> front_feet_forward(const Asset& asset, std::span<const
   return targets;
 }
 
-TEST(Refine, FullResolutionFinishFromTheCoarseSolveReachesTheDirectSolvesMinimum) {
-  BakedLion lion;
-  if (!bake_lion(&lion)) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";
-  const Asset& asset = lion.asset;
+class RefineFinish : public ::testing::TestWithParam<const char*> {};
+class RefineExample : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RefineFinish, FullResolutionFinishFromTheCoarseSolveReachesTheDirectSolvesMinimum) {
+  BakedQuadruped baked;
+  if (!bake_quadruped(GetParam(), &baked)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  const Asset& asset = baked.asset;
   ASSERT_EQ(asset.level_count(), 2u);
   ASSERT_EQ(asset.level(0).model.vertex_count(), static_cast<std::int32_t>(asset.shell_vertex_count()));
   const auto targets = front_feet_forward(asset, asset.level(0).model.rest_positions());
@@ -95,7 +101,7 @@ TEST(Refine, FullResolutionFinishFromTheCoarseSolveReachesTheDirectSolvesMinimum
 
   const double diag = asset.bbox_diagonal();
   const auto apart = testing::aligned_pose_distance(refined->coarse_positions(), direct->coarse_positions());
-  std::cout << "lion, full resolution: from the level-1 solve (" << c.iterations << " iterations) energy "
+  std::cout << GetParam() << ", full resolution: from the level-1 solve (" << c.iterations << " iterations) energy "
             << r.initial_energy << " -> " << r.energy << " in " << r.iterations << " iterations; from the fitted blend "
             << d.initial_energy << " -> " << d.energy << " in " << d.iterations << "; the two poses differ by "
             << 100 * apart.max / diag << "% of the diagonal at most\n";
@@ -115,41 +121,56 @@ TEST(Refine, FullResolutionFinishFromTheCoarseSolveReachesTheDirectSolvesMinimum
 // At α = e_i with the feet on example i, the coarse solve is example i's
 // coarse pose, and the frames plus the stored detail carry it to the whole
 // shell exactly: the full-resolution solve starts at example i.
-TEST(Refine, AnExampleCarriedToFullResolutionIsThatExample) {
-  BakedLion lion;
-  if (!bake_lion(&lion)) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";
-  const Asset& asset = lion.asset;
+TEST_P(RefineExample, AnExampleCarriedToFullResolutionIsThatExample) {
+  BakedQuadruped baked;
+  if (!bake_quadruped(GetParam(), &baked)) GTEST_SKIP() << "shared data poses/" << GetParam() << " not found";
+  const Asset& asset = baked.asset;
   const double diag = asset.bbox_diagonal();
   const auto shell_of = asset.level(0).shell_vertex;
-  for (std::size_t i = 0; i < lion.poses.examples.size(); i += 4) {
+  for (std::size_t i = 0; i < baked.poses.examples.size(); i += 4) {
     std::vector<double> alpha(asset.example_count(), 0.0);
     alpha[i] = 1.0;
     std::vector<HandleTarget> targets;
     for (std::uint32_t h = 0; h < 4; ++h)
       targets.push_back({static_cast<std::int32_t>(h), HandleTarget::Kind::kPoint,
-                         lion.poses.examples[i][asset.handle_shell_vertices(h)[0]]});
+                         baked.poses.examples[i][asset.handle_shell_vertices(h)[0]]});
     auto coarse = make_instance(asset, 1, false);
     ASSERT_TRUE(coarse->set_targets(targets).ok());
     ASSERT_TRUE(coarse->solve({}, alpha).status.ok());
     auto fine = make_instance(asset, 0, false);
     ASSERT_TRUE(fine->start_from(*coarse).ok());
     std::vector<Vec3> example(shell_of.size());
-    for (std::size_t v = 0; v < shell_of.size(); ++v) example[v] = lion.poses.examples[i][shell_of[v]];
+    for (std::size_t v = 0; v < shell_of.size(); ++v) example[v] = baked.poses.examples[i][shell_of[v]];
     const auto carried = testing::aligned_pose_distance(fine->coarse_positions(), example);
     const SolveResult r = fine->solve({}, alpha);
     ASSERT_TRUE(r.status.ok()) << r.status.message();
-    std::cout << lion.poses.names[i] << ": carried to full resolution within " << 100 * carried.max / diag
+    std::cout << baked.poses.names[i] << ": carried to full resolution within " << 100 * carried.max / diag
               << "% of the diagonal, energy there " << r.initial_energy << "\n";
-    EXPECT_LT(carried.max, 1e-5 * diag) << lion.poses.names[i];  // float upsampling
+    EXPECT_LT(carried.max, 1e-5 * diag) << baked.poses.names[i];  // float upsampling
     // Float-rounded positions leave a tiny energy; from rest it is 10^2 to 10^3.
-    EXPECT_LT(r.initial_energy, 1e-5) << lion.poses.names[i];
+    EXPECT_LT(r.initial_energy, 1e-5) << baked.poses.names[i];
   }
 }
 
+INSTANTIATE_TEST_SUITE_P(Sumner, RefineFinish, ::testing::Values("sumner_lion_poses.glb"),
+                         [](const auto&) { return std::string("lion"); });
+// The project's own pose sets (the build's content/): no shared data; an
+// example carried across levels on those alone (it does not depend on the
+// mesh). The finish not on the gallop: there this move's level-1 solve lands in another
+// minimum than the full resolution's (its finish ends at energy 76 where the
+// solve from the fitted blend reaches 12, 5% of the diagonal away); the
+// claim holds where both resolutions find the same minimum.
+INSTANTIATE_TEST_SUITE_P(OwnContent, RefineFinish,
+                         ::testing::Values(testing::kCreaturePoseSet, testing::kBarPoseSet, testing::kHelixPoseSet),
+                         testing::own_pose_set_name);
+INSTANTIATE_TEST_SUITE_P(OwnContent, RefineExample, ::testing::ValuesIn(testing::kOwnPoseSets),
+                         testing::own_pose_set_name);
+
+// What start_from refuses does not depend on the mesh: the project's creature.
 TEST(Refine, RefusesWhatItCannotCarryAndKeepsItsState) {
-  BakedLion lion;
-  if (!bake_lion(&lion)) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";
-  const Asset& asset = lion.asset;
+  BakedQuadruped creature;
+  ASSERT_TRUE(bake_quadruped(testing::kCreaturePoseSet, &creature));
+  const Asset& asset = creature.asset;
   auto coarse = make_instance(asset, 1, true);
   auto fine = make_instance(asset, 0, true);
 
@@ -163,8 +184,8 @@ TEST(Refine, RefusesWhatItCannotCarryAndKeepsItsState) {
   auto other_fine = make_instance(asset, 0, true);
   EXPECT_EQ(other_fine->start_from(*fine).code(), ErrorCode::kInvalidArgument);  // same level
 
-  BakedLion twin;
-  ASSERT_TRUE(bake_lion(&twin));
+  BakedQuadruped twin;
+  ASSERT_TRUE(bake_quadruped(testing::kCreaturePoseSet, &twin));
   auto foreign = make_instance(twin.asset, 1, true);
   ASSERT_TRUE(foreign->solve({}).status.ok());
   const std::vector<Vec3> solved(fine->coarse_positions().begin(), fine->coarse_positions().end());
@@ -184,10 +205,9 @@ TEST(Refine, RefusesWhatItCannotCarryAndKeepsItsState) {
 // Three levels: an instance that was only started from a coarser one, and has
 // not solved since, carries nothing yet (its frames are not a solution).
 TEST(Refine, AnInstanceStartedButNotSolvedCannotBeCarriedFurther) {
-  const std::string path = testing::shared_data_file("poses/sumner_lion_poses.glb");
-  if (path.empty()) GTEST_SKIP() << "shared data poses/sumner_lion_poses.glb not found";
+  const std::string path = testing::pose_set_file(testing::kCreaturePoseSet);
   PoseSet poses;
-  ASSERT_TRUE(baker::import_pose_set_gltf(path, &poses).ok());
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, &poses).ok()) << path;
   baker::BakeDescription d;
   d.levels = {500, 250, 150};
   std::vector<std::byte> bytes;

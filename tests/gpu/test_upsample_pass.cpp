@@ -170,11 +170,14 @@ class UpsamplePassTest : public ::testing::Test {
                 d.position, d.normal);
   }
 
-  // A real mesh from the shared data with a synthetic binding (the baker's
-  // real bindings will replace it); skips where the file is absent.
+  // A real mesh from the shared data ("poses/..."; skips where the file is
+  // absent) or the project's creature as the build writes it
+  // (testing::kCreaturePoseSet), with a synthetic binding (the baker's real
+  // bindings will replace it).
   void expect_real_mesh_matches(const char* file, std::uint32_t coarse) {
 #if SHELLIK_GPU_TESTS_HAVE_BAKER
-    const std::string path = testing::shared_data_file(file);
+    const bool own = std::string(file) == testing::kCreaturePoseSet;
+    const std::string path = own ? testing::pose_set_file(file) : testing::shared_data_file(file);
     if (path.empty()) GTEST_SKIP() << "shared test data not found: " << file << " under " << testing::test_data_dir().string();
     PoseSet poses;
     const Status s = baker::import_pose_set_gltf(path, &poses);
@@ -272,7 +275,22 @@ TEST_F(UpsamplePassTest, StagingUploadMatchesCpuReference) {
 
 TEST_F(UpsamplePassTest, FewInfluencesAndNoExamples) { expect_matches_cpu(bar_binding(5, 0), 14); }
 
-TEST_F(UpsamplePassTest, LionMatchesCpuReference) { expect_real_mesh_matches("poses/sumner_lion_poses.glb", 200); }
+// A character-sized mesh of the project's own (about 4,400 vertices), so that
+// it runs without the shared data; the elephant is the large one.
+TEST_F(UpsamplePassTest, CreatureMatchesCpuReference) { expect_real_mesh_matches(testing::kCreaturePoseSet, 200); }
+
+// A mesh as large as the elephant (42,321 vertices) of the project's own, so
+// that the GPU pass is checked at that size without the shared data: the
+// icosphere of six subdivisions, 40,962 vertices.
+TEST_F(UpsamplePassTest, LargeGeneratedMeshMatchesCpuReference) {
+  const PoseSet sphere = testing::icosphere(6);
+  ASSERT_EQ(sphere.rest.size(), 40962u);
+  SyntheticBindingOptions o;
+  o.coarse_count = 500;
+  o.example_count = 8;
+  o.duplicated_render_vertices = 100;
+  expect_matches_cpu(testing::make_synthetic_binding(sphere.rest, sphere.triangles, o), 22);
+}
 
 TEST_F(UpsamplePassTest, ElephantMatchesCpuReference) {
   expect_real_mesh_matches("poses/sumner_elephant_poses.glb", 500);

@@ -1,5 +1,6 @@
 #include "test_meshes.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <utility>
@@ -13,6 +14,17 @@ namespace shellik::testing {
 std::string shared_data_file(const std::string& relative) {
   const std::filesystem::path path = test_data_dir() / relative;
   return note_test_data(path) ? path.string() : std::string();
+}
+
+std::string pose_set_file(const std::string& name) {
+  if (std::find(kOwnPoseSets.begin(), kOwnPoseSets.end(), name) != kOwnPoseSets.end()) {
+#ifdef SHELLIK_CONTENT_DIR
+    return (std::filesystem::path(SHELLIK_CONTENT_DIR) / name).string();
+#else
+    return std::string();  // a build without the baker makes no content files
+#endif
+  }
+  return shared_data_file("poses/" + name);
 }
 
 PoseSet icosphere(int subdivisions, double radius) {

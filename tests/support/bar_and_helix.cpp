@@ -1,0 +1,54 @@
+#include "bar_and_helix.h"
+
+#include <nlohmann/json.hpp>
+
+#include "glb_writer.h"
+#include "shellik/content/shapes.h"
+
+namespace shellik::testing {
+
+BarAndHelix bar_and_helix_glb(bool second_mesh) {
+  constexpr std::size_t kTargets = 3;
+  BarAndHelix out;
+  out.bar = content::make_bar_pose_set();
+  out.bar.examples.resize(kTargets);
+  out.bar.names.resize(kTargets);
+  out.helix = content::make_helix_pose_set();
+  for (std::vector<Vec3>* pose : {&out.helix.rest, &out.helix.examples[0], &out.helix.examples[1], &out.helix.examples[2]})
+    for (Vec3& p : *pose) p += Vec3(3.0, 0.0, 0.0);
+
+  GlbWriter w("shellik tests (bar_and_helix.cpp)");
+  const auto primitive = [&w](const PoseSet& part) {
+    nlohmann::json targets = nlohmann::json::array();
+    for (std::size_t t = 0; t < kTargets; ++t) {
+      std::vector<Vec3> delta(part.rest.size());
+      for (std::size_t v = 0; v < delta.size(); ++v) delta[v] = part.examples[t][v] - part.rest[v];
+      targets.push_back({{"POSITION", w.points(delta, true)}});
+    }
+    return nlohmann::json{{"attributes", {{"POSITION", w.points(part.rest, true)}}},
+                          {"indices", w.triangles(part.triangles)},
+                          {"targets", targets}};
+  };
+  const nlohmann::json names = {"first", "second", "third"};
+  w.doc["meshes"] = nlohmann::json::array();
+  w.doc["meshes"].push_back({{"name", "BarAndHelix"},
+                             {"primitives", nlohmann::json::array({primitive(out.bar), primitive(out.helix)})},
+                             {"extras", {{"targetNames", names}}}});
+  w.doc["nodes"] = nlohmann::json::array();
+  w.doc["nodes"].push_back({{"mesh", 0}, {"name", "BarAndHelixNode"}});
+  nlohmann::json scene_nodes = nlohmann::json::array({0});
+  if (second_mesh) {
+    w.doc["meshes"].push_back({{"name", "HelixOnly"},
+                               {"primitives", nlohmann::json::array({primitive(out.helix)})},
+                               {"extras", {{"targetNames", names}}}});
+    w.doc["nodes"].push_back({{"mesh", 1}, {"name", "HelixOnlyNode"}});
+    scene_nodes.push_back(1);
+  }
+  w.doc["scenes"] = nlohmann::json::array();
+  w.doc["scenes"].push_back({{"nodes", scene_nodes}});
+  w.doc["scene"] = 0;
+  out.glb = w.glb();
+  return out;
+}
+
+}  // namespace shellik::testing
