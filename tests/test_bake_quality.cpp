@@ -229,6 +229,8 @@ TEST_P(UpsamplingQuality, AgainstAFullResolutionSolve) {
 // On the project's own pose sets (what it asserts does not depend on the
 // mesh; the figures above were the lion's), so that it runs without the
 // shared data.
+INSTANTIATE_TEST_SUITE_P(Sumner, UpsamplingQuality, ::testing::Values("sumner_lion_poses.glb"),
+                         [](const auto&) { return std::string("lion"); });
 INSTANTIATE_TEST_SUITE_P(OwnContent, UpsamplingQuality, ::testing::ValuesIn(testing::kOwnPoseSets),
                          testing::own_pose_set_name);
 

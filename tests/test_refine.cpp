@@ -163,6 +163,8 @@ INSTANTIATE_TEST_SUITE_P(Sumner, RefineFinish, ::testing::Values("sumner_lion_po
 INSTANTIATE_TEST_SUITE_P(OwnContent, RefineFinish,
                          ::testing::Values(testing::kCreaturePoseSet, testing::kBarPoseSet, testing::kHelixPoseSet),
                          testing::own_pose_set_name);
+INSTANTIATE_TEST_SUITE_P(Sumner, RefineExample, ::testing::Values("sumner_lion_poses.glb"),
+                         [](const auto&) { return std::string("lion"); });
 INSTANTIATE_TEST_SUITE_P(OwnContent, RefineExample, ::testing::ValuesIn(testing::kOwnPoseSets),
                          testing::own_pose_set_name);
 
