@@ -20,7 +20,7 @@ std::atomic<bool> g_armed{false};
 std::atomic<long> g_count{0};
 // A breakpoint for debuggers: `break shellik_counted_malloc` shows who allocated.
 extern "C" __attribute__((noinline)) void shellik_counted_malloc() { asm volatile(""); }
-void count_one() {
+[[maybe_unused]] void count_one() {  // unused where the sanitizers own malloc
   if (g_armed.load(std::memory_order_relaxed)) {
     g_count.fetch_add(1, std::memory_order_relaxed);
     shellik_counted_malloc();
