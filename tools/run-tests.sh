@@ -16,17 +16,40 @@ ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --output-junit "$buil
 # in SHELLIK_TEST_DATA_DIR, no AVX2) as passed; the last lines say how many.
 data_summary=$("$root/tools/count-real-data-tests.sh" "$build/ctest-junit.xml")
 
-# Untrusted input under AddressSanitizer and UBSan: the asset loader and the
-# importers fed truncated and corrupted bytes (a separate, sanitized build of
-# the baker tests only).
+# The whole suite again under AddressSanitizer and UBSan (a separate build of
+# everything but the benchmarks, GPU and demo tests included, on lavapipe);
+# any finding is fatal: ASan and UBSan abort, LeakSanitizer fails the test.
+# Left out here:
+# - the `embedding` tests (Embedding.*): build tests, not memory tests; each
+#   configures and builds the runtime in its own folder (nested CMake), which
+#   the Release run above already does.
+# - real third-party data (SHELLIK_TEST_DATA_DIR, ../shared/data): with it the
+#   ASan ctest takes ~3,100 CPU-s (~26 min on 2 cores) instead of ~1,150, and
+#   two of those tests pass ctest's 600 s timeout on a loaded machine. The
+#   Release run above covers them, and the fuzzers the loaders; here they skip,
+#   as on a machine without the data. SHELLIK_ASAN_REAL_DATA=1 runs them.
+# Measured on 2 cores (BENCHMARKS.md, "Sanitizer runs of the test command"):
+# the build ~13-16 min (1,500-1,900 CPU-s), the ctest ~9.5 min (1,150 CPU-s).
 asan_build=${SHELLIK_ASAN_BUILD_DIR:-$build-asan}
 # -O1 without debug info: the sanitizers need no more, and it compiles fast.
-cmake -S "$root" -B "$asan_build" -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DSHELLIK_SANITIZE=ON \
-  -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_BUILD_VULKAN=OFF -DSHELLIK_BUILD_BENCHMARKS=OFF
-cmake --build "$asan_build" -j"$(nproc)" --target baker_tests
-ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  "$asan_build/tests/baker_tests" \
-  --gtest_filter='*Corrupt*:*Truncat*:*RandomByteFlips*:AssetContainer.*:BakeCli.BadInput*'
+# -Wno-maybe-uninitialized: GCC 12 under -fsanitize=address reports false
+# positives inside libstdc++'s <regex> (GCC bug 105616); Release keeps it.
+cmake -S "$root" -B "$asan_build" -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=-O1 -Wno-maybe-uninitialized" \
+  -DSHELLIK_SANITIZE=ON -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_BUILD_BENCHMARKS=OFF
+cmake --build "$asan_build" -j"$(nproc)"
+# The Vulkan loader unloads lavapipe and the validation layer before
+# LeakSanitizer looks at exit; this keeps them loaded so that their leaks are
+# named and suppressed (tools/sanitizers/, where each file says why). With it
+# in LD_PRELOAD, ASan no longer comes first: verify_asan_link_order=0.
+"${CC:-cc}" -shared -fPIC -O2 -Wall -Wextra -Werror -o "$asan_build/keep_libraries_loaded.so" \
+  "$root/tools/sanitizers/keep_libraries_loaded.c"
+asan_data=()
+[ "${SHELLIK_ASAN_REAL_DATA:-0}" = 1 ] || asan_data=(SHELLIK_TEST_DATA_DIR=/nonexistent)
+env "${asan_data[@]}" LD_PRELOAD="$asan_build/keep_libraries_loaded.so" \
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:verify_asan_link_order=0 \
+  LSAN_OPTIONS="suppressions=$root/tools/sanitizers/lsan.supp" \
+  UBSAN_OPTIONS=halt_on_error=1:abort_on_error=1:print_stacktrace=1 \
+  ctest --test-dir "$asan_build" --output-on-failure -j"$(nproc)" --label-exclude embedding
 
 # Threads under ThreadSanitizer: instances sharing an asset on several
 # threads, and the baker's threaded binding (a separate build of the baker
