@@ -53,7 +53,9 @@ env "${asan_data[@]}" LD_PRELOAD="$asan_build/keep_libraries_loaded.so" \
 
 # Threads under ThreadSanitizer: instances sharing an asset on several
 # threads, and the baker's threaded binding (a separate build of the baker
-# tests only; TSan cannot share a build with ASan).
+# tests only; TSan cannot share a build with ASan). ~4.5 min on 2 cores (484
+# CPU-s to build, 7 s to run). The whole suite is green under TSan too, but
+# takes ~18 min more (BENCHMARKS.md), so this stays a filter.
 tsan_build=${SHELLIK_TSAN_BUILD_DIR:-$build-tsan}
 cmake -S "$root" -B "$tsan_build" -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=-O1 -fsanitize=thread" \
   -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_BUILD_VULKAN=OFF \
