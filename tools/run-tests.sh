@@ -32,10 +32,11 @@ data_summary=$("$root/tools/count-real-data-tests.sh" "$build/ctest-junit.xml")
 # the build ~13-16 min (1,500-1,900 CPU-s), the ctest ~9.5 min (1,150 CPU-s).
 asan_build=${SHELLIK_ASAN_BUILD_DIR:-$build-asan}
 # -O1 without debug info: the sanitizers need no more, and it compiles fast.
+# Vulkan ON said outright: an older build-asan cached it OFF.
 # -Wno-maybe-uninitialized: GCC 12 under -fsanitize=address reports false
 # positives inside libstdc++'s <regex> (GCC bug 105616); Release keeps it.
 cmake -S "$root" -B "$asan_build" -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=-O1 -Wno-maybe-uninitialized" \
-  -DSHELLIK_SANITIZE=ON -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_BUILD_BENCHMARKS=OFF
+  -DSHELLIK_SANITIZE=ON -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_BUILD_VULKAN=ON -DSHELLIK_BUILD_BENCHMARKS=OFF
 cmake --build "$asan_build" -j"$(nproc)"
 # The Vulkan loader unloads lavapipe and the validation layer before
 # LeakSanitizer looks at exit; this keeps them loaded so that their leaks are
