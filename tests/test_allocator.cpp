@@ -173,22 +173,15 @@ Status run_character(std::span<const std::byte> bytes, std::span<Float3> positio
   return Status::ok_status();
 }
 
-// Eigen's AMD ordering at Instance::create (BlockCholesky::analyze) is the one
-// bypass: Eigen's sparse matrices allocate on Eigen's own heap. A fixed
-// number of blocks per instance, whatever the mesh size (allocator.h).
-constexpr long kOrderingBlocksPerInstance = 32;
-
 TEST(Allocator, EveryRuntimeAllocationGoesThroughTheHookAndComesBack) {
   const auto bytes = bar_asset();
   ASSERT_FALSE(bytes.empty());
   std::vector<Float3> positions, normals;
-  std::uint32_t levels = 0;
   {
     Asset probe;
     ASSERT_TRUE(Asset::open(bytes, &probe).ok());
     positions.resize(probe.render_vertex_count());
     normals.resize(probe.render_vertex_count());
-    levels = probe.level_count();
   }
   CountingAllocator counting;
   Bypass bypass;
@@ -205,9 +198,11 @@ TEST(Allocator, EveryRuntimeAllocationGoesThroughTheHookAndComesBack) {
   EXPECT_EQ(bypass.open, 0) << "Asset::open allocated outside the hook";
   EXPECT_EQ(bypass.frames, 0) << "frames allocated outside the hook";
   EXPECT_EQ(bypass.destroy, 0) << "destruction allocated outside the hook";
-  EXPECT_LE(bypass.create, kOrderingBlocksPerInstance * levels) << "Instance::create allocated outside the hook";
+  // The elimination order comes baked (asset_schema.h, kLevelEliminationOrder):
+  // no Eigen AMD, whose sparse matrices use Eigen's own heap, at create.
+  EXPECT_EQ(bypass.create, 0) << "Instance::create allocated outside the hook";
   std::printf("[ hook ] %ld allocations, %ld bytes through the hook; outside it (operator new + C heap%s): "
-              "open %ld, create %ld (Eigen's AMD), frames %ld, destroy %ld\n",
+              "open %ld, create %ld, frames %ld, destroy %ld\n",
               counting.allocations(), counting.total_bytes(),
               testing::MallocCounter::available() ? "" : "; the C heap not counted under a sanitizer", bypass.open,
               bypass.create, bypass.frames, bypass.destroy);

@@ -14,6 +14,7 @@
 #include "shellik/content/deformers.h"
 #include "shellik/content/shapes.h"
 #include "shellik/shell_model.h"
+#include "shellik/solver.h"
 #include "test_meshes.h"
 
 namespace shellik {
@@ -228,6 +229,57 @@ TEST(BlockOrdering, TheCheaperOrderingIsChosenAndSolvesLikeDenseCholesky) {
     Eigen::VectorXd x = b;
     chol.solve(x);
     EXPECT_LT((s.dense * x - b).norm(), 1e-9 * b.norm()) << c.expected;
+  }
+}
+
+// The baker's order (Solver::plan_elimination_order) for the vertices a
+// solver fixes is exactly the order the solver would choose; restricted to
+// the free vertices of a solver that fixes others, it never has more fill than
+// on the graph it was planned for (the filled graph of a subgraph is a
+// subgraph of the filled graph), and it solves like the dense reference.
+TEST(BlockOrdering, APlannedOrderIsTheChosenOneAndRestrictsWithoutFill) {
+  const ShellModel bar = long_bar_model();
+  PoseSet sphere = testing::icosphere(2);
+  sphere.examples.push_back(testing::jitter(sphere.rest, 0.05, 3));
+  ShellModel ball;
+  ASSERT_TRUE(ShellModel::build(sphere, &ball).ok());
+  const ShellModel* models[] = {&bar, &ball};
+  for (const ShellModel* model : models) {
+    System s;
+    make_system(*model, true, 1e-6, &s);  // vertices 1 and 30 fixed
+    auto restricted = [&](const std::vector<std::int32_t>& order) {
+      std::vector<std::int32_t> blocks;
+      for (std::int32_t v : order)
+        if (const std::int32_t f = s.eq.free_index()[static_cast<std::size_t>(v)]; f >= 0) blocks.push_back(f);
+      EXPECT_EQ(static_cast<std::int32_t>(blocks.size()), s.eq.pattern().block_count);
+      return blocks;
+    };
+    detail::BlockCholesky own;
+    own.analyze(s.eq.pattern(), s.eq.border_size());
+
+    const std::int32_t fixed[] = {1, 30};
+    std::vector<std::int32_t> planned;
+    ASSERT_TRUE(Solver::plan_elimination_order(*model, fixed, &planned).ok());
+    ASSERT_EQ(planned.size(), static_cast<std::size_t>(model->vertex_count()));
+    detail::BlockCholesky same;
+    same.analyze(s.eq.pattern(), s.eq.border_size(), nullptr, restricted(planned));
+    EXPECT_STREQ(same.ordering_name(), "given");
+    EXPECT_EQ(same.factor_block_count(), own.factor_block_count());
+
+    std::vector<std::int32_t> whole;  // planned with nothing fixed
+    ASSERT_TRUE(Solver::plan_elimination_order(*model, {}, &whole).ok());
+    detail::NormalEquations unfixed;
+    unfixed.build(*model, std::vector<std::uint8_t>(whole.size(), 0), {}, false);
+    const Vector<std::int32_t> whole_order(whole.begin(), whole.end());
+    const auto whole_blocks = static_cast<std::int32_t>(detail::symbolic_factor(unfixed.pattern(), whole_order).row.size());
+    detail::BlockCholesky chol;
+    chol.analyze(s.eq.pattern(), s.eq.border_size(), nullptr, restricted(whole));
+    EXPECT_LE(chol.factor_block_count(), whole_blocks);
+    ASSERT_TRUE(chol.factorize(s.eq.blocks(), s.eq.border_cols(), s.eq.border_diag(), s.shift));
+    Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(s.eq.unknown_count(), -1.0, 1.0);
+    Eigen::VectorXd x = b;
+    chol.solve(x);
+    EXPECT_LT((s.dense * x - b).norm(), 1e-9 * b.norm());
   }
 }
 

@@ -5,6 +5,7 @@
 #include "shellik/asset_schema.h"
 #include "shellik/baker/asset_writer.h"
 #include "shellik/frames.h"
+#include "shellik/solver.h"
 #include "shellik/version.h"
 
 namespace shellik::baker {
@@ -175,6 +176,14 @@ Status BakeOutput::write(std::vector<std::byte>* bytes,
     add(id(kLevelAngleDelta), "levels: shell tables", t.angle_delta);
     add(id(kLevelDroppedEdges), "levels: shell tables", std::span<const std::int32_t>(dropped));
     add(id(kLevelHandleVertices), "levels: shell tables", std::span<const std::uint32_t>(level_handle_vertices));
+    // The solver's elimination order, chosen here once for the vertices an
+    // Instance fixes (every handle vertex) instead of at every
+    // Instance::create, where Eigen's AMD would allocate outside the hook.
+    std::vector<std::int32_t> elimination_order;
+    const std::vector<std::int32_t> fixed(level_handle_vertices.begin(), level_handle_vertices.end());
+    if (Status s = Solver::plan_elimination_order(level.model, fixed, &elimination_order); !s.ok())
+      return Status::error(s.code(), "bake: level %zu: %s", l, s.message());
+    add(id(kLevelEliminationOrder), "levels: shell tables", std::span<const std::int32_t>(elimination_order));
     add(id(kLevelCoarseRest), "levels: binding", std::span<const Float4>(level.coarse_rest));
     add(id(kLevelInfluences), "levels: binding", std::span<const Influences>(level.influences));
     add(id(kLevelDetail), "levels: detail", std::span<const Float4>(level.detail));

@@ -47,7 +47,7 @@ struct LevelViews {
   std::span<const LevelInfo> info;
   std::span<const double> rest, example_positions, rest_length, stretch_weight, length_delta, rest_angle, bend_weight,
       angle_delta;
-  std::span<const std::int32_t> triangles, bend_edges, dropped;
+  std::span<const std::int32_t> triangles, bend_edges, dropped, elimination_order;
   std::span<const std::uint32_t> shell_vertex, handle_vertices;
   std::span<const Float4> coarse_rest, detail;
   std::span<const Influences> influences;
@@ -182,6 +182,19 @@ Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
         !(s = sized_section(c, id(kLevelInfluences), "level influences", ns, &v.influences)).ok() ||
         !(s = sized_section(c, id(kLevelDetail), "level detail", ns * k, &v.detail)).ok())
       return Status::error(s.code(), "level %u: %s", l, s.message());
+    if (c.find(id(kLevelEliminationOrder)).element_size != 0) {  // optional
+      if (!(s = sized_section(c, id(kLevelEliminationOrder), "level elimination order", nc, &v.elimination_order)).ok())
+        return Status::error(s.code(), "level %u: %s", l, s.message());
+      Vector<std::uint8_t> placed(nc, 0);
+      for (std::size_t i = 0; i < nc; ++i) {
+        const std::int32_t j = v.elimination_order[i];
+        if (j < 0 || static_cast<std::size_t>(j) >= nc || placed[static_cast<std::size_t>(j)] != 0)
+          return Status::error(ErrorCode::kCorruptAsset,
+                               "asset: level %u elimination order entry %zu names vertex %d: not a permutation of %zu",
+                               l, i, j, nc);
+        placed[static_cast<std::size_t>(j)] = 1;
+      }
+    }
 
     ShellModelTables t;
     t.rest = regroup<Vec3>(v.rest);
@@ -250,6 +263,7 @@ Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
     level->shell_vertex = v.shell_vertex;
     level->handle_vertices = v.handle_vertices;
     level->dropped_edges = v.dropped;
+    level->elimination_order = v.elimination_order;
     build_one_rings(level->model.topology(), &level->ring_offsets, &level->ring_vertices);
     a.levels_.push_back(std::move(level));
   }

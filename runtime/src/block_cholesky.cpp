@@ -7,28 +7,30 @@
 
 namespace shellik::detail {
 
-void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border, const BlockKernels* kernels) {
+void BlockCholesky::analyze(const BlockPattern& pattern, std::int32_t border, const BlockKernels* kernels,
+                            std::span<const std::int32_t> given_order) {
   const std::int32_t n = pattern.block_count;
   n_ = n;
   border_ = border;
   const auto un = static_cast<std::size_t>(n);
 
-  // Fill-reducing ordering: AMD or reverse Cuthill–McKee, whichever needs
-  // fewer block updates (block_ordering.h). Ties keep AMD.
+  // Fill-reducing ordering: the one given (the baker's, restricted to the
+  // free vertices), else AMD or reverse Cuthill–McKee, whichever needs fewer
+  // block updates (block_ordering.h).
   {
-    Vector<std::int32_t> amd = amd_ordering(pattern);
-    SymbolicFactor best = symbolic_factor(pattern, amd);
-    old_of_new_ = std::move(amd);
-    ordering_ = "amd";
-    Vector<std::int32_t> rcm = reverse_cuthill_mckee_ordering(pattern);
-    SymbolicFactor banded = symbolic_factor(pattern, rcm, best.block_updates, best.row.size());
-    if (banded.complete && banded.block_updates < best.block_updates) {
-      best = std::move(banded);
-      old_of_new_ = std::move(rcm);
-      ordering_ = "rcm";
+    if (!given_order.empty()) {
+      old_of_new_.assign(given_order.begin(), given_order.end());
+      SymbolicFactor factor = symbolic_factor(pattern, old_of_new_);
+      l_start_ = std::move(factor.col_start);
+      l_row_ = std::move(factor.row);
+      ordering_ = "given";
+    } else {
+      OrderingChoice choice = choose_fill_reducing_order(pattern);
+      old_of_new_ = std::move(choice.old_of_new);
+      l_start_ = std::move(choice.factor.col_start);
+      l_row_ = std::move(choice.factor.row);
+      ordering_ = choice.name;
     }
-    l_start_ = std::move(best.col_start);
-    l_row_ = std::move(best.row);
     new_of_old_.assign(un, 0);
     for (std::int32_t i = 0; i < n; ++i) new_of_old_[static_cast<std::size_t>(old_of_new_[static_cast<std::size_t>(i)])] = i;
   }

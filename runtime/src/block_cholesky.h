@@ -49,7 +49,10 @@ class BlockCholesky {
   BlockCholesky& operator=(const BlockCholesky&) = delete;
   // Symbolic analysis. `border` is the number of dense trailing unknowns;
   // `kernels` the inner loops to use (null: the best this CPU runs).
-  void analyze(const BlockPattern& pattern, std::int32_t border, const BlockKernels* kernels = nullptr);
+  // `given_order` (old_of_new, a permutation of the blocks, checked by the
+  // caller): the elimination order to use; empty: choose one here.
+  void analyze(const BlockPattern& pattern, std::int32_t border, const BlockKernels* kernels = nullptr,
+               std::span<const std::int32_t> given_order = {});
 
   // Numeric factorisation. `blocks` follows `pattern` (upper blocks, A(i,j) for
   // i <= j); `border_cols` is B (3n x border, column-major), `border_diag` is C
@@ -66,7 +69,8 @@ class BlockCholesky {
   std::size_t memory_bytes() const;
   // The kernels chosen at analyze().
   const char* kernel_name() const { return kernels_->name; }
-  // The ordering chosen at analyze(): "amd" or "rcm" (block_ordering.h).
+  // The ordering used by analyze(): "amd" or "rcm" (block_ordering.h), or
+  // "given" (the caller's, normally the baker's).
   const char* ordering_name() const { return ordering_; }
 
  private:

@@ -164,4 +164,18 @@ SymbolicFactor symbolic_factor(const BlockPattern& pattern, const Vector<std::in
   return out;
 }
 
+OrderingChoice choose_fill_reducing_order(const BlockPattern& pattern) {
+  OrderingChoice best;
+  best.old_of_new = amd_ordering(pattern);
+  best.factor = symbolic_factor(pattern, best.old_of_new);
+  Vector<std::int32_t> rcm = reverse_cuthill_mckee_ordering(pattern);
+  SymbolicFactor banded = symbolic_factor(pattern, rcm, best.factor.block_updates, best.factor.row.size());
+  if (banded.complete && banded.block_updates < best.factor.block_updates) {
+    best.factor = std::move(banded);
+    best.old_of_new = std::move(rcm);
+    best.name = "rcm";
+  }
+  return best;
+}
+
 }  // namespace shellik::detail

@@ -3,6 +3,13 @@
 // one with fewer block updates kept: AMD (Eigen's), which suits compact
 // meshes, and reverse Cuthill–McKee, which suits long thin ones (a limb, the
 // benchmark bar) where AMD's greedy choices scatter the fill.
+//
+// The baker makes this choice once per level on the whole vertex graph and
+// stores it in the asset (asset_schema.h, kLevelEliminationOrder); a solver
+// then keeps that order restricted to its free vertices. Restricting an
+// elimination order to a subgraph never adds fill (the filled graph of the
+// subgraph is a subgraph of the filled graph), and it keeps Eigen's AMD, whose
+// sparse matrices allocate outside shellik's allocator hook, off the runtime.
 #pragma once
 
 #include <cstddef>
@@ -32,5 +39,14 @@ struct SymbolicFactor {
 };
 SymbolicFactor symbolic_factor(const BlockPattern& pattern, const Vector<std::int32_t>& old_of_new,
                                double max_updates = 1e300, std::size_t max_blocks = SIZE_MAX);
+
+// The better of AMD and reverse Cuthill–McKee for this pattern (fewer block
+// updates; ties keep AMD), with its symbolic factor. `name`: "amd" or "rcm".
+struct OrderingChoice {
+  Vector<std::int32_t> old_of_new;
+  SymbolicFactor factor;
+  const char* name = "amd";
+};
+OrderingChoice choose_fill_reducing_order(const BlockPattern& pattern);
 
 }  // namespace shellik::detail

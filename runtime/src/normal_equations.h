@@ -67,6 +67,8 @@ class NormalEquations {
   std::int32_t border_size() const { return border_; }
   bool solves_alpha() const { return border_ > 0; }
   const BlockPattern& pattern() const { return pattern_; }
+  // Per vertex: its block in pattern(), −1 when fixed.
+  std::span<const std::int32_t> free_index() const { return free_index_; }
   std::span<const Block3> blocks() const { return blocks_; }
   const DenseRowMatrix& border_cols() const { return border_cols_; }
   const DenseMatrix& border_diag() const { return border_diag_; }

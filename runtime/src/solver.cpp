@@ -9,6 +9,7 @@
 #include <Eigen/SparseCholesky>
 
 #include "block_cholesky.h"
+#include "block_ordering.h"
 #include "normal_equations.h"
 #include "shellik/allocator.h"
 
@@ -129,6 +130,35 @@ struct Solver::Impl : AllocatedObject {
 Solver::Solver(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Solver::~Solver() = default;
 
+Status Solver::plan_elimination_order(const ShellModel& model, std::span<const std::int32_t> fixed_vertices,
+                                      std::vector<std::int32_t>* old_of_new) {
+  if (old_of_new == nullptr) return Status::error(ErrorCode::kInvalidArgument, "elimination order: output is null");
+  const std::int32_t n = model.vertex_count();
+  Vector<std::uint8_t> fixed(static_cast<std::size_t>(n), 0);
+  for (std::size_t i = 0; i < fixed_vertices.size(); ++i) {
+    const std::int32_t v = fixed_vertices[i];
+    if (v < 0 || v >= n)
+      return Status::error(ErrorCode::kIndexOutOfRange, "elimination order: fixed vertex %zu is %d, the model has %d",
+                           i, v, n);
+    fixed[static_cast<std::size_t>(v)] = 1;  // repeats are harmless
+  }
+  detail::NormalEquations eq;
+  eq.build(model, fixed, {}, /*solve_alpha=*/false);
+  old_of_new->clear();
+  old_of_new->reserve(static_cast<std::size_t>(n));
+  if (eq.pattern().block_count > 0) {
+    // Blocks back to vertices: the free vertices in block order.
+    Vector<std::int32_t> vertex_of_block;
+    for (std::int32_t v = 0; v < n; ++v)
+      if (eq.free_index()[static_cast<std::size_t>(v)] >= 0) vertex_of_block.push_back(v);
+    const detail::OrderingChoice choice = detail::choose_fill_reducing_order(eq.pattern());
+    for (std::int32_t b : choice.old_of_new) old_of_new->push_back(vertex_of_block[static_cast<std::size_t>(b)]);
+  }
+  for (std::int32_t v = 0; v < n; ++v)
+    if (fixed[static_cast<std::size_t>(v)] != 0) old_of_new->push_back(v);
+  return Status::ok_status();
+}
+
 Status Solver::create(const ShellModel& model, const SolverConfig& config,
                       std::unique_ptr<Solver>* out) {
   try {
@@ -166,6 +196,19 @@ Status Solver::create_checked(const ShellModel& model, const SolverConfig& confi
       config.linear_solver != LinearSolver::kBlockCholeskyPortable)
     return Status::error(ErrorCode::kInvalidArgument, "linear solver %d is not one of LinearSolver's values",
                          static_cast<int>(config.linear_solver));
+  if (!config.elimination_order.empty()) {
+    if (config.elimination_order.size() != static_cast<std::size_t>(n))
+      return Status::error(ErrorCode::kInvalidArgument, "elimination order has %zu entries, but the model has %d vertices",
+                           config.elimination_order.size(), n);
+    Vector<std::uint8_t> seen(static_cast<std::size_t>(n), 0);
+    for (std::size_t i = 0; i < config.elimination_order.size(); ++i) {
+      const std::int32_t v = config.elimination_order[i];
+      if (v < 0 || v >= n || seen[static_cast<std::size_t>(v)] != 0)
+        return Status::error(ErrorCode::kInvalidArgument,
+                             "elimination order entry %zu names vertex %d: not a permutation of the %d vertices", i, v, n);
+      seen[static_cast<std::size_t>(v)] = 1;
+    }
+  }
   if (config.solve_alpha && model.example_count() == 0)
     return Status::error(ErrorCode::kInvalidArgument,
                          "solve_alpha needs example poses, and the model has none");
@@ -191,7 +234,12 @@ Status Solver::create_checked(const ShellModel& model, const SolverConfig& confi
 
   detail::NormalEquations& eq = impl->equations;
   if (config.linear_solver != LinearSolver::kSimplicialLDLT) {
-    impl->block_cholesky.analyze(eq.pattern(), eq.border_size(), kernels);
+    // The given order restricted to the free vertices, in block numbers.
+    Vector<std::int32_t> order;
+    order.reserve(static_cast<std::size_t>(eq.pattern().block_count));
+    for (std::int32_t v : config.elimination_order)
+      if (const std::int32_t f = eq.free_index()[static_cast<std::size_t>(v)]; f >= 0) order.push_back(f);
+    impl->block_cholesky.analyze(eq.pattern(), eq.border_size(), kernels, order);
   } else {
     impl->sparse = std::make_unique<Impl::SparseReference>();
     eq.build_scalar_pattern(&impl->sparse->scalar_matrix, &impl->sparse->scalar_diag_pos);

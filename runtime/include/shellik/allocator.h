@@ -18,9 +18,12 @@
 // allocates nothing once an Instance has solved its first frame.
 //
 // Not routed (measured by tests/test_allocator.cpp):
-// - the fill-reducing ordering at Solver::create / Instance::create: Eigen's
-//   AMD, whose sparse matrices allocate on Eigen's own heap (about 28 small
-//   blocks per instance, freed before create returns; nothing per frame);
+// - the fill-reducing ordering at Solver::create when the config carries none
+//   (SolverConfig::elimination_order): Eigen's AMD, whose sparse matrices
+//   allocate on Eigen's own heap (about 28 small blocks, freed before create
+//   returns). Assets carry the baker's order (asset_schema.h,
+//   kLevelEliminationOrder), so Instance::create routes everything; only
+//   assets baked before that section existed are ordered at create;
 // - the optional sparse reference solver (LinearSolver::kSimplicialLDLT);
 // - the reference energy of energy.h (it fills the caller's Eigen objects);
 // - the GPU pass (Vulkan's own allocation callbacks).

@@ -34,6 +34,7 @@ struct AssetLevel : AllocatedObject {
   std::span<const std::uint32_t> shell_vertex;     // per coarse vertex: its shell vertex
   std::span<const std::uint32_t> handle_vertices;  // per handle-vertex entry: its coarse vertex
   std::span<const std::int32_t> dropped_edges;     // hinges without bending (±π rule)
+  std::span<const std::int32_t> elimination_order; // the baker's, a permutation; empty if not stored
   Vector<std::uint32_t> ring_offsets, ring_vertices;  // coarse one-rings (frames)
 };
 

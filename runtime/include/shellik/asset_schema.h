@@ -56,6 +56,10 @@ enum LevelSection : std::uint32_t {
   kLevelCoarseRest = 14,          // Float4 per coarse vertex (C_j, float copy of kLevelRest)
   kLevelInfluences = 15,          // Influences per shell vertex
   kLevelDetail = 16,              // Float4, example-major × shell_vertex_count
+  kLevelEliminationOrder = 17,    // int32 per coarse vertex: a fill-reducing elimination order of the
+                                  // level's vertex graph (old_of_new, a permutation), chosen by the baker
+                                  // (Solver::plan_elimination_order); optional: for assets baked before
+                                  // it, Instance::create orders the graph itself
 };
 
 inline constexpr std::uint32_t kMaxLevels = 15;

@@ -48,6 +48,12 @@ struct SolverConfig {
   // Example-driven mode: α is an unknown. Otherwise α is data (SolveInput::alpha).
   bool solve_alpha = false;
   LinearSolver linear_solver = LinearSolver::kBlockCholesky;
+  // Optional: a fill-reducing elimination order of all the model's vertices
+  // (old_of_new, a permutation of 0 … n−1), normally the one the baker stored
+  // with the level (Solver::plan_elimination_order). The solver keeps it
+  // restricted to its free vertices. Empty: create() chooses one itself, with
+  // Eigen's AMD, which allocates outside the allocator hook (allocator.h).
+  std::span<const std::int32_t> elimination_order;
 };
 
 // May change on every solve.
@@ -220,6 +226,16 @@ class SHELLIK_API Solver : public AllocatedObject {
  public:
   static Status create(const ShellModel& model, const SolverConfig& config,
                        std::unique_ptr<Solver>* out);
+  // The elimination order create() would choose for this model with
+  // `fixed_vertices` (hard handles and frozen vertices) out of the unknowns:
+  // the free vertices in the better of AMD's and reverse Cuthill–McKee's
+  // order of their graph, then the fixed ones. For a baker to store
+  // (SolverConfig::elimination_order); a solver fixing the same vertices then
+  // factors exactly as if it had chosen itself, and one fixing others keeps
+  // the order restricted to its free vertices. An offline call: it allocates
+  // outside the allocator hook.
+  static Status plan_elimination_order(const ShellModel& model, std::span<const std::int32_t> fixed_vertices,
+                                       std::vector<std::int32_t>* old_of_new);
   ~Solver();
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;
