@@ -16,6 +16,9 @@ add_library(shellik_runtime
   src/normal_equations.cpp
   src/solver.cpp
   src/upsample.cpp
+  src/upsample_layout.cpp
+  src/upsample_kernels.cpp
+  src/fast_upsample.cpp
   src/frames.cpp
   src/asset.cpp
   src/instance.cpp

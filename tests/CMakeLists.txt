@@ -76,6 +76,17 @@ if(SHELLIK_BUILD_BAKER)
   gtest_discover_tests(c_api_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# The fast CPU upsampler (issue 15) against the CPU reference; with the
+# baker, also the normals' error bound on real bakes.
+add_executable(upsample_tests test_fast_upsample.cpp gpu/synthetic_binding.cpp support/allocation_counter.cpp)
+target_include_directories(upsample_tests PRIVATE gpu)
+target_link_libraries(upsample_tests PRIVATE shellik_test_support GTest::gtest_main shellik_warnings)
+if(SHELLIK_BUILD_BAKER)
+  target_sources(upsample_tests PRIVATE test_fast_upsample_baked.cpp)
+  target_link_libraries(upsample_tests PRIVATE shellik::baker)
+endif()
+gtest_discover_tests(upsample_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
 # The Vulkan upsampler (tests/gpu): on lavapipe here and in CI, with the
 # Khronos validation layer. The loader is pointed at lavapipe so that results
 # do not depend on the machine's GPU; empty the cache variable to test on the

@@ -1,0 +1,151 @@
+// The fast CPU upsampler (issue 15): the formula of upsample.h, laid out for
+// SIMD and split into jobs an engine can spread over its threads. The CPU
+// reference (UpsampleJob) stays the definition; this path agrees with it
+// within a tested tolerance (docs/DECISIONS.md, "Fast CPU upsampler").
+//
+//   once per binding    UpsampleLayout::create(data)      the binding in render-vertex
+//                                                         order, 8 vertices a block
+//   once per character  UpsampleFrame::create(layout)     that character's per-frame state
+//   per frame           UpsampleFrameJob (phase 1)        coarse frames -> 3x4 matrices and
+//                                                         sign-aligned quaternions, O(coarse)
+//                       UpsampleRangeJob (phase 2)        any render-vertex range, on any
+//                                                         thread, after phase 1 of that frame
+//
+// Positions are the reference formula (rounded differently: the blended 3x4
+// matrix of the coarse frames, fused multiply-adds on AVX2). Normals are not
+// recomputed from the deformed triangles: each vertex keeps the area-weighted
+// normal of its rest one-ring and, per example i, how that normal changes
+// when the example's detail is added (a secant: exact at α = 0 and α = e_i);
+// the blended rotation R_v turns their α-weighted sum. Exact under rigid
+// motion of a neighbourhood; what the blend's stretch and the detail's
+// cross terms change is the documented normal error.
+//
+// Phase 2 has no barrier inside it: every render vertex reads only its own
+// record and the phase-1 matrices, so ranges split any way give the same
+// bits as one run. Nothing allocates after the two create() calls.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "shellik/allocator.h"
+#include "shellik/export.h"
+#include "shellik/status.h"
+#include "shellik/upsample.h"
+
+namespace shellik {
+
+namespace detail {
+struct UpsampleLayoutAccess;
+}
+struct UpsampleFrameJob;
+
+// Which inner loop phase 2 runs: the best the CPU has (AVX2 + FMA where
+// present, picked once at run time), or one named. The portable kernel gives
+// the same results within kFastUpsampleKernelTolerance of the AVX2 one.
+enum class UpsampleKernel : std::uint32_t { kBest = 0, kPortable = 1, kAvx2 = 2 };
+
+// The name of the kernel kBest picks on this CPU ("avx2" or "portable").
+SHELLIK_API const char* best_upsample_kernel_name();
+
+// A coarse vertex's frame as phase 2 reads it: v[0..11] the rows of the 3x4
+// matrix [R | c − R (C − o)] (o: the layout's origin), v[12..15] the rotation
+// as a quaternion (x, y, z, w), sign-aligned with its neighbours when
+// UpsampleFrame::signs_aligned() says so. 64 bytes, two AVX registers.
+struct alignas(32) CoarseTransform {
+  float v[16];
+};
+static_assert(sizeof(CoarseTransform) == 64);
+
+// The binding of one level, rearranged for phase 2: render-vertex order (a
+// seam vertex's shell data is copied to each of its render vertices), blocks
+// of 8 vertices with every per-vertex quantity in 8 consecutive floats,
+// positions relative to the rest bounding box's centre. Immutable once made;
+// shared by every character and thread that plays the binding.
+class SHELLIK_API UpsampleLayout {
+ public:
+  // Builds the layout (O(size), allocates through the allocator hook). The
+  // data must have passed UpsampleData::validate(); this checks it again.
+  static Status create(const UpsampleData& data, UpsampleLayout* out);
+
+  std::uint32_t render_vertex_count() const { return render_count_; }
+  std::uint32_t coarse_vertex_count() const { return coarse_count_; }
+  std::uint32_t example_count() const { return example_count_; }
+  std::size_t memory_bytes() const;
+
+ private:
+  friend struct detail::UpsampleLayoutAccess;
+  friend struct UpsampleFrameJob;
+  struct alignas(32) Lane8 {
+    float v[8];
+  };
+  struct alignas(32) Index8 {
+    std::uint32_t v[8];
+  };
+  std::uint32_t render_count_ = 0, coarse_count_ = 0, example_count_ = 0;
+  float origin_[3] = {0, 0, 0};
+  Vector<Index8> index_;        // per render vertex: its 8 coarse indices
+  Vector<Lane8> weight_;        // per render vertex: its 8 weights
+  Vector<Lane8> blocks_;        // per block of 8: rest position, rest normal, examples' detail and normal change
+  Vector<Float4> coarse_rest_;  // C − o
+  // Sign alignment (phase 1): coarse vertices in breadth-first order over the
+  // pairs (first influence, other influence) of some vertex, each with its
+  // parent (or kNoParent), and every such pair once.
+  Vector<std::uint32_t> order_, parent_, pair_a_, pair_b_;
+};
+
+// One character's per-frame state for phase 2 (what UpsampleFrameJob writes).
+class SHELLIK_API UpsampleFrame {
+ public:
+  Status create(const UpsampleLayout& layout);  // allocates once
+  std::span<const CoarseTransform> transforms() const { return transforms_; }
+  // True when one sign per coarse vertex puts every blended pair in the same
+  // hemisphere (always, for poses a skeleton can reach): phase 2 then blends
+  // quaternions without a per-vertex sign test. Otherwise phase 2 tests each
+  // pair as the reference does (slower, same result).
+  bool signs_aligned() const { return aligned_; }
+
+ private:
+  friend struct UpsampleFrameJob;
+  friend struct detail::UpsampleLayoutAccess;
+  const UpsampleLayout* layout_ = nullptr;
+  Vector<CoarseTransform> transforms_;
+  Vector<float> sign_;
+  bool aligned_ = false;
+};
+
+// Phase 1: once per character per frame, before any phase-2 range of it.
+struct SHELLIK_API UpsampleFrameJob {
+  const UpsampleLayout* layout = nullptr;
+  std::span<const CoarseFrame> frames;  // coarse_vertex_count
+  UpsampleFrame* output = nullptr;      // created from `layout`
+
+  Status validate() const;  // sizes, finite frames
+  Status run() const;       // validate(), then the transforms
+};
+
+// Phase 2: render vertices [begin, end) of one character. Jobs of the same
+// frame may run at once on any threads over disjoint ranges of the same
+// output arrays.
+struct SHELLIK_API UpsampleRangeJob {
+  const UpsampleLayout* layout = nullptr;
+  const UpsampleFrame* frame = nullptr;  // after UpsampleFrameJob of this frame
+  std::span<const float> alpha;          // example_count
+  std::uint32_t begin = 0, end = 0;      // render vertices, begin <= end <= render_vertex_count
+  std::span<Float3> positions;           // render_vertex_count (the job writes [begin, end))
+  std::span<Float3> normals;             // render_vertex_count, or empty: skip normals
+  UpsampleKernel kernel = UpsampleKernel::kBest;
+
+  Status validate() const;  // sizes, range, finite α, the kernel exists on this CPU
+  // validate(), then the range. A non-finite output (a pose near float range)
+  // is refused with kNumericalFailure naming the render vertex; the spans then
+  // hold a partial result.
+  Status run() const;
+};
+
+// Largest difference between the portable and AVX2 kernels' outputs (tested):
+// positions, in units of the rest bounding-box diagonal plus the largest
+// translation; unit normals, absolute.
+inline constexpr double kFastUpsampleKernelTolerance = 1e-5;
+
+}  // namespace shellik

@@ -1,0 +1,210 @@
+// The fast upsampler's jobs (fast_upsample.h): phase 1 (coarse transforms and
+// sign alignment), phase 2's driver over a range of blocks, and the two
+// scalar helpers the kernels fall back on.
+#include "shellik/fast_upsample.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "quaternion_math.h"
+#include "upsample_kernels.h"
+
+namespace shellik {
+
+using detail::kBlock;
+using detail::UpsampleLayoutAccess;
+
+const char* best_upsample_kernel_name() {
+  return detail::upsample_kernel_name(detail::find_upsample_kernel(UpsampleKernel::kBest));
+}
+
+Status UpsampleFrame::create(const UpsampleLayout& layout) {
+  layout_ = &layout;
+  transforms_.assign(layout.coarse_vertex_count(), CoarseTransform{});
+  sign_.assign(layout.coarse_vertex_count(), 1.0f);
+  aligned_ = false;
+  return Status::ok_status();
+}
+
+Status UpsampleFrameJob::validate() const {
+  if (layout == nullptr || output == nullptr)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample frame job: no layout or no output");
+  if (UpsampleLayoutAccess::layout_of(*output) != layout)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample frame job: the output was not created from this layout");
+  if (frames.size() != layout->coarse_vertex_count())
+    return Status::error(ErrorCode::kInvalidArgument, "upsample frame job: %zu frames for %u coarse vertices",
+                         frames.size(), layout->coarse_vertex_count());
+  for (std::size_t j = 0; j < frames.size(); ++j)
+    for (int c = 0; c < 4; ++c)
+      if (!std::isfinite(frames[j].rotation[c]) || !std::isfinite(frames[j].translation[c]))
+        return Status::error(ErrorCode::kNonFiniteInput, "upsample frame job: frame %zu is not finite", j);
+  return Status::ok_status();
+}
+
+Status UpsampleFrameJob::run() const {
+  if (Status s = validate(); !s.ok()) return s;
+  const UpsampleLayout& l = *layout;
+  UpsampleFrame& f = *output;
+  for (std::uint32_t j = 0; j < l.coarse_vertex_count(); ++j) {
+    const float* q = frames[j].rotation;
+    const double x = q[0], y = q[1], z = q[2], w = q[3];
+    // The matrix of detail::rotate (the same polynomial, also for a q that is
+    // not quite unit), then t = c − R C'.
+    const double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+                         2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                         2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
+    const Float4& c = l.coarse_rest_[j];
+    float* v = f.transforms_[j].v;
+    for (int row = 0; row < 3; ++row) {
+      v[4 * row + 0] = static_cast<float>(r[3 * row]);
+      v[4 * row + 1] = static_cast<float>(r[3 * row + 1]);
+      v[4 * row + 2] = static_cast<float>(r[3 * row + 2]);
+      v[4 * row + 3] = static_cast<float>(frames[j].translation[row] -
+                                          (r[3 * row] * c.x + r[3 * row + 1] * c.y + r[3 * row + 2] * c.z));
+    }
+    for (int k = 0; k < 4; ++k) v[12 + k] = q[k];
+  }
+  // One sign per coarse vertex: each takes its parent's hemisphere, with the
+  // reference's own test (detail::dot4(q, q_first) < 0, in this non-AVX2
+  // file, so it rounds as UpsampleJob does). If every pair agrees, phase 2's
+  // plain sum equals the reference's signed sum up to an overall sign, which
+  // names the same rotation.
+  const auto negative = [&](std::uint32_t a, std::uint32_t b) {
+    return detail::dot4(frames[b].rotation, frames[a].rotation) < 0.0f;
+  };
+  for (const std::uint32_t j : l.order_) {
+    const std::uint32_t p = l.parent_[j];
+    f.sign_[j] = p == detail::kNoParent ? 1.0f : (negative(p, j) ? -f.sign_[p] : f.sign_[p]);
+  }
+  f.aligned_ = true;
+  for (std::size_t i = 0; i < l.pair_a_.size() && f.aligned_; ++i) {
+    const std::uint32_t a = l.pair_a_[i], b = l.pair_b_[i];
+    f.aligned_ = (f.sign_[a] == f.sign_[b]) != negative(a, b);
+  }
+  if (f.aligned_)
+    for (std::uint32_t j = 0; j < l.coarse_vertex_count(); ++j)
+      for (int k = 12; k < 16; ++k) f.transforms_[j].v[k] *= f.sign_[j];
+  return Status::ok_status();
+}
+
+Status UpsampleRangeJob::validate() const {
+  if (layout == nullptr || frame == nullptr)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: no layout or no frame");
+  if (UpsampleLayoutAccess::layout_of(*frame) != layout)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: the frame was not created from this layout");
+  const std::uint32_t nr = layout->render_vertex_count();
+  if (begin > end || end > nr)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: range [%u, %u) of %u render vertices", begin,
+                         end, nr);
+  if (positions.size() != nr || (!normals.empty() && normals.size() != nr))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample range job: %zu positions and %zu normals for %u render vertices (normals may be "
+                         "empty)",
+                         positions.size(), normals.size(), nr);
+  if (alpha.size() != layout->example_count())
+    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: %zu alpha for %u examples", alpha.size(),
+                         layout->example_count());
+  for (std::size_t i = 0; i < alpha.size(); ++i)
+    if (!std::isfinite(alpha[i]))
+      return Status::error(ErrorCode::kNonFiniteInput, "upsample range job: alpha[%zu] is not finite", i);
+  if (detail::find_upsample_kernel(kernel) == nullptr)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: this CPU has no AVX2 + FMA kernel");
+  return Status::ok_status();
+}
+
+Status UpsampleRangeJob::run() const {
+  if (Status s = validate(); !s.ok()) return s;
+  const detail::BlockKernel kernel_fn = detail::find_upsample_kernel(kernel);
+  const detail::BlockInputs in{UpsampleLayoutAccess::index(*layout),
+                               UpsampleLayoutAccess::weight(*layout),
+                               UpsampleLayoutAccess::blocks(*layout),
+                               layout->example_count(),
+                               frame->transforms().data(),
+                               frame->signs_aligned(),
+                               alpha.data()};
+  detail::BlockOutputs out;
+  for (std::uint32_t block = begin / kBlock; block * kBlock < end; ++block) {
+    const unsigned finite = kernel_fn(in, block, &out);
+    const std::uint32_t first = std::max(begin, block * kBlock), last = std::min(end, (block + 1) * kBlock);
+    for (std::uint32_t r = first; r < last; ++r) {
+      const std::uint32_t lane = r - block * kBlock;
+      float p[3] = {out.row[0][lane], out.row[1][lane], out.row[2][lane]};
+      float n[3] = {out.row[3][lane], out.row[4][lane], out.row[5][lane]};
+      if ((finite >> lane & 1u) == 0 && !detail::careful_vertex(in, r, !normals.empty(), p, n))
+        return Status::error(ErrorCode::kNumericalFailure,
+                             "upsample range job: render vertex %u is not finite (the pose overflows float range)", r);
+      positions[r] = {p[0], p[1], p[2]};
+      if (!normals.empty()) normals[r] = {n[0], n[1], n[2]};
+    }
+  }
+  return Status::ok_status();
+}
+
+namespace detail {
+
+void reference_signed_weights(const std::uint32_t* index, const float* weight, const CoarseTransform* transforms,
+                              float* signed_weight) {
+  const float* q_first = transforms[index[0]].v + 12;
+  for (std::uint32_t k = 0; k < kMaxInfluences; ++k)
+    signed_weight[k] = dot4(transforms[index[k]].v + 12, q_first) < 0.0f ? -weight[k] : weight[k];
+}
+
+bool careful_vertex(const BlockInputs& in, std::uint32_t vertex, bool with_normal, float position[3], float normal[3]) {
+  const std::uint32_t* idx = in.index + kBlock * static_cast<std::size_t>(vertex);
+  const float* w = in.weight + kBlock * static_cast<std::size_t>(vertex);
+  float signed_weight[kBlock];
+  if (in.signs_aligned)
+    std::copy(w, w + kBlock, signed_weight);
+  else
+    reference_signed_weights(idx, w, in.transforms, signed_weight);
+  double m[16] = {};
+  for (std::uint32_t k = 0; k < kBlock; ++k) {
+    const float* t = in.transforms[idx[k]].v;
+    for (int c = 0; c < 12; ++c) m[c] += static_cast<double>(w[k]) * t[c];
+    for (int c = 12; c < 16; ++c) m[c] += static_cast<double>(signed_weight[k]) * t[c];
+  }
+  const std::uint32_t e = in.example_count, lane = vertex % kBlock;
+  const float* rec = in.blocks + static_cast<std::size_t>(vertex / kBlock) * block_rows(e) * kBlock;
+  const auto at = [&](std::uint32_t row) { return static_cast<double>(rec[row * kBlock + lane]); };
+  double d[3] = {0, 0, 0}, n[3] = {at(3), at(4), at(5)};
+  for (std::uint32_t i = 0; i < e; ++i)
+    for (std::uint32_t c = 0; c < 3; ++c) {
+      d[c] += in.alpha[i] * at(6 + 3 * i + c);
+      n[c] += in.alpha[i] * at(6 + 3 * e + 3 * i + c);
+    }
+  double q[4] = {m[12], m[13], m[14], m[15]};
+  const double len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (len > 0.0 && std::isfinite(len)) {
+    for (double& c : q) c /= len;
+  } else {
+    q[0] = q[1] = q[2] = 0.0;
+    q[3] = 1.0;
+  }
+  const double x = q[0], y = q[1], z = q[2], s = q[3];
+  const double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * s),     2 * (x * z + y * s),
+                       2 * (x * y + z * s),     1 - 2 * (x * x + z * z), 2 * (y * z - x * s),
+                       2 * (x * z - y * s),     2 * (y * z + x * s),     1 - 2 * (x * x + y * y)};
+  double p[3], nn[3];
+  for (int c = 0; c < 3; ++c) {
+    p[c] = m[4 * c] * at(0) + m[4 * c + 1] * at(1) + m[4 * c + 2] * at(2) + m[4 * c + 3] + r[3 * c] * d[0] +
+           r[3 * c + 1] * d[1] + r[3 * c + 2] * d[2];
+    nn[c] = r[3 * c] * n[0] + r[3 * c + 1] * n[1] + r[3 * c + 2] * n[2];
+  }
+  const double largest = std::max(std::fabs(nn[0]), std::max(std::fabs(nn[1]), std::fabs(nn[2])));
+  if (largest > 0.0 && std::isfinite(largest)) {
+    for (double& c : nn) c /= largest;
+    const double l = std::sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+    for (double& c : nn) c /= l;
+  }
+  const double limit = std::numeric_limits<float>::max();
+  for (int c = 0; c < 3; ++c) {
+    if (!(std::fabs(p[c]) <= limit) || (with_normal && !(std::fabs(nn[c]) <= limit))) return false;
+    position[c] = static_cast<float>(p[c]);
+    normal[c] = static_cast<float>(nn[c]);
+  }
+  return true;
+}
+
+}  // namespace detail
+}  // namespace shellik

@@ -1,0 +1,68 @@
+// Phase 2 of the fast upsampler (fast_upsample.h): the inner loop over one
+// block of 8 render vertices, in two builds, portable C++ and AVX2+FMA,
+// picked once from the CPU like the solver's block kernels.
+//
+// A block's record (UpsampleLayout::blocks_, 8 floats a row, one lane per
+// vertex): rows 0-2 rest position P − o, rows 3-5 rest normal N0, then per
+// example i rows 6 + 3i + c its detail d^(i), then per example rows
+// 6 + 3E + 3i + c its normal change N^(i) − N0 (all normals scaled by one
+// factor per vertex, which the final normalisation removes).
+#pragma once
+
+#include <cstdint>
+
+#include "shellik/fast_upsample.h"
+
+namespace shellik::detail {
+
+inline constexpr std::uint32_t kBlock = 8;
+inline constexpr std::uint32_t kNoParent = 0xffffffffu;
+
+// The layout's arrays as the kernels read them.
+struct UpsampleLayoutAccess {
+  static const std::uint32_t* index(const UpsampleLayout& l) { return l.index_.data()->v; }
+  static const float* weight(const UpsampleLayout& l) { return l.weight_.data()->v; }
+  static const float* blocks(const UpsampleLayout& l) { return l.blocks_.data()->v; }
+  static const float* origin(const UpsampleLayout& l) { return l.origin_; }
+  static const UpsampleLayout* layout_of(const UpsampleFrame& f) { return f.layout_; }
+};
+
+inline std::uint32_t block_rows(std::uint32_t example_count) { return 6 + 6 * example_count; }
+
+struct BlockInputs {
+  const std::uint32_t* index;          // 8 per render vertex
+  const float* weight;                 // 8 per render vertex
+  const float* blocks;                 // block_rows(example_count) rows of 8 per block
+  std::uint32_t example_count;
+  const CoarseTransform* transforms;   // phase 1's
+  bool signs_aligned;                  // phase 1's
+  const float* alpha;                  // example_count
+};
+
+// One block's outputs, a row per component (px, py, pz, nx, ny, nz), a lane per vertex.
+struct BlockOutputs {
+  alignas(32) float row[6][kBlock];
+};
+
+// Computes block `block` (all 8 lanes) into `out`; returns a bit per lane
+// whose six outputs are all finite.
+using BlockKernel = unsigned (*)(const BlockInputs& in, std::uint32_t block, BlockOutputs* out);
+
+BlockKernel find_upsample_kernel(UpsampleKernel kernel);  // nullptr: not on this CPU
+const char* upsample_kernel_name(BlockKernel kernel);
+
+// The reference's per-vertex signs where phase 1 could not align them: the
+// quaternion weight of influence k is −w_k when q_k · q_first < 0, computed
+// exactly as UpsampleJob computes it (scalar float, the same expression), so
+// both make the same choice near 0. Out of line so that it is never compiled
+// for AVX2 (a fused multiply-add would round the dot product differently).
+void reference_signed_weights(const std::uint32_t* index, const float* weight, const CoarseTransform* transforms,
+                              float* signed_weight);
+
+// One render vertex in double precision, for a lane the kernel found
+// non-finite: the same formula, with the normal scaled before it is squared.
+// Returns false when a result (the normal only if `with_normal`) still does
+// not fit in float.
+bool careful_vertex(const BlockInputs& in, std::uint32_t vertex, bool with_normal, float position[3], float normal[3]);
+
+}  // namespace shellik::detail

@@ -1,0 +1,418 @@
+// The fast CPU upsampler (shellik/fast_upsample.h) against the CPU reference
+// (UpsampleJob): positions within 1e-5 of the diagonal, the normals' error
+// bound on real bakes (docs/DECISIONS.md, "Fast CPU upsampler"), the two
+// kernels against each other, ranges and threads, refusals.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "allocation_counter.h"
+#include "shellik/content/shapes.h"
+#include "shellik/fast_upsample.h"
+#include "shellik/upsample.h"
+#include "synthetic_binding.h"
+#include "test_meshes.h"
+
+namespace shellik {
+namespace {
+
+using testing::SyntheticBinding;
+using testing::SyntheticBindingOptions;
+
+struct Output {
+  std::vector<Float3> positions, normals;
+};
+
+Output reference(const UpsampleData& data, std::span<const CoarseFrame> frames, std::span<const float> alpha) {
+  Output out;
+  std::vector<Float3> scratch(data.shell_vertex_count);
+  out.positions.resize(data.render_vertex_count);
+  out.normals.resize(data.render_vertex_count);
+  UpsampleJob job;
+  job.data = &data;
+  job.frames = frames;
+  job.alpha = alpha;
+  job.shell_scratch = scratch;
+  job.positions = out.positions;
+  job.normals = out.normals;
+  const Status s = job.run();
+  EXPECT_TRUE(s.ok()) << s.message();
+  return out;
+}
+
+// One character's fast path: the layout, its frame state and output arrays.
+struct Fast {
+  UpsampleLayout layout;
+  UpsampleFrame frame;
+  Output out;
+
+  explicit Fast(const UpsampleData& data) {
+    const Status s = UpsampleLayout::create(data, &layout);
+    EXPECT_TRUE(s.ok()) << s.message();
+    EXPECT_TRUE(frame.create(layout).ok());
+    out.positions.assign(data.render_vertex_count, Float3{});
+    out.normals.assign(data.render_vertex_count, Float3{});
+  }
+  Status prepare(std::span<const CoarseFrame> frames) {
+    UpsampleFrameJob job;
+    job.layout = &layout;
+    job.frames = frames;
+    job.output = &frame;
+    return job.run();
+  }
+  UpsampleRangeJob range(std::span<const float> alpha, std::uint32_t begin, std::uint32_t end,
+                         UpsampleKernel kernel = UpsampleKernel::kBest) {
+    UpsampleRangeJob job;
+    job.layout = &layout;
+    job.frame = &frame;
+    job.alpha = alpha;
+    job.begin = begin;
+    job.end = end;
+    job.positions = out.positions;
+    job.normals = out.normals;
+    job.kernel = kernel;
+    return job;
+  }
+  Status run(std::span<const CoarseFrame> frames, std::span<const float> alpha,
+             UpsampleKernel kernel = UpsampleKernel::kBest) {
+    if (Status s = prepare(frames); !s.ok()) return s;
+    return range(alpha, 0, layout.render_vertex_count(), kernel).run();
+  }
+};
+
+double distance(const Float3& a, const Float3& b) {
+  return std::sqrt(std::pow(double(a.x) - b.x, 2) + std::pow(double(a.y) - b.y, 2) + std::pow(double(a.z) - b.z, 2));
+}
+
+double largest_position_difference(const Output& a, const Output& b) {
+  double d = 0;
+  for (std::size_t r = 0; r < a.positions.size(); ++r) d = std::max(d, distance(a.positions[r], b.positions[r]));
+  return d;
+}
+
+double largest_normal_difference(const Output& a, const Output& b) {
+  double d = 0;
+  for (std::size_t r = 0; r < a.normals.size(); ++r) d = std::max(d, distance(a.normals[r], b.normals[r]));
+  return d;
+}
+
+bool same_bits(const Output& a, const Output& b) {
+  return std::memcmp(a.positions.data(), b.positions.data(), sizeof(Float3) * a.positions.size()) == 0 &&
+         std::memcmp(a.normals.data(), b.normals.data(), sizeof(Float3) * a.normals.size()) == 0;
+}
+
+SyntheticBinding bar_binding(std::uint32_t coarse, std::uint32_t examples, std::uint32_t seed = 1,
+                             double detail_scale = 0.01) {
+  const PoseSet bar = content::make_bar();
+  SyntheticBindingOptions o;
+  o.coarse_count = coarse;
+  o.example_count = examples;
+  o.seed = seed;
+  o.detail_scale = detail_scale;
+  return testing::make_synthetic_binding(bar.rest, bar.triangles, o);
+}
+
+SyntheticBinding sphere_binding(std::uint32_t examples, double detail_scale, std::uint32_t seed = 3) {
+  const PoseSet sphere = testing::icosphere(4);
+  SyntheticBindingOptions o;
+  o.coarse_count = 120;
+  o.example_count = examples;
+  o.detail_scale = detail_scale;
+  o.duplicated_render_vertices = 37;
+  o.seed = seed;
+  return testing::make_synthetic_binding(sphere.rest, sphere.triangles, o);
+}
+
+// Positions: the reference formula, rounded differently.
+constexpr double kPositionTolerance = 1e-5;  // of the diagonal
+
+void expect_positions_match(const SyntheticBinding& sb, std::uint32_t seed, double max_angle, bool expect_aligned) {
+  const UpsampleData data = sb.data();
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, seed, max_angle);
+  const std::vector<float> alpha = testing::random_alpha(sb, seed);
+  const Output ref = reference(data, frames, alpha);
+  Fast fast(data);
+  for (const UpsampleKernel kernel : {UpsampleKernel::kPortable, UpsampleKernel::kBest}) {
+    const Status s = fast.run(frames, alpha, kernel);
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_EQ(fast.frame.signs_aligned(), expect_aligned);
+    EXPECT_LE(largest_position_difference(ref, fast.out) / sb.diagonal, kPositionTolerance)
+        << "kernel " << static_cast<int>(kernel);
+    for (const Float3& n : fast.out.normals) EXPECT_NEAR(std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z), 1.0, 1e-5);
+  }
+}
+
+TEST(FastUpsample, PositionsMatchReferenceOnBar) { expect_positions_match(bar_binding(40, 4), 11, 0.2, true); }
+
+TEST(FastUpsample, PositionsMatchReferenceOnSphereWithEightExamples) {
+  expect_positions_match(sphere_binding(8, 0.01), 12, 0.4, true);
+}
+
+TEST(FastUpsample, FewInfluencesAndNoExamples) { expect_positions_match(bar_binding(5, 0), 14, 0.3, true); }
+
+// Half the frames come as −q (random_frames): phase 1 must align them, or
+// the blend would cancel. Rotations up to π between neighbours leave no one
+// sign per coarse vertex that suits every pair: the per-vertex test then
+// takes over, and still equals the reference.
+TEST(FastUpsample, SignsThatCannotBeAlignedStillMatchReference) {
+  expect_positions_match(sphere_binding(4, 0.01), 15, 3.1, false);
+  expect_positions_match(bar_binding(40, 4, 2), 16, 3.1, false);
+}
+
+// Normals under a rigid motion of the whole mesh, at α = 0 and at each α = e_i:
+// the one-ring normal and each example's secant are exact there.
+TEST(FastUpsample, NormalsExactUnderRigidMotionAtTheExamples) {
+  const SyntheticBinding sb = sphere_binding(3, 0.01);
+  const UpsampleData data = sb.data();
+  std::vector<CoarseFrame> frames(data.coarse_vertex_count);
+  const float q[4] = {0.3f, -0.5f, 0.1f, 0.806226f};  // nearly unit; the reference uses it as given
+  for (std::uint32_t j = 0; j < data.coarse_vertex_count; ++j) {
+    float rotated[3];
+    const Float4& c = data.coarse_rest[j];
+    // c_j = R C_j + shift: one rigid motion.
+    const float x = q[0], y = q[1], z = q[2], w = q[3];
+    const float tx = 2 * (y * c.z - z * c.y), ty = 2 * (z * c.x - x * c.z), tz = 2 * (x * c.y - y * c.x);
+    rotated[0] = c.x + w * tx + (y * tz - z * ty);
+    rotated[1] = c.y + w * ty + (z * tx - x * tz);
+    rotated[2] = c.z + w * tz + (x * ty - y * tx);
+    frames[j] = {{q[0], q[1], q[2], q[3]}, {rotated[0] + 0.5f, rotated[1] - 2.0f, rotated[2] + 1.0f, 0.0f}};
+  }
+  Fast fast(data);
+  for (std::uint32_t i = 0; i <= data.example_count; ++i) {
+    std::vector<float> alpha(data.example_count, 0.0f);
+    if (i < data.example_count) alpha[i] = 1.0f;
+    const Output ref = reference(data, frames, alpha);
+    ASSERT_TRUE(fast.run(frames, alpha).ok());
+    EXPECT_LE(largest_normal_difference(ref, fast.out), 1e-4) << "example " << i;
+    EXPECT_LE(largest_position_difference(ref, fast.out) / sb.diagonal, kPositionTolerance);
+  }
+}
+
+TEST(FastUpsample, PortableAndAvx2KernelsAgree) {
+  if (std::string(best_upsample_kernel_name()) != "avx2") GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  for (const SyntheticBinding& sb : {sphere_binding(8, 0.01), bar_binding(40, 4)}) {
+    const UpsampleData data = sb.data();
+    const std::vector<CoarseFrame> frames = testing::random_frames(sb, 21, 0.5, 0.1);
+    const std::vector<float> alpha = testing::random_alpha(sb, 21);
+    Fast portable(data), avx2(data);
+    ASSERT_TRUE(portable.run(frames, alpha, UpsampleKernel::kPortable).ok());
+    ASSERT_TRUE(avx2.run(frames, alpha, UpsampleKernel::kAvx2).ok());
+    double largest_translation = 0;
+    for (const CoarseFrame& f : frames)
+      largest_translation = std::max(largest_translation, distance({f.translation[0], f.translation[1], f.translation[2]}, {}));
+    EXPECT_LE(largest_position_difference(portable.out, avx2.out) / (sb.diagonal + largest_translation),
+              kFastUpsampleKernelTolerance);
+    EXPECT_LE(largest_normal_difference(portable.out, avx2.out), kFastUpsampleKernelTolerance);
+    EXPECT_FALSE(same_bits(portable.out, avx2.out)) << "the two kernels should round differently (FMA)";
+  }
+}
+
+// Every render vertex reads only its own record: any split, including
+// ranges that cut a block of 8 and empty ones, gives one run's bits.
+TEST(FastUpsample, RangesSplitAnyWayGiveTheSameBits) {
+  const SyntheticBinding sb = sphere_binding(8, 0.01);
+  const UpsampleData data = sb.data();
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, 31);
+  const std::vector<float> alpha = testing::random_alpha(sb, 31);
+  for (const UpsampleKernel kernel : {UpsampleKernel::kPortable, UpsampleKernel::kBest}) {
+    Fast whole(data);
+    ASSERT_TRUE(whole.run(frames, alpha, kernel).ok());
+    std::mt19937 rng(5);
+    for (int trial = 0; trial < 20; ++trial) {
+      Fast split(data);
+      ASSERT_TRUE(split.prepare(frames).ok());
+      const std::uint32_t n = data.render_vertex_count;
+      std::vector<std::uint32_t> cuts = {0, n};
+      for (int c = 0; c < trial % 7 + 1; ++c) cuts.push_back(std::uniform_int_distribution<std::uint32_t>(0, n)(rng));
+      std::sort(cuts.begin(), cuts.end());
+      std::vector<std::size_t> order(cuts.size() - 1);
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::shuffle(order.begin(), order.end(), rng);  // any order, too
+      for (const std::size_t i : order) ASSERT_TRUE(split.range(alpha, cuts[i], cuts[i + 1], kernel).run().ok());
+      EXPECT_TRUE(same_bits(whole.out, split.out)) << "trial " << trial;
+    }
+  }
+}
+
+// One character over two threads, the split in the middle of a block, into
+// the same output arrays; and two characters of one layout at once.
+TEST(FastUpsample, TwoThreadsGiveOneRunsBits) {
+  const SyntheticBinding sb = sphere_binding(8, 0.01);
+  const UpsampleData data = sb.data();
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, 41), other = testing::random_frames(sb, 42);
+  const std::vector<float> alpha = testing::random_alpha(sb, 41);
+  Fast whole(data), split(data), whole_other(data);
+  ASSERT_TRUE(whole.run(frames, alpha).ok());
+  ASSERT_TRUE(whole_other.run(other, alpha).ok());
+  ASSERT_TRUE(split.prepare(frames).ok());
+  const std::uint32_t n = data.render_vertex_count, middle = n / 2 + 3;
+  Status s1, s2;
+  std::thread t1([&] { s1 = split.range(alpha, 0, middle).run(); });
+  std::thread t2([&] { s2 = split.range(alpha, middle, n).run(); });
+  t1.join();
+  t2.join();
+  EXPECT_TRUE(s1.ok() && s2.ok());
+  EXPECT_TRUE(same_bits(whole.out, split.out));
+
+  // Two characters sharing split's layout, each with its own frame state.
+  UpsampleFrame frame_a, frame_b;
+  ASSERT_TRUE(frame_a.create(split.layout).ok() && frame_b.create(split.layout).ok());
+  Output out_a{std::vector<Float3>(n), std::vector<Float3>(n)}, out_b = out_a;
+  const auto character = [&](const std::vector<CoarseFrame>& f, UpsampleFrame* state, Output* out, Status* status) {
+    UpsampleFrameJob prepare{&split.layout, f, state};
+    *status = prepare.run();
+    if (!status->ok()) return;
+    UpsampleRangeJob job;
+    job.layout = &split.layout;
+    job.frame = state;
+    job.alpha = alpha;
+    job.end = n;
+    job.positions = out->positions;
+    job.normals = out->normals;
+    *status = job.run();
+  };
+  std::thread ta(character, std::cref(frames), &frame_a, &out_a, &s1);
+  std::thread tb(character, std::cref(other), &frame_b, &out_b, &s2);
+  ta.join();
+  tb.join();
+  EXPECT_TRUE(s1.ok() && s2.ok());
+  EXPECT_TRUE(same_bits(whole.out, out_a));
+  EXPECT_TRUE(same_bits(whole_other.out, out_b));
+}
+
+TEST(FastUpsample, NoAllocationPerFrame) {
+  const SyntheticBinding sb = sphere_binding(8, 0.01);
+  const UpsampleData data = sb.data();
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, 51);
+  const std::vector<float> alpha = testing::random_alpha(sb, 51);
+  Fast fast(data);
+  ASSERT_TRUE(fast.run(frames, alpha).ok());
+  testing::AllocationCounter counter;
+  for (int frame = 0; frame < 3; ++frame) ASSERT_TRUE(fast.run(frames, alpha).ok());
+  EXPECT_EQ(counter.count(), 0);
+}
+
+void expect_finite_or_refused(const Status& s, const Output& out) {
+  if (!s.ok()) {
+    EXPECT_EQ(s.code(), ErrorCode::kNumericalFailure) << s.message();
+    return;
+  }
+  for (std::size_t r = 0; r < out.positions.size(); ++r) {
+    const Float3& p = out.positions[r];
+    const Float3& n = out.normals[r];
+    ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) << r;
+    ASSERT_TRUE(std::isfinite(n.x) && std::isfinite(n.y) && std::isfinite(n.z)) << r;
+  }
+}
+
+// Never ok with a non-finite output: detail near float's limit at α = 2
+// overflows the positions; a huge α overflows the vector sums, which the
+// careful path recomputes in double before it gives up.
+TEST(FastUpsample, RefusesOutputsThatOverflow) {
+  SyntheticBinding sb = sphere_binding(2, 0.01);
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, 61);
+  {
+    UpsampleData data = sb.data();
+    std::vector<Float4> detail(data.detail.size(), Float4{3e38f, 3e38f, 3e38f, 0.0f});
+    data.detail = detail;
+    Fast fast(data);
+    const std::vector<float> alpha(data.example_count, 2.0f);
+    const Status s = fast.run(frames, alpha);
+    EXPECT_EQ(s.code(), ErrorCode::kNumericalFailure) << s.message();
+    EXPECT_NE(std::string(s.message()).find("render vertex"), std::string::npos) << s.message();
+  }
+  const UpsampleData data = sb.data();
+  Fast fast(data);
+  for (const float a : {1e20f, 1e30f, 3e38f}) {
+    const std::vector<float> alpha(data.example_count, a);
+    expect_finite_or_refused(fast.run(frames, alpha), fast.out);
+  }
+  // Translations near float's limit, of both signs: the blend may overflow.
+  std::vector<CoarseFrame> far = frames;
+  for (std::size_t j = 0; j < far.size(); ++j) far[j].translation[0] = j % 2 == 0 ? 3.4e38f : -3.4e38f;
+  const std::vector<float> alpha = testing::random_alpha(sb, 61);
+  expect_finite_or_refused(fast.run(far, alpha), fast.out);
+}
+
+TEST(FastUpsample, BadInputIsAnError) {
+  const SyntheticBinding sb = bar_binding(20, 2);
+  const UpsampleData data = sb.data();
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, 71);
+  const std::vector<float> alpha = testing::random_alpha(sb, 71);
+  Fast fast(data);
+  ASSERT_TRUE(fast.run(frames, alpha).ok());
+  const std::uint32_t n = data.render_vertex_count;
+
+  UpsampleLayout layout;
+  EXPECT_EQ(UpsampleLayout::create(data, nullptr).code(), ErrorCode::kInvalidArgument);
+  UpsampleData broken = data;
+  std::vector<Influences> influences = sb.influences;
+  influences[3].index[1] = data.coarse_vertex_count;
+  broken.influences = influences;
+  EXPECT_EQ(UpsampleLayout::create(broken, &layout).code(), ErrorCode::kCorruptAsset);
+  broken = data;
+  broken.detail = broken.detail.first(broken.detail.size() - 1);
+  EXPECT_EQ(UpsampleLayout::create(broken, &layout).code(), ErrorCode::kCorruptAsset);
+
+  UpsampleFrameJob prepare{&fast.layout, frames, &fast.frame};
+  prepare.layout = nullptr;
+  EXPECT_EQ(prepare.run().code(), ErrorCode::kInvalidArgument);
+  prepare = {&fast.layout, std::span(frames).first(frames.size() - 1), &fast.frame};
+  EXPECT_EQ(prepare.run().code(), ErrorCode::kInvalidArgument);
+  std::vector<CoarseFrame> nan_frames = frames;
+  nan_frames[2].rotation[1] = std::nanf("");
+  prepare = {&fast.layout, nan_frames, &fast.frame};
+  EXPECT_EQ(prepare.run().code(), ErrorCode::kNonFiniteInput);
+  UpsampleFrame stranger;
+  Fast other(data);
+  ASSERT_TRUE(stranger.create(other.layout).ok());
+  prepare = {&fast.layout, frames, &stranger};
+  EXPECT_EQ(prepare.run().code(), ErrorCode::kInvalidArgument);
+
+  UpsampleRangeJob job = fast.range(alpha, 0, n);
+  EXPECT_TRUE(job.run().ok());
+  UpsampleRangeJob bad = job;
+  bad.frame = nullptr;
+  EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
+  bad = job;
+  bad.frame = &stranger;
+  EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
+  bad = job;
+  bad.end = n + 1;
+  EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
+  bad = job;
+  bad.begin = 5;
+  bad.end = 4;
+  EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
+  bad = job;
+  bad.positions = bad.positions.first(n - 1);
+  EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
+  bad = job;
+  bad.normals = bad.normals.first(1);
+  EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
+  bad = job;
+  bad.alpha = {};
+  EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
+  std::vector<float> nan_alpha = alpha;
+  nan_alpha[1] = INFINITY;
+  bad = job;
+  bad.alpha = nan_alpha;
+  EXPECT_EQ(bad.run().code(), ErrorCode::kNonFiniteInput);
+  bad = job;
+  bad.kernel = static_cast<UpsampleKernel>(7);
+  EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
+  // Positions only: the normals' span may be empty.
+  bad = job;
+  bad.normals = {};
+  EXPECT_TRUE(bad.run().ok());
+}
+
+}  // namespace
+}  // namespace shellik
