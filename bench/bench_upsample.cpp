@@ -1,12 +1,14 @@
 // bench_upsample: the upsampler on three real meshes (BENCHMARKS.md).
 //   Upsample/cpu/<size>          the CPU reference UpsampleJob (positions and normals), one thread
+//   Upsample/cpu_fast/<size>     the fast CPU path (shellik/fast_upsample.h): phase 1 and
+//                                every render vertex in one range, one thread
 //   Upsample/gpu/<size>          the Vulkan pass, one instance: update() + record() + submit + wait
 //   Upsample/gpu_batch16/<size>  16 instances of the same binding in one command buffer
 //                                (time per batch)
 //   Baseline/lbs/<size>          a plain linear-blend-skinning loop, K = 8, positions only
 //   Baseline/lbs_detail_normals/<size>  the same plus the 8 examples' detail and a
 //                                rotated rest normal (bench/lbs_baseline.h)
-// Upsample/cpu rows also report x_lbs and x_lbs_detail_normals: their time over
+// Upsample/cpu and cpu_fast rows also report x_lbs and x_lbs_detail_normals: their time over
 // the yardstick's, from 15 interleaved calls of each after the timed loop
 // (medians), so the ratio is measured in one run on the same machine state.
 // The GPU rows use wall-clock time (the CPU mostly waits on the fence).
@@ -30,6 +32,7 @@
 
 #include "shellik/baker/import.h"
 #include "lbs_baseline.h"
+#include "shellik/fast_upsample.h"
 #include "shellik/upsample.h"
 #include "synthetic_binding.h"
 
@@ -125,6 +128,23 @@ void baseline(benchmark::State& state, const Mesh* mesh, bool detail_normals) {
   set_counters(state, w);
 }
 
+// The ratios to the yardsticks, interleaved so that both see the same machine.
+void report_ratios(benchmark::State& state, const Workload& w, const std::function<void()>& call) {
+  const LbsBaseline lbs(w.data);
+  std::vector<Float3> base_positions(w.data.render_vertex_count), base_normals(w.data.render_vertex_count);
+  std::vector<double> samples;
+  double shellik = 0, plain = 0, full = 0;
+  for (int round = 0; round < 3; ++round) {
+    shellik += median_seconds(call, &samples);
+    plain += median_seconds([&] { lbs.run(w.data, w.frames, base_positions); }, &samples);
+    full += median_seconds([&] { lbs.run_detail_normals(w.data, w.frames, w.alpha, base_positions, base_normals); },
+                           &samples);
+  }
+  benchmark::DoNotOptimize(base_positions.data());
+  state.counters["x_lbs"] = shellik / plain;
+  state.counters["x_lbs_detail_normals"] = shellik / full;
+}
+
 void cpu_upsample(benchmark::State& state, const Mesh* mesh) {
   const Workload& w = workload(*mesh);
   if (!w.error.empty()) {
@@ -150,20 +170,52 @@ void cpu_upsample(benchmark::State& state, const Mesh* mesh) {
     benchmark::ClobberMemory();
   }
   set_counters(state, w);
-  // The ratios to the yardsticks, interleaved so that both see the same machine.
-  const LbsBaseline lbs(w.data);
-  std::vector<Float3> base_positions(w.data.render_vertex_count), base_normals(w.data.render_vertex_count);
-  std::vector<double> samples;
-  double shellik = 0, plain = 0, full = 0;
-  for (int round = 0; round < 3; ++round) {
-    shellik += median_seconds([&] { (void)job.run(); }, &samples);
-    plain += median_seconds([&] { lbs.run(w.data, w.frames, base_positions); }, &samples);
-    full += median_seconds([&] { lbs.run_detail_normals(w.data, w.frames, w.alpha, base_positions, base_normals); },
-                           &samples);
+  report_ratios(state, w, [&] { (void)job.run(); });
+}
+
+// The fast path (shellik/fast_upsample.h), one thread: phase 1, then
+// positions and normals, each over every render vertex in one range.
+void cpu_fast_upsample(benchmark::State& state, const Mesh* mesh) {
+  const Workload& w = workload(*mesh);
+  if (!w.error.empty()) {
+    state.SkipWithError(w.error.c_str());
+    return;
   }
-  benchmark::DoNotOptimize(base_positions.data());
-  state.counters["x_lbs"] = shellik / plain;
-  state.counters["x_lbs_detail_normals"] = shellik / full;
+  UpsampleLayout layout;
+  UpsampleFrame frame;
+  if (Status s = UpsampleLayout::create(w.data, &layout); !s.ok() || !(s = frame.create(layout)).ok()) {
+    state.SkipWithError(s.message());
+    return;
+  }
+  std::vector<Float3> positions(w.data.render_vertex_count), normals(w.data.render_vertex_count);
+  const UpsampleFrameJob prepare{&layout, w.frames, &frame};
+  UpsamplePositionsJob position_job;
+  position_job.layout = &layout;
+  position_job.frame = &frame;
+  position_job.alpha = w.alpha;
+  position_job.end = w.data.render_vertex_count;
+  position_job.positions = positions;
+  const UpsampleNormalsJob normal_job{&layout, positions, 0, w.data.render_vertex_count, normals};
+  const auto run = [&] {
+    Status s = prepare.run();
+    if (s.ok()) s = position_job.run();
+    if (s.ok()) s = normal_job.run();
+    return s;
+  };
+  for (auto _ : state) {
+    const Status s = run();
+    if (!s.ok()) {
+      state.SkipWithError(s.message());
+      break;
+    }
+    benchmark::DoNotOptimize(positions.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, w);
+  state.counters["signs_aligned"] = frame.signs_aligned() ? 1 : 0;
+  state.counters["layout_MB"] = static_cast<double>(layout.memory_bytes()) / 1e6;
+  state.SetLabel(best_upsample_kernel_name());
+  report_ratios(state, w, [&] { (void)run(); });
 }
 
 #if SHELLIK_BENCH_HAVE_GPU
@@ -282,6 +334,8 @@ int main(int argc, char** argv) {
   using namespace shellik::bench;
   for (const Mesh& mesh : kMeshes) {
     benchmark::RegisterBenchmark((std::string("Upsample/cpu/") + mesh.size).c_str(), cpu_upsample, &mesh)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((std::string("Upsample/cpu_fast/") + mesh.size).c_str(), cpu_fast_upsample, &mesh)
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark((std::string("Baseline/lbs/") + mesh.size).c_str(), baseline, &mesh, false)
         ->Unit(benchmark::kMillisecond);

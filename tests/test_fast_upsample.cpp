@@ -67,23 +67,33 @@ struct Fast {
     job.output = &frame;
     return job.run();
   }
-  UpsampleRangeJob range(std::span<const float> alpha, std::uint32_t begin, std::uint32_t end,
-                         UpsampleKernel kernel = UpsampleKernel::kBest) {
-    UpsampleRangeJob job;
+  UpsamplePositionsJob positions(std::span<const float> alpha, std::uint32_t begin, std::uint32_t end,
+                                 UpsampleKernel kernel = UpsampleKernel::kBest) {
+    UpsamplePositionsJob job;
     job.layout = &layout;
     job.frame = &frame;
     job.alpha = alpha;
     job.begin = begin;
     job.end = end;
     job.positions = out.positions;
-    job.normals = out.normals;
     job.kernel = kernel;
+    return job;
+  }
+  UpsampleNormalsJob normals(std::uint32_t begin, std::uint32_t end) {
+    UpsampleNormalsJob job;
+    job.layout = &layout;
+    job.positions = out.positions;
+    job.begin = begin;
+    job.end = end;
+    job.normals = out.normals;
     return job;
   }
   Status run(std::span<const CoarseFrame> frames, std::span<const float> alpha,
              UpsampleKernel kernel = UpsampleKernel::kBest) {
     if (Status s = prepare(frames); !s.ok()) return s;
-    return range(alpha, 0, layout.render_vertex_count(), kernel).run();
+    const std::uint32_t n = layout.render_vertex_count();
+    if (Status s = positions(alpha, 0, n, kernel).run(); !s.ok()) return s;
+    return normals(0, n).run();
   }
 };
 
@@ -130,8 +140,10 @@ SyntheticBinding sphere_binding(std::uint32_t examples, double detail_scale, std
   return testing::make_synthetic_binding(sphere.rest, sphere.triangles, o);
 }
 
-// Positions: the reference formula, rounded differently.
+// Positions: the reference formula, rounded differently. Normals: the
+// reference's, from those positions.
 constexpr double kPositionTolerance = 1e-5;  // of the diagonal
+constexpr double kNormalTolerance = 1e-4;    // unit normals
 
 void expect_positions_match(const SyntheticBinding& sb, std::uint32_t seed, double max_angle, bool expect_aligned) {
   const UpsampleData data = sb.data();
@@ -145,7 +157,7 @@ void expect_positions_match(const SyntheticBinding& sb, std::uint32_t seed, doub
     EXPECT_EQ(fast.frame.signs_aligned(), expect_aligned);
     EXPECT_LE(largest_position_difference(ref, fast.out) / sb.diagonal, kPositionTolerance)
         << "kernel " << static_cast<int>(kernel);
-    for (const Float3& n : fast.out.normals) EXPECT_NEAR(std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z), 1.0, 1e-5);
+    EXPECT_LE(largest_normal_difference(ref, fast.out), kNormalTolerance) << "kernel " << static_cast<int>(kernel);
   }
 }
 
@@ -166,32 +178,18 @@ TEST(FastUpsample, SignsThatCannotBeAlignedStillMatchReference) {
   expect_positions_match(bar_binding(40, 4, 2), 16, 3.1, false);
 }
 
-// Normals under a rigid motion of the whole mesh, at α = 0 and at each α = e_i:
-// the one-ring normal and each example's secant are exact there.
-TEST(FastUpsample, NormalsExactUnderRigidMotionAtTheExamples) {
-  const SyntheticBinding sb = sphere_binding(3, 0.01);
-  const UpsampleData data = sb.data();
-  std::vector<CoarseFrame> frames(data.coarse_vertex_count);
-  const float q[4] = {0.3f, -0.5f, 0.1f, 0.806226f};  // nearly unit; the reference uses it as given
-  for (std::uint32_t j = 0; j < data.coarse_vertex_count; ++j) {
-    float rotated[3];
-    const Float4& c = data.coarse_rest[j];
-    // c_j = R C_j + shift: one rigid motion.
-    const float x = q[0], y = q[1], z = q[2], w = q[3];
-    const float tx = 2 * (y * c.z - z * c.y), ty = 2 * (z * c.x - x * c.z), tz = 2 * (x * c.y - y * c.x);
-    rotated[0] = c.x + w * tx + (y * tz - z * ty);
-    rotated[1] = c.y + w * ty + (z * tx - x * tz);
-    rotated[2] = c.z + w * tz + (x * ty - y * tx);
-    frames[j] = {{q[0], q[1], q[2], q[3]}, {rotated[0] + 0.5f, rotated[1] - 2.0f, rotated[2] + 1.0f, 0.0f}};
-  }
-  Fast fast(data);
-  for (std::uint32_t i = 0; i <= data.example_count; ++i) {
-    std::vector<float> alpha(data.example_count, 0.0f);
-    if (i < data.example_count) alpha[i] = 1.0f;
+// Phase 3 is the reference's pass 2: fed the reference's positions, it
+// returns the reference's normals bit for bit (seams included).
+TEST(FastUpsample, NormalsAreTheReferencesOnItsPositions) {
+  for (const SyntheticBinding& sb : {sphere_binding(8, 0.01), bar_binding(40, 4)}) {
+    const UpsampleData data = sb.data();
+    const std::vector<CoarseFrame> frames = testing::random_frames(sb, 13, 0.5);
+    const std::vector<float> alpha = testing::random_alpha(sb, 13);
     const Output ref = reference(data, frames, alpha);
-    ASSERT_TRUE(fast.run(frames, alpha).ok());
-    EXPECT_LE(largest_normal_difference(ref, fast.out), 1e-4) << "example " << i;
-    EXPECT_LE(largest_position_difference(ref, fast.out) / sb.diagonal, kPositionTolerance);
+    Fast fast(data);
+    fast.out.positions = ref.positions;
+    ASSERT_TRUE(fast.normals(0, data.render_vertex_count).run().ok());
+    EXPECT_TRUE(same_bits(ref, fast.out));
   }
 }
 
@@ -209,7 +207,7 @@ TEST(FastUpsample, PortableAndAvx2KernelsAgree) {
       largest_translation = std::max(largest_translation, distance({f.translation[0], f.translation[1], f.translation[2]}, {}));
     EXPECT_LE(largest_position_difference(portable.out, avx2.out) / (sb.diagonal + largest_translation),
               kFastUpsampleKernelTolerance);
-    EXPECT_LE(largest_normal_difference(portable.out, avx2.out), kFastUpsampleKernelTolerance);
+    EXPECT_LE(largest_normal_difference(portable.out, avx2.out), kNormalTolerance);
     EXPECT_FALSE(same_bits(portable.out, avx2.out)) << "the two kernels should round differently (FMA)";
   }
 }
@@ -235,14 +233,19 @@ TEST(FastUpsample, RangesSplitAnyWayGiveTheSameBits) {
       std::vector<std::size_t> order(cuts.size() - 1);
       for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
       std::shuffle(order.begin(), order.end(), rng);  // any order, too
-      for (const std::size_t i : order) ASSERT_TRUE(split.range(alpha, cuts[i], cuts[i + 1], kernel).run().ok());
+      for (const std::size_t i : order) ASSERT_TRUE(split.positions(alpha, cuts[i], cuts[i + 1], kernel).run().ok());
+      // The normals split elsewhere: they need only every position.
+      const std::uint32_t cut = std::uniform_int_distribution<std::uint32_t>(0, n)(rng);
+      ASSERT_TRUE(split.normals(cut, n).run().ok());
+      ASSERT_TRUE(split.normals(0, cut).run().ok());
       EXPECT_TRUE(same_bits(whole.out, split.out)) << "trial " << trial;
     }
   }
 }
 
 // One character over two threads, the split in the middle of a block, into
-// the same output arrays; and two characters of one layout at once.
+// the same output arrays, positions then (after the join: the barrier)
+// normals; and two characters of one layout at once.
 TEST(FastUpsample, TwoThreadsGiveOneRunsBits) {
   const SyntheticBinding sb = sphere_binding(8, 0.01);
   const UpsampleData data = sb.data();
@@ -254,10 +257,15 @@ TEST(FastUpsample, TwoThreadsGiveOneRunsBits) {
   ASSERT_TRUE(split.prepare(frames).ok());
   const std::uint32_t n = data.render_vertex_count, middle = n / 2 + 3;
   Status s1, s2;
-  std::thread t1([&] { s1 = split.range(alpha, 0, middle).run(); });
-  std::thread t2([&] { s2 = split.range(alpha, middle, n).run(); });
+  std::thread t1([&] { s1 = split.positions(alpha, 0, middle).run(); });
+  std::thread t2([&] { s2 = split.positions(alpha, middle, n).run(); });
   t1.join();
   t2.join();
+  EXPECT_TRUE(s1.ok() && s2.ok());
+  std::thread t3([&] { s1 = split.normals(0, middle - 5).run(); });
+  std::thread t4([&] { s2 = split.normals(middle - 5, n).run(); });
+  t3.join();
+  t4.join();
   EXPECT_TRUE(s1.ok() && s2.ok());
   EXPECT_TRUE(same_bits(whole.out, split.out));
 
@@ -269,14 +277,16 @@ TEST(FastUpsample, TwoThreadsGiveOneRunsBits) {
     UpsampleFrameJob prepare{&split.layout, f, state};
     *status = prepare.run();
     if (!status->ok()) return;
-    UpsampleRangeJob job;
-    job.layout = &split.layout;
-    job.frame = state;
-    job.alpha = alpha;
-    job.end = n;
-    job.positions = out->positions;
-    job.normals = out->normals;
-    *status = job.run();
+    UpsamplePositionsJob positions;
+    positions.layout = &split.layout;
+    positions.frame = state;
+    positions.alpha = alpha;
+    positions.end = n;
+    positions.positions = out->positions;
+    *status = positions.run();
+    if (!status->ok()) return;
+    const UpsampleNormalsJob normals{&split.layout, out->positions, 0, n, out->normals};
+    *status = normals.run();
   };
   std::thread ta(character, std::cref(frames), &frame_a, &out_a, &s1);
   std::thread tb(character, std::cref(other), &frame_b, &out_b, &s2);
@@ -312,9 +322,10 @@ void expect_finite_or_refused(const Status& s, const Output& out) {
   }
 }
 
-// Never ok with a non-finite output: detail near float's limit at α = 2
-// overflows the positions; a huge α overflows the vector sums, which the
-// careful path recomputes in double before it gives up.
+// Never ok with a non-finite output, as the reference: detail near float's
+// limit at α = 2 overflows the positions; frames 1e20 apart give finite
+// positions whose normals overflow (refused, and accepted without normals);
+// a huge α or translations at float's limit either fit or are refused.
 TEST(FastUpsample, RefusesOutputsThatOverflow) {
   SyntheticBinding sb = sphere_binding(2, 0.01);
   const std::vector<CoarseFrame> frames = testing::random_frames(sb, 61);
@@ -330,14 +341,21 @@ TEST(FastUpsample, RefusesOutputsThatOverflow) {
   }
   const UpsampleData data = sb.data();
   Fast fast(data);
+  const std::vector<float> alpha = testing::random_alpha(sb, 61);
+  std::vector<CoarseFrame> apart = frames;
+  for (std::size_t j = 0; j < apart.size(); ++j)
+    for (int c = 0; c < 3; ++c) apart[j].translation[c] = 1e20f * (frames[j].translation[c] + static_cast<float>(j % 7));
+  const Status s = fast.run(apart, alpha);
+  EXPECT_EQ(s.code(), ErrorCode::kNumericalFailure) << s.message();
+  EXPECT_NE(std::string(s.message()).find("normal of render vertex"), std::string::npos) << s.message();
+  ASSERT_TRUE(fast.positions(alpha, 0, data.render_vertex_count).run().ok());
+  for (const Float3& p : fast.out.positions) ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
   for (const float a : {1e20f, 1e30f, 3e38f}) {
-    const std::vector<float> alpha(data.example_count, a);
-    expect_finite_or_refused(fast.run(frames, alpha), fast.out);
+    const std::vector<float> huge(data.example_count, a);
+    expect_finite_or_refused(fast.run(frames, huge), fast.out);
   }
-  // Translations near float's limit, of both signs: the blend may overflow.
   std::vector<CoarseFrame> far = frames;
   for (std::size_t j = 0; j < far.size(); ++j) far[j].translation[0] = j % 2 == 0 ? 3.4e38f : -3.4e38f;
-  const std::vector<float> alpha = testing::random_alpha(sb, 61);
   expect_finite_or_refused(fast.run(far, alpha), fast.out);
 }
 
@@ -376,9 +394,9 @@ TEST(FastUpsample, BadInputIsAnError) {
   prepare = {&fast.layout, frames, &stranger};
   EXPECT_EQ(prepare.run().code(), ErrorCode::kInvalidArgument);
 
-  UpsampleRangeJob job = fast.range(alpha, 0, n);
+  UpsamplePositionsJob job = fast.positions(alpha, 0, n);
   EXPECT_TRUE(job.run().ok());
-  UpsampleRangeJob bad = job;
+  UpsamplePositionsJob bad = job;
   bad.frame = nullptr;
   EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
   bad = job;
@@ -395,9 +413,6 @@ TEST(FastUpsample, BadInputIsAnError) {
   bad.positions = bad.positions.first(n - 1);
   EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
   bad = job;
-  bad.normals = bad.normals.first(1);
-  EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
-  bad = job;
   bad.alpha = {};
   EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
   std::vector<float> nan_alpha = alpha;
@@ -408,10 +423,30 @@ TEST(FastUpsample, BadInputIsAnError) {
   bad = job;
   bad.kernel = static_cast<UpsampleKernel>(7);
   EXPECT_EQ(bad.run().code(), ErrorCode::kInvalidArgument);
-  // Positions only: the normals' span may be empty.
-  bad = job;
-  bad.normals = {};
-  EXPECT_TRUE(bad.run().ok());
+
+  const UpsampleNormalsJob normals = fast.normals(0, n);
+  EXPECT_TRUE(normals.run().ok());
+  UpsampleNormalsJob bad_normals = normals;
+  bad_normals.layout = nullptr;
+  EXPECT_EQ(bad_normals.run().code(), ErrorCode::kInvalidArgument);
+  bad_normals = normals;
+  bad_normals.end = n + 1;
+  EXPECT_EQ(bad_normals.run().code(), ErrorCode::kInvalidArgument);
+  bad_normals = normals;
+  bad_normals.positions = bad_normals.positions.first(n - 1);
+  EXPECT_EQ(bad_normals.run().code(), ErrorCode::kInvalidArgument);
+  bad_normals = normals;
+  bad_normals.normals = {};
+  EXPECT_EQ(bad_normals.run().code(), ErrorCode::kInvalidArgument);
+
+  // A shell vertex a triangle uses but no render vertex maps to.
+  UpsampleData orphan = data;
+  std::vector<std::uint32_t> render_to_shell(sb.render_to_shell);
+  const std::uint32_t lost = render_to_shell[0];
+  for (std::uint32_t& v : render_to_shell)
+    if (v == lost) v = lost == 0 ? 1 : 0;
+  orphan.render_to_shell = render_to_shell;
+  EXPECT_EQ(UpsampleLayout::create(orphan, &layout).code(), ErrorCode::kCorruptAsset);
 }
 
 }  // namespace

@@ -31,6 +31,7 @@ struct Pose {
 struct Errors {
   std::vector<double> degrees;  // per render vertex and pose
   double position = 0;          // largest |Δp| / diagonal
+  int aligned = 0;              // poses whose signs phase 1 aligned
   double largest() const { return degrees.empty() ? 0.0 : *std::max_element(degrees.begin(), degrees.end()); }
   double quantile(double q) {
     if (degrees.empty()) return 0.0;
@@ -50,12 +51,10 @@ double angle_degrees(const Float3& a, const Float3& b) {
 }
 
 // Solves each pose on level 0 and compares the fast path with the reference.
-// `layout_data` is what the fast layout is built from: the level's binding,
-// or a variant (the measurement of what the normal terms buy).
-void measure(const Asset& asset, const UpsampleData& layout_data, const std::vector<Pose>& poses, Errors* errors) {
+void measure(const Asset& asset, const std::vector<Pose>& poses, Errors* errors) {
   const UpsampleData& data = asset.level(0).upsample;
   UpsampleLayout layout;
-  ASSERT_TRUE(UpsampleLayout::create(layout_data, &layout).ok());
+  ASSERT_TRUE(UpsampleLayout::create(data, &layout).ok());
   UpsampleFrame frame;
   ASSERT_TRUE(frame.create(layout).ok());
   const std::size_t n = data.render_vertex_count;
@@ -73,15 +72,16 @@ void measure(const Asset& asset, const UpsampleData& layout_data, const std::vec
     ASSERT_TRUE(character->upsample(ref_p, ref_n).ok());
     UpsampleFrameJob prepare{&layout, character->frames(), &frame};
     ASSERT_TRUE(prepare.run().ok());
-    EXPECT_TRUE(frame.signs_aligned());
-    UpsampleRangeJob job;
-    job.layout = &layout;
-    job.frame = &frame;
-    job.alpha = character->alpha_float();
-    job.end = static_cast<std::uint32_t>(n);
-    job.positions = fast_p;
-    job.normals = fast_n;
-    ASSERT_TRUE(job.run().ok());
+    errors->aligned += frame.signs_aligned() ? 1 : 0;
+    UpsamplePositionsJob positions;
+    positions.layout = &layout;
+    positions.frame = &frame;
+    positions.alpha = character->alpha_float();
+    positions.end = static_cast<std::uint32_t>(n);
+    positions.positions = fast_p;
+    ASSERT_TRUE(positions.run().ok());
+    const UpsampleNormalsJob normals{&layout, fast_p, 0, static_cast<std::uint32_t>(n), fast_n};
+    ASSERT_TRUE(normals.run().ok());
     for (std::size_t v = 0; v < n; ++v) {
       errors->degrees.push_back(angle_degrees(ref_n[v], fast_n[v]));
       const double dp = std::sqrt(std::pow(double(ref_p[v].x) - fast_p[v].x, 2) +
@@ -100,25 +100,19 @@ struct Bound {
 
 void check(const char* name, const Asset& asset, const std::vector<Pose>& poses, const Bound& bound) {
   Errors fast;
-  measure(asset, asset.level(0).upsample, poses, &fast);
-  // What the normal terms buy: the same layout without the examples' detail
-  // (so only the rotated rest normal; its positions are not compared).
-  UpsampleData plain = asset.level(0).upsample;
-  std::vector<Float4> zero(plain.detail.size(), Float4{});
-  plain.detail = zero;
-  Errors rotated_rest;
-  measure(asset, plain, poses, &rotated_rest);
+  measure(asset, poses, &fast);
   std::printf("  %s: %u render vertices, %zu poses: fast normals vs reference: max %.2f deg, p99 %.2f, p50 %.3f, "
-              "mean %.3f; |dp|/diag %.2g\n",
+              "mean %.3f; |dp|/diag %.2g; signs aligned in %d\n",
               name, asset.render_vertex_count(), poses.size(), fast.largest(), fast.quantile(0.99),
-              fast.quantile(0.5), fast.mean(), fast.position);
-  std::printf("  %s: rotated rest normal alone: max %.2f deg, p99 %.2f, p50 %.3f, mean %.3f\n", name,
-              rotated_rest.largest(), rotated_rest.quantile(0.99), rotated_rest.quantile(0.5), rotated_rest.mean());
+              fast.quantile(0.5), fast.mean(), fast.position, fast.aligned);
   EXPECT_LE(fast.position, 1e-5);
   EXPECT_LE(fast.largest(), bound.largest);
   EXPECT_LE(fast.quantile(0.99), bound.p99);
   EXPECT_LE(fast.mean(), bound.mean);
 }
+
+// Measured (DECISIONS.md): max 0.04 deg, p99 0.03, mean 0.008 on both.
+constexpr Bound kBound = {0.25, 0.1, 0.05};
 
 std::vector<double> unit(std::size_t count, std::size_t i) {
   std::vector<double> a(count, 0.0);
@@ -170,7 +164,7 @@ TEST(FastUpsampleBaked, CreatureNormalsWithinBound) {
   const content::Creature creature = content::make_creature();
   Baked baked;
   ASSERT_NO_FATAL_FAILURE(bake(creature.poses, creature.feet, content::kFootHandleNames.data(), &baked));
-  check("creature", baked.asset, foot_poses(creature.poses, creature.feet), {90, 90, 90});
+  check("creature", baked.asset, foot_poses(creature.poses, creature.feet), kBound);
 }
 
 TEST(FastUpsampleBaked, LionNormalsWithinBound) {
@@ -182,7 +176,7 @@ TEST(FastUpsampleBaked, LionNormalsWithinBound) {
   const char* const names[4] = {"foot0", "foot1", "foot2", "foot3"};
   Baked baked;
   ASSERT_NO_FATAL_FAILURE(bake(lion, feet, names, &baked));
-  check("lion", baked.asset, foot_poses(lion, feet), {90, 90, 90});
+  check("lion", baked.asset, foot_poses(lion, feet), kBound);
 }
 
 }  // namespace

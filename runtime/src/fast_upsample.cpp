@@ -1,6 +1,6 @@
 // The fast upsampler's jobs (fast_upsample.h): phase 1 (coarse transforms and
-// sign alignment), phase 2's driver over a range of blocks, and the two
-// scalar helpers the kernels fall back on.
+// sign alignment), phase 2's driver over a range of blocks, phase 3 (the
+// reference's normals), and the two scalar helpers the kernels fall back on.
 #include "shellik/fast_upsample.h"
 
 #include <algorithm>
@@ -88,32 +88,40 @@ Status UpsampleFrameJob::run() const {
   return Status::ok_status();
 }
 
-Status UpsampleRangeJob::validate() const {
-  if (layout == nullptr || frame == nullptr)
-    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: no layout or no frame");
-  if (UpsampleLayoutAccess::layout_of(*frame) != layout)
-    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: the frame was not created from this layout");
-  const std::uint32_t nr = layout->render_vertex_count();
-  if (begin > end || end > nr)
-    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: range [%u, %u) of %u render vertices", begin,
-                         end, nr);
-  if (positions.size() != nr || (!normals.empty() && normals.size() != nr))
-    return Status::error(ErrorCode::kInvalidArgument,
-                         "upsample range job: %zu positions and %zu normals for %u render vertices (normals may be "
-                         "empty)",
-                         positions.size(), normals.size(), nr);
-  if (alpha.size() != layout->example_count())
-    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: %zu alpha for %u examples", alpha.size(),
-                         layout->example_count());
-  for (std::size_t i = 0; i < alpha.size(); ++i)
-    if (!std::isfinite(alpha[i]))
-      return Status::error(ErrorCode::kNonFiniteInput, "upsample range job: alpha[%zu] is not finite", i);
-  if (detail::find_upsample_kernel(kernel) == nullptr)
-    return Status::error(ErrorCode::kInvalidArgument, "upsample range job: this CPU has no AVX2 + FMA kernel");
+namespace {
+
+Status check_range(const char* job, std::uint32_t begin, std::uint32_t end, std::uint32_t count) {
+  if (begin > end || end > count)
+    return Status::error(ErrorCode::kInvalidArgument, "%s: range [%u, %u) of %u render vertices", job, begin, end,
+                         count);
   return Status::ok_status();
 }
 
-Status UpsampleRangeJob::run() const {
+}  // namespace
+
+Status UpsamplePositionsJob::validate() const {
+  if (layout == nullptr || frame == nullptr)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample positions job: no layout or no frame");
+  if (UpsampleLayoutAccess::layout_of(*frame) != layout)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample positions job: the frame was not created from this layout");
+  const std::uint32_t nr = layout->render_vertex_count();
+  if (Status s = check_range("upsample positions job", begin, end, nr); !s.ok()) return s;
+  if (positions.size() != nr)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample positions job: %zu positions for %u render vertices",
+                         positions.size(), nr);
+  if (alpha.size() != layout->example_count())
+    return Status::error(ErrorCode::kInvalidArgument, "upsample positions job: %zu alpha for %u examples",
+                         alpha.size(), layout->example_count());
+  for (std::size_t i = 0; i < alpha.size(); ++i)
+    if (!std::isfinite(alpha[i]))
+      return Status::error(ErrorCode::kNonFiniteInput, "upsample positions job: alpha[%zu] is not finite", i);
+  if (detail::find_upsample_kernel(kernel) == nullptr)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample positions job: no such kernel on this CPU");
+  return Status::ok_status();
+}
+
+Status UpsamplePositionsJob::run() const {
   if (Status s = validate(); !s.ok()) return s;
   const detail::BlockKernel kernel_fn = detail::find_upsample_kernel(kernel);
   const detail::BlockInputs in{UpsampleLayoutAccess::index(*layout),
@@ -130,13 +138,49 @@ Status UpsampleRangeJob::run() const {
     for (std::uint32_t r = first; r < last; ++r) {
       const std::uint32_t lane = r - block * kBlock;
       float p[3] = {out.row[0][lane], out.row[1][lane], out.row[2][lane]};
-      float n[3] = {out.row[3][lane], out.row[4][lane], out.row[5][lane]};
-      if ((finite >> lane & 1u) == 0 && !detail::careful_vertex(in, r, !normals.empty(), p, n))
+      if ((finite >> lane & 1u) == 0 && !detail::careful_position(in, r, p))
         return Status::error(ErrorCode::kNumericalFailure,
-                             "upsample range job: render vertex %u is not finite (the pose overflows float range)", r);
+                             "upsample positions job: render vertex %u is not finite (the pose overflows float range)",
+                             r);
       positions[r] = {p[0], p[1], p[2]};
-      if (!normals.empty()) normals[r] = {n[0], n[1], n[2]};
     }
+  }
+  return Status::ok_status();
+}
+
+Status UpsampleNormalsJob::validate() const {
+  if (layout == nullptr) return Status::error(ErrorCode::kInvalidArgument, "upsample normals job: no layout");
+  const std::uint32_t nr = layout->render_vertex_count();
+  if (Status s = check_range("upsample normals job", begin, end, nr); !s.ok()) return s;
+  if (positions.size() != nr || normals.size() != nr)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample normals job: %zu positions and %zu normals for %u render vertices",
+                         positions.size(), normals.size(), nr);
+  return Status::ok_status();
+}
+
+// The reference's pass 2 (upsample.cpp), reading the render positions: the
+// same face normals, summed in the same order, scaled and normalised alike.
+Status UpsampleNormalsJob::run() const {
+  if (Status s = validate(); !s.ok()) return s;
+  const std::uint32_t* offsets = UpsampleLayoutAccess::fan_offsets(*layout);
+  const std::uint32_t* corners = UpsampleLayoutAccess::fan_corners(*layout);
+  const Float3* p = positions.data();
+  for (std::uint32_t r = begin; r < end; ++r) {
+    float n[3] = {0, 0, 0};
+    for (std::uint32_t t = offsets[r]; t < offsets[r + 1]; ++t) {
+      const std::uint32_t* c = corners + 3 * static_cast<std::size_t>(t);
+      detail::add_face_normal(p[c[0]], p[c[1]], p[c[2]], n);
+    }
+    if (!std::isfinite(n[0]) || !std::isfinite(n[1]) || !std::isfinite(n[2]))
+      return Status::error(ErrorCode::kNumericalFailure,
+                           "upsample normals job: the normal of render vertex %u overflows float range", r);
+    if (!std::isfinite(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])) {
+      const float largest = std::max(std::fabs(n[0]), std::max(std::fabs(n[1]), std::fabs(n[2])));
+      for (float& c : n) c /= largest;
+    }
+    detail::normalize3(n);
+    normals[r] = {n[0], n[1], n[2]};
   }
   return Status::ok_status();
 }
@@ -150,7 +194,7 @@ void reference_signed_weights(const std::uint32_t* index, const float* weight, c
     signed_weight[k] = dot4(transforms[index[k]].v + 12, q_first) < 0.0f ? -weight[k] : weight[k];
 }
 
-bool careful_vertex(const BlockInputs& in, std::uint32_t vertex, bool with_normal, float position[3], float normal[3]) {
+bool careful_position(const BlockInputs& in, std::uint32_t vertex, float position[3]) {
   const std::uint32_t* idx = in.index + kBlock * static_cast<std::size_t>(vertex);
   const float* w = in.weight + kBlock * static_cast<std::size_t>(vertex);
   float signed_weight[kBlock];
@@ -167,12 +211,9 @@ bool careful_vertex(const BlockInputs& in, std::uint32_t vertex, bool with_norma
   const std::uint32_t e = in.example_count, lane = vertex % kBlock;
   const float* rec = in.blocks + static_cast<std::size_t>(vertex / kBlock) * block_rows(e) * kBlock;
   const auto at = [&](std::uint32_t row) { return static_cast<double>(rec[row * kBlock + lane]); };
-  double d[3] = {0, 0, 0}, n[3] = {at(3), at(4), at(5)};
+  double d[3] = {0, 0, 0};
   for (std::uint32_t i = 0; i < e; ++i)
-    for (std::uint32_t c = 0; c < 3; ++c) {
-      d[c] += in.alpha[i] * at(6 + 3 * i + c);
-      n[c] += in.alpha[i] * at(6 + 3 * e + 3 * i + c);
-    }
+    for (std::uint32_t c = 0; c < 3; ++c) d[c] += in.alpha[i] * at(3 + 3 * i + c);
   double q[4] = {m[12], m[13], m[14], m[15]};
   const double len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (len > 0.0 && std::isfinite(len)) {
@@ -185,23 +226,11 @@ bool careful_vertex(const BlockInputs& in, std::uint32_t vertex, bool with_norma
   const double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * s),     2 * (x * z + y * s),
                        2 * (x * y + z * s),     1 - 2 * (x * x + z * z), 2 * (y * z - x * s),
                        2 * (x * z - y * s),     2 * (y * z + x * s),     1 - 2 * (x * x + y * y)};
-  double p[3], nn[3];
   for (int c = 0; c < 3; ++c) {
-    p[c] = m[4 * c] * at(0) + m[4 * c + 1] * at(1) + m[4 * c + 2] * at(2) + m[4 * c + 3] + r[3 * c] * d[0] +
-           r[3 * c + 1] * d[1] + r[3 * c + 2] * d[2];
-    nn[c] = r[3 * c] * n[0] + r[3 * c + 1] * n[1] + r[3 * c + 2] * n[2];
-  }
-  const double largest = std::max(std::fabs(nn[0]), std::max(std::fabs(nn[1]), std::fabs(nn[2])));
-  if (largest > 0.0 && std::isfinite(largest)) {
-    for (double& c : nn) c /= largest;
-    const double l = std::sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
-    for (double& c : nn) c /= l;
-  }
-  const double limit = std::numeric_limits<float>::max();
-  for (int c = 0; c < 3; ++c) {
-    if (!(std::fabs(p[c]) <= limit) || (with_normal && !(std::fabs(nn[c]) <= limit))) return false;
-    position[c] = static_cast<float>(p[c]);
-    normal[c] = static_cast<float>(nn[c]);
+    const double p = m[4 * c] * at(0) + m[4 * c + 1] * at(1) + m[4 * c + 2] * at(2) + m[4 * c + 3] +
+                     r[3 * c] * d[0] + r[3 * c + 1] * d[1] + r[3 * c + 2] * d[2];
+    if (!(std::fabs(p) <= std::numeric_limits<float>::max())) return false;
+    position[c] = static_cast<float>(p);
   }
   return true;
 }

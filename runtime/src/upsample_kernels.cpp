@@ -46,18 +46,12 @@ unsigned block_portable(const BlockInputs& in, std::uint32_t block, BlockOutputs
   const std::uint32_t e = in.example_count;
   const float* rec = in.blocks + static_cast<std::size_t>(block) * block_rows(e) * kBlock;
   const auto row = [&](std::uint32_t r) { return rec + static_cast<std::size_t>(r) * kBlock; };
-  float d[3][kBlock] = {}, n[3][kBlock];
-  for (int c = 0; c < 3; ++c)
-    for (std::uint32_t l = 0; l < kBlock; ++l) n[c][l] = row(3 + c)[l];
+  float d[3][kBlock] = {};
   for (std::uint32_t i = 0; i < e; ++i) {
     const float a = in.alpha[i];
     for (std::uint32_t c = 0; c < 3; ++c) {
-      const float* dr = row(6 + 3 * i + c);
-      const float* nr = row(6 + 3 * e + 3 * i + c);
-      for (std::uint32_t l = 0; l < kBlock; ++l) {
-        d[c][l] += a * dr[l];
-        n[c][l] += a * nr[l];
-      }
+      const float* dr = row(3 + 3 * i + c);
+      for (std::uint32_t l = 0; l < kBlock; ++l) d[c][l] += a * dr[l];
     }
   }
   unsigned finite = 0;
@@ -80,20 +74,12 @@ unsigned block_portable(const BlockInputs& in, std::uint32_t block, BlockOutputs
                         2 * (xy + wz),     ww - xx + yy - zz, 2 * (yz - wx),
                         2 * (xz - wy),     2 * (yz + wx),     ww - xx - yy + zz};
     const float dx = d[0][l], dy = d[1][l], dz = d[2][l];
-    const float nx = n[0][l], ny = n[1][l], nz = n[2][l];
-    float p[3], q[3];
-    for (int c = 0; c < 3; ++c) {
-      p[c] = r(4 * c) * px + r(4 * c + 1) * py + r(4 * c + 2) * pz + r(4 * c + 3) +
-             inv * (h[3 * c] * dx + h[3 * c + 1] * dy + h[3 * c + 2] * dz);
-      q[c] = h[3 * c] * nx + h[3 * c + 1] * ny + h[3 * c + 2] * nz;
-    }
-    const float len2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
-    const float s = len2 > 0.0f ? 1.0f / std::sqrt(len2) : 0.0f;
     bool ok = true;
     for (int c = 0; c < 3; ++c) {
-      out->row[c][l] = p[c];
-      out->row[3 + c][l] = q[c] * s;
-      ok = ok && std::isfinite(p[c]) && std::isfinite(q[c] * s);
+      const float p = r(4 * c) * px + r(4 * c + 1) * py + r(4 * c + 2) * pz + r(4 * c + 3) +
+                      inv * (h[3 * c] * dx + h[3 * c + 1] * dy + h[3 * c + 2] * dz);
+      out->row[c][l] = p;
+      ok = ok && std::isfinite(p);
     }
     if (ok) finite |= 1u << l;
   }
@@ -168,15 +154,11 @@ SHELLIK_AVX2 unsigned block_avx2(const BlockInputs& in, std::uint32_t block, Blo
   const float* rec = in.blocks + static_cast<std::size_t>(block) * block_rows(e) * kBlock;
   const auto row_ptr = [&](std::uint32_t r) { return rec + static_cast<std::size_t>(r) * kBlock; };
   __m256 dx = _mm256_setzero_ps(), dy = dx, dz = dx;
-  __m256 nx = _mm256_load_ps(row_ptr(3)), ny = _mm256_load_ps(row_ptr(4)), nz = _mm256_load_ps(row_ptr(5));
   for (std::uint32_t i = 0; i < e; ++i) {
     const __m256 a = _mm256_broadcast_ss(in.alpha + i);
-    dx = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(6 + 3 * i)), dx);
-    dy = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(7 + 3 * i)), dy);
-    dz = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(8 + 3 * i)), dz);
-    nx = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(6 + 3 * e + 3 * i)), nx);
-    ny = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(7 + 3 * e + 3 * i)), ny);
-    nz = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(8 + 3 * e + 3 * i)), nz);
+    dx = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(3 + 3 * i)), dx);
+    dy = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(4 + 3 * i)), dy);
+    dz = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(5 + 3 * i)), dz);
   }
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f);
   __m256 x = h8[4], y = h8[5], z = h8[6], w = h8[7];
@@ -202,24 +184,15 @@ SHELLIK_AVX2 unsigned block_avx2(const BlockInputs& in, std::uint32_t block, Blo
                        _mm256_sub_ps(_mm256_add_ps(ww, zz), _mm256_add_ps(xx, yy))};
   const __m256 px = _mm256_load_ps(row_ptr(0)), py = _mm256_load_ps(row_ptr(1)), pz = _mm256_load_ps(row_ptr(2));
   const __m256 mr[12] = {m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], h8[0], h8[1], h8[2], h8[3]};
-  __m256 p[3], q[3];
-  for (int c = 0; c < 3; ++c) {
-    const __m256 rd = _mm256_fmadd_ps(h[3 * c], dx, _mm256_fmadd_ps(h[3 * c + 1], dy, _mm256_mul_ps(h[3 * c + 2], dz)));
-    p[c] = _mm256_fmadd_ps(mr[4 * c], px,
-                           _mm256_fmadd_ps(mr[4 * c + 1], py, _mm256_fmadd_ps(mr[4 * c + 2], pz, mr[4 * c + 3])));
-    p[c] = _mm256_fmadd_ps(inv, rd, p[c]);
-    q[c] = _mm256_fmadd_ps(h[3 * c], nx, _mm256_fmadd_ps(h[3 * c + 1], ny, _mm256_mul_ps(h[3 * c + 2], nz)));
-  }
-  const __m256 len2 = _mm256_fmadd_ps(q[0], q[0], _mm256_fmadd_ps(q[1], q[1], _mm256_mul_ps(q[2], q[2])));
-  const __m256 s = _mm256_and_ps(_mm256_cmp_ps(len2, zero, _CMP_GT_OQ), _mm256_div_ps(one, _mm256_sqrt_ps(len2)));
   __m256 finite = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
   for (int c = 0; c < 3; ++c) {
-    const __m256 n = _mm256_mul_ps(q[c], s);
-    _mm256_store_ps(out->row[c], p[c]);
-    _mm256_store_ps(out->row[3 + c], n);
+    const __m256 rd = _mm256_fmadd_ps(h[3 * c], dx, _mm256_fmadd_ps(h[3 * c + 1], dy, _mm256_mul_ps(h[3 * c + 2], dz)));
+    __m256 p = _mm256_fmadd_ps(mr[4 * c], px,
+                               _mm256_fmadd_ps(mr[4 * c + 1], py, _mm256_fmadd_ps(mr[4 * c + 2], pz, mr[4 * c + 3])));
+    p = _mm256_fmadd_ps(inv, rd, p);
+    _mm256_store_ps(out->row[c], p);
     // x − x is 0 exactly when x is finite.
-    finite = _mm256_and_ps(finite, _mm256_cmp_ps(_mm256_sub_ps(p[c], p[c]), zero, _CMP_EQ_OQ));
-    finite = _mm256_and_ps(finite, _mm256_cmp_ps(_mm256_sub_ps(n, n), zero, _CMP_EQ_OQ));
+    finite = _mm256_and_ps(finite, _mm256_cmp_ps(_mm256_sub_ps(p, p), zero, _CMP_EQ_OQ));
   }
   return static_cast<unsigned>(_mm256_movemask_ps(finite));
 }

@@ -3,10 +3,8 @@
 // picked once from the CPU like the solver's block kernels.
 //
 // A block's record (UpsampleLayout::blocks_, 8 floats a row, one lane per
-// vertex): rows 0-2 rest position P − o, rows 3-5 rest normal N0, then per
-// example i rows 6 + 3i + c its detail d^(i), then per example rows
-// 6 + 3E + 3i + c its normal change N^(i) − N0 (all normals scaled by one
-// factor per vertex, which the final normalisation removes).
+// vertex): rows 0-2 rest position P − o, then per example i rows 3 + 3i + c
+// its detail d^(i).
 #pragma once
 
 #include <cstdint>
@@ -24,10 +22,12 @@ struct UpsampleLayoutAccess {
   static const float* weight(const UpsampleLayout& l) { return l.weight_.data()->v; }
   static const float* blocks(const UpsampleLayout& l) { return l.blocks_.data()->v; }
   static const float* origin(const UpsampleLayout& l) { return l.origin_; }
+  static const std::uint32_t* fan_offsets(const UpsampleLayout& l) { return l.fan_offsets_.data(); }
+  static const std::uint32_t* fan_corners(const UpsampleLayout& l) { return l.fan_corners_.data(); }
   static const UpsampleLayout* layout_of(const UpsampleFrame& f) { return f.layout_; }
 };
 
-inline std::uint32_t block_rows(std::uint32_t example_count) { return 6 + 6 * example_count; }
+inline std::uint32_t block_rows(std::uint32_t example_count) { return 3 + 3 * example_count; }
 
 struct BlockInputs {
   const std::uint32_t* index;          // 8 per render vertex
@@ -39,13 +39,13 @@ struct BlockInputs {
   const float* alpha;                  // example_count
 };
 
-// One block's outputs, a row per component (px, py, pz, nx, ny, nz), a lane per vertex.
+// One block's positions, a row per component, a lane per vertex.
 struct BlockOutputs {
-  alignas(32) float row[6][kBlock];
+  alignas(32) float row[3][kBlock];
 };
 
 // Computes block `block` (all 8 lanes) into `out`; returns a bit per lane
-// whose six outputs are all finite.
+// whose position is finite.
 using BlockKernel = unsigned (*)(const BlockInputs& in, std::uint32_t block, BlockOutputs* out);
 
 BlockKernel find_upsample_kernel(UpsampleKernel kernel);  // nullptr: not on this CPU
@@ -59,10 +59,8 @@ const char* upsample_kernel_name(BlockKernel kernel);
 void reference_signed_weights(const std::uint32_t* index, const float* weight, const CoarseTransform* transforms,
                               float* signed_weight);
 
-// One render vertex in double precision, for a lane the kernel found
-// non-finite: the same formula, with the normal scaled before it is squared.
-// Returns false when a result (the normal only if `with_normal`) still does
-// not fit in float.
-bool careful_vertex(const BlockInputs& in, std::uint32_t vertex, bool with_normal, float position[3], float normal[3]);
+// One render vertex's position in double precision, for a lane the kernel
+// found non-finite. Returns false when it still does not fit in float.
+bool careful_position(const BlockInputs& in, std::uint32_t vertex, float position[3]);
 
 }  // namespace shellik::detail

@@ -1,6 +1,6 @@
 // UpsampleLayout::create: the binding of upsample.h rearranged for the fast
-// upsampler's phase 2 (fast_upsample.h, upsample_kernels.h), and what phase 1
-// needs to align the quaternions' signs.
+// upsampler's phase 2 (fast_upsample.h, upsample_kernels.h), what phase 1
+// needs to align the quaternions' signs, and phase 3's triangle fans.
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -10,35 +10,6 @@
 
 namespace shellik {
 namespace {
-
-struct Vec3d {
-  double x = 0, y = 0, z = 0;
-};
-Vec3d operator-(const Vec3d& a, const Vec3d& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Vec3d cross(const Vec3d& a, const Vec3d& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-double length(const Vec3d& a) { return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
-
-// The area-weighted normal of shell vertex v (twice the area, unnormalised)
-// over the CSR's triangles, with every shell position moved by `offset`
-// (example i's detail, or nothing): the reference's normal with the detail
-// added in the rest frame.
-Vec3d one_ring_normal(const UpsampleData& d, std::uint32_t v, const Float4* offset) {
-  const auto at = [&](std::uint32_t s) {
-    Vec3d p{d.shell_rest[s].x, d.shell_rest[s].y, d.shell_rest[s].z};
-    if (offset != nullptr) p = {p.x + offset[s].x, p.y + offset[s].y, p.z + offset[s].z};
-    return p;
-  };
-  Vec3d n;
-  for (std::uint32_t t = d.vertex_triangle_offsets[v]; t < d.vertex_triangle_offsets[v + 1]; ++t) {
-    const std::uint32_t* tri = &d.shell_triangles[3 * static_cast<std::size_t>(d.vertex_triangles[t])];
-    const Vec3d a = at(tri[0]);
-    const Vec3d f = cross(at(tri[1]) - a, at(tri[2]) - a);
-    n = {n.x + f.x, n.y + f.y, n.z + f.z};
-  }
-  return n;
-}
 
 // Breadth-first order over the pairs (first influence, weighted other
 // influence) of every shell vertex: phase 1 gives each coarse vertex the sign
@@ -90,6 +61,35 @@ void sign_graph(const UpsampleData& d, Vector<std::uint32_t>* order, Vector<std:
   }
 }
 
+// Phase 3's input: per render vertex, the corners of the triangles around its
+// shell vertex, as render vertices (each shell vertex's first), so that the
+// normals read phase 2's output directly.
+Status fans(const UpsampleData& d, Vector<std::uint32_t>* offsets, Vector<std::uint32_t>* corners) {
+  constexpr std::uint32_t kNone = 0xffffffffu;
+  Vector<std::uint32_t> first_render(d.shell_vertex_count, kNone);
+  for (std::uint32_t r = d.render_vertex_count; r-- > 0;) first_render[d.render_to_shell[r]] = r;
+  offsets->assign(d.render_vertex_count + 1, 0);
+  for (std::uint32_t r = 0; r < d.render_vertex_count; ++r) {
+    const std::uint32_t v = d.render_to_shell[r];
+    (*offsets)[r + 1] = (*offsets)[r] + (d.vertex_triangle_offsets[v + 1] - d.vertex_triangle_offsets[v]);
+  }
+  corners->resize(3 * static_cast<std::size_t>(offsets->back()));
+  std::size_t out = 0;
+  for (std::uint32_t r = 0; r < d.render_vertex_count; ++r) {
+    const std::uint32_t v = d.render_to_shell[r];
+    for (std::uint32_t t = d.vertex_triangle_offsets[v]; t < d.vertex_triangle_offsets[v + 1]; ++t)
+      for (int c = 0; c < 3; ++c) {
+        const std::uint32_t s = d.shell_triangles[3 * static_cast<std::size_t>(d.vertex_triangles[t]) + c];
+        if (first_render[s] == kNone)
+          return Status::error(ErrorCode::kCorruptAsset,
+                               "upsample layout: shell vertex %u (a corner of triangle %u) has no render vertex", s,
+                               d.vertex_triangles[t]);
+        (*corners)[out++] = first_render[s];
+      }
+  }
+  return Status::ok_status();
+}
+
 }  // namespace
 
 Status UpsampleLayout::create(const UpsampleData& data, UpsampleLayout* out) {
@@ -124,31 +124,7 @@ Status UpsampleLayout::create(const UpsampleData& data, UpsampleLayout* out) {
                          static_cast<float>(c.z - origin[2]), 0.0f};
   }
 
-  // Per shell vertex: the rest normal and each example's change of it, scaled
-  // so that the largest has length 1 (any positive factor: the runtime
-  // normalises), which keeps huge or tiny triangles in float range.
   const std::size_t rows = detail::block_rows(e);
-  Vector<float> shell_normals(static_cast<std::size_t>(ns) * 3 * (1 + e));
-  Vector<Vec3d> change(e);
-  for (std::uint32_t v = 0; v < ns; ++v) {
-    const Vec3d n0 = one_ring_normal(data, v, nullptr);
-    double largest = length(n0);
-    for (std::uint32_t i = 0; i < e; ++i) {
-      change[i] = one_ring_normal(data, v, &data.detail[static_cast<std::size_t>(i) * ns]) - n0;
-      largest = std::max(largest, length(change[i]));
-    }
-    const double s = largest > 0.0 ? 1.0 / largest : 1.0;
-    float* dst = &shell_normals[static_cast<std::size_t>(v) * 3 * (1 + e)];
-    dst[0] = static_cast<float>(n0.x * s);
-    dst[1] = static_cast<float>(n0.y * s);
-    dst[2] = static_cast<float>(n0.z * s);
-    for (std::uint32_t i = 0; i < e; ++i) {
-      dst[3 + 3 * i] = static_cast<float>(change[i].x * s);
-      dst[4 + 3 * i] = static_cast<float>(change[i].y * s);
-      dst[5 + 3 * i] = static_cast<float>(change[i].z * s);
-    }
-  }
-
   const std::size_t block_count = (static_cast<std::size_t>(nr) + detail::kBlock - 1) / detail::kBlock;
   l.index_.assign(block_count * detail::kBlock, Index8{});
   l.weight_.assign(block_count * detail::kBlock, Lane8{});
@@ -166,16 +142,14 @@ Status UpsampleLayout::create(const UpsampleData& data, UpsampleLayout* out) {
     block[0].v[lane] = static_cast<float>(p.x - origin[0]);
     block[1].v[lane] = static_cast<float>(p.y - origin[1]);
     block[2].v[lane] = static_cast<float>(p.z - origin[2]);
-    const float* n = &shell_normals[static_cast<std::size_t>(v) * 3 * (1 + e)];
-    for (int c = 0; c < 3; ++c) block[3 + c].v[lane] = n[c];
     for (std::uint32_t i = 0; i < e; ++i) {
       const Float4& dv = data.detail[static_cast<std::size_t>(i) * ns + v];
-      block[6 + 3 * i].v[lane] = dv.x;
-      block[7 + 3 * i].v[lane] = dv.y;
-      block[8 + 3 * i].v[lane] = dv.z;
-      for (std::uint32_t c = 0; c < 3; ++c) block[6 + 3 * e + 3 * i + c].v[lane] = n[3 + 3 * i + c];
+      block[3 + 3 * i].v[lane] = dv.x;
+      block[4 + 3 * i].v[lane] = dv.y;
+      block[5 + 3 * i].v[lane] = dv.z;
     }
   }
+  if (Status s = fans(data, &l.fan_offsets_, &l.fan_corners_); !s.ok()) return s;
   sign_graph(data, &l.order_, &l.parent_, &l.pair_a_, &l.pair_b_);
   *out = std::move(l);
   return Status::ok_status();
@@ -184,7 +158,8 @@ Status UpsampleLayout::create(const UpsampleData& data, UpsampleLayout* out) {
 std::size_t UpsampleLayout::memory_bytes() const {
   return sizeof(*this) + sizeof(Index8) * index_.size() + sizeof(Lane8) * (weight_.size() + blocks_.size()) +
          sizeof(Float4) * coarse_rest_.size() +
-         sizeof(std::uint32_t) * (order_.size() + parent_.size() + pair_a_.size() + pair_b_.size());
+         sizeof(std::uint32_t) * (order_.size() + parent_.size() + pair_a_.size() + pair_b_.size() +
+                                  fan_offsets_.size() + fan_corners_.size());
 }
 
 }  // namespace shellik

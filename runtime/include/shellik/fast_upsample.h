@@ -8,21 +8,24 @@
 //   once per character  UpsampleFrame::create(layout)     that character's per-frame state
 //   per frame           UpsampleFrameJob (phase 1)        coarse frames -> 3x4 matrices and
 //                                                         sign-aligned quaternions, O(coarse)
-//                       UpsampleRangeJob (phase 2)        any render-vertex range, on any
-//                                                         thread, after phase 1 of that frame
+//                       UpsamplePositionsJob (phase 2)    positions of any render-vertex range,
+//                                                         on any thread, after phase 1
+//                       UpsampleNormalsJob (phase 3)      normals of any render-vertex range,
+//                                                         after every phase-2 range of the frame
 //
-// Positions are the reference formula (rounded differently: the blended 3x4
-// matrix of the coarse frames, fused multiply-adds on AVX2). Normals are not
-// recomputed from the deformed triangles: each vertex keeps the area-weighted
-// normal of its rest one-ring and, per example i, how that normal changes
-// when the example's detail is added (a secant: exact at α = 0 and α = e_i);
-// the blended rotation R_v turns their α-weighted sum. Exact under rigid
-// motion of a neighbourhood; what the blend's stretch and the detail's
-// cross terms change is the documented normal error.
+// Positions are the reference formula, rounded differently (the blended 3x4
+// matrix of the coarse frames, fused multiply-adds on AVX2). Normals are the
+// reference's own: the area-weighted face normals around each vertex,
+// recomputed from phase 2's positions with the reference's expression in the
+// reference's order (fed the reference's positions, phase 3 returns its
+// normals bit for bit). Cheaper schemes were measured and rejected: a rotated
+// rest normal is up to 171 degrees off on a real bake (docs/DECISIONS.md,
+// "Fast CPU upsampler").
 //
-// Phase 2 has no barrier inside it: every render vertex reads only its own
-// record and the phase-1 matrices, so ranges split any way give the same
-// bits as one run. Nothing allocates after the two create() calls.
+// The one barrier is between phases 2 and 3: a vertex's normal reads its
+// neighbours' positions. Inside a phase every render vertex reads only its
+// own data, so ranges split any way give the same bits as one run. Nothing
+// allocates after the two create() calls.
 #pragma once
 
 #include <cstdint>
@@ -64,8 +67,10 @@ static_assert(sizeof(CoarseTransform) == 64);
 // shared by every character and thread that plays the binding.
 class SHELLIK_API UpsampleLayout {
  public:
-  // Builds the layout (O(size), allocates through the allocator hook). The
-  // data must have passed UpsampleData::validate(); this checks it again.
+  // Builds the layout (O(size), allocates through the allocator hook). Checks
+  // the data (UpsampleData::validate()), and that every shell vertex a
+  // triangle around a render vertex uses has a render vertex of its own (the
+  // shell is the render mesh welded, so every bake has).
   static Status create(const UpsampleData& data, UpsampleLayout* out);
 
   std::uint32_t render_vertex_count() const { return render_count_; }
@@ -86,7 +91,10 @@ class SHELLIK_API UpsampleLayout {
   float origin_[3] = {0, 0, 0};
   Vector<Index8> index_;        // per render vertex: its 8 coarse indices
   Vector<Lane8> weight_;        // per render vertex: its 8 weights
-  Vector<Lane8> blocks_;        // per block of 8: rest position, rest normal, examples' detail and normal change
+  Vector<Lane8> blocks_;        // per block of 8: rest position, examples' detail
+  // Per render vertex, the triangles around its shell vertex (the
+  // reference's CSR order), each as its three corners' render vertices.
+  Vector<std::uint32_t> fan_offsets_, fan_corners_;
   Vector<Float4> coarse_rest_;  // C − o
   // Sign alignment (phase 1): coarse vertices in breadth-first order over the
   // pairs (first influence, other influence) of some vertex, each with its
@@ -124,28 +132,41 @@ struct SHELLIK_API UpsampleFrameJob {
   Status run() const;       // validate(), then the transforms
 };
 
-// Phase 2: render vertices [begin, end) of one character. Jobs of the same
-// frame may run at once on any threads over disjoint ranges of the same
-// output arrays.
-struct SHELLIK_API UpsampleRangeJob {
+// Phase 2: the positions of render vertices [begin, end) of one character.
+// Jobs of the same frame may run at once on any threads over disjoint ranges
+// of the same output array.
+struct SHELLIK_API UpsamplePositionsJob {
   const UpsampleLayout* layout = nullptr;
   const UpsampleFrame* frame = nullptr;  // after UpsampleFrameJob of this frame
   std::span<const float> alpha;          // example_count
   std::uint32_t begin = 0, end = 0;      // render vertices, begin <= end <= render_vertex_count
   std::span<Float3> positions;           // render_vertex_count (the job writes [begin, end))
-  std::span<Float3> normals;             // render_vertex_count, or empty: skip normals
   UpsampleKernel kernel = UpsampleKernel::kBest;
 
   Status validate() const;  // sizes, range, finite α, the kernel exists on this CPU
   // validate(), then the range. A non-finite output (a pose near float range)
-  // is refused with kNumericalFailure naming the render vertex; the spans then
-  // hold a partial result.
+  // is refused with kNumericalFailure naming the render vertex; the span then
+  // holds a partial result.
   Status run() const;
 };
 
-// Largest difference between the portable and AVX2 kernels' outputs (tested):
-// positions, in units of the rest bounding-box diagonal plus the largest
-// translation; unit normals, absolute.
+// Phase 3: the normals of render vertices [begin, end), once phase 2 has
+// written every position of the frame. Ranges as in phase 2.
+struct SHELLIK_API UpsampleNormalsJob {
+  const UpsampleLayout* layout = nullptr;
+  std::span<const Float3> positions;  // render_vertex_count, all of this frame
+  std::uint32_t begin = 0, end = 0;
+  std::span<Float3> normals;          // render_vertex_count (the job writes [begin, end))
+
+  Status validate() const;
+  // validate(), then the range; a normal that overflows float (vertices
+  // around 1e19 apart) is refused with kNumericalFailure naming the vertex.
+  Status run() const;
+};
+
+// Largest difference between the portable and AVX2 kernels' positions
+// (tested), in units of the rest bounding-box diagonal plus the largest
+// translation.
 inline constexpr double kFastUpsampleKernelTolerance = 1e-5;
 
 }  // namespace shellik
