@@ -78,7 +78,7 @@ Status fans(const UpsampleData& d, Vector<std::uint32_t>* offsets, Vector<std::u
   for (std::uint32_t r = 0; r < d.render_vertex_count; ++r) {
     const std::uint32_t v = d.render_to_shell[r];
     for (std::uint32_t t = d.vertex_triangle_offsets[v]; t < d.vertex_triangle_offsets[v + 1]; ++t)
-      for (int c = 0; c < 3; ++c) {
+      for (std::size_t c = 0; c < 3; ++c) {
         const std::uint32_t s = d.shell_triangles[3 * static_cast<std::size_t>(d.vertex_triangles[t]) + c];
         if (first_render[s] == kNone)
           return Status::error(ErrorCode::kCorruptAsset,
