@@ -36,7 +36,7 @@ if(SHELLIK_BUILD_BAKER)
                  test_decimate.cpp test_asset_container.cpp test_bake.cpp test_bake_pipeline.cpp test_refine.cpp
                  test_bake_quality.cpp test_bake_cli.cpp test_creature.cpp test_creature_gallop.cpp test_many_rhs_cholesky.cpp test_threads.cpp
                  test_large_mesh_convergence.cpp test_frame_tracking.cpp test_embedding.cpp test_import_selection.cpp
-                 test_elimination_order.cpp
+                 test_elimination_order.cpp test_render_parts.cpp
                  support/allocation_counter.cpp)
   target_include_directories(baker_tests PRIVATE ${PROJECT_SOURCE_DIR}/baker/src)
   target_link_libraries(baker_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main

@@ -104,6 +104,35 @@ TEST_P(BakeRealData, ReproducesEveryExampleThroughTheHierarchy) {
   }
 }
 
+// The asset's render parts are the primitives, in order: part p holds exactly
+// the vertices and triangles of pieces[p] (each primitive as its own mesh), so
+// an engine splits every output back per primitive with them.
+void expect_parts_are(const Asset& asset, const std::vector<const PoseSet*>& pieces) {
+  ASSERT_EQ(asset.render_part_count(), pieces.size());
+  std::uint32_t first_vertex = 0, first_triangle = 0;
+  for (std::uint32_t p = 0; p < asset.render_part_count(); ++p) {
+    const RenderPartView part = asset.render_part(p);
+    const PoseSet& piece = *pieces[p];
+    EXPECT_EQ(part.source_index, static_cast<std::int32_t>(p));
+    EXPECT_FALSE(part.name.empty());
+    EXPECT_EQ(part.first_vertex, first_vertex);
+    ASSERT_EQ(part.vertex_count, piece.rest.size()) << "part " << p;
+    EXPECT_EQ(part.first_triangle, first_triangle);
+    ASSERT_EQ(part.triangle_count, piece.triangles.size()) << "part " << p;
+    for (std::uint32_t v = 0; v < part.vertex_count; ++v) {
+      const Float4& r = asset.render_rest()[part.first_vertex + v];
+      ASSERT_LT((Vec3(r.x, r.y, r.z) - piece.rest[v]).norm(), 1e-5 * asset.bbox_diagonal()) << "part " << p << " vertex " << v;
+    }
+    for (std::uint32_t t = 0; t < part.triangle_count; ++t)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(asset.render_triangles()[3 * (part.first_triangle + t) + static_cast<std::uint32_t>(c)],
+                  part.first_vertex + static_cast<std::uint32_t>(piece.triangles[t][static_cast<std::size_t>(c)]))
+            << "part " << p << " triangle " << t;
+    first_vertex += part.vertex_count;
+    first_triangle += part.triangle_count;
+  }
+}
+
 // A mesh with two primitives (one per material, as game meshes come):
 // MorphStressTest's 24 + 1,504 vertices share eight morph targets. Both are
 // baked, in file order, and every target is reproduced at α = e_i (issue 16).
@@ -123,6 +152,10 @@ TEST(BakeMorphTargets, EveryPrimitiveOfTheMeshIsBakedAndEachTargetReproduced) {
   Asset asset;
   ASSERT_TRUE(Asset::open(bytes, &asset).ok());
   ASSERT_EQ(asset.render_vertex_count(), 1528u);
+  PoseSet first, second;  // each primitive alone
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, baker::GltfSelection{"", {0}}, &first, nullptr).ok());
+  ASSERT_TRUE(baker::import_pose_set_gltf(path, baker::GltfSelection{"", {1}}, &second, nullptr).ok());
+  expect_parts_are(asset, {&first, &second});
   for (std::uint32_t level = 0; level < asset.level_count(); ++level)
     for (std::size_t i = 0; i < render.examples.size(); ++i) {
       const RenderError e = reproduce_example(asset, render, level, i);
@@ -160,6 +193,7 @@ TEST(BakeMorphTargets, BothGeneratedPrimitivesAreBakedAndEachTargetReproduced) {
   Asset asset;
   ASSERT_TRUE(Asset::open(bytes, &asset).ok());
   ASSERT_EQ(asset.render_vertex_count(), n);
+  expect_parts_are(asset, {&bar, &helix});
   for (std::uint32_t level = 0; level < asset.level_count(); ++level)
     for (std::size_t i = 0; i < render.examples.size(); ++i) {
       const RenderError e = reproduce_example(asset, render, level, i);

@@ -138,7 +138,13 @@ int validate_asset(const std::string& path) {
     std::printf("  written by: %.*s\n", static_cast<int>(asset.writer().size()), asset.writer().data());
   std::printf("  render mesh: %u vertices, %u triangles (%u shell vertices after welding)\n",
               asset.render_vertex_count(), asset.render_triangle_count(), asset.shell_vertex_count());
-  std::printf("  examples (%u):", asset.example_count());
+  std::printf("  render parts (%u):", asset.render_part_count());
+  for (std::uint32_t p = 0; p < asset.render_part_count(); ++p) {
+    const RenderPartView part = asset.render_part(p);
+    std::printf(" '%.*s'[vertices %u+%u, triangles %u+%u]", static_cast<int>(part.name.size()), part.name.data(),
+                part.first_vertex, part.vertex_count, part.first_triangle, part.triangle_count);
+  }
+  std::printf("\n  examples (%u):", asset.example_count());
   for (std::uint32_t i = 0; i < asset.example_count(); ++i)
     std::printf(" %.*s", static_cast<int>(asset.example_name(i).size()), asset.example_name(i).data());
   std::printf("\n  handles (%u):", asset.handle_count());
@@ -375,6 +381,13 @@ int main(int argc, char** argv) {
                  output.c_str(), bytes.size(), report.render_vertices, report.examples, report.handles);
     for (const auto& l : report.levels) std::fprintf(stderr, " %d", l.vertices);
     std::fprintf(stderr, "\n");
+    if (report.render_parts.size() > 1) {
+      std::fprintf(stderr, "shellik-bake: %zu render parts, split the outputs by them:", report.render_parts.size());
+      for (std::size_t p = 0; p < report.render_parts.size(); ++p)
+        std::fprintf(stderr, "%s '%s' %u vertices", p ? "," : "", report.render_parts[p].name.c_str(),
+                     report.render_parts[p].vertex_count);
+      std::fprintf(stderr, "\n");
+    }
   }
   return kExitOk;
 }

@@ -136,6 +136,36 @@ void register_examples_to_rest(PoseSet* poses) {
   }
 }
 
+// PoseSet::parts' rules (the asset's too, asset.cpp checks them at open): in
+// order, tiling vertices and triangles, each part's triangles on its own
+// vertices.
+static Status check_render_parts(const PoseSet& mesh) {
+  std::size_t vertex = 0, triangle = 0;
+  for (std::size_t p = 0; p < mesh.parts.size(); ++p) {
+    const RenderPart& part = mesh.parts[p];
+    if (part.first_vertex != vertex || part.first_triangle != triangle || part.vertex_count == 0 ||
+        part.triangle_count == 0 || part.vertex_count > mesh.rest.size() - vertex ||
+        part.triangle_count > mesh.triangles.size() - triangle)
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "bake: render part %zu '%s' (vertices %u+%u, triangles %u+%u) does not start at vertex %zu, "
+                           "triangle %zu, is empty, or runs past the mesh's %zu vertices / %zu triangles",
+                           p, part.name.c_str(), part.first_vertex, part.vertex_count, part.first_triangle,
+                           part.triangle_count, vertex, triangle, mesh.rest.size(), mesh.triangles.size());
+    for (std::size_t t = part.first_triangle; t < std::size_t{part.first_triangle} + part.triangle_count; ++t)
+      for (const std::int32_t v : mesh.triangles[t])
+        if (v < static_cast<std::int64_t>(part.first_vertex) ||
+            v >= static_cast<std::int64_t>(part.first_vertex) + part.vertex_count)
+          return Status::error(ErrorCode::kInvalidArgument, "bake: triangle %zu of render part %zu '%s' uses vertex %d, "
+                               "outside the part", t, p, part.name.c_str(), v);
+    vertex += part.vertex_count;
+    triangle += part.triangle_count;
+  }
+  if (!mesh.parts.empty() && (vertex != mesh.rest.size() || triangle != mesh.triangles.size()))
+    return Status::error(ErrorCode::kInvalidArgument, "bake: the render parts cover %zu of %zu vertices and %zu of %zu triangles",
+                         vertex, mesh.rest.size(), triangle, mesh.triangles.size());
+  return Status::ok_status();
+}
+
 Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescription& description,
             std::vector<std::byte>* asset_out, BakeReport* report_out, const ProgressFn& progress) {
   if (asset_out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "bake: output is null");
@@ -170,6 +200,8 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
                          render.examples.size(), asset::kMaxExamples);
   if (render.rest.empty() || render.triangles.empty())
     return Status::error(ErrorCode::kEmptyMesh, "bake: the mesh has no vertices or no triangles");
+  if (Status s = check_render_parts(render_in); !s.ok()) return s;
+  render.parts = render_in.parts;
   if (!std::isfinite(description.bend_drop_margin) || description.bend_drop_margin < 0 ||
       description.bend_drop_margin >= 3.14159)
     return Status::error(ErrorCode::kInvalidArgument, "bake: bend_drop_margin %g must lie in [0, pi)",
@@ -368,6 +400,7 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
   report.handles = static_cast<std::int32_t>(output.handles.size());
   report.welded_triangles_dropped = welded.dropped_triangles;
   report.example_names = render.names;
+  report.render_parts = render.parts;
   report.asset_bytes = asset_out->size();
   if (report_out != nullptr) *report_out = std::move(report);
   step("done", 1);

@@ -137,6 +137,11 @@ std::string report_to_json(const BakeReport& r) {
                 {"triangles", r.shell_triangles},
                 {"triangles_dropped_by_welding", r.welded_triangles_dropped}};
   j["examples"] = r.example_names;
+  j["render_parts"] = Json::array();
+  for (const RenderPart& part : r.render_parts)
+    j["render_parts"].push_back({{"name", part.name}, {"primitive", part.source_index},
+                                 {"first_vertex", part.first_vertex}, {"vertices", part.vertex_count},
+                                 {"first_triangle", part.first_triangle}, {"triangles", part.triangle_count}});
   j["handles"] = r.handles;
   Json levels = Json::array();
   for (const LevelReport& l : r.levels)

@@ -89,6 +89,19 @@ Status BakeOutput::write(std::vector<std::byte>* bytes,
     handle_vertices.insert(handle_vertices.end(), h.shell_vertices.begin(), h.shell_vertices.end());
   }
 
+  std::vector<RenderPartRecord> part_records;
+  for (const RenderPart& part : render->parts) {
+    RenderPartRecord r{};
+    r.name = {static_cast<std::uint32_t>(strings.size()), static_cast<std::uint32_t>(part.name.size())};
+    strings += part.name;
+    r.first_vertex = part.first_vertex;
+    r.vertex_count = part.vertex_count;
+    r.first_triangle = part.first_triangle;
+    r.triangle_count = part.triangle_count;
+    r.source_index = part.source_index;
+    part_records.push_back(r);
+  }
+
   AssetInfo info{};
   info.render_vertex_count = static_cast<std::uint32_t>(render->rest.size());
   info.render_triangle_count = static_cast<std::uint32_t>(render->triangles.size());
@@ -116,6 +129,7 @@ Status BakeOutput::write(std::vector<std::byte>* bytes,
   add(kStringsSection, "names", std::span<const char>(strings.data(), strings.size()));
   add(kExampleNamesSection, "names", std::span<const NameRef>(example_names));
   add(kHandlesSection, "handles", std::span<const HandleRecord>(handle_records));
+  if (!part_records.empty()) add(kRenderPartsSection, "render mesh", std::span<const RenderPartRecord>(part_records));
   add(kHandleVerticesSection, "handles", std::span<const std::uint32_t>(handle_vertices));
   add(kRenderToShellSection, "render mesh", std::span<const std::uint32_t>(welded->render_to_shell));
   add(kRenderTrianglesSection, "render mesh", std::span<const std::uint32_t>(render_triangles));

@@ -481,6 +481,22 @@ Status read_triangles(const tinygltf::Model& model, const tinygltf::Primitive& p
   return Status::ok_status();
 }
 
+RenderPart primitive_part(const tinygltf::Model& model, const tinygltf::Primitive& primitive, std::size_t index,
+                          std::size_t first_vertex, std::size_t vertex_count, std::size_t first_triangle,
+                          std::size_t triangle_count) {
+  RenderPart part;
+  const int material = primitive.material;
+  if (material >= 0 && static_cast<std::size_t>(material) < model.materials.size())
+    part.name = model.materials[static_cast<std::size_t>(material)].name;
+  if (part.name.empty()) part.name = "primitive " + std::to_string(index);
+  part.first_vertex = static_cast<std::uint32_t>(first_vertex);
+  part.vertex_count = static_cast<std::uint32_t>(vertex_count);
+  part.first_triangle = static_cast<std::uint32_t>(first_triangle);
+  part.triangle_count = static_cast<std::uint32_t>(triangle_count);
+  part.source_index = static_cast<std::int32_t>(index);
+  return part;
+}
+
 Status select_mesh(const tinygltf::Model& model, const GltfSelection& selection, const std::string& file,
                    int* mesh, std::vector<std::size_t>* primitives) {
   if (model.meshes.empty()) return Status::error(ErrorCode::kInvalidArgument, "%s: no meshes", file.c_str());

@@ -20,6 +20,7 @@
 #pragma GCC diagnostic pop
 #endif
 
+#include "shellik/pose_set.h"
 #include "shellik/status.h"
 #include "shellik/types.h"
 
@@ -33,6 +34,13 @@ namespace shellik::baker::detail {
 // primitives to merge, in order. Errors name the file and what it has.
 Status select_mesh(const tinygltf::Model& model, const GltfSelection& selection, const std::string& file,
                    int* mesh, std::vector<std::size_t>* primitives);
+
+// The render part that primitive `index` of a mesh becomes, once merged at
+// vertex `first_vertex` and triangle `first_triangle`: named after its
+// material, else "primitive <index>".
+shellik::RenderPart primitive_part(const tinygltf::Model& model, const tinygltf::Primitive& primitive, std::size_t index,
+                          std::size_t first_vertex, std::size_t vertex_count, std::size_t first_triangle,
+                          std::size_t triangle_count);
 
 inline constexpr int kByte = TINYGLTF_COMPONENT_TYPE_BYTE;
 inline constexpr int kUnsignedByte = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;

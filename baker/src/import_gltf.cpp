@@ -148,6 +148,8 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
     if (set.rest.size() + part.rest.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
       return Status::error(ErrorCode::kInvalidArgument, "%s: %s has too many vertices", file.c_str(), mesh_label.c_str());
     }
+    set.parts.push_back(detail::primitive_part(model, mesh.primitives[p], p, set.rest.size(), part.rest.size(),
+                                               set.triangles.size(), part.triangles.size()));
     set.rest.insert(set.rest.end(), part.rest.begin(), part.rest.end());
     for (const Triangle& t : part.triangles) set.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
     if (k == 0) {

@@ -57,6 +57,7 @@ struct MeshData {
   std::vector<Triangle> triangles;
   std::vector<std::size_t> influence_begin{0};  // vertex_count + 1 offsets into influences
   std::vector<JointInfluence> influences;
+  std::vector<RenderPart> parts;  // one per primitive, in order
 };
 
 constexpr double kTimeTolerance = 1e-6;  // seconds, for "time within the clip"
@@ -439,6 +440,7 @@ const std::vector<std::string>& SkinnedGltf::node_names() const { return impl_->
 const std::vector<int>& SkinnedGltf::joints() const { return impl_->joints; }
 const std::vector<Vec3>& SkinnedGltf::bind_positions() const { return impl_->mesh.positions; }
 const std::vector<Triangle>& SkinnedGltf::triangles() const { return impl_->mesh.triangles; }
+const std::vector<RenderPart>& SkinnedGltf::parts() const { return impl_->mesh.parts; }
 const std::vector<ClipInfo>& SkinnedGltf::clips() const { return impl_->clip_infos; }
 
 std::span<const JointInfluence> SkinnedGltf::influences(std::size_t vertex) const {
@@ -633,8 +635,12 @@ Status SkinnedGltf::load(const std::string& path, int mesh_node, SkinnedGltf* ou
   for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
     const std::string prim_name =
         "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p);
+    const std::size_t first_vertex = impl->mesh.positions.size(), first_triangle = impl->mesh.triangles.size();
     s = read_primitive(model, mesh.primitives[p], file, prim_name, skin.joints.size(), &impl->mesh);
     if (!s.ok()) return s;
+    impl->mesh.parts.push_back(detail::primitive_part(model, mesh.primitives[p], p, first_vertex,
+                                                      impl->mesh.positions.size() - first_vertex, first_triangle,
+                                                      impl->mesh.triangles.size() - first_triangle));
   }
   if (impl->mesh.positions.empty() || impl->mesh.triangles.empty()) {
     return Status::error(ErrorCode::kEmptyMesh, "%s: mesh %d: no %s", file.c_str(), node.mesh,
@@ -871,6 +877,7 @@ Status import_pose_set_skinned(const std::string& path, const SkinnedImportOptio
 
   PoseSet set;
   set.triangles = gltf.triangles();
+  set.parts = gltf.parts();
   if (options.rest == SkinnedRest::kBindPose) {
     set.rest = gltf.bind_positions();
   } else {

@@ -43,6 +43,37 @@ Status check_name(std::span<const char> strings, const NameRef& ref, const char*
   return Status::ok_status();
 }
 
+// The parts tile the render vertices and triangles in order, and each part's
+// triangles stay within its vertices (so that an engine can draw a part from
+// its own vertex range alone).
+Status check_render_parts(std::span<const RenderPartRecord> parts, std::span<const char> strings,
+                          std::span<const std::uint32_t> triangles, std::size_t render_vertices) {
+  if (parts.empty()) return Status::error(ErrorCode::kCorruptAsset, "asset: the render parts section is empty");
+  std::size_t next_vertex = 0, next_triangle = 0;
+  const std::size_t triangle_count = triangles.size() / 3;
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    const RenderPartRecord& r = parts[p];
+    if (Status s = check_name(strings, r.name, "render part", static_cast<std::uint32_t>(p)); !s.ok()) return s;
+    if (r.first_vertex != next_vertex || r.vertex_count == 0 || r.vertex_count > render_vertices - next_vertex ||
+        r.first_triangle != next_triangle || r.triangle_count == 0 || r.triangle_count > triangle_count - next_triangle)
+      return Status::error(ErrorCode::kCorruptAsset,
+                           "asset: render part %zu (vertices %u+%u, triangles %u+%u) is empty, does not start where "
+                           "the part before it ends (vertex %zu, triangle %zu) or runs past %zu vertices / %zu triangles",
+                           p, r.first_vertex, r.vertex_count, r.first_triangle, r.triangle_count, next_vertex,
+                           next_triangle, render_vertices, triangle_count);
+    for (std::size_t i = 3 * std::size_t{r.first_triangle}; i < 3 * (std::size_t{r.first_triangle} + r.triangle_count); ++i)
+      if (triangles[i] < r.first_vertex || triangles[i] - r.first_vertex >= r.vertex_count)
+        return Status::error(ErrorCode::kCorruptAsset, "asset: render triangle %zu of part %zu uses vertex %u, outside the part",
+                             i / 3, p, triangles[i]);
+    next_vertex += r.vertex_count;
+    next_triangle += r.triangle_count;
+  }
+  if (next_vertex != render_vertices || next_triangle != triangle_count)
+    return Status::error(ErrorCode::kCorruptAsset, "asset: the render parts cover %zu of %zu vertices and %zu of %zu triangles",
+                         next_vertex, render_vertices, next_triangle, triangle_count);
+  return Status::ok_status();
+}
+
 struct LevelViews {
   std::span<const LevelInfo> info;
   std::span<const double> rest, example_positions, rest_length, stretch_weight, length_delta, rest_angle, bend_weight,
@@ -123,6 +154,10 @@ Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
     if (a.render_triangles_[i] >= nr)
       return Status::error(ErrorCode::kCorruptAsset, "asset: render triangle %zu names vertex %u of %zu", i / 3,
                            a.render_triangles_[i], nr);
+  if (c.find(kRenderPartsSection).element_size != 0) {  // optional
+    if (Status s = section(c, kRenderPartsSection, "render parts", &a.render_parts_); !s.ok()) return s;
+    if (Status s = check_render_parts(a.render_parts_, a.strings_, a.render_triangles_, nr); !s.ok()) return s;
+  }
   if (Status s = sized_section(c, kRenderRestSection, "render rest positions", nr, &a.render_rest_); !s.ok()) return s;
   for (std::size_t v = 0; v < nr; ++v)
     if (!finite4(a.render_rest_[v]))
@@ -274,6 +309,27 @@ Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
 std::string_view Asset::example_name(std::uint32_t example) const {
   const NameRef& r = example_names_[example];
   return {strings_.data() + r.offset, r.length};
+}
+
+std::uint32_t Asset::render_part_count() const {
+  return render_parts_.empty() ? 1u : static_cast<std::uint32_t>(render_parts_.size());
+}
+
+RenderPartView Asset::render_part(std::uint32_t part) const {
+  RenderPartView v;
+  if (render_parts_.empty()) {
+    v.vertex_count = info_.render_vertex_count;
+    v.triangle_count = info_.render_triangle_count;
+    return v;
+  }
+  const RenderPartRecord& r = render_parts_[part];
+  v.name = {strings_.data() + r.name.offset, r.name.length};
+  v.first_vertex = r.first_vertex;
+  v.vertex_count = r.vertex_count;
+  v.first_triangle = r.first_triangle;
+  v.triangle_count = r.triangle_count;
+  v.source_index = r.source_index;
+  return v;
 }
 
 std::string_view Asset::handle_name(std::uint32_t handle) const {

@@ -170,6 +170,30 @@ size_t shk_asset_example_name(const shk_asset* a, uint32_t example, char* buffer
   return copy_name(valid ? a->asset.example_name(example) : std::string_view(), buffer, buffer_size);
 }
 
+uint32_t shk_asset_render_part_count(const shk_asset* a) { return a != nullptr ? a->asset.render_part_count() : 0; }
+
+uint32_t shk_asset_render_part(const shk_asset* a, uint32_t part, shk_render_part* out, shk_error* error) {
+  if (a == nullptr || out == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_asset_render_part: null argument", error);
+  if (part >= a->asset.render_part_count())
+    return report(shellik::Status::error(shellik::ErrorCode::kInvalidArgument,
+                                         "shk_asset_render_part: part %u out of range (the asset has %u)", part,
+                                         a->asset.render_part_count()),
+                  error);
+  const shellik::RenderPartView v = a->asset.render_part(part);
+  out->first_vertex = v.first_vertex;
+  out->vertex_count = v.vertex_count;
+  out->first_triangle = v.first_triangle;
+  out->triangle_count = v.triangle_count;
+  out->source_index = v.source_index;
+  return report(shellik::Status(), error);
+}
+
+size_t shk_asset_render_part_name(const shk_asset* a, uint32_t part, char* buffer, size_t buffer_size) {
+  const bool valid = a != nullptr && part < a->asset.render_part_count();
+  return copy_name(valid ? a->asset.render_part(part).name : std::string_view(), buffer, buffer_size);
+}
+
 int32_t shk_asset_handle_is_frozen(const shk_asset* a, uint32_t handle) {
   if (a == nullptr || handle >= a->asset.handle_count()) return 0;
   return a->asset.handle_kind(handle) == shellik::asset::HandleKind::kFrozen ? 1 : 0;

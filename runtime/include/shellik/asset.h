@@ -38,6 +38,17 @@ struct AssetLevel : AllocatedObject {
   Vector<std::uint32_t> ring_offsets, ring_vertices;  // coarse one-rings (frames)
 };
 
+// One part of the render mesh (a glTF primitive: one per material, as a
+// rule): render vertices [first_vertex, first_vertex + vertex_count) of every
+// output, and render triangles [first_triangle, first_triangle +
+// triangle_count), whose indices stay within the part's vertices.
+struct RenderPartView {
+  std::string_view name;  // the material's name, else "primitive <index>"; empty for the implicit whole part
+  std::uint32_t first_vertex = 0, vertex_count = 0;
+  std::uint32_t first_triangle = 0, triangle_count = 0;
+  std::int32_t source_index = -1;  // the primitive's index in its glTF mesh; -1 if none
+};
+
 class SHELLIK_API Asset {
  public:
   // kOutOfMemory when the installed Allocator has no block (allocator.h).
@@ -65,6 +76,12 @@ class SHELLIK_API Asset {
   // The handle of that name, or -1.
   std::int32_t find_handle(std::string_view name) const;
 
+  // The render mesh's parts, in vertex order (at least one: an asset baked
+  // from a single-part mesh, or before parts were stored, has one part that
+  // is the whole mesh). Split positions and normals per part with them.
+  std::uint32_t render_part_count() const;
+  RenderPartView render_part(std::uint32_t part) const;
+
   const AssetLevel& level(std::uint32_t l) const { return *levels_[l]; }
   std::span<const Float4> render_rest() const { return render_rest_; }
   std::span<const std::uint32_t> render_triangles() const { return render_triangles_; }  // 3 per triangle
@@ -80,6 +97,7 @@ class SHELLIK_API Asset {
   std::span<const char> writer_;
   std::span<const asset::NameRef> example_names_;
   std::span<const asset::HandleRecord> handles_;
+  std::span<const asset::RenderPartRecord> render_parts_;  // empty: one implicit part
   std::span<const std::uint32_t> handle_vertices_;
   std::span<const Float4> render_rest_;
   std::span<const std::uint32_t> render_triangles_, render_to_shell_;

@@ -35,6 +35,9 @@ enum SectionType : std::uint32_t {
   kRenderRestSection = 12,        // Float4, render_vertex_count (rest positions of the render mesh)
   kWriterSection = 13,            // char: what wrote the asset, "shellik <version>" (printable ASCII, at
                                   // most kMaxWriterLength); optional: assets baked before 0.1.0 lack it
+  kRenderPartsSection = 14,       // RenderPartRecord, one per part of the render mesh (glTF primitives), in
+                                  // order, tiling the render vertices and triangles; optional: without it
+                                  // the whole render mesh is one part
 };
 
 enum LevelSection : std::uint32_t {
@@ -106,6 +109,17 @@ struct HandleRecord {
   std::uint32_t reserved;      // 0
 };
 static_assert(sizeof(HandleRecord) == 24);
+
+struct RenderPartRecord {
+  NameRef name;
+  std::uint32_t first_vertex;
+  std::uint32_t vertex_count;    // >= 1
+  std::uint32_t first_triangle;
+  std::uint32_t triangle_count;  // >= 1
+  std::int32_t source_index;     // the glTF primitive index in its mesh, -1 if none
+  std::uint32_t reserved;        // 0
+};
+static_assert(sizeof(RenderPartRecord) == 32);
 
 struct LevelInfo {
   std::uint32_t vertex_count;

@@ -116,6 +116,24 @@ SHELLIK_API size_t shk_asset_handle_name(const shk_asset* asset, uint32_t handle
                                          size_t buffer_size);
 SHELLIK_API size_t shk_asset_example_name(const shk_asset* asset, uint32_t example, char* buffer,
                                           size_t buffer_size);
+/* The render mesh's parts (glTF primitives, one per material as a rule), in
+ * vertex order; at least 1 (a single-part mesh is one part). Part p owns
+ * render vertices [first_vertex, first_vertex + vertex_count) of every output
+ * and triangles [first_triangle, first_triangle + triangle_count), whose
+ * indices stay within those vertices. */
+typedef struct shk_render_part {
+  uint32_t first_vertex, vertex_count;
+  uint32_t first_triangle, triangle_count;
+  int32_t source_index; /* the primitive's index in its glTF mesh; -1 if none */
+} shk_render_part;
+SHELLIK_API uint32_t shk_asset_render_part_count(const shk_asset* asset);
+/* SHK_OK, or SHK_ERROR_INVALID_ARGUMENT for a part out of range (out untouched). */
+SHELLIK_API uint32_t shk_asset_render_part(const shk_asset* asset, uint32_t part, shk_render_part* out,
+                                           shk_error* error);
+/* The part's name (its material's, else "primitive <index>"; empty for the
+ * implicit whole part), snprintf-style as the names above. */
+SHELLIK_API size_t shk_asset_render_part_name(const shk_asset* asset, uint32_t part, char* buffer,
+                                              size_t buffer_size);
 /* 1 if the handle is frozen (held at rest; it takes no targets), 0 if it is
  * a target handle or out of range. */
 SHELLIK_API int32_t shk_asset_handle_is_frozen(const shk_asset* asset, uint32_t handle);

@@ -69,6 +69,7 @@ struct BakeReport {
   std::int32_t render_vertices = 0, render_triangles = 0, shell_vertices = 0, shell_triangles = 0;
   std::int32_t examples = 0, handles = 0, welded_triangles_dropped = 0;
   std::vector<std::string> example_names;
+  std::vector<RenderPart> render_parts;  // as stored (empty: the mesh is one part)
   std::vector<LevelReport> levels;
   std::vector<std::pair<std::string, double>> timings_ms;  // per step, in order
   std::vector<std::pair<std::string, std::size_t>> section_bytes;  // per section kind
@@ -82,7 +83,8 @@ using ProgressFn = std::function<void(const char* step, double fraction)>;
 // Error codes: those of the mesh checks (MeshTopology) for the welded shell,
 // kInvalidArgument for a description that does not fit the mesh (an unknown
 // node, attribute or example name, a handle index out of range, an empty
-// handle, a level below 4 vertices), kNumericalFailure if the binding cannot be
+// handle, a level below 4 vertices, render parts that do not tile the mesh or
+// whose triangles reach outside them), kNumericalFailure if the binding cannot be
 // solved. The messages name the handle, level or element.
 Status bake(const PoseSet& render, const BakeExtras& extras, const BakeDescription& description,
             std::vector<std::byte>* asset, BakeReport* report = nullptr, const ProgressFn& progress = {});

@@ -134,6 +134,7 @@ class SkinnedGltf {
   const std::vector<int>& joints() const;              // node index of each skin joint
   const std::vector<Vec3>& bind_positions() const;     // POSITION, merged
   const std::vector<Triangle>& triangles() const;
+  const std::vector<RenderPart>& parts() const;       // one per primitive, in vertex order
   std::span<const JointInfluence> influences(std::size_t vertex) const;
   const std::vector<ClipInfo>& clips() const;
   // The index of the clip called `name` (or "#<index>"), or -1. Names are
