@@ -34,7 +34,16 @@ if(TARGET shellik::baker)
                         shellik_warnings)
   target_compile_definitions(bench_upsample PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_TEST_DATA_DIR}")
   if(TARGET shellik::gpu)
-    target_sources(bench_upsample PRIVATE ${gpu_support_dir}/vk_test_device.cpp)
+    # The GPU yardstick (Baseline/lbs_gpu): a plain skinning shader of its own.
+    include(${PROJECT_SOURCE_DIR}/shaders/compile_shaders.cmake)
+    set(bench_shader_headers "")
+    shellik_compile_shaders(bench_shader_headers
+      OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/include/shellik/gpu/spirv"
+      SOURCES bench_lbs_skin.comp)
+    add_custom_target(bench_shaders_compile DEPENDS ${bench_shader_headers})
+    add_dependencies(bench_upsample bench_shaders_compile)
+    target_include_directories(bench_upsample PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/include")
+    target_sources(bench_upsample PRIVATE ${gpu_support_dir}/vk_test_device.cpp lbs_gpu_baseline.cpp)
     target_link_libraries(bench_upsample PRIVATE shellik::gpu shellik_vk_support)
     target_compile_definitions(bench_upsample PRIVATE SHELLIK_BENCH_HAVE_GPU=1)
   else()

@@ -8,10 +8,15 @@
 //   Baseline/lbs/<size>          a plain linear-blend-skinning loop, K = 8, positions only
 //   Baseline/lbs_detail_normals/<size>  the same plus the 8 examples' detail and a
 //                                rotated rest normal (bench/lbs_baseline.h)
+//   Baseline/lbs_gpu/<size>      a plain skinning compute shader, K = 8, positions only,
+//                                run as the pass is (bench/lbs_gpu_baseline.h)
+//   Baseline/lbs_gpu_batch16/<size>  the same for 16 characters in one command buffer
 // Upsample/cpu and cpu_fast rows also report x_lbs and x_lbs_detail_normals: their time over
 // the yardstick's, from 15 interleaved calls of each after the timed loop
 // (medians), so the ratio is measured in one run on the same machine state.
-// The GPU rows use wall-clock time (the CPU mostly waits on the fence).
+// The GPU rows use wall-clock time (the CPU mostly waits on the fence), and
+// report x_lbs_gpu: their time over Baseline/lbs_gpu's with as many
+// characters, measured the same interleaved way.
 // Sizes: 5k (sumner_lion_poses.glb, 5,000 vertices), 42k (sumner_elephant_poses.glb,
 // 42,321) and 134k (static/cyberware_igea_tris.glb, 134,345), each with a synthetic
 // binding (tests/gpu/synthetic_binding.h): 500 coarse vertices, 8 influences,
@@ -37,6 +42,7 @@
 #include "synthetic_binding.h"
 
 #if SHELLIK_BENCH_HAVE_GPU
+#include "lbs_gpu_baseline.h"
 #include "shellik/gpu/upsample_pass.h"
 #include "vk_test_device.h"
 #endif
@@ -268,6 +274,50 @@ Gpu& gpu_context() {
   return g;
 }
 
+// The yardstick for `characters` characters of `w`, checked once against the
+// CPU loop (a wrong yardstick would make every ratio meaningless).
+std::string make_lbs_gpu(Gpu& g, const Workload& w, std::uint32_t characters, LbsGpuBaseline* out) {
+  if (std::string e = out->create(&g.device, w.data, characters); !e.empty()) return e;
+  if (std::string e = out->run(w.frames); !e.empty()) return e;
+  std::vector<Float4> gpu;
+  if (std::string e = out->read_positions(characters - 1, &gpu); !e.empty()) return e;
+  std::vector<Float3> cpu(w.data.render_vertex_count);
+  LbsBaseline(w.data).run(w.data, w.frames, cpu);
+  double worst = 0;
+  for (std::size_t r = 0; r < cpu.size(); ++r)
+    worst = std::max({worst, std::fabs(double{cpu[r].x} - gpu[r].x), std::fabs(double{cpu[r].y} - gpu[r].y),
+                      std::fabs(double{cpu[r].z} - gpu[r].z)});
+  if (!(worst <= 1e-5 * w.binding.diagonal)) return "the GPU yardstick disagrees with the CPU loop";
+  return "";
+}
+
+void lbs_gpu_baseline(benchmark::State& state, const Mesh* mesh, int characters) {
+  Gpu& g = gpu_context();
+  if (!g.error.empty()) {
+    state.SkipWithError(("no Vulkan device: " + g.error).c_str());
+    return;
+  }
+  const Workload& w = workload(*mesh);
+  if (!w.error.empty()) {
+    state.SkipWithError(w.error.c_str());
+    return;
+  }
+  LbsGpuBaseline lbs;
+  if (std::string e = make_lbs_gpu(g, w, static_cast<std::uint32_t>(characters), &lbs); !e.empty()) {
+    state.SkipWithError(e.c_str());
+    return;
+  }
+  for (auto _ : state) {
+    if (std::string e = lbs.run(w.frames); !e.empty()) {
+      state.SkipWithError(e.c_str());
+      break;
+    }
+  }
+  set_counters(state, w);
+  state.counters["instances"] = characters;
+  state.SetLabel(g.device.device_name());
+}
+
 void gpu_upsample(benchmark::State& state, const Mesh* mesh, int instance_count) {
   Gpu& g = gpu_context();
   if (!g.error.empty()) {
@@ -301,22 +351,25 @@ void gpu_upsample(benchmark::State& state, const Mesh* mesh, int instance_count)
   si.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
   si.commandBufferCount = 1;
   si.pCommandBuffers = &g.cmd;
-  for (auto _ : state) {
+  // One frame: update() + record() + submit + wait. "" or what failed.
+  const auto frame = [&]() -> std::string {
     for (gpu::GpuInstance* inst : list) (void)inst->update(0, w.frames, w.alpha);
     vkResetCommandBuffer(g.cmd, 0);
     vkBeginCommandBuffer(g.cmd, &bi);
     const Status s = g.pass->record(g.cmd, 0, list);
     vkEndCommandBuffer(g.cmd);
-    if (!s.ok()) {
-      state.SkipWithError(s.message());
-      break;
-    }
+    if (!s.ok()) return s.message();
     if (vkQueueSubmit(g.device.queue(), 1, &si, g.fence) != VK_SUCCESS ||
-        vkWaitForFences(dev, 1, &g.fence, VK_TRUE, UINT64_MAX) != VK_SUCCESS) {
-      state.SkipWithError("vkQueueSubmit or vkWaitForFences failed");
+        vkWaitForFences(dev, 1, &g.fence, VK_TRUE, UINT64_MAX) != VK_SUCCESS)
+      return "vkQueueSubmit or vkWaitForFences failed";
+    vkResetFences(dev, 1, &g.fence);
+    return "";
+  };
+  for (auto _ : state) {
+    if (std::string e = frame(); !e.empty()) {
+      state.SkipWithError(e.c_str());
       break;
     }
-    vkResetFences(dev, 1, &g.fence);
   }
   vkDeviceWaitIdle(dev);
   set_counters(state, w);
@@ -324,6 +377,20 @@ void gpu_upsample(benchmark::State& state, const Mesh* mesh, int instance_count)
   state.counters["binding_MB"] = static_cast<double>(binding->memory_bytes()) / 1e6;
   state.counters["instance_MB"] = static_cast<double>(owned[0]->memory_bytes()) / 1e6;
   state.SetLabel(g.device.device_name());
+
+  // The ratio to the yardstick with as many characters, interleaved.
+  LbsGpuBaseline lbs;
+  if (std::string e = make_lbs_gpu(g, w, static_cast<std::uint32_t>(instance_count), &lbs); !e.empty()) {
+    state.SkipWithError(e.c_str());
+    return;
+  }
+  std::vector<double> samples;
+  double pass = 0, plain = 0;
+  for (int round = 0; round < 3; ++round) {
+    pass += median_seconds([&] { (void)frame(); }, &samples);
+    plain += median_seconds([&] { (void)lbs.run(w.frames); }, &samples);
+  }
+  state.counters["x_lbs_gpu"] = pass / plain;
 }
 #endif
 
@@ -347,6 +414,13 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     benchmark::RegisterBenchmark((std::string("Upsample/gpu_batch16/") + mesh.size).c_str(), gpu_upsample, &mesh, 16)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark((std::string("Baseline/lbs_gpu/") + mesh.size).c_str(), lbs_gpu_baseline, &mesh, 1)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark((std::string("Baseline/lbs_gpu_batch16/") + mesh.size).c_str(), lbs_gpu_baseline,
+                                 &mesh, 16)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
 #endif

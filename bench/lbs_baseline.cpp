@@ -20,12 +20,6 @@ void bone_matrix(const CoarseFrame& f, const Float4& rest, float* m) {
   }
 }
 
-void build_bones(const UpsampleData& data, std::span<const CoarseFrame> frames, std::vector<float>* bones) {
-  bones->resize(12 * static_cast<std::size_t>(data.coarse_vertex_count));
-  for (std::uint32_t j = 0; j < data.coarse_vertex_count; ++j)
-    bone_matrix(frames[j], data.coarse_rest[j], bones->data() + 12 * static_cast<std::size_t>(j));
-}
-
 // The blended 3x4 matrix of one shell vertex.
 void blend_matrix(const Influences& in, const float* bones, float* m) {
   for (int k = 0; k < 12; ++k) m[k] = 0.0f;
@@ -36,7 +30,17 @@ void blend_matrix(const Influences& in, const float* bones, float* m) {
   }
 }
 
+void build_bones(const UpsampleData& data, std::span<const CoarseFrame> frames, std::vector<float>* bones) {
+  bones->resize(12 * static_cast<std::size_t>(data.coarse_vertex_count));
+  bone_matrices(data, frames, *bones);
+}
+
 }  // namespace
+
+void bone_matrices(const UpsampleData& data, std::span<const CoarseFrame> frames, std::span<float> out) {
+  for (std::uint32_t j = 0; j < data.coarse_vertex_count; ++j)
+    bone_matrix(frames[j], data.coarse_rest[j], out.data() + 12 * static_cast<std::size_t>(j));
+}
 
 LbsBaseline::LbsBaseline(const UpsampleData& data) {
   rest_normals.assign(data.shell_vertex_count, Float3{});

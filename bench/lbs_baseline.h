@@ -20,6 +20,11 @@
 
 namespace shellik::bench {
 
+// The bone matrices of every coarse frame, 12 floats each (3x4 row-major
+// [R | c − R C]) into `out` (12 × coarse_vertex_count floats). The GPU
+// yardstick uploads these each frame, as a game's animation system does.
+void bone_matrices(const UpsampleData& data, std::span<const CoarseFrame> frames, std::span<float> out);
+
 struct LbsBaseline {
   // One 3x4 row-major matrix per coarse vertex, rebuilt by every run.
   mutable std::vector<float> bones;
