@@ -2,6 +2,7 @@
 # runtime's UpsampleJob. Links the Vulkan loader; its shaders come from
 # shaders/ (compiled and embedded at build time).
 add_library(shellik_gpu
+  src/gpu_layout.cpp
   src/upsample_pass.cpp
   src/vk_buffers.cpp
 )

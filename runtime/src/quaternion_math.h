@@ -1,6 +1,7 @@
-// Float helpers of the upsampler, written the way the compute shader
-// (shaders/upsample_skin.comp) writes them, so the CPU reference and the GPU
-// pass round the same way as far as possible.
+// Float helpers of the CPU reference upsampler (and the code that must round
+// as it does: the baker's detail, the fast CPU path's sign test). The GPU
+// pass (shaders/upsample_*.comp) computes the same formula rounded its own
+// way, within the tolerance docs/DECISIONS.md gives.
 #pragma once
 
 #include <cmath>

@@ -79,9 +79,15 @@ Difference compare(const CpuResult& cpu, const std::vector<RenderVertex>& gpu, d
   return d;
 }
 
-// Positions within 1e-5 of the diagonal (the bound); unit normals
-// within 1e-5 too.
+// The GPU pass rounds differently from the CPU reference (3x4 matrices
+// blended, fused multiply-adds, the fan's corner as origin of each face
+// normal: docs/DECISIONS.md, "Fast GPU upsampling pass"). Positions within
+// 1e-5 of the diagonal (the bound; measured up to 2e-7). Unit normals
+// within 1e-3 (0.06°; measured up to 1.2e-4 on the elephant and the baked
+// lion): recomputed from positions that differ by ~1e-7 of the diagonal,
+// they differ by about that over the local edge length.
 constexpr double kTolerance = 1e-5;
+constexpr double kNormalTolerance = 1e-3;
 
 class UpsamplePassTest : public ::testing::Test {
  protected:
@@ -161,7 +167,7 @@ class UpsamplePassTest : public ::testing::Test {
     ASSERT_TRUE(recorded.ok()) << recorded.message();
     const Difference d = compare(cpu_upsample(data, frames, alpha), read(*inst, 0), sb.diagonal);
     EXPECT_LE(d.position, kTolerance) << "largest position difference / bbox diagonal";
-    EXPECT_LE(d.normal, kTolerance) << "largest normal difference";
+    EXPECT_LE(d.normal, kNormalTolerance) << "largest normal difference";
     EXPECT_FALSE(d.bad_w) << "position.w must be 1 and normal.w 0";
     RecordProperty("max_position_error_over_diagonal", std::to_string(d.position));
     RecordProperty("max_normal_error", std::to_string(d.normal));
@@ -228,7 +234,7 @@ class UpsamplePassTest : public ::testing::Test {
     ASSERT_TRUE(recorded.ok()) << recorded.message();
     const Difference d = compare(cpu, read(*inst, 0), asset.bbox_diagonal());
     EXPECT_LE(d.position, kTolerance);
-    EXPECT_LE(d.normal, kTolerance);
+    EXPECT_LE(d.normal, kNormalTolerance);
     EXPECT_FALSE(d.bad_w);
     std::printf("  baked: %u render / %u shell / %u coarse vertices, %u examples: |dp|/diag %.3g, |dn| %.3g\n",
                 asset.render_vertex_count(), asset.shell_vertex_count(), asset.level(0).upsample.coarse_vertex_count,
@@ -274,6 +280,34 @@ TEST_F(UpsamplePassTest, StagingUploadMatchesCpuReference) {
 }
 
 TEST_F(UpsamplePassTest, FewInfluencesAndNoExamples) { expect_matches_cpu(bar_binding(5, 0), 14); }
+
+// A render mesh that leaves out some shell vertices (every copy of every 7th
+// one): the layout appends the ones that remaining triangles use, and their
+// neighbours' normals still see them.
+TEST_F(UpsamplePassTest, ShellVerticesWithoutRenderVertex) {
+  SyntheticBinding sb = bar_binding(40, 4, 7);
+  std::erase_if(sb.render_to_shell, [](std::uint32_t v) { return v % 7 == 0; });
+  expect_matches_cpu(sb, 15);
+}
+
+// The table may list, around a vertex, a triangle without that vertex (the
+// reference sums whatever it lists): such a triangle becomes three fan pairs.
+TEST_F(UpsamplePassTest, TriangleListedAroundAVertexItDoesNotTouch) {
+  SyntheticBinding sb = bar_binding(40, 4, 8);
+  const std::uint32_t triangle_count = static_cast<std::uint32_t>(sb.shell_triangles.size() / 3);
+  for (std::uint32_t v = 0; v + 1 < sb.vertex_triangle_offsets.size(); v += 10) {
+    const std::uint32_t first = sb.vertex_triangle_offsets[v];
+    if (first == sb.vertex_triangle_offsets[v + 1]) continue;
+    for (std::uint32_t t = 0; t < triangle_count; t += 17) {
+      const std::uint32_t* tri = &sb.shell_triangles[3 * std::size_t{t}];
+      if (tri[0] != v && tri[1] != v && tri[2] != v) {
+        sb.vertex_triangles[first] = t;
+        break;
+      }
+    }
+  }
+  expect_matches_cpu(sb, 16);
+}
 
 // A character-sized mesh of the project's own (about 4,400 vertices), so that
 // it runs without the shared data; the elephant is the large one.
@@ -408,7 +442,7 @@ TEST_F(UpsamplePassTest, BatchOfSixteenInstances) {
     const Difference d = compare(cpu_upsample(datas[which], frames[i], alphas[i]), read(*owned[i], 1),
                                  sbs[which].diagonal);
     EXPECT_LE(d.position, kTolerance) << "instance " << i;
-    EXPECT_LE(d.normal, kTolerance) << "instance " << i;
+    EXPECT_LE(d.normal, kNormalTolerance) << "instance " << i;
   }
 }
 
@@ -492,18 +526,22 @@ TEST_F(UpsamplePassTest, ReportsItsMemory) {
   const UpsampleData data = sb.data();
   std::unique_ptr<GpuBinding> binding = upload(data);
   ASSERT_TRUE(binding);
-  const std::size_t arrays = data.shell_rest.size_bytes() + data.coarse_rest.size_bytes() +
-                             data.influences.size_bytes() + data.detail.size_bytes() +
-                             data.shell_triangles.size_bytes() + data.vertex_triangle_offsets.size_bytes() +
-                             data.vertex_triangles.size_bytes() + data.render_to_shell.size_bytes();
+  // The header's formula: every shell vertex of the bar has a render vertex,
+  // so the layout is the render vertices, and every listed triangle touches
+  // its vertex (one fan pair each).
+  const std::size_t layout = data.render_vertex_count;
+  std::size_t pairs = 0;
+  for (std::uint32_t s : data.render_to_shell) pairs += data.vertex_triangle_offsets[s + 1] - data.vertex_triangle_offsets[s];
+  const std::size_t arrays = 80 * layout + 16 * std::size_t{data.example_count} * layout +
+                             16 * std::size_t{data.coarse_vertex_count} + 4 * (std::size_t{data.render_vertex_count} + 1) + 8 * pairs;
   EXPECT_GE(binding->memory_bytes(), arrays);
-  EXPECT_LE(binding->memory_bytes(), arrays + 8 * 4096);
+  EXPECT_LE(binding->memory_bytes(), arrays + 7 * 4096);
   std::unique_ptr<GpuInstance> inst = instance(*binding, 3);
   ASSERT_TRUE(inst);
   const std::size_t per_slot = 32 * data.coarse_vertex_count + 4 * data.example_count +
-                               16 * data.shell_vertex_count + 32 * data.render_vertex_count;
+                               64 * data.coarse_vertex_count + 16 * layout + 32 * data.render_vertex_count;
   EXPECT_GE(inst->memory_bytes(), 3 * per_slot);
-  EXPECT_LE(inst->memory_bytes(), 3 * per_slot + 12 * 4096);
+  EXPECT_LE(inst->memory_bytes(), 3 * per_slot + 15 * 4096);
   EXPECT_EQ(inst->vertex_buffer_bytes(), 32u * data.render_vertex_count);
   EXPECT_EQ(inst->vertex_buffer(3), VK_NULL_HANDLE);
 }

@@ -3,27 +3,30 @@
 #include <cmath>
 #include <cstring>
 
-#include "shellik/gpu/spirv/upsample_normals.spv.h"
-#include "shellik/gpu/spirv/upsample_skin.spv.h"
+#include "gpu_layout.h"
+#include "shellik/gpu/spirv/upsample_fan_normals.spv.h"
+#include "shellik/gpu/spirv/upsample_frames.spv.h"
+#include "shellik/gpu/spirv/upsample_positions.spv.h"
 #include "vk_buffers.h"
 
 namespace shellik::gpu {
 
-// The binding's arrays, in descriptor binding order (set 0 of
-// shaders/upsample_common.glsl).
+// The binding's arrays (gpu_layout.h), in descriptor binding order (set 0 of
+// shaders/upsample_layout.glsl).
 enum BindingArray : std::uint32_t {
-  kShellRest = 0,
-  kCoarseRest,
-  kInfluences,
+  kRest = 0,
+  kInfluenceIndex,
+  kInfluenceWeight,
   kDetail,
-  kShellTriangles,
-  kVertexTriangleOffsets,
-  kVertexTriangles,
-  kRenderToShell,
+  kCoarseRest,
+  kFanOffsets,
+  kFanPairs,
   kBindingArrayCount
 };
-// An instance slot's buffers, in descriptor binding order (set 1).
-enum SlotArray : std::uint32_t { kFrames = 0, kAlpha, kScratch, kOutput, kSlotArrayCount };
+// An instance slot's buffers, in descriptor binding order (set 1): the first
+// two in the host-visible upload block, the others in the device-local one.
+enum SlotArray : std::uint32_t { kFrames = 0, kAlpha, kTransforms, kPositions, kOutput, kSlotArrayCount };
+constexpr std::uint32_t kUploadPerSlot = 2, kDevicePerSlot = 3;
 // Storage buffers the pipeline layout gives each shader stage.
 constexpr std::uint32_t kStorageBuffersPerStage =
     static_cast<std::uint32_t>(kBindingArrayCount) + static_cast<std::uint32_t>(kSlotArrayCount);
@@ -32,7 +35,7 @@ struct GpuBinding::Block : detail::BufferBlock {};
 
 struct GpuInstance::Slots {
   detail::BufferBlock upload;  // per slot: frames, alpha (host visible, mapped)
-  detail::BufferBlock output;  // per slot: scratch, output (device local)
+  detail::BufferBlock output;  // per slot: transforms, positions, output (device local)
   VkDescriptorPool pool = VK_NULL_HANDLE;
   std::vector<VkDescriptorSet> sets;
   std::vector<std::uint8_t> updated;  // update() was called for the slot at least once
@@ -42,10 +45,12 @@ struct GpuInstance::Slots {
 namespace {
 
 constexpr std::uint32_t kMaxSlots = 16;
+constexpr std::uint32_t kTransformBytes = 64;  // per coarse vertex: a 3x4 matrix and a quaternion
 
 struct PushCounts {
-  std::uint32_t shell_count;
+  std::uint32_t layout_count;
   std::uint32_t render_count;
+  std::uint32_t coarse_count;
   std::uint32_t example_count;
 };
 
@@ -216,9 +221,13 @@ Status UpsamplePass::create(const VulkanDeviceInfo& info, std::unique_ptr<Upsamp
     pass->pipeline_layout_ = VK_NULL_HANDLE;
     return detail::vk_failure("vkCreatePipelineLayout", r);
   }
-  if (Status s = create_pipeline(info, pass->pipeline_layout_, spirv::kUpsampleSkin, &pass->skin_pipeline_); !s.ok())
+  if (Status s = create_pipeline(info, pass->pipeline_layout_, spirv::kUpsampleFrames, &pass->frames_pipeline_);
+      !s.ok())
     return s;
-  if (Status s = create_pipeline(info, pass->pipeline_layout_, spirv::kUpsampleNormals, &pass->normals_pipeline_);
+  if (Status s = create_pipeline(info, pass->pipeline_layout_, spirv::kUpsamplePositions, &pass->positions_pipeline_);
+      !s.ok())
+    return s;
+  if (Status s = create_pipeline(info, pass->pipeline_layout_, spirv::kUpsampleFanNormals, &pass->normals_pipeline_);
       !s.ok())
     return s;
   *out = std::move(pass);
@@ -228,7 +237,8 @@ Status UpsamplePass::create(const VulkanDeviceInfo& info, std::unique_ptr<Upsamp
 UpsamplePass::~UpsamplePass() {
   const VkDevice d = info_.device;
   const VkAllocationCallbacks* a = info_.allocator;
-  if (skin_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(d, skin_pipeline_, a);
+  if (frames_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(d, frames_pipeline_, a);
+  if (positions_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(d, positions_pipeline_, a);
   if (normals_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(d, normals_pipeline_, a);
   if (pipeline_layout_ != VK_NULL_HANDLE) vkDestroyPipelineLayout(d, pipeline_layout_, a);
   if (instance_layout_ != VK_NULL_HANDLE) vkDestroyDescriptorSetLayout(d, instance_layout_, a);
@@ -240,23 +250,27 @@ Status UpsamplePass::create_binding(const UpsampleData& data, const BindingOptio
   if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "create_binding: no output pointer");
   out->reset();
   if (Status s = data.validate(); !s.ok()) return s;
+  detail::GpuLayout layout;
+  if (Status s = detail::build_gpu_layout(data, &layout); !s.ok()) return s;
 
   const std::span<const std::byte> arrays[kBindingArrayCount] = {
-      std::as_bytes(data.shell_rest),       std::as_bytes(data.coarse_rest),
-      std::as_bytes(data.influences),       std::as_bytes(data.detail),
-      std::as_bytes(data.shell_triangles),  std::as_bytes(data.vertex_triangle_offsets),
-      std::as_bytes(data.vertex_triangles), std::as_bytes(data.render_to_shell)};
+      std::as_bytes(std::span(layout.rest)),         std::as_bytes(std::span(layout.influence_index)),
+      std::as_bytes(std::span(layout.influence_weight)), std::as_bytes(std::span(layout.detail)),
+      std::as_bytes(std::span(layout.coarse_rest)),  std::as_bytes(std::span(layout.fan_offsets)),
+      std::as_bytes(std::span(layout.fan_pairs))};
   static const char* const kNames[kBindingArrayCount] = {
-      "shell rest positions", "coarse rest positions", "influences", "detail", "shell triangles",
-      "vertex-triangle offsets", "vertex triangles", "render-to-shell map"};
+      "rest positions", "influence indices", "influence weights", "detail", "coarse rest positions",
+      "triangle fan offsets", "triangle fans"};
   for (std::uint32_t i = 0; i < kBindingArrayCount; ++i)
     if (arrays[i].size() > limits_.maxStorageBufferRange)
       return Status::error(ErrorCode::kInvalidArgument,
                            "create_binding: the %s (%zu bytes) exceed the device's storage buffer range (%u bytes)",
                            kNames[i], arrays[i].size(), limits_.maxStorageBufferRange);
   const std::uint64_t most = std::uint64_t{limits_.maxComputeWorkGroupCount[0]} * kWorkgroupSize;
-  if (data.shell_vertex_count > most || data.render_vertex_count > most ||
-      std::uint64_t{data.render_vertex_count} * sizeof(RenderVertex) > limits_.maxStorageBufferRange)
+  if (layout.layout_count > most || data.render_vertex_count > most || data.coarse_vertex_count > most ||
+      std::uint64_t{data.render_vertex_count} * sizeof(RenderVertex) > limits_.maxStorageBufferRange ||
+      std::uint64_t{data.coarse_vertex_count} * 64 > limits_.maxStorageBufferRange ||
+      std::uint64_t{layout.layout_count} * sizeof(Float4) > limits_.maxStorageBufferRange)
     return Status::error(ErrorCode::kInvalidArgument,
                          "create_binding: %u shell / %u render vertices exceed the device's dispatch or storage "
                          "buffer limits",
@@ -264,6 +278,7 @@ Status UpsamplePass::create_binding(const UpsampleData& data, const BindingOptio
 
   std::unique_ptr<GpuBinding> binding(new GpuBinding(this));
   binding->shell_count_ = data.shell_vertex_count;
+  binding->layout_count_ = layout.layout_count;
   binding->render_count_ = data.render_vertex_count;
   binding->coarse_count_ = data.coarse_vertex_count;
   binding->example_count_ = data.example_count;
@@ -333,27 +348,32 @@ Status UpsamplePass::create_instance(const GpuBinding& binding, const InstanceOp
   st.updated.assign(slots, 0);
 
   const detail::DeviceContext context = context_of(info_, memory_, limits_);
-  detail::BufferRequest upload[2 * kMaxSlots], output[2 * kMaxSlots];
+  detail::BufferRequest upload[kUploadPerSlot * kMaxSlots], output[kDevicePerSlot * kMaxSlots];
   for (std::uint32_t s = 0; s < slots; ++s) {
-    upload[2 * s] = {VkDeviceSize{sizeof(CoarseFrame)} * binding.coarse_count_, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
-    upload[2 * s + 1] = {VkDeviceSize{sizeof(float)} * binding.example_count_, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
-    output[2 * s] = {VkDeviceSize{sizeof(Float4)} * binding.shell_count_, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
-    output[2 * s + 1] = {VkDeviceSize{sizeof(RenderVertex)} * binding.render_count_,
-                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
-                             VK_BUFFER_USAGE_TRANSFER_SRC_BIT};
+    upload[kUploadPerSlot * s] = {VkDeviceSize{sizeof(CoarseFrame)} * binding.coarse_count_,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+    upload[kUploadPerSlot * s + 1] = {VkDeviceSize{sizeof(float)} * binding.example_count_,
+                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+    output[kDevicePerSlot * s] = {VkDeviceSize{kTransformBytes} * binding.coarse_count_,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+    output[kDevicePerSlot * s + 1] = {VkDeviceSize{sizeof(Float4)} * binding.layout_count_,
+                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+    output[kDevicePerSlot * s + 2] = {VkDeviceSize{sizeof(RenderVertex)} * binding.render_count_,
+                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
+                                          VK_BUFFER_USAGE_TRANSFER_SRC_BIT};
   }
-  if (upload[0].bytes > limits_.maxStorageBufferRange || output[0].bytes > limits_.maxStorageBufferRange)
+  if (upload[0].bytes > limits_.maxStorageBufferRange)
     return Status::error(ErrorCode::kInvalidArgument,
-                         "create_instance: %u coarse frames or %u shell vertices exceed the storage buffer range",
-                         binding.coarse_count_, binding.shell_count_);
-  if (Status s = st.upload.create(context, std::span(upload, 2 * slots), VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT,
-                                  VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, true);
+                         "create_instance: %u coarse frames exceed the storage buffer range", binding.coarse_count_);
+  if (Status s = st.upload.create(context, std::span(upload, kUploadPerSlot * slots),
+                                  VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, true);
       !s.ok())
     return s;
-  if (Status s = st.output.create(context, std::span(output, 2 * slots), VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0, false);
+  if (Status s = st.output.create(context, std::span(output, kDevicePerSlot * slots),
+                                  VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0, false);
       !s.ok())
     return s;
-  for (std::uint32_t i = 0; i < 2 * slots; ++i) {
+  for (std::uint32_t i = 0; i < kUploadPerSlot * slots; ++i) {
     std::memset(st.upload.mapped(i), 0, st.upload.buffer_bytes(i));
     if (Status s = st.upload.flush(i, st.upload.buffer_bytes(i)); !s.ok()) return s;
   }
@@ -362,10 +382,11 @@ Status UpsamplePass::create_instance(const GpuBinding& binding, const InstanceOp
     return s;
   for (std::uint32_t s = 0; s < slots; ++s) {
     VkDescriptorBufferInfo buffers[kSlotArrayCount]{};
-    buffers[kFrames].buffer = st.upload.buffer(2 * s);
-    buffers[kAlpha].buffer = st.upload.buffer(2 * s + 1);
-    buffers[kScratch].buffer = st.output.buffer(2 * s);
-    buffers[kOutput].buffer = st.output.buffer(2 * s + 1);
+    buffers[kFrames].buffer = st.upload.buffer(kUploadPerSlot * s);
+    buffers[kAlpha].buffer = st.upload.buffer(kUploadPerSlot * s + 1);
+    buffers[kTransforms].buffer = st.output.buffer(kDevicePerSlot * s);
+    buffers[kPositions].buffer = st.output.buffer(kDevicePerSlot * s + 1);
+    buffers[kOutput].buffer = st.output.buffer(kDevicePerSlot * s + 2);
     VkWriteDescriptorSet writes[kSlotArrayCount]{};
     for (std::uint32_t b = 0; b < kSlotArrayCount; ++b) {
       buffers[b].offset = 0;
@@ -401,10 +422,13 @@ Status UpsamplePass::record(VkCommandBuffer cmd, std::uint32_t slot, std::span<G
   }
   if (instances.empty()) return Status::ok_status();
 
-  const VkPipeline pipelines[2] = {skin_pipeline_, normals_pipeline_};
-  for (int pass = 0; pass < 2; ++pass) {
-    if (pass == 1) {
-      // Every instance's shell positions written by pass 1 are read by pass 2.
+  // Three dispatches per instance, each kind for every instance before the
+  // next: the transforms (per coarse vertex), the positions (per layout
+  // vertex), the normals (per render vertex), with a barrier between kinds.
+  const VkPipeline pipelines[3] = {frames_pipeline_, positions_pipeline_, normals_pipeline_};
+  for (int pass = 0; pass < 3; ++pass) {
+    if (pass > 0) {
+      // What each kind wrote (transforms, positions) the next one reads.
       VkMemoryBarrier barrier{};
       barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
       barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
@@ -418,13 +442,14 @@ Status UpsamplePass::record(VkCommandBuffer cmd, std::uint32_t slot, std::span<G
       const GpuBinding& b = *inst->binding_;
       if (&b != bound) {
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout_, 0, 1, &b.set_, 0, nullptr);
-        const PushCounts counts{b.shell_count_, b.render_count_, b.example_count_};
+        const PushCounts counts{b.layout_count_, b.render_count_, b.coarse_count_, b.example_count_};
         vkCmdPushConstants(cmd, pipeline_layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(counts), &counts);
         bound = &b;
       }
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout_, 1, 1, &inst->slots_->sets[slot],
                               0, nullptr);
-      vkCmdDispatch(cmd, group_count(pass == 0 ? b.shell_count_ : b.render_count_), 1, 1);
+      const std::uint32_t n = pass == 0 ? b.coarse_count_ : pass == 1 ? b.layout_count_ : b.render_count_;
+      vkCmdDispatch(cmd, group_count(n), 1, 1);
     }
   }
   return Status::ok_status();
@@ -488,16 +513,16 @@ Status GpuInstance::update(std::uint32_t slot, std::span<const CoarseFrame> fram
     if (!std::isfinite(alpha[i]))
       return Status::error(ErrorCode::kNonFiniteInput, "GpuInstance::update: alpha[%zu] is not finite", i);
   const detail::BufferBlock& up = slots_->upload;
-  std::memcpy(up.mapped(2 * slot), frames.data(), frames.size_bytes());
-  if (!alpha.empty()) std::memcpy(up.mapped(2 * slot + 1), alpha.data(), alpha.size_bytes());
-  if (Status s = up.flush(2 * slot, frames.size_bytes()); !s.ok()) return s;
-  if (Status s = up.flush(2 * slot + 1, alpha.size_bytes()); !s.ok()) return s;
+  std::memcpy(up.mapped(kUploadPerSlot * slot), frames.data(), frames.size_bytes());
+  if (!alpha.empty()) std::memcpy(up.mapped(kUploadPerSlot * slot + 1), alpha.data(), alpha.size_bytes());
+  if (Status s = up.flush(kUploadPerSlot * slot, frames.size_bytes()); !s.ok()) return s;
+  if (Status s = up.flush(kUploadPerSlot * slot + 1, alpha.size_bytes()); !s.ok()) return s;
   slots_->updated[slot] = 1;
   return Status::ok_status();
 }
 
 VkBuffer GpuInstance::vertex_buffer(std::uint32_t slot) const {
-  return slot < slot_count_ ? slots_->output.buffer(2 * slot + 1) : VK_NULL_HANDLE;
+  return slot < slot_count_ ? slots_->output.buffer(kDevicePerSlot * slot + 2) : VK_NULL_HANDLE;
 }
 
 VkDeviceSize GpuInstance::vertex_buffer_bytes() const {

@@ -1,11 +1,17 @@
 // The Vulkan compute upsampler (DESIGN.md §6, §8): the GPU twin of
 // shellik::UpsampleJob (shellik/upsample.h). It computes the same formula,
-// in two compute dispatches per instance:
-//   1. upsample_skin.comp, one invocation per shell vertex: blended frames
-//      plus the examples' detail, into the instance's shell scratch buffer;
-//   2. upsample_normals.comp, one invocation per render vertex: copies the
-//      position and gathers the area-weighted normal through the CSR
-//      vertex→triangle table, writing RenderVertex {position (w = 1), normal (w = 0)}.
+// rounded differently (within the tolerance docs/DECISIONS.md gives, "Fast
+// GPU upsampling pass", tested against UpsampleJob), in three compute
+// dispatches per instance over a layout of the binding made at
+// create_binding (render order, the rest box's centre as origin):
+//   1. upsample_frames.comp, one invocation per coarse vertex: its frame as
+//      a 3x4 matrix and its quaternion, once per frame;
+//   2. upsample_positions.comp, one invocation per render vertex (plus the
+//      few shell vertices only triangles use): the blended matrices plus the
+//      examples' detail rotated by the blended quaternion;
+//   3. upsample_fan_normals.comp, one invocation per render vertex: the
+//      area-weighted normal over its triangle fan, writing RenderVertex
+//      {position (w = 1), normal (w = 0)}.
 //
 // It works inside the engine's Vulkan device. It never owns a queue, a
 // swapchain or a command buffer: it records into the engine's command
@@ -18,14 +24,16 @@
 // Objects and what they hold (memory_bytes() reports each one's device memory):
 //   UpsamplePass  per VkDevice: two compute pipelines, two descriptor set
 //                 layouts and a pipeline layout. No device memory.
-//   GpuBinding    per asset level, uploaded once: the UpsampleData arrays as
-//                 storage buffers (16·shell + 16·coarse + 64·shell +
-//                 16·examples·shell + 4·(3·triangles + shell + 1 + CSR entries
-//                 + render) bytes, each array at least 16 bytes), in one
-//                 allocation, plus its own descriptor pool with one set.
+//   GpuBinding    per asset level, uploaded once: the binding rearranged
+//                 (L = render vertices + shell vertices only triangles use,
+//                 usually 0), as storage buffers: 80·L + 16·examples·L +
+//                 16·coarse + 4·(render + 1) + 8·(fan pairs) bytes, a fan pair
+//                 per triangle around each render vertex; each array at least
+//                 16 bytes, in one allocation, plus its own descriptor pool
+//                 with one set.
 //   GpuInstance   per character: `slot_count` copies (frames in flight) of
 //                   - the coarse frames (32·coarse bytes) and α (4·examples), host visible;
-//                   - the shell scratch (16·shell bytes), device local;
+//                   - the coarse transforms (64·coarse) and positions (16·L), device local;
 //                   - the output vertex buffer (32·render bytes), device local,
 //                     VERTEX_BUFFER | STORAGE_BUFFER | TRANSFER_SRC usage;
 //                 plus its own descriptor pool with slot_count sets.
@@ -40,7 +48,7 @@
 //     record(..., slot, ...) again, the GPU must have finished the previous
 //     submission that used that slot (the engine's per-frame fence: use
 //     slot = frame_index % slot_count with slot_count = frames in flight).
-//   - record() places the compute→compute barrier between its two passes
+//   - record() places the compute→compute barriers between its dispatches
 //     itself. Before drawing with GpuInstance::vertex_buffer(slot) as vertex
 //     input, the engine records
 //       vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
@@ -82,7 +90,7 @@ inline constexpr VkAccessFlags kOutputBarrierSrcAccess = VK_ACCESS_SHADER_WRITE_
 inline constexpr VkPipelineStageFlags kOutputBarrierDstStage = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT;
 inline constexpr VkAccessFlags kOutputBarrierDstAccess = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT;
 
-// Workgroup size of both shaders (invocations per workgroup along x).
+// Workgroup size of the shaders (invocations per workgroup along x).
 inline constexpr std::uint32_t kWorkgroupSize = 64;
 
 // The engine's device. The pass keeps copies of these handles; the device must
@@ -144,7 +152,8 @@ class GpuBinding {
   const UpsamplePass* pass_;
   State state_ = State::kReady;
   std::uint32_t shell_count_ = 0, render_count_ = 0, coarse_count_ = 0, example_count_ = 0;
-  std::unique_ptr<Block> device_;   // the eight arrays the shaders read
+  std::uint32_t layout_count_ = 0;  // vertices the positions dispatch computes
+  std::unique_ptr<Block> device_;   // the arrays the shaders read
   std::unique_ptr<Block> staging_;  // staging path only, until release_staging()
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   VkDescriptorSet set_ = VK_NULL_HANDLE;
@@ -207,8 +216,9 @@ class UpsamplePass {
   Status create_instance(const GpuBinding& binding, const InstanceOptions& options,
                          std::unique_ptr<GpuInstance>* out) const;
 
-  // Records, for every instance, the skinning dispatch, then one
-  // compute→compute barrier, then every instance's normal dispatch, into
+  // Records, for every instance, the transforms dispatch, a compute→compute
+  // barrier, every instance's positions dispatch, a barrier, then every
+  // instance's normals dispatch, into
   // `cmd` (recording, outside a render pass, on a queue of
   // queue_family_index). Instances may be of different bindings. Checks first
   // that every instance is of this pass, has `slot`, that update() filled
@@ -231,7 +241,8 @@ class UpsamplePass {
   VkDescriptorSetLayout binding_layout_ = VK_NULL_HANDLE;   // set 0
   VkDescriptorSetLayout instance_layout_ = VK_NULL_HANDLE;  // set 1
   VkPipelineLayout pipeline_layout_ = VK_NULL_HANDLE;
-  VkPipeline skin_pipeline_ = VK_NULL_HANDLE;
+  VkPipeline frames_pipeline_ = VK_NULL_HANDLE;
+  VkPipeline positions_pipeline_ = VK_NULL_HANDLE;
   VkPipeline normals_pipeline_ = VK_NULL_HANDLE;
 };
 
