@@ -103,15 +103,17 @@ void set_counters(benchmark::State& state, const Workload& w) {
   state.counters["subnormal_weights"] = subnormal;
 }
 
-double median_seconds(const std::function<void()>& call, std::vector<double>* samples) {
+// The median of `count` (odd) timed calls.
+double median_seconds(const std::function<void()>& call, std::vector<double>* samples, int count = 15) {
   samples->clear();
-  for (int i = 0; i < 15; ++i) {
+  for (int i = 0; i < count; ++i) {
     const auto start = std::chrono::steady_clock::now();
     call();
     samples->push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
-  std::nth_element(samples->begin(), samples->begin() + 7, samples->end());
-  return (*samples)[7];
+  const auto middle = samples->begin() + count / 2;
+  std::nth_element(samples->begin(), middle, samples->end());
+  return *middle;
 }
 
 void baseline(benchmark::State& state, const Mesh* mesh, bool detail_normals) {
@@ -378,7 +380,8 @@ void gpu_upsample(benchmark::State& state, const Mesh* mesh, int instance_count)
   state.counters["instance_MB"] = static_cast<double>(owned[0]->memory_bytes()) / 1e6;
   state.SetLabel(g.device.device_name());
 
-  // The ratio to the yardstick with as many characters, interleaved.
+  // The ratio to the yardstick with as many characters, interleaved (7 calls
+  // a round: a 16-character batch at 134k takes a second on lavapipe).
   LbsGpuBaseline lbs;
   if (std::string e = make_lbs_gpu(g, w, static_cast<std::uint32_t>(instance_count), &lbs); !e.empty()) {
     state.SkipWithError(e.c_str());
@@ -387,8 +390,8 @@ void gpu_upsample(benchmark::State& state, const Mesh* mesh, int instance_count)
   std::vector<double> samples;
   double pass = 0, plain = 0;
   for (int round = 0; round < 3; ++round) {
-    pass += median_seconds([&] { (void)frame(); }, &samples);
-    plain += median_seconds([&] { (void)lbs.run(w.frames); }, &samples);
+    pass += median_seconds([&] { (void)frame(); }, &samples, 7);
+    plain += median_seconds([&] { (void)lbs.run(w.frames); }, &samples, 7);
   }
   state.counters["x_lbs_gpu"] = pass / plain;
 }

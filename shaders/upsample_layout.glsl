@@ -16,11 +16,16 @@ layout(std430, set = 0, binding = 2) readonly buffer InfluenceWeight { vec4 infl
 layout(std430, set = 0, binding = 3) readonly buffer Detail { vec4 detail[]; };            // [i * layout_count + lv]
 layout(std430, set = 0, binding = 4) readonly buffer CoarseRest { vec4 coarse_rest[]; };   // C − o
 layout(std430, set = 0, binding = 5) readonly buffer FanOffsets { uint fan_offsets[]; };   // render_count + 1
-// Per render vertex r, the triangles around its shell vertex as pairs (b, c)
-// of layout vertices whose face normal is (p_b − p_r) × (p_c − p_r): the
-// triangle turned so that r's corner comes first (a triangle without that
-// corner is three pairs, its edges, which sum to the same normal).
-layout(std430, set = 0, binding = 6) readonly buffer FanPairs { uvec2 fan_pairs[]; };
+// Per render vertex r, the triangles around its shell vertex as strips of
+// layout vertices x_0, x_1, ...: each entry after a strip's first closes the
+// triangle (r, previous, this), whose face normal is
+// (p_prev − p_r) × (p_this − p_r), the reference's (b − a) × (c − a) with
+// the triangle turned to start at r's corner. kStripStart marks an entry
+// that begins a strip. A closed fan of m triangles is one strip of m + 1
+// entries; a triangle without r's corner is its three edges, strips of two,
+// which sum to the same normal.
+const uint kStripStart = 0x80000000u;
+layout(std430, set = 0, binding = 6) readonly buffer FanStrips { uint fan_strips[]; };
 
 // Set 1: one instance's slot (GpuInstance).
 struct CoarseFrame {
@@ -36,8 +41,11 @@ layout(std430, set = 1, binding = 1) readonly buffer Alpha { float alpha[]; };
 // Per coarse vertex j, written by upsample_frames.comp: [4 j + row] the rows
 // of the 3x4 matrix [R_j | c_j − R_j (C_j − o)], [4 j + 3] the quaternion q_j.
 layout(std430, set = 1, binding = 2) buffer Transforms { vec4 transforms[]; };
-layout(std430, set = 1, binding = 3) buffer Positions { vec4 positions[]; };  // per layout vertex, w = 1
-layout(std430, set = 1, binding = 4) writeonly buffer Output { RenderVertex render_vertices[]; };
+// Per layout vertex: the render vertices (the engine's vertex buffer, whose
+// first render_count entries it draws), then the extra ones. The positions
+// dispatch writes .position, the normals dispatch reads positions and writes
+// .normal.
+layout(std430, set = 1, binding = 3) buffer Output { RenderVertex render_vertices[]; };
 
 layout(push_constant) uniform Counts {
   uint layout_count;

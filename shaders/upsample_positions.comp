@@ -1,5 +1,6 @@
 #version 450
-// Dispatch 2 of the upsampler, one invocation per layout vertex v:
+// Dispatch 2 of the upsampler, one invocation per layout vertex v, into the
+// output's position:
 //   p_v = Σ_k w_k M_k (P_v − o, 1) + R_v Σ_i α_i d_v^(i)
 //   R_v = R(normalize(Σ_k w_k s_k q_k)),  s_k = sign(q_k · q_first)
 // with M_k the 3x4 matrices of dispatch 1, so each influence costs three
@@ -43,5 +44,5 @@ void main() {
   const float n2 = dot(qb, qb);
   const vec3 t = cross(qb.xyz, o);
   p += o + (n2 > 0.0 ? 2.0 / n2 : 0.0) * (qb.w * t + cross(qb.xyz, t));
-  positions[v] = vec4(p, 1.0);
+  render_vertices[v].position = vec4(p, 1.0);
 }

@@ -528,20 +528,22 @@ TEST_F(UpsamplePassTest, ReportsItsMemory) {
   ASSERT_TRUE(binding);
   // The header's formula: every shell vertex of the bar has a render vertex,
   // so the layout is the render vertices, and every listed triangle touches
-  // its vertex (one fan pair each).
+  // its vertex: a fan entry each, plus one per strip (at most one more each).
   const std::size_t layout = data.render_vertex_count;
-  std::size_t pairs = 0;
-  for (std::uint32_t s : data.render_to_shell) pairs += data.vertex_triangle_offsets[s + 1] - data.vertex_triangle_offsets[s];
+  std::size_t triangles = 0;
+  for (std::uint32_t s : data.render_to_shell)
+    triangles += data.vertex_triangle_offsets[s + 1] - data.vertex_triangle_offsets[s];
   const std::size_t arrays = 80 * layout + 16 * std::size_t{data.example_count} * layout +
-                             16 * std::size_t{data.coarse_vertex_count} + 4 * (std::size_t{data.render_vertex_count} + 1) + 8 * pairs;
-  EXPECT_GE(binding->memory_bytes(), arrays);
-  EXPECT_LE(binding->memory_bytes(), arrays + 7 * 4096);
+                             16 * std::size_t{data.coarse_vertex_count} +
+                             4 * (std::size_t{data.render_vertex_count} + 1);
+  EXPECT_GE(binding->memory_bytes(), arrays + 4 * triangles);
+  EXPECT_LE(binding->memory_bytes(), arrays + 8 * triangles + 7 * 4096);
   std::unique_ptr<GpuInstance> inst = instance(*binding, 3);
   ASSERT_TRUE(inst);
   const std::size_t per_slot = 32 * data.coarse_vertex_count + 4 * data.example_count +
-                               64 * data.coarse_vertex_count + 16 * layout + 32 * data.render_vertex_count;
+                               64 * data.coarse_vertex_count + 32 * layout;
   EXPECT_GE(inst->memory_bytes(), 3 * per_slot);
-  EXPECT_LE(inst->memory_bytes(), 3 * per_slot + 15 * 4096);
+  EXPECT_LE(inst->memory_bytes(), 3 * per_slot + 12 * 4096);
   EXPECT_EQ(inst->vertex_buffer_bytes(), 32u * data.render_vertex_count);
   EXPECT_EQ(inst->vertex_buffer(3), VK_NULL_HANDLE);
 }

@@ -23,6 +23,49 @@ void rest_centre(const UpsampleData& data, double o[3]) {
   for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(0.5 * (lo[k] + hi[k]));
 }
 
+// One triangle around a vertex p: its other corners b → c, in order.
+struct Edge {
+  std::uint32_t b, c;
+  bool used;
+};
+
+// The fan's edges chained into strips: each strip starts where no unused
+// edge ends (a boundary of the fan) if it can, then follows c → the next
+// edge's b. A closed manifold fan of m edges becomes one strip of m + 1.
+void append_strips(std::vector<Edge>& edges, std::vector<std::uint32_t>* strips) {
+  if (edges.size() > kMaxChainedValence) {
+    for (const Edge& e : edges) {
+      strips->push_back(e.b | kStripStart);
+      strips->push_back(e.c);
+    }
+    return;
+  }
+  std::size_t left = edges.size();
+  while (left > 0) {
+    std::size_t start = edges.size();
+    for (std::size_t i = 0; i < edges.size() && start == edges.size(); ++i) {
+      if (edges[i].used) continue;
+      bool continues_another = false;
+      for (const Edge& e : edges) continues_another |= !e.used && e.c == edges[i].b && &e != &edges[i];
+      if (!continues_another) start = i;
+    }
+    if (start == edges.size())  // every remaining edge continues another: a closed loop
+      for (std::size_t i = 0; i < edges.size() && start == edges.size(); ++i)
+        if (!edges[i].used) start = i;
+    strips->push_back(edges[start].b | kStripStart);
+    std::size_t at = start;
+    while (at != edges.size()) {
+      edges[at].used = true;
+      --left;
+      strips->push_back(edges[at].c);
+      const std::uint32_t next_b = edges[at].c;
+      at = edges.size();
+      for (std::size_t i = 0; i < edges.size() && at == edges.size(); ++i)
+        if (!edges[i].used && edges[i].b == next_b) at = i;
+    }
+  }
+}
+
 Float4 relative(const Float4& p, const double o[3]) {
   return {static_cast<float>(p.x - o[0]), static_cast<float>(p.y - o[1]), static_cast<float>(p.z - o[2]), 0.0f};
 }
@@ -56,7 +99,7 @@ Status build_gpu_layout(const UpsampleData& data, GpuLayout* out) {
         }
     }
   }
-  if (pair_count > std::numeric_limits<std::uint32_t>::max() / 2 ||
+  if (pair_count > std::numeric_limits<std::uint32_t>::max() / 2 || shell_of.size() >= kStripStart ||
       shell_of.size() * std::size_t{data.example_count} > std::numeric_limits<std::uint32_t>::max())
     return Status::error(ErrorCode::kInvalidArgument, "create_binding: the binding's triangle fans (%llu pairs) or "
                          "detail overflow 32-bit indices", static_cast<unsigned long long>(pair_count));
@@ -81,32 +124,32 @@ Status build_gpu_layout(const UpsampleData& data, GpuLayout* out) {
   for (std::uint32_t j = 0; j < data.coarse_vertex_count; ++j) g.coarse_rest[j] = relative(data.coarse_rest[j], o);
 
   g.fan_offsets.resize(std::size_t{nr} + 1);
-  g.fan_pairs.reserve(2 * pair_count);
+  g.fan_strips.reserve(2 * pair_count);
+  std::vector<Edge> edges;
   for (std::uint32_t r = 0; r < nr; ++r) {
-    g.fan_offsets[r] = static_cast<std::uint32_t>(g.fan_pairs.size() / 2);
+    g.fan_offsets[r] = static_cast<std::uint32_t>(g.fan_strips.size());
     const std::uint32_t s = data.render_to_shell[r];
+    edges.clear();
     for (std::uint32_t t = data.vertex_triangle_offsets[s]; t < data.vertex_triangle_offsets[s + 1]; ++t) {
       const std::uint32_t* tri = &data.shell_triangles[3 * std::size_t{data.vertex_triangles[t]}];
-      const auto pair = [&](std::uint32_t b, std::uint32_t c) {
-        g.fan_pairs.push_back(layout_of[b]);
-        g.fan_pairs.push_back(layout_of[c]);
-      };
+      const auto edge = [&](std::uint32_t b, std::uint32_t c) { edges.push_back({layout_of[b], layout_of[c], false}); };
       // (b − a) × (c − a) turned to start at s; a triangle without s is the
       // sum over its edges of (x − p_s) × (y − p_s), which is the same vector.
       if (tri[0] == s) {
-        pair(tri[1], tri[2]);
+        edge(tri[1], tri[2]);
       } else if (tri[1] == s) {
-        pair(tri[2], tri[0]);
+        edge(tri[2], tri[0]);
       } else if (tri[2] == s) {
-        pair(tri[0], tri[1]);
+        edge(tri[0], tri[1]);
       } else {
-        pair(tri[0], tri[1]);
-        pair(tri[1], tri[2]);
-        pair(tri[2], tri[0]);
+        edge(tri[0], tri[1]);
+        edge(tri[1], tri[2]);
+        edge(tri[2], tri[0]);
       }
     }
+    append_strips(edges, &g.fan_strips);
   }
-  g.fan_offsets[nr] = static_cast<std::uint32_t>(g.fan_pairs.size() / 2);
+  g.fan_offsets[nr] = static_cast<std::uint32_t>(g.fan_strips.size());
   return Status::ok_status();
 }
 

@@ -2,8 +2,8 @@
 // per-vertex arrays in render order, followed by the shell vertices that a
 // render vertex's triangles use without a render vertex of their own, rest
 // positions relative to the rest box's centre, and each render vertex's
-// triangle fan as pairs of vertices (its own corner implied). Built once per
-// binding on the CPU, O(size).
+// triangle fan as strips of vertices (its own corner implied). Built once per
+// binding on the CPU, O(size) (O(valence²) per vertex up to kMaxChainedValence).
 #pragma once
 
 #include <cstdint>
@@ -23,8 +23,14 @@ struct GpuLayout {
   std::vector<Float4> detail;                  // example-major, [i * layout_count + v]
   std::vector<Float4> coarse_rest;             // coarse_count: C − o
   std::vector<std::uint32_t> fan_offsets;      // render_count + 1
-  std::vector<std::uint32_t> fan_pairs;        // 2 per pair: layout vertices b, c
+  std::vector<std::uint32_t> fan_strips;       // layout vertices, kStripStart on each strip's first
 };
+
+// shaders/upsample_layout.glsl's flag on an entry that begins a strip.
+inline constexpr std::uint32_t kStripStart = 0x80000000u;
+// Fans with more triangles than this are not chained into strips (a strip of
+// two per triangle): chaining is quadratic in the valence.
+inline constexpr std::size_t kMaxChainedValence = 64;
 
 // `data` must be valid (UpsampleData::validate()). kInvalidArgument when a
 // count overflows 32 bits.

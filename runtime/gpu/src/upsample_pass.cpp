@@ -25,8 +25,8 @@ enum BindingArray : std::uint32_t {
 };
 // An instance slot's buffers, in descriptor binding order (set 1): the first
 // two in the host-visible upload block, the others in the device-local one.
-enum SlotArray : std::uint32_t { kFrames = 0, kAlpha, kTransforms, kPositions, kOutput, kSlotArrayCount };
-constexpr std::uint32_t kUploadPerSlot = 2, kDevicePerSlot = 3;
+enum SlotArray : std::uint32_t { kFrames = 0, kAlpha, kTransforms, kOutput, kSlotArrayCount };
+constexpr std::uint32_t kUploadPerSlot = 2, kDevicePerSlot = 2;
 // Storage buffers the pipeline layout gives each shader stage.
 constexpr std::uint32_t kStorageBuffersPerStage =
     static_cast<std::uint32_t>(kBindingArrayCount) + static_cast<std::uint32_t>(kSlotArrayCount);
@@ -35,7 +35,7 @@ struct GpuBinding::Block : detail::BufferBlock {};
 
 struct GpuInstance::Slots {
   detail::BufferBlock upload;  // per slot: frames, alpha (host visible, mapped)
-  detail::BufferBlock output;  // per slot: transforms, positions, output (device local)
+  detail::BufferBlock output;  // per slot: transforms, output (device local)
   VkDescriptorPool pool = VK_NULL_HANDLE;
   std::vector<VkDescriptorSet> sets;
   std::vector<std::uint8_t> updated;  // update() was called for the slot at least once
@@ -192,7 +192,7 @@ Status UpsamplePass::create(const VulkanDeviceInfo& info, std::unique_ptr<Upsamp
   vkGetPhysicalDeviceMemoryProperties(info.physical_device, &pass->memory_);
 
   // What the shaders and the layouts use; core Vulkan guarantees all but the
-  // per-stage storage buffer count (12 here, 4 guaranteed).
+  // per-stage storage buffer count (11 here, 4 guaranteed).
   const VkPhysicalDeviceLimits& l = pass->limits_;
   if (l.maxComputeWorkGroupSize[0] < kWorkgroupSize || l.maxComputeWorkGroupInvocations < kWorkgroupSize ||
       l.maxPushConstantsSize < sizeof(PushCounts) || l.maxBoundDescriptorSets < 2 ||
@@ -257,7 +257,7 @@ Status UpsamplePass::create_binding(const UpsampleData& data, const BindingOptio
       std::as_bytes(std::span(layout.rest)),         std::as_bytes(std::span(layout.influence_index)),
       std::as_bytes(std::span(layout.influence_weight)), std::as_bytes(std::span(layout.detail)),
       std::as_bytes(std::span(layout.coarse_rest)),  std::as_bytes(std::span(layout.fan_offsets)),
-      std::as_bytes(std::span(layout.fan_pairs))};
+      std::as_bytes(std::span(layout.fan_strips))};
   static const char* const kNames[kBindingArrayCount] = {
       "rest positions", "influence indices", "influence weights", "detail", "coarse rest positions",
       "triangle fan offsets", "triangle fans"};
@@ -270,7 +270,7 @@ Status UpsamplePass::create_binding(const UpsampleData& data, const BindingOptio
   if (layout.layout_count > most || data.render_vertex_count > most || data.coarse_vertex_count > most ||
       std::uint64_t{data.render_vertex_count} * sizeof(RenderVertex) > limits_.maxStorageBufferRange ||
       std::uint64_t{data.coarse_vertex_count} * 64 > limits_.maxStorageBufferRange ||
-      std::uint64_t{layout.layout_count} * sizeof(Float4) > limits_.maxStorageBufferRange)
+      std::uint64_t{layout.layout_count} * sizeof(RenderVertex) > limits_.maxStorageBufferRange)
     return Status::error(ErrorCode::kInvalidArgument,
                          "create_binding: %u shell / %u render vertices exceed the device's dispatch or storage "
                          "buffer limits",
@@ -356,9 +356,9 @@ Status UpsamplePass::create_instance(const GpuBinding& binding, const InstanceOp
                                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
     output[kDevicePerSlot * s] = {VkDeviceSize{kTransformBytes} * binding.coarse_count_,
                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
-    output[kDevicePerSlot * s + 1] = {VkDeviceSize{sizeof(Float4)} * binding.layout_count_,
-                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
-    output[kDevicePerSlot * s + 2] = {VkDeviceSize{sizeof(RenderVertex)} * binding.render_count_,
+    // The vertex buffer holds every layout vertex: the render vertices the
+    // engine draws, then the few extra ones whose positions normals need.
+    output[kDevicePerSlot * s + 1] = {VkDeviceSize{sizeof(RenderVertex)} * binding.layout_count_,
                                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
                                           VK_BUFFER_USAGE_TRANSFER_SRC_BIT};
   }
@@ -385,8 +385,7 @@ Status UpsamplePass::create_instance(const GpuBinding& binding, const InstanceOp
     buffers[kFrames].buffer = st.upload.buffer(kUploadPerSlot * s);
     buffers[kAlpha].buffer = st.upload.buffer(kUploadPerSlot * s + 1);
     buffers[kTransforms].buffer = st.output.buffer(kDevicePerSlot * s);
-    buffers[kPositions].buffer = st.output.buffer(kDevicePerSlot * s + 1);
-    buffers[kOutput].buffer = st.output.buffer(kDevicePerSlot * s + 2);
+    buffers[kOutput].buffer = st.output.buffer(kDevicePerSlot * s + 1);
     VkWriteDescriptorSet writes[kSlotArrayCount]{};
     for (std::uint32_t b = 0; b < kSlotArrayCount; ++b) {
       buffers[b].offset = 0;
@@ -522,7 +521,7 @@ Status GpuInstance::update(std::uint32_t slot, std::span<const CoarseFrame> fram
 }
 
 VkBuffer GpuInstance::vertex_buffer(std::uint32_t slot) const {
-  return slot < slot_count_ ? slots_->output.buffer(kDevicePerSlot * slot + 2) : VK_NULL_HANDLE;
+  return slot < slot_count_ ? slots_->output.buffer(kDevicePerSlot * slot + 1) : VK_NULL_HANDLE;
 }
 
 VkDeviceSize GpuInstance::vertex_buffer_bytes() const {

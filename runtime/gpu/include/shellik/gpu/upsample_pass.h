@@ -27,14 +27,16 @@
 //   GpuBinding    per asset level, uploaded once: the binding rearranged
 //                 (L = render vertices + shell vertices only triangles use,
 //                 usually 0), as storage buffers: 80·L + 16·examples·L +
-//                 16·coarse + 4·(render + 1) + 8·(fan pairs) bytes, a fan pair
-//                 per triangle around each render vertex; each array at least
-//                 16 bytes, in one allocation, plus its own descriptor pool
-//                 with one set.
+//                 16·coarse + 4·(render + 1) + 4·(fan entries) bytes, a fan
+//                 entry per triangle around each render vertex plus one per
+//                 strip (about 1.2 per triangle on a closed mesh); each array
+//                 at least 16 bytes, in one allocation, plus its own
+//                 descriptor pool with one set.
 //   GpuInstance   per character: `slot_count` copies (frames in flight) of
 //                   - the coarse frames (32·coarse bytes) and α (4·examples), host visible;
-//                   - the coarse transforms (64·coarse) and positions (16·L), device local;
-//                   - the output vertex buffer (32·render bytes), device local,
+//                   - the coarse transforms (64·coarse bytes), device local;
+//                   - the output vertex buffer (32·L bytes, of which the first
+//                     32·render are the render vertices), device local,
 //                     VERTEX_BUFFER | STORAGE_BUFFER | TRANSFER_SRC usage;
 //                 plus its own descriptor pool with slot_count sets.
 // All of them are allocated at creation; nothing allocates per frame.
