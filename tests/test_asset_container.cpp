@@ -10,6 +10,7 @@
 #include <random>
 
 #include "shellik/asset_container.h"
+#include "asset_patch.h"
 #include "shellik/baker/asset_writer.h"
 
 namespace shellik {
@@ -31,7 +32,7 @@ std::vector<std::byte> sample_blob() {
 void put_u32(std::vector<std::byte>* b, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) (*b)[at + static_cast<std::size_t>(i)] = static_cast<std::byte>((v >> (8 * i)) & 0xFFu);
 }
-void reseal(std::vector<std::byte>* b) { put_u32(b, 16, asset::crc32(std::span<const std::byte>(*b).subspan(20))); }
+using testing::reseal;
 
 TEST(AssetContainer, RoundTripsSectionsInPlace) {
   const std::vector<std::byte> blob = sample_blob();

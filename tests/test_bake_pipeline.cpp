@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include <random>
 
+#include "asset_patch.h"
 #include "shellik/asset.h"
 #include "shellik/asset_schema.h"
 #include "shellik/baker/bake.h"
@@ -243,10 +244,7 @@ TEST(Bake, CorruptAssetsAreRejectedOrValid) {
     const int flips = 1 + static_cast<int>(rng() % 4);
     for (int f = 0; f < flips; ++f)
       damaged[rng() % damaged.size()] ^= static_cast<std::byte>(1u << (rng() % 8));
-    if (trial % 2 == 1) {  // recompute the CRC over everything after its field
-      const std::uint32_t crc = asset::crc32(std::span(damaged).subspan(20));
-      std::memcpy(damaged.data() + 16, &crc, 4);
-    }
+    if (trial % 2 == 1) testing::reseal(&damaged);  // so that the damage reaches the section checks
     Asset asset;
     const Status s = Asset::open(damaged, &asset);
     if (!s.ok()) {
@@ -382,15 +380,7 @@ TEST(Bake, ReviewFindingsStayFixed) {
 
   // Finite but absurd values that would overflow the float upsampler.
   auto patched = [&](std::uint32_t type, std::size_t float_index, float value) {
-    std::vector<std::byte> copy = bytes;
-    asset::Container c;
-    EXPECT_TRUE(asset::Container::open(copy, &c).ok());
-    const asset::SectionInfo s = c.find(type);
-    const std::size_t offset = static_cast<std::size_t>(s.bytes.data() - copy.data()) + 4 * float_index;
-    std::memcpy(copy.data() + offset, &value, 4);
-    const std::uint32_t crc = asset::crc32(std::span(copy).subspan(20));
-    std::memcpy(copy.data() + 16, &crc, 4);
-    return copy;
+    return testing::patched_section(bytes, type, 4 * float_index, value);
   };
   Asset asset;
   EXPECT_EQ(Asset::open(patched(asset::kShellRestSection, 0, 3e38f), &asset).code(), ErrorCode::kCorruptAsset);

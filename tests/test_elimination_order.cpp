@@ -6,10 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <memory>
 #include <vector>
 
+#include "asset_patch.h"
 #include "baked_bar.h"
 #include "shellik/asset.h"
 #include "shellik/asset_container.h"
@@ -118,16 +118,7 @@ TEST(EliminationOrder, AnAssetWithoutItOpensAndPosesTheSame) {
 TEST(EliminationOrder, ACorruptOrderIsRefusedWithItsLevelAndEntry) {
   const auto bytes = two_level_bar_asset();
   auto patched = [&](std::uint32_t level, std::size_t entry, std::int32_t value) {
-    std::vector<std::byte> copy = bytes;
-    asset::Container c;
-    EXPECT_TRUE(asset::Container::open(copy, &c).ok());
-    const asset::SectionInfo s = c.find(asset::level_section(level, asset::kLevelEliminationOrder));
-    EXPECT_EQ(s.element_size, 4u);
-    const std::size_t offset = static_cast<std::size_t>(s.bytes.data() - copy.data()) + 4 * entry;
-    std::memcpy(copy.data() + offset, &value, 4);
-    const std::uint32_t crc = asset::crc32(std::span(copy).subspan(20));
-    std::memcpy(copy.data() + 16, &crc, 4);
-    return copy;
+    return testing::patched_section(bytes, asset::level_section(level, asset::kLevelEliminationOrder), 4 * entry, value);
   };
   Asset asset;
   ASSERT_TRUE(Asset::open(bytes, &asset).ok());

@@ -25,6 +25,7 @@
 #include "shellik/baker/import_extras.h"
 #include "shellik/topology.h"
 #include "bar_and_helix.h"
+#include "selection_checks.h"
 #include "test_files.h"
 #include "test_meshes.h"
 
@@ -392,27 +393,7 @@ TEST_F(ImportTest, GeneratedSelectionOfWhatTheFileLacksIsAClearErrorAndTheOutput
   const testing::BarAndHelix made = testing::bar_and_helix_glb(false);
   const fs::path file = path("bar_and_helix.glb");
   write_bytes(file, made.glb.data(), made.glb.size());
-  PoseSet set;
-  set.names = {"untouched"};
-  const struct {
-    GltfSelection selection;
-    const char* expected;
-  } cases[] = {
-      {{"Nope", {}}, "no mesh 'Nope'"},
-      {{"1", {}}, "no mesh '1'"},
-      {{"", {2}}, "primitives 0..1, not 2"},
-      {{"", {-1}}, "not -1"},
-      {{"", {0, 0}}, "primitive 0 is listed twice"},
-  };
-  for (const auto& c : cases) {
-    const Status s = import_pose_set_gltf(file.string(), c.selection, &set, nullptr);
-    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << c.expected;
-    EXPECT_NE(std::string(s.message()).find(c.expected), std::string::npos) << s.message();
-    EXPECT_NE(std::string(s.message()).find("bar_and_helix.glb"), std::string::npos) << s.message();
-  }
-  const Status s = import_pose_set_gltf(file.string(), GltfSelection{"Nope", {}}, &set, nullptr);
-  EXPECT_NE(std::string(s.message()).find("0 'BarAndHelix'"), std::string::npos) << "lists the meshes there are";
-  EXPECT_EQ(set.names, std::vector<std::string>{"untouched"});
+  testing::expect_bad_selections_refused(file.string(), "bar_and_helix.glb", "1", 0, "0 'BarAndHelix'");
 }
 
 TEST_F(ImportTest, BakerCliTakesMeshAndPrimitiveOnAGeneratedFile) {

@@ -15,6 +15,7 @@
 
 #include "shellik/baker/import.h"
 #include "shellik/baker/import_extras.h"
+#include "selection_checks.h"
 #include "test_files.h"
 
 namespace shellik {
@@ -101,27 +102,7 @@ TEST_F(ImportSelection, AMeshIsChosenByNameOrIndexAndTheOthersAreNamedAsLeftOut)
 
 TEST_F(ImportSelection, AMeshOrPrimitiveTheFileLacksIsAClearErrorAndTheOutputIsKept) {
   SHELLIK_SKIP_WITHOUT(file_);
-  PoseSet set;
-  set.names = {"untouched"};
-  const struct {
-    GltfSelection selection;
-    const char* expected;
-  } cases[] = {
-      {{"Nope", {}}, "no mesh 'Nope'"},
-      {{"7", {}}, "no mesh '7'"},
-      {{"", {2}}, "primitives 0..1, not 2"},
-      {{"", {-1}}, "not -1"},
-      {{"", {1, 1}}, "primitive 1 is listed twice"},
-  };
-  for (const auto& c : cases) {
-    const Status s = baker::import_pose_set_gltf(file_.string(), c.selection, &set, nullptr);
-    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << c.expected;
-    EXPECT_NE(std::string(s.message()).find(c.expected), std::string::npos) << s.message();
-    EXPECT_NE(std::string(s.message()).find("MorphStressTest.gltf"), std::string::npos) << s.message();
-  }
-  const Status s = baker::import_pose_set_gltf(file_.string(), GltfSelection{"Nope", {}}, &set, nullptr);
-  EXPECT_NE(std::string(s.message()).find("0 'Cube.001'"), std::string::npos) << "lists the meshes there are";
-  EXPECT_EQ(set.names, std::vector<std::string>{"untouched"});
+  testing::expect_bad_selections_refused(file_.string(), "MorphStressTest.gltf", "7", 1, "0 'Cube.001'");
 }
 
 TEST_F(ImportSelection, TheBakerCliTakesMeshAndPrimitive) {

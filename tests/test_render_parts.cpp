@@ -9,18 +9,17 @@
 #include <unistd.h>
 
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "asset_patch.h"
 #include "bar_and_helix.h"
 #include "shellik/asset.h"
 #include "shellik/asset_container.h"
 #include "shellik/asset_schema.h"
-#include "shellik/baker/asset_writer.h"
 #include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
 #include "shellik/shellik_c.h"
@@ -44,20 +43,10 @@ class RenderParts : public testing::ScratchDirTest {
     const Status s = baker::bake(mesh_, {}, baker::BakeDescription{}, &bytes_);
     ASSERT_TRUE(s.ok()) << s.message();
   }
-  // The asset with one 32-bit word of the parts section replaced (CRC
-  // repaired, so that the parts check is what sees it).
+  // The asset with one 32-bit word of a part's record replaced (resealed).
   std::vector<std::byte> patched(std::size_t part, std::size_t word, std::uint32_t value) const {
-    std::vector<std::byte> copy = bytes_;
-    asset::Container c;
-    EXPECT_TRUE(asset::Container::open(copy, &c).ok());
-    const asset::SectionInfo s = c.find(asset::kRenderPartsSection);
-    EXPECT_EQ(s.element_size, sizeof(asset::RenderPartRecord));
-    const std::size_t offset =
-        static_cast<std::size_t>(s.bytes.data() - copy.data()) + part * sizeof(asset::RenderPartRecord) + 4 * word;
-    std::memcpy(copy.data() + offset, &value, 4);
-    const std::uint32_t crc = asset::crc32(std::span(copy).subspan(20));
-    std::memcpy(copy.data() + 16, &crc, 4);
-    return copy;
+    return testing::patched_section(bytes_, asset::kRenderPartsSection,
+                                    part * sizeof(asset::RenderPartRecord) + 4 * word, value);
   }
   fs::path glb_;
   PoseSet mesh_;
@@ -118,18 +107,10 @@ TEST_F(RenderParts, ACorruptPartsSectionIsRefusedAtOpen) {
   }
   // Parts that tile the vertices but put a triangle outside its part: move
   // the split by one vertex in both records.
+  const std::uint32_t record = sizeof(asset::RenderPartRecord);
   std::vector<std::byte> moved = patched(0, 3, split + 1);
-  {
-    asset::Container c;
-    ASSERT_TRUE(asset::Container::open(moved, &c).ok());
-    const asset::SectionInfo s = c.find(asset::kRenderPartsSection);
-    const std::size_t base = static_cast<std::size_t>(s.bytes.data() - moved.data()) + sizeof(asset::RenderPartRecord);
-    const std::uint32_t first = split + 1, count = n - split - 1;
-    std::memcpy(moved.data() + base + 8, &first, 4);
-    std::memcpy(moved.data() + base + 12, &count, 4);
-    const std::uint32_t crc = asset::crc32(std::span(moved).subspan(20));
-    std::memcpy(moved.data() + 16, &crc, 4);
-  }
+  moved = testing::patched_section(moved, asset::kRenderPartsSection, record + 8, split + 1);
+  moved = testing::patched_section(moved, asset::kRenderPartsSection, record + 12, n - split - 1);
   Asset asset;
   const Status s = Asset::open(moved, &asset);
   EXPECT_EQ(s.code(), ErrorCode::kCorruptAsset);
