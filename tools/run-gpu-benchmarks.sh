@@ -39,7 +39,7 @@ device = "?"
 for b in json.load(open(path))["benchmarks"]:
     if b.get("aggregate_name") != "median":
         continue
-    name = b["run_name"]  # e.g. Upsample/gpu/134k
+    name = b["run_name"].removesuffix("/real_time")  # e.g. Upsample/gpu/134k
     kind, size = name.rsplit("/", 1)
     rows.setdefault(size, {})[kind] = b
     device = b.get("label", device) or device
