@@ -21,8 +21,9 @@
 // UVs and other attributes stay with the render vertices, which keep their
 // order and count.
 //
-// Everything is float and laid out for std430 storage buffers: the GPU pass
-// binds these arrays as they are, with no repacking.
+// Everything is float and std430-compatible. The GPU pass rearranges these
+// arrays once, at GpuBinding creation, into render order for its shaders
+// (runtime/gpu/src/gpu_layout.h).
 #pragma once
 
 #include <cstdint>
