@@ -20,9 +20,14 @@ namespace {
 // What one measured method produced for every frame of one pass.
 struct Pass {
   std::vector<PoseError> plain, aligned;
+  std::vector<double> energy;  // per frame, stretch + bend + anchor (solved rows only)
   double iterations = 0;
   std::int32_t restarts = 0;
 };
+
+// The energy a solve ended at, less the α regulariser (whose centre differs
+// between a cold and a warm solve of the same frame).
+double shape_energy(const SolveResult& r) { return r.stretch_energy + r.bend_energy + r.soft_energy + r.anchor_energy; }
 
 ErrorStats held_out_stats(const Pass& pass, const std::vector<std::uint8_t>& is_example) {
   ErrorStats s;
@@ -63,6 +68,16 @@ FidelityRow make_row(const char* method, const char* start, const char* handles,
   }
   row.mean_iterations = pass.plain.empty() ? 0.0 : pass.iterations / static_cast<double>(pass.plain.size());
   row.restarts = pass.restarts;
+  if (pass.energy.size() == pass.plain.size() && !pass.energy.empty()) {
+    double sum = 0;
+    std::int32_t count = 0;
+    for (std::size_t f = 0; f < pass.energy.size(); ++f)
+      if (!is_example[f]) {
+        sum += pass.energy[f];
+        ++count;
+      }
+    if (count > 0) row.held_out_energy = sum / count;
+  }
   return row;
 }
 
@@ -162,6 +177,7 @@ struct Measurement {
       const SolveResult r = instance->solve(setup.cold_settings);
       if (!r.status.ok()) return r.status;
       pass->iterations += r.iterations;
+      pass->energy.push_back(shape_energy(r));
       if (Status s = upsampled(*instance, &pose); !s.ok()) return s;
       record(pass, pose, f);
     }
@@ -185,6 +201,7 @@ struct Measurement {
         job.settings = setup.warm_settings;
         if (Status s = job.run(); !s.ok()) return s;
         pass.iterations += job.result.iterations;
+        pass.energy.push_back(shape_energy(job.result));
         pass.restarts += job.result.restarted ? 1 : 0;
         record(&pass, to_vec3(p), f);
       }
@@ -216,6 +233,7 @@ struct Measurement {
       const SolveResult r = instance->solve(settings, alpha);
       if (!r.status.ok()) return r.status;
       pass->iterations += r.iterations;
+      pass->energy.push_back(shape_energy(r));
       if (Status s = upsampled(*instance, &pose); !s.ok()) return s;
       record(pass, pose, f);
     }
@@ -419,15 +437,17 @@ std::string fidelity_table(const FidelityReport& report) {
   out += line;
   for (std::int32_t f : report.example_frames) out += " " + std::to_string(f);
   out += "\n";
-  std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4s %8s %8s %8s %8s %9s %6s  %s\n", "level", "method",
-                "start", "handles", "loop", "mean%", "max%", "al.mean%", "al.max%", "example%", "iters",
+  std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4s %8s %8s %8s %8s %9s %6s %9s  %s\n", "level", "method",
+                "start", "handles", "loop", "mean%", "max%", "al.mean%", "al.max%", "example%", "iters", "energy",
                 "max at frame:vertex");
   out += line;
   for (const FidelityRow& r : report.rows) {
-    std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4d %8.3f %8.3f %8.3f %8.3f %9.2e %6.2f  %d:%d\n",
+    char energy[16] = "-";
+    if (r.held_out_energy >= 0.0) std::snprintf(energy, sizeof energy, "%.3g", r.held_out_energy);
+    std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4d %8.3f %8.3f %8.3f %8.3f %9.2e %6.2f %9s  %d:%d\n",
                   (std::to_string(r.level) + "/" + std::to_string(r.level_vertices)).c_str(), r.method.c_str(),
                   r.start.c_str(), r.handles.c_str(), r.loop, r.held_out.mean, r.held_out.max, r.held_out.aligned_mean,
-                  r.held_out.aligned_max, r.example_max, r.mean_iterations, r.held_out.max_frame,
+                  r.held_out.aligned_max, r.example_max, r.mean_iterations, energy, r.held_out.max_frame,
                   r.held_out.max_vertex);
     out += line;
   }

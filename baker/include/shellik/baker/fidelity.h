@@ -85,6 +85,10 @@ struct FidelityRow {
   double example_max = 0;      // largest vertex error at the example frames (% of the diagonal)
   double mean_iterations = 0;  // Gauss–Newton iterations per frame (shellik, oracle)
   std::int32_t restarts = 0;   // frames that restarted from the fitted blend (shellik warm)
+  // Mean end energy over the held-out frames, without the α regulariser
+  // (stretch + bend + anchor: the same function for cold and warm rows);
+  // −1 for the linear blend. Lower is not nearer the truth (docs/DECISIONS.md).
+  double held_out_energy = -1.0;
   std::vector<double> frame_mean;  // per frame (all frames, examples included) of this row's loop
 };
 
