@@ -30,7 +30,9 @@ target_link_libraries(shellik_baker
   PUBLIC shellik::runtime
   PRIVATE TinyGLTF::TinyGLTF $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:shellik_warnings>)
 # A tool-side library (default visibility; the FFI library is the runtime).
-set_target_properties(shellik_baker PROPERTIES EXPORT_NAME baker VERSION ${PROJECT_VERSION}
+# A Windows DLL of it exports every symbol too, as ELF's default visibility
+# does, instead of none (it has no export macros of its own).
+set_target_properties(shellik_baker PROPERTIES EXPORT_NAME baker WINDOWS_EXPORT_ALL_SYMBOLS ON VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
 # The binding's linear algebra is Eigen's SimplicialLLT with our own blocked

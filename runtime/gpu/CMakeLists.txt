@@ -13,5 +13,7 @@ target_compile_features(shellik_gpu PUBLIC cxx_std_20)
 target_link_libraries(shellik_gpu PUBLIC shellik::runtime Vulkan::Vulkan
                       PRIVATE $<BUILD_INTERFACE:shellik_shaders> $<BUILD_INTERFACE:shellik_warnings>)
 # A tool-side library (default visibility; the FFI library is the runtime).
-set_target_properties(shellik_gpu PROPERTIES EXPORT_NAME gpu VERSION ${PROJECT_VERSION}
+# A Windows DLL of it exports every symbol too, as ELF's default visibility
+# does, instead of none (it has no export macros of its own).
+set_target_properties(shellik_gpu PROPERTIES EXPORT_NAME gpu WINDOWS_EXPORT_ALL_SYMBOLS ON VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
