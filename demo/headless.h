@@ -1,5 +1,5 @@
 // Headless playback (CI, the README's pictures): no display, no surface. Each
-// frame is solved, upsampled (GPU pass, or the CPU reference), drawn into an
+// frame is solved, upsampled (GPU pass, or the fast CPU upsampler), drawn into an
 // offscreen image, read back and written as DIR/frame_NNNN.png; the render
 // mesh is read back too, for the per-frame foot error, the error against
 // --truth and the glTF export.

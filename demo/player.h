@@ -30,7 +30,7 @@ struct FrameStats {
   bool converged = false;
   double solve_ms = 0;      // the solver's own timings: assembly, factorisation, back substitution, line search
   double frames_ms = 0;     // the rest of the frame job: targets, cold start, residuals, frame fitting
-  double upsample_ms = 0;   // CPU reference upsampler (only with --cpu-upsample)
+  double upsample_ms = 0;   // CPU upsampler, the fast one (only with --cpu-upsample)
   double coarse_error = 0;  // the solver's largest handle error on the coarse shell
   // The solve's quality (SolveResult): a hard handle is met by construction,
   // so the foot error says nothing about the pose; these do.
@@ -51,7 +51,7 @@ class Player {
   // Moves the handles to the track at `time` and solves the frame (solve and
   // frame fitting; no upsampling). Returns "" or the error.
   std::string step(double time);
-  // The CPU reference upsampler for the current frame (timed into stats()).
+  // The instance's CPU upsampler (the fast one) for the current frame (timed into stats()).
   std::string upsample_cpu(std::span<Float3> positions, std::span<Float3> normals);
 
   const Asset& asset() const { return asset_; }

@@ -1,7 +1,7 @@
 // The demo's drawing (Vulkan 1.0): one render pass with a colour and a depth
 // attachment, and four pipelines:
 //   mesh     the render mesh, lit, read straight from a RenderVertex buffer
-//            (the GPU upsampler's output, or a host copy of the CPU reference);
+//            (the GPU upsampler's output, or a host copy of the CPU upsampler's);
 //   lines    depth-tested world-space lines (the ground grid);
 //   on top   lines without depth test (targets, handles, the coarse mesh);
 //   overlay  screen-space triangles without depth test (the text).

@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
   app.add_option("--height", height, "image / window height in pixels");
   app.add_option("--fps", fps, "frames per second of track time")->check(CLI::PositiveNumber);
   app.add_option("--iterations", iterations, "Gauss-Newton iterations per frame")->check(CLI::Range(1, 1000));
-  app.add_flag("--cpu-upsample", cpu_upsample, "upsample with the CPU reference instead of the Vulkan compute pass");
+  app.add_flag("--cpu-upsample", cpu_upsample, "upsample on the CPU (the fast upsampler, fast_upsample.h) instead of the Vulkan compute pass");
   app.add_flag("--validation", validation, "enable the Khronos validation layer where installed");
   app.add_flag("--coarse", show_coarse, "start with the coarse shell shown (key c)");
   app.add_flag("--handles", show_handles, "start with the handle vertices shown (key h)");

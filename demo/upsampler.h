@@ -1,6 +1,6 @@
 // Where the demo's render-mesh vertices come from: the Vulkan compute pass
 // (shellik::gpu, the default) recorded into the frame's command buffer ahead
-// of the draw, or, with --cpu-upsample, the CPU reference written into a
+// of the draw, or, with --cpu-upsample, the fast CPU upsampler written into a
 // host-visible vertex buffer. Either way the renderer draws one RenderVertex
 // buffer. It also times the GPU pass with timestamp queries and can copy the
 // vertices back to the host (headless mode: foot errors, export).

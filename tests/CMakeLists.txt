@@ -82,7 +82,7 @@ add_executable(upsample_tests test_fast_upsample.cpp gpu/synthetic_binding.cpp s
 target_include_directories(upsample_tests PRIVATE gpu)
 target_link_libraries(upsample_tests PRIVATE shellik_test_support GTest::gtest_main shellik_warnings)
 if(SHELLIK_BUILD_BAKER)
-  target_sources(upsample_tests PRIVATE test_fast_upsample_baked.cpp)
+  target_sources(upsample_tests PRIVATE test_fast_upsample_baked.cpp test_instance_upsample.cpp)
   target_link_libraries(upsample_tests PRIVATE shellik::baker)
 endif()
 gtest_discover_tests(upsample_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

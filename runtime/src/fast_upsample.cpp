@@ -27,6 +27,27 @@ Status UpsampleFrame::create(const UpsampleLayout& layout) {
   return Status::ok_status();
 }
 
+std::size_t UpsampleFrame::memory_bytes() const {
+  return sizeof(*this) + sizeof(CoarseTransform) * transforms_.size() + sizeof(float) * sign_.size();
+}
+
+Status LazyUpsampleLayout::get(const UpsampleData& data, const UpsampleLayout** out) const {
+  if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "upsample layout: no output");
+  // Double-checked: once built, readers take the acquire load alone. The
+  // layout is written (move-assigned) before the release store that publishes it.
+  if (!ready_.load(std::memory_order_acquire)) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (!ready_.load(std::memory_order_relaxed)) {
+      // create() builds into a local and moves it in only on success: a
+      // refusal or a bad_alloc (propagated, the lock released) leaves it unbuilt.
+      if (Status s = UpsampleLayout::create(data, &layout_); !s.ok()) return s;
+      ready_.store(true, std::memory_order_release);
+    }
+  }
+  *out = &layout_;
+  return Status::ok_status();
+}
+
 Status UpsampleFrameJob::validate() const {
   if (layout == nullptr || output == nullptr)
     return Status::error(ErrorCode::kInvalidArgument, "upsample frame job: no layout or no output");

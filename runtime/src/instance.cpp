@@ -26,7 +26,10 @@ struct Instance::Impl : AllocatedObject {
   Vector<double> zero_alpha;
   Vector<float> alpha_f;
   Vector<CoarseFrame> frames;
-  mutable Vector<Float3> shell_scratch;
+  mutable Vector<Float3> shell_scratch;  // the reference upsampler's, and start_from's
+  CpuUpsampler upsampler = CpuUpsampler::kFast;
+  const UpsampleLayout* fast_layout = nullptr;  // kFast: the level's, shared
+  mutable UpsampleFrame fast_frame;             // kFast: phase 1's output, this character's
   std::unique_ptr<Solver> solver;
   bool cold = true;         // the next solve starts from a fitted blend
   bool frames_cold = true;  // the next frame fit starts from the exact polar decomposition
@@ -72,6 +75,9 @@ Status Instance::create_checked(const Asset& asset, const InstanceConfig& config
   if (config.level >= asset.level_count())
     return Status::error(ErrorCode::kInvalidArgument, "instance: level %u of an asset with %u levels", config.level,
                          asset.level_count());
+  if (config.upsampler != CpuUpsampler::kFast && config.upsampler != CpuUpsampler::kReference)
+    return Status::error(ErrorCode::kInvalidArgument, "instance: unknown CPU upsampler %u",
+                         static_cast<unsigned>(config.upsampler));
   auto impl = std::make_unique<Impl>();
   Impl& m = *impl;
   m.asset = &asset;
@@ -117,6 +123,13 @@ Status Instance::create_checked(const Asset& asset, const InstanceConfig& config
   m.frames.resize(rest.size());
   reset_frames(rest, m.frames);
   m.shell_scratch.resize(asset.shell_vertex_count());
+  m.upsampler = config.upsampler;
+  if (m.upsampler == CpuUpsampler::kFast) {
+    // The first fast instance of the level builds its layout (the level's
+    // binding was checked at open, so only the allocator can refuse).
+    if (Status s = m.level->fast_upsample.get(m.level->upsample, &m.fast_layout); !s.ok()) return s;
+    if (Status s = m.fast_frame.create(*m.fast_layout); !s.ok()) return s;
+  }
 
   m.config.hard_handles = m.hard;
   m.config.solve_alpha = config.solve_alpha && model.example_count() > 0;
@@ -312,15 +325,69 @@ Status Instance::start_from(const Instance& coarser) {
 
 Status Instance::upsample(std::span<Float3> positions, std::span<Float3> normals) const {
   const Impl& m = *impl_;
-  UpsampleJob job;
-  job.data = &m.level->upsample;
+  if (m.upsampler == CpuUpsampler::kReference) {
+    UpsampleJob job;
+    job.data = &m.level->upsample;
+    job.frames = m.frames;
+    job.alpha = m.alpha_f;
+    job.shell_scratch = m.shell_scratch;
+    job.positions = positions;
+    job.normals = normals;
+    return job.run();
+  }
+  // The sizes before phase 1, so that a refused call writes nothing.
+  const std::size_t n = m.fast_layout->render_vertex_count();
+  if (positions.size() != n || (!normals.empty() && normals.size() != n))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample: %zu positions and %zu normals for %zu render vertices (normals may be empty)",
+                         positions.size(), normals.size(), n);
+  if (Status s = prepare_upsample(); !s.ok()) return s;
+  const auto count = static_cast<std::uint32_t>(n);
+  if (Status s = upsample_positions_job(0, count, positions).run(); !s.ok()) return s;
+  if (normals.empty()) return Status::ok_status();
+  return upsample_normals_job(0, count, positions, normals).run();
+}
+
+Status Instance::prepare_upsample() const {
+  const Impl& m = *impl_;
+  if (m.upsampler != CpuUpsampler::kFast)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "prepare_upsample: the instance runs the reference upsampler (InstanceConfig::upsampler)");
+  UpsampleFrameJob job;
+  job.layout = m.fast_layout;
   job.frames = m.frames;
-  job.alpha = m.alpha_f;
-  job.shell_scratch = m.shell_scratch;
-  job.positions = positions;
-  job.normals = normals;
+  job.output = &m.fast_frame;
   return job.run();
 }
+
+UpsamplePositionsJob Instance::upsample_positions_job(std::uint32_t begin, std::uint32_t end,
+                                                      std::span<Float3> positions) const {
+  const Impl& m = *impl_;
+  UpsamplePositionsJob job;
+  if (m.upsampler == CpuUpsampler::kFast) {
+    job.layout = m.fast_layout;
+    job.frame = &m.fast_frame;
+  }
+  job.alpha = m.alpha_f;
+  job.begin = begin;
+  job.end = end;
+  job.positions = positions;
+  return job;
+}
+
+UpsampleNormalsJob Instance::upsample_normals_job(std::uint32_t begin, std::uint32_t end,
+                                                  std::span<const Float3> positions, std::span<Float3> normals) const {
+  UpsampleNormalsJob job;
+  job.layout = impl_->fast_layout;  // nullptr on a kReference instance: refused by validate()
+  job.positions = positions;
+  job.begin = begin;
+  job.end = end;
+  job.normals = normals;
+  return job;
+}
+
+CpuUpsampler Instance::upsampler() const { return impl_->upsampler; }
+const UpsampleLayout* Instance::upsample_layout() const { return impl_->fast_layout; }
 
 const Asset& Instance::asset() const { return *impl_->asset; }
 std::uint32_t Instance::level() const { return impl_->level_index; }
@@ -337,7 +404,8 @@ std::size_t Instance::memory_bytes() const {
                          m.scratch_positions.size() + m.handle_rest.size()) +
          sizeof(std::int32_t) * m.hard.size() + sizeof(std::uint32_t) * m.entry_hard.size() +
          sizeof(double) * m.zero_alpha.size() + sizeof(float) * m.alpha_f.size() +
-         sizeof(CoarseFrame) * m.frames.size() + sizeof(Float3) * m.shell_scratch.size();
+         sizeof(CoarseFrame) * m.frames.size() + sizeof(Float3) * m.shell_scratch.size() +
+         (m.fast_layout != nullptr ? m.fast_frame.memory_bytes() - sizeof(UpsampleFrame) : 0);  // the layout is the level's
 }
 
 Status FrameJob::validate() const {
@@ -350,6 +418,9 @@ Status FrameJob::validate() const {
     return Status::error(ErrorCode::kInvalidArgument, "frame job: %zu normals for %zu render vertices", normals.size(), n);
   if (positions.empty() && !normals.empty())
     return Status::error(ErrorCode::kInvalidArgument, "frame job: normals without positions");
+  if (prepare_ranges && instance->upsampler() != CpuUpsampler::kFast)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "frame job: prepare_ranges on an instance that runs the reference upsampler");
   const std::size_t k = instance->asset().example_count();
   if (instance->solver_config().solve_alpha ? !alpha.empty() : alpha.size() != k)
     return Status::error(ErrorCode::kInvalidArgument,
@@ -368,8 +439,11 @@ Status FrameJob::run() {
   if (Status s = instance->set_targets(targets); !s.ok()) return result.status = s;
   result = instance->solve(settings, alpha);
   if (!result.status.ok()) return result.status;
-  if (!positions.empty())
+  if (!positions.empty()) {
     if (Status s = instance->upsample(positions, normals); !s.ok()) return result.status = s;
+  } else if (prepare_ranges) {
+    if (Status s = instance->prepare_upsample(); !s.ok()) return result.status = s;
+  }
   return result.status;
 }
 

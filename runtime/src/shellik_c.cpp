@@ -226,20 +226,29 @@ uint32_t shk_asset_handle_rest_centroid(const shk_asset* a, int32_t handle, doub
   return report(shellik::Status(), error);
 }
 
-uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t solve_alpha, shk_instance** out,
-                             shk_error* error) {
+uint32_t shk_instance_create_with_upsampler(const shk_asset* asset, uint32_t level, int32_t solve_alpha,
+                                            uint32_t upsampler, shk_instance** out, shk_error* error) {
   if (asset == nullptr || out == nullptr)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_create: null argument", error);
   *out = nullptr;
+  if (upsampler != SHK_UPSAMPLER_FAST && upsampler != SHK_UPSAMPLER_REFERENCE)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_create: unknown upsampler", error);
   return guarded("shk_instance_create: out of memory", error, [&] {
     auto i = std::make_unique<shk_instance>();
     shellik::InstanceConfig config;
     config.level = level;
     config.solve_alpha = solve_alpha != 0;
+    config.upsampler = upsampler == SHK_UPSAMPLER_REFERENCE ? shellik::CpuUpsampler::kReference
+                                                            : shellik::CpuUpsampler::kFast;
     const shellik::Status s = shellik::Instance::create(asset->asset, config, &i->instance);
     if (s.ok()) *out = i.release();
     return report(s, error);
   });
+}
+
+uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t solve_alpha, shk_instance** out,
+                             shk_error* error) {
+  return shk_instance_create_with_upsampler(asset, level, solve_alpha, SHK_UPSAMPLER_FAST, out, error);
 }
 
 void shk_instance_destroy(shk_instance* instance) { delete instance; }
@@ -296,6 +305,29 @@ uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, f
   const std::span p(reinterpret_cast<shellik::Float3*>(positions), count);
   const std::span n(reinterpret_cast<shellik::Float3*>(normals), normals == nullptr ? 0 : count);
   return report(instance->instance->upsample(p, n), error);
+}
+
+uint32_t shk_instance_prepare_upsample(const shk_instance* instance, shk_error* error) {
+  if (instance == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_prepare_upsample: null argument", error);
+  return report(instance->instance->prepare_upsample(), error);
+}
+
+uint32_t shk_instance_upsample_positions(const shk_instance* instance, uint32_t begin, uint32_t end, float* positions,
+                                         size_t count, shk_error* error) {
+  if (instance == nullptr || positions == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_upsample_positions: null argument", error);
+  const std::span p(reinterpret_cast<shellik::Float3*>(positions), count);
+  return report(instance->instance->upsample_positions_job(begin, end, p).run(), error);
+}
+
+uint32_t shk_instance_upsample_normals(const shk_instance* instance, uint32_t begin, uint32_t end,
+                                       const float* positions, float* normals, size_t count, shk_error* error) {
+  if (instance == nullptr || positions == nullptr || normals == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_upsample_normals: null argument", error);
+  const std::span p(reinterpret_cast<const shellik::Float3*>(positions), count);
+  const std::span n(reinterpret_cast<shellik::Float3*>(normals), count);
+  return report(instance->instance->upsample_normals_job(begin, end, p, n).run(), error);
 }
 
 const double* shk_instance_alpha(const shk_instance* instance) {

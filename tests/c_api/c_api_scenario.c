@@ -65,6 +65,53 @@ int shk_test_c_api_scenario(const void* bytes, size_t size) {
   /* One level only: nothing coarser to start from. */
   if (!failed && (shk_instance_start_from(instance, instance, &error) == 0 || error.message[0] == 0)) failed = 16;
   if (!failed && shk_instance_start_from(instance, NULL, &error) == 0) failed = 17;
+
+  /* The upsamplers: shk_instance_create's is the fast one, within its
+   * tolerance of the reference (1e-5 of the diagonal); its ranges give the
+   * bits of shk_instance_upsample. Two fresh instances, so that they solve alike. */
+  shk_instance_destroy(instance);
+  instance = NULL;
+  shk_instance* reference = NULL;
+  shk_instance* unknown = NULL;
+  float* ranged = malloc(3 * n * sizeof(float));
+  float* ranged_normals = malloc(3 * n * sizeof(float));
+  if (!failed && (shk_instance_create_with_upsampler(asset, 0, 1, 7, &unknown, &error) != SHK_ERROR_INVALID_ARGUMENT ||
+                  unknown != NULL))
+    failed = 40;
+  if (!failed && (shk_instance_create_with_upsampler(asset, 0, 1, SHK_UPSAMPLER_REFERENCE, &reference, &error) != 0 ||
+                  shk_instance_create_with_upsampler(asset, 0, 1, SHK_UPSAMPLER_FAST, &instance, &error) != 0))
+    failed = 41;
+  const double xyz[3] = {0.3, 0.1, 3.8};
+  if (!failed && (shk_instance_set_point_target(instance, top, xyz, &error) != 0 ||
+                  shk_instance_set_point_target(reference, top, xyz, &error) != 0 ||
+                  shk_instance_solve(instance, 3, NULL, 0, NULL, &error) != 0 ||
+                  shk_instance_solve(reference, 3, NULL, 0, NULL, &error) != 0))
+    failed = 42;
+  if (!failed && (shk_instance_upsample(instance, positions, normals, n, &error) != 0 ||
+                  shk_instance_upsample(reference, ranged, ranged_normals, n, &error) != 0))
+    failed = 43;
+  const double diagonal = shk_asset_bbox_diagonal(asset);
+  for (size_t i = 0; i < 3 * n && !failed; ++i)
+    if (!(fabs((double)positions[i] - (double)ranged[i]) <= 1e-5 * diagonal)) failed = 44;
+  if (!failed && shk_instance_prepare_upsample(reference, &error) != SHK_ERROR_INVALID_ARGUMENT) failed = 45;
+  if (!failed && shk_instance_upsample_positions(reference, 0, 1, ranged, n, &error) != SHK_ERROR_INVALID_ARGUMENT)
+    failed = 46;
+  const uint32_t half = (uint32_t)(n / 2), all = (uint32_t)n;
+  if (!failed && (shk_instance_prepare_upsample(instance, &error) != 0 ||
+                  shk_instance_upsample_positions(instance, half, all, ranged, n, &error) != 0 ||
+                  shk_instance_upsample_positions(instance, 0, half, ranged, n, &error) != 0 ||
+                  shk_instance_upsample_normals(instance, 0, half, ranged, ranged_normals, n, &error) != 0 ||
+                  shk_instance_upsample_normals(instance, half, all, ranged, ranged_normals, n, &error) != 0))
+    failed = 47;
+  if (!failed && (memcmp(ranged, positions, 3 * n * sizeof(float)) != 0 ||
+                  memcmp(ranged_normals, normals, 3 * n * sizeof(float)) != 0))
+    failed = 48;
+  if (!failed && shk_instance_upsample_positions(instance, half, all + 1, ranged, n, &error) == 0) failed = 49;
+  if (!failed && shk_instance_upsample_normals(instance, 0, all, ranged, ranged_normals, n - 1, &error) == 0)
+    failed = 50;
+  shk_instance_destroy(reference);
+  free(ranged);
+  free(ranged_normals);
   free(positions);
   free(normals);
   shk_instance_destroy(instance);

@@ -20,6 +20,7 @@
 #include "shellik/asset_container.h"
 #include "shellik/asset_schema.h"
 #include "shellik/export.h"
+#include "shellik/fast_upsample.h"
 #include "shellik/shell_model.h"
 #include "shellik/status.h"
 #include "shellik/upsample.h"
@@ -36,6 +37,9 @@ struct AssetLevel : AllocatedObject {
   std::span<const std::int32_t> dropped_edges;     // hinges without bending (±π rule)
   std::span<const std::int32_t> elimination_order; // the baker's, a permutation; empty if not stored
   Vector<std::uint32_t> ring_offsets, ring_vertices;  // coarse one-rings (frames)
+  // The fast CPU upsampler's layout of `upsample` (fast_upsample.h), built by
+  // the first Instance of this level that uses it and shared by all of them.
+  LazyUpsampleLayout fast_upsample;
 };
 
 // One part of the render mesh (a glTF primitive: one per material, as a

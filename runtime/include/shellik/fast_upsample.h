@@ -28,7 +28,9 @@
 // allocates after the two create() calls.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <span>
 
 #include "shellik/allocator.h"
@@ -102,10 +104,37 @@ class SHELLIK_API UpsampleLayout {
   Vector<std::uint32_t> order_, parent_, pair_a_, pair_b_;
 };
 
+// A layout built on first use, once, by whichever thread asks first (the
+// others wait for it): what an AssetLevel holds, so that Instances on any
+// threads share one layout per level and an engine that only uses the GPU
+// pass never pays for it (about 250 bytes a render vertex with 8 examples).
+// The layout's blocks come from the allocator current at that first call
+// (allocator.h) and go back to it when the owner is destroyed. A failed build
+// (kOutOfMemory, a refused binding) leaves it unbuilt; the next call tries again.
+class SHELLIK_API LazyUpsampleLayout {
+ public:
+  LazyUpsampleLayout() = default;
+  LazyUpsampleLayout(const LazyUpsampleLayout&) = delete;
+  LazyUpsampleLayout& operator=(const LazyUpsampleLayout&) = delete;
+
+  // The layout of `data` (always the same data for one object), building it
+  // on the first call. Throws std::bad_alloc when the allocator has no block.
+  Status get(const UpsampleData& data, const UpsampleLayout** out) const;
+  // Whether a layout has been built (then get() neither locks nor allocates).
+  bool built() const { return ready_.load(std::memory_order_acquire); }
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::atomic<bool> ready_{false};
+  mutable UpsampleLayout layout_;
+};
+
 // One character's per-frame state for phase 2 (what UpsampleFrameJob writes).
 class SHELLIK_API UpsampleFrame {
  public:
   Status create(const UpsampleLayout& layout);  // allocates once
+  const UpsampleLayout* layout() const { return layout_; }
+  std::size_t memory_bytes() const;
   std::span<const CoarseTransform> transforms() const { return transforms_; }
   // True when one sign per coarse vertex puts every blended pair in the same
   // hemisphere (always, for poses a skeleton can reach): phase 2 then blends

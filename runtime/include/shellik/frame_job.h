@@ -20,13 +20,18 @@ struct SHELLIK_API FrameJob {
   // the CPU upsampler, e.g. when the GPU pass does it).
   std::span<Float3> positions;
   std::span<Float3> normals;
+  // With positions empty, on a kFast instance: run the fast upsampler's
+  // phase 1 after the solve, so that the engine can run phases 2 and 3 over
+  // ranges on its threads (Instance::upsample_positions_job, ..._normals_job).
+  bool prepare_ranges = false;
 
   SolveResult result;  // out
 
   Status validate() const;
   // validate(), then the checks of set_targets and solve, all before anything
   // changes (a refused job leaves the instance bit-identical); then
-  // set_targets, solve, upsample. Returns result.status.
+  // set_targets, solve, upsample (the instance's CpuUpsampler) or phase 1.
+  // Returns result.status.
   Status run();
 };
 

@@ -18,11 +18,21 @@
 
 #include "shellik/asset.h"
 #include "shellik/export.h"
+#include "shellik/fast_upsample.h"
 #include "shellik/solver.h"
 #include "shellik/status.h"
 #include "shellik/upsample.h"
 
 namespace shellik {
+
+// Which CPU upsampler Instance::upsample (and FrameJob) runs. kFast: the
+// SIMD path of fast_upsample.h, within a tested tolerance of the reference
+// (positions 1e-5 of the diagonal, normals 0.25 degrees; docs/DECISIONS.md,
+// "Fast CPU upsampler"), about 6x faster on a large mesh; its layout is built
+// once per asset level by the first such Instance (AssetLevel::fast_upsample).
+// kReference: upsample.h's UpsampleJob, the definition, for tests and
+// debugging; nothing is built for it.
+enum class CpuUpsampler : std::uint8_t { kFast = 0, kReference = 1 };
 
 struct InstanceConfig {
   std::uint32_t level = 0;        // level of detail (Asset::level_count() levels, 0 = finest)
@@ -30,6 +40,7 @@ struct InstanceConfig {
   // given per frame (interpolation and extrapolation of the examples).
   bool solve_alpha = true;
   LinearSolver linear_solver = LinearSolver::kBlockCholesky;
+  CpuUpsampler upsampler = CpuUpsampler::kFast;
 };
 
 // A target for one handle (a named vertex set of the asset).
@@ -109,10 +120,36 @@ class SHELLIK_API Instance : public AllocatedObject {
   // pose. Allocation-free; a refused call changes nothing.
   Status start_from(const Instance& coarser);
 
-  // The CPU reference upsampler: render-mesh positions and (optionally)
-  // normals, render_vertex_count() each, into caller-owned spans. It uses the
-  // instance's scratch: one call at a time per instance (like solve()).
+  // The CPU upsampler of the config (CpuUpsampler): render-mesh positions
+  // and (optionally) normals, render_vertex_count() each, into caller-owned
+  // spans. It uses the instance's scratch: one call at a time per instance
+  // (like solve()). Refused without changing anything: wrong span sizes.
+  // A non-finite output (a pose near float range) is kNumericalFailure, the
+  // spans then partly written. Allocation-free.
   Status upsample(std::span<Float3> positions, std::span<Float3> normals) const;
+
+  // The fast upsampler split into ranges, for an engine that spreads one
+  // character over its threads (kFast instances; fast_upsample.h):
+  //
+  //   instance.prepare_upsample();                        phase 1, once per frame, after solve()
+  //                                                       (or FrameJob::prepare_ranges)
+  //   instance.upsample_positions_job(b, e, pos).run();   phase 2, disjoint ranges, any threads
+  //   -- every range of phase 2 done --
+  //   instance.upsample_normals_job(b, e, pos, nrm).run();  phase 3, disjoint ranges, any threads
+  //
+  // Any split gives the bits of upsample(). The jobs read the instance's
+  // prepared state: no solve(), reset() or prepare_upsample() of this
+  // instance until its ranges are done. On a kReference instance
+  // prepare_upsample() is refused and the jobs have no layout (their
+  // validate() refuses them).
+  Status prepare_upsample() const;
+  UpsamplePositionsJob upsample_positions_job(std::uint32_t begin, std::uint32_t end,
+                                              std::span<Float3> positions) const;
+  UpsampleNormalsJob upsample_normals_job(std::uint32_t begin, std::uint32_t end, std::span<const Float3> positions,
+                                          std::span<Float3> normals) const;
+  CpuUpsampler upsampler() const;
+  // The level's shared fast layout (kFast), else nullptr.
+  const UpsampleLayout* upsample_layout() const;
 
   const Asset& asset() const;
   std::uint32_t level() const;

@@ -147,6 +147,14 @@ SHELLIK_API uint32_t shk_asset_handle_rest_centroid(const shk_asset* asset, int3
 /* level: 0 = finest, shk_asset_level_count() - 1 the coarsest; solve_alpha: 1 example-driven, 0 α given per solve. */
 SHELLIK_API uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t solve_alpha,
                                          shk_instance** out, shk_error* error);
+/* Which CPU upsampler shk_instance_upsample runs (shellik::CpuUpsampler). */
+typedef enum shk_upsampler {
+  SHK_UPSAMPLER_FAST = 0,      /* shk_instance_create's: SIMD, within 1e-5 of the diagonal and 0.25 deg of the reference */
+  SHK_UPSAMPLER_REFERENCE = 1  /* the definition, for tests and debugging */
+} shk_upsampler;
+/* shk_instance_create with a chosen CPU upsampler (a shk_upsampler value). */
+SHELLIK_API uint32_t shk_instance_create_with_upsampler(const shk_asset* asset, uint32_t level, int32_t solve_alpha,
+                                                        uint32_t upsampler, shk_instance** out, shk_error* error);
 SHELLIK_API void shk_instance_destroy(shk_instance* instance);
 /* Moves a handle so that its rest centroid lands on xyz[0..2]. */
 SHELLIK_API uint32_t shk_instance_set_point_target(shk_instance* instance, int32_t handle, const double xyz[3],
@@ -163,6 +171,19 @@ SHELLIK_API uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iter
  * be shk_asset_render_vertex_count(). */
 SHELLIK_API uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, float* normals,
                                            size_t count, shk_error* error);
+/* The fast upsampler in ranges, for an engine's job system (SHK_UPSAMPLER_FAST
+ * instances; Instance::prepare_upsample): once per frame after the solve
+ * shk_instance_prepare_upsample, then positions of render vertices
+ * [begin, end) on any threads over disjoint ranges, then, once every range's
+ * positions are written, normals the same way. positions and normals hold
+ * count = shk_asset_render_vertex_count() vertices of 3 floats; each call
+ * writes its range only. Any split gives the bits of shk_instance_upsample. */
+SHELLIK_API uint32_t shk_instance_prepare_upsample(const shk_instance* instance, shk_error* error);
+SHELLIK_API uint32_t shk_instance_upsample_positions(const shk_instance* instance, uint32_t begin, uint32_t end,
+                                                     float* positions, size_t count, shk_error* error);
+SHELLIK_API uint32_t shk_instance_upsample_normals(const shk_instance* instance, uint32_t begin, uint32_t end,
+                                                   const float* positions, float* normals, size_t count,
+                                                   shk_error* error);
 /* The current example weights (shk_asset_example_count() entries). */
 SHELLIK_API const double* shk_instance_alpha(const shk_instance* instance);
 SHELLIK_API void shk_instance_reset(shk_instance* instance);
