@@ -3,14 +3,18 @@
 // writes OUT_DIR/obj/bar*.obj (the bar's rest, "#POSE", its first example, as
 // fuzz_obj splits its input) and OUT_DIR/shk/bar_small*.shk, small bars baked
 // with two handles and two levels: the build's own assets are 165 kB and
-// more, too slow for the asset fuzzers to mutate. The other corpora are
-// copies of the build's content (.glb, .bake.json, .track.json).
+// more, too slow for the asset fuzzers to mutate. OUT_DIR/glb/bar_small*.glb
+// are the small bars as morph-target files (12 and 20 vertices, 1–2 KB): the
+// content's .glb files (35–480 KB) alone held fuzz_gltf_poses to ~140
+// executions a second. The other corpora are copies of the build's content
+// (.glb, .bake.json, .track.json).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "shellik/baker/bake.h"
+#include "shellik/baker/export_gltf.h"
 #include "shellik/content/shapes.h"
 
 namespace {
@@ -43,13 +47,21 @@ int main(int argc, char** argv) {
   }
 
   const std::filesystem::path shk = std::filesystem::path(argv[1]) / "shk";
+  const std::filesystem::path glb = std::filesystem::path(argv[1]) / "glb";
   std::filesystem::create_directories(shk);
+  std::filesystem::create_directories(glb);
   index = 0;
   for (const std::int32_t rings : {3, 5}) {
     shellik::content::BarParams params;
     params.segments = 4;
     params.rings = rings;
     const shellik::PoseSet set = shellik::content::make_bar_pose_set(params);
+    if (const shellik::Status s = shellik::baker::export_pose_set_glb(
+            set, (glb / ("bar_small" + std::to_string(index) + ".glb")).string());
+        !s.ok()) {
+      std::fprintf(stderr, "make_seeds: glb: %s\n", s.message());
+      return 1;
+    }
     shellik::baker::BakeDescription description;
     description.levels = {static_cast<std::int32_t>(set.rest.size()), 8};
     description.threads = 1;

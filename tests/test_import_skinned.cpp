@@ -1141,5 +1141,47 @@ TEST_F(SkinnedTest, TruncatedAndCorruptSkinnedBarNeverCrashes) {
   expect_truncated_and_corrupt_never_crash(testing::skinned_bar_glb(), path("skinned_bar.glb"), "skinned bar");
 }
 
+// A character in two mesh nodes with one skin (issue 16 item 1): both meshes
+// are merged into one render mesh, a part each, and move as one, through the
+// first node's joint matrices (the second node's own translation is ignored,
+// as glTF says for skinned meshes).
+TEST_F(SkinnedTest, MeshNodesSharingTheSkinAreMergedAsPartsAndMoveAsOne) {
+  const fs::path one = testing::write_skinned_bar_glb(path("one.glb"));
+  const fs::path two = testing::write_skinned_bar_glb(path("two.glb"), /*second_mesh_node=*/true);
+  SkinnedImportOptions options;
+  options.samples = {ClipSample{"Bend", {0.0, 0.3, 0.7}}, ClipSample{"Twist", {0.4}}};
+  PoseSet single, merged;
+  ASSERT_TRUE(import_pose_set_skinned(one.string(), options, &single).ok());
+  const Status s = import_pose_set_skinned(two.string(), options, &merged);
+  ASSERT_TRUE(s.ok()) << s.message();
+  const std::size_t n = single.rest.size();
+  ASSERT_EQ(merged.rest.size(), 2 * n);
+  ASSERT_EQ(merged.triangles.size(), 2 * single.triangles.size());
+  ASSERT_EQ(merged.parts.size(), 2u);
+  EXPECT_EQ(merged.parts[0].name, "bar/primitive 0");
+  EXPECT_EQ(merged.parts[1].name, "copy/primitive 0");
+  EXPECT_EQ(merged.parts[1].first_vertex, n);
+  EXPECT_EQ(merged.parts[1].vertex_count, n);
+  EXPECT_EQ(merged.parts[1].first_triangle, single.triangles.size());
+  ASSERT_EQ(single.parts.size(), 1u);
+  EXPECT_EQ(single.parts[0].name, "primitive 0");
+  for (std::size_t t = 0; t < single.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(merged.triangles[single.triangles.size() + t][static_cast<std::size_t>(c)],
+                single.triangles[t][static_cast<std::size_t>(c)] + static_cast<std::int32_t>(n));
+  ASSERT_EQ(merged.examples.size(), single.examples.size());
+  for (std::size_t i = 0; i <= merged.examples.size(); ++i) {
+    const std::vector<Vec3>& a = i == 0 ? single.rest : single.examples[i - 1];
+    const std::vector<Vec3>& b = i == 0 ? merged.rest : merged.examples[i - 1];
+    for (std::size_t v = 0; v < n; ++v) {
+      ASSERT_LT((b[v] - a[v]).norm(), 1e-12) << "pose " << i << " vertex " << v;
+      ASSERT_LT((b[n + v] - a[v]).norm(), 1e-12) << "pose " << i << " copy of vertex " << v;
+    }
+  }
+  SkinnedGltf gltf;
+  ASSERT_TRUE(SkinnedGltf::load(two.string(), -1, &gltf).ok());
+  EXPECT_EQ(gltf.mesh_nodes(), (std::vector<int>{0, 6}));
+}
+
 }  // namespace
 }  // namespace shellik::baker

@@ -67,10 +67,9 @@ TSAN_OPTIONS=halt_on_error=1 "$tsan_build/tests/baker_tests" \
 
 # Fuzzers (fuzz/, libFuzzer with ASan + UBSan, clang): a smoke run of every
 # target from the seed corpora the build makes from the project's content
-# (the main build's baked assets, so the fuzz build bakes nothing). 20 s each
-# by default, not 60: the instrumented build already adds ~10 minutes on two
-# cores and CI must stay under 30; SHELLIK_FUZZ_SECONDS=60 for the full
-# smoke, tools/run-fuzzers.sh for longer runs (BENCHMARKS.md).
+# (the main build's baked assets, so the fuzz build bakes nothing). 60 s each
+# (issue 14), 7 minutes in all; SHELLIK_FUZZ_SECONDS sets another length,
+# tools/run-fuzzers.sh runs longer ones (BENCHMARKS.md).
 fuzz_build=${SHELLIK_FUZZ_BUILD_DIR:-$build-fuzz}
 if [ "${SHELLIK_SKIP_FUZZ:-0}" != 1 ]; then
   cmake -S "$root" -B "$fuzz_build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=None \
@@ -78,7 +77,7 @@ if [ "${SHELLIK_SKIP_FUZZ:-0}" != 1 ]; then
     -DSHELLIK_BUILD_DEMO=OFF -DSHELLIK_BUILD_TESTS=OFF -DSHELLIK_BUILD_BENCHMARKS=OFF -DSHELLIK_INSTALL=OFF \
     "-DSHELLIK_FUZZ_CONTENT_DIR=$build/content"
   cmake --build "$fuzz_build" -j"$(nproc)" --target shellik_fuzzers
-  "$root/tools/run-fuzzers.sh" "$fuzz_build" "${SHELLIK_FUZZ_SECONDS:-20}"
+  "$root/tools/run-fuzzers.sh" "$fuzz_build" "${SHELLIK_FUZZ_SECONDS:-60}"
 fi
 
 echo "$data_summary"

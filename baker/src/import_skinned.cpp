@@ -345,6 +345,7 @@ Status read_animations(const tinygltf::Model& model, const std::string& file,
 struct SkinnedGltf::Impl {
   std::string file;
   int mesh_node = -1;
+  std::vector<int> mesh_nodes;  // mesh_node, then the other nodes with its skin
   std::vector<Node> nodes;
   std::vector<std::string> names;
   std::vector<int> order;  // parents before children
@@ -435,6 +436,7 @@ SkinnedGltf& SkinnedGltf::operator=(SkinnedGltf&&) noexcept = default;
 
 const std::string& SkinnedGltf::file() const { return impl_->file; }
 int SkinnedGltf::mesh_node() const { return impl_->mesh_node; }
+const std::vector<int>& SkinnedGltf::mesh_nodes() const { return impl_->mesh_nodes; }
 std::size_t SkinnedGltf::node_count() const { return impl_->nodes.size(); }
 const std::vector<std::string>& SkinnedGltf::node_names() const { return impl_->names; }
 const std::vector<int>& SkinnedGltf::joints() const { return impl_->joints; }
@@ -626,22 +628,38 @@ Status SkinnedGltf::load(const std::string& path, int mesh_node, SkinnedGltf* ou
     }
   }
 
-  // The mesh, all primitives merged.
-  const tinygltf::Mesh& mesh = model.meshes[static_cast<std::size_t>(node.mesh)];
-  if (mesh.primitives.empty()) {
-    return Status::error(ErrorCode::kEmptyMesh, "%s: mesh %d: has no primitives", file.c_str(),
-                         node.mesh);
+  // The mesh, all primitives merged, then those of every other node skinned
+  // by the same skin (a character split into body, head and clothes meshes),
+  // in node order. They all go through this node's joint matrices: glTF
+  // ignores a skinned mesh node's own transform, so the frame is the same.
+  std::vector<int> mesh_nodes{mesh_node};
+  for (std::size_t i = 0; i < node_count; ++i)
+    if (static_cast<int>(i) != mesh_node && model.nodes[i].skin == node.skin && model.nodes[i].mesh >= 0)
+      mesh_nodes.push_back(static_cast<int>(i));
+  for (const int n : mesh_nodes) {
+    const tinygltf::Node& part_node = model.nodes[static_cast<std::size_t>(n)];
+    if (static_cast<std::size_t>(part_node.mesh) >= model.meshes.size()) {
+      return Status::error(ErrorCode::kIndexOutOfRange, "%s: node %d: mesh %d does not exist (the file has %zu)",
+                           file.c_str(), n, part_node.mesh, model.meshes.size());
+    }
+    const tinygltf::Mesh& mesh = model.meshes[static_cast<std::size_t>(part_node.mesh)];
+    if (mesh.primitives.empty()) {
+      return Status::error(ErrorCode::kEmptyMesh, "%s: mesh %d: has no primitives", file.c_str(), part_node.mesh);
+    }
+    for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const std::string prim_name = "mesh " + std::to_string(part_node.mesh) + " primitive " + std::to_string(p);
+      const std::size_t first_vertex = impl->mesh.positions.size(), first_triangle = impl->mesh.triangles.size();
+      s = read_primitive(model, mesh.primitives[p], file, prim_name, skin.joints.size(), &impl->mesh);
+      if (!s.ok()) return s;
+      RenderPart part = detail::primitive_part(model, mesh.primitives[p], p, first_vertex,
+                                               impl->mesh.positions.size() - first_vertex, first_triangle,
+                                               impl->mesh.triangles.size() - first_triangle);
+      if (mesh_nodes.size() > 1)  // say which node's mesh
+        part.name = (part_node.name.empty() ? "node " + std::to_string(n) : part_node.name) + "/" + part.name;
+      impl->mesh.parts.push_back(std::move(part));
+    }
   }
-  for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
-    const std::string prim_name =
-        "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p);
-    const std::size_t first_vertex = impl->mesh.positions.size(), first_triangle = impl->mesh.triangles.size();
-    s = read_primitive(model, mesh.primitives[p], file, prim_name, skin.joints.size(), &impl->mesh);
-    if (!s.ok()) return s;
-    impl->mesh.parts.push_back(detail::primitive_part(model, mesh.primitives[p], p, first_vertex,
-                                                      impl->mesh.positions.size() - first_vertex, first_triangle,
-                                                      impl->mesh.triangles.size() - first_triangle));
-  }
+  impl->mesh_nodes = mesh_nodes;
   if (impl->mesh.positions.empty() || impl->mesh.triangles.empty()) {
     return Status::error(ErrorCode::kEmptyMesh, "%s: mesh %d: no %s", file.c_str(), node.mesh,
                          impl->mesh.positions.empty() ? "vertices" : "triangles");

@@ -44,7 +44,7 @@ void push_quaternion(std::vector<float>* out, double degrees, const Vec3& axis) 
 
 }  // namespace
 
-std::vector<unsigned char> skinned_bar_glb() {
+std::vector<unsigned char> skinned_bar_glb(bool second_mesh_node) {
   const PoseSet bar = content::make_bar();  // length 4, 33 rings of 12
   GlbWriter b("shellik tests (skinned_bar.cpp)");
 
@@ -84,6 +84,11 @@ std::vector<unsigned char> skinned_bar_glb() {
                           {"mode", 4}};
   doc["meshes"] = json::array();
   doc["meshes"].push_back({{"name", "bar"}, {"primitives", json::array({primitive})}});
+  if (second_mesh_node) {  // the same mesh data as a second mesh on node 6, skinned by skin 0
+    doc["meshes"].push_back({{"name", "bar_copy"}, {"primitives", json::array({primitive})}});
+    doc["nodes"].push_back({{"name", "copy"}, {"mesh", 1}, {"skin", 0}, {"translation", {5.0, 0.0, 0.0}}});
+    doc["scenes"][0]["nodes"].push_back(6);
+  }
   doc["skins"] = json::array();
   doc["skins"].push_back({{"joints", json::array({1, 2, 3, 4, 5})}, {"skeleton", 1}, {"inverseBindMatrices", ibm_accessor}});
 
@@ -133,8 +138,8 @@ std::vector<unsigned char> skinned_bar_glb() {
   return b.glb();
 }
 
-std::filesystem::path write_skinned_bar_glb(const std::filesystem::path& path) {
-  const std::vector<unsigned char> bytes = skinned_bar_glb();
+std::filesystem::path write_skinned_bar_glb(const std::filesystem::path& path, bool second_mesh_node) {
+  const std::vector<unsigned char> bytes = skinned_bar_glb(second_mesh_node);
   write_bytes(path, bytes.data(), bytes.size());
   return path;
 }

@@ -33,10 +33,12 @@ namespace shellik::testing {
 
 inline constexpr int kSkinnedBarVertices = 33 * 12;
 
-// The .glb file's bytes.
-std::vector<unsigned char> skinned_bar_glb();
+// The .glb file's bytes. With `second_mesh_node`, node 6 "copy" shows a
+// second mesh "bar_copy" (the same accessors) skinned by skin 0, with a
+// translation (5, 0, 0) that glTF says to ignore for a skinned mesh.
+std::vector<unsigned char> skinned_bar_glb(bool second_mesh_node = false);
 
-// Writes skinned_bar_glb() to `path` and returns it.
-std::filesystem::path write_skinned_bar_glb(const std::filesystem::path& path);
+// Writes skinned_bar_glb(second_mesh_node) to `path` and returns it.
+std::filesystem::path write_skinned_bar_glb(const std::filesystem::path& path, bool second_mesh_node = false);
 
 }  // namespace shellik::testing

@@ -109,7 +109,8 @@ class SkinnedGltf {
 
   // Loads `path` (.glb or .gltf, by magic bytes, as import_pose_set_gltf) and
   // the skinned mesh of node `mesh_node` (-1: the first node with a mesh and a
-  // skin). Error codes:
+  // skin), merged with the meshes of every other node that has the same skin,
+  // in node order (each primitive a render part; see parts()). Error codes:
   //   kInvalidArgument   unreadable or malformed file; no skinned mesh node (or
   //                      the named node has no mesh or skin); a node hierarchy
   //                      that is not a forest; a wrongly typed, counted or
@@ -129,6 +130,7 @@ class SkinnedGltf {
 
   const std::string& file() const;  // the path as shown in messages
   int mesh_node() const;
+  const std::vector<int>& mesh_nodes() const;  // mesh_node(), then the other nodes merged
   std::size_t node_count() const;
   const std::vector<std::string>& node_names() const;  // "" for unnamed nodes
   const std::vector<int>& joints() const;              // node index of each skin joint
