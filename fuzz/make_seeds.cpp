@@ -2,8 +2,9 @@
 //   make_seeds OUT_DIR
 // writes OUT_DIR/obj/bar*.obj (the bar's rest, "#POSE", its first example, as
 // fuzz_obj splits its input) and OUT_DIR/shk/bar_small*.shk, small bars baked
-// with two handles and two levels: the build's own assets are 165 kB and
-// more, too slow for the asset fuzzers to mutate. OUT_DIR/glb/bar_small*.glb
+// with two handles and two levels (the second with a render-parts section):
+// the build's own assets are 165 kB and more, too slow for the asset fuzzers
+// to mutate. OUT_DIR/glb/bar_small*.glb
 // are the small bars as morph-target files (12 and 20 vertices, 1–2 KB): the
 // content's .glb files (35–480 KB) alone held fuzz_gltf_poses to ~140
 // executions a second. The other corpora are copies of the build's content
@@ -55,13 +56,18 @@ int main(int argc, char** argv) {
     shellik::content::BarParams params;
     params.segments = 4;
     params.rings = rings;
-    const shellik::PoseSet set = shellik::content::make_bar_pose_set(params);
+    shellik::PoseSet set = shellik::content::make_bar_pose_set(params);
     if (const shellik::Status s = shellik::baker::export_pose_set_glb(
             set, (glb / ("bar_small" + std::to_string(index) + ".glb")).string());
         !s.ok()) {
       std::fprintf(stderr, "make_seeds: glb: %s\n", s.message());
       return 1;
     }
+    // The second asset carries the render-parts section (one part, the
+    // whole bar), so that the asset fuzzers reach its checks.
+    if (rings == 5)
+      set.parts = {{"bar", 0, static_cast<std::uint32_t>(set.rest.size()), 0,
+                    static_cast<std::uint32_t>(set.triangles.size()), 0}};
     shellik::baker::BakeDescription description;
     description.levels = {static_cast<std::int32_t>(set.rest.size()), 8};
     description.threads = 1;
