@@ -69,3 +69,23 @@ if(TARGET shellik::baker)
   target_link_libraries(bench_fidelity PRIVATE shellik::baker shellik::content shellik_warnings)
   target_compile_definitions(bench_fidelity PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_TEST_DATA_DIR}")
 endif()
+
+# bench_crowd: N characters on one asset, on two threads through a tiny job
+# system of its own (crowd_jobs.h); the creature from the build's content,
+# the lion from the shared data; the GPU rows where shellik::gpu is built.
+if(TARGET shellik::baker AND TARGET shellik_content_assets)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_executable(bench_crowd bench_crowd.cpp)
+  target_link_libraries(bench_crowd PRIVATE shellik::runtime shellik::baker shellik::content benchmark::benchmark
+                        nlohmann_json::nlohmann_json shellik_warnings)
+  target_compile_definitions(bench_crowd PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_TEST_DATA_DIR}")
+  add_dependencies(bench_crowd shellik_content_assets)
+  if(TARGET shellik::gpu)
+    target_sources(bench_crowd PRIVATE ${PROJECT_SOURCE_DIR}/tests/gpu/vk_test_device.cpp)
+    target_include_directories(bench_crowd PRIVATE ${PROJECT_SOURCE_DIR}/tests/gpu)
+    target_link_libraries(bench_crowd PRIVATE shellik::gpu shellik_vk_support)
+    target_compile_definitions(bench_crowd PRIVATE SHELLIK_BENCH_HAVE_GPU=1)
+  else()
+    target_compile_definitions(bench_crowd PRIVATE SHELLIK_BENCH_HAVE_GPU=0)
+  endif()
+endif()

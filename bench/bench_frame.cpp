@@ -3,7 +3,8 @@
 //                           example-driven, 9 examples, 4 foot handles) + frame fit
 //   Frame/solve_no_restart/<level>  the same without the restart test
 //   Frame/frames/<level>    the frame fit alone (FrameFitJob, warm)
-//   Frame/upsample/<level>  the CPU reference upsampler to the 5k render mesh
+//   Frame/upsample/<level>  Instance::upsample (the fast CPU upsampler since issue 15)
+//                           to the 5k render mesh
 //   Frame/total/<level>     FrameJob: targets + solve + frames + upsampling
 // <level> is lion500 or lion150: the Sumner lion (5,000 render vertices) baked
 // with levels 500 and 150. The feet circle around their rest positions (radius

@@ -48,6 +48,29 @@ Status FrameFitJob::validate() const {
   return Status::ok_status();
 }
 
+namespace {
+
+// H⁻¹ g with H = tr(B) I − sym(B), by a 3×3 Cholesky written out (Eigen's
+// LLT was 3.6% of a crowd's frame); false where H is not positive definite.
+bool newton_step(const Eigen::Matrix3d& B, double trace, const Eigen::Vector3d& g, Eigen::Vector3d* out) {
+  const double h00 = trace - B(0, 0), h11 = trace - B(1, 1), h22 = trace - B(2, 2);
+  const double h10 = -0.5 * (B(1, 0) + B(0, 1)), h20 = -0.5 * (B(2, 0) + B(0, 2)), h21 = -0.5 * (B(2, 1) + B(1, 2));
+  if (!(h00 > 0.0)) return false;
+  const double l00 = std::sqrt(h00), l10 = h10 / l00, l20 = h20 / l00;
+  const double d1 = h11 - l10 * l10;
+  if (!(d1 > 0.0)) return false;
+  const double l11 = std::sqrt(d1), l21 = (h21 - l20 * l10) / l11;
+  const double d2 = h22 - l20 * l20 - l21 * l21;
+  if (!(d2 > 0.0)) return false;
+  const double l22 = std::sqrt(d2);
+  const double y0 = g.x() / l00, y1 = (g.y() - l10 * y0) / l11, y2 = (g.z() - l20 * y0 - l21 * y1) / l22;
+  const double x2 = y2 / l22, x1 = (y1 - l21 * x2) / l11, x0 = (y0 - l10 * x1 - l20 * x2) / l00;
+  *out = Eigen::Vector3d(x0, x1, x2);
+  return out->allFinite();
+}
+
+}  // namespace
+
 Status FrameFitJob::run() const {
   if (Status s = validate(); !s.ok()) return s;
   for (std::size_t j = 0; j < rest.size(); ++j) {
@@ -71,15 +94,37 @@ Status FrameFitJob::run() const {
         q.normalize();
       }
       for (std::int32_t it = 0; it < max_iterations; ++it) {
+        // The rotation maximises f(R) = tr(RᵀA). With R' = exp([ω]×) R and
+        // B = A Rᵀ, f(R') ≈ tr B + g·ω − ½ ωᵀ H ω, where g = axial(B − Bᵀ)
+        // (Σ_i R_i × A_i, the torque of Müller et al.) and H = tr(B) I − sym(B).
+        // Müller's step g / tr(B) replaces H by tr(B) I: it converges
+        // linearly, at rate 1/2 on a flat one-ring (singular values s, s, 0),
+        // and used to stop at the iteration cap (7.1 of 8 on average on the
+        // creature's crowd, issue 15). Newton's step H⁻¹ g reaches the same
+        // fixed point (g = 0) quadratically. Where H is not positive definite
+        // or its step is more than 2.5x Müller's (far from the optimum, or a
+        // degenerate ring whose H is singular), Müller's step is taken.
         const Eigen::Matrix3d R = q.toRotationMatrix();
-        const Eigen::Vector3d torque =
-            R.col(0).cross(A.col(0)) + R.col(1).cross(A.col(1)) + R.col(2).cross(A.col(2));
-        const double denom = std::fabs(R.col(0).dot(A.col(0)) + R.col(1).dot(A.col(1)) + R.col(2).dot(A.col(2))) + 1e-9;
-        const Eigen::Vector3d omega = torque / denom;
+        const Eigen::Matrix3d B = A * R.transpose();
+        const Eigen::Vector3d torque(B(2, 1) - B(1, 2), B(0, 2) - B(2, 0), B(1, 0) - B(0, 1));
+        const double trace = B.trace();
+        Eigen::Vector3d omega = torque / (std::fabs(trace) + 1e-9);
+        bool converging = false;  // omega is Newton's step
+        if (trace > 0.0) {
+          Eigen::Vector3d newton;
+          if (newton_step(B, trace, torque, &newton) && newton.squaredNorm() <= 6.25 * omega.squaredNorm()) {
+            omega = newton;
+            converging = true;
+          }
+        }
         const double angle = omega.norm();
         if (angle < 1e-7) break;
         q = Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega / angle)) * q;
         q.normalize();
+        // After a Newton step of θ the next would be about θ² (quadratic
+        // convergence): below 1e-4 rad it would be under the 1e-7 test above,
+        // so the iteration that only confirms it is skipped.
+        if (converging && angle < 1e-4) break;
       }
     }
     // Keep the quaternion in the previous frame's hemisphere (q and −q are

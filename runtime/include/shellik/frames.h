@@ -5,8 +5,9 @@
 // The rotation is the rotational part of the ring's covariance A = Σ_k d_k r_kᵀ
 // (d: deformed edge, r: rest edge), found by the quaternion iteration of
 // Müller, Bender, Chentanez and Macklin ("A robust method to extract the
-// rotational part of deformations", 2016), warm started from the previous
-// frame's rotation. Why not an SVD: the warm start makes the rotation
+// rotational part of deformations", 2016) with Newton's step in place of
+// theirs where it is safe (quadratic instead of linear convergence; frames.cpp),
+// warm started from the previous frame's rotation. Why not an SVD: the warm start makes the rotation
 // continuous in time by construction (no sign or axis flips, so the render
 // mesh never pops), it can never return a reflection, and a degenerate ring
 // (all edges collapsed, A ≈ 0) simply keeps the previous rotation. A few
