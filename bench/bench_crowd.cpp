@@ -24,6 +24,8 @@
 //
 // Counters: characters_per_frame = how many characters fit in a 16.7 ms
 // frame at the measured cost (N × 16.7 ms / frame time), ms_per_character,
+// characters_per_frame_cpu (two threads' 16.7 ms over one character's thread
+// CPU time: steadier than the wall clock on a shared machine),
 // and the quality of the frames (mean energy after the frame's solve, mean
 // Gauss–Newton iterations, share of restarted frames), so that a faster row
 // can be checked for not being a worse one.
@@ -31,6 +33,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -202,13 +205,21 @@ struct Character {
   std::vector<HandleTarget> targets;
   std::vector<Float3> positions, normals;
   double phase = 0;  // seconds into the motion
+  double cpu_ms = 0;  // this frame's thread CPU time
   SolveResult result;
   Status status;
 };
 
 // One character's frame at time t: targets, solve, frames, and (kCpuFast)
 // the fast upsampler.
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
 void play(const Content& c, Character& ch, double t, Variant variant) {
+  const double start = thread_cpu_ms();
   c.motion.evaluate(t + ch.phase, &ch.targets);
   FrameJob job;
   job.instance = ch.instance.get();
@@ -220,6 +231,7 @@ void play(const Content& c, Character& ch, double t, Variant variant) {
   }
   ch.status = job.run();
   ch.result = job.result;
+  ch.cpu_ms = thread_cpu_ms() - start;
 }
 
 struct Crowd {
@@ -228,9 +240,12 @@ struct Crowd {
   double energy = 0, iterations = 0, restarted = 0, frames = 0;
   // The profile, summed over characters and frames (SolveResult::timings).
   double assembly_ms = 0, factorization_ms = 0, back_substitution_ms = 0, line_search_ms = 0, factorizations = 0;
+  double cpu_ms = 0;  // thread CPU time of the characters' jobs
   std::string error;
 
-  void count(const SolveResult& r) {
+  void count(const Character& ch) {
+    const SolveResult& r = ch.result;
+    cpu_ms += ch.cpu_ms;
     energy += r.energy;
     iterations += r.iterations;
     restarted += r.restarted ? 1 : 0;
@@ -272,7 +287,7 @@ struct Crowd {
         error = ch.status.message();
         return;
       }
-      if (counted) count(ch.result);
+      if (counted) count(ch);
     }
   }
 };
@@ -283,6 +298,13 @@ void set_counters(benchmark::State& state, const Crowd& crowd, double frame_ms) 
   state.counters["threads"] = kThreads;
   state.counters["ms_per_character"] = frame_ms / n;
   state.counters["characters_per_frame"] = n * kFrameMs / frame_ms;
+  // The same from the CPU time the characters' jobs took on their threads:
+  // both threads' 16.7 ms over one character's CPU time. Less sensitive than
+  // the wall clock to other processes on a shared machine; it leaves out the
+  // job system's and the batch record's own time.
+  const double cpu_per_character = crowd.cpu_ms / std::max(1.0, crowd.frames);
+  state.counters["cpu_ms_per_character"] = cpu_per_character;
+  state.counters["characters_per_frame_cpu"] = kThreads * kFrameMs / std::max(1e-9, cpu_per_character);
   state.counters["mean_energy"] = crowd.energy / std::max(1.0, crowd.frames);
   state.counters["gn_iterations"] = crowd.iterations / std::max(1.0, crowd.frames);
   state.counters["restarted"] = crowd.restarted / std::max(1.0, crowd.frames);
@@ -419,12 +441,15 @@ void gpu_crowd(benchmark::State& state, const Content* (*content)(), long n, int
     jobs.parallel_for(crowd.characters.size(), [&](std::size_t i) {
       Character& ch = crowd.characters[i];
       play(c, ch, crowd.time, Variant::kGpuBatch);
-      if (ch.status.ok()) ch.status = list[i]->update(0, ch.instance->frames(), ch.instance->alpha_float());
+      if (!ch.status.ok()) return;
+      const double upload_start = thread_cpu_ms();
+      ch.status = list[i]->update(0, ch.instance->frames(), ch.instance->alpha_float());
+      ch.cpu_ms += thread_cpu_ms() - upload_start;
     });
     crowd.time += kDt;
     for (const Character& ch : crowd.characters) {
       if (!ch.status.ok()) crowd.error = ch.status.message();
-      crowd.count(ch.result);
+      crowd.count(ch);
     }
     vkResetCommandBuffer(g.cmd, 0);
     vkBeginCommandBuffer(g.cmd, &bi);
