@@ -211,6 +211,7 @@ class UpsamplePassTest : public ::testing::Test {
     ASSERT_TRUE(o.ok()) << o.message();
     InstanceConfig config;
     config.solve_alpha = false;
+    config.upsampler = CpuUpsampler::kReference;  // the pass's contract is with UpsampleJob
     std::unique_ptr<Instance> character;
     ASSERT_TRUE(Instance::create(asset, config, &character).ok());
     ASSERT_TRUE(character->set_targets(targets).ok());
