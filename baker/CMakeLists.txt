@@ -10,6 +10,8 @@ add_library(shellik_baker
   src/import_skinned.cpp
   src/import_obj.cpp
   src/decimate.cpp
+  src/glue.cpp
+  src/manifold_shell.cpp
   src/asset_writer.cpp
   src/weld.cpp
   src/binding.cpp

@@ -71,7 +71,7 @@ Scene::Scene(const Player& player) {
     line(&grid_, {center.x() - half, y, center.z() + u}, {center.x() + half, y, center.z() + u}, color);
   }
   const auto& edges = player.asset().level(player.instance().level()).model.topology().edges();
-  for (const EdgeStencil& e : edges) coarse_edges_.emplace_back(e.p0, e.p1);
+  for (const EdgeStencil& e : edges) coarse_edges_.emplace_back(e.p1, e.p2);
 }
 
 void Scene::build(const Player& player, const ViewToggles& toggles, std::vector<LineVertex>* depth,

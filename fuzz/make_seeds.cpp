@@ -2,7 +2,8 @@
 //   make_seeds OUT_DIR
 // writes OUT_DIR/obj/bar*.obj (the bar's rest, "#POSE", its first example, as
 // fuzz_obj splits its input) and OUT_DIR/shk/bar_small*.shk, small bars baked
-// with two handles and two levels (the second with a render-parts section):
+// with two handles and two levels (the second with a render-parts section),
+// and bars_glued.shk, two bars of which one is a free piece (glue edges):
 // the build's own assets are 165 kB and more, too slow for the asset fuzzers
 // to mutate. OUT_DIR/glb/bar_small*.glb
 // are the small bars as morph-target files (12 and 20 vertices, 1–2 KB): the
@@ -88,6 +89,28 @@ int main(int argc, char** argv) {
     std::ofstream out(shk / ("bar_small" + std::to_string(index++) + ".shk"), std::ios::binary);
     out.write(reinterpret_cast<const char*>(asset.data()), static_cast<std::streamsize>(asset.size()));
     if (!out) return 1;
+    if (rings != 3) continue;
+    // Two bars side by side, handles on the first only: the second is a free
+    // piece, glued (glue.h), so the asset carries glue-edge sections.
+    shellik::PoseSet two = set;
+    const auto n = static_cast<std::int32_t>(set.rest.size());
+    auto twice = [](std::vector<shellik::Vec3>* pose) {
+      const std::vector<shellik::Vec3> first = *pose;
+      for (const shellik::Vec3& p : first) pose->push_back(p + shellik::Vec3(2.0, 0.0, 0.0));
+    };
+    twice(&two.rest);
+    for (auto& example : two.examples) twice(&example);
+    for (const shellik::Triangle& t : set.triangles) two.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+    two.parts.clear();
+    description.levels = {2 * n, 16};
+    std::vector<std::byte> glued;
+    if (const shellik::Status g = shellik::baker::bake(two, {}, description, &glued); !g.ok()) {
+      std::fprintf(stderr, "make_seeds: bake (two pieces): %s\n", g.message());
+      return 1;
+    }
+    std::ofstream glued_out(shk / "bars_glued.shk", std::ios::binary);
+    glued_out.write(reinterpret_cast<const char*>(glued.data()), static_cast<std::streamsize>(glued.size()));
+    if (!glued_out) return 1;
   }
   return 0;
 }

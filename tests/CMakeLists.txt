@@ -6,7 +6,8 @@ include(GoogleTest)
 
 add_library(shellik_test_support STATIC support/test_meshes.cpp support/alignment.cpp
             support/shell_checks.cpp support/baselines.cpp support/test_files.cpp support/simple_skin.cpp
-            support/skinned_bar.cpp support/bar_and_helix.cpp)
+            support/skinned_bar.cpp support/bar_and_helix.cpp support/reproduce.cpp
+            support/nonmanifold_meshes.cpp)
 target_include_directories(shellik_test_support PUBLIC support)
 target_link_libraries(shellik_test_support PUBLIC shellik::runtime shellik::content GTest::gtest
                       PRIVATE shellik_warnings)
@@ -36,7 +37,7 @@ if(SHELLIK_BUILD_BAKER)
                  test_decimate.cpp test_asset_container.cpp test_bake.cpp test_bake_pipeline.cpp test_refine.cpp
                  test_bake_quality.cpp test_bake_cli.cpp test_creature.cpp test_creature_gallop.cpp test_many_rhs_cholesky.cpp test_threads.cpp
                  test_large_mesh_convergence.cpp test_frame_tracking.cpp test_embedding.cpp test_import_selection.cpp
-                 test_elimination_order.cpp test_render_parts.cpp
+                 test_elimination_order.cpp test_render_parts.cpp test_nonmanifold.cpp
                  support/allocation_counter.cpp)
   target_include_directories(baker_tests PRIVATE ${PROJECT_SOURCE_DIR}/baker/src)
   target_link_libraries(baker_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main

@@ -19,6 +19,7 @@
 #include "shellik/frame_job.h"
 #include "shellik/instance.h"
 #include "quadruped_feet.h"
+#include "reproduce.h"
 #include "skinned_bar.h"
 #include "test_files.h"
 #include "test_meshes.h"
@@ -28,52 +29,7 @@ namespace {
 
 using testing::feet_description;
 
-struct RenderError {
-  double mean = 0, max = 0;  // in bbox diagonals
-};
-
-RenderError compare(std::span<const Float3> got, std::span<const Vec3> want, double diagonal) {
-  RenderError e;
-  for (std::size_t v = 0; v < want.size(); ++v) {
-    const double d = (Vec3(got[v].x, got[v].y, got[v].z) - want[v]).norm() / diagonal;
-    e.mean += d;
-    e.max = std::max(e.max, d);
-  }
-  e.mean /= static_cast<double>(want.size());
-  return e;
-}
-
-// Poses the instance at α = e_i with the handles on example i's handle
-// vertices and returns the render-mesh error against example i.
-RenderError reproduce_example(const Asset& asset, const PoseSet& render, std::uint32_t level, std::size_t i) {
-  InstanceConfig config;
-  config.level = level;
-  config.solve_alpha = false;
-  std::unique_ptr<Instance> instance;
-  EXPECT_TRUE(Instance::create(asset, config, &instance).ok());
-  std::vector<HandleTarget> targets;
-  for (std::uint32_t h = 0; h < asset.handle_count(); ++h) {
-    if (asset.handle_kind(h) != asset::HandleKind::kTarget) continue;
-    // The handle's centroid in example i (shell vertex = the render vertex it
-    // came from: the Sumner meshes have no seams).
-    Vec3 c = Vec3::Zero();
-    const auto vertices = asset.handle_shell_vertices(h);
-    for (std::uint32_t v : vertices) c += render.examples[i][v];
-    targets.push_back({static_cast<std::int32_t>(h), HandleTarget::Kind::kPoint, c / static_cast<double>(vertices.size())});
-  }
-  std::vector<double> alpha(asset.example_count(), 0.0);
-  alpha[i] = 1.0;
-  std::vector<Float3> positions(asset.render_vertex_count()), normals(asset.render_vertex_count());
-  FrameJob job;
-  job.instance = instance.get();
-  job.settings = SolveSettings{};  // a solve to convergence, not a frame's budget
-  job.targets = targets;
-  job.alpha = alpha;
-  job.positions = positions;
-  job.normals = normals;
-  EXPECT_TRUE(job.run().ok()) << job.result.status.message();
-  return compare(positions, render.examples[i], asset.bbox_diagonal());
-}
+using testing::RenderError;
 
 class BakeRealData : public ::testing::TestWithParam<const char*> {};
 
@@ -94,7 +50,7 @@ TEST_P(BakeRealData, ReproducesEveryExampleThroughTheHierarchy) {
   for (std::uint32_t level = 0; level < asset.level_count(); ++level) {
     double worst_mean = 0, worst_max = 0;
     for (std::size_t i = 0; i < render.examples.size(); ++i) {
-      const RenderError e = reproduce_example(asset, render, level, i);
+      const RenderError e = testing::reproduce_example(asset, render.examples, level, i);
       worst_mean = std::max(worst_mean, e.mean);
       worst_max = std::max(worst_max, e.max);
       EXPECT_LT(e.max, 0.005) << GetParam() << " level " << level << " example " << i;
@@ -158,7 +114,7 @@ TEST(BakeMorphTargets, EveryPrimitiveOfTheMeshIsBakedAndEachTargetReproduced) {
   expect_parts_are(asset, {&first, &second});
   for (std::uint32_t level = 0; level < asset.level_count(); ++level)
     for (std::size_t i = 0; i < render.examples.size(); ++i) {
-      const RenderError e = reproduce_example(asset, render, level, i);
+      const RenderError e = testing::reproduce_example(asset, render.examples, level, i);
       EXPECT_LT(e.max, 1e-3) << "level " << level << " target " << i;
     }
 }
@@ -196,7 +152,7 @@ TEST(BakeMorphTargets, BothGeneratedPrimitivesAreBakedAndEachTargetReproduced) {
   expect_parts_are(asset, {&bar, &helix});
   for (std::uint32_t level = 0; level < asset.level_count(); ++level)
     for (std::size_t i = 0; i < render.examples.size(); ++i) {
-      const RenderError e = reproduce_example(asset, render, level, i);
+      const RenderError e = testing::reproduce_example(asset, render.examples, level, i);
       EXPECT_LT(e.max, 1e-3) << "level " << level << " target " << i;
     }
 }
@@ -237,7 +193,7 @@ TEST(BakeSkinned, SampledFramesOfAGeneratedClipAreReproducedThroughTheHierarchy)
   ASSERT_TRUE(Asset::open(bytes, &asset).ok());
   for (std::uint32_t level = 0; level < asset.level_count(); ++level)
     for (std::size_t i = 0; i < render.examples.size(); ++i) {
-      const RenderError e = reproduce_example(asset, render, level, i);
+      const RenderError e = testing::reproduce_example(asset, render.examples, level, i);
       EXPECT_LT(e.max, 0.005) << "level " << level << " " << render.names[i];
     }
 }

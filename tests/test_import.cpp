@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "shellik/asset.h"
 #include "shellik/baker/import.h"
 #include "shellik/baker/import_extras.h"
 #include "shellik/topology.h"
@@ -387,6 +388,56 @@ TEST_F(ImportTest, GeneratedMeshIsChosenByNameOrIndexAndTheOthersAreNamedAsLeftO
   EXPECT_NE(notes.back().find("mesh 1 'HelixOnly': left out"), std::string::npos) << notes.back();
   BakeExtras extras;
   EXPECT_TRUE(import_gltf_extras(file.string(), GltfSelection{"HelixOnly", {}}, &extras).ok());
+}
+
+// Several meshes driven by one set of morph targets (a face, its teeth and
+// eyelashes, as exporters write them): a mesh with the read mesh's target
+// names follows it, every primitive, moved into its frame by the two nodes;
+// a mesh with other targets is left out, and naming a mesh reads it alone
+// (issue 16, item 1).
+TEST_F(ImportTest, GeneratedMeshesSharingTheMorphTargetsAreMergedInTheFirstMeshsFrame) {
+  const testing::BarAndHelix made = testing::bar_and_helix_glb(/*second_mesh=*/true, /*shared_mesh=*/true);
+  const std::size_t nb = made.bar.rest.size(), nh = made.helix.rest.size();
+  const fs::path file = path("shared.glb");
+  write_bytes(file, made.glb.data(), made.glb.size());
+  PoseSet all, alone;
+  std::vector<std::string> notes;
+  ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{}, &all, &notes).ok());
+  ASSERT_EQ(all.rest.size(), nb + nh + nb);
+  ASSERT_EQ(all.examples.size(), 3u);
+  ASSERT_EQ(all.parts.size(), 3u);
+  EXPECT_EQ(all.parts[0].name.rfind("BarAndHelix/", 0), 0u) << all.parts[0].name;
+  EXPECT_EQ(all.parts[2].name.rfind("Cap/", 0), 0u) << all.parts[2].name;
+  EXPECT_EQ(all.parts[2].first_vertex, nb + nh);
+  EXPECT_EQ(all.parts[2].vertex_count, nb);
+  EXPECT_EQ(all.parts[2].source_index, 0);
+  for (std::size_t v = 0; v < nb; ++v) {
+    ASSERT_LT((all.rest[nb + nh + v] - (made.bar.rest[v] + made.cap_shift)).norm(), 1e-5) << v;
+    for (std::size_t i = 0; i < 3; ++i)
+      ASSERT_LT((all.examples[i][nb + nh + v] - (made.bar.examples[i][v] + made.cap_shift)).norm(), 1e-5) << v;
+  }
+  for (std::size_t t = 0; t < made.bar.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(all.triangles[all.parts[2].first_triangle + t][c], made.bar.triangles[t][c] + static_cast<int>(nb + nh));
+  bool merged = false, left_out = false;
+  for (const std::string& n : notes) {
+    merged = merged || n.find("mesh 2 'Cap': merged after mesh 0") != std::string::npos;
+    left_out = left_out || (n.find("mesh 1 'HelixOnly': left out") != std::string::npos &&
+                            n.find("not the read mesh's by name") != std::string::npos);
+  }
+  EXPECT_TRUE(merged && left_out) << ::testing::PrintToString(notes);
+  // Naming the mesh reads it alone; the notes say why the cap is left out.
+  ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{"0", {}}, &alone, &notes).ok());
+  EXPECT_EQ(alone.rest.size(), nb + nh);
+  EXPECT_NE(notes.back().find("mesh 2 'Cap': left out (--mesh and --primitive"), std::string::npos) << notes.back();
+  // And the baker takes it all: three render parts.
+  const std::string out = path("shared.shk").string();
+  ASSERT_EQ(std::system((std::string(SHELLIK_BAKE_EXE) + " '" + file.string() + "' --levels 100 -q -o '" + out + "'").c_str()), 0);
+  const std::vector<unsigned char> bytes = testing::read_bytes(out);
+  Asset asset;
+  ASSERT_TRUE(Asset::open(std::as_bytes(std::span(bytes.data(), bytes.size())), &asset).ok());
+  EXPECT_EQ(asset.render_vertex_count(), nb + nh + nb);
+  EXPECT_EQ(asset.render_part_count(), 3u);
 }
 
 TEST_F(ImportTest, GeneratedSelectionOfWhatTheFileLacksIsAClearErrorAndTheOutputIsKept) {

@@ -92,7 +92,14 @@ TEST_F(ImportSelection, AMeshIsChosenByNameOrIndexAndTheOthersAreNamedAsLeftOut)
   EXPECT_NE(notes[1].find("mesh 0 'Cube.001': left out"), std::string::npos) << notes[1];
   ASSERT_TRUE(baker::import_pose_set_gltf(two, GltfSelection{"1", {}}, &by_index, &notes).ok());
   EXPECT_EQ(by_index.rest, by_name.rest);
+  // By default the second mesh, which has mesh 0's target names, is merged
+  // after it (issue 16: meshes sharing the morph targets); naming mesh 0
+  // reads it alone.
   ASSERT_TRUE(baker::import_pose_set_gltf(two, GltfSelection{}, &first, &notes).ok());
+  EXPECT_EQ(first.rest.size(), 1528u + 1504u);
+  EXPECT_EQ(first.parts.size(), 3u);
+  EXPECT_NE(notes.back().find("mesh 1 'Second': merged after mesh 0"), std::string::npos) << notes.back();
+  ASSERT_TRUE(baker::import_pose_set_gltf(two, GltfSelection{"0", {}}, &first, &notes).ok());
   EXPECT_EQ(first.rest.size(), 1528u);
   EXPECT_NE(notes.back().find("mesh 1 'Second': left out"), std::string::npos) << notes.back();
   // The extras come from the same mesh and node.

@@ -136,7 +136,7 @@ int validate_asset(const std::string& path) {
   std::printf("%s: valid shellik asset, format version %u, %zu bytes\n", path.c_str(), asset.version(), bytes.size());
   if (!asset.writer().empty())
     std::printf("  written by: %.*s\n", static_cast<int>(asset.writer().size()), asset.writer().data());
-  std::printf("  render mesh: %u vertices, %u triangles (%u shell vertices after welding)\n",
+  std::printf("  render mesh: %u vertices, %u triangles (%u shell vertices after welding and splitting)\n",
               asset.render_vertex_count(), asset.render_triangle_count(), asset.shell_vertex_count());
   std::printf("  render parts (%u):", asset.render_part_count());
   for (std::uint32_t p = 0; p < asset.render_part_count(); ++p) {
@@ -155,8 +155,9 @@ int validate_asset(const std::string& path) {
   std::printf("\n");
   for (std::uint32_t l = 0; l < asset.level_count(); ++l) {
     const ShellModel& m = asset.level(l).model;
-    std::printf("  level %u: %d vertices, %d edges, %zu bend terms, %d dropped by the ±π rule\n", l, m.vertex_count(),
-                m.edge_count(), m.bend_edges().size(), m.dropped_bend_count());
+    std::printf("  level %u: %d vertices, %d edges (%d of them glue), %zu bend terms, %d dropped by the ±π rule\n", l,
+                m.vertex_count(), m.edge_count(), m.topology().glue_edge_count(), m.bend_edges().size(),
+                m.dropped_bend_count());
   }
   return kExitOk;
 }
@@ -203,7 +204,8 @@ int main(int argc, char** argv) {
   std::string mesh_choice;
   std::vector<std::int32_t> primitive_choice;
   app.add_option("--mesh", mesh_choice,
-                 "glTF morph targets: the mesh to read, by name or index (default: mesh 0); the others are listed as left out");
+                 "glTF morph targets: the one mesh to read, by name or index (default: mesh 0 and every mesh sharing its "
+                 "morph targets by name); the others are listed as left out");
   app.add_option("--primitive", primitive_choice,
                  "glTF morph targets: the primitives of that mesh to merge, in this order, e.g. --primitive 0,2 "
                  "(default: all, in file order)")
@@ -381,6 +383,18 @@ int main(int argc, char** argv) {
                  output.c_str(), bytes.size(), report.render_vertices, report.examples, report.handles);
     for (const auto& l : report.levels) std::fprintf(stderr, " %d", l.vertices);
     std::fprintf(stderr, "\n");
+    const baker::ShellRepairReport& repair = report.shell_repair;
+    if (repair.path != "as given") {
+      // What the baker changed to get a usable shell: the artist should know.
+      std::fprintf(stderr, "shellik-bake: shell repaired (%s):", repair.path.c_str());
+      if (repair.added_vertices > 0)
+        std::fprintf(stderr, " %d non-manifold or flipped edges cut, %d vertices split into %d more copies (tied by glue);",
+                     repair.cut_edges, repair.split_vertices, repair.added_vertices);
+      std::fprintf(stderr, " %d pieces, %d glued to the body", repair.components, repair.glued_parts);
+      for (std::size_t l = 0; l < report.levels.size(); ++l)
+        std::fprintf(stderr, "%s level %zu %d glue edges", l ? "," : ";", l, report.levels[l].glue_edges);
+      std::fprintf(stderr, "\n");
+    }
     if (report.render_parts.size() > 1) {
       std::fprintf(stderr, "shellik-bake: %zu render parts, split the outputs by them:", report.render_parts.size());
       for (std::size_t p = 0; p < report.render_parts.size(); ++p)

@@ -12,6 +12,8 @@
 #include "shellik/asset_schema.h"
 #include "shellik/baker/binding.h"
 #include "shellik/baker/decimate.h"
+#include "shellik/baker/glue.h"
+#include "shellik/baker/manifold_shell.h"
 #include "shellik/baker/weld.h"
 #include "shellik/frames.h"
 #include "shellik/shell_model.h"
@@ -202,6 +204,8 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     return Status::error(ErrorCode::kEmptyMesh, "bake: the mesh has no vertices or no triangles");
   if (Status s = check_render_parts(render_in); !s.ok()) return s;
   render.parts = render_in.parts;
+  if (!std::isfinite(description.glue_stiffness) || !(description.glue_stiffness > 0))
+    return Status::error(ErrorCode::kInvalidArgument, "bake: glue_stiffness %g must be > 0", description.glue_stiffness);
   if (!std::isfinite(description.bend_drop_margin) || description.bend_drop_margin < 0 ||
       description.bend_drop_margin >= 3.14159)
     return Status::error(ErrorCode::kInvalidArgument, "bake: bend_drop_margin %g must lie in [0, pi)",
@@ -215,14 +219,24 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
   step("weld", 0);
   WeldedMesh welded;
   if (Status s = weld_bit_identical(render, &welded); !s.ok()) return s;
+  // Non-manifold edges and vertices are split (the render mesh keeps them);
+  // glue ties the copies back at every level.
+  std::vector<std::int32_t> welded_vertex;
+  ManifoldReport manifold;
+  if (Status s = make_manifold(render, &welded, &welded_vertex, &manifold); !s.ok())
+    return Status::error(s.code(), "the mesh (after welding seams, %zu vertices) cannot be made a manifold shell: %s",
+                         welded.shell.rest.size(), s.message());
+  report.shell_repair.cut_edges = manifold.cut_edges;
+  report.shell_repair.split_vertices = manifold.split_vertices;
+  report.shell_repair.added_vertices = manifold.added_vertices;
   const PoseSet& shell = welded.shell;
   const auto ns = static_cast<std::int32_t>(shell.rest.size());
   {
     // Every shell check up front, so the message speaks of the mesh, not a level.
     ShellModel check;
     if (Status s = ShellModel::build(shell, &check, description.bend_drop_margin); !s.ok())
-      return Status::error(s.code(), "the mesh (after welding seams, %d vertices) is not a usable shell: %s", ns,
-                           s.message());
+      return Status::error(s.code(), "the mesh (after welding seams%s, %d vertices) is not a usable shell: %s",
+                           manifold.added_vertices > 0 ? " and splitting non-manifold edges" : "", ns, s.message());
   }
   report.timings_ms.emplace_back("weld", ms_since(t));
 
@@ -289,6 +303,7 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
   for (std::int32_t v = 0; v < ns; ++v) current_shell_vertex[static_cast<std::size_t>(v)] = v;
   PoseSet current = shell;
   output.welded = &welded;
+  output.welded_vertex = welded_vertex;
   for (std::size_t l = 0; l < levels.size(); ++l) {
     const std::string tag = "level " + std::to_string(l);
     LevelReport level_report;
@@ -322,6 +337,22 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
 
     t = Clock::now();
     step(("shell tables " + tag).c_str(), 0);
+    GlueResult glue;
+    {
+      std::vector<std::int32_t> copy_group, held;
+      std::vector<std::int32_t> shell_to_current(static_cast<std::size_t>(ns), -1);
+      for (std::size_t c = 0; c < current_shell_vertex.size(); ++c) {
+        shell_to_current[static_cast<std::size_t>(current_shell_vertex[c])] = static_cast<std::int32_t>(c);
+        copy_group.push_back(welded_vertex[static_cast<std::size_t>(current_shell_vertex[c])]);
+      }
+      for (std::int32_t v : locked) held.push_back(shell_to_current[static_cast<std::size_t>(v)]);
+      if (Status s = build_glue(current.rest, current.triangles, copy_group, held, GlueOptions{}, &glue); !s.ok())
+        return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
+      level_report.components = glue.components;
+      level_report.glued_parts = glue.glued_parts;
+      level_report.glue_edges = static_cast<std::int32_t>(glue.edges.size());
+      level_report.copy_glue_edges = glue.copy_edges;
+    }
     BakeOutput::Level level;
     level.shell_vertex.assign(current_shell_vertex.begin(), current_shell_vertex.end());
     std::vector<double> stiffness;
@@ -333,6 +364,8 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     desc.examples = current.examples;
     desc.vertex_stiffness = stiffness;
     desc.bend_drop_margin = description.bend_drop_margin;
+    desc.glue_edges = glue.edges;
+    desc.glue_stiffness = description.glue_stiffness;
     if (Status s = ShellModel::build(desc, &level.model); !s.ok())
       return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
     report.timings_ms.emplace_back("shell tables " + tag, ms_since(t));
@@ -399,6 +432,18 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
   report.examples = static_cast<std::int32_t>(render.examples.size());
   report.handles = static_cast<std::int32_t>(output.handles.size());
   report.welded_triangles_dropped = welded.dropped_triangles;
+  if (!report.levels.empty()) {
+    report.shell_repair.components = report.levels.front().components;
+    report.shell_repair.glued_parts = report.levels.front().glued_parts;
+  }
+  {
+    ShellRepairReport& r = report.shell_repair;
+    r.path = r.added_vertices > 0 ? "split" : "";
+    bool glued = false;
+    for (const LevelReport& l : report.levels) glued = glued || l.glue_edges > l.copy_glue_edges;
+    if (glued) r.path += r.path.empty() ? "glued" : " + glued";
+    if (r.path.empty()) r.path = "as given";
+  }
   report.example_names = render.names;
   report.render_parts = render.parts;
   report.asset_bytes = asset_out->size();

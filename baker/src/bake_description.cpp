@@ -3,6 +3,8 @@
 
 #include "shellik/baker/bake.h"
 
+#include <cmath>
+
 namespace shellik::baker {
 namespace {
 
@@ -30,7 +32,7 @@ Status parse_bake_description(const std::string& json_text, const std::string& f
   if (!root.is_object()) return bad(file, "document", "the top level must be an object");
   if (Status s = check_keys(root,
                             {"levels", "handles", "stiffness_attribute", "bend_drop_margin", "exclude_examples", "register_examples",
-                             "max_influences", "threads"},
+                             "max_influences", "threads", "glue_stiffness"},
                             file, "document");
       !s.ok())
     return s;
@@ -44,6 +46,12 @@ Status parse_bake_description(const std::string& json_text, const std::string& f
         return bad(file, "levels", "each level is a vertex count >= 4");
       d.levels.push_back(l.get<std::int32_t>());
     }
+  }
+  if (root.contains("glue_stiffness")) {
+    if (!root["glue_stiffness"].is_number() || !(root["glue_stiffness"].get<double>() > 0) ||
+        !std::isfinite(root["glue_stiffness"].get<double>()))
+      return bad(file, "glue_stiffness", "must be a number > 0");
+    d.glue_stiffness = root["glue_stiffness"].get<double>();
   }
   if (root.contains("bend_drop_margin")) {
     if (!root["bend_drop_margin"].is_number()) return bad(file, "bend_drop_margin", "must be a number (radians)");
@@ -136,6 +144,12 @@ std::string report_to_json(const BakeReport& r) {
   j["shell"] = {{"vertices", r.shell_vertices},
                 {"triangles", r.shell_triangles},
                 {"triangles_dropped_by_welding", r.welded_triangles_dropped}};
+  j["shell_repair"] = {{"path", r.shell_repair.path},
+                       {"cut_edges", r.shell_repair.cut_edges},
+                       {"split_vertices", r.shell_repair.split_vertices},
+                       {"added_vertices", r.shell_repair.added_vertices},
+                       {"components", r.shell_repair.components},
+                       {"glued_parts", r.shell_repair.glued_parts}};
   j["examples"] = r.example_names;
   j["render_parts"] = Json::array();
   for (const RenderPart& part : r.render_parts)
@@ -151,6 +165,10 @@ std::string report_to_json(const BakeReport& r) {
                       {"edges", l.edges},
                       {"bend_terms", l.bend_terms},
                       {"dropped_edges", l.dropped_edges},
+                      {"components", l.components},
+                      {"glued_parts", l.glued_parts},
+                      {"glue_edges", l.glue_edges},
+                      {"copy_glue_edges", l.copy_glue_edges},
                       {"decimation_error_per_pose", l.pose_error},
                       {"max_detail_in_bbox_diagonals", l.max_detail}});
   j["levels"] = levels;

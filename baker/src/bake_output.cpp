@@ -22,17 +22,37 @@ void BakeOutput::finish_level_geometry(Level* level) {
     const PoseSet& shell = welded->shell;
     for (const Vec3& p : shell.rest) shell_rest.push_back(to_float4(p));
     const std::size_t ns = shell.rest.size();
+    // The normals' triangles (the only use of the stored shell triangles)
+    // name, for a split copy that no render vertex binds to, the copy that
+    // one does: so a render vertex's normal averages every face at its point,
+    // as the artist's mesh has it, and every corner has a render vertex
+    // (the fast upsampler reads the corners' render positions).
+    std::vector<std::int32_t> corner_of(ns);
+    {
+      std::vector<std::uint8_t> has_render(ns, 0);
+      for (const std::uint32_t s : welded->render_to_shell) has_render[s] = 1;
+      std::vector<std::int32_t> bound_copy(ns, -1);  // per welded source: its lowest copy with a render vertex
+      auto source = [&](std::size_t v) { return welded_vertex.empty() ? v : static_cast<std::size_t>(welded_vertex[v]); };
+      for (std::size_t v = ns; v-- > 0;)
+        if (has_render[v]) bound_copy[source(v)] = static_cast<std::int32_t>(v);
+      for (std::size_t v = 0; v < ns; ++v)
+        corner_of[v] = has_render[v] || bound_copy[source(v)] < 0 ? static_cast<std::int32_t>(v) : bound_copy[source(v)];
+    }
     vertex_triangle_offsets.assign(ns + 1, 0);
     for (const Triangle& t : shell.triangles)
       for (std::int32_t v : t) {
-        shell_triangles.push_back(static_cast<std::uint32_t>(v));
-        ++vertex_triangle_offsets[static_cast<std::size_t>(v) + 1];
+        const std::int32_t c = corner_of[static_cast<std::size_t>(v)];
+        shell_triangles.push_back(static_cast<std::uint32_t>(c));
+        ++vertex_triangle_offsets[static_cast<std::size_t>(c) + 1];
       }
     for (std::size_t v = 0; v < ns; ++v) vertex_triangle_offsets[v + 1] += vertex_triangle_offsets[v];
     vertex_triangles.assign(vertex_triangle_offsets.back(), 0);
     std::vector<std::uint32_t> fill(vertex_triangle_offsets.begin(), vertex_triangle_offsets.end() - 1);
     for (std::size_t t = 0; t < shell.triangles.size(); ++t)
-      for (std::int32_t v : shell.triangles[t]) vertex_triangles[fill[static_cast<std::size_t>(v)]++] = static_cast<std::uint32_t>(t);
+      for (std::size_t k = 0; k < 3; ++k) {
+        const auto c = static_cast<std::size_t>(shell_triangles[3 * t + k]);
+        vertex_triangles[fill[c]++] = static_cast<std::uint32_t>(t);
+      }
   }
   level->coarse_rest.clear();
   for (const Vec3& p : level->model.rest_positions()) level->coarse_rest.push_back(to_float4(p));
@@ -177,6 +197,9 @@ Status BakeOutput::write(std::vector<std::byte>* bytes,
     add(id(kLevelShellVertex), "levels: shell tables", std::span<const std::uint32_t>(level.shell_vertex));
     add(id(kLevelTriangles), "levels: shell tables",
         std::span<const std::int32_t>(t.triangles.data()->data(), 3 * t.triangles.size()));
+    if (!t.glue_edges.empty())  // only meshes the baker split or whose parts it glued carry them
+      add(id(kLevelGlueEdges), "levels: shell tables",
+          std::span<const std::int32_t>(t.glue_edges.data()->data(), 2 * t.glue_edges.size()));
     add(id(kLevelRest), "levels: shell tables", std::span<const double>(t.rest.data()->data(), 3 * t.rest.size()));
     add(id(kLevelExamplePositions), "levels: shell tables",
         std::span<const double>(t.example_positions.empty() ? nullptr : t.example_positions.data()->data(),

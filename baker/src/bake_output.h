@@ -32,6 +32,7 @@ struct BakeOutput {
 
   const PoseSet* render = nullptr;
   const WeldedMesh* welded = nullptr;
+  std::span<const std::int32_t> welded_vertex;  // per shell vertex: the welded vertex it copies (manifold_shell.h)
   double bend_drop_margin = 0.3;
   std::vector<Handle> handles;
   std::vector<Level> levels;

@@ -1,6 +1,8 @@
 // Bounds-checked glTF reading shared by the importers; see gltf_read.h.
 #include "gltf_read.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cstdlib>
 
@@ -545,6 +547,98 @@ Status select_mesh(const tinygltf::Model& model, const GltfSelection& selection,
   *mesh = chosen;
   *primitives = std::move(list);
   return Status::ok_status();
+}
+
+Eigen::Matrix4d node_local_matrix(const tinygltf::Node& node) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  if (node.matrix.size() == 16) {
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) m(r, c) = node.matrix[static_cast<std::size_t>(4 * c + r)];  // column-major
+    return m;
+  }
+  Eigen::Affine3d t = Eigen::Affine3d::Identity();
+  if (node.translation.size() == 3) t.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
+  if (node.rotation.size() == 4)
+    t.rotate(Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]).normalized());
+  if (node.scale.size() == 3) t.scale(Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]));
+  return t.matrix();
+}
+
+namespace {
+
+void visit_world(const tinygltf::Model& model, int index, const Eigen::Matrix4d& parent, std::vector<std::uint8_t>* seen,
+                 std::vector<Eigen::Matrix4d>* world) {
+  if (index < 0 || static_cast<std::size_t>(index) >= model.nodes.size() || (*seen)[static_cast<std::size_t>(index)])
+    return;  // out of range, or a cycle (invalid glTF): ignore rather than recurse forever
+  (*seen)[static_cast<std::size_t>(index)] = 1;
+  const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(index)];
+  (*world)[static_cast<std::size_t>(index)] = parent * node_local_matrix(node);
+  for (int child : node.children) visit_world(model, child, (*world)[static_cast<std::size_t>(index)], seen, world);
+}
+
+}  // namespace
+
+std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model) {
+  std::vector<Eigen::Matrix4d> world(model.nodes.size(), Eigen::Matrix4d::Identity());
+  std::vector<std::uint8_t> seen(model.nodes.size(), 0);
+  std::vector<int> roots;
+  const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
+  if (static_cast<std::size_t>(scene) < model.scenes.size()) {
+    roots = model.scenes[static_cast<std::size_t>(scene)].nodes;
+  } else {
+    std::vector<std::uint8_t> is_child(model.nodes.size(), 0);
+    for (const auto& n : model.nodes)
+      for (int c : n.children)
+        if (c >= 0 && static_cast<std::size_t>(c) < is_child.size()) is_child[static_cast<std::size_t>(c)] = 1;
+    for (std::size_t i = 0; i < model.nodes.size(); ++i)
+      if (!is_child[i]) roots.push_back(static_cast<int>(i));
+  }
+  for (int r : roots) visit_world(model, r, Eigen::Matrix4d::Identity(), &seen, &world);
+  return world;
+}
+
+std::vector<std::string> target_names(const tinygltf::Mesh& mesh) {
+  std::vector<std::string> names;
+  if (mesh.primitives.empty() || !mesh.extras.IsObject() || !mesh.extras.Has("targetNames")) return names;
+  const tinygltf::Value& list = mesh.extras.Get("targetNames");
+  if (!list.IsArray() || list.ArrayLen() != mesh.primitives[0].targets.size()) return names;
+  for (std::size_t i = 0; i < list.ArrayLen(); ++i) {
+    const tinygltf::Value& name = list.Get(static_cast<int>(i));
+    if (!name.IsString()) return {};
+    names.push_back(name.Get<std::string>());
+  }
+  return names;
+}
+
+std::vector<SharedMesh> meshes_sharing_targets(const tinygltf::Model& model, const GltfSelection& selection,
+                                               int selected_mesh) {
+  std::vector<SharedMesh> shared;
+  if (!selection.mesh.empty() || !selection.primitives.empty() || selected_mesh < 0 ||
+      static_cast<std::size_t>(selected_mesh) >= model.meshes.size())
+    return shared;
+  const std::vector<std::string> names = target_names(model.meshes[static_cast<std::size_t>(selected_mesh)]);
+  if (names.empty()) return shared;
+  const std::vector<Eigen::Matrix4d> world = node_world_matrices(model);
+  auto frame_of = [&](int mesh) {
+    for (std::size_t n = 0; n < model.nodes.size(); ++n)
+      if (model.nodes[n].mesh == mesh) return world[n];
+    return Eigen::Matrix4d(Eigen::Matrix4d::Identity());
+  };
+  const Eigen::Matrix4d first = frame_of(selected_mesh);
+  if (!first.allFinite() || !(std::abs(first.determinant()) > 1e-300)) return shared;
+  const Eigen::Matrix4d into_first = first.inverse();
+  for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+    if (static_cast<int>(m) == selected_mesh) continue;
+    const tinygltf::Mesh& mesh = model.meshes[m];
+    if (target_names(mesh) != names) continue;
+    bool every_primitive = true;
+    for (const auto& p : mesh.primitives) every_primitive = every_primitive && p.targets.size() == names.size();
+    if (!every_primitive) continue;
+    const Eigen::Matrix4d to_first = into_first * frame_of(static_cast<int>(m));
+    if (!to_first.allFinite()) continue;
+    shared.push_back({static_cast<int>(m), to_first});
+  }
+  return shared;
 }
 
 }  // namespace shellik::baker::detail

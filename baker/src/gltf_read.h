@@ -20,6 +20,8 @@
 #pragma GCC diagnostic pop
 #endif
 
+#include <Eigen/Core>
+
 #include "shellik/pose_set.h"
 #include "shellik/status.h"
 #include "shellik/types.h"
@@ -34,6 +36,31 @@ namespace shellik::baker::detail {
 // primitives to merge, in order. Errors name the file and what it has.
 Status select_mesh(const tinygltf::Model& model, const GltfSelection& selection, const std::string& file,
                    int* mesh, std::vector<std::size_t>* primitives);
+
+// A node's own transform (matrix, or translation · rotation · scale).
+Eigen::Matrix4d node_local_matrix(const tinygltf::Node& node);
+// Per node: its world matrix in the default scene (else under every root);
+// identity for nodes the scene does not reach. Cycles are ignored.
+std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model);
+
+// A mesh's morph-target names (extras.targetNames, when it is an array of
+// strings, one per target of its first primitive); empty otherwise.
+std::vector<std::string> target_names(const tinygltf::Mesh& mesh);
+
+// A further mesh merged after the selected one because it shares its morph
+// targets (face, teeth and eyelashes driven by one set of shapes, as
+// exporters write them): the same non-empty targetNames, in order, and that
+// many targets on each of its primitives. `to_first` takes its positions into
+// the selected mesh's frame (world of the first node showing each mesh;
+// identity for a mesh no node shows).
+struct SharedMesh {
+  int mesh = -1;
+  Eigen::Matrix4d to_first = Eigen::Matrix4d::Identity();
+};
+// Only for a selection that names no mesh and no primitives: naming one is
+// choosing it alone. In mesh order.
+std::vector<SharedMesh> meshes_sharing_targets(const tinygltf::Model& model, const GltfSelection& selection,
+                                               int selected_mesh);
 
 // The render part that primitive `index` of a mesh becomes, once merged at
 // vertex `first_vertex` and triangle `first_triangle`: named after its

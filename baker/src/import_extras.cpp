@@ -8,21 +8,6 @@
 namespace shellik::baker {
 namespace {
 
-Eigen::Matrix4d local_matrix(const tinygltf::Node& node) {
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  if (node.matrix.size() == 16) {
-    for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 4; ++r) m(r, c) = node.matrix[static_cast<std::size_t>(4 * c + r)];  // column-major
-    return m;
-  }
-  Eigen::Affine3d t = Eigen::Affine3d::Identity();
-  if (node.translation.size() == 3) t.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
-  if (node.rotation.size() == 4)
-    t.rotate(Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]).normalized());
-  if (node.scale.size() == 3) t.scale(Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]));
-  return t.matrix();
-}
-
 struct Visit {
   std::vector<std::uint8_t> seen;
   std::vector<Eigen::Matrix4d> global;  // per node (identity for nodes outside the scene)
@@ -33,7 +18,7 @@ void visit(const tinygltf::Model& model, int index, const Eigen::Matrix4d& paren
     return;  // out of range, or a cycle (invalid glTF): ignore rather than recurse forever
   state->seen[static_cast<std::size_t>(index)] = 1;
   const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(index)];
-  const Eigen::Matrix4d world = parent * local_matrix(node);
+  const Eigen::Matrix4d world = parent * detail::node_local_matrix(node);
   state->global[static_cast<std::size_t>(index)] = world;
   if (!node.name.empty() && world.allFinite())
     out->node_positions.emplace_back(node.name, Vec3(world(0, 3), world(1, 3), world(2, 3)));
@@ -147,6 +132,8 @@ Status import_gltf_extras(const std::string& path, ExtrasMesh which, const GltfS
   }
   if (static_cast<std::size_t>(mesh) < model.meshes.size() && !model.meshes[static_cast<std::size_t>(mesh)].primitives.empty()) {
     const auto& primitives = model.meshes[static_cast<std::size_t>(mesh)].primitives;
+    std::vector<detail::SharedMesh> shared;
+    if (which == ExtrasMesh::kFirstMesh) shared = detail::meshes_sharing_targets(model, selection, selected_mesh);
     if (which == ExtrasMesh::kSkinnedMesh) {
       selected_primitives.clear();
       for (std::size_t p = 0; p < primitives.size(); ++p) selected_primitives.push_back(p);
@@ -161,6 +148,15 @@ Status import_gltf_extras(const std::string& path, ExtrasMesh which, const GltfS
         const std::string element = "meshes[" + std::to_string(mesh) + "].primitives[" + std::to_string(p) +
                                     "] attribute " + name;
         if (Status s = read_scalar_attribute(model, primitives[p], name, file, element, &values); !s.ok()) return s;
+      }
+      // The meshes merged after it (they share its morph targets), as the pose importer merges them.
+      for (const detail::SharedMesh& m : shared) {
+        const auto& more = model.meshes[static_cast<std::size_t>(m.mesh)].primitives;
+        for (std::size_t p = 0; p < more.size(); ++p) {
+          const std::string element = "meshes[" + std::to_string(m.mesh) + "].primitives[" + std::to_string(p) +
+                                      "] attribute " + name;
+          if (Status s = read_scalar_attribute(model, more[p], name, file, element, &values); !s.ok()) return s;
+        }
       }
       extras.vertex_attributes.emplace_back(name, std::move(values));
     }

@@ -132,11 +132,30 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
   // follow those of entries 0..k-1. All must carry the same morph targets.
   PoseSet set;
   std::string sizes;
-  for (std::size_t k = 0; k < chosen.size(); ++k) {
-    const std::size_t p = chosen[k];
-    const std::string prim_name = "mesh " + std::to_string(mesh_index) + " primitive " + std::to_string(p);
+  // Meshes that share the selected mesh's morph targets follow it, every
+  // primitive, moved into its frame (gltf_read.h).
+  const std::vector<detail::SharedMesh> shared = detail::meshes_sharing_targets(model, selection, mesh_index);
+  struct Source {
+    int mesh;
+    std::size_t primitive;
+    Eigen::Matrix4d to_first;
+  };
+  std::vector<Source> sources;
+  for (const std::size_t p : chosen) sources.push_back({mesh_index, p, Eigen::Matrix4d::Identity()});
+  for (const detail::SharedMesh& m : shared)
+    for (std::size_t p = 0; p < model.meshes[static_cast<std::size_t>(m.mesh)].primitives.size(); ++p)
+      sources.push_back({m.mesh, p, m.to_first});
+  auto label_of = [&](int m) {
+    return "mesh " + std::to_string(m) +
+           (model.meshes[static_cast<std::size_t>(m)].name.empty() ? "" : " '" + model.meshes[static_cast<std::size_t>(m)].name + "'");
+  };
+  for (std::size_t k = 0; k < sources.size(); ++k) {
+    const Source& source = sources[k];
+    const tinygltf::Mesh& from = model.meshes[static_cast<std::size_t>(source.mesh)];
+    const std::size_t p = source.primitive;
+    const std::string prim_name = "mesh " + std::to_string(source.mesh) + " primitive " + std::to_string(p);
     PrimitivePoses part;
-    s = read_primitive_poses(model, mesh.primitives[p], file, prim_name, &part);
+    s = read_primitive_poses(model, from.primitives[p], file, prim_name, &part);
     if (!s.ok()) return s;
     if (k > 0 && part.examples.size() != set.examples.size()) {
       return Status::error(ErrorCode::kConnectivityMismatch,
@@ -144,12 +163,22 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
                            "share their targets (--primitive picks some)", file.c_str(), prim_name.c_str(),
                            part.examples.size(), chosen[0], set.examples.size());
     }
+    if (source.mesh != mesh_index) {
+      const Eigen::Matrix4d& t = source.to_first;
+      auto move = [&](Vec3& q) { q = (t * q.homogeneous()).head<3>(); };
+      for (Vec3& q : part.rest) move(q);
+      for (auto& example : part.examples)
+        for (Vec3& q : example) move(q);
+    }
     const auto offset = static_cast<std::int32_t>(set.rest.size());
     if (set.rest.size() + part.rest.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
       return Status::error(ErrorCode::kInvalidArgument, "%s: %s has too many vertices", file.c_str(), mesh_label.c_str());
     }
-    set.parts.push_back(detail::primitive_part(model, mesh.primitives[p], p, set.rest.size(), part.rest.size(),
+    set.parts.push_back(detail::primitive_part(model, from.primitives[p], p, set.rest.size(), part.rest.size(),
                                                set.triangles.size(), part.triangles.size()));
+    // Parts of several meshes: say whose.
+    if (!shared.empty())
+      set.parts.back().name = (from.name.empty() ? "mesh " + std::to_string(source.mesh) : from.name) + "/" + set.parts.back().name;
     set.rest.insert(set.rest.end(), part.rest.begin(), part.rest.end());
     for (const Triangle& t : part.triangles) set.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
     if (k == 0) {
@@ -158,7 +187,7 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
       for (std::size_t i = 0; i < set.examples.size(); ++i)
         set.examples[i].insert(set.examples[i].end(), part.examples[i].begin(), part.examples[i].end());
     }
-    sizes += (k ? " + " : "") + std::to_string(part.rest.size());
+    if (k < chosen.size()) sizes += (k ? " + " : "") + std::to_string(part.rest.size());
   }
   if (notes != nullptr) {
     notes->clear();
@@ -175,10 +204,24 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
     for (std::size_t p = 0; p < mesh.primitives.size(); ++p)
       if (std::find(chosen.begin(), chosen.end(), p) == chosen.end())
         notes->push_back(mesh_label + " primitive " + std::to_string(p) + ": left out (not in --primitive)");
-    for (std::size_t m = 0; m < model.meshes.size(); ++m)
-      if (static_cast<int>(m) != mesh_index)
-        notes->push_back("mesh " + std::to_string(m) + (model.meshes[m].name.empty() ? "" : " '" + model.meshes[m].name + "'") +
-                         ": left out (one mesh is read for morph targets; --mesh picks it)");
+    for (const detail::SharedMesh& m : shared) {
+      std::size_t vertices = 0;
+      for (const auto& prim : model.meshes[static_cast<std::size_t>(m.mesh)].primitives)
+        if (const auto it = prim.attributes.find("POSITION"); it != prim.attributes.end())
+          vertices += model.accessors[static_cast<std::size_t>(it->second)].count;
+      notes->push_back(label_of(m.mesh) + ": merged after " + mesh_label + ", " +
+                       std::to_string(model.meshes[static_cast<std::size_t>(m.mesh)].primitives.size()) + " primitive(s), " +
+                       std::to_string(vertices) + " vertices (it shares the morph targets by name)");
+    }
+    for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+      if (static_cast<int>(m) == mesh_index ||
+          std::any_of(shared.begin(), shared.end(), [&](const detail::SharedMesh& x) { return x.mesh == static_cast<int>(m); }))
+        continue;
+      const char* why = !selection.mesh.empty() || !selection.primitives.empty()
+                            ? "--mesh and --primitive read the one mesh they name"
+                            : "its morph targets are not the read mesh's by name; --mesh picks it";
+      notes->push_back(label_of(static_cast<int>(m)) + ": left out (" + why + ")");
+    }
   }
 
   // Names: the mesh's extras.targetNames when it is usable, else target_N.

@@ -65,8 +65,10 @@ Status weld_bit_identical(const PoseSet& render, WeldedMesh* out) {
                         static_cast<std::int32_t>(result.render_to_shell[static_cast<std::size_t>(t[2])])};
     if (s[0] == s[1] || s[1] == s[2] || s[0] == s[2]) {
       ++result.dropped_triangles;
+      result.shell_triangle.push_back(-1);
       continue;
     }
+    result.shell_triangle.push_back(static_cast<std::int32_t>(result.shell.triangles.size()));
     result.shell.triangles.push_back(s);
   }
   *out = std::move(result);

@@ -78,7 +78,7 @@ struct LevelViews {
   std::span<const LevelInfo> info;
   std::span<const double> rest, example_positions, rest_length, stretch_weight, length_delta, rest_angle, bend_weight,
       angle_delta;
-  std::span<const std::int32_t> triangles, bend_edges, dropped, elimination_order;
+  std::span<const std::int32_t> triangles, bend_edges, dropped, elimination_order, glue_edges;
   std::span<const std::uint32_t> shell_vertex, handle_vertices;
   std::span<const Float4> coarse_rest, detail;
   std::span<const Influences> influences;
@@ -107,7 +107,9 @@ Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
   a.info_ = info[0];
   const AssetInfo& I = a.info_;
   if (I.render_vertex_count == 0 || I.shell_vertex_count == 0 || I.render_triangle_count == 0 ||
-      I.shell_triangle_count == 0 || I.shell_vertex_count > I.render_vertex_count)
+      // A split non-manifold mesh has more shell vertices than render ones,
+      // but every shell vertex is a corner of a shell triangle.
+      I.shell_triangle_count == 0 || I.shell_vertex_count > 3ull * I.shell_triangle_count)
     return Status::error(ErrorCode::kCorruptAsset, "asset: implausible counts (render %u vertices / %u triangles, shell %u / %u)",
                          I.render_vertex_count, I.render_triangle_count, I.shell_vertex_count, I.shell_triangle_count);
   if (I.level_count == 0 || I.level_count > kMaxLevels)
@@ -231,9 +233,18 @@ Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
       }
     }
 
+    if (c.find(id(kLevelGlueEdges)).element_size != 0) {  // optional: only non-manifold or many-part meshes
+      if (!(s = section(c, id(kLevelGlueEdges), "level glue edges", &v.glue_edges)).ok())
+        return Status::error(s.code(), "level %u: %s", l, s.message());
+      if (v.glue_edges.size() % 2 != 0 || v.glue_edges.size() / 2 > ne)
+        return Status::error(ErrorCode::kCorruptAsset, "asset: level %u glue edges: %zu values for %zu edges", l,
+                             v.glue_edges.size(), ne);
+    }
+
     ShellModelTables t;
     t.rest = regroup<Vec3>(v.rest);
     t.triangles = regroup<Triangle>(v.triangles);
+    t.glue_edges = regroup<VertexPair>(v.glue_edges);
     t.example_count = static_cast<std::int32_t>(k);
     t.example_positions = regroup<Vec3>(v.example_positions);
     t.rest_length = v.rest_length;

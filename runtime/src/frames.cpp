@@ -9,18 +9,20 @@
 
 namespace shellik {
 
+// The triangles' neighbours only: a glue edge ties a vertex to another part
+// (or to a split copy's ring), which says nothing about how it turns.
 void build_one_rings(const MeshTopology& topology, Vector<std::uint32_t>* ring_offsets,
                      Vector<std::uint32_t>* ring_vertices) {
   const auto n = static_cast<std::size_t>(topology.vertex_count());
   ring_offsets->assign(n + 1, 0);
-  for (const EdgeStencil& e : topology.edges()) {
+  for (const EdgeStencil& e : topology.mesh_edges()) {
     ++(*ring_offsets)[static_cast<std::size_t>(e.p1) + 1];
     ++(*ring_offsets)[static_cast<std::size_t>(e.p2) + 1];
   }
   for (std::size_t v = 0; v < n; ++v) (*ring_offsets)[v + 1] += (*ring_offsets)[v];
   ring_vertices->assign(ring_offsets->back(), 0);
   Vector<std::uint32_t> fill(ring_offsets->begin(), ring_offsets->end() - 1);
-  for (const EdgeStencil& e : topology.edges()) {
+  for (const EdgeStencil& e : topology.mesh_edges()) {
     (*ring_vertices)[fill[static_cast<std::size_t>(e.p1)]++] = static_cast<std::uint32_t>(e.p2);
     (*ring_vertices)[fill[static_cast<std::size_t>(e.p2)]++] = static_cast<std::uint32_t>(e.p1);
   }

@@ -40,7 +40,9 @@ Status ShellModel::build(const ShellModelDesc& desc, ShellModel* out) {
                          "bend_drop_margin %g must lie in [0, pi)", desc.bend_drop_margin);
   ShellModel model;
   const auto n = static_cast<std::int32_t>(desc.rest.size());
-  if (Status s = MeshTopology::build(n, desc.triangles, &model.topology_); !s.ok()) return s;
+  if (!std::isfinite(desc.glue_stiffness) || !(desc.glue_stiffness > 0.0))
+    return Status::error(ErrorCode::kInvalidArgument, "glue_stiffness %g must be finite and > 0", desc.glue_stiffness);
+  if (Status s = MeshTopology::build(n, desc.triangles, desc.glue_edges, &model.topology_); !s.ok()) return s;
   if (Status s = check_finite(desc.rest, "rest pose", -1); !s.ok()) return s;
   for (std::size_t i = 0; i < desc.examples.size(); ++i) {
     if (desc.examples[i].size() != desc.rest.size())
@@ -78,6 +80,7 @@ Status ShellModel::build(const ShellModelDesc& desc, ShellModel* out) {
   const auto k = static_cast<std::int32_t>(desc.examples.size());
   model.example_count_ = k;
   model.rest_.assign(rest.begin(), rest.end());
+  model.glue_.assign(desc.glue_edges.begin(), desc.glue_edges.end());
   model.example_positions_.reserve(rest.size() * static_cast<std::size_t>(k));
   // As given: the examples' common frame is the one thing that knows where the
   // body stands (the placement anchor, the fitted blend); the features do not
@@ -100,10 +103,14 @@ Status ShellModel::build(const ShellModelDesc& desc, ShellModel* out) {
   model.stretch_weight_.resize(edge_count);
   model.length_delta_.resize(edge_count * static_cast<std::size_t>(k));
   const double max_delta = std::numbers::pi - desc.bend_drop_margin;
+  const auto first_glue = static_cast<std::size_t>(model.topology_.mesh_edge_count());
   for (std::size_t e = 0; e < edge_count; ++e) {
     const EdgeStencil& s = edges[e];
-    const double factor = 0.5 * (stiffness(s.p1) + stiffness(s.p2));
+    const double factor = 0.5 * (stiffness(s.p1) + stiffness(s.p2)) * (e >= first_glue ? desc.glue_stiffness : 1.0);
     const double length = edge_length(at(rest, s.p1), at(rest, s.p2));
+    if (!(length > 1e-9 * model.bbox_diagonal_))
+      return Status::error(ErrorCode::kDegenerateTriangle, "%s edge (%d, %d) has length %g in the rest pose",
+                           e >= first_glue ? "glue" : "mesh", s.p1, s.p2, length);
     model.rest_length_[e] = length;
     model.stretch_weight_[e] = factor / (length * length);
     for (std::int32_t i = 0; i < k; ++i) {
@@ -141,6 +148,7 @@ ShellModelTables ShellModel::tables() const {
   ShellModelTables t;
   t.rest = rest_;
   t.triangles = topology_.triangles();
+  t.glue_edges = glue_;
   t.example_count = example_count_;
   t.example_positions = example_positions_;
   t.rest_length = rest_length_;
@@ -176,7 +184,7 @@ Status ShellModel::build_from_tables(const ShellModelTables& t, ShellModel* out)
   if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "output model is null");
   ShellModel model;
   const auto n = static_cast<std::int32_t>(t.rest.size());
-  if (Status s = MeshTopology::build(n, t.triangles, &model.topology_); !s.ok()) return s;
+  if (Status s = MeshTopology::build(n, t.triangles, t.glue_edges, &model.topology_); !s.ok()) return s;
   if (Status s = check_finite(t.rest, "rest pose", -1); !s.ok()) return s;
   if (t.example_count < 0 || t.dropped_bend_count < 0)
     return Status::error(ErrorCode::kCorruptAsset, "negative example or dropped-bend count");
@@ -211,6 +219,7 @@ Status ShellModel::build_from_tables(const ShellModelTables& t, ShellModel* out)
   model.example_count_ = t.example_count;
   model.dropped_bend_count_ = t.dropped_bend_count;
   model.rest_.assign(t.rest.begin(), t.rest.end());
+  model.glue_.assign(t.glue_edges.begin(), t.glue_edges.end());
   model.example_positions_.assign(t.example_positions.begin(), t.example_positions.end());
   model.rest_length_.assign(t.rest_length.begin(), t.rest_length.end());
   model.stretch_weight_.assign(t.stretch_weight.begin(), t.stretch_weight.end());

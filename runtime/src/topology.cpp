@@ -29,6 +29,11 @@ std::int32_t find_root(Vector<std::int32_t>& parent, std::int32_t i) {
 
 Status MeshTopology::build(std::int32_t vertex_count, std::span<const Triangle> triangles,
                            MeshTopology* out) {
+  return build(vertex_count, triangles, {}, out);
+}
+
+Status MeshTopology::build(std::int32_t vertex_count, std::span<const Triangle> triangles,
+                           std::span<const VertexPair> glue, MeshTopology* out) {
   if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "output topology is null");
   if (vertex_count <= 0 || triangles.empty())
     return Status::error(ErrorCode::kEmptyMesh, "mesh has %d vertices and %zu triangles",
@@ -139,6 +144,32 @@ Status MeshTopology::build(std::int32_t vertex_count, std::span<const Triangle> 
                                v, incident[static_cast<std::size_t>(begin)],
                                incident[static_cast<std::size_t>(s)]);
     }
+  }
+
+  if (!glue.empty()) {
+    // Mesh edges are sorted by (lo, hi): a binary search finds a duplicate.
+    const std::size_t mesh_edges = topo.edges_.size();
+    auto key = [](const EdgeStencil& e) { return std::pair(std::min(e.p1, e.p2), std::max(e.p1, e.p2)); };
+    Vector<std::pair<std::int32_t, std::int32_t>> seen;
+    seen.reserve(glue.size());
+    for (std::size_t g = 0; g < glue.size(); ++g) {
+      const std::int32_t a = std::min(glue[g][0], glue[g][1]), b = std::max(glue[g][0], glue[g][1]);
+      if (a < 0 || b >= vertex_count || a == b)
+        return Status::error(ErrorCode::kIndexOutOfRange, "glue edge %zu (%d, %d) must join two distinct vertices of %d",
+                             g, glue[g][0], glue[g][1], vertex_count);
+      const auto found = std::lower_bound(topo.edges_.begin(), topo.edges_.begin() + static_cast<std::ptrdiff_t>(mesh_edges),
+                                          std::pair(a, b), [&](const EdgeStencil& e, const std::pair<std::int32_t, std::int32_t>& k) {
+                                            return key(e) < k;
+                                          });
+      if (found != topo.edges_.begin() + static_cast<std::ptrdiff_t>(mesh_edges) && key(*found) == std::pair(a, b))
+        return Status::error(ErrorCode::kInvalidArgument, "glue edge %zu (%d, %d) is already an edge of a triangle", g, a, b);
+      seen.emplace_back(a, b);
+      topo.edges_.push_back({kNoVertex, a, b, kNoVertex});
+    }
+    std::sort(seen.begin(), seen.end());
+    if (const auto twin = std::adjacent_find(seen.begin(), seen.end()); twin != seen.end())
+      return Status::error(ErrorCode::kInvalidArgument, "glue edge (%d, %d) is given twice", twin->first, twin->second);
+    topo.glue_edge_count_ = static_cast<std::int32_t>(glue.size());
   }
 
   *out = std::move(topo);

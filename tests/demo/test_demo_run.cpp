@@ -19,6 +19,7 @@
 #include <stb/stb_image.h>
 
 #include "demo_test_support.h"
+#include "nonmanifold_meshes.h"
 #include "skinned_bar.h"
 
 namespace shellik::testing {
@@ -106,6 +107,63 @@ TEST(DemoHeadless, Plays120FramesWithFeetOnTargetsAndTheCharacterMoving) {
       most = std::max(most, static_cast<double>(differ) / static_cast<double>(masks[a].size()));
     }
   EXPECT_GT(most, 0.002) << "the silhouette does not move between frames";
+}
+
+// Meshes the baker had to repair (issue 16): non-manifold edges and vertices
+// split and glued, a hole, a flipped triangle. Each is baked by shellik-bake
+// from OBJ files and played headless (the Vulkan pass on the split shell),
+// one handle still and one circling: every frame finite, the moving handle
+// on its target.
+TEST(DemoHeadless, PlaysEveryRepairedMesh) {
+  for (const BadMeshCase& c : bad_mesh_cases()) {
+    SCOPED_TRACE(c.name);
+    const std::string dir = scratch_dir("repaired");
+    auto write_obj = [&](const std::string& name, const std::vector<Vec3>& pose) {
+      std::ofstream out(dir + "/" + name);
+      for (const Vec3& p : pose) out << "v " << p.x() << " " << p.y() << " " << p.z() << "\n";
+      for (const Triangle& t : c.poses.triangles) out << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+    };
+    write_obj("rest.obj", c.poses.rest);
+    std::string poses;
+    for (std::size_t i = 0; i < c.poses.examples.size(); ++i) {
+      write_obj("pose" + std::to_string(i) + ".obj", c.poses.examples[i]);
+      poses += " --pose " + quote(dir + "/pose" + std::to_string(i) + ".obj");
+    }
+    const std::string asset = dir + "/case.shk";
+    const CommandResult baked = run_command(quote(SHELLIK_BAKE_EXE) + " " + quote(dir + "/rest.obj") + poses +
+                                            " --levels 100000 --handle h0=" + std::to_string(c.handles[0]) +
+                                            " --handle h1=" + std::to_string(c.handles[1]) + " -o " + quote(asset));
+    ASSERT_EQ(baked.exit_code, 0) << baked.err;
+    if (c.expected_cut_edges > 0) {
+      EXPECT_NE(baked.err.find("shell repaired (split"), std::string::npos) << baked.err;
+    }
+    // A track: h0 held, h1 on a circle a tenth of the size across.
+    const Vec3 a = c.poses.rest[static_cast<std::size_t>(c.handles[0])], b = c.poses.rest[static_cast<std::size_t>(c.handles[1])];
+    const double r = 0.1 * (b - a).norm();
+    nlohmann::json track = {{"loop", true}, {"interpolation", "catmull_rom"}};
+    track["handles"]["h0"] = nlohmann::json::array({{{"t", 0.0}, {"p", {a.x(), a.y(), a.z()}}}, {{"t", 1.0}, {"p", {a.x(), a.y(), a.z()}}}});
+    nlohmann::json keys = nlohmann::json::array();
+    for (int k = 0; k <= 4; ++k) {
+      const double phase = 2 * M_PI * k / 4;
+      keys.push_back({{"t", 0.25 * k}, {"p", {b.x() + r * std::cos(phase), b.y() + r * std::sin(phase), b.z()}}});
+    }
+    track["handles"]["h1"] = keys;
+    const std::string track_path = dir + "/case.track.json";
+    std::ofstream(track_path) << track.dump(1);
+    const std::string report = dir + "/report.json";
+    const CommandResult played = run_command(demo_exe() + " " + quote(asset) + " --track " + quote(track_path) +
+                                             " --headless --frames 12 --fps 12 --no-text --quiet --out " + quote(dir) +
+                                             " --report " + quote(report) + " --width 160 --height 120");
+    ASSERT_EQ(played.exit_code, 0) << played.err;
+    std::ifstream in(report);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_TRUE(j["all_finite"].get<bool>());
+    ASSERT_EQ(j["frames"].size(), 12u);
+    for (const auto& row : j["frames"]) {
+      EXPECT_GE(row["foot_error"].get<double>(), 0) << "frame " << row["frame"] << ": non-finite";
+      EXPECT_LE(row["foot_error"].get<double>(), 1e-3 * j["asset_bbox_diagonal"].get<double>()) << "frame " << row["frame"];
+    }
+  }
 }
 
 TEST(DemoHeadless, CpuUpsamplerGivesTheSameFeet) {

@@ -7,7 +7,7 @@
 
 namespace shellik::testing {
 
-BarAndHelix bar_and_helix_glb(bool second_mesh) {
+BarAndHelix bar_and_helix_glb(bool second_mesh, bool shared_mesh) {
   constexpr std::size_t kTargets = 3;
   BarAndHelix out;
   out.bar = content::make_bar_pose_set();
@@ -38,11 +38,24 @@ BarAndHelix bar_and_helix_glb(bool second_mesh) {
   w.doc["nodes"].push_back({{"mesh", 0}, {"name", "BarAndHelixNode"}});
   nlohmann::json scene_nodes = nlohmann::json::array({0});
   if (second_mesh) {
+    // Its own targets (other names): not merged with mesh 0 by default.
     w.doc["meshes"].push_back({{"name", "HelixOnly"},
                                {"primitives", nlohmann::json::array({primitive(out.helix)})},
-                               {"extras", {{"targetNames", names}}}});
+                               {"extras", {{"targetNames", {"helix_first", "helix_second", "helix_third"}}}}});
     w.doc["nodes"].push_back({{"mesh", 1}, {"name", "HelixOnlyNode"}});
-    scene_nodes.push_back(1);
+    scene_nodes.push_back(static_cast<int>(w.doc["nodes"].size()) - 1);
+  }
+  if (shared_mesh) {
+    // The bar again as mesh "Cap", driven by the same three targets, shown
+    // 5 along +z while mesh 0's node stands at +1 along x.
+    w.doc["nodes"][0]["translation"] = {1.0, 0.0, 0.0};
+    w.doc["meshes"].push_back({{"name", "Cap"},
+                               {"primitives", nlohmann::json::array({primitive(out.bar)})},
+                               {"extras", {{"targetNames", names}}}});
+    w.doc["nodes"].push_back({{"mesh", static_cast<int>(w.doc["meshes"].size()) - 1}, {"name", "CapNode"},
+                              {"translation", {0.0, 0.0, 5.0}}});
+    scene_nodes.push_back(static_cast<int>(w.doc["nodes"].size()) - 1);
+    out.cap_shift = Vec3(-1.0, 0.0, 5.0);
   }
   w.doc["scenes"] = nlohmann::json::array();
   w.doc["scenes"].push_back({{"nodes", scene_nodes}});

@@ -3,7 +3,10 @@
 // 1 of mesh 0 "BarAndHelix", sharing three morph targets ("first", "second",
 // "third": each shape's first three examples), shown by node 0. With
 // `second_mesh`, a mesh 1 "HelixOnly" (the helix primitive alone, its own
-// accessors) shown by node 1. The twin, without shared data, of the tests on
+// accessors, its own target names, so not merged by default) shown by
+// node 1. With `shared_mesh`, a further mesh "Cap" (the bar again) with
+// mesh 0's target names, which the importer merges after mesh 0: its node
+// stands so that it lands at bar + cap_shift in mesh 0's frame. The twin, without shared data, of the tests on
 // MorphStressTest (one mesh, two primitives, eight targets).
 #pragma once
 
@@ -17,8 +20,9 @@ struct BarAndHelix {
   PoseSet bar;    // the bar and its first three examples
   PoseSet helix;  // the helix, moved, and its three examples
   std::vector<unsigned char> glb;
+  Vec3 cap_shift = Vec3::Zero();
 };
 
-BarAndHelix bar_and_helix_glb(bool second_mesh = false);
+BarAndHelix bar_and_helix_glb(bool second_mesh = false, bool shared_mesh = false);
 
 }  // namespace shellik::testing

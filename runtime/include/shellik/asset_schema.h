@@ -63,6 +63,10 @@ enum LevelSection : std::uint32_t {
                                   // level's vertex graph (old_of_new, a permutation), chosen by the baker
                                   // (Solver::plan_elimination_order); optional: for assets baked before
                                   // it, Instance::create orders the graph itself
+  kLevelGlueEdges = 18,           // int32 × 2 per glue edge (topology.h): length terms that tie the split
+                                  // copies of a non-manifold mesh and the parts of a many-part one; they
+                                  // follow the triangles' edges in every per-edge table and in
+                                  // LevelInfo::edge_count; optional: absent, no glue
 };
 
 inline constexpr std::uint32_t kMaxLevels = 15;

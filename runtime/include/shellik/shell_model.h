@@ -27,6 +27,10 @@ struct ShellModelDesc {
   // than pi - bend_drop_margin gets no bending term: near ±pi the wrapped
   // difference cannot tell a fold forwards from a fold backwards.
   double bend_drop_margin = 0.3;
+  // Glue edges (topology.h): length terms between vertices that share no
+  // triangle, weighted like an edge (k_e / L_e²) times glue_stiffness.
+  std::span<const VertexPair> glue_edges;
+  double glue_stiffness = 1.0;
 };
 
 // Every table of a ShellModel, as views: what an asset stores per level, so
@@ -35,6 +39,7 @@ struct ShellModelDesc {
 struct ShellModelTables {
   std::span<const Vec3> rest;
   std::span<const Triangle> triangles;
+  std::span<const VertexPair> glue_edges;   // after the triangles' edges in every per-edge table
   std::int32_t example_count = 0;
   std::span<const Vec3> example_positions;  // example-major, in the examples' common frame
   std::span<const double> rest_length, stretch_weight;
@@ -57,6 +62,9 @@ class SHELLIK_API ShellModel {
 
   static Status build(const ShellModelDesc& desc, ShellModel* out);
   static Status build(const PoseSet& poses, ShellModel* out, double bend_drop_margin = 0.3);
+
+  // The glue edges as given (topology().glue_edges() holds them as stencils).
+  std::span<const VertexPair> glue_edges() const { return glue_; }
 
   const MeshTopology& topology() const { return topology_; }
   std::int32_t vertex_count() const { return topology_.vertex_count(); }
@@ -103,6 +111,7 @@ class SHELLIK_API ShellModel {
   std::int32_t dropped_bend_count_ = 0;
   double bbox_diagonal_ = 0.0;
   Vector<Vec3> rest_;
+  Vector<VertexPair> glue_;
   Vector<Vec3> example_positions_;  // example-major, common frame
   Vector<double> rest_length_, stretch_weight_, length_delta_;
   Vector<std::int32_t> bend_edge_;

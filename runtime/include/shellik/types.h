@@ -14,6 +14,8 @@ namespace shellik {
 // condition number (JᵀJ), and float loses the bending terms of short edges.
 using Vec3 = Eigen::Vector3d;
 using Triangle = std::array<std::int32_t, 3>;
+// Two vertices joined by a glue edge (topology.h): a length term, no triangle.
+using VertexPair = std::array<std::int32_t, 2>;
 
 // -1 marks "no vertex": the missing fourth vertex of a boundary edge's stencil.
 inline constexpr std::int32_t kNoVertex = -1;

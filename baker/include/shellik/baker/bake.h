@@ -1,7 +1,8 @@
 // The bake (issue 3): a render mesh with example poses in, one .shk asset out.
 //
-//   weld seams → resolve handles → for each level: decimate all poses together,
-//   shell tables (features, weights, ±π rule), binding, per-example detail →
+//   weld seams → split into a manifold shell → resolve handles → for each level: decimate all poses together,
+//   glue (split copies, free parts), shell tables (features, weights, ±π
+//   rule), binding, per-example detail →
 //   write the asset (deterministic bytes) and a report.
 //
 // Offline code: it allocates freely and uses `threads` workers for the binding,
@@ -51,6 +52,10 @@ struct BakeDescription {
   bool register_examples = false;
   std::uint32_t max_influences = 8;
   std::int32_t threads = 2;
+  // Weight of the glue edges (glue.h) against an edge's: k / L² times this.
+  // They hold what the shell's triangles do not (split copies, free parts),
+  // so stiffer than the skin (docs/DECISIONS.md, "Non-manifold meshes and parts").
+  double glue_stiffness = 10.0;
 };
 
 // What the render mesh brings beyond its poses (from the glTF importer).
@@ -63,6 +68,22 @@ struct LevelReport {
   std::int32_t requested_vertices = 0, vertices = 0, triangles = 0, edges = 0, bend_terms = 0, dropped_edges = 0;
   std::vector<double> pose_error;  // per pose, rest first: the decimation's quadric error
   double max_detail = 0;           // largest detail offset, in bbox diagonals
+  std::int32_t components = 0;     // connected pieces of the level's triangles
+  std::int32_t glued_parts = 0;    // pieces glued to the body (glue.h)
+  std::int32_t glue_edges = 0;     // all glue edges (copy ties + parts)
+  std::int32_t copy_glue_edges = 0;
+};
+
+// How the baker made the shell from the mesh (manifold_shell.h, glue.h).
+struct ShellRepairReport {
+  std::int32_t cut_edges = 0;       // non-manifold or wrongly oriented edges of the welded mesh
+  std::int32_t split_vertices = 0;  // welded vertices split into copies
+  std::int32_t added_vertices = 0;  // the copies
+  std::int32_t components = 0;      // connected pieces of the finest level
+  std::int32_t glued_parts = 0;     // of those, glued to the body
+  // "as given" (a manifold in one piece, or every piece held by a handle), or
+  // what was done: "split" and/or "glued".
+  std::string path;
 };
 
 struct BakeReport {
@@ -70,6 +91,7 @@ struct BakeReport {
   std::int32_t examples = 0, handles = 0, welded_triangles_dropped = 0;
   std::vector<std::string> example_names;
   std::vector<RenderPart> render_parts;  // as stored (empty: the mesh is one part)
+  ShellRepairReport shell_repair;
   std::vector<LevelReport> levels;
   std::vector<std::pair<std::string, double>> timings_ms;  // per step, in order
   std::vector<std::pair<std::string, std::size_t>> section_bytes;  // per section kind

@@ -45,13 +45,20 @@ Status import_pose_set_gltf(const std::string& path, PoseSet* out);
 // The same, and `notes` (if not null) says what was read and what was left
 // out: every primitive of mesh 0 is merged in file order (primitive p's
 // vertices after those of 0..p-1, so an engine splits the outputs back by
-// the primitives' vertex counts); other meshes are named as left out.
+// the primitives' vertex counts), then every other mesh that shares its
+// morph targets (the same extras.targetNames, in order, on each of its
+// primitives: a face with its teeth and eyelashes), moved into mesh 0's
+// frame through the nodes that show them; the others are named as left out,
+// with the reason. PoseSet::parts has one part per primitive (named
+// "<mesh>/<material>" when several meshes are merged).
 Status import_pose_set_gltf(const std::string& path, PoseSet* out, std::vector<std::string>* notes);
 
 // Which mesh and which of its primitives a glTF file's poses come from
 // (shellik-bake --mesh, --primitive). The defaults read mesh 0, every
-// primitive. The chosen primitives are merged in the order given, so
-// primitive list entry k's vertices follow those of entries 0..k-1.
+// primitive, and merge the meshes sharing mesh 0's targets. Naming a mesh
+// (or primitives) reads that mesh alone. The chosen primitives are merged in
+// the order given, so primitive list entry k's vertices follow those of
+// entries 0..k-1.
 struct GltfSelection {
   std::string mesh;                 // a mesh's name, or its index as digits; empty: mesh 0
   std::vector<std::int32_t> primitives;  // indices into that mesh's primitives; empty: all, in file order

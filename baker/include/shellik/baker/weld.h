@@ -17,6 +17,7 @@ struct WeldedMesh {
   PoseSet shell;                               // welded poses, triangles in shell indices
   std::vector<std::uint32_t> render_to_shell;  // per render vertex
   std::vector<std::uint32_t> shell_to_render;  // per shell vertex: its first render vertex
+  std::vector<std::int32_t> shell_triangle;    // per render triangle: its shell triangle, -1 if dropped
   std::int32_t dropped_triangles = 0;          // triangles that welding made degenerate
 };
 
