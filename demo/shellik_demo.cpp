@@ -115,8 +115,16 @@ int main(int argc, char** argv) {
 
   if (track_path.empty() && std::filesystem::exists(sibling_track(asset_path))) track_path = sibling_track(asset_path);
   if (track_path.empty()) {
-    std::printf("shellik-demo: no track given (--track) and no %s: showing the rest pose\n",
-                sibling_track(asset_path).c_str());
+    // No track: walk the handles through the examples (a preview of any asset).
+    Track track;
+    if (std::string why = Track::from_examples(player->asset(), 1.0, &track); why.empty()) {
+      std::printf("shellik-demo: no track given (--track) and no %s: the handles go through the %u examples, 1 s each\n",
+                  sibling_track(asset_path).c_str(), player->asset().example_count());
+      player->set_track(std::move(track));
+    } else {
+      std::printf("shellik-demo: no track given (--track) and no %s, and %s: showing the rest pose\n",
+                  sibling_track(asset_path).c_str(), why.c_str());
+    }
   } else {
     Track track;
     if (std::string e = Track::load(track_path, player->asset(), &track); !e.empty()) return fail(e);

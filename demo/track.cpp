@@ -135,6 +135,36 @@ std::string Track::parse(std::string_view text, const Asset& asset, Track* out) 
   return "";
 }
 
+std::string Track::from_examples(const Asset& asset, double seconds_per_example, Track* out) {
+  if (asset.example_count() == 0) return "the asset has no examples";
+  if (!(seconds_per_example > 0)) return "seconds per example must be > 0";
+  const AssetLevel& level = asset.level(0);
+  Track track;
+  std::size_t entry = 0;  // the level's handle-vertex entries follow the handles in order
+  for (std::uint32_t h = 0; h < asset.handle_count(); ++h) {
+    const std::size_t count = asset.handle_shell_vertices(h).size();
+    const std::size_t first = entry;
+    entry += count;
+    if (asset.handle_kind(h) != asset::HandleKind::kTarget) continue;
+    TrackChannel channel;
+    channel.name = std::string(asset.handle_name(h));
+    channel.handle = static_cast<std::int32_t>(h);
+    for (std::uint32_t i = 0; i <= asset.example_count(); ++i) {
+      const auto pose = level.model.example_positions(static_cast<std::int32_t>(i % asset.example_count()));
+      TrackKey key;
+      key.t = seconds_per_example * i;
+      for (std::size_t k = first; k < first + count; ++k) key.p += pose[level.handle_vertices[k]];
+      key.p /= static_cast<double>(count);
+      channel.keys.push_back(key);
+    }
+    track.duration_ = channel.keys.back().t;
+    track.channels_.push_back(std::move(channel));
+  }
+  if (track.channels_.empty()) return "the asset has no target handles";
+  *out = std::move(track);
+  return "";
+}
+
 std::string Track::load(const std::string& path, const Asset& asset, Track* out) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return path + ": cannot open the track file";

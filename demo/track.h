@@ -46,6 +46,13 @@ class Track {
   static std::string parse(std::string_view text, const Asset& asset, Track* out);
   // Reads and parses a file; the error names the file.
   static std::string load(const std::string& path, const Asset& asset, Track* out);
+  // A preview for an asset without a track: every target handle goes from
+  // its place in one example to the next, `seconds_per_example` apart, and
+  // back to the first (looping, Catmull–Rom): the character walks through
+  // its examples. Its points are the handles' centroids in the finest
+  // level's example poses. Returns "" or why there is none (no target
+  // handles, no examples).
+  static std::string from_examples(const Asset& asset, double seconds_per_example, Track* out);
 
   bool loop() const { return loop_; }
   Interpolation interpolation() const { return interpolation_; }

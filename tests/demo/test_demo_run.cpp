@@ -148,7 +148,7 @@ TEST(DemoHeadless, PlaysEveryRepairedMesh) {
       keys.push_back({{"t", 0.25 * k}, {"p", {b.x() + r * std::cos(phase), b.y() + r * std::sin(phase), b.z()}}});
     }
     track["handles"]["h1"] = keys;
-    const std::string track_path = dir + "/case.track.json";
+    const std::string track_path = dir + "/moves.json";  // not case.track.json: that one the demo would find by itself
     std::ofstream(track_path) << track.dump(1);
     const std::string report = dir + "/report.json";
     const CommandResult played = run_command(demo_exe() + " " + quote(asset) + " --track " + quote(track_path) +
@@ -162,6 +162,22 @@ TEST(DemoHeadless, PlaysEveryRepairedMesh) {
     for (const auto& row : j["frames"]) {
       EXPECT_GE(row["foot_error"].get<double>(), 0) << "frame " << row["frame"] << ": non-finite";
       EXPECT_LE(row["foot_error"].get<double>(), 1e-3 * j["asset_bbox_diagonal"].get<double>()) << "frame " << row["frame"];
+    }
+    // Without a track the demo walks the handles through the examples (1 s
+    // each, one loop by default): 3 examples at 4 fps are 12 frames.
+    const std::string preview = dir + "/preview.json";
+    const CommandResult previewed = run_command(demo_exe() + " " + quote(asset) + " --headless --fps 4 --no-text --quiet" +
+                                                " --out " + quote(dir) + " --report " + quote(preview) +
+                                                " --width 160 --height 120");
+    ASSERT_EQ(previewed.exit_code, 0) << previewed.err;
+    EXPECT_NE(previewed.out.find("the handles go through the 3 examples"), std::string::npos) << previewed.out;
+    std::ifstream preview_in(preview);
+    const nlohmann::json p = nlohmann::json::parse(preview_in);
+    EXPECT_TRUE(p["all_finite"].get<bool>());
+    EXPECT_EQ(p["frames"].size(), 12u);
+    for (const auto& row : p["frames"]) {
+      EXPECT_GE(row["foot_error"].get<double>(), 0) << "preview frame " << row["frame"];
+      EXPECT_LE(row["foot_error"].get<double>(), 1e-3 * p["asset_bbox_diagonal"].get<double>()) << "preview frame " << row["frame"];
     }
   }
 }
