@@ -599,6 +599,38 @@ TEST_F(ImportTest, GltfPrimitivesAreMergedAndOtherMeshesNamed) {
   EXPECT_TRUE(unchanged.rest.empty());
 }
 
+// A lines primitive beside the triangles (a hair guide, a debug line): left
+// out of a default import, and said so, not an error for the whole mesh;
+// asked for by --primitive, it is the error it was (issue 16: nothing dropped
+// silently, nothing refused that can be baked).
+TEST_F(ImportTest, LinesBesideTrianglesAreLeftOutAndNamed) {
+  GltfBuilder b;
+  const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");
+  const std::vector<std::uint8_t> faces(kTetraFaces.begin(), kTetraFaces.end());
+  const int idx = b.accessor(b.view(faces), 0, kU8, 12, "SCALAR");
+  b.mesh(pos, idx, {});
+  b.add_primitive(pos, idx, {});
+  b.doc()["meshes"][0]["primitives"][1]["mode"] = 1;  // LINES
+  const auto bytes = b.glb();
+  const fs::path file = path("with_lines.glb");
+  write_bytes(file, bytes.data(), bytes.size());
+  PoseSet set;
+  std::vector<std::string> notes;
+  const Status s = import_pose_set_gltf(file.string(), GltfSelection{}, &set, &notes);
+  ASSERT_TRUE(s.ok()) << describe(s);
+  EXPECT_EQ(set.rest.size(), 4u);
+  EXPECT_EQ(set.parts.size(), 1u);
+  bool named = false;
+  for (const std::string& n : notes) named = named || n.find("primitive 1: left out (mode 1, not triangles)") != std::string::npos;
+  EXPECT_TRUE(named) << ::testing::PrintToString(notes);
+  BakeExtras extras;
+  EXPECT_TRUE(import_gltf_extras(file.string(), GltfSelection{}, &extras).ok());
+  PoseSet kept;
+  const Status asked = import_pose_set_gltf(file.string(), GltfSelection{"", {0, 1}}, &kept, &notes);
+  EXPECT_EQ(asked.code(), ErrorCode::kInvalidArgument) << describe(asked);
+  EXPECT_NE(std::string(asked.message()).find("mode 1 is not TRIANGLES"), std::string::npos) << asked.message();
+}
+
 TEST_F(ImportTest, GlbDetectedByMagicNotExtension) {
   GltfBuilder b;
   const int pos = b.accessor(b.view(kTetra), 0, kF32, 4, "VEC3");

@@ -383,6 +383,9 @@ int main(int argc, char** argv) {
                  output.c_str(), bytes.size(), report.render_vertices, report.examples, report.handles);
     for (const auto& l : report.levels) std::fprintf(stderr, " %d", l.vertices);
     std::fprintf(stderr, "\n");
+    if (report.welded_triangles_dropped > 0)
+      std::fprintf(stderr, "shellik-bake: %d triangles left out of the shell: welding their seams made them degenerate "
+                   "(the render mesh keeps them)\n", report.welded_triangles_dropped);
     const baker::ShellRepairReport& repair = report.shell_repair;
     if (repair.path != "as given") {
       // What the baker changed to get a usable shell: the artist should know.

@@ -549,6 +549,15 @@ Status select_mesh(const tinygltf::Model& model, const GltfSelection& selection,
   return Status::ok_status();
 }
 
+std::vector<std::size_t> triangle_primitives(const tinygltf::Mesh& mesh, const GltfSelection& selection,
+                                             const std::vector<std::size_t>& chosen) {
+  if (!selection.primitives.empty()) return chosen;
+  std::vector<std::size_t> kept;
+  for (const std::size_t p : chosen)
+    if (is_triangle_primitive(mesh.primitives[p])) kept.push_back(p);
+  return kept.empty() ? chosen : kept;
+}
+
 Eigen::Matrix4d node_local_matrix(const tinygltf::Node& node) {
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   if (node.matrix.size() == 16) {

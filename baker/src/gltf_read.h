@@ -37,6 +37,15 @@ namespace shellik::baker::detail {
 Status select_mesh(const tinygltf::Model& model, const GltfSelection& selection, const std::string& file,
                    int* mesh, std::vector<std::size_t>* primitives);
 
+// Whether a primitive is a triangle list (tinygltf reports an absent mode as
+// -1 or as TRIANGLES depending on version). Points and lines are left out of
+// a default selection (the importers say so).
+inline bool is_triangle_primitive(const tinygltf::Primitive& p) { return p.mode == TINYGLTF_MODE_TRIANGLES || p.mode == -1; }
+// A default selection (no --primitive) without its points and lines, unless
+// nothing else is left (then the importer's error names the mode).
+std::vector<std::size_t> triangle_primitives(const tinygltf::Mesh& mesh, const GltfSelection& selection,
+                                             const std::vector<std::size_t>& chosen);
+
 // A node's own transform (matrix, or translation · rotation · scale).
 Eigen::Matrix4d node_local_matrix(const tinygltf::Node& node);
 // Per node: its world matrix in the default scene (else under every root);

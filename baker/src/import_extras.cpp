@@ -89,6 +89,9 @@ Status import_gltf_extras(const std::string& path, ExtrasMesh which, const GltfS
   if (which == ExtrasMesh::kFirstMesh && !model.meshes.empty()) {
     if (Status s = detail::select_mesh(model, selection, file, &selected_mesh, &selected_primitives); !s.ok())
       return s;
+    // As the pose importer: a default selection leaves points and lines out.
+    selected_primitives =
+        detail::triangle_primitives(model.meshes[static_cast<std::size_t>(selected_mesh)], selection, selected_primitives);
   }
   BakeExtras extras;
   Visit state;
@@ -153,6 +156,7 @@ Status import_gltf_extras(const std::string& path, ExtrasMesh which, const GltfS
       for (const detail::SharedMesh& m : shared) {
         const auto& more = model.meshes[static_cast<std::size_t>(m.mesh)].primitives;
         for (std::size_t p = 0; p < more.size(); ++p) {
+          if (!detail::is_triangle_primitive(more[p])) continue;  // left out by the pose importer too
           const std::string element = "meshes[" + std::to_string(m.mesh) + "].primitives[" + std::to_string(p) +
                                       "] attribute " + name;
           if (Status s = read_scalar_attribute(model, more[p], name, file, element, &values); !s.ok()) return s;

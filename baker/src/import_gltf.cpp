@@ -126,6 +126,18 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
   s = detail::select_mesh(model, selection, file, &mesh_index, &chosen);
   if (!s.ok()) return s;
   const tinygltf::Mesh& mesh = model.meshes[static_cast<std::size_t>(mesh_index)];
+  // Points and lines (a hair guide, a debug line) carry no surface: by
+  // default they are left out, and said so; asked for by --primitive, or
+  // when nothing else is left, they are an error (read_primitive_poses).
+  std::vector<std::string> not_triangles;
+  {
+    const std::vector<std::size_t> kept = detail::triangle_primitives(mesh, selection, chosen);
+    for (const std::size_t p : chosen)
+      if (std::find(kept.begin(), kept.end(), p) == kept.end())
+        not_triangles.push_back("mesh " + std::to_string(mesh_index) + " primitive " + std::to_string(p) +
+                                ": left out (mode " + std::to_string(mesh.primitives[p].mode) + ", not triangles)");
+    chosen = kept;
+  }
   const std::string mesh_label = "mesh " + std::to_string(mesh_index) + (mesh.name.empty() ? "" : " '" + mesh.name + "'");
   // The chosen primitives of the mesh (by default all: a game mesh has one
   // per material), merged in order into one render mesh: entry k's vertices
@@ -143,8 +155,15 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
   std::vector<Source> sources;
   for (const std::size_t p : chosen) sources.push_back({mesh_index, p, Eigen::Matrix4d::Identity()});
   for (const detail::SharedMesh& m : shared)
-    for (std::size_t p = 0; p < model.meshes[static_cast<std::size_t>(m.mesh)].primitives.size(); ++p)
-      sources.push_back({m.mesh, p, m.to_first});
+    for (std::size_t p = 0; p < model.meshes[static_cast<std::size_t>(m.mesh)].primitives.size(); ++p) {
+      if (detail::is_triangle_primitive(model.meshes[static_cast<std::size_t>(m.mesh)].primitives[p])) {
+        sources.push_back({m.mesh, p, m.to_first});
+      } else {
+        not_triangles.push_back("mesh " + std::to_string(m.mesh) + " primitive " + std::to_string(p) + ": left out (mode " +
+                                std::to_string(model.meshes[static_cast<std::size_t>(m.mesh)].primitives[p].mode) +
+                                ", not triangles)");
+      }
+    }
   auto label_of = [&](int m) {
     return "mesh " + std::to_string(m) +
            (model.meshes[static_cast<std::size_t>(m)].name.empty() ? "" : " '" + model.meshes[static_cast<std::size_t>(m)].name + "'");
@@ -201,9 +220,11 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
       notes->push_back(mesh_label + ": primitive" + (chosen.size() == 1 ? " " : "s ") + taken + " of " +
                        std::to_string(mesh.primitives.size()) + counts);
     }
-    for (std::size_t p = 0; p < mesh.primitives.size(); ++p)
-      if (std::find(chosen.begin(), chosen.end(), p) == chosen.end())
-        notes->push_back(mesh_label + " primitive " + std::to_string(p) + ": left out (not in --primitive)");
+    if (!selection.primitives.empty())
+      for (std::size_t p = 0; p < mesh.primitives.size(); ++p)
+        if (std::find(chosen.begin(), chosen.end(), p) == chosen.end())
+          notes->push_back(mesh_label + " primitive " + std::to_string(p) + ": left out (not in --primitive)");
+    notes->insert(notes->end(), not_triangles.begin(), not_triangles.end());
     for (const detail::SharedMesh& m : shared) {
       std::size_t vertices = 0;
       for (const auto& prim : model.meshes[static_cast<std::size_t>(m.mesh)].primitives)
