@@ -287,6 +287,46 @@ TEST(NonManifoldBake, EachCaseBakesReportsItsRepairAndReproducesItsExamples) {
   }
 }
 
+// The fast CPU upsampler (the default) against the reference on every case:
+// the normals' triangles name bound copies (bake_output.cpp), so the fast
+// path, which reads corner positions from the render mesh, sees the same
+// faces as the reference.
+TEST(NonManifoldBake, TheFastUpsamplerMatchesTheReferenceOnEveryCase) {
+  for (const BadMeshCase& c : testing::bad_mesh_cases()) {
+    SCOPED_TRACE(c.name);
+    std::vector<std::byte> bytes;
+    ASSERT_TRUE(baker::bake(c.poses, {}, two_handles(c, {static_cast<std::int32_t>(c.poses.rest.size() / 2)}), &bytes, nullptr).ok());
+    Asset asset;
+    ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+    std::vector<HandleTarget> targets = testing::handle_targets_at(asset, c.poses.examples[1]);
+    targets[1].point += Vec3(0.02, 0.05, 0.0);
+    std::vector<std::vector<Float3>> positions(2, std::vector<Float3>(asset.render_vertex_count()));
+    std::vector<std::vector<Float3>> normals = positions;
+    for (int k = 0; k < 2; ++k) {
+      InstanceConfig config;
+      config.upsampler = k == 0 ? CpuUpsampler::kFast : CpuUpsampler::kReference;
+      std::unique_ptr<Instance> instance;
+      ASSERT_TRUE(Instance::create(asset, config, &instance).ok());
+      FrameJob job;
+      job.instance = instance.get();
+      job.settings = SolveSettings{};
+      job.targets = targets;
+      job.positions = positions[static_cast<std::size_t>(k)];
+      job.normals = normals[static_cast<std::size_t>(k)];
+      ASSERT_TRUE(job.run().ok()) << job.result.status.message();
+    }
+    double position = 0, angle = 0;
+    for (std::size_t r = 0; r < asset.render_vertex_count(); ++r) {
+      const Vec3 a(positions[0][r].x, positions[0][r].y, positions[0][r].z), b(positions[1][r].x, positions[1][r].y, positions[1][r].z);
+      position = std::max(position, (a - b).norm() / asset.bbox_diagonal());
+      const Vec3 na(normals[0][r].x, normals[0][r].y, normals[0][r].z), nb(normals[1][r].x, normals[1][r].y, normals[1][r].z);
+      angle = std::max(angle, std::acos(std::clamp(na.normalized().dot(nb.normalized()), -1.0, 1.0)) * 180.0 / M_PI);
+    }
+    EXPECT_LE(position, 1e-5);
+    EXPECT_LE(angle, 0.25);
+  }
+}
+
 // Without its glue the split shell falls apart under a pull: the glue is what
 // keeps a cut shut (the test above would pass for a mesh that never moves).
 TEST(NonManifoldBake, TheGlueKeepsACutShutWhenAHandlePulls) {

@@ -11,6 +11,7 @@
 
 #include "shellik/content/shapes.h"
 #include "shellik/gpu/upsample_pass.h"
+#include "nonmanifold_meshes.h"
 #include "shellik/upsample.h"
 #include "synthetic_binding.h"
 #include "test_files.h"
@@ -352,6 +353,28 @@ TEST_F(UpsamplePassTest, BakedBarMatchesCpuReference) {
   // Halfway through the 90° bend, a little of the twist, and the top pulled aside.
   const HandleTarget target{0, HandleTarget::Kind::kPoint, Vec3(0.6, 0.1, 3.6)};
   expect_baked_matches_cpu(bar, description, {target}, {0.5, 0.0, 0.3, 0.1});
+#else
+  GTEST_SKIP() << "built without the baker";
+#endif
+}
+
+// Meshes the baker repaired (issue 16): split copies, glued pieces, normals
+// over the faces of both sides of a cut. The pass matches the CPU on each.
+TEST_F(UpsamplePassTest, RepairedMeshesMatchCpuReference) {
+#if SHELLIK_GPU_TESTS_HAVE_BAKER
+  for (const testing::BadMeshCase& c : testing::bad_mesh_cases()) {
+    SCOPED_TRACE(c.name);
+    baker::BakeDescription description;
+    description.levels = {static_cast<std::int32_t>(c.poses.rest.size() / 2)};
+    for (std::size_t h = 0; h < c.handles.size(); ++h) {
+      baker::HandleSpec spec;
+      spec.name = "h" + std::to_string(h);
+      spec.vertices = {c.handles[h]};
+      description.handles.push_back(spec);
+    }
+    const Vec3 pulled = c.poses.rest[static_cast<std::size_t>(c.handles[1])] + Vec3(0.05, 0.1, -0.05);
+    expect_baked_matches_cpu(c.poses, description, {HandleTarget{1, HandleTarget::Kind::kPoint, pulled}}, {0.3, 0.4, 0.2});
+  }
 #else
   GTEST_SKIP() << "built without the baker";
 #endif
