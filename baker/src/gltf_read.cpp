@@ -587,9 +587,7 @@ void visit_world(const tinygltf::Model& model, int index, const Eigen::Matrix4d&
 
 }  // namespace
 
-std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model) {
-  std::vector<Eigen::Matrix4d> world(model.nodes.size(), Eigen::Matrix4d::Identity());
-  std::vector<std::uint8_t> seen(model.nodes.size(), 0);
+std::vector<int> scene_roots(const tinygltf::Model& model) {
   std::vector<int> roots;
   const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (static_cast<std::size_t>(scene) < model.scenes.size()) {
@@ -602,7 +600,13 @@ std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model) {
     for (std::size_t i = 0; i < model.nodes.size(); ++i)
       if (!is_child[i]) roots.push_back(static_cast<int>(i));
   }
-  for (int r : roots) visit_world(model, r, Eigen::Matrix4d::Identity(), &seen, &world);
+  return roots;
+}
+
+std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model) {
+  std::vector<Eigen::Matrix4d> world(model.nodes.size(), Eigen::Matrix4d::Identity());
+  std::vector<std::uint8_t> seen(model.nodes.size(), 0);
+  for (int r : scene_roots(model)) visit_world(model, r, Eigen::Matrix4d::Identity(), &seen, &world);
   return world;
 }
 

@@ -48,6 +48,8 @@ std::vector<std::size_t> triangle_primitives(const tinygltf::Mesh& mesh, const G
 
 // A node's own transform (matrix, or translation · rotation · scale).
 Eigen::Matrix4d node_local_matrix(const tinygltf::Node& node);
+// The default scene's root nodes (else every node that is nobody's child).
+std::vector<int> scene_roots(const tinygltf::Model& model);
 // Per node: its world matrix in the default scene (else under every root);
 // identity for nodes the scene does not reach. Cycles are ignored.
 std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model);

@@ -97,19 +97,7 @@ Status import_gltf_extras(const std::string& path, ExtrasMesh which, const GltfS
   Visit state;
   state.seen.assign(model.nodes.size(), 0);
   state.global.assign(model.nodes.size(), Eigen::Matrix4d::Identity());
-  std::vector<int> roots;
-  const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
-  if (static_cast<std::size_t>(scene) < model.scenes.size()) {
-    roots = model.scenes[static_cast<std::size_t>(scene)].nodes;
-  } else {
-    std::vector<std::uint8_t> is_child(model.nodes.size(), 0);
-    for (const auto& n : model.nodes)
-      for (int c : n.children)
-        if (c >= 0 && static_cast<std::size_t>(c) < is_child.size()) is_child[static_cast<std::size_t>(c)] = 1;
-    for (std::size_t i = 0; i < model.nodes.size(); ++i)
-      if (!is_child[i]) roots.push_back(static_cast<int>(i));
-  }
-  for (int r : roots) visit(model, r, Eigen::Matrix4d::Identity(), &state, &extras);
+  for (int r : detail::scene_roots(model)) visit(model, r, Eigen::Matrix4d::Identity(), &state, &extras);
 
   // The mesh the pose importer read, and the node whose frame its positions are in:
   // morph targets: the selected mesh (meshes[0] by default) under the first
