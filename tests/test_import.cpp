@@ -403,25 +403,30 @@ TEST_F(ImportTest, GeneratedMeshesSharingTheMorphTargetsAreMergedInTheFirstMeshs
   PoseSet all, alone;
   std::vector<std::string> notes;
   ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{}, &all, &notes).ok());
-  ASSERT_EQ(all.rest.size(), nb + nh + nb);
+  ASSERT_EQ(all.rest.size(), nb + nh + 2 * nb);
   ASSERT_EQ(all.examples.size(), 3u);
-  ASSERT_EQ(all.parts.size(), 3u);
+  ASSERT_EQ(all.parts.size(), 4u);
   EXPECT_EQ(all.parts[0].name.rfind("BarAndHelix/", 0), 0u) << all.parts[0].name;
-  EXPECT_EQ(all.parts[2].name.rfind("Cap/", 0), 0u) << all.parts[2].name;
-  EXPECT_EQ(all.parts[2].first_vertex, nb + nh);
-  EXPECT_EQ(all.parts[2].vertex_count, nb);
-  EXPECT_EQ(all.parts[2].source_index, 0);
-  for (std::size_t v = 0; v < nb; ++v) {
-    ASSERT_LT((all.rest[nb + nh + v] - (made.bar.rest[v] + made.cap_shift)).norm(), 1e-5) << v;
-    for (std::size_t i = 0; i < 3; ++i)
-      ASSERT_LT((all.examples[i][nb + nh + v] - (made.bar.examples[i][v] + made.cap_shift)).norm(), 1e-5) << v;
+  // Cap's two instances, each named after its node, each moved by it.
+  const std::vector<std::pair<std::string, Vec3>> instances = {{"CapNode/", made.cap_shift}, {"CapNode2/", made.cap_shift2}};
+  for (std::size_t c = 0; c < 2; ++c) {
+    const RenderPart& part = all.parts[2 + c];
+    EXPECT_EQ(part.name.rfind(instances[c].first, 0), 0u) << part.name;
+    EXPECT_EQ(part.first_vertex, nb + nh + c * nb);
+    EXPECT_EQ(part.vertex_count, nb);
+    EXPECT_EQ(part.source_index, 0);
+    for (std::size_t v = 0; v < nb; ++v) {
+      ASSERT_LT((all.rest[part.first_vertex + v] - (made.bar.rest[v] + instances[c].second)).norm(), 1e-5) << v;
+      for (std::size_t i = 0; i < 3; ++i)
+        ASSERT_LT((all.examples[i][part.first_vertex + v] - (made.bar.examples[i][v] + instances[c].second)).norm(), 1e-5) << v;
+    }
+    for (std::size_t t = 0; t < made.bar.triangles.size(); ++t)
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(all.triangles[part.first_triangle + t][k], made.bar.triangles[t][k] + static_cast<int>(part.first_vertex));
   }
-  for (std::size_t t = 0; t < made.bar.triangles.size(); ++t)
-    for (int c = 0; c < 3; ++c)
-      ASSERT_EQ(all.triangles[all.parts[2].first_triangle + t][c], made.bar.triangles[t][c] + static_cast<int>(nb + nh));
   bool merged = false, left_out = false;
   for (const std::string& n : notes) {
-    merged = merged || n.find("mesh 2 'Cap': merged after mesh 0") != std::string::npos;
+    merged = merged || n.find("mesh 2 'Cap' under node 3 'CapNode2': merged after mesh 0") != std::string::npos;
     left_out = left_out || (n.find("mesh 1 'HelixOnly': left out") != std::string::npos &&
                             n.find("not the read mesh's by name") != std::string::npos);
   }
@@ -430,14 +435,20 @@ TEST_F(ImportTest, GeneratedMeshesSharingTheMorphTargetsAreMergedInTheFirstMeshs
   ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{"0", {}}, &alone, &notes).ok());
   EXPECT_EQ(alone.rest.size(), nb + nh);
   EXPECT_NE(notes.back().find("mesh 2 'Cap': left out (--mesh and --primitive"), std::string::npos) << notes.back();
-  // And the baker takes it all: three render parts.
+  // Naming the cap reads its first instance and says the other is left out.
+  ASSERT_TRUE(import_pose_set_gltf(file.string(), GltfSelection{"Cap", {}}, &alone, &notes).ok());
+  EXPECT_EQ(alone.rest.size(), nb);
+  bool one_instance = false;
+  for (const std::string& n : notes) one_instance = one_instance || n.find("shown by 2 nodes; the first is read") != std::string::npos;
+  EXPECT_TRUE(one_instance) << ::testing::PrintToString(notes);
+  // And the baker takes it all: four render parts.
   const std::string out = path("shared.shk").string();
   ASSERT_EQ(std::system((std::string(SHELLIK_BAKE_EXE) + " '" + file.string() + "' --levels 100 -q -o '" + out + "'").c_str()), 0);
   const std::vector<unsigned char> bytes = testing::read_bytes(out);
   Asset asset;
   ASSERT_TRUE(Asset::open(std::as_bytes(std::span(bytes.data(), bytes.size())), &asset).ok());
-  EXPECT_EQ(asset.render_vertex_count(), nb + nh + nb);
-  EXPECT_EQ(asset.render_part_count(), 3u);
+  EXPECT_EQ(asset.render_vertex_count(), nb + nh + 2 * nb);
+  EXPECT_EQ(asset.render_part_count(), 4u);
 }
 
 TEST_F(ImportTest, GeneratedSelectionOfWhatTheFileLacksIsAClearErrorAndTheOutputIsKept) {

@@ -98,7 +98,7 @@ TEST_F(ImportSelection, AMeshIsChosenByNameOrIndexAndTheOthersAreNamedAsLeftOut)
   ASSERT_TRUE(baker::import_pose_set_gltf(two, GltfSelection{}, &first, &notes).ok());
   EXPECT_EQ(first.rest.size(), 1528u + 1504u);
   EXPECT_EQ(first.parts.size(), 3u);
-  EXPECT_NE(notes.back().find("mesh 1 'Second': merged after mesh 0"), std::string::npos) << notes.back();
+  EXPECT_NE(notes.back().find("mesh 1 'Second' under node 1 'SecondNode': merged after mesh 0"), std::string::npos) << notes.back();
   ASSERT_TRUE(baker::import_pose_set_gltf(two, GltfSelection{"0", {}}, &first, &notes).ok());
   EXPECT_EQ(first.rest.size(), 1528u);
   EXPECT_NE(notes.back().find("mesh 1 'Second': left out"), std::string::npos) << notes.back();

@@ -603,10 +603,11 @@ std::vector<int> scene_roots(const tinygltf::Model& model) {
   return roots;
 }
 
-std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model) {
+std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model, std::vector<std::uint8_t>* reached) {
   std::vector<Eigen::Matrix4d> world(model.nodes.size(), Eigen::Matrix4d::Identity());
   std::vector<std::uint8_t> seen(model.nodes.size(), 0);
   for (int r : scene_roots(model)) visit_world(model, r, Eigen::Matrix4d::Identity(), &seen, &world);
+  if (reached != nullptr) *reached = std::move(seen);
   return world;
 }
 
@@ -629,17 +630,33 @@ std::vector<SharedMesh> meshes_sharing_targets(const tinygltf::Model& model, con
   if (!selection.mesh.empty() || !selection.primitives.empty() || selected_mesh < 0 ||
       static_cast<std::size_t>(selected_mesh) >= model.meshes.size())
     return shared;
-  const std::vector<std::string> names = target_names(model.meshes[static_cast<std::size_t>(selected_mesh)]);
-  if (names.empty()) return shared;
-  const std::vector<Eigen::Matrix4d> world = node_world_matrices(model);
-  auto frame_of = [&](int mesh) {
+  std::vector<std::uint8_t> reached;
+  const std::vector<Eigen::Matrix4d> world = node_world_matrices(model, &reached);
+  // The nodes that show mesh m in the scene, in node order; else its first
+  // node at all; else none (-1: the mesh's own frame).
+  auto nodes_of = [&](int mesh) {
+    std::vector<int> nodes;
     for (std::size_t n = 0; n < model.nodes.size(); ++n)
-      if (model.nodes[n].mesh == mesh) return world[n];
-    return Eigen::Matrix4d(Eigen::Matrix4d::Identity());
+      if (model.nodes[n].mesh == mesh && reached[n]) nodes.push_back(static_cast<int>(n));
+    if (nodes.empty())
+      for (std::size_t n = 0; n < model.nodes.size() && nodes.empty(); ++n)
+        if (model.nodes[n].mesh == mesh) nodes.push_back(static_cast<int>(n));
+    if (nodes.empty()) nodes.push_back(-1);
+    return nodes;
   };
-  const Eigen::Matrix4d first = frame_of(selected_mesh);
+  auto frame = [&](int node) { return node < 0 ? Eigen::Matrix4d(Eigen::Matrix4d::Identity()) : world[static_cast<std::size_t>(node)]; };
+  const std::vector<int> selected_nodes = nodes_of(selected_mesh);
+  const Eigen::Matrix4d first = frame(selected_nodes.front());
   if (!first.allFinite() || !(std::abs(first.determinant()) > 1e-300)) return shared;
   const Eigen::Matrix4d into_first = first.inverse();
+  auto add = [&](int mesh, int node) {
+    const Eigen::Matrix4d to_first = into_first * frame(node);
+    if (to_first.allFinite()) shared.push_back({mesh, node, to_first});
+  };
+  // Further instances of the selected mesh (a second node showing it) share its targets by definition.
+  for (std::size_t k = 1; k < selected_nodes.size(); ++k) add(selected_mesh, selected_nodes[k]);
+  const std::vector<std::string> names = target_names(model.meshes[static_cast<std::size_t>(selected_mesh)]);
+  if (names.empty()) return shared;
   for (std::size_t m = 0; m < model.meshes.size(); ++m) {
     if (static_cast<int>(m) == selected_mesh) continue;
     const tinygltf::Mesh& mesh = model.meshes[m];
@@ -647,9 +664,7 @@ std::vector<SharedMesh> meshes_sharing_targets(const tinygltf::Model& model, con
     bool every_primitive = true;
     for (const auto& p : mesh.primitives) every_primitive = every_primitive && p.targets.size() == names.size();
     if (!every_primitive) continue;
-    const Eigen::Matrix4d to_first = into_first * frame_of(static_cast<int>(m));
-    if (!to_first.allFinite()) continue;
-    shared.push_back({static_cast<int>(m), to_first});
+    for (const int node : nodes_of(static_cast<int>(m))) add(static_cast<int>(m), node);
   }
   return shared;
 }

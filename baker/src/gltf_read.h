@@ -51,25 +51,30 @@ Eigen::Matrix4d node_local_matrix(const tinygltf::Node& node);
 // The default scene's root nodes (else every node that is nobody's child).
 std::vector<int> scene_roots(const tinygltf::Model& model);
 // Per node: its world matrix in the default scene (else under every root);
-// identity for nodes the scene does not reach. Cycles are ignored.
-std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model);
+// identity for nodes the scene does not reach (`reached`, if given, says
+// which it reaches). Cycles are ignored.
+std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model, std::vector<std::uint8_t>* reached = nullptr);
 
 // A mesh's morph-target names (extras.targetNames, when it is an array of
 // strings, one per target of its first primitive); empty otherwise.
 std::vector<std::string> target_names(const tinygltf::Mesh& mesh);
 
-// A further mesh merged after the selected one because it shares its morph
-// targets (face, teeth and eyelashes driven by one set of shapes, as
-// exporters write them): the same non-empty targetNames, in order, and that
-// many targets on each of its primitives. `to_first` takes its positions into
-// the selected mesh's frame (world of the first node showing each mesh;
-// identity for a mesh no node shows).
+// A further mesh instance merged after the selected mesh because it shares
+// its morph targets: another node showing the selected mesh (a left and a
+// right eye), or a mesh with the same non-empty targetNames, in order, and
+// that many targets on each of its primitives (face, teeth and eyelashes
+// driven by one set of shapes, as exporters write them), once per node that
+// shows it. `to_first` takes its positions into the selected mesh's frame
+// (the world matrix of the first node showing it; identity for a mesh no
+// node shows).
 struct SharedMesh {
   int mesh = -1;
+  int node = -1;  // -1: no node shows the mesh
   Eigen::Matrix4d to_first = Eigen::Matrix4d::Identity();
 };
 // Only for a selection that names no mesh and no primitives: naming one is
-// choosing it alone. In mesh order.
+// choosing it alone (its first node). Further instances of the selected mesh
+// first, then the other meshes in mesh order, each in node order.
 std::vector<SharedMesh> meshes_sharing_targets(const tinygltf::Model& model, const GltfSelection& selection,
                                                int selected_mesh);
 

@@ -149,15 +149,16 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
   const std::vector<detail::SharedMesh> shared = detail::meshes_sharing_targets(model, selection, mesh_index);
   struct Source {
     int mesh;
+    int node;  // for a merged instance: the node that shows it (-1: none, or the selected mesh's own)
     std::size_t primitive;
     Eigen::Matrix4d to_first;
   };
   std::vector<Source> sources;
-  for (const std::size_t p : chosen) sources.push_back({mesh_index, p, Eigen::Matrix4d::Identity()});
+  for (const std::size_t p : chosen) sources.push_back({mesh_index, -1, p, Eigen::Matrix4d::Identity()});
   for (const detail::SharedMesh& m : shared)
     for (std::size_t p = 0; p < model.meshes[static_cast<std::size_t>(m.mesh)].primitives.size(); ++p) {
       if (detail::is_triangle_primitive(model.meshes[static_cast<std::size_t>(m.mesh)].primitives[p])) {
-        sources.push_back({m.mesh, p, m.to_first});
+        sources.push_back({m.mesh, m.node, p, m.to_first});
       } else {
         not_triangles.push_back("mesh " + std::to_string(m.mesh) + " primitive " + std::to_string(p) + ": left out (mode " +
                                 std::to_string(model.meshes[static_cast<std::size_t>(m.mesh)].primitives[p].mode) +
@@ -182,7 +183,7 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
                            "share their targets (--primitive picks some)", file.c_str(), prim_name.c_str(),
                            part.examples.size(), chosen[0], set.examples.size());
     }
-    if (source.mesh != mesh_index) {
+    if (k >= chosen.size()) {
       const Eigen::Matrix4d& t = source.to_first;
       auto move = [&](Vec3& q) { q = (t * q.homogeneous()).head<3>(); };
       for (Vec3& q : part.rest) move(q);
@@ -195,9 +196,15 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
     }
     set.parts.push_back(detail::primitive_part(model, from.primitives[p], p, set.rest.size(), part.rest.size(),
                                                set.triangles.size(), part.triangles.size()));
-    // Parts of several meshes: say whose.
-    if (!shared.empty())
-      set.parts.back().name = (from.name.empty() ? "mesh " + std::to_string(source.mesh) : from.name) + "/" + set.parts.back().name;
+    // Parts of several meshes or instances: say whose (the node's name for a
+    // merged instance, else the mesh's).
+    if (!shared.empty()) {
+      const std::string& node_name = source.node >= 0 ? model.nodes[static_cast<std::size_t>(source.node)].name : std::string();
+      const std::string owner = !node_name.empty() && k >= chosen.size() ? node_name
+                                : from.name.empty()                       ? "mesh " + std::to_string(source.mesh)
+                                                                          : from.name;
+      set.parts.back().name = owner + "/" + set.parts.back().name;
+    }
     set.rest.insert(set.rest.end(), part.rest.begin(), part.rest.end());
     for (const Triangle& t : part.triangles) set.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
     if (k == 0) {
@@ -230,9 +237,23 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
       for (const auto& prim : model.meshes[static_cast<std::size_t>(m.mesh)].primitives)
         if (const auto it = prim.attributes.find("POSITION"); it != prim.attributes.end())
           vertices += model.accessors[static_cast<std::size_t>(it->second)].count;
-      notes->push_back(label_of(m.mesh) + ": merged after " + mesh_label + ", " +
+      const std::string node =
+          m.node < 0 ? std::string()
+                     : " under node " + std::to_string(m.node) +
+                           (model.nodes[static_cast<std::size_t>(m.node)].name.empty()
+                                ? std::string()
+                                : " '" + model.nodes[static_cast<std::size_t>(m.node)].name + "'");
+      notes->push_back(label_of(m.mesh) + node + ": merged after " + mesh_label + ", " +
                        std::to_string(model.meshes[static_cast<std::size_t>(m.mesh)].primitives.size()) + " primitive(s), " +
-                       std::to_string(vertices) + " vertices (it shares the morph targets by name)");
+                       std::to_string(vertices) + " vertices (" +
+                       (m.mesh == mesh_index ? "another instance of it" : "it shares the morph targets by name") + ")");
+    }
+    if (shared.empty() || shared.front().mesh != mesh_index) {
+      std::size_t instances = 0;
+      for (const tinygltf::Node& node : model.nodes) instances += node.mesh == mesh_index ? 1 : 0;
+      if (instances > 1)
+        notes->push_back(mesh_label + ": shown by " + std::to_string(instances) +
+                         " nodes; the first is read, the others are left out (--mesh and --primitive read one instance)");
     }
     for (std::size_t m = 0; m < model.meshes.size(); ++m) {
       if (static_cast<int>(m) == mesh_index ||

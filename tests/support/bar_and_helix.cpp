@@ -52,10 +52,14 @@ BarAndHelix bar_and_helix_glb(bool second_mesh, bool shared_mesh) {
     w.doc["meshes"].push_back({{"name", "Cap"},
                                {"primitives", nlohmann::json::array({primitive(out.bar)})},
                                {"extras", {{"targetNames", names}}}});
-    w.doc["nodes"].push_back({{"mesh", static_cast<int>(w.doc["meshes"].size()) - 1}, {"name", "CapNode"},
-                              {"translation", {0.0, 0.0, 5.0}}});
-    scene_nodes.push_back(static_cast<int>(w.doc["nodes"].size()) - 1);
+    for (const double z : {5.0, -5.0}) {  // shown twice: two instances
+      w.doc["nodes"].push_back({{"mesh", static_cast<int>(w.doc["meshes"].size()) - 1},
+                                {"name", z > 0 ? "CapNode" : "CapNode2"},
+                                {"translation", {0.0, 0.0, z}}});
+      scene_nodes.push_back(static_cast<int>(w.doc["nodes"].size()) - 1);
+    }
     out.cap_shift = Vec3(-1.0, 0.0, 5.0);
+    out.cap_shift2 = Vec3(-1.0, 0.0, -5.0);
   }
   w.doc["scenes"] = nlohmann::json::array();
   w.doc["scenes"].push_back({{"nodes", scene_nodes}});

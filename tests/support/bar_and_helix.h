@@ -5,8 +5,9 @@
 // `second_mesh`, a mesh 1 "HelixOnly" (the helix primitive alone, its own
 // accessors, its own target names, so not merged by default) shown by
 // node 1. With `shared_mesh`, a further mesh "Cap" (the bar again) with
-// mesh 0's target names, which the importer merges after mesh 0: its node
-// stands so that it lands at bar + cap_shift in mesh 0's frame. The twin, without shared data, of the tests on
+// mesh 0's target names, which the importer merges after mesh 0, shown by
+// two nodes: its instances land at bar + cap_shift and bar + cap_shift2 in
+// mesh 0's frame. The twin, without shared data, of the tests on
 // MorphStressTest (one mesh, two primitives, eight targets).
 #pragma once
 
@@ -20,7 +21,7 @@ struct BarAndHelix {
   PoseSet bar;    // the bar and its first three examples
   PoseSet helix;  // the helix, moved, and its three examples
   std::vector<unsigned char> glb;
-  Vec3 cap_shift = Vec3::Zero();
+  Vec3 cap_shift = Vec3::Zero(), cap_shift2 = Vec3::Zero();  // Cap's two instances (nodes CapNode, CapNode2)
 };
 
 BarAndHelix bar_and_helix_glb(bool second_mesh = false, bool shared_mesh = false);
