@@ -393,7 +393,8 @@ int main(int argc, char** argv) {
       if (repair.added_vertices > 0)
         std::fprintf(stderr, " %d non-manifold or flipped edges cut, %d vertices split into %d more copies (tied by glue);",
                      repair.cut_edges, repair.split_vertices, repair.added_vertices);
-      std::fprintf(stderr, " %d pieces, %d glued to the body", repair.components, repair.glued_parts);
+      std::fprintf(stderr, " %d pieces, %d of them glued to the body as loose parts (no handle, no shared point)",
+                   repair.components, repair.glued_parts);
       for (std::size_t l = 0; l < report.levels.size(); ++l)
         std::fprintf(stderr, "%s level %zu %d glue edges", l ? "," : ";", l, report.levels[l].glue_edges);
       std::fprintf(stderr, "\n");
