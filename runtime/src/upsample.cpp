@@ -28,6 +28,19 @@ void blended_rotation(const UpsampleData& data, std::span<const CoarseFrame> fra
   detail::normalize4(q);
 }
 
+void UpsampleData::rest_box_centre(double out[3]) const {
+  double lo[3] = {shell_rest[0].x, shell_rest[0].y, shell_rest[0].z};
+  double hi[3] = {lo[0], lo[1], lo[2]};
+  for (const Float4& p : shell_rest) {
+    const double c[3] = {p.x, p.y, p.z};
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], c[k]);
+      hi[k] = std::max(hi[k], c[k]);
+    }
+  }
+  for (int k = 0; k < 3; ++k) out[k] = 0.5 * (lo[k] + hi[k]);
+}
+
 Status UpsampleData::validate() const {
   const std::size_t ns = shell_vertex_count, nr = render_vertex_count, nc = coarse_vertex_count;
   if (ns == 0 || nr == 0 || nc == 0)

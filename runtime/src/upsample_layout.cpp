@@ -101,22 +101,10 @@ Status UpsampleLayout::create(const UpsampleData& data, UpsampleLayout* out) {
   l.coarse_count_ = data.coarse_vertex_count;
   l.example_count_ = e;
 
-  // Origin: the rest bounding box's centre, so that R P + t does not cancel
-  // digits for a mesh modelled far from 0.
-  double lo[3] = {data.shell_rest[0].x, data.shell_rest[0].y, data.shell_rest[0].z};
-  double hi[3] = {lo[0], lo[1], lo[2]};
-  for (const Float4& p : data.shell_rest) {
-    const double c[3] = {p.x, p.y, p.z};
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], c[k]);
-      hi[k] = std::max(hi[k], c[k]);
-    }
-  }
+  // Origin: the rest bounding box's centre (UpsampleData::rest_box_centre).
   double origin[3];
-  for (int k = 0; k < 3; ++k) {
-    origin[k] = 0.5 * (lo[k] + hi[k]);
-    l.origin_[k] = static_cast<float>(origin[k]);
-  }
+  data.rest_box_centre(origin);
+  for (int k = 0; k < 3; ++k) l.origin_[k] = static_cast<float>(origin[k]);
   l.coarse_rest_.resize(data.coarse_vertex_count);
   for (std::uint32_t j = 0; j < data.coarse_vertex_count; ++j) {
     const Float4& c = data.coarse_rest[j];

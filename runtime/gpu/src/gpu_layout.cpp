@@ -9,18 +9,11 @@ namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
-// The rest bounding box's centre, in double then rounded once.
+// The rest bounding box's centre (UpsampleData::rest_box_centre), in double
+// then rounded once to float.
 void rest_centre(const UpsampleData& data, double o[3]) {
-  double lo[3] = {data.shell_rest[0].x, data.shell_rest[0].y, data.shell_rest[0].z};
-  double hi[3] = {lo[0], lo[1], lo[2]};
-  for (const Float4& p : data.shell_rest) {
-    const double c[3] = {p.x, p.y, p.z};
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], c[k]);
-      hi[k] = std::max(hi[k], c[k]);
-    }
-  }
-  for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(0.5 * (lo[k] + hi[k]));
+  data.rest_box_centre(o);
+  for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(o[k]);
 }
 
 // One triangle around a vertex p: its other corners b → c, in order.

@@ -83,6 +83,10 @@ struct SHELLIK_API UpsampleData {
   // and that weights and rest positions are finite. O(size); the asset loader
   // calls it once, so the upsamplers need not.
   Status validate() const;
+  // The centre of the shell rest pose's bounding box, in double: the fast
+  // layouts' origin (CPU and GPU), so that R P + t does not cancel digits
+  // for a mesh modelled far from 0. Needs shell_rest non-empty.
+  void rest_box_centre(double out[3]) const;
 };
 
 // The CPU reference upsampler, a job in the ozz-animation style: fill the
