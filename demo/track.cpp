@@ -140,12 +140,9 @@ std::string Track::from_examples(const Asset& asset, double seconds_per_example,
   if (!(seconds_per_example > 0)) return "seconds per example must be > 0";
   const AssetLevel& level = asset.level(0);
   Track track;
-  std::size_t entry = 0;  // the level's handle-vertex entries follow the handles in order
   for (std::uint32_t h = 0; h < asset.handle_count(); ++h) {
-    const std::size_t count = asset.handle_shell_vertices(h).size();
-    const std::size_t first = entry;
-    entry += count;
     if (asset.handle_kind(h) != asset::HandleKind::kTarget) continue;
+    const std::size_t first = asset.handle_first_vertex(h), count = asset.handle_shell_vertices(h).size();
     TrackChannel channel;
     channel.name = std::string(asset.handle_name(h));
     channel.handle = static_cast<std::int32_t>(h);

@@ -128,6 +128,18 @@ void compute_detail(const UpsampleData& data, const ShellModel& coarse, const Po
   }
 }
 
+// Shell vertices (all present on the level) as the level's vertex indices;
+// `level_shell_vertex` maps a level vertex to its shell vertex.
+std::vector<std::int32_t> in_level(const std::vector<std::int32_t>& level_shell_vertex, std::int32_t shell_count,
+                                   const std::vector<std::int32_t>& shell_vertices) {
+  std::vector<std::int32_t> shell_to_level(static_cast<std::size_t>(shell_count), -1);
+  for (std::size_t c = 0; c < level_shell_vertex.size(); ++c)
+    shell_to_level[static_cast<std::size_t>(level_shell_vertex[c])] = static_cast<std::int32_t>(c);
+  std::vector<std::int32_t> out;
+  for (const std::int32_t v : shell_vertices) out.push_back(shell_to_level[static_cast<std::size_t>(v)]);
+  return out;
+}
+
 }  // namespace
 
 void register_examples_to_rest(PoseSet* poses) {
@@ -310,13 +322,7 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     level_report.requested_vertices = levels[l];
     t = Clock::now();
     step(("decimate " + tag).c_str(), 0);
-    std::vector<std::int32_t> level_locked;
-    {
-      std::vector<std::int32_t> shell_to_current(static_cast<std::size_t>(ns), -1);
-      for (std::size_t c = 0; c < current_shell_vertex.size(); ++c)
-        shell_to_current[static_cast<std::size_t>(current_shell_vertex[c])] = static_cast<std::int32_t>(c);
-      for (std::int32_t v : locked) level_locked.push_back(shell_to_current[static_cast<std::size_t>(v)]);
-    }
+    const std::vector<std::int32_t> level_locked = in_level(current_shell_vertex, ns, locked);
     if (static_cast<std::size_t>(levels[l]) < current.rest.size()) {
       DecimateOptions options;
       options.target_vertices = levels[l];
@@ -339,13 +345,9 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     step(("shell tables " + tag).c_str(), 0);
     GlueResult glue;
     {
-      std::vector<std::int32_t> copy_group, held;
-      std::vector<std::int32_t> shell_to_current(static_cast<std::size_t>(ns), -1);
-      for (std::size_t c = 0; c < current_shell_vertex.size(); ++c) {
-        shell_to_current[static_cast<std::size_t>(current_shell_vertex[c])] = static_cast<std::int32_t>(c);
-        copy_group.push_back(welded_vertex[static_cast<std::size_t>(current_shell_vertex[c])]);
-      }
-      for (std::int32_t v : locked) held.push_back(shell_to_current[static_cast<std::size_t>(v)]);
+      std::vector<std::int32_t> copy_group;
+      for (const std::int32_t v : current_shell_vertex) copy_group.push_back(welded_vertex[static_cast<std::size_t>(v)]);
+      const std::vector<std::int32_t> held = in_level(current_shell_vertex, ns, locked);
       if (Status s = build_glue(current.rest, current.triangles, copy_group, held, GlueOptions{}, &glue); !s.ok())
         return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
       level_report.components = glue.components;

@@ -613,9 +613,9 @@ std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model, s
 
 std::vector<std::string> target_names(const tinygltf::Mesh& mesh) {
   std::vector<std::string> names;
-  if (mesh.primitives.empty() || !mesh.extras.IsObject() || !mesh.extras.Has("targetNames")) return names;
+  if (!mesh.extras.IsObject() || !mesh.extras.Has("targetNames")) return names;
   const tinygltf::Value& list = mesh.extras.Get("targetNames");
-  if (!list.IsArray() || list.ArrayLen() != mesh.primitives[0].targets.size()) return names;
+  if (!list.IsArray()) return names;
   for (std::size_t i = 0; i < list.ArrayLen(); ++i) {
     const tinygltf::Value& name = list.Get(static_cast<int>(i));
     if (!name.IsString()) return {};
@@ -655,8 +655,10 @@ std::vector<SharedMesh> meshes_sharing_targets(const tinygltf::Model& model, con
   };
   // Further instances of the selected mesh (a second node showing it) share its targets by definition.
   for (std::size_t k = 1; k < selected_nodes.size(); ++k) add(selected_mesh, selected_nodes[k]);
-  const std::vector<std::string> names = target_names(model.meshes[static_cast<std::size_t>(selected_mesh)]);
-  if (names.empty()) return shared;
+  // Only names that fit the selected mesh's own targets identify them.
+  const tinygltf::Mesh& selected = model.meshes[static_cast<std::size_t>(selected_mesh)];
+  const std::vector<std::string> names = target_names(selected);
+  if (names.empty() || selected.primitives.empty() || selected.primitives[0].targets.size() != names.size()) return shared;
   for (std::size_t m = 0; m < model.meshes.size(); ++m) {
     if (static_cast<int>(m) == selected_mesh) continue;
     const tinygltf::Mesh& mesh = model.meshes[m];

@@ -56,7 +56,7 @@ std::vector<int> scene_roots(const tinygltf::Model& model);
 std::vector<Eigen::Matrix4d> node_world_matrices(const tinygltf::Model& model, std::vector<std::uint8_t>* reached = nullptr);
 
 // A mesh's morph-target names (extras.targetNames, when it is an array of
-// strings, one per target of its first primitive); empty otherwise.
+// strings); empty otherwise. The caller checks the count against the targets.
 std::vector<std::string> target_names(const tinygltf::Mesh& mesh);
 
 // A further mesh instance merged after the selected mesh because it shares

@@ -3,28 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <set>
 
 #include <Eigen/Geometry>
 
+#include "union_find.h"
+
 namespace shellik::baker {
-namespace {
-
-std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
-  while (parent[static_cast<std::size_t>(i)] != i) {
-    parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
-    i = parent[static_cast<std::size_t>(i)];
-  }
-  return i;
-}
-
-void join(std::vector<std::int32_t>& parent, std::int32_t a, std::int32_t b) {
-  const std::int32_t ra = find_root(parent, a), rb = find_root(parent, b);
-  if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
-}
-
-}  // namespace
 
 Status build_glue(std::span<const Vec3> rest, std::span<const Triangle> triangles,
                   std::span<const std::int32_t> copy_group, std::span<const std::int32_t> held,
@@ -84,16 +69,15 @@ Status build_glue(std::span<const Vec3> rest, std::span<const Triangle> triangle
   result.copy_edges = static_cast<std::int32_t>(result.edges.size());
 
   // Pieces: of the triangles alone (reported), then with the copy ties.
-  std::vector<std::int32_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  for (const Triangle& t : triangles) join(parent, t[0], t[1]), join(parent, t[1], t[2]);
-  for (std::size_t v = 0; v < n; ++v) result.components += find_root(parent, static_cast<std::int32_t>(v)) == static_cast<std::int32_t>(v);
-  for (const VertexPair& e : result.edges) join(parent, e[0], e[1]);
+  detail::UnionFind sets(n);
+  for (const Triangle& t : triangles) sets.join(t[0], t[1]), sets.join(t[1], t[2]);
+  for (std::size_t v = 0; v < n; ++v) result.components += sets.root(static_cast<std::int32_t>(v)) == static_cast<std::int32_t>(v);
+  for (const VertexPair& e : result.edges) sets.join(e[0], e[1]);
   std::vector<std::int32_t> piece(n), piece_size;
   {
     std::vector<std::int32_t> id_of_root(n, -1);
     for (std::size_t v = 0; v < n; ++v) {
-      const auto root = static_cast<std::size_t>(find_root(parent, static_cast<std::int32_t>(v)));
+      const auto root = static_cast<std::size_t>(sets.root(static_cast<std::int32_t>(v)));
       if (id_of_root[root] < 0) {
         id_of_root[root] = static_cast<std::int32_t>(piece_size.size());
         piece_size.push_back(0);

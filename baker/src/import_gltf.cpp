@@ -130,15 +130,21 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
   // default they are left out, and said so; asked for by --primitive, or
   // when nothing else is left, they are an error (read_primitive_poses).
   std::vector<std::string> not_triangles;
+  auto leave_out = [&](int m, std::size_t p) {
+    not_triangles.push_back("mesh " + std::to_string(m) + " primitive " + std::to_string(p) + ": left out (mode " +
+                            std::to_string(model.meshes[static_cast<std::size_t>(m)].primitives[p].mode) + ", not triangles)");
+  };
   {
     const std::vector<std::size_t> kept = detail::triangle_primitives(mesh, selection, chosen);
     for (const std::size_t p : chosen)
-      if (std::find(kept.begin(), kept.end(), p) == kept.end())
-        not_triangles.push_back("mesh " + std::to_string(mesh_index) + " primitive " + std::to_string(p) +
-                                ": left out (mode " + std::to_string(mesh.primitives[p].mode) + ", not triangles)");
+      if (std::find(kept.begin(), kept.end(), p) == kept.end()) leave_out(mesh_index, p);
     chosen = kept;
   }
-  const std::string mesh_label = "mesh " + std::to_string(mesh_index) + (mesh.name.empty() ? "" : " '" + mesh.name + "'");
+  auto label_of = [&](int m) {
+    return "mesh " + std::to_string(m) +
+           (model.meshes[static_cast<std::size_t>(m)].name.empty() ? "" : " '" + model.meshes[static_cast<std::size_t>(m)].name + "'");
+  };
+  const std::string mesh_label = label_of(mesh_index);
   // The chosen primitives of the mesh (by default all: a game mesh has one
   // per material), merged in order into one render mesh: entry k's vertices
   // follow those of entries 0..k-1. All must carry the same morph targets.
@@ -152,23 +158,19 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
     int node;  // for a merged instance: the node that shows it (-1: none, or the selected mesh's own)
     std::size_t primitive;
     Eigen::Matrix4d to_first;
+    int shared_entry;  // index into `shared`, -1 for the selected mesh's own primitives
   };
   std::vector<Source> sources;
-  for (const std::size_t p : chosen) sources.push_back({mesh_index, -1, p, Eigen::Matrix4d::Identity()});
+  for (const std::size_t p : chosen) sources.push_back({mesh_index, -1, p, Eigen::Matrix4d::Identity(), -1});
+  std::vector<std::size_t> shared_vertices(shared.size(), 0);  // for the notes
   for (const detail::SharedMesh& m : shared)
     for (std::size_t p = 0; p < model.meshes[static_cast<std::size_t>(m.mesh)].primitives.size(); ++p) {
       if (detail::is_triangle_primitive(model.meshes[static_cast<std::size_t>(m.mesh)].primitives[p])) {
-        sources.push_back({m.mesh, m.node, p, m.to_first});
+        sources.push_back({m.mesh, m.node, p, m.to_first, static_cast<int>(&m - shared.data())});
       } else {
-        not_triangles.push_back("mesh " + std::to_string(m.mesh) + " primitive " + std::to_string(p) + ": left out (mode " +
-                                std::to_string(model.meshes[static_cast<std::size_t>(m.mesh)].primitives[p].mode) +
-                                ", not triangles)");
+        leave_out(m.mesh, p);
       }
     }
-  auto label_of = [&](int m) {
-    return "mesh " + std::to_string(m) +
-           (model.meshes[static_cast<std::size_t>(m)].name.empty() ? "" : " '" + model.meshes[static_cast<std::size_t>(m)].name + "'");
-  };
   for (std::size_t k = 0; k < sources.size(); ++k) {
     const Source& source = sources[k];
     const tinygltf::Mesh& from = model.meshes[static_cast<std::size_t>(source.mesh)];
@@ -183,7 +185,7 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
                            "share their targets (--primitive picks some)", file.c_str(), prim_name.c_str(),
                            part.examples.size(), chosen[0], set.examples.size());
     }
-    if (k >= chosen.size()) {
+    if (source.shared_entry >= 0) {
       const Eigen::Matrix4d& t = source.to_first;
       auto move = [&](Vec3& q) { q = (t * q.homogeneous()).head<3>(); };
       for (Vec3& q : part.rest) move(q);
@@ -200,7 +202,7 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
     // merged instance, else the mesh's).
     if (!shared.empty()) {
       const std::string& node_name = source.node >= 0 ? model.nodes[static_cast<std::size_t>(source.node)].name : std::string();
-      const std::string owner = !node_name.empty() && k >= chosen.size() ? node_name
+      const std::string owner = !node_name.empty() && source.shared_entry >= 0 ? node_name
                                 : from.name.empty()                       ? "mesh " + std::to_string(source.mesh)
                                                                           : from.name;
       set.parts.back().name = owner + "/" + set.parts.back().name;
@@ -213,7 +215,11 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
       for (std::size_t i = 0; i < set.examples.size(); ++i)
         set.examples[i].insert(set.examples[i].end(), part.examples[i].begin(), part.examples[i].end());
     }
-    if (k < chosen.size()) sizes += (k ? " + " : "") + std::to_string(part.rest.size());
+    if (source.shared_entry < 0) {
+      sizes += (k ? " + " : "") + std::to_string(part.rest.size());
+    } else {
+      shared_vertices[static_cast<std::size_t>(source.shared_entry)] += part.rest.size();
+    }
   }
   if (notes != nullptr) {
     notes->clear();
@@ -233,10 +239,7 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
           notes->push_back(mesh_label + " primitive " + std::to_string(p) + ": left out (not in --primitive)");
     notes->insert(notes->end(), not_triangles.begin(), not_triangles.end());
     for (const detail::SharedMesh& m : shared) {
-      std::size_t vertices = 0;
-      for (const auto& prim : model.meshes[static_cast<std::size_t>(m.mesh)].primitives)
-        if (const auto it = prim.attributes.find("POSITION"); it != prim.attributes.end())
-          vertices += model.accessors[static_cast<std::size_t>(it->second)].count;
+      const std::size_t vertices = shared_vertices[static_cast<std::size_t>(&m - shared.data())];
       const std::string node =
           m.node < 0 ? std::string()
                      : " under node " + std::to_string(m.node) +
@@ -267,20 +270,7 @@ Status import_pose_set_gltf(const std::string& path, const GltfSelection& select
   }
 
   // Names: the mesh's extras.targetNames when it is usable, else target_N.
-  std::vector<std::string> names;
-  if (mesh.extras.IsObject() && mesh.extras.Has("targetNames")) {
-    const tinygltf::Value& list = mesh.extras.Get("targetNames");
-    if (list.IsArray() && list.ArrayLen() == set.examples.size()) {
-      for (std::size_t i = 0; i < list.ArrayLen(); ++i) {
-        const tinygltf::Value& name = list.Get(static_cast<int>(i));
-        if (!name.IsString()) {
-          names.clear();
-          break;
-        }
-        names.push_back(name.Get<std::string>());
-      }
-    }
-  }
+  std::vector<std::string> names = detail::target_names(mesh);
   if (names.size() != set.examples.size()) {
     names.clear();
     for (std::size_t i = 0; i < set.examples.size(); ++i) names.push_back("target_" + std::to_string(i));

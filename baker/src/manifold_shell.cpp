@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "shellik/topology.h"
+#include "union_find.h"
 
 namespace shellik::baker {
 namespace {
@@ -16,14 +17,6 @@ struct Side {
   std::int32_t opposite;  // the triangle's third vertex
   bool forward;           // the triangle traverses lo -> hi
 };
-
-std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
-  while (parent[static_cast<std::size_t>(i)] != i) {
-    parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
-    i = parent[static_cast<std::size_t>(i)];
-  }
-  return i;
-}
 
 std::int32_t corner_of(const Triangle& t, std::int32_t v) { return t[0] == v ? 0 : t[1] == v ? 1 : 2; }
 
@@ -81,8 +74,7 @@ PassResult split_pass(std::span<const Vec3> rest, std::int32_t vertex_count, std
     return std::tie(x.lo, x.hi, x.triangle) < std::tie(y.lo, y.hi, y.triangle);
   });
   std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
-  std::vector<std::int32_t> parent(tris.size() * 3);
-  std::iota(parent.begin(), parent.end(), 0);
+  detail::UnionFind fans(tris.size() * 3);
   for (std::size_t i = 0; i < sides.size();) {
     std::size_t j = i;
     while (j < sides.size() && sides[j].lo == sides[i].lo && sides[j].hi == sides[i].hi) ++j;
@@ -98,21 +90,20 @@ PassResult split_pass(std::span<const Vec3> rest, std::int32_t vertex_count, std
       for (const std::int32_t v : {group[0].lo, group[0].hi}) {
         const std::int32_t cf = 3 * f + corner_of(tris[static_cast<std::size_t>(f)], v);
         const std::int32_t cg = 3 * g + corner_of(tris[static_cast<std::size_t>(g)], v);
-        const std::int32_t rf = find_root(parent, cf), rg = find_root(parent, cg);
-        if (rf != rg) parent[static_cast<std::size_t>(std::max(rf, rg))] = std::min(rf, rg);
+        fans.join(cf, cg);
       }
     i = j;
   }
   // Each fan (a class of corners at one vertex) becomes one vertex: the fan of
   // the vertex's first corner keeps its index, the others are appended.
-  std::vector<std::int32_t> vertex_of_root(parent.size(), -1);
+  std::vector<std::int32_t> vertex_of_root(tris.size() * 3, -1);
   std::vector<std::uint8_t> taken(static_cast<std::size_t>(vertex_count), 0);
   std::vector<Triangle> out = tris;
   std::int32_t next = vertex_count + static_cast<std::int32_t>(copied_from->size());
   const std::int32_t base = next;
-  for (std::size_t c = 0; c < parent.size(); ++c) {
+  for (std::size_t c = 0; c < vertex_of_root.size(); ++c) {
     const std::int32_t v = tris[c / 3][c % 3];
-    const auto root = static_cast<std::size_t>(find_root(parent, static_cast<std::int32_t>(c)));
+    const auto root = static_cast<std::size_t>(fans.root(static_cast<std::int32_t>(c)));
     if (vertex_of_root[root] < 0) {
       if (!taken[static_cast<std::size_t>(v)]) {
         taken[static_cast<std::size_t>(v)] = 1;
