@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
     // Experiments: SHELLIK_ANCHOR overrides the placement anchor's η,
     // SHELLIK_RIDGE the blend ridge, SHELLIK_CARRY=0 drops the carried start,
     // SHELLIK_WARM_ITERATIONS the warm rows' iterations per frame (default 1),
-    // SHELLIK_RHO the α regulariser's weight.
+    // SHELLIK_RHO the α regulariser's weight; SHELLIK_SHADOW, SHELLIK_ADOPT below.
     if (const char* eta = std::getenv("SHELLIK_ANCHOR")) {
       set.setup.cold_settings.placement_anchor = std::atof(eta);
       set.setup.warm_settings.placement_anchor = std::atof(eta);
@@ -44,6 +44,15 @@ int main(int argc, char** argv) {
     if (const char* rho = std::getenv("SHELLIK_RHO")) {  // the α regulariser's weight
       set.setup.cold_settings.alpha_regularization = std::atof(rho);
       set.setup.warm_settings.alpha_regularization = std::atof(rho);
+    }
+    // SHELLIK_SHADOW the shadow's interval (0: off), SHELLIK_ADOPT=0 keeps it measuring only.
+    if (const char* shadow = std::getenv("SHELLIK_SHADOW")) {
+      set.setup.cold_settings.shadow_interval = std::atoi(shadow);
+      set.setup.warm_settings.shadow_interval = std::atoi(shadow);
+    }
+    if (const char* adopt = std::getenv("SHELLIK_ADOPT")) {
+      set.setup.cold_settings.adopt_shadow = std::atoi(adopt) != 0;
+      set.setup.warm_settings.adopt_shadow = std::atoi(adopt) != 0;
     }
     if (const char* iterations = std::getenv("SHELLIK_WARM_ITERATIONS"))
       set.setup.warm_settings.max_iterations = std::atoi(iterations);

@@ -33,6 +33,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <span>
@@ -66,6 +67,8 @@ SolveSettings full_res_settings() {
   SolveSettings settings;
   settings.max_iterations = 100;
   settings.substeps = 1;
+  // Experiments: SHELLIK_ANCHOR overrides the placement anchor's η.
+  if (const char* eta = std::getenv("SHELLIK_ANCHOR")) settings.placement_anchor = std::atof(eta);
   return settings;
 }
 

@@ -1,6 +1,6 @@
 // The asset loader behind its checksum: a custom mutator that, after
 // libFuzzer's own mutation, writes the true size into the header and
-// recomputes the CRC (runtime/src/asset_container.cpp: u64 size at byte 8,
+// recomputes the CRC (runtime/src/asset/asset_container.cpp: u64 size at byte 8,
 // CRC-32 at byte 16 over bytes 20..end), so that mutations reach the
 // section table and the per-section checks instead of stopping at the
 // checksum. The target is fuzz_asset's.

@@ -1,28 +1,36 @@
 # The runtime: what a game links. Eigen only.
+# Sources by job (runtime/src/): solve/ (the shell model, the normal
+# equations, the block Cholesky and the Gauss–Newton solver), asset/ (the
+# validated blob), upsample/ (frames, the reference and the fast CPU
+# upsampler), playback/ (Instance and FrameJob, which tie the three into a
+# frame), c_api/ (the C interface) and common/ (status, allocator, version).
 add_library(shellik_runtime
-  src/allocator.cpp
-  src/status.cpp
-  src/version.cpp
-  src/topology.cpp
-  src/features.cpp
-  src/shell_model.cpp
-  src/rigid_fit.cpp
-  src/asset_container.cpp
-  src/energy.cpp
-  src/block_kernels.cpp
-  src/hinge_kernels.cpp
-  src/block_ordering.cpp
-  src/block_cholesky.cpp
-  src/normal_equations.cpp
-  src/solver.cpp
-  src/upsample.cpp
-  src/upsample_layout.cpp
-  src/upsample_kernels.cpp
-  src/fast_upsample.cpp
-  src/frames.cpp
-  src/asset.cpp
-  src/instance.cpp
-  src/shellik_c.cpp
+  src/common/allocator.cpp
+  src/common/status.cpp
+  src/common/version.cpp
+  src/solve/topology.cpp
+  src/solve/features.cpp
+  src/solve/shell_model.cpp
+  src/solve/rigid_fit.cpp
+  src/solve/energy.cpp
+  src/solve/block_kernels.cpp
+  src/solve/hinge_kernels.cpp
+  src/solve/block_ordering.cpp
+  src/solve/block_cholesky.cpp
+  src/solve/normal_equations.cpp
+  src/solve/solver.cpp
+  src/solve/solver_start.cpp
+  src/solve/solver_step.cpp
+  src/solve/solver_shadow.cpp
+  src/asset/asset_container.cpp
+  src/asset/asset.cpp
+  src/upsample/frames.cpp
+  src/upsample/upsample.cpp
+  src/upsample/upsample_layout.cpp
+  src/upsample/upsample_kernels.cpp
+  src/upsample/fast_upsample.cpp
+  src/playback/instance.cpp
+  src/c_api/shellik_c.cpp
 )
 add_library(shellik::runtime ALIAS shellik_runtime)
 

@@ -62,6 +62,15 @@ if(SHELLIK_BUILD_BAKER)
   endif()
   gtest_discover_tests(soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+  # Playback that recovers (issue 22): stuck warm solves, the quality flag,
+  # soaks of sane and cut targets, on the build's content and the lion.
+  add_executable(playback_tests test_playback_recovery.cpp test_soft_targets.cpp)
+  target_link_libraries(playback_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main shellik_warnings)
+  if(TARGET shellik_content_assets)
+    add_dependencies(playback_tests shellik_content_assets)
+  endif()
+  gtest_discover_tests(playback_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
   # Fidelity against ground truth (issue 12): the truth sets are shared with
   # bench_fidelity (bench/truth_sets.*).
   add_executable(fidelity_tests test_fidelity.cpp ${PROJECT_SOURCE_DIR}/bench/truth_sets.cpp)
@@ -71,8 +80,9 @@ if(SHELLIK_BUILD_BAKER)
 
   # The C interface, called from a C file (so the header must be C).
   enable_language(C)
-  add_executable(c_api_tests c_api/test_c_api.cpp c_api/c_api_scenario.c)
-  set_source_files_properties(c_api/c_api_scenario.c PROPERTIES COMPILE_OPTIONS "-std=c11;-Wall;-Wextra;-Werror")
+  add_executable(c_api_tests c_api/test_c_api.cpp c_api/c_api_scenario.c c_api/c_api_refusals.c)
+  set_source_files_properties(c_api/c_api_scenario.c c_api/c_api_refusals.c PROPERTIES
+                              COMPILE_OPTIONS "-std=c11;-Wall;-Wextra;-Werror")
   target_link_libraries(c_api_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main m)
   gtest_discover_tests(c_api_tests DISCOVERY_TIMEOUT 60)
 endif()

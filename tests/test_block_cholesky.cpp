@@ -8,9 +8,9 @@
 
 #include <Eigen/SparseCholesky>
 
-#include "block_cholesky.h"
-#include "block_ordering.h"
-#include "normal_equations.h"
+#include "solve/block_cholesky.h"
+#include "solve/block_ordering.h"
+#include "solve/normal_equations.h"
 #include "shellik/content/deformers.h"
 #include "shellik/content/shapes.h"
 #include "shellik/shell_model.h"

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-#include "normal_equations.h"
+#include "solve/normal_equations.h"
 #include "shellik/content/deformers.h"
 #include "shellik/content/shapes.h"
 #include "shellik/energy.h"

@@ -11,7 +11,7 @@
 #include <numbers>
 #include <random>
 
-#include "fast_atan2.h"
+#include "solve/fast_atan2.h"
 
 namespace shellik {
 namespace {

@@ -144,6 +144,20 @@ TEST_P(Fidelity, ExampleFramesAreReproducedAndTheSecondLoopDoesNotDrift) {
   }
 }
 
+// The quality signal (issue 22): on clean playback of every set the warm
+// pose is never far above the shadow (SolveResult::far_above_reference), at
+// any level, with the feet or the feet and the root. The stuck case that
+// raises it is tests/test_playback_recovery.cpp's.
+TEST_P(Fidelity, TheQualityFlagStaysOffOnCleanPlayback) {
+  baker::FidelityReport report;
+  if (!measure(&report)) GTEST_SKIP() << GetParam() << ": truth data not found";
+  for (const baker::FidelityRow& r : report.rows) {
+    if (r.method == "shellik" && r.start == "warm") {
+      EXPECT_EQ(r.alarms, 0) << GetParam() << " level " << r.level << " " << r.handles << " loop " << r.loop;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(TruthSets, Fidelity,
                          ::testing::Values("creature_gallop", "skinned_bar_Bend", "skinned_bar_Twist", "fox_run",
                                            "fox_walk", "cesium_man_walk", "greenman_move"),

@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "block_kernels.h"
-#include "hinge_kernels.h"
+#include "solve/block_kernels.h"
+#include "solve/hinge_kernels.h"
 #include "shellik/features.h"
 
 namespace shellik {

@@ -336,7 +336,7 @@ TEST_F(Soak, TargetsBeyondTheReachBoundAreRefusedWithStateUnchanged) {
   t.handle = static_cast<std::int32_t>(h);
   t.point = centre + Vec3(reach + spread + 1e-6 * reach, 0, 0);
   const Status far = a->set_targets({&t, 1});
-  EXPECT_EQ(far.code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(far.code(), ErrorCode::kOutOfReach);
   EXPECT_NE(std::string(far.message()).find("bbox diagonals"), std::string::npos) << far.message();
   ASSERT_TRUE(a->solve(frame_settings()).status.ok());
   ASSERT_TRUE(b->solve(frame_settings()).status.ok());
@@ -366,10 +366,86 @@ TEST_F(Soak, TargetsBeyondTheReachBoundAreRefusedWithStateUnchanged) {
   const std::vector<double> alpha_before(solver->alpha().begin(), solver->alpha().end());
   ht[0] = Vec3(1e30, 0, 0);
   const SolveResult r = solver->solve(input, frame_settings());
-  EXPECT_EQ(r.status.code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(r.status.code(), ErrorCode::kOutOfReach);
   EXPECT_NE(std::string(r.status.message()).find("bbox diagonals"), std::string::npos) << r.status.message();
   EXPECT_TRUE(same_bits<Vec3>(before, solver->positions()));
   EXPECT_TRUE(same_bits<double>(alpha_before, solver->alpha()));
+}
+
+// Issue 22: every refusal comes before the commit. Example weights above
+// float range or beyond their reach, settings past their bounds (substeps =
+// INT_MAX took 62 hours, an anchor of 1e300 overflowed), bad soft weights:
+// each refused call leaves the next frame bit-identical to a twin's.
+TEST_F(Soak, RefusalsOfWeightsAndSettingsLeaveTheNextFrameIdentical) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const std::size_t k = asset_.example_count();
+  // Fixed α.
+  InstanceConfig fixed = config_;
+  fixed.solve_alpha = false;
+  std::unique_ptr<Instance> a, b;
+  ASSERT_TRUE(Instance::create(asset_, fixed, &a).ok());
+  ASSERT_TRUE(Instance::create(asset_, fixed, &b).ok());
+  std::vector<double> alpha(k, 0.0), bad;
+  alpha[0] = 0.6;
+  auto next_frame_same = [&](Instance& x, Instance& y, std::span<const double> w) {
+    EXPECT_TRUE(x.solve(frame_settings(), w).status.ok());
+    EXPECT_TRUE(y.solve(frame_settings(), w).status.ok());
+    return same_state(x, y);
+  };
+  ASSERT_TRUE(next_frame_same(*a, *b, alpha));
+  for (const double w : {1e39, 1e300, -1e300, 1000.5, 1e6}) {
+    bad = alpha;
+    bad[0] = w;
+    const SolveResult r = a->solve(frame_settings(), bad);
+    EXPECT_EQ(r.status.code(), ErrorCode::kOutOfReach) << w << ": " << r.status.message();
+    EXPECT_NE(std::string(r.status.message()).find("example weight"), std::string::npos);
+    EXPECT_TRUE(next_frame_same(*a, *b, alpha)) << "after α = " << w;
+  }
+  bad = alpha;
+  bad[0] = 999.0;  // within the reach: accepted
+  EXPECT_TRUE(a->validate_solve(frame_settings(), bad).ok());
+  // Settings past their bounds, on an example-driven pair.
+  std::unique_ptr<Instance> c, d;
+  ASSERT_TRUE(Instance::create(asset_, config_, &c).ok());
+  ASSERT_TRUE(Instance::create(asset_, config_, &d).ok());
+  ASSERT_TRUE(c->set_targets(reachable(0)).ok());
+  ASSERT_TRUE(d->set_targets(reachable(0)).ok());
+  ASSERT_TRUE(next_frame_same(*c, *d, {}));
+  std::vector<SolveSettings> refused;
+  auto with = [&](auto change) {
+    SolveSettings s = frame_settings();
+    change(s);
+    refused.push_back(s);
+  };
+  with([](SolveSettings& s) { s.placement_anchor = 1e300; });
+  with([](SolveSettings& s) { s.placement_anchor = 2 * SolveSettings::kMaxStiffness; });
+  with([](SolveSettings& s) { s.stretch_stiffness = 1e300; });
+  with([](SolveSettings& s) { s.alpha_regularization = 1e300; });
+  with([](SolveSettings& s) { s.initial_damping = 1e300; });
+  with([](SolveSettings& s) { s.blend_ridge = 1e300; });
+  with([](SolveSettings& s) { s.energy_tolerance = 2.0; });
+  with([](SolveSettings& s) { s.substeps = std::numeric_limits<std::int32_t>::max(); });
+  with([](SolveSettings& s) { s.substeps = SolveSettings::kMaxSubsteps + 1; });
+  with([](SolveSettings& s) { s.max_iterations = SolveSettings::kMaxIterations + 1; });
+  with([](SolveSettings& s) { s.max_cg_iterations = std::numeric_limits<std::int32_t>::max(); });
+  with([](SolveSettings& s) { s.refactor_interval = std::numeric_limits<std::int32_t>::max(); });
+  with([](SolveSettings& s) { s.max_step_expansions = 1000; });
+  with([](SolveSettings& s) { s.shadow_interval = -1; });
+  with([](SolveSettings& s) { s.shadow_interval = SolveSettings::kMaxShadowInterval + 1; });
+  with([](SolveSettings& s) { s.shadow_iterations = 0; });
+  with([](SolveSettings& s) { s.shadow_lifetime = 0; });
+  with([&](SolveSettings& s) { s.cg_tolerance = inf; });
+  with([&](SolveSettings& s) { s.min_damping = nan; });
+  for (std::size_t i = 0; i < refused.size(); ++i) {
+    FrameJob job;
+    job.instance = c.get();
+    job.settings = refused[i];
+    job.targets = {};
+    EXPECT_FALSE(job.run().ok()) << "setting " << i;
+    EXPECT_NE(std::string(job.result.status.message()).find("solve settings"), std::string::npos)
+        << job.result.status.message();
+    EXPECT_TRUE(next_frame_same(*c, *d, {})) << "after setting " << i;
+  }
 }
 
 // A FrameJob refused for a bad setting leaks nothing: its targets are not

@@ -398,9 +398,11 @@ TEST(SolverModes, AlphaRegularizerHoldsTheWeightsBack) {
     SolveSettings settings;
     settings.substeps = 10;
     settings.alpha_regularization = rho;
-    // ρ alone: the fitted blend's restart would jump straight to the example
-    // these targets came from, and the anchor would pull α there too.
+    // ρ alone: the fitted blend's restart (and the shadow, which starts from
+    // that blend) would jump straight to the example these targets came
+    // from, and the anchor would pull α there too.
     settings.restart_from_blend = false;
+    settings.shadow_interval = 0;
     settings.placement_anchor = 0.0;
     ASSERT_TRUE(s.solver->solve(input, settings).status.ok());
     double norm = 0;
@@ -435,7 +437,7 @@ TEST(SolverBadInput, RejectsNonFiniteTargetsAndKeepsItsState) {
   input.handle_targets = targets;
   SolveSettings bad;
   bad.stretch_stiffness = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kNonFiniteInput);
   bad = {};
   bad.substeps = 0;
   EXPECT_EQ(s.solver->solve(input, bad).status.code(), ErrorCode::kInvalidArgument);

@@ -19,11 +19,20 @@ namespace {
 
 // What one measured method produced for every frame of one pass.
 struct Pass {
+  std::vector<std::int32_t> frame;  // per played frame: the clip's frame it shows (-1: the rest pose)
   std::vector<PoseError> plain, aligned;
   std::vector<double> energy;  // per frame, stretch + bend + anchor (solved rows only)
   double iterations = 0;
-  std::int32_t restarts = 0;
+  std::int32_t restarts = 0, shadow_takes = 0, alarms = 0;
 };
+
+// A played frame counts as held out when it shows a clip frame that is not an example.
+bool held_out(const Pass& pass, std::size_t i, const std::vector<std::uint8_t>& is_example) {
+  return pass.frame[i] >= 0 && !is_example[static_cast<std::size_t>(pass.frame[i])];
+}
+bool shows_example(const Pass& pass, std::size_t i, const std::vector<std::uint8_t>& is_example) {
+  return pass.frame[i] >= 0 && is_example[static_cast<std::size_t>(pass.frame[i])];
+}
 
 // The energy a solve ended at, less the α regulariser (whose centre differs
 // between a cold and a warm solve of the same frame).
@@ -33,12 +42,12 @@ ErrorStats held_out_stats(const Pass& pass, const std::vector<std::uint8_t>& is_
   ErrorStats s;
   std::int32_t count = 0;
   for (std::size_t f = 0; f < pass.plain.size(); ++f) {
-    if (is_example[f]) continue;
+    if (!held_out(pass, f, is_example)) continue;
     s.mean += pass.plain[f].mean;
     s.aligned_mean += pass.aligned[f].mean;
     if (s.max_frame < 0 || pass.plain[f].max > s.max) {
       s.max = pass.plain[f].max;
-      s.max_frame = static_cast<std::int32_t>(f);
+      s.max_frame = pass.frame[f];
       s.max_vertex = pass.plain[f].max_vertex;
     }
     s.aligned_max = std::max(s.aligned_max, pass.aligned[f].max);
@@ -51,7 +60,7 @@ ErrorStats held_out_stats(const Pass& pass, const std::vector<std::uint8_t>& is_
   return s;
 }
 
-FidelityRow make_row(const char* method, const char* start, const char* handles, std::int32_t loop,
+FidelityRow make_row(const std::string& method, const std::string& start, const std::string& handles, std::int32_t loop,
                      std::int32_t level, std::int32_t level_vertices, const Pass& pass,
                      const std::vector<std::uint8_t>& is_example) {
   FidelityRow row;
@@ -63,16 +72,18 @@ FidelityRow make_row(const char* method, const char* start, const char* handles,
   row.level_vertices = level_vertices;
   row.held_out = held_out_stats(pass, is_example);
   for (std::size_t f = 0; f < pass.plain.size(); ++f) {
-    if (is_example[f]) row.example_max = std::max(row.example_max, pass.plain[f].max);
+    if (shows_example(pass, f, is_example)) row.example_max = std::max(row.example_max, pass.plain[f].max);
     row.frame_mean.push_back(pass.plain[f].mean);
   }
   row.mean_iterations = pass.plain.empty() ? 0.0 : pass.iterations / static_cast<double>(pass.plain.size());
   row.restarts = pass.restarts;
+  row.shadow_takes = pass.shadow_takes;
+  row.alarms = pass.alarms;
   if (pass.energy.size() == pass.plain.size() && !pass.energy.empty()) {
     double sum = 0;
     std::int32_t count = 0;
     for (std::size_t f = 0; f < pass.energy.size(); ++f)
-      if (!is_example[f]) {
+      if (held_out(pass, f, is_example)) {
         sum += pass.energy[f];
         ++count;
       }
@@ -87,10 +98,10 @@ std::vector<Vec3> to_vec3(std::span<const Float3> p) {
   return out;
 }
 
-// The targets of one frame: a point per foot, the root patch's best rigid motion.
+// The targets of one pose (a true frame, or the rest pose): a point per foot,
+// then the extra handles' (points, and the patch's best rigid motion).
 std::vector<HandleTarget> frame_targets(const TruthClip& truth, const FidelitySetup& setup, const Asset& asset,
-                                        std::int32_t frame, bool with_root) {
-  const auto& pose = truth.mesh.examples[static_cast<std::size_t>(frame)];
+                                        std::span<const Vec3> pose, const ExtraHandles* extra) {
   std::vector<HandleTarget> targets;
   for (std::size_t i = 0; i < setup.feet.size(); ++i) {
     HandleTarget t;
@@ -98,16 +109,25 @@ std::vector<HandleTarget> frame_targets(const TruthClip& truth, const FidelitySe
     t.point = pose[static_cast<std::size_t>(setup.feet[i])];
     targets.push_back(t);
   }
-  if (with_root) {
+  if (extra == nullptr) return targets;
+  for (std::size_t i = 0; i < extra->points.size(); ++i) {
+    HandleTarget t;
+    t.handle = asset.find_handle("extra_" + std::to_string(i));
+    t.point = pose[static_cast<std::size_t>(extra->points[i])];
+    t.weight = extra->weight;
+    targets.push_back(t);
+  }
+  if (!extra->rigid_patch.empty()) {
     std::vector<Vec3> from, to;
-    for (std::int32_t v : setup.root_patch) {
+    for (std::int32_t v : extra->rigid_patch) {
       from.push_back(truth.mesh.rest[static_cast<std::size_t>(v)]);
       to.push_back(pose[static_cast<std::size_t>(v)]);
     }
     HandleTarget t;
-    t.handle = asset.find_handle("root");
+    t.handle = asset.find_handle("patch");
     t.kind = HandleTarget::Kind::kTransform;
     t.transform = best_rigid_motion(from, to).matrix().topRows<3>();
+    t.weight = extra->weight;
     targets.push_back(t);
   }
   return targets;
@@ -147,13 +167,21 @@ struct Measurement {
   const TruthClip& truth;
   const FidelitySetup& setup;
   const Asset& asset;
+  const ExtraHandles* extra;  // nullptr: the feet alone
   double diagonal = 0;
   std::vector<std::uint8_t> is_example;
 
   std::int32_t frame_count() const { return static_cast<std::int32_t>(truth.mesh.examples.size()); }
+  std::span<const Vec3> pose_of(std::int32_t frame) const {
+    return frame < 0 ? std::span<const Vec3>(truth.mesh.rest) : std::span<const Vec3>(truth.mesh.examples[static_cast<std::size_t>(frame)]);
+  }
+  std::vector<HandleTarget> targets(std::int32_t frame, bool with_extra = true) const {
+    return frame_targets(truth, setup, asset, pose_of(frame), with_extra ? extra : nullptr);
+  }
 
   void record(Pass* pass, std::span<const Vec3> pose, std::int32_t frame) const {
-    const auto& t = truth.mesh.examples[static_cast<std::size_t>(frame)];
+    const auto t = pose_of(frame);
+    pass->frame.push_back(frame);
     pass->plain.push_back(pose_error(pose, t, diagonal));
     pass->aligned.push_back(aligned_pose_error(pose, t, diagonal));
   }
@@ -165,15 +193,31 @@ struct Measurement {
     return Status::ok_status();
   }
 
+  // The extra handles that are soft (all of them, with a finite weight).
+  std::vector<std::int32_t> soft_handles() const {
+    std::vector<std::int32_t> soft;
+    if (extra == nullptr || extra->weight == HandleTarget::kHard) return soft;
+    for (std::size_t i = 0; i < extra->points.size(); ++i) soft.push_back(asset.find_handle("extra_" + std::to_string(i)));
+    if (!extra->rigid_patch.empty()) soft.push_back(asset.find_handle("patch"));
+    return soft;
+  }
+  Status create(std::uint32_t level, bool solve_alpha, std::unique_ptr<Instance>* out) const {
+    const std::vector<std::int32_t> soft = soft_handles();
+    InstanceConfig config;
+    config.level = level;
+    config.solve_alpha = solve_alpha;
+    config.soft_handles = soft;
+    return Instance::create(asset, config, out);
+  }
+
   // Every frame from a fresh start, solved to convergence.
-  Status cold(std::uint32_t level, bool with_root, Pass* pass) const {
+  Status cold(std::uint32_t level, Pass* pass) const {
     std::unique_ptr<Instance> instance;
-    if (Status s = Instance::create(asset, {.level = level}, &instance); !s.ok()) return s;
+    if (Status s = create(level, true, &instance); !s.ok()) return s;
     std::vector<Vec3> pose;
     for (std::int32_t f = 0; f < frame_count(); ++f) {
       instance->reset();
-      const auto targets = frame_targets(truth, setup, asset, f, with_root);
-      if (Status s = instance->set_targets(targets); !s.ok()) return s;
+      if (Status s = instance->set_targets(targets(f)); !s.ok()) return s;
       const SolveResult r = instance->solve(setup.cold_settings);
       if (!r.status.ok()) return r.status;
       pass->iterations += r.iterations;
@@ -184,30 +228,47 @@ struct Measurement {
     return Status::ok_status();
   }
 
-  // Game playback: reset at frame 0, then one FrameJob (its default budget)
-  // per frame, the cycle `loops` times; one pass per loop.
-  Status warm(std::uint32_t level, bool with_root, std::vector<Pass>* passes) const {
-    std::unique_ptr<Instance> instance;
-    if (Status s = Instance::create(asset, {.level = level}, &instance); !s.ok()) return s;
+  // Game playback of `frames` on `instance`: one FrameJob (its default
+  // budget) per played frame, scored against its own true frame.
+  Status play(Instance* instance, std::span<const std::int32_t> frames, Pass* pass) const {
     std::vector<Float3> p(asset.render_vertex_count());
+    for (const std::int32_t f : frames) {
+      const auto t = targets(f);
+      FrameJob job;
+      job.instance = instance;
+      job.targets = t;
+      job.positions = p;
+      job.settings = setup.warm_settings;
+      if (Status s = job.run(); !s.ok()) return s;
+      pass->iterations += job.result.iterations;
+      pass->energy.push_back(shape_energy(job.result));
+      pass->restarts += job.result.restarted ? 1 : 0;
+      pass->shadow_takes += job.result.took_shadow ? 1 : 0;
+      pass->alarms += job.result.far_above_reference ? 1 : 0;
+      record(pass, to_vec3(p), f);
+    }
+    return Status::ok_status();
+  }
+
+  // Clean playback: reset at frame 0, then the cycle `loops` times; one pass per loop.
+  Status warm(std::uint32_t level, std::vector<Pass>* passes) const {
+    std::unique_ptr<Instance> instance;
+    if (Status s = create(level, true, &instance); !s.ok()) return s;
+    std::vector<std::int32_t> cycle(static_cast<std::size_t>(frame_count()));
+    for (std::int32_t f = 0; f < frame_count(); ++f) cycle[static_cast<std::size_t>(f)] = f;
     for (std::int32_t loop = 0; loop < setup.loops; ++loop) {
       Pass pass;
-      for (std::int32_t f = 0; f < frame_count(); ++f) {
-        const auto targets = frame_targets(truth, setup, asset, f, with_root);
-        FrameJob job;
-        job.instance = instance.get();
-        job.targets = targets;
-        job.positions = p;
-        job.settings = setup.warm_settings;
-        if (Status s = job.run(); !s.ok()) return s;
-        pass.iterations += job.result.iterations;
-        pass.energy.push_back(shape_energy(job.result));
-        pass.restarts += job.result.restarted ? 1 : 0;
-        record(&pass, to_vec3(p), f);
-      }
+      if (Status s = play(instance.get(), cycle, &pass); !s.ok()) return s;
       passes->push_back(std::move(pass));
     }
     return Status::ok_status();
+  }
+
+  // A stress script from a fresh instance (its first frames at rest or not).
+  Status scripted(std::uint32_t level, const PlaybackScript& script, Pass* pass) const {
+    std::unique_ptr<Instance> instance;
+    if (Status s = create(level, true, &instance); !s.ok()) return s;
+    return play(instance.get(), script.frames, pass);
   }
 
   // The oracle: α from the true frame's features, then the shell solved with
@@ -215,7 +276,7 @@ struct Measurement {
   Status oracle(std::uint32_t level, Pass* pass) const {
     const AssetLevel& lv = asset.level(level);
     std::unique_ptr<Instance> instance;
-    if (Status s = Instance::create(asset, {.level = level, .solve_alpha = false}, &instance); !s.ok()) return s;
+    if (Status s = create(level, false, &instance); !s.ok()) return s;
     // A render vertex of every shell vertex (the truth lives on render vertices).
     std::vector<std::uint32_t> render_of(asset.shell_vertex_count(), 0);
     const auto to_shell = asset.render_to_shell();
@@ -226,7 +287,7 @@ struct Measurement {
       for (std::size_t c = 0; c < coarse.size(); ++c) coarse[c] = t[render_of[lv.shell_vertex[c]]];
       const std::vector<double> alpha = oracle_alpha(lv.model, coarse);
       instance->reset();
-      if (Status s = instance->set_targets(frame_targets(truth, setup, asset, f, false)); !s.ok()) return s;
+      if (Status s = instance->set_targets(targets(f, false)); !s.ok()) return s;
       // The oracle is placed as shellik is: anchored to the blend with its α.
       SolveSettings settings = setup.cold_settings;
       settings.interpolation_anchor = settings.placement_anchor;
@@ -265,7 +326,12 @@ Status check_setup(const TruthClip& truth, const FidelitySetup& setup) {
       return Status::error(ErrorCode::kIndexOutOfRange, "fidelity '%s': example frame %d of %d", truth.name.c_str(), f, frames);
   if (setup.feet.empty())
     return Status::error(ErrorCode::kInvalidArgument, "fidelity '%s': no feet", truth.name.c_str());
-  for (const auto* list : {&setup.feet, &setup.root_patch})
+  std::vector<const std::vector<std::int32_t>*> lists = {&setup.feet, &setup.root_patch};
+  for (const ExtraHandles& e : setup.extra_handles) {
+    lists.push_back(&e.points);
+    lists.push_back(&e.rigid_patch);
+  }
+  for (const auto* list : lists)
     for (std::int32_t v : *list)
       if (v < 0 || v >= n)
         return Status::error(ErrorCode::kIndexOutOfRange, "fidelity '%s': vertex %d of %d", truth.name.c_str(), v, n);
@@ -362,6 +428,48 @@ std::vector<Vec3> fitted_linear_blend(const PoseSet& examples, std::span<const s
   return out;
 }
 
+std::vector<PlaybackScript> stress_scripts(std::int32_t n) {
+  std::vector<PlaybackScript> scripts;
+  if (n < 4) return scripts;
+  auto add = [&](const char* name) -> std::vector<std::int32_t>& {
+    scripts.push_back({name, {}});
+    return scripts.back().frames;
+  };
+  auto wrap = [n](std::int64_t f) { return static_cast<std::int32_t>(((f % n) + n) % n); };
+  // Idle, then off into the clip at a third of the cycle, for two cycles.
+  auto& rest = add("rest+jump");
+  for (int i = 0; i < 3; ++i) rest.push_back(-1);
+  for (std::int32_t i = 0; i < 2 * n; ++i) rest.push_back(wrap(n / 3 + i));
+  // Cuts: eight frames, then a jump of a third of the cycle (alternately
+  // forward and back two fifths), over two cycles.
+  auto& cuts = add("cuts");
+  for (std::int32_t i = 0, f = 0; i < 2 * n; ++i, ++f) {
+    if (i > 0 && i % 8 == 0) f += (i / 8) % 2 == 1 ? n / 3 : -(2 * n) / 5;
+    cuts.push_back(wrap(f));
+  }
+  // A cycle forward, then a cycle backward.
+  auto& reverse = add("reverse");
+  for (std::int32_t i = 0; i < n; ++i) reverse.push_back(i);
+  for (std::int32_t i = n - 2; i >= -1; --i) reverse.push_back(wrap(i));
+  // Half speed (each frame twice: one cycle) and double speed (every other
+  // frame over two cycles, then the frames between over two more).
+  auto& slow = add("0.5x");
+  for (std::int32_t i = 0; i < 2 * n; ++i) slow.push_back(wrap(i / 2));
+  auto& fast = add("2x");
+  for (std::int32_t i = 0; i < n; ++i) fast.push_back(wrap(2 * i));
+  for (std::int32_t i = 0; i < n; ++i) fast.push_back(wrap(2 * i + 1));
+  // Dropped frames: a fixed pattern of skips of 1 to 3 frames (about one
+  // frame in four dropped), over two cycles.
+  auto& dropped = add("dropped");
+  std::uint32_t bits = 0x2545f491u;
+  for (std::int32_t played = 0, f = 0; played < 2 * n; ++played) {
+    dropped.push_back(wrap(f));
+    bits = bits * 1664525u + 1013904223u;
+    f += (bits >> 28) < 4 ? 1 + static_cast<std::int32_t>((bits >> 24) % 3) + 1 : 1;
+  }
+  return scripts;
+}
+
 Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, FidelityReport* out) {
   if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "fidelity: output is null");
   if (Status s = check_setup(truth, setup); !s.ok()) return s;
@@ -372,11 +480,16 @@ Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, Fide
     render.examples.push_back(truth.mesh.examples[static_cast<std::size_t>(f)]);
     render.names.push_back(truth.mesh.names.empty() ? "frame_" + std::to_string(f) : truth.mesh.names[static_cast<std::size_t>(f)]);
   }
-  // Two assets: every handle of an asset is hard, so a root handle that the
-  // feet-only rows did not drive would hold the torso where it was.
-  Asset assets[2];
-  std::vector<std::byte> bytes[2];
-  for (int with_root = 0; with_root < (setup.root_patch.empty() ? 1 : 2); ++with_root) {
+  // One asset per handle set: the feet alone, the feet and the hard root
+  // (the torso patch, setup.root_patch), the feet and each extra set. Every
+  // handle of an asset is kept at every level, so an undriven one would
+  // change the feet-only rows.
+  std::vector<ExtraHandles> sets;
+  if (!setup.root_patch.empty()) sets.push_back({"root", {}, setup.root_patch, HandleTarget::kHard});
+  sets.insert(sets.end(), setup.extra_handles.begin(), setup.extra_handles.end());
+  std::vector<Asset> assets(sets.size() + 1);
+  std::vector<std::vector<std::byte>> bytes(sets.size() + 1);
+  for (std::size_t a = 0; a < assets.size(); ++a) {
     BakeDescription description;
     description.levels = setup.levels;
     auto add_handle = [&](std::string name, std::vector<std::int32_t> vertices) {
@@ -386,15 +499,21 @@ Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, Fide
       description.handles.push_back(std::move(h));
     };
     for (std::size_t i = 0; i < setup.feet.size(); ++i) add_handle("foot_" + std::to_string(i), {setup.feet[i]});
-    if (with_root) add_handle("root", setup.root_patch);
-    if (Status s = bake(render, {}, description, &bytes[with_root]); !s.ok()) return s;
-    if (Status s = Asset::open(bytes[with_root], &assets[with_root]); !s.ok()) return s;
+    if (a > 0) {
+      const ExtraHandles& e = sets[a - 1];
+      for (std::size_t i = 0; i < e.points.size(); ++i) add_handle("extra_" + std::to_string(i), {e.points[i]});
+      if (!e.rigid_patch.empty()) add_handle("patch", e.rigid_patch);
+    }
+    if (Status s = bake(render, {}, description, &bytes[a]); !s.ok()) return s;
+    if (Status s = Asset::open(bytes[a], &assets[a]); !s.ok()) return s;
   }
   const Asset& asset = assets[0];
-  Measurement m{truth, setup, asset, asset.bbox_diagonal(), {}};
-  m.is_example.assign(truth.mesh.examples.size(), 0);
-  for (std::int32_t f : setup.example_frames) m.is_example[static_cast<std::size_t>(f)] = 1;
-  Measurement m_root{truth, setup, assets[1], asset.bbox_diagonal(), m.is_example};
+  std::vector<std::uint8_t> is_example(truth.mesh.examples.size(), 0);
+  for (std::int32_t f : setup.example_frames) is_example[static_cast<std::size_t>(f)] = 1;
+  std::vector<Measurement> measurements;
+  for (std::size_t a = 0; a < assets.size(); ++a)
+    measurements.push_back({truth, setup, assets[a], a == 0 ? nullptr : &sets[a - 1], asset.bbox_diagonal(), is_example});
+  const Measurement& m = measurements[0];
 
   FidelityReport report;
   report.set = truth.name;
@@ -402,27 +521,31 @@ Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, Fide
   report.render_vertices = static_cast<std::int32_t>(asset.render_vertex_count());
   report.example_frames = setup.example_frames;
   const Pass blend = m.linear_blend();
+  const std::vector<PlaybackScript> scripts = setup.stress ? stress_scripts(m.frame_count()) : std::vector<PlaybackScript>{};
   for (std::uint32_t level = 0; level < asset.level_count(); ++level) {
     const auto lv = static_cast<std::int32_t>(level);
     const std::int32_t nv = asset.level(level).model.vertex_count();
-    report.rows.push_back(make_row("linear blend", "-", "feet", 1, lv, nv, blend, m.is_example));
-    for (const bool with_root : {false, true}) {
-      if (with_root && setup.root_patch.empty()) continue;
-      const char* handles = with_root ? "feet+root" : "feet";
-      const Measurement& mm = with_root ? m_root : m;
+    report.rows.push_back(make_row("linear blend", "-", "feet", 1, lv, nv, blend, is_example));
+    for (const Measurement& mm : measurements) {
+      const std::string handles = mm.extra == nullptr ? "feet" : "feet+" + mm.extra->name;
       Pass cold;
-      if (Status s = mm.cold(level, with_root, &cold); !s.ok()) return s;
-      report.rows.push_back(make_row("shellik", "cold", handles, 1, lv, nv, cold, m.is_example));
+      if (Status s = mm.cold(level, &cold); !s.ok()) return s;
+      report.rows.push_back(make_row("shellik", "cold", handles, 1, lv, nv, cold, is_example));
       std::vector<Pass> loops;
-      if (Status s = mm.warm(level, with_root, &loops); !s.ok()) return s;
+      if (Status s = mm.warm(level, &loops); !s.ok()) return s;
       for (std::size_t l = 0; l < loops.size(); ++l)
         report.rows.push_back(make_row("shellik", "warm", handles, static_cast<std::int32_t>(l) + 1, lv, nv, loops[l],
-                                       m.is_example));
+                                       is_example));
+    }
+    for (const PlaybackScript& script : scripts) {
+      Pass pass;
+      if (Status s = m.scripted(level, script, &pass); !s.ok()) return s;
+      report.rows.push_back(make_row("shellik", script.name, "feet", 1, lv, nv, pass, is_example));
     }
     if (setup.oracle) {
       Pass oracle;
       if (Status s = m.oracle(level, &oracle); !s.ok()) return s;
-      report.rows.push_back(make_row("oracle", "cold", "feet", 1, lv, nv, oracle, m.is_example));
+      report.rows.push_back(make_row("oracle", "cold", "feet", 1, lv, nv, oracle, is_example));
     }
   }
   *out = std::move(report);
@@ -437,18 +560,19 @@ std::string fidelity_table(const FidelityReport& report) {
   out += line;
   for (std::int32_t f : report.example_frames) out += " " + std::to_string(f);
   out += "\n";
-  std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4s %8s %8s %8s %8s %9s %6s %9s  %s\n", "level", "method",
-                "start", "handles", "loop", "mean%", "max%", "al.mean%", "al.max%", "example%", "iters", "energy",
-                "max at frame:vertex");
+  std::snprintf(line, sizeof line, "%-6s %-13s %-9s %-10s %-4s %8s %8s %8s %8s %9s %6s %9s %5s %5s  %s\n", "level",
+                "method", "start", "handles", "loop", "mean%", "max%", "al.mean%", "al.max%", "example%", "iters",
+                "energy", "takes", "flags", "max at frame:vertex");
   out += line;
   for (const FidelityRow& r : report.rows) {
     char energy[16] = "-";
     if (r.held_out_energy >= 0.0) std::snprintf(energy, sizeof energy, "%.3g", r.held_out_energy);
-    std::snprintf(line, sizeof line, "%-6s %-13s %-5s %-9s %-4d %8.3f %8.3f %8.3f %8.3f %9.2e %6.2f %9s  %d:%d\n",
+    std::snprintf(line, sizeof line,
+                  "%-6s %-13s %-9s %-10s %-4d %8.3f %8.3f %8.3f %8.3f %9.2e %6.2f %9s %5d %5d  %d:%d\n",
                   (std::to_string(r.level) + "/" + std::to_string(r.level_vertices)).c_str(), r.method.c_str(),
                   r.start.c_str(), r.handles.c_str(), r.loop, r.held_out.mean, r.held_out.max, r.held_out.aligned_mean,
-                  r.held_out.aligned_max, r.example_max, r.mean_iterations, energy, r.held_out.max_frame,
-                  r.held_out.max_vertex);
+                  r.held_out.aligned_max, r.example_max, r.mean_iterations, energy, r.shadow_takes, r.alarms,
+                  r.held_out.max_frame, r.held_out.max_vertex);
     out += line;
   }
   return out;

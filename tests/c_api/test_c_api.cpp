@@ -5,6 +5,7 @@
 #include "shellik/content/shapes.h"
 
 extern "C" int shk_test_c_api_scenario(const void* bytes, size_t size);
+extern "C" int shk_test_c_api_refusals(const void* bytes, size_t size);
 
 namespace shellik {
 namespace {
@@ -14,6 +15,22 @@ TEST(CApi, DrivesABakedBarFromC) {
   std::vector<std::byte> bytes;
   ASSERT_TRUE(baker::bake(bar, {}, testing::bar_description(bar, /*frozen_bottom=*/false), &bytes).ok());
   EXPECT_EQ(shk_test_c_api_scenario(bytes.data(), bytes.size()), 0);
+}
+
+// Refusals leave the next frame bit-identical to a twin's; soft targets and
+// the frame's quality signal from C (c_api_refusals.c). The bar gets a hard
+// "middle" handle beside its "top", which the scenario makes soft.
+TEST(CApi, RefusedCallsChangeNothingAndSoftTargetsWork) {
+  const PoseSet bar = content::make_bar_pose_set();
+  baker::BakeDescription description = testing::bar_description(bar, /*frozen_bottom=*/false);
+  baker::HandleSpec middle;
+  middle.name = "middle";
+  middle.vertices = {static_cast<std::int32_t>(bar.rest.size() / 2)};
+  description.handles.push_back(middle);
+  std::vector<std::byte> bytes;
+  const Status s = baker::bake(bar, {}, description, &bytes);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(shk_test_c_api_refusals(bytes.data(), bytes.size()), 0);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -41,6 +42,15 @@ struct InstanceConfig {
   bool solve_alpha = true;
   LinearSolver linear_solver = LinearSolver::kBlockCholesky;
   CpuUpsampler upsampler = CpuUpsampler::kFast;
+  // Handles (Asset::find_handle) whose targets are soft: their vertices stay
+  // unknowns, pulled toward the target with the weight the target carries
+  // (HandleTarget::weight), instead of being placed exactly. For what an
+  // engine knows only roughly: the hips or the root from its character
+  // transform, a hand near a prop. Every other target handle is hard. A soft
+  // handle starts off (weight 0) until a target gives it a weight. Frozen
+  // handles cannot be soft; a vertex in a soft and a hard handle is refused.
+  // Read during create() only.
+  std::span<const std::int32_t> soft_handles{};
 };
 
 // A target for one handle (a named vertex set of the asset).
@@ -53,6 +63,16 @@ struct HandleTarget {
   Kind kind = Kind::kPoint;
   Vec3 point = Vec3::Zero();
   Eigen::Matrix<double, 3, 4> transform = Eigen::Matrix<double, 3, 4>::Identity();  // [R | t]
+  // How hard the target pulls. kHard (the default): the handle is placed
+  // exactly, which only a hard handle can be. On a soft handle
+  // (InstanceConfig::soft_handles) a finite weight w >= 0 adds
+  //   w · mean over the handle's vertices of |x_v − t_v|² / diag²
+  // to the shell energy (diag: the level's rest bounding-box diagonal), the
+  // units of the placement anchor's η per vertex; 0 turns it off. Refused
+  // before anything changes: NaN, negative, w above Solver::kMaxSoftWeight,
+  // a finite weight on a hard handle, kHard on a soft one.
+  static constexpr double kHard = std::numeric_limits<double>::infinity();
+  double weight = kHard;
 };
 
 class SHELLIK_API Instance : public AllocatedObject {

@@ -51,7 +51,8 @@ typedef enum shk_status {
   SHK_ERROR_CORRUPT_ASSET = 12,           /* the bytes fail validation (size, offsets, checksum, ...) */
   SHK_ERROR_UNSUPPORTED_VERSION = 13,     /* an asset format newer than this runtime reads */
   SHK_ERROR_GPU_FAILURE = 14,
-  SHK_ERROR_OUT_OF_MEMORY = 15
+  SHK_ERROR_OUT_OF_MEMORY = 15,
+  SHK_ERROR_OUT_OF_REACH = 16             /* a finite target, example weight or soft weight beyond its documented reach */
 } shk_status;
 
 /* The library's version: SHELLIK_VERSION of the headers it was built with
@@ -155,6 +156,19 @@ typedef enum shk_upsampler {
 /* shk_instance_create with a chosen CPU upsampler (a shk_upsampler value). */
 SHELLIK_API uint32_t shk_instance_create_with_upsampler(const shk_asset* asset, uint32_t level, int32_t solve_alpha,
                                                         uint32_t upsampler, shk_instance** out, shk_error* error);
+/* Everything shellik::InstanceConfig holds, soft handles included: the
+ * handles in soft_handles (soft_handle_count of them; NULL when 0) take
+ * weighted targets (shk_instance_set_soft_point_target), every other target
+ * handle is hard. The array is read during the call only. */
+typedef struct shk_instance_config {
+  uint32_t level;
+  int32_t solve_alpha;
+  uint32_t upsampler; /* a shk_upsampler value */
+  const int32_t* soft_handles;
+  size_t soft_handle_count;
+} shk_instance_config;
+SHELLIK_API uint32_t shk_instance_create_with_config(const shk_asset* asset, const shk_instance_config* config,
+                                                     shk_instance** out, shk_error* error);
 SHELLIK_API void shk_instance_destroy(shk_instance* instance);
 /* Moves a handle so that its rest centroid lands on xyz[0..2]. */
 SHELLIK_API uint32_t shk_instance_set_point_target(shk_instance* instance, int32_t handle, const double xyz[3],
@@ -162,11 +176,39 @@ SHELLIK_API uint32_t shk_instance_set_point_target(shk_instance* instance, int32
 /* Places a handle rigidly: row-major 3x4 [R | t] applied to its rest positions. */
 SHELLIK_API uint32_t shk_instance_set_transform_target(shk_instance* instance, int32_t handle, const double m[12],
                                                        shk_error* error);
+/* Targets of a soft handle (shk_instance_config.soft_handles) with a weight:
+ * w * mean over the handle's vertices of |x - t|^2 / diag^2 joins the shell
+ * energy (shellik::HandleTarget::weight); 0 turns it off. Refused, changing
+ * nothing: NaN (SHK_ERROR_NON_FINITE_INPUT), negative or infinite weights and
+ * hard handles (SHK_ERROR_INVALID_ARGUMENT), weights above 1e12
+ * (SHK_ERROR_OUT_OF_REACH). */
+SHELLIK_API uint32_t shk_instance_set_soft_point_target(shk_instance* instance, int32_t handle, const double xyz[3],
+                                                        double weight, shk_error* error);
+SHELLIK_API uint32_t shk_instance_set_soft_transform_target(shk_instance* instance, int32_t handle,
+                                                            const double m[12], double weight, shk_error* error);
 /* One frame: solve (at most max_iterations Gauss–Newton iterations) and fit
  * the frames. alpha/alpha_count: the example weights of a fixed-α instance
  * (else NULL, 0). result may be NULL. */
 SHELLIK_API uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iterations, const double* alpha,
                                         size_t alpha_count, shk_solve_result* result, shk_error* error);
+/* shk_instance_solve with the frame's quality signal (shellik::SolveResult). */
+typedef struct shk_frame_result {
+  int32_t converged;
+  int32_t iterations;
+  double energy;
+  double max_handle_error;
+  double solve_ms;
+  /* The shadow, a fresh solve of the same targets run beside the warm one:
+   * its energy (-1 on frames where it did not step); far_above_reference: the
+   * warm pose ended above twenty times that, a wrong pose; took_shadow: the
+   * frame returned the shadow's pose instead (the pose may jump). */
+  double reference_energy;
+  int32_t far_above_reference;
+  int32_t took_shadow;
+  int32_t restarted; /* the frame started from the blend fitted to the targets */
+} shk_frame_result;
+SHELLIK_API uint32_t shk_instance_solve_frame(shk_instance* instance, int32_t max_iterations, const double* alpha,
+                                              size_t alpha_count, shk_frame_result* result, shk_error* error);
 /* The render mesh: 3 floats per vertex each; normals may be NULL. count must
  * be shk_asset_render_vertex_count(). */
 SHELLIK_API uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, float* normals,

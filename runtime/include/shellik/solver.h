@@ -56,8 +56,19 @@ struct SolverConfig {
   std::span<const std::int32_t> elimination_order;
 };
 
-// May change on every solve.
+// May change on every solve. Every field has a range, checked before a solve
+// changes anything (Solver::validate_settings): values outside it are refused.
 struct SolveSettings {
+  // The upper bounds (issue 22: an unbounded substeps took 62 hours a frame,
+  // an anchor of 1e300 overflowed every energy).
+  static constexpr double kMaxStiffness = 1e8;     // λ, μ, ρ, both anchors
+  static constexpr double kMaxDamping = 1e8;       // initial_damping, min_damping
+  static constexpr double kMaxBlendRidge = 1e3;    // blend_ridge; tolerances are <= 1
+  static constexpr std::int32_t kMaxIterations = 10000;    // iterations, CG iterations, refactor interval
+  static constexpr std::int32_t kMaxSubsteps = 1000;
+  static constexpr std::int32_t kMaxStepExpansions = 16;
+  static constexpr std::int32_t kMaxShadowInterval = 1000;
+
   double stretch_stiffness = 1.0;       // λ
   double bend_stiffness = 1.0;          // μ
   // ρ of the regulariser ρ‖α − α_prev‖² (example-driven mode): larger values
@@ -104,6 +115,23 @@ struct SolveSettings {
   // examples do (docs/DECISIONS.md).
   bool carry_warm_start = true;
   double blend_ridge = 0.1;  // the fit's ridge (reset_to_fitted_blend)
+  // The shadow (example-driven mode with hard handles; issue 22). The
+  // restart test ranks starts before any step, and a warm start can win it
+  // and still descend into a wrong pose for good (the baked gallop held an
+  // energy of 97 where a fresh solve reaches 0.10). So a second trajectory,
+  // begun at the blend fitted to the targets, takes `shadow_iterations`
+  // Gauss–Newton iterations every `shadow_interval` solves on the same
+  // targets, beside the warm one. When it ends 10% lower and adopt_shadow is
+  // set, the solve returns it (SolveResult::took_shadow) and a new shadow
+  // begins; its energy is SolveResult::reference_energy either way. A shadow
+  // that has made `shadow_lifetime` iterations, or joined the warm solution,
+  // begins afresh too, so it is also a periodic cold check. 0 turns it off
+  // (the solve is then bit for bit the one without it). It costs one more
+  // iteration per due solve (docs/DECISIONS.md, "Playback that recovers").
+  std::int32_t shadow_interval = 1;
+  std::int32_t shadow_iterations = 1;
+  std::int32_t shadow_lifetime = 30;
+  bool adopt_shadow = true;  // false: the shadow only measures (reference_energy, far_above_reference)
   std::int32_t max_iterations = 50;     // Gauss–Newton iterations per substep
   // Continuation: the handle targets (and, with α given, the example weights)
   // move from their current values to the requested ones in this many equal
@@ -213,12 +241,26 @@ struct SolveResult {
   // given: the blend at that α), or -1 when it was not computed
   // (restart_from_blend off, or no handles and no α). restarted: the solve
   // started from that blend, not from the warm start (plain or carried).
-  // far_above_blend: the solve ended above twice that energy, a frame an
-  // engine may want to redo (reset()) or flag; it cannot happen while the
-  // restart test is on and substeps is 1.
+  // far_above_blend: the solve ended above twice that energy; it cannot
+  // happen while the restart test is on and substeps is 1, and it misses a
+  // warm solve stuck below the blend's start (issue 22): the shadow's flag
+  // below is the one to watch.
   double blend_energy = -1.0;
   bool restarted = false;
   bool far_above_blend = false;
+  // The shadow (SolveSettings::shadow_interval), on solves where it stepped:
+  // reference_energy is its energy after its iterations (stretch + bend +
+  // soft + anchor, what a fresh solve of these targets reaches so far; −1 on
+  // solves where it did not step). far_above_reference: the warm solution
+  // ended above twenty times that, so it was a wrong pose (one iteration a
+  // frame lags a converging shadow by up to 10x on clean playback of the
+  // truth sets, a stuck pose sits 100 to 1000x above it); with adopt_shadow the
+  // solve then returned the shadow's instead (took_shadow), and the pose may
+  // jump. An engine that turns adoption off can reset() on this flag.
+  double reference_energy = -1.0;
+  bool far_above_reference = false;
+  bool took_shadow = false;
+  std::int32_t shadow_iterations = 0;
   SolveTimings timings;
 };
 
@@ -242,9 +284,15 @@ class SHELLIK_API Solver : public AllocatedObject {
 
   // Handle targets (hard and soft) may lie at most this many bbox diagonals
   // from the centre of the model's rest bounding box; solve() refuses
-  // farther ones (kInvalidArgument, nothing changed). Beyond that, poses
+  // farther ones (kOutOfReach, nothing changed). Beyond that, poses
   // lose float precision in the upsampler's output and blow up the state.
   static constexpr double kMaxTargetDiagonals = 1000.0;
+  // The same reach for the example weights: |α_i| at most this (an example's
+  // offsets are at most about a diagonal, so the blend stays within the
+  // targets' reach), and for soft weights: w · diag² at most kMaxSoftWeight.
+  // Refused with ErrorCode::kOutOfReach before anything changes.
+  static constexpr double kMaxExampleWeight = 1000.0;
+  static constexpr double kMaxSoftWeight = 1e12;
   // How far p is from the centre of the model's rest bounding box, in bbox
   // diagonals: what solve() compares with kMaxTargetDiagonals.
   double reach_diagonals(const Vec3& p) const;

@@ -28,6 +28,7 @@ enum class ErrorCode : std::uint32_t {
   kUnsupportedVersion = 13,     // an asset of a format version this runtime does not read
   kGpuFailure = 14,             // a Vulkan call failed, or the device lacks what the GPU pass needs
   kOutOfMemory = 15,            // an allocation failed (C interface; C++ callers see std::bad_alloc)
+  kOutOfReach = 16,             // a finite target, example weight or soft weight beyond its documented reach
 };
 
 SHELLIK_API const char* to_string(ErrorCode code);

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "shellik/baker/bake.h"
+#include "shellik/instance.h"
 #include "shellik/pose_set.h"
 #include "shellik/solver.h"
 #include "shellik/status.h"
@@ -50,6 +51,27 @@ Status load_truth_morph(const std::string& path, TruthClip* out);
 // Frames round(i · n / count), i = 0 .. count − 1: evenly spaced over a cycle.
 std::vector<std::int32_t> evenly_spaced_frames(std::int32_t frame_count, std::int32_t count);
 
+// More handles than the feet, taken from the truth (issue 22): point handles
+// on render vertices (a head, hands) and/or a patch on its best rigid motion
+// per frame (the hips), hard or soft.
+struct ExtraHandles {
+  std::string name;                      // the rows' handles column: "feet+<name>"
+  std::vector<std::int32_t> points;      // render vertices, one point handle each
+  std::vector<std::int32_t> rigid_patch; // render vertices of one rigid handle (empty: none)
+  double weight = HandleTarget::kHard;   // kHard, or a soft weight (HandleTarget::weight) for every one
+};
+
+// A game's playback, not the clip as authored (issue 22): each played frame
+// is a frame of the clip (or -1: the handles at rest), scored against its own
+// true frame.
+struct PlaybackScript {
+  std::string name;
+  std::vector<std::int32_t> frames;
+};
+// rest then a jump into the clip; cuts to other phases; a reversal; 0.5x and
+// 2x speed; dropped frames. Each at least two cycles long.
+std::vector<PlaybackScript> stress_scripts(std::int32_t frame_count);
+
 struct FidelitySetup {
   std::vector<std::int32_t> example_frames;  // the frames that become the examples
   std::vector<std::int32_t> feet;            // render vertices, one point handle each
@@ -59,6 +81,8 @@ struct FidelitySetup {
   std::vector<std::int32_t> levels;          // bake levels (empty: the baker's default)
   std::int32_t loops = 2;                    // warm playback runs the cycle this often
   bool oracle = true;                        // measure the oracle rows (a solve per frame)
+  std::vector<ExtraHandles> extra_handles;   // "feet+<name>" rows, cold and warm
+  bool stress = true;                        // the stress_scripts rows (warm, feet)
   // The solver's settings: cold rows (solved to convergence) and warm rows
   // (one game frame each). Defaults: the library's.
   SolveSettings cold_settings{};
@@ -76,7 +100,9 @@ struct ErrorStats {
 
 struct FidelityRow {
   std::string method;   // "shellik", "oracle", "linear blend"
-  std::string start;    // "cold": every frame from a fresh start, converged; "warm": game playback
+  // "cold": every frame from a fresh start, converged; "warm": game playback;
+  // a PlaybackScript's name: warm playback of that script.
+  std::string start;
   std::string handles;  // "feet" or "feet+root"
   std::int32_t loop = 1;
   std::int32_t level = 0;
@@ -85,6 +111,8 @@ struct FidelityRow {
   double example_max = 0;      // largest vertex error at the example frames (% of the diagonal)
   double mean_iterations = 0;  // Gauss–Newton iterations per frame (shellik, oracle)
   std::int32_t restarts = 0;   // frames that restarted from the fitted blend (shellik warm)
+  std::int32_t shadow_takes = 0;  // frames that took the shadow (SolveResult::took_shadow)
+  std::int32_t alarms = 0;        // frames whose warm pose was far above the shadow (far_above_reference)
   // Mean end energy over the held-out frames, without the α regulariser
   // (stretch + bend + anchor: the same function for cold and warm rows);
   // −1 for the linear blend. Lower is not nearer the truth (docs/DECISIONS.md).

@@ -94,6 +94,7 @@ static_assert(same_code(SHK_ERROR_CORRUPT_ASSET, shellik::ErrorCode::kCorruptAss
 static_assert(same_code(SHK_ERROR_UNSUPPORTED_VERSION, shellik::ErrorCode::kUnsupportedVersion));
 static_assert(same_code(SHK_ERROR_GPU_FAILURE, shellik::ErrorCode::kGpuFailure));
 static_assert(same_code(SHK_ERROR_OUT_OF_MEMORY, shellik::ErrorCode::kOutOfMemory));
+static_assert(same_code(SHK_ERROR_OUT_OF_REACH, shellik::ErrorCode::kOutOfReach));
 
 // snprintf-style copy of a name that is not NUL-terminated.
 size_t copy_name(std::string_view name, char* buffer, size_t buffer_size) {
@@ -226,24 +227,32 @@ uint32_t shk_asset_handle_rest_centroid(const shk_asset* a, int32_t handle, doub
   return report(shellik::Status(), error);
 }
 
-uint32_t shk_instance_create_with_upsampler(const shk_asset* asset, uint32_t level, int32_t solve_alpha,
-                                            uint32_t upsampler, shk_instance** out, shk_error* error) {
-  if (asset == nullptr || out == nullptr)
+uint32_t shk_instance_create_with_config(const shk_asset* asset, const shk_instance_config* config,
+                                         shk_instance** out, shk_error* error) {
+  if (asset == nullptr || config == nullptr || out == nullptr ||
+      (config->soft_handles == nullptr && config->soft_handle_count > 0))
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_create: null argument", error);
   *out = nullptr;
-  if (upsampler != SHK_UPSAMPLER_FAST && upsampler != SHK_UPSAMPLER_REFERENCE)
+  if (config->upsampler != SHK_UPSAMPLER_FAST && config->upsampler != SHK_UPSAMPLER_REFERENCE)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_create: unknown upsampler", error);
   return guarded("shk_instance_create: out of memory", error, [&] {
     auto i = std::make_unique<shk_instance>();
-    shellik::InstanceConfig config;
-    config.level = level;
-    config.solve_alpha = solve_alpha != 0;
-    config.upsampler = upsampler == SHK_UPSAMPLER_REFERENCE ? shellik::CpuUpsampler::kReference
-                                                            : shellik::CpuUpsampler::kFast;
-    const shellik::Status s = shellik::Instance::create(asset->asset, config, &i->instance);
+    shellik::InstanceConfig c;
+    c.level = config->level;
+    c.solve_alpha = config->solve_alpha != 0;
+    c.upsampler = config->upsampler == SHK_UPSAMPLER_REFERENCE ? shellik::CpuUpsampler::kReference
+                                                               : shellik::CpuUpsampler::kFast;
+    c.soft_handles = std::span(config->soft_handles, config->soft_handles == nullptr ? 0 : config->soft_handle_count);
+    const shellik::Status s = shellik::Instance::create(asset->asset, c, &i->instance);
     if (s.ok()) *out = i.release();
     return report(s, error);
   });
+}
+
+uint32_t shk_instance_create_with_upsampler(const shk_asset* asset, uint32_t level, int32_t solve_alpha,
+                                            uint32_t upsampler, shk_instance** out, shk_error* error) {
+  const shk_instance_config config{level, solve_alpha, upsampler, nullptr, 0};
+  return shk_instance_create_with_config(asset, &config, out, error);
 }
 
 uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t solve_alpha, shk_instance** out,
@@ -253,17 +262,21 @@ uint32_t shk_instance_create(const shk_asset* asset, uint32_t level, int32_t sol
 
 void shk_instance_destroy(shk_instance* instance) { delete instance; }
 
-uint32_t shk_instance_set_point_target(shk_instance* instance, int32_t handle, const double xyz[3], shk_error* error) {
+namespace {
+
+uint32_t set_point_target(shk_instance* instance, int32_t handle, const double xyz[3], double weight,
+                          shk_error* error) {
   if (instance == nullptr || xyz == nullptr)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_set_point_target: null argument", error);
   shellik::HandleTarget t;
   t.handle = handle;
   t.point = shellik::Vec3(xyz[0], xyz[1], xyz[2]);
+  t.weight = weight;
   return report(instance->instance->set_targets(std::span(&t, 1)), error);
 }
 
-uint32_t shk_instance_set_transform_target(shk_instance* instance, int32_t handle, const double m[12],
-                                           shk_error* error) {
+uint32_t set_transform_target(shk_instance* instance, int32_t handle, const double m[12], double weight,
+                              shk_error* error) {
   if (instance == nullptr || m == nullptr)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_set_transform_target: null argument", error);
   shellik::HandleTarget t;
@@ -271,11 +284,33 @@ uint32_t shk_instance_set_transform_target(shk_instance* instance, int32_t handl
   t.kind = shellik::HandleTarget::Kind::kTransform;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c) t.transform(r, c) = m[4 * r + c];
+  t.weight = weight;
   return report(instance->instance->set_targets(std::span(&t, 1)), error);
 }
 
-uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iterations, const double* alpha, size_t alpha_count,
-                            shk_solve_result* result, shk_error* error) {
+}  // namespace
+
+uint32_t shk_instance_set_point_target(shk_instance* instance, int32_t handle, const double xyz[3], shk_error* error) {
+  return set_point_target(instance, handle, xyz, shellik::HandleTarget::kHard, error);
+}
+
+uint32_t shk_instance_set_transform_target(shk_instance* instance, int32_t handle, const double m[12],
+                                           shk_error* error) {
+  return set_transform_target(instance, handle, m, shellik::HandleTarget::kHard, error);
+}
+
+uint32_t shk_instance_set_soft_point_target(shk_instance* instance, int32_t handle, const double xyz[3],
+                                            double weight, shk_error* error) {
+  return set_point_target(instance, handle, xyz, weight, error);
+}
+
+uint32_t shk_instance_set_soft_transform_target(shk_instance* instance, int32_t handle, const double m[12],
+                                                double weight, shk_error* error) {
+  return set_transform_target(instance, handle, m, weight, error);
+}
+
+uint32_t shk_instance_solve_frame(shk_instance* instance, int32_t max_iterations, const double* alpha,
+                                  size_t alpha_count, shk_frame_result* result, shk_error* error) {
   if (instance == nullptr || (alpha == nullptr && alpha_count > 0))
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_solve: null argument", error);
   shellik::SolveSettings settings;
@@ -294,8 +329,26 @@ uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iterations, cons
     result->max_handle_error = r.max_handle_error;
     result->solve_ms = r.timings.assembly_ms + r.timings.factorization_ms + r.timings.back_substitution_ms +
                        r.timings.line_search_ms;
+    result->reference_energy = r.reference_energy;
+    result->far_above_reference = r.far_above_reference ? 1 : 0;
+    result->took_shadow = r.took_shadow ? 1 : 0;
+    result->restarted = r.restarted ? 1 : 0;
   }
   return report(r.status, error);
+}
+
+uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iterations, const double* alpha, size_t alpha_count,
+                            shk_solve_result* result, shk_error* error) {
+  shk_frame_result frame{};
+  const uint32_t code = shk_instance_solve_frame(instance, max_iterations, alpha, alpha_count, &frame, error);
+  if (result != nullptr && instance != nullptr) {
+    result->converged = frame.converged;
+    result->iterations = frame.iterations;
+    result->energy = frame.energy;
+    result->max_handle_error = frame.max_handle_error;
+    result->solve_ms = frame.solve_ms;
+  }
+  return code;
 }
 
 uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, float* normals, size_t count,

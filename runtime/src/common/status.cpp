@@ -23,6 +23,7 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::kUnsupportedVersion: return "unsupported asset version";
     case ErrorCode::kGpuFailure: return "GPU failure";
     case ErrorCode::kOutOfMemory: return "out of memory";
+    case ErrorCode::kOutOfReach: return "out of reach";
   }
   return "unknown error";
 }

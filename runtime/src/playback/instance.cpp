@@ -16,9 +16,14 @@ struct Instance::Impl : AllocatedObject {
   std::uint32_t level_index = 0;
   SolverConfig config;
   Vector<std::int32_t> hard;             // coarse vertices, the solver's hard handles
-  Vector<std::uint32_t> entry_hard;      // per handle-vertex entry: index into `hard`
+  Vector<std::int32_t> soft;             // coarse vertices, the solver's soft handles
+  Vector<std::uint8_t> handle_soft;      // per handle: its targets are soft (InstanceConfig::soft_handles)
+  // Per handle-vertex entry: index into `hard`, or into `soft` for a soft handle's entries.
+  Vector<std::uint32_t> entry_hard;
   Vector<Vec3> handle_centroid;          // per handle: rest centroid of its coarse vertices
   Vector<Vec3> targets;                  // per hard handle
+  Vector<Vec3> soft_targets;             // per soft vertex, model space
+  Vector<double> soft_weights;           // per soft vertex, the solver's (1/length²); 0: off
   Vector<Vec3> scratch_targets, scratch_positions;
   Vector<Vec3> handle_rest;              // per hard handle: its rest position
   Eigen::Isometry3d model_from_world = Eigen::Isometry3d::Identity();  // inverse of the root transform
@@ -45,7 +50,14 @@ struct Instance::Impl : AllocatedObject {
   // The solver's α for the upsamplers, and the coarse frames of its pose.
   Status fit_frames() {
     const auto a = solver->alpha();
-    for (std::size_t i = 0; i < alpha_f.size(); ++i) alpha_f[i] = static_cast<float>(a[i]);
+    for (std::size_t i = 0; i < alpha_f.size(); ++i) {
+      alpha_f[i] = static_cast<float>(a[i]);
+      // What the upsamplers (CPU and GPU) take must be finite: never an ok
+      // frame with an infinite weight (issue 22).
+      if (!std::isfinite(alpha_f[i]))
+        return Status::error(ErrorCode::kNumericalFailure, "instance: example weight %zu (%g) is beyond float range",
+                             i, a[i]);
+    }
     FrameFitJob fit;
     fit.rest = level->model.rest_positions();
     fit.ring_offsets = level->ring_offsets;
@@ -86,34 +98,54 @@ Status Instance::create_checked(const Asset& asset, const InstanceConfig& config
   const ShellModel& model = m.level->model;
   const auto rest = model.rest_positions();
 
-  // Every handle vertex (target or frozen) is a hard handle of the solver; a
-  // frozen one simply keeps its rest target. A vertex in two target handles
-  // is one hard handle: the target set most recently wins. A vertex in a
-  // frozen and a target handle is refused (it could not stay frozen).
-  Vector<std::int32_t> hard_of(static_cast<std::size_t>(model.vertex_count()), -1);
-  Vector<std::uint8_t> frozen_of(hard_of.size(), 0);  // per hard vertex: in a frozen handle
+  // Every handle vertex (target or frozen) is a hard handle of the solver,
+  // but those of soft handles (config.soft_handles), which are its soft
+  // handles; a frozen one simply keeps its rest target. A vertex in two
+  // target handles of one kind is one handle: the target set most recently
+  // wins. A vertex in a frozen and a target handle, or in a soft and a hard
+  // one, is refused (it could not be both).
+  m.handle_soft.assign(asset.handle_count(), 0);
+  for (std::size_t i = 0; i < config.soft_handles.size(); ++i) {
+    const std::int32_t h = config.soft_handles[i];
+    if (h < 0 || static_cast<std::uint32_t>(h) >= asset.handle_count())
+      return Status::error(ErrorCode::kInvalidArgument, "instance: soft handle %zu is %d; the asset has %u handles", i,
+                           h, asset.handle_count());
+    if (asset.handle_kind(static_cast<std::uint32_t>(h)) == asset::HandleKind::kFrozen) {
+      const std::string_view name = asset.handle_name(static_cast<std::uint32_t>(h));
+      return Status::error(ErrorCode::kInvalidArgument, "instance: soft handle %zu ('%.*s') is frozen", i,
+                           static_cast<int>(name.size()), name.data());
+    }
+    m.handle_soft[static_cast<std::size_t>(h)] = 1;
+  }
+  // Per vertex: its slot in `hard` or `soft`, and its role (1 hard target, 2 frozen, 3 soft).
+  Vector<std::int32_t> slot_of(static_cast<std::size_t>(model.vertex_count()), -1);
+  Vector<std::uint8_t> role_of(slot_of.size(), 0);
   m.entry_hard.resize(m.level->handle_vertices.size());
   m.handle_centroid.assign(asset.handle_count(), Vec3::Zero());
   for (std::uint32_t h = 0; h < asset.handle_count(); ++h) {
     const std::uint32_t first = asset.handle_first_vertex(h);
     const std::size_t count = asset.handle_shell_vertices(h).size();
+    const std::uint8_t role = asset.handle_kind(h) == asset::HandleKind::kFrozen ? 2 : m.handle_soft[h] ? 3 : 1;
     for (std::size_t e = first; e < first + count; ++e) {
       const std::uint32_t c = m.level->handle_vertices[e];
-      const std::uint8_t frozen = asset.handle_kind(h) == asset::HandleKind::kFrozen ? 1 : 0;
-      if (hard_of[c] < 0) {
-        hard_of[c] = static_cast<std::int32_t>(m.hard.size());
-        m.hard.push_back(static_cast<std::int32_t>(c));
-        frozen_of[c] = frozen;
-      } else if (frozen_of[c] != frozen) {
+      if (slot_of[c] < 0) {
+        Vector<std::int32_t>& list = role == 3 ? m.soft : m.hard;
+        slot_of[c] = static_cast<std::int32_t>(list.size());
+        list.push_back(static_cast<std::int32_t>(c));
+        role_of[c] = role;
+      } else if (role_of[c] != role) {
         return Status::error(ErrorCode::kInvalidArgument,
-                             "instance: shell vertex %u is in a frozen and in a target handle",
-                             asset.handle_shell_vertices(h)[e - first]);
+                             "instance: shell vertex %u is in handles of two kinds (%s)",
+                             asset.handle_shell_vertices(h)[e - first],
+                             role_of[c] == 2 || role == 2 ? "frozen and target" : "soft and hard");
       }
-      m.entry_hard[e] = static_cast<std::uint32_t>(hard_of[c]);
+      m.entry_hard[e] = static_cast<std::uint32_t>(slot_of[c]);
       m.handle_centroid[h] += rest[c];
     }
     m.handle_centroid[h] /= static_cast<double>(count);
   }
+  for (std::int32_t v : m.soft) m.soft_targets.push_back(rest[static_cast<std::size_t>(v)]);
+  m.soft_weights.assign(m.soft.size(), 0.0);
   for (std::int32_t v : m.hard) m.handle_rest.push_back(rest[static_cast<std::size_t>(v)]);
   m.targets = m.handle_rest;
   m.scratch_targets.resize(m.hard.size());
@@ -132,6 +164,7 @@ Status Instance::create_checked(const Asset& asset, const InstanceConfig& config
   }
 
   m.config.hard_handles = m.hard;
+  m.config.soft_handles = m.soft;
   m.config.solve_alpha = config.solve_alpha && model.example_count() > 0;
   m.config.linear_solver = config.linear_solver;
   m.config.elimination_order = m.level->elimination_order;
@@ -159,6 +192,23 @@ Status Instance::validate_targets(std::span<const HandleTarget> targets) const {
       return Status::error(ErrorCode::kInvalidArgument, "target %zu: unknown kind", i);
     if (!t.point.allFinite() || !t.transform.allFinite())
       return Status::error(ErrorCode::kNonFiniteInput, "target %zu (handle %d) is not finite", i, t.handle);
+    if (std::isnan(t.weight))
+      return Status::error(ErrorCode::kNonFiniteInput, "target %zu (handle '%.*s'): the weight is NaN", i,
+                           static_cast<int>(name.size()), name.data());
+    if (m.handle_soft[h] == 0 && t.weight != HandleTarget::kHard)
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "target %zu (handle '%.*s'): weight %g on a hard handle (only soft handles, "
+                           "InstanceConfig::soft_handles, take a weight)",
+                           i, static_cast<int>(name.size()), name.data(), t.weight);
+    if (m.handle_soft[h] != 0) {
+      if (t.weight == HandleTarget::kHard || t.weight < 0.0)
+        return Status::error(ErrorCode::kInvalidArgument,
+                             "target %zu (handle '%.*s'): weight %g on a soft handle; it must be finite and >= 0", i,
+                             static_cast<int>(name.size()), name.data(), t.weight);
+      if (t.weight > Solver::kMaxSoftWeight)
+        return Status::error(ErrorCode::kOutOfReach, "target %zu (handle '%.*s'): weight %g; at most %g are allowed",
+                             i, static_cast<int>(name.size()), name.data(), t.weight, Solver::kMaxSoftWeight);
+    }
     // The reach bound (Solver::kMaxTargetDiagonals), on every vertex the
     // target would place, in model space: the same test the solver makes.
     const std::uint32_t first = m.asset->handle_first_vertex(h);
@@ -167,7 +217,7 @@ Status Instance::validate_targets(std::span<const HandleTarget> targets) const {
       const Vec3 p = m.model_target(t, h, rest[m.level->handle_vertices[e]], to_model_linear, to_model_shift);
       const double d = m.solver->reach_diagonals(p);
       if (!(d <= Solver::kMaxTargetDiagonals))
-        return Status::error(ErrorCode::kInvalidArgument,
+        return Status::error(ErrorCode::kOutOfReach,
                              "target %zu (handle '%.*s'): it puts a handle vertex %g bbox diagonals from the rest "
                              "bounding box's centre (model space); at most %g are allowed",
                              i, static_cast<int>(name.size()), name.data(), d, Solver::kMaxTargetDiagonals);
@@ -188,8 +238,20 @@ Status Instance::set_targets(std::span<const HandleTarget> targets) {
     const std::uint32_t first = m.asset->handle_first_vertex(h);
     const std::size_t count = m.asset->handle_shell_vertices(h).size();
     // Targets arrive in world space and are kept in model space.
-    for (std::size_t e = first; e < first + count; ++e)
-      m.targets[m.entry_hard[e]] = m.model_target(t, h, rest[m.level->handle_vertices[e]], to_model_linear, to_model_shift);
+    const bool soft = m.handle_soft[h] != 0;
+    // A soft handle's weight per vertex, in the solver's units: the mean over
+    // its vertices, over diag² (HandleTarget::weight).
+    const double diagonal = m.level->model.bbox_diagonal();
+    const double per_vertex = soft ? t.weight / (static_cast<double>(count) * diagonal * diagonal) : 0.0;
+    for (std::size_t e = first; e < first + count; ++e) {
+      const Vec3 p = m.model_target(t, h, rest[m.level->handle_vertices[e]], to_model_linear, to_model_shift);
+      if (soft) {
+        m.soft_targets[m.entry_hard[e]] = p;
+        m.soft_weights[m.entry_hard[e]] = per_vertex;
+      } else {
+        m.targets[m.entry_hard[e]] = p;
+      }
+    }
   }
   return Status::ok_status();
 }
@@ -203,9 +265,15 @@ Status Instance::validate_solve(const SolveSettings& settings, std::span<const d
   if (!fixed_alpha && !alpha.empty())
     return Status::error(ErrorCode::kInvalidArgument,
                          "instance: an example-driven instance solves α itself; pass no weights");
-  for (std::size_t i = 0; i < alpha.size(); ++i)
+  for (std::size_t i = 0; i < alpha.size(); ++i) {
     if (!std::isfinite(alpha[i]))
       return Status::error(ErrorCode::kNonFiniteInput, "instance: example weight %zu is not finite", i);
+    // The reach of the weights (Solver::kMaxExampleWeight), here as well as
+    // in the solve: the cold start moves the pose to the blend before it.
+    if (!(std::abs(alpha[i]) <= Solver::kMaxExampleWeight))
+      return Status::error(ErrorCode::kOutOfReach, "instance: example weight %zu is %g; at most %g in magnitude", i,
+                           alpha[i], Solver::kMaxExampleWeight);
+  }
   return Solver::validate_settings(settings);
 }
 
@@ -236,6 +304,10 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
   }
   SolveInput input;
   input.handle_targets = m.targets;
+  if (!m.soft.empty()) {
+    input.soft_targets = m.soft_targets;
+    input.soft_weights = m.soft_weights;
+  }
   input.alpha = fixed_alpha ? alpha : std::span<const double>();
   result = m.solver->solve(input, settings);
   if (!result.status.ok()) return result;
@@ -317,7 +389,19 @@ Status Instance::start_from(const Instance& coarser) {
   if (Status s = m.solver->reset(m.scratch_positions, c.solver->alpha()); !s.ok()) return s;
   // Handle targets: every level holds every handle vertex, in the same entry
   // order, at the same rest position, so the targets carry over entry by entry.
-  for (std::size_t e = 0; e < m.entry_hard.size(); ++e) m.targets[m.entry_hard[e]] = c.targets[c.entry_hard[e]];
+  // Soft handles too, where both instances have the same handle soft.
+  for (std::uint32_t h = 0; h < m.asset->handle_count(); ++h) {
+    const std::uint32_t first = m.asset->handle_first_vertex(h);
+    const std::size_t count = m.asset->handle_shell_vertices(h).size();
+    for (std::size_t e = first; e < first + count; ++e) {
+      if (m.handle_soft[h] == 0 && c.handle_soft[h] == 0) {
+        m.targets[m.entry_hard[e]] = c.targets[c.entry_hard[e]];
+      } else if (m.handle_soft[h] != 0 && c.handle_soft[h] != 0) {
+        m.soft_targets[m.entry_hard[e]] = c.soft_targets[c.entry_hard[e]];
+        m.soft_weights[m.entry_hard[e]] = c.soft_weights[c.entry_hard[e]];
+      }
+    }
+  }
   m.cold = false;
   m.frames_cold = true;
   return Status::ok_status();
@@ -402,7 +486,8 @@ std::size_t Instance::memory_bytes() const {
   return sizeof(Impl) + m.solver->memory_bytes() +
          sizeof(Vec3) * (m.handle_centroid.size() + m.targets.size() + m.scratch_targets.size() +
                          m.scratch_positions.size() + m.handle_rest.size()) +
-         sizeof(std::int32_t) * m.hard.size() + sizeof(std::uint32_t) * m.entry_hard.size() +
+         sizeof(std::int32_t) * (m.hard.size() + m.soft.size()) + sizeof(std::uint32_t) * m.entry_hard.size() +
+         sizeof(Vec3) * m.soft_targets.size() + sizeof(double) * m.soft_weights.size() + m.handle_soft.size() +
          sizeof(double) * m.zero_alpha.size() + sizeof(float) * m.alpha_f.size() +
          sizeof(CoarseFrame) * m.frames.size() + sizeof(Float3) * m.shell_scratch.size() +
          (m.fast_layout != nullptr ? m.fast_frame.memory_bytes() - sizeof(UpsampleFrame) : 0);  // the layout is the level's
