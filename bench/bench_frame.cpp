@@ -2,6 +2,7 @@
 //   Frame/solve/<level>     Instance::solve: coarse Gauss–Newton (warm started,
 //                           example-driven, 9 examples, 4 foot handles) + frame fit
 //   Frame/solve_no_restart/<level>  the same without the restart test
+//   Frame/solve_no_shadow/<level>   the same without the shadow (issue 22)
 //   Frame/frames/<level>    the frame fit alone (FrameFitJob, warm)
 //   Frame/upsample/<level>  Instance::upsample (the fast CPU upsampler since issue 15)
 //                           to the 5k render mesh
@@ -14,6 +15,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <numbers>
@@ -73,8 +75,11 @@ struct Player {
   int frame = 0;
   SolveSettings settings = frame_settings();  // the game budget: one iteration (FrameJob's default)
 
-  explicit Player(std::uint32_t level, bool restart_from_blend = true) {
+  explicit Player(std::uint32_t level, bool restart_from_blend = true, bool shadow = true) {
     settings.restart_from_blend = restart_from_blend;
+    // SHELLIK_SHADOW_INTERVAL: the shadow's interval for the rows with it (default 1).
+    if (const char* interval = std::getenv("SHELLIK_SHADOW_INTERVAL")) settings.shadow_interval = std::atoi(interval);
+    if (!shadow) settings.shadow_interval = 0;
     const Lion& L = lion();
     InstanceConfig config;
     config.level = level;
@@ -108,20 +113,24 @@ bool check(benchmark::State& state) {
   return true;
 }
 
-void solve_frames(benchmark::State& state, bool restart_from_blend) {
+void solve_frames(benchmark::State& state, bool restart_from_blend, bool shadow = true) {
   if (!check(state)) return;
-  Player p(static_cast<std::uint32_t>(state.range(0)), restart_from_blend);
-  double iterations = 0, restarts = 0;
+  Player p(static_cast<std::uint32_t>(state.range(0)), restart_from_blend, shadow);
+  double iterations = 0, restarts = 0, takes = 0;
   for (auto _ : state) {
     const SolveResult r = p.step();
-    iterations += r.iterations;
+    iterations += r.iterations + r.shadow_iterations;
     restarts += r.restarted ? 1 : 0;
+    takes += r.took_shadow ? 1 : 0;
   }
-  state.counters["gn_iterations"] = iterations / static_cast<double>(state.iterations());
+  state.counters["gn_iterations"] = iterations / static_cast<double>(state.iterations());  // warm + shadow
   state.counters["restarted"] = restarts / static_cast<double>(state.iterations());  // share of frames
+  state.counters["took_shadow"] = takes / static_cast<double>(state.iterations());   // share of frames
 }
 
 void BM_Solve(benchmark::State& state) { solve_frames(state, true); }
+// Without the shadow (SolveSettings::shadow_interval = 0): what it costs.
+void BM_SolveWithoutShadow(benchmark::State& state) { solve_frames(state, true, false); }
 // The same frames without the per-frame restart test (SolveSettings::
 // restart_from_blend): what the test costs, as a ratio in one run.
 void BM_SolveWithoutRestart(benchmark::State& state) { solve_frames(state, false); }
@@ -180,6 +189,7 @@ void levels(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_Solve)->Name("Frame/solve")->Apply(levels);
 BENCHMARK(BM_SolveWithoutRestart)->Name("Frame/solve_no_restart")->Apply(levels);
+BENCHMARK(BM_SolveWithoutShadow)->Name("Frame/solve_no_shadow")->Apply(levels);
 BENCHMARK(BM_Frames)->Name("Frame/frames")->Apply(levels);
 BENCHMARK(BM_Upsample)->Name("Frame/upsample")->Apply(levels);
 BENCHMARK(BM_Total)->Name("Frame/total")->Apply(levels);

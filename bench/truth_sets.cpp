@@ -32,11 +32,31 @@ const SharedSet* find_shared(const std::string& name) {
   return nullptr;
 }
 
-void finish_setup(TruthSet* set) {
+// More handles than the feet, from the truth (issue 22): the head (the
+// highest vertex), the hands of a biped (the vertices farthest out on each
+// side) and the hips as a soft rigid target (the torso patch, kHipsWeight).
+constexpr double kHipsWeight = 1e3;
+
+void finish_setup(TruthSet* set, const Vec3& up, const Vec3* side) {
   const auto frames = static_cast<std::int32_t>(set->clip.mesh.examples.size());
   set->setup.example_frames = baker::evenly_spaced_frames(frames, 4);
-  const auto n = static_cast<std::int32_t>(set->clip.mesh.rest.size());
-  set->setup.root_patch = torso_patch(set->clip.mesh.rest, set->clip.mesh.triangles, std::max(6, n / 200));
+  const auto& rest = set->clip.mesh.rest;
+  const auto n = static_cast<std::int32_t>(rest.size());
+  set->setup.root_patch = torso_patch(rest, set->clip.mesh.triangles, std::max(6, n / 200));
+  std::int32_t head = 0;
+  for (std::int32_t v = 1; v < n; ++v)
+    if (rest[static_cast<std::size_t>(v)].dot(up) > rest[static_cast<std::size_t>(head)].dot(up)) head = v;
+  set->setup.extra_handles.push_back({"head", {head}, {}, HandleTarget::kHard});
+  if (side != nullptr) {
+    std::int32_t lo = 0, hi = 0;
+    for (std::int32_t v = 1; v < n; ++v) {
+      const double d = rest[static_cast<std::size_t>(v)].dot(*side);
+      if (d < rest[static_cast<std::size_t>(lo)].dot(*side)) lo = v;
+      if (d > rest[static_cast<std::size_t>(hi)].dot(*side)) hi = v;
+    }
+    set->setup.extra_handles.push_back({"hands", {lo, hi}, {}, HandleTarget::kHard});
+  }
+  set->setup.extra_handles.push_back({"hips~", {}, set->setup.root_patch, kHipsWeight});
 }
 
 }  // namespace
@@ -67,6 +87,7 @@ Status load(const std::string& name, const std::string& shared_data_dir, TruthSe
     set.clip.mesh.triangles = creature.poses.triangles;
     set.clip.mesh.examples = creature.gallop;
     set.setup.feet.assign(creature.feet.begin(), creature.feet.end());
+    finish_setup(&set, Vec3::UnitY(), nullptr);
   } else {
     const SharedSet* s = find_shared(name);
     if (s == nullptr) return Status::error(ErrorCode::kInvalidArgument, "no truth set '%s'", name.c_str());
@@ -79,8 +100,8 @@ Status load(const std::string& name, const std::string& shared_data_dir, TruthSe
     } else {
       set.setup.feet = biped_feet(set.clip.mesh.rest, s->up, s->forward_or_side);
     }
+    finish_setup(&set, s->up, s->quadruped ? nullptr : &s->forward_or_side);
   }
-  finish_setup(&set);
   *out = std::move(set);
   return Status::ok_status();
 }

@@ -144,6 +144,26 @@ TEST_P(Fidelity, ExampleFramesAreReproducedAndTheSecondLoopDoesNotDrift) {
   }
 }
 
+// More true handles than the feet (issue 22: head, hands of a biped, a soft
+// hips target) bring a converged solve nearer the truth on every set and
+// level: the held-out mean at most the feet-only one. Warm playback and the
+// max do not always gain (BENCHMARKS.md has the rows).
+TEST_P(Fidelity, MoreTrueHandlesLowerTheColdMeanError) {
+  baker::FidelityReport report;
+  if (!measure(&report)) GTEST_SKIP() << GetParam() << ": truth data not found";
+  int compared = 0;
+  for (const baker::FidelityRow& r : report.rows) {
+    if (r.method != "shellik" || r.start != "cold" || r.handles == "feet" || r.handles == "feet+root") continue;
+    const auto* feet = find_row(report, r.level, "shellik", "cold", "feet");
+    ASSERT_NE(feet, nullptr);
+    EXPECT_LE(r.held_out.mean, feet->held_out.mean) << GetParam() << " level " << r.level << " " << r.handles;
+    ++compared;
+  }
+  if (std::string(GetParam()).rfind("skinned_bar_", 0) != 0) {
+    EXPECT_GT(compared, 0);
+  }
+}
+
 // The quality signal (issue 22): on clean playback of every set the warm
 // pose is never far above the shadow (SolveResult::far_above_reference), at
 // any level, with the feet or the feet and the root. The stuck case that
