@@ -195,9 +195,11 @@ struct SolveSettings {
 
 // The settings of one game frame (DESIGN.md §4): warm started from the last
 // frame, a fixed budget of Gauss–Newton iterations instead of a solve to
-// convergence, so that a frame costs the same every time. On the baked lion
-// (level 150, feet circling) one iteration per frame stays within 0.1% of the
-// energy of a converged solve (BENCHMARKS.md, bench_frame).
+// convergence, so that a frame costs the same every time, plus the shadow's
+// iteration (shadow_interval). On moving targets one iteration a frame lags a
+// converged solve: on the truth sets of bench_fidelity its end energy is
+// 1.1–29x the converged one, its held-out pose error 1–14% above the
+// converged pose's (BENCHMARKS.md).
 inline SolveSettings frame_settings(std::int32_t iterations = 1) {
   SolveSettings s;
   s.max_iterations = iterations;
