@@ -236,6 +236,9 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
       row["blend_energy"] = st.blend_energy;
       row["restarted"] = st.restarted;
       row["far_above_blend"] = st.far_above_blend;
+      row["reference_energy"] = st.reference_energy;
+      row["far_above_reference"] = st.far_above_reference;
+      row["took_shadow"] = st.took_shadow;
       if (options.truth != nullptr) row["truth"] = truth_json(truth_error);
       rows.push_back(row);
 

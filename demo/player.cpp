@@ -96,6 +96,9 @@ std::string Player::step(double time) {
   stats_.blend_energy = job.result.blend_energy;
   stats_.restarted = job.result.restarted;
   stats_.far_above_blend = job.result.far_above_blend;
+  stats_.reference_energy = job.result.reference_energy;
+  stats_.far_above_reference = job.result.far_above_reference;
+  stats_.took_shadow = job.result.took_shadow;
 
   // Each handle vertex's target, as Instance::set_targets places it.
   for (std::size_t e = 0; e < handle_vertices_.size(); ++e) {

@@ -38,6 +38,11 @@ struct FrameStats {
   double blend_energy = -1;  // the fitted linear blend's energy, -1: not computed
   bool restarted = false;    // started from the fitted blend instead of the warm start
   bool far_above_blend = false;
+  // The shadow (issue 22): a fresh solve's energy (-1: it did not step),
+  // the warm pose far above it, and the frame that took it.
+  double reference_energy = -1;
+  bool far_above_reference = false;
+  bool took_shadow = false;
 };
 
 class Player {

@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
   app.add_option("--export", export_path, "headless: write the played animation as glTF (.glb), one morph target per frame");
   app.add_option("--report", report_path,
                  "headless: write per-frame foot errors, timings, alpha and the solve's energy, blend_energy, "
-                 "restarted and far_above_blend as JSON (with --truth also the per-frame \"truth\" errors)");
+                 "restarted, far_above_blend, reference_energy, far_above_reference and took_shadow as JSON (with --truth also the per-frame \"truth\" errors)");
   app.add_option("--truth", truth_path,
                  "glTF with the true pose of each played frame on the render mesh: morph targets (one per frame, in "
                  "order) or a skinned clip (--truth-clip); played frame f is compared with truth frame f, wrapping. "

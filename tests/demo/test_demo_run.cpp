@@ -257,10 +257,14 @@ TEST(DemoErrors, BadAssetsExitWithCode1AndSayWhy) {
 
 // The quality fields of the solve are in every report row, with or without --truth.
 void expect_solve_quality_fields(const nlohmann::json& row) {
-  for (const char* key : {"energy", "blend_energy", "restarted", "far_above_blend"})
+  for (const char* key : {"energy", "blend_energy", "restarted", "far_above_blend", "reference_energy",
+                          "far_above_reference", "took_shadow"})
     EXPECT_TRUE(row.contains(key)) << "frame " << row["frame"] << ": no \"" << key << "\"";
   EXPECT_TRUE(row["restarted"].is_boolean());
   EXPECT_TRUE(row["far_above_blend"].is_boolean());
+  EXPECT_TRUE(row["took_shadow"].is_boolean());
+  // The demo plays clean tracks: the warm pose is never far above the fresh solve's.
+  EXPECT_FALSE(row["far_above_reference"].get<bool>()) << "frame " << row["frame"];
   EXPECT_GE(row["energy"].get<double>(), 0);
 }
 
