@@ -150,6 +150,33 @@ TEST_F(SoftTargets, BadWeightsAreRefusedBeforeAnythingChanges) {
   }
 }
 
+TEST_F(SoftTargets, TheRootTargetHoldsTheHandleWhereTheCharacterTransformPutsItsRest) {
+  // Under any root transform, the root target of a soft handle with a large
+  // weight keeps that handle at its rest pose in model space.
+  auto a = make();
+  Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
+  root.translate(Vec3(-4, 1, 2));
+  root.rotate(Eigen::AngleAxisd(-1.1, Vec3::UnitY()));
+  ASSERT_TRUE(a->set_root_transform(root).ok());
+  std::vector<HandleTarget> targets = {a->root_target(soft_, 1e8)};
+  // The other hooves lifted, so the shell alone would move the soft one.
+  const AssetLevel& lv = asset_.level(config_.level);
+  for (const char* name : {"foot_fr", "foot_bl", "foot_br"}) {
+    HandleTarget t;
+    t.handle = asset_.find_handle(name);
+    const std::uint32_t v = lv.handle_vertices[asset_.handle_first_vertex(static_cast<std::uint32_t>(t.handle))];
+    t.point = root * (lv.model.rest_positions()[v] + Vec3(0, 0.05 * lv.model.bbox_diagonal(), 0));
+    targets.push_back(t);
+  }
+  ASSERT_TRUE(a->set_targets(targets).ok());
+  ASSERT_TRUE(a->solve(SolveSettings{}).status.ok());
+  const std::uint32_t v = lv.handle_vertices[asset_.handle_first_vertex(static_cast<std::uint32_t>(soft_))];
+  EXPECT_LT((a->coarse_positions()[v] - lv.model.rest_positions()[v]).norm(), 1e-4 * lv.model.bbox_diagonal());
+  // On a hard handle it is refused like any weighted target.
+  const HandleTarget on_hard = a->root_target(hard_, 10.0);
+  EXPECT_EQ(a->set_targets({&on_hard, 1}).code(), ErrorCode::kInvalidArgument);
+}
+
 TEST_F(SoftTargets, CreateRefusesSoftHandlesThatCannotBe) {
   std::unique_ptr<Instance> out;
   InstanceConfig c = config_;

@@ -92,6 +92,14 @@ class SHELLIK_API Instance : public AllocatedObject {
   // Targets already set keep their model-space positions.
   Status set_root_transform(const Eigen::Isometry3d& world_from_model);
   const Eigen::Isometry3d& root_transform() const;
+  // The engine's character transform as a soft rigid target (issue 22): a
+  // kTransform target that holds handle `handle` (the hips or the pelvis,
+  // listed in InstanceConfig::soft_handles) where root_transform() carries
+  // its rest pose, with `weight` (HandleTarget::weight). It joins the
+  // placement anchor where the engine knows the root only roughly; a hard
+  // rigid patch is worse, because no patch of a body is rigid (issue 12).
+  // Pass it to set_targets() or a FrameJob like any target (checked there).
+  HandleTarget root_target(std::int32_t handle, double weight) const;
 
   // Moves some handles' targets (world space, see set_root_transform); the
   // others keep theirs (at first: rest). Frozen handles cannot be moved.

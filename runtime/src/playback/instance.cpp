@@ -350,6 +350,15 @@ Status Instance::set_root_transform(const Eigen::Isometry3d& world_from_model) {
 
 const Eigen::Isometry3d& Instance::root_transform() const { return impl_->world_from_model; }
 
+HandleTarget Instance::root_target(std::int32_t handle, double weight) const {
+  HandleTarget t;
+  t.handle = handle;
+  t.kind = HandleTarget::Kind::kTransform;
+  t.transform = impl_->world_from_model.matrix().topRows<3>();
+  t.weight = weight;
+  return t;
+}
+
 void Instance::reset() {
   Impl& m = *impl_;
   m.cold = true;
