@@ -316,7 +316,8 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
   // targets give that example exactly): the frames then start from the exact
   // polar decomposition, or the warm iteration lags and the example frame is
   // missed by up to 0.1% of the diagonal (issue 12).
-  if (result.restarted) m.frames_cold = true;
+  // The same after a switch to the shadow (issue 22), which can be as far.
+  if (result.restarted || result.took_shadow) m.frames_cold = true;
   if (Status s = m.fit_frames(); !s.ok()) result.status = s;
   return result;
 }
