@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <thread>
 
 #include "shellik/asset_container.h"
 #include "asset_patch.h"
@@ -165,6 +166,35 @@ TEST(AssetContainer, WritesFilesAtomically) {
   EXPECT_FALSE(std::filesystem::exists(missing));
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(entry.path().string().find(".tmp-shellik"), std::string::npos) << entry.path();
+  std::filesystem::remove_all(dir);
+}
+
+// Two writers of one output at once (issue 23: parallel build jobs baking the
+// same asset) never mix: the file ends as one writer's bytes whole, each call
+// that returned ok wrote its own temporary file, and none is left behind.
+TEST(AssetContainer, ConcurrentWritesOfOneOutputNeverMix) {
+  const auto dir = std::filesystem::temp_directory_path() / "shellik_asset_concurrent_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto path = (dir / "same.shk").string();
+  // Two contents of different sizes, so that a mix shows in the size too.
+  const std::vector<std::byte> a(300000, std::byte{0x11}), b(170000, std::byte{0x22});
+  for (int round = 0; round < 20; ++round) {
+    Status sa = Status::ok_status(), sb = Status::ok_status();
+    std::thread ta([&] { sa = baker::write_file_atomically(path, a); });
+    std::thread tb([&] { sb = baker::write_file_atomically(path, b); });
+    ta.join();
+    tb.join();
+    ASSERT_TRUE(sa.ok()) << sa.message();
+    ASSERT_TRUE(sb.ok()) << sb.message();
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<char> read((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const bool is_a = read.size() == a.size() && std::all_of(read.begin(), read.end(), [](char c) { return c == 0x11; });
+    const bool is_b = read.size() == b.size() && std::all_of(read.begin(), read.end(), [](char c) { return c == 0x22; });
+    EXPECT_TRUE(is_a || is_b) << "round " << round << ": " << read.size() << " bytes, neither writer's";
+    for (const auto& entry : std::filesystem::directory_iterator(dir))
+      EXPECT_EQ(entry.path().filename().string(), "same.shk") << "left behind: " << entry.path();
+  }
   std::filesystem::remove_all(dir);
 }
 

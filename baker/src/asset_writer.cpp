@@ -4,6 +4,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -66,10 +70,25 @@ Status AssetWriter::finish(std::vector<std::byte>* out) const {
 
 Status write_file_atomically(const std::string& path, std::span<const std::byte> bytes) {
   const std::filesystem::path target(path);
-  std::filesystem::path temp = target;
-  temp += ".tmp-shellik";
-  const std::string temp_name = temp.string();
-  const int fd = ::open(temp_name.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  // A temporary file of this write's own (issue 23): two bakes of one output,
+  // as parallel build jobs run them, each write theirs, created with O_EXCL,
+  // and the last rename wins whole. One shared temporary name let the two
+  // share an inode: a baker exited 0 while the file held the other's asset,
+  // or a corrupt mix of both. The name: the process, a per-process counter
+  // and the clock, retried on a clash.
+  static std::atomic<std::uint64_t> counter{0};
+  std::filesystem::path temp;
+  int fd = -1;
+  for (int attempt = 0; attempt < 16 && fd < 0; ++attempt) {
+    const auto clock = static_cast<unsigned long long>(std::chrono::steady_clock::now().time_since_epoch().count());
+    char suffix[96];
+    std::snprintf(suffix, sizeof suffix, ".tmp-shellik-%ld-%llu-%llx", static_cast<long>(::getpid()),
+                  static_cast<unsigned long long>(counter.fetch_add(1)), clock);
+    temp = target;
+    temp += suffix;
+    fd = ::open(temp.string().c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   if (fd < 0) {
     const int err = errno;
     return Status::error(ErrorCode::kInvalidArgument, "%s: cannot create a temporary file beside it: %s", path.c_str(),
