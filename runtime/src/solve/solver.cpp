@@ -300,7 +300,8 @@ std::size_t Solver::memory_bytes() const {
   std::size_t bytes = sizeof(Impl) + m.equations.memory_bytes() + m.block_cholesky.memory_bytes();
   bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.x_expanded.size() + m.x_previous.size() +
                            m.x_blend.size() + m.x_shadow.size() + m.handle_start.size() + m.handle_motion.size());
-  bytes += sizeof(double) * (m.alpha.size() * 9 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
+  // α, its trial, expanded and previous copies, the motion, the blend's and the shadow's two.
+  bytes += sizeof(double) * (m.alpha.size() * 8 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
   bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size());
   if (m.linear_solver == LinearSolver::kSimplicialLDLT) {
     const Impl::SparseReference& r = *m.sparse;

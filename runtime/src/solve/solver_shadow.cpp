@@ -54,11 +54,11 @@ void Solver::Impl::advance_shadow(const SolveInput& input, const SolveSettings& 
     shadow_age = 0;
     shadow_damping = std::max(settings.initial_damping, settings.min_damping);
   } else {
-    // The running shadow follows the targets; frozen vertices stay (at rest,
-    // or where a reset put them: the same in both trajectories).
+    // The running shadow follows the targets. Its frozen vertices are where
+    // its start put them (pin_x_blend: x's), and only a reset moves x's,
+    // which also ends the shadow.
     for (std::size_t h = 0; h < hard.size(); ++h)
       x_shadow[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
-    for (std::int32_t v : frozen) x_shadow[static_cast<std::size_t>(v)] = x[static_cast<std::size_t>(v)];
   }
   // Its iterations run on (x, α) like the warm ones: swap it in and out
   // (vector swaps, no copies), with its own α as the regulariser's centre.
