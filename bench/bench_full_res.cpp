@@ -67,8 +67,10 @@ SolveSettings full_res_settings() {
   SolveSettings settings;
   settings.max_iterations = 100;
   settings.substeps = 1;
-  // Experiments: SHELLIK_ANCHOR overrides the placement anchor's η.
+  // Experiments: SHELLIK_ANCHOR overrides the placement anchor's η,
+  // SHELLIK_SHADOW the shadow's interval (0: off).
   if (const char* eta = std::getenv("SHELLIK_ANCHOR")) settings.placement_anchor = std::atof(eta);
+  if (const char* shadow = std::getenv("SHELLIK_SHADOW")) settings.shadow_interval = std::atoi(shadow);
   return settings;
 }
 
