@@ -10,6 +10,10 @@
 #include <random>
 #include <thread>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "shellik/asset_container.h"
 #include "asset_patch.h"
 #include "shellik/baker/asset_writer.h"
@@ -194,6 +198,97 @@ TEST(AssetContainer, ConcurrentWritesOfOneOutputNeverMix) {
     EXPECT_TRUE(is_a || is_b) << "round " << round << ": " << read.size() << " bytes, neither writer's";
     for (const auto& entry : std::filesystem::directory_iterator(dir))
       EXPECT_EQ(entry.path().filename().string(), "same.shk") << "left behind: " << entry.path();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// What a file holds: "a", "b", "c" (one writer's bytes, whole) or "mixed".
+std::string whose(const std::string& path, const std::vector<std::vector<std::byte>>& contents) {
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<char> read((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (std::size_t k = 0; k < contents.size(); ++k)
+    if (read.size() == contents[k].size() &&
+        std::equal(read.begin(), read.end(), contents[k].begin(),
+                   [](char c, std::byte b) { return static_cast<std::byte>(c) == b; }))
+      return std::string(1, static_cast<char>('a' + k));
+  return "mixed (" + std::to_string(read.size()) + " bytes)";
+}
+
+std::vector<std::string> folder_entries(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// Issue 23's goal: 200 randomised runs of three processes (as parallel build
+// jobs are) writing one output, each after its own random delay: every
+// writer exits 0, the file is one writer's bytes whole, nothing else is left.
+TEST(AssetContainer, ConcurrentProcessesWritingOneOutputLeaveOneWholeFile) {
+  const auto dir = std::filesystem::temp_directory_path() / ("shellik_asset_processes_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto path = (dir / "same.shk").string();
+  // Three sizes, so that a mix shows in the size as well as the bytes.
+  const std::vector<std::vector<std::byte>> contents = {std::vector<std::byte>(300000, std::byte{0x11}),
+                                                        std::vector<std::byte>(170000, std::byte{0x22}),
+                                                        std::vector<std::byte>(230001, std::byte{0x33})};
+  std::mt19937 random(23);
+  std::uniform_int_distribution<int> delay_us(0, 3000);
+  int winners[3] = {0, 0, 0};
+  for (int run = 0; run < 200; ++run) {
+    pid_t children[3];
+    for (int k = 0; k < 3; ++k) {
+      const int delay = delay_us(random);
+      children[k] = ::fork();
+      ASSERT_GE(children[k], 0) << "fork failed";
+      if (children[k] == 0) {
+        ::usleep(static_cast<useconds_t>(delay));
+        ::_exit(baker::write_file_atomically(path, contents[static_cast<std::size_t>(k)]).ok() ? 0 : 1);
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      int status = 0;
+      ASSERT_EQ(::waitpid(children[k], &status, 0), children[k]);
+      ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "run " << run << ": writer " << k << " failed";
+    }
+    const std::string holder = whose(path, contents);
+    ASSERT_EQ(holder.size(), 1u) << "run " << run << ": the file is " << holder;
+    ++winners[holder[0] - 'a'];
+    ASSERT_EQ(folder_entries(dir), std::vector<std::string>{"same.shk"}) << "run " << run << ": a file left behind";
+  }
+  // The delays are random enough that more than one writer wins sometimes:
+  // the test does exercise the race.
+  EXPECT_GT((winners[0] > 0) + (winners[1] > 0) + (winners[2] > 0), 1);
+  std::filesystem::remove_all(dir);
+}
+
+// A writer killed at any moment (SIGKILL: no handler runs) leaves the old
+// output as it was, or the new one whole, and no temporary file behind.
+TEST(AssetContainer, KilledWriterLeavesNoTemporaryFile) {
+  const auto dir = std::filesystem::temp_directory_path() / ("shellik_asset_killed_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto path = (dir / "out.shk").string();
+  const std::vector<std::vector<std::byte>> contents = {std::vector<std::byte>(1000, std::byte{0x44}),
+                                                        std::vector<std::byte>(std::size_t{48} << 20, std::byte{0x55})};
+  ASSERT_TRUE(baker::write_file_atomically(path, contents[0]).ok());
+  std::mt19937 random(7);
+  std::uniform_int_distribution<int> delay_us(0, 40000);
+  for (int run = 0; run < 12; ++run) {
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) ::_exit(baker::write_file_atomically(path, contents[1]).ok() ? 0 : 1);
+    ::usleep(static_cast<useconds_t>(delay_us(random)));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    const std::string holder = whose(path, contents);
+    ASSERT_EQ(holder.size(), 1u) << "run " << run << ": the file is " << holder;
+    ASSERT_EQ(folder_entries(dir), std::vector<std::string>{"out.shk"}) << "run " << run << ": a file left behind";
+    if (holder == "b") {  // back to the old one
+      ASSERT_TRUE(baker::write_file_atomically(path, contents[0]).ok());
+    }
   }
   std::filesystem::remove_all(dir);
 }

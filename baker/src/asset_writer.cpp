@@ -68,59 +68,119 @@ Status AssetWriter::finish(std::vector<std::byte>* out) const {
   return Status::ok_status();
 }
 
-Status write_file_atomically(const std::string& path, std::span<const std::byte> bytes) {
-  const std::filesystem::path target(path);
-  // A temporary file of this write's own (issue 23): two bakes of one output,
-  // as parallel build jobs run them, each write theirs, created with O_EXCL,
-  // and the last rename wins whole. One shared temporary name let the two
-  // share an inode: a baker exited 0 while the file held the other's asset,
-  // or a corrupt mix of both. The name: the process, a per-process counter
-  // and the clock, retried on a clash.
-  static std::atomic<std::uint64_t> counter{0};
-  std::filesystem::path temp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 16 && fd < 0; ++attempt) {
-    const auto clock = static_cast<unsigned long long>(std::chrono::steady_clock::now().time_since_epoch().count());
-    char suffix[96];
-    std::snprintf(suffix, sizeof suffix, ".tmp-shellik-%ld-%llu-%llx", static_cast<long>(::getpid()),
-                  static_cast<unsigned long long>(counter.fetch_add(1)), clock);
-    temp = target;
-    temp += suffix;
-    fd = ::open(temp.string().c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) break;
-  }
-  if (fd < 0) {
-    const int err = errno;
-    return Status::error(ErrorCode::kInvalidArgument, "%s: cannot create a temporary file beside it: %s", path.c_str(),
-                         std::strerror(err));
-  }
-  // Every way the bytes may fail to reach the disk is checked: a short or
-  // failed write (ENOSPC on a full disk; EFBIG past RLIMIT_FSIZE, once SIGXFSZ
-  // is ignored), fsync (delayed allocation can report ENOSPC only here) and
-  // close. Any failure removes the temporary file, and the rename never
-  // happens, so the file at `path`, if any, is left as it was.
-  int err = 0;
-  const char* step = "writing";
-  for (std::size_t done = 0; done < bytes.size() && err == 0;) {
+namespace {
+
+// Writes every byte of `bytes` to `fd`, then fsyncs it. 0, or the errno of
+// the step that failed (`*step` names it): a short or failed write (ENOSPC on
+// a full disk; EFBIG past RLIMIT_FSIZE, once SIGXFSZ is ignored) or the fsync
+// (delayed allocation can report ENOSPC only there).
+int write_and_sync(int fd, std::span<const std::byte> bytes, const char** step) {
+  *step = "writing";
+  for (std::size_t done = 0; done < bytes.size();) {
     const ::ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n > 0)
       done += static_cast<std::size_t>(n);
-    else if (n < 0 && errno != EINTR)
-      err = errno;
     else if (n == 0)
-      err = EIO;
+      return EIO;
+    else if (errno != EINTR)
+      return errno;
   }
-  if (err == 0 && ::fsync(fd) != 0) {
-    err = errno;
-    step = "flushing";
+  *step = "flushing";
+  return ::fsync(fd) == 0 ? 0 : errno;
+}
+
+// A name beside `target` that no other write uses: the process, a
+// per-process counter and the clock.
+std::filesystem::path unique_temp_name(const std::filesystem::path& target) {
+  static std::atomic<std::uint64_t> counter{0};
+  const auto clock = static_cast<unsigned long long>(std::chrono::steady_clock::now().time_since_epoch().count());
+  char suffix[96];
+  std::snprintf(suffix, sizeof suffix, ".tmp-shellik-%ld-%llu-%llx", static_cast<long>(::getpid()),
+                static_cast<unsigned long long>(counter.fetch_add(1)), clock);
+  std::filesystem::path temp = target;
+  temp += suffix;
+  return temp;
+}
+
+// Gives the written, synced, unnamed O_TMPFILE inode `fd` a unique name
+// beside `target` (linkat through /proc/self/fd, which needs no privilege).
+// Empty on failure (no /proc, EEXIST races exhausted).
+std::filesystem::path name_anonymous_file(int fd, const std::filesystem::path& target) {
+  char proc_path[64];
+  std::snprintf(proc_path, sizeof proc_path, "/proc/self/fd/%d", fd);
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    std::filesystem::path temp = unique_temp_name(target);
+    if (::linkat(AT_FDCWD, proc_path, AT_FDCWD, temp.string().c_str(), AT_SYMLINK_FOLLOW) == 0) return temp;
+    if (errno != EEXIST) break;
+  }
+  return {};
+}
+
+// Makes the rename itself durable: without the folder's fsync a power cut
+// right after a successful bake can bring back the old file (or none).
+// Best effort: some filesystems refuse fsync on a folder (EINVAL), and the
+// file's own bytes are already on disk.
+void sync_folder(const std::filesystem::path& target) {
+  std::filesystem::path folder = target.parent_path();
+  if (folder.empty()) folder = ".";
+  const int dir = ::open(folder.string().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir < 0) return;
+  (void)::fsync(dir);
+  ::close(dir);
+}
+
+}  // namespace
+
+Status write_file_atomically(const std::string& path, std::span<const std::byte> bytes) {
+  const std::filesystem::path target(path);
+  std::filesystem::path folder = target.parent_path();
+  if (folder.empty()) folder = ".";
+  // Issue 23. Every write has its own file: two bakes of one output, as
+  // parallel build jobs run them, never share an inode (one shared temporary
+  // name let a baker exit 0 while the file held the other's asset, or a
+  // corrupt mix of both), and the last rename wins whole.
+  //
+  // First choice, O_TMPFILE: the file has no name while the bytes go out and
+  // are synced, so a baker killed there (SIGKILL, OOM) leaves nothing behind.
+  // It is named only once complete, then renamed over the output at once.
+  // Where the filesystem lacks O_TMPFILE (or /proc is missing), a named
+  // temporary file created with O_EXCL, removed on every error path.
+  std::filesystem::path temp;
+  int err = 0;
+  const char* step = "writing";
+  int fd = ::open(folder.string().c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
+  if (fd >= 0) {
+    err = write_and_sync(fd, bytes, &step);
+    if (err == 0) {
+      temp = name_anonymous_file(fd, target);
+      if (temp.empty()) {  // complete, but it cannot be named: write again, named
+        ::close(fd);
+        fd = -1;
+      }
+    }
+  }
+  if (fd < 0 && err == 0) {
+    for (int attempt = 0; attempt < 16 && fd < 0; ++attempt) {
+      temp = unique_temp_name(target);
+      fd = ::open(temp.string().c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+      if (fd < 0 && errno != EEXIST) break;
+    }
+    if (fd < 0) {
+      const int open_err = errno;
+      return Status::error(ErrorCode::kInvalidArgument, "%s: cannot create a temporary file beside it: %s",
+                           path.c_str(), std::strerror(open_err));
+    }
+    err = write_and_sync(fd, bytes, &step);
   }
   if (::close(fd) != 0 && err == 0) {
     err = errno;
     step = "closing";
   }
+  // Any failure removes the temporary file (if it has a name yet) and the
+  // rename never happens: the file at `path`, if any, is left as it was.
   std::error_code ec;
   if (err != 0) {
-    std::filesystem::remove(temp, ec);
+    if (!temp.empty()) std::filesystem::remove(temp, ec);
     return Status::error(ErrorCode::kInvalidArgument,
                          "%s: not written: %s %zu bytes failed: %s (the previous file, if any, is unchanged)",
                          path.c_str(), step, bytes.size(), std::strerror(err));
@@ -131,6 +191,7 @@ Status write_file_atomically(const std::string& path, std::span<const std::byte>
     std::filesystem::remove(temp, ec);
     return Status::error(ErrorCode::kInvalidArgument, "%s: cannot replace the file: %s", path.c_str(), why.c_str());
   }
+  sync_folder(target);
   return Status::ok_status();
 }
 

@@ -39,6 +39,11 @@ class AssetWriter {
 // write, the fsync and the close are checked: on a full disk (ENOSPC) or past
 // a file size limit (EFBIG) the temporary file is removed, the old file at
 // `path` is left as it was, and the message names the path and the reason.
+// Each call has a temporary file of its own, so concurrent writes of one path
+// (parallel build jobs) leave one writer's bytes whole, never a mix. It is
+// unnamed (O_TMPFILE) until complete and synced, so a writer killed mid-write
+// leaves nothing behind; where the filesystem lacks O_TMPFILE, a named O_EXCL
+// file. After the rename the folder is fsynced too.
 Status write_file_atomically(const std::string& path, std::span<const std::byte> bytes);
 
 }  // namespace shellik::baker
