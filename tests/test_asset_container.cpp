@@ -202,6 +202,26 @@ TEST(AssetContainer, ConcurrentWritesOfOneOutputNeverMix) {
   std::filesystem::remove_all(dir);
 }
 
+// The 16-byte promise of shellik_c.h and asset.h is what the container
+// checks: the same blob at an 8-byte boundary is refused, saying why, and
+// at every 16-byte boundary it opens.
+TEST(AssetContainer, BlobOffTheSixteenByteBoundaryIsRefused) {
+  const std::vector<std::byte> blob = sample_blob();
+  std::vector<std::byte> storage(blob.size() + 64);
+  auto* base = reinterpret_cast<std::byte*>((reinterpret_cast<std::uintptr_t>(storage.data()) + 15) / 16 * 16);
+  for (std::size_t shift : {0, 8, 4, 1, 16, 32}) {
+    std::copy(blob.begin(), blob.end(), base + shift);
+    asset::Container c;
+    const Status s = asset::Container::open(std::span<const std::byte>(base + shift, blob.size()), &c);
+    if (shift % 16 == 0) {
+      EXPECT_TRUE(s.ok()) << "shift " << shift << ": " << s.message();
+    } else {
+      EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << "shift " << shift;
+      EXPECT_NE(std::string(s.message()).find("16-byte boundary"), std::string::npos) << s.message();
+    }
+  }
+}
+
 // What a file holds: "a", "b", "c" (one writer's bytes, whole) or "mixed".
 std::string whose(const std::string& path, const std::vector<std::vector<std::byte>>& contents) {
   std::ifstream in(path, std::ios::binary);

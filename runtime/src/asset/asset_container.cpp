@@ -1,5 +1,7 @@
 #include "shellik/asset_container.h"
 
+#include <cstdint>
+
 #include <array>
 
 namespace shellik::asset {
@@ -47,6 +49,15 @@ std::uint32_t crc32(std::span<const std::byte> bytes, std::uint32_t seed) {
 Status Container::open(std::span<const std::byte> blob, Container* out) {
   if (out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "asset: output is null");
   *out = Container();
+  // The sections are read in place as arrays of float, Float4 and 64-byte
+  // records, at 16-byte offsets: the promise (shellik_c.h, asset.h) is a
+  // blob on a 16-byte boundary, and this is where it is checked, once, for
+  // every section, rather than per array at its type's own alignment (which
+  // let a blob at an 8-byte boundary through).
+  if (reinterpret_cast<std::uintptr_t>(blob.data()) % kAlignment != 0)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "asset bytes start at %p, not on a %zu-byte boundary: read or copy them into memory from "
+                         "malloc or operator new", static_cast<const void*>(blob.data()), kAlignment);
   if (blob.size() < kHeaderSize)
     return Status::error(ErrorCode::kCorruptAsset, "asset is %zu bytes, smaller than its %zu-byte header",
                          blob.size(), kHeaderSize);
