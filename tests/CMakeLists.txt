@@ -182,3 +182,24 @@ foreach(mode IN LISTS embedding_modes)
   # COST: start them first, beside the long GoogleTest runs.
   set_tests_properties(Embedding.${mode} PROPERTIES TIMEOUT 900 COST 1000 LABELS embedding)
 endforeach()
+
+# The OGRE 1.12 sample (issue 23, tests/ogre/ogre_sample.cmake): examples/ogre
+# built against a fresh runtime-only install, 60 frames of the creature's herd
+# under xvfb-run with --check. Skipped (saying why) without OGRE or xvfb-run.
+if(TARGET shellik_content_assets)
+  block()
+    find_package(OGRE 1.12 QUIET CONFIG)  # only to hand its folder to the nested build
+    set(ogre_dir "")
+    if(OGRE_FOUND)
+      set(ogre_dir "${OGRE_DIR}")
+    endif()
+    add_test(NAME Embedding.ogre_sample
+             COMMAND ${CMAKE_COMMAND} "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                     "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/ogre" "-DCONTENT_DIR=${SHELLIK_CONTENT_DIR}"
+                     "-DGENERATOR=${CMAKE_GENERATOR}" "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}"
+                     "-DC_COMPILER=${CMAKE_C_COMPILER}" "-DOGRE_DIR=${ogre_dir}"
+                     -P "${CMAKE_CURRENT_SOURCE_DIR}/ogre/ogre_sample.cmake")
+    set_tests_properties(Embedding.ogre_sample PROPERTIES TIMEOUT 900 COST 1000 LABELS "embedding;ogre"
+                         SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+  endblock()
+endif()

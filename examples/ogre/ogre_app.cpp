@@ -74,8 +74,9 @@ std::string OgreApp::start(int width, int height, const std::string& log_file) {
     root_->loadPlugin(dir + "/RenderSystem_GL3Plus");
     root_->loadPlugin(dir + "/Codec_STBI");  // PNG out and back in
   } catch (const Ogre::Exception& e) {
+    // GL3Plus opens the X display as it loads: without one it fails here.
     return std::string("cannot load OGRE's GL3Plus render system or STBI codec from ") + SHELLIK_OGRE_PLUGIN_DIR +
-           ": " + e.getDescription();
+           " (is there an X display? run under xvfb-run -a): " + e.getDescription();
   }
   Ogre::RenderSystem* gl = root_->getRenderSystemByName("OpenGL 3+ Rendering Subsystem");
   if (!gl) return "OGRE has no \"OpenGL 3+ Rendering Subsystem\" after loading RenderSystem_GL3Plus";
