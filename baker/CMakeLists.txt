@@ -8,6 +8,7 @@ add_library(shellik_baker
   src/gltf_animation.cpp
   src/import_gltf.cpp
   src/import_skinned.cpp
+  src/clip_times.cpp
   src/import_obj.cpp
   src/decimate.cpp
   src/glue.cpp
@@ -22,6 +23,7 @@ add_library(shellik_baker
   src/import_extras.cpp
   src/export_gltf.cpp
   src/fidelity.cpp
+  src/keyframe_headers.cpp
 )
 add_library(shellik::baker ALIAS shellik_baker)
 target_include_directories(shellik_baker PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -31,6 +33,19 @@ target_compile_features(shellik_baker PUBLIC cxx_std_20)
 target_link_libraries(shellik_baker
   PUBLIC shellik::runtime
   PRIVATE TinyGLTF::TinyGLTF $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:shellik_warnings>)
+# Every other format (FBX, Collada, X, MD2/MD3/MD5, SMD, B3D, MS3D, ...)
+# through Assimp (import_assimp.h). OFF builds a baker that reads glTF and OBJ
+# only, and refuses the rest saying so.
+option(SHELLIK_BAKER_ASSIMP "Read FBX, Collada, X, MD2, SMD, B3D, MS3D and more through Assimp (libassimp-dev)" ON)
+set(SHELLIK_BAKER_ASSIMP ${SHELLIK_BAKER_ASSIMP} PARENT_SCOPE)
+if(SHELLIK_BAKER_ASSIMP)
+  find_package(assimp 5 REQUIRED)
+  target_sources(shellik_baker PRIVATE src/import_assimp.cpp src/assimp_scene.cpp)
+  target_link_libraries(shellik_baker PRIVATE assimp::assimp)
+else()
+  target_sources(shellik_baker PRIVATE src/import_assimp_absent.cpp)
+endif()
+
 # A tool-side library (default visibility; the FFI library is the runtime).
 # A Windows DLL of it exports every symbol too, as ELF's default visibility
 # does, instead of none (it has no export macros of its own).

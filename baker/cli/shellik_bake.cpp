@@ -27,6 +27,7 @@
 #include "shellik/baker/asset_writer.h"
 #include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
+#include "shellik/baker/import_assimp.h"
 #include "shellik/baker/import_extras.h"
 #include "shellik/baker/import_skinned.h"
 #include "shellik/version.h"
@@ -170,7 +171,8 @@ int main(int argc, char** argv) {
   // file behind. Ignored, the write fails with EFBIG instead, handled like a
   // full disk (ENOSPC): exit code 4, nothing left, an old output untouched.
   std::signal(SIGXFSZ, SIG_IGN);
-  CLI::App app{"shellik-bake: bakes a render mesh and its example poses (glTF morph targets, or OBJ files) into a "
+  CLI::App app{"shellik-bake: bakes a render mesh and its example poses (glTF morph targets or skinned clips, OBJ files, "
+               "or FBX, Collada, X, MD2, MD5, SMD, B3D, MS3D and the rest through Assimp) into a "
                "shellik asset (.shk) for the runtime.\nExit codes: 0 ok, 1 bad command line, 2 bad input, 3 bake "
                "failed, 4 output not written, 5 invalid asset (--validate).",
                "shellik-bake"};
@@ -181,7 +183,9 @@ int main(int argc, char** argv) {
   std::int32_t threads = 0;
   double margin = -1;
   bool quiet = false;
-  app.add_option("input", input, "glTF/GLB with morph targets as example poses, or a reference OBJ (with --pose)");
+  app.add_option("input", input,
+                 "glTF/GLB with morph targets or skinned clips, a reference OBJ (with --pose), or any format Assimp "
+                 "reads (FBX, DAE, X, MD2, MD3, MD5, SMD, B3D, MS3D, ...)");
   app.add_option("-o,--output", output, "asset to write (.shk); written atomically, never half");
   app.add_option("-d,--description", description_file, "bake description (JSON, see the README); flags override it");
   app.add_option("--levels", levels, "coarse vertex counts, e.g. --levels 500,150 (default: by mesh size); a count above the mesh's keeps the whole shell as level 0 (full-resolution solves)")
@@ -200,7 +204,18 @@ int main(int argc, char** argv) {
   app.add_option("--clip", clips,
                  "skinned glTF: sample a clip as example poses: NAME (8 times), NAME@T,T,... (seconds) or NAME/N "
                  "(every Nth frame at 30 fps); repeatable. A skinned file without morph targets samples every clip");
-  app.add_option("--pose", pose_files, "OBJ input: one OBJ per example pose, same connectivity (repeatable)");
+  app.add_option("--pose", pose_files,
+                 "OBJ input, or a static mesh of another format: one file per example pose, same connectivity "
+                 "(repeatable)");
+  std::vector<std::int32_t> keyframes;
+  app.add_option("--keyframe", keyframes,
+                 "MD2/MD3/MDL/MDC: these frames as example poses, e.g. --keyframe 40,46,53 (or --clip run for an "
+                 "MD2 animation's frames)")
+      ->delimiter(',');
+  std::string up_axis;
+  app.add_option("--up", up_axis,
+                 "Assimp formats: the file's up axis as Assimp reads it (+x -x +y -y +z -z), turned to glTF's +y; "
+                 "default: what the file or its format says");
   std::string mesh_choice;
   std::vector<std::int32_t> primitive_choice;
   app.add_option("--mesh", mesh_choice,
@@ -307,7 +322,36 @@ int main(int argc, char** argv) {
   baker::BakeExtras extras;
   const std::string extension = std::filesystem::path(input).extension().string();
   Status s;
-  if (extension == ".obj" || extension == ".OBJ") {
+  const bool through_assimp = extension != ".obj" && extension != ".OBJ" && baker::is_assimp_input(input);
+  if ((!keyframes.empty() || !up_axis.empty()) && !through_assimp) {
+    std::fprintf(stderr, "shellik-bake: --keyframe and --up are for the formats read through Assimp (not glTF or OBJ)\n");
+    return kExitUsage;
+  }
+  if (through_assimp) {
+    if (!mesh_choice.empty() || !primitive_choice.empty() || !node_handles.empty() || !attribute_handles.empty() ||
+        !stiffness_attribute.empty()) {
+      std::fprintf(stderr, "shellik-bake: --mesh, --primitive, --handle-node, --handle-attribute and "
+                           "--stiffness-attribute read glTF nodes and attributes; for %s give handles as "
+                           "--handle NAME=V,V,...\n", extension.c_str());
+      return kExitUsage;
+    }
+    baker::AssimpImportOptions options;
+    for (const std::string& text : clips) {
+      baker::ClipSample clip;
+      if (!parse_clip(text, &clip)) {
+        std::fprintf(stderr, "shellik-bake: '%s' is not NAME, NAME@T,T,... or NAME/N\n", text.c_str());
+        return kExitUsage;
+      }
+      options.samples.push_back(std::move(clip));
+    }
+    options.keyframes.assign(keyframes.begin(), keyframes.end());
+    options.pose_files = pose_files;
+    options.up = up_axis;
+    std::vector<std::string> notes;
+    s = baker::import_pose_set_assimp(input, options, &poses, &notes);
+    if (s.ok() && !quiet)
+      for (const std::string& note : notes) std::fprintf(stderr, "shellik-bake: %s: %s\n", input.c_str(), note.c_str());
+  } else if (extension == ".obj" || extension == ".OBJ") {
     if (!mesh_choice.empty() || !primitive_choice.empty()) {
       std::fprintf(stderr, "shellik-bake: --mesh and --primitive are for glTF input\n");
       return kExitUsage;

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "clip_times.h"
 #include "file_io.h"
 #include "gltf_animation.h"
 #include "gltf_read.h"
@@ -60,7 +61,6 @@ struct MeshData {
   std::vector<RenderPart> parts;  // one per primitive, in order
 };
 
-constexpr double kTimeTolerance = 1e-6;  // seconds, for "time within the clip"
 
 Mat4 trs_matrix(const NodeTrs& trs) {
   Mat4 m = Mat4::Identity();
@@ -807,49 +807,6 @@ Status read_primitive(const tinygltf::Model& model, const tinygltf::Primitive& p
   const auto offset = static_cast<std::int32_t>(base);
   for (Triangle t : triangles) {
     mesh->triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
-  }
-  return Status::ok_status();
-}
-
-// The times one ClipSample asks for.
-Status sample_times(const ClipSample& sample, const ClipInfo& info, const std::string& file,
-                    std::vector<double>* times) {
-  times->clear();
-  if (!sample.times.empty()) {
-    *times = sample.times;
-  } else if (sample.every_n_frames != 0) {
-    if (sample.every_n_frames < 0) {
-      return Status::error(ErrorCode::kInvalidArgument,
-                           "%s: clip \"%s\": every_n_frames is %d, expected > 0", file.c_str(),
-                           info.name.c_str(), sample.every_n_frames);
-    }
-    if (!std::isfinite(sample.fps) || !(sample.fps > 0.0)) {
-      return Status::error(ErrorCode::kInvalidArgument,
-                           "%s: clip \"%s\": fps is %g, expected a finite number > 0", file.c_str(),
-                           info.name.c_str(), sample.fps);
-    }
-    const double step = sample.every_n_frames / sample.fps;
-    const double frames = std::floor((info.end - info.start) / step + 1e-9);
-    if (frames > 1e6) {
-      return Status::error(ErrorCode::kInvalidArgument,
-                           "%s: clip \"%s\": every %d frames at %g fps gives %.0f poses, too many",
-                           file.c_str(), info.name.c_str(), sample.every_n_frames, sample.fps,
-                           frames + 1);
-    }
-    for (int k = 0; k <= static_cast<int>(frames); ++k) times->push_back(info.start + k * step);
-  } else if (info.end > info.start) {
-    for (int k = 0; k < kDefaultSamplesPerClip; ++k) {
-      times->push_back(info.start + k * (info.end - info.start) / kDefaultSamplesPerClip);
-    }
-  } else {
-    times->push_back(info.start);
-  }
-  for (const double t : *times) {
-    if (!std::isfinite(t) || t < -kTimeTolerance || t > info.end + kTimeTolerance) {
-      return Status::error(ErrorCode::kInvalidArgument,
-                           "%s: clip \"%s\": time %g is outside the clip's range [0, %g]",
-                           file.c_str(), info.name.c_str(), t, info.end);
-    }
   }
   return Status::ok_status();
 }
