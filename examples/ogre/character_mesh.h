@@ -22,7 +22,10 @@ class CharacterMesh {
  public:
   // Builds mesh `name` for `asset`'s render mesh, every part with `material`,
   // its positions and normals the rest pose until the first frame.
-  void create(const std::string& name, const shellik::Asset& asset, const std::string& material);
+  // `shadow_positions`: the positions stream gets an OGRE shadow buffer
+  // (the upsampler then writes system memory, which OGRE uploads at unlock).
+  void create(const std::string& name, const shellik::Asset& asset, const std::string& material,
+              bool shadow_positions);
   const Ogre::MeshPtr& mesh() const { return mesh_; }
   std::uint32_t vertex_count() const { return count_; }
 
@@ -34,7 +37,8 @@ class CharacterMesh {
   Mapped lock();
   void unlock();
 
-  // What the GPU buffers hold (glGetBufferSubData; --check only).
+  // What the GPU buffers hold (glGetBufferSubData; --check only; a shadowed
+  // stream reads its shadow, which OGRE uploaded whole at unlock).
   void read_back(std::span<shellik::Float3> positions, std::span<shellik::Float3> normals) const;
 
  private:
