@@ -52,7 +52,8 @@ std::string Character::solve(double time) {
   node_->setPosition(path_.centre + Ogre::Vector3(static_cast<float>(path_.radius * std::cos(angle)), 0.0f,
                                                   static_cast<float>(-path_.radius * std::sin(angle))));
   // The model walks along +z; heading angle + pi is the circle's tangent.
-  node_->setOrientation(Ogre::Quaternion(Ogre::Radian(static_cast<float>(angle + std::numbers::pi)), Ogre::Vector3::UNIT_Y));
+  const auto heading = static_cast<float>(angle + std::numbers::pi);
+  node_->setOrientation(Ogre::Quaternion(Ogre::Radian(heading), Ogre::Vector3::UNIT_Y));
   const Eigen::Isometry3d world = world_from_model(*node_);
   if (shellik::Status s = instance_->set_root_transform(world); !s.ok())
     return error(name_, "set_root_transform", s);
