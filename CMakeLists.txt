@@ -16,6 +16,7 @@ option(SHELLIK_BUILD_BENCHMARKS "Build the Google Benchmark executables" ${PROJE
 option(SHELLIK_INSTALL "Generate the install rules and the CMake package" ${PROJECT_IS_TOP_LEVEL})
 option(SHELLIK_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI)" OFF)
 option(SHELLIK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SHELLIK_FAST_TEST_BUILD "Compile the test programs' own code at -O1 (the libraries they test keep the build type's flags): ~30% off their compile time" ON)
 option(SHELLIK_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/, clang only; instruments the whole build)" OFF)
 
 # Directory scope only (a subproject's own scope): no cache entry, nothing

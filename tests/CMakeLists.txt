@@ -1,5 +1,18 @@
 include(GoogleTest)
 
+# The test programs' own code (assertions, fixtures, reference loops) is
+# most of a fresh build's compile time and little of the tests' run time: the
+# libraries under test keep the build type's flags (-O3 in Release), the test
+# units take -O1 (SHELLIK_FAST_TEST_BUILD; BENCHMARKS.md, "The test command").
+# Precompiled headers were tried first: with one, GCC 12 reports its
+# std::string false positives (stringop-overflow, array-bounds) from inside
+# char_traits.h under -Werror.
+function(shellik_test_fast_build target)
+  if(SHELLIK_FAST_TEST_BUILD AND NOT SHELLIK_SANITIZE)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
+  endif()
+endfunction()
+
 # Real third-party data lives beside the project, never in it
 # (SHELLIK_TEST_DATA_DIR, the top-level CMakeLists.txt); tests that need it
 # skip (saying why) when it is absent.
@@ -39,6 +52,9 @@ if(SHELLIK_BUILD_BAKER)
                  test_large_mesh_convergence.cpp test_frame_tracking.cpp test_embedding.cpp test_import_selection.cpp
                  test_elimination_order.cpp test_render_parts.cpp test_nonmanifold.cpp
                  support/allocation_counter.cpp)
+  if(SHELLIK_BAKER_ASSIMP)
+    target_sources(baker_tests PRIVATE test_import_assimp.cpp)  # the Assimp corpus (assimp-testmodels)
+  endif()
   target_include_directories(baker_tests PRIVATE ${PROJECT_SOURCE_DIR}/baker/src)
   target_link_libraries(baker_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main
                         shellik_warnings)
@@ -203,3 +219,10 @@ if(TARGET shellik_content_assets)
                          SKIP_REGULAR_EXPRESSION "SKIPPED: ")
   endblock()
 endif()
+
+foreach(target IN ITEMS shellik_test_support runtime_tests baker_tests allocator_tests soak_tests playback_tests
+                        fidelity_tests c_api_tests upsample_tests gpu_tests demo_tests)
+  if(TARGET ${target})
+    shellik_test_fast_build(${target})
+  endif()
+endforeach()

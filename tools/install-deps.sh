@@ -12,6 +12,8 @@ all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf
               nlohmann-json3-dev libstb-dev libcli11-dev
               libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers
               libglfw3-dev xvfb xauth
+              libassimp-dev assimp-utils assimp-testmodels  # the Assimp importer, its CLI and its test corpus
+              libogre-1.12-dev  # examples/ogre, the engine sample
               clang libclang-rt-14-dev)  # the fuzzers (fuzz/: libFuzzer, ASan, UBSan)
 case "${1:-all}" in
   runtime) wanted=("${runtime_packages[@]}") ;;

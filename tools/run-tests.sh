@@ -1,11 +1,30 @@
 #!/usr/bin/env bash
-# Sets up a fresh Debian 12 machine (missing packages only), builds everything
-# with warnings as errors, and runs the whole test suite.
+# The test command, in two sizes.
+#
+#   tools/run-tests.sh         the newcomer's: installs the missing Debian
+#                              packages, configures and builds (Release, with
+#                              warnings as errors; the benchmarks are left
+#                              out), runs ctest over the whole suite.
+#                              ~15 minutes on a fresh 2-core machine.
+#   tools/run-tests.sh --all   CI's (.ci/run): the same with the benchmarks
+#                              built too, then the whole suite again under
+#                              ASan + UBSan, the threaded tests under TSan, and
+#                              a fuzz smoke. ~50 minutes on 2 cores.
+#
+# Times: BENCHMARKS.md, "The test command".
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${SHELLIK_BUILD_DIR:-$root/build}
+matrix=0
+case "${1:-}" in
+  "") ;;
+  --all) matrix=1 ;;
+  *) echo "usage: $0 [--all]" >&2; exit 2 ;;
+esac
 "$root/tools/install-deps.sh" all
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHELLIK_WARNINGS_AS_ERRORS=ON
+# Benchmarks are built (with -Werror) by --all only: ctest runs none of them.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHELLIK_WARNINGS_AS_ERRORS=ON \
+  -DSHELLIK_BUILD_BENCHMARKS=$([ $matrix = 1 ] && echo ON || echo OFF)
 cmake --build "$build" -j"$(nproc)"
 # The GPU tests run on lavapipe (Mesa's CPU Vulkan driver), with no window and
 # no surface; the tests' own ENVIRONMENT property says the same.
@@ -15,6 +34,11 @@ ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --output-junit "$buil
 # CTest's "100% tests passed" counts skipped tests (GTEST_SKIP: no real data
 # in SHELLIK_TEST_DATA_DIR, no AVX2) as passed; the last lines say how many.
 data_summary=$("$root/tools/count-real-data-tests.sh" "$build/ctest-junit.xml")
+if [ $matrix = 0 ]; then
+  echo "$data_summary"
+  echo "shellik: the quick test command passed; tools/run-tests.sh --all adds the sanitizers, TSan and the fuzzers"
+  exit 0
+fi
 
 # The whole suite again under AddressSanitizer and UBSan (a separate build of
 # everything but the benchmarks, GPU and demo tests included, on lavapipe);

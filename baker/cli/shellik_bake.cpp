@@ -212,7 +212,10 @@ int main(int argc, char** argv) {
                  "MD2/MD3/MDL/MDC: these frames as example poses, e.g. --keyframe 40,46,53 (or --clip run for an "
                  "MD2 animation's frames)")
       ->delimiter(',');
-  std::string up_axis;
+  std::string up_axis, mirror_axis;
+  app.add_option("--mirror", mirror_axis,
+                 "Assimp formats: mirror along x, y or z (triangles reversed), for a file that comes in as its own "
+                 "mirror image");
   app.add_option("--up", up_axis,
                  "Assimp formats: the file's up axis as Assimp reads it (+x -x +y -y +z -z), turned to glTF's +y; "
                  "default: what the file or its format says");
@@ -323,8 +326,8 @@ int main(int argc, char** argv) {
   const std::string extension = std::filesystem::path(input).extension().string();
   Status s;
   const bool through_assimp = extension != ".obj" && extension != ".OBJ" && baker::is_assimp_input(input);
-  if ((!keyframes.empty() || !up_axis.empty()) && !through_assimp) {
-    std::fprintf(stderr, "shellik-bake: --keyframe and --up are for the formats read through Assimp (not glTF or OBJ)\n");
+  if ((!keyframes.empty() || !up_axis.empty() || !mirror_axis.empty()) && !through_assimp) {
+    std::fprintf(stderr, "shellik-bake: --keyframe, --up and --mirror are for the formats read through Assimp (not glTF or OBJ)\n");
     return kExitUsage;
   }
   if (through_assimp) {
@@ -347,6 +350,7 @@ int main(int argc, char** argv) {
     options.keyframes.assign(keyframes.begin(), keyframes.end());
     options.pose_files = pose_files;
     options.up = up_axis;
+    options.mirror = mirror_axis;
     std::vector<std::string> notes;
     s = baker::import_pose_set_assimp(input, options, &poses, &notes);
     if (s.ok() && !quiet)

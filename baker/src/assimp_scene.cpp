@@ -109,7 +109,7 @@ Status copy_keys(const Key* keys, unsigned count, const std::string& file, const
 Status copy_part(const aiScene& scene, const aiMesh& mesh, int node, std::int32_t mesh_index,
                  const std::unordered_map<std::string, int>& node_by_name, const std::string& file,
                  const std::string& node_name, AssimpPart* part, std::size_t* dropped_faces,
-                 std::size_t* unmoved_bones) {
+                 std::size_t* unmoved_bones, std::size_t* seams_unified) {
   part->node = node;
   part->mesh_index = mesh_index;
   part->name = node_name + "/" + (mesh.mName.length > 0 ? name_of(mesh.mName) : "mesh " + std::to_string(mesh_index));
@@ -171,6 +171,19 @@ Status copy_part(const aiScene& scene, const aiMesh& mesh, int node, std::int32_
           return Status::error(ErrorCode::kNonFiniteInput, "%s: mesh %d: bone \"%s\": weight %g on vertex %u",
                                file.c_str(), mesh_index, bone->mName.C_Str(), vw.mWeight, vw.mVertexId);
         if (vw.mWeight > 0) per_vertex[vw.mVertexId].emplace_back(index, vw.mWeight);
+      }
+    }
+    // Seam copies: the first vertex at each bit-identical position leads.
+    std::unordered_map<std::string, std::uint32_t> first_at;
+    part->seam_leader.resize(n);
+    for (unsigned v = 0; v < n; ++v) {
+      const std::string key(reinterpret_cast<const char*>(&mesh.mVertices[v]), sizeof(aiVector3D));
+      const auto [it, added] = first_at.emplace(key, v);
+      part->seam_leader[v] = it->second;
+      if (!added) {
+        auto& mine = per_vertex[v];
+        auto& theirs = per_vertex[it->second];
+        if (mine != theirs) ++*seams_unified;
       }
     }
     part->influence_begin.reserve(n + 1);
@@ -267,7 +280,7 @@ Status copy_assimp_scene(const aiScene& scene, const std::string& file, AssimpMo
     for (unsigned c = node->mNumChildren; c-- > 0;)
       if (node->mChildren != nullptr && node->mChildren[c] != nullptr) stack.emplace_back(node->mChildren[c], index);
   }
-  std::size_t dropped_faces = 0, empty_meshes = 0, unmoved_bones = 0;
+  std::size_t dropped_faces = 0, empty_meshes = 0, unmoved_bones = 0, seams_unified = 0;
   for (std::size_t i = 0; i < ai_nodes.size(); ++i) {
     const aiNode* node = ai_nodes[i];
     for (unsigned k = 0; k < node->mNumMeshes && node->mMeshes != nullptr; ++k) {
@@ -279,7 +292,7 @@ Status copy_assimp_scene(const aiScene& scene, const std::string& file, AssimpMo
       if (Status s = copy_part(scene, *scene.mMeshes[m], static_cast<int>(i), static_cast<std::int32_t>(m),
                                node_by_name, file, model.nodes[i].name.empty() ? "node " + std::to_string(i)
                                                                               : model.nodes[i].name,
-                               &part, &dropped_faces, &unmoved_bones);
+                               &part, &dropped_faces, &unmoved_bones, &seams_unified);
           !s.ok())
         return s;
       if (part.triangles.empty()) {
@@ -291,6 +304,9 @@ Status copy_assimp_scene(const aiScene& scene, const std::string& file, AssimpMo
   }
   if (dropped_faces > 0)
     model.notes.push_back("left out " + std::to_string(dropped_faces) + " points and lines (not triangles)");
+  if (seams_unified > 0)
+    model.notes.push_back(std::to_string(seams_unified) + " seam copies of a vertex had other bone weights than the "
+                          "first copy: they pose as it, so that the seam stays closed");
   if (unmoved_bones > 0)
     model.notes.push_back(std::to_string(unmoved_bones) + " bones name no node of the scene: their vertices stay "
                           "with their mesh's node");
@@ -384,7 +400,10 @@ Status pose_assimp_model(const AssimpModel& model, int animation, double seconds
     for (std::size_t v = 0; v < source->size(); ++v) {
       const Eigen::Vector4d p((*source)[v].x(), (*source)[v].y(), (*source)[v].z(), 1.0);
       Eigen::Vector4d q;
-      if (!part.influence_begin.empty() && part.influence_begin[v + 1] > part.influence_begin[v]) {
+      if (!part.seam_leader.empty() && part.seam_leader[v] != v && source == &part.positions) {
+        q = Eigen::Vector4d::Zero();
+        q.head<3>() = out[out.size() - v + part.seam_leader[v]];  // the leader, already posed
+      } else if (!part.influence_begin.empty() && part.influence_begin[v + 1] > part.influence_begin[v]) {
         q.setZero();
         for (std::uint32_t i = part.influence_begin[v]; i < part.influence_begin[v + 1]; ++i)
           q += part.influences[i].second * (skin[part.influences[i].first] * p);

@@ -41,6 +41,11 @@ struct AssimpPart {
   // Per vertex, its (bone, weight) pairs in CSR form; empty when unskinned.
   std::vector<std::uint32_t> influence_begin;
   std::vector<std::pair<std::uint32_t, double>> influences;
+  // Per vertex, the first vertex of the part at the bit-identical position:
+  // skinned, the copies at a UV or normal seam pose as that one, so that the
+  // seam stays closed (the baker welds the shell by bit-identical position)
+  // even where an exporter gave the copies different weights.
+  std::vector<std::uint32_t> seam_leader;
   // Morph targets: absolute positions (empty entry: the target moves nothing).
   std::vector<std::vector<Vec3>> targets;
   std::vector<std::string> target_names;

@@ -347,6 +347,16 @@ Status import(const Source& source, const AssimpImportOptions& options, PoseSet*
     return Status::error(ErrorCode::kInvalidArgument, "%s: --pose is for a static mesh; this file has %s",
                          file.c_str(), examples_said.c_str());
 
+  if (!options.mirror.empty()) {
+    if (options.mirror != "x" && options.mirror != "y" && options.mirror != "z")
+      return Status::error(ErrorCode::kInvalidArgument, "mirror axis \"%s\": expected x, y or z",
+                           options.mirror.c_str());
+    const int axis = options.mirror[0] - 'x';
+    for (std::vector<Vec3>* pose : {&poses.rest}) for (Vec3& p : *pose) p[axis] = -p[axis];
+    for (auto& pose : poses.examples) for (Vec3& p : pose) p[axis] = -p[axis];
+    for (Triangle& t : poses.triangles) std::swap(t[1], t[2]);
+    notes.push_back("mirrored along " + options.mirror + " (triangles reversed to face out)");
+  }
   notes.push_back("read through Assimp: " + std::to_string(model.parts.size()) + " meshes merged, " +
                   std::to_string(poses.rest.size()) + " vertices, " + std::to_string(triangle_count) + " triangles");
   notes.push_back("examples: " + examples_said);
@@ -378,6 +388,17 @@ Status import_pose_set_assimp(const std::string& path, const AssimpImportOptions
     return Status::error(ErrorCode::kInvalidArgument, "%s: %s", detail::display_name(path).c_str(),
                          std::filesystem::exists(path, ec) ? "not a regular file" : "no such file");
   return import(Source{path, detail::display_name(path), lower_extension(path), {}}, options, out, notes);
+}
+
+Status list_assimp_clips(const std::string& path, std::vector<ClipInfo>* clips) {
+  if (clips == nullptr) return Status::error(ErrorCode::kInvalidArgument, "list_assimp_clips: output is null");
+  AssimpModel model;
+  if (Status s = read_model(Source{path, detail::display_name(path), lower_extension(path), {}}, 0, &model); !s.ok())
+    return s;
+  clips->clear();
+  for (const auto& a : model.animations)
+    clips->push_back(ClipInfo{a.name, std::max(0.0, a.first_tick / a.ticks_per_second), a.last_tick / a.ticks_per_second});
+  return Status::ok_status();
 }
 
 Status import_pose_set_assimp_memory(std::span<const std::byte> bytes, const std::string& extension,

@@ -66,6 +66,11 @@ struct AssimpImportOptions {
   // The file's up axis as Assimp reads it: "+x", "-x", "+y", "-y", "+z", "-z";
   // empty: what the file or its format says.
   std::string up;
+  // "x", "y" or "z": mirror the file along that axis (and reverse the
+  // triangles, so that they still face out). For files that come in as their
+  // own mirror image: an X file written right-handed, which Assimp then
+  // converts from left-handed (Testwuson.X against its B3D, MS3D and SMD).
+  std::string mirror;
 };
 
 // True when the baker should read `path` through Assimp: its extension is
@@ -74,6 +79,10 @@ bool is_assimp_input(const std::string& path);
 
 Status import_pose_set_assimp(const std::string& path, const AssimpImportOptions& options, PoseSet* out,
                               std::vector<std::string>* notes);
+
+// The file's animations as import_pose_set_assimp samples them (seconds);
+// keyframe formats have none.
+Status list_assimp_clips(const std::string& path, std::vector<ClipInfo>* clips);
 
 // The same from bytes in memory, `extension` ("x", "smd", "md2", ...) naming
 // the format: for the fuzzers. Files the format refers to (MD5's .md5anim,
