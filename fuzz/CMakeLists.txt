@@ -7,6 +7,8 @@
 #   fuzz_gltf_poses       glTF / GLB pose-set import (morph targets)
 #   fuzz_gltf_skinned     skinned glTF / GLB import
 #   fuzz_obj              OBJ pose-set import
+#   fuzz_assimp           the Assimp importer (X, SMD, MD2, MS3D, FBX, ...),
+#                         seeded from Debian's assimp-testmodels
 #   fuzz_bake_description the bake description JSON
 #   fuzz_track            the demo's track JSON, against the creature
 # Seed corpora: ${PROJECT_BINARY_DIR}/fuzz/corpus/<target>, made by the
@@ -46,6 +48,9 @@ shellik_add_fuzzer(fuzz_asset_crc)
 shellik_add_fuzzer(fuzz_gltf_poses shellik::baker)
 shellik_add_fuzzer(fuzz_gltf_skinned shellik::baker)
 shellik_add_fuzzer(fuzz_obj shellik::baker)
+if(SHELLIK_BAKER_ASSIMP)
+  shellik_add_fuzzer(fuzz_assimp shellik::baker)
+endif()
 shellik_add_fuzzer(fuzz_bake_description shellik::baker)
 # The demo's parser, compiled in (shellik_demo_core needs Vulkan-free parts only,
 # but is not built without the demo).
@@ -60,9 +65,16 @@ add_executable(shellik_fuzz_make_seeds make_seeds.cpp)
 target_link_libraries(shellik_fuzz_make_seeds PRIVATE shellik::content shellik::baker shellik_warnings)
 set(corpus "${PROJECT_BINARY_DIR}/fuzz/corpus")
 set(shared_skinned "${PROJECT_SOURCE_DIR}/../shared/data/skinned")
+# Small real files of the formats the Assimp path reads (when the corpus is
+# installed): text and binary X, SMD, MD2, MS3D, Collada, FBX.
+set(assimp_models /usr/share/assimp/models)
+set(assimp_seeds "SMD/triangle.smd|X/test_cube_*.x|MD2/*.md2|MS3D/twospheres.ms3d|Collada/box_nested_animation.dae|FBX/huesitos.fbx|B3D/*.b3d")
 add_custom_command(OUTPUT "${corpus}/.stamp"
   COMMAND ${CMAKE_COMMAND} -E make_directory "${corpus}/fuzz_asset" "${corpus}/fuzz_asset_crc" "${corpus}/fuzz_gltf_poses"
           "${corpus}/fuzz_gltf_skinned" "${corpus}/fuzz_obj" "${corpus}/fuzz_bake_description" "${corpus}/fuzz_track"
+          "${corpus}/fuzz_assimp"
+  COMMAND ${CMAKE_COMMAND} "-DFROM=${assimp_models}" "-DTO=${corpus}/fuzz_assimp" "-DPATTERNS=${assimp_seeds}"
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/copy_small_files.cmake"
   COMMAND ${CMAKE_COMMAND} -E copy "${content}/bar.glb" "${content}/helix.glb" "${content}/creature.glb"
           "${corpus}/fuzz_gltf_poses"
   COMMAND ${CMAKE_COMMAND} -E copy "${content}/bar.glb" "${corpus}/fuzz_gltf_skinned"
@@ -84,3 +96,6 @@ add_custom_command(OUTPUT "${corpus}/.stamp"
 add_custom_target(shellik_fuzz_corpora ALL DEPENDS "${corpus}/.stamp")
 add_custom_target(shellik_fuzzers DEPENDS fuzz_asset fuzz_asset_crc fuzz_gltf_poses fuzz_gltf_skinned fuzz_obj
                   fuzz_bake_description fuzz_track shellik_fuzz_corpora)
+if(TARGET fuzz_assimp)
+  add_dependencies(shellik_fuzzers fuzz_assimp)
+endif()

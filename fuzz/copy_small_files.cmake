@@ -1,9 +1,18 @@
-# cmake -DFROM=dir -DTO=dir -P copy_small_files.cmake: copies FROM's .gltf and
-# .glb files under 1 MB into TO (seeds from the shared data, when it is there).
+# cmake -DFROM=dir -DTO=dir [-DPATTERNS="a/*.x|b/*.smd"] -P copy_small_files.cmake:
+# copies FROM's files under 1 MB that match PATTERNS (default: *.gltf and
+# *.glb) into TO (seeds from the shared data or the Assimp corpus, when there).
 if(NOT IS_DIRECTORY "${FROM}")
   return()
 endif()
-file(GLOB candidates "${FROM}/*.gltf" "${FROM}/*.glb")
+if(NOT PATTERNS)
+  set(PATTERNS "*.gltf|*.glb")
+endif()
+string(REPLACE "|" ";" PATTERNS "${PATTERNS}")
+set(globs "")
+foreach(p IN LISTS PATTERNS)
+  list(APPEND globs "${FROM}/${p}")
+endforeach()
+file(GLOB candidates ${globs})
 foreach(f IN LISTS candidates)
   file(SIZE "${f}" size)
   if(size LESS 1000000)

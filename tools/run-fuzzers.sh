@@ -12,11 +12,20 @@ build=${1:?usage: $0 BUILD_DIR [SECONDS] [TARGET...]}
 seconds=${2:-60}
 shift $(( $# >= 2 ? 2 : 1 ))
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_asset fuzz_asset_crc fuzz_gltf_poses fuzz_gltf_skinned fuzz_obj
-                                    fuzz_bake_description fuzz_track)
+if [ ${#targets[@]} -eq 0 ]; then
+  targets=(fuzz_asset fuzz_asset_crc fuzz_gltf_poses fuzz_gltf_skinned fuzz_obj fuzz_bake_description fuzz_track)
+  # The Assimp importer's target only when asked (SHELLIK_FUZZ_ASSIMP=1):
+  # within seconds it finds libassimp's own failures, which no fix here can
+  # remove (a 775-byte compressed X file makes Assimp 5.2.5 allocate 1 GiB;
+  # docs/DECISIONS.md, "Formats through Assimp"), so it cannot gate CI.
+  if [ "${SHELLIK_FUZZ_ASSIMP:-0}" = 1 ] && [ -x "$build/fuzz/fuzz_assimp" ]; then targets+=(fuzz_assimp); fi
+fi
 mkdir -p "$build/fuzz/artifacts" "$build/fuzz/logs"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+# Leaks inside third-party libraries (Assimp's own error paths) are named and
+# suppressed there, with the reason; shellik's own never are.
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/tools/sanitizers/lsan.supp}
 failed=0
 for t in "${targets[@]}"; do
   work="$build/fuzz/work/$t"
