@@ -166,6 +166,13 @@ if(TARGET shellik-demo AND TARGET shellik_demo_core AND TARGET shellik-bake AND 
         ENVIRONMENT_MODIFICATION "VK_ICD_FILENAMES=set:${SHELLIK_VULKAN_TEST_ICD}")
   endif()
   gtest_discover_tests(demo_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${demo_test_environment})
+  # Every animated character of Assimp's own corpus bakes and plays, or is
+  # refused with the reason (issue 23; skipped without assimp-testmodels).
+  if(SHELLIK_BAKER_ASSIMP)
+    add_test(NAME AssimpModels.BakeAndPlay COMMAND "${PROJECT_SOURCE_DIR}/tools/play-assimp-models.sh" "${PROJECT_BINARY_DIR}")
+    set_tests_properties(AssimpModels.BakeAndPlay PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIPPED: "
+                         LABELS assimp ${demo_test_environment})
+  endif()
 endif()
 
 # Engine embedding (issue 13, tests/embedding/consumers.cmake): a shared

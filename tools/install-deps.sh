@@ -13,6 +13,7 @@ all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf
               libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers
               libglfw3-dev xvfb xauth
               libassimp-dev assimp-utils assimp-testmodels  # the Assimp importer, its CLI and its test corpus
+              python3  # tools/play-*.sh read the baker's and the demo's JSON reports
               libogre-1.12-dev  # examples/ogre, the engine sample
               clang libclang-rt-14-dev)  # the fuzzers (fuzz/: libFuzzer, ASan, UBSan)
 case "${1:-all}" in

@@ -16,38 +16,11 @@ demo="$build/demo/shellik-demo"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failed=0
+# shellcheck source=lib/play_one.sh
+source "$root/tools/lib/play_one.sh"
 for file in "$data"/morph/*.gl* "$data"/poses/*.gl* "$data"/skinned/*.gl*; do
   [ -f "$file" ] || continue
   case "$file" in *.bin) continue ;; esac
-  name=$(basename "$file")
-  # Two handles: the first render vertex and the middle one (any vertices do
-  # for a preview: the solve takes them through their example positions).
-  "$bake" "$file" -o "$work/probe.shk" --report "$work/probe.json" -q >/dev/null 2>&1
-  n=$(python3 -c "import json;print(json.load(open('$work/probe.json'))['render']['vertices'])" 2>/dev/null || echo 0)
-  if [ "$n" -lt 2 ]; then
-    echo "$name: bake FAILED"; failed=1; continue
-  fi
-  "$bake" "$file" -o "$work/a.shk" --report "$work/a.json" -q --handle a=0 --handle b=$((n / 2)) 2>"$work/bake.err"
-  rc=$?
-  if [ $rc -ne 0 ]; then
-    echo "$name: bake exit $rc: $(head -c 300 "$work/bake.err")"; failed=1; continue
-  fi
-  repair=$(python3 -c "import json;print(json.load(open('$work/a.json'))['shell_repair']['path'])")
-  "$demo" "$work/a.shk" --headless --fps 4 --no-text --quiet --out "$work/frames" --report "$work/play.json" \
-    --width 160 --height 120 >"$work/demo.out" 2>&1
-  rc=$?
-  if [ $rc -ne 0 ]; then
-    echo "$name: demo exit $rc: $(tail -c 300 "$work/demo.out")"; failed=1; continue
-  fi
-  python3 - "$name" "$n" "$repair" "$work/play.json" <<'PY' || failed=1
-import json, sys
-name, n, repair, path = sys.argv[1:]
-r = json.load(open(path))
-worst = max(f["foot_error"] for f in r["frames"]) / r["asset_bbox_diagonal"]
-ok = r["all_finite"] and worst <= 1e-3
-print(f"{name}: {n} render vertices, shell {repair}, {len(r['frames'])} frames played, "
-      f"all finite {r['all_finite']}, worst handle error {100 * worst:.2e}% of the diagonal{'' if ok else ' FAILED'}")
-sys.exit(0 if ok else 1)
-PY
+  play_one "$(basename "$file")" "$file" || failed=1
 done
 exit $failed
