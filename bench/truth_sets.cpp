@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "shellik/baker/import_assimp.h"
 #include "shellik/content/creature.h"
 #include "shellik/content/selection.h"
 
@@ -25,6 +26,43 @@ const SharedSet kShared[] = {
     {"cesium_man_walk", "skinned/CesiumMan.glb", "animation_0", false, Vec3::UnitZ(), Vec3::UnitY()},
     {"greenman_move", "skinned/greenman.glb", "2_move", false, Vec3::UnitY(), Vec3::UnitX()},
 };
+
+// Truth sets from Assimp's own corpus (Debian's assimp-testmodels, issue 23):
+// characters in the formats older pipelines hand over, read through the
+// baker's Assimp path. MD2: every keyframe of one named animation; X: every
+// frame of a skinned clip at 24 fps. Bipeds both: feet + hands.
+constexpr const char* kAssimpModels = "/usr/share/assimp/models";
+struct AssimpSet {
+  const char* name;
+  const char* file;   // under kAssimpModels
+  const char* clip;   // an MD2 animation's name, or a clip
+  bool keyframes;     // MD2: the animation's frames; else every frame at 24 fps
+  Vec3 up, side;      // as the baker reads the file (glTF's frame)
+};
+const AssimpSet kAssimp[] = {
+    {"sydney_md2_taunt", "MD2/sydney.md2", "taunt", true, Vec3::UnitY(), Vec3::UnitZ()},
+    {"faerie_md2_salute", "MD2/faerie.md2", "salute", true, Vec3::UnitY(), Vec3::UnitZ()},
+    {"epileptic_x", "X/BCN_Epileptic.X", "Epileptisch", false, Vec3::UnitZ(), Vec3::UnitX()},
+};
+
+const AssimpSet* find_assimp(const std::string& name) {
+  for (const AssimpSet& s : kAssimp)
+    if (name == s.name) return &s;
+  return nullptr;
+}
+
+Status load_assimp_clip(const AssimpSet& s, baker::TruthClip* out) {
+  baker::AssimpImportOptions options;
+  options.samples.push_back(baker::ClipSample{s.clip, {}, s.keyframes ? 0 : 1, 24.0});
+  PoseSet poses;
+  const std::string path = (std::filesystem::path(kAssimpModels) / s.file).string();
+  if (Status st = baker::import_pose_set_assimp(path, options, &poses, nullptr); !st.ok()) return st;
+  if (!s.keyframes && poses.examples.size() > 1) poses.examples.pop_back();  // a cycle's end repeats its start
+  out->name = s.name;
+  out->mesh = std::move(poses);
+  out->fps = 24.0;
+  return Status::ok_status();
+}
 
 const SharedSet* find_shared(const std::string& name) {
   for (const SharedSet& s : kShared)
@@ -65,11 +103,14 @@ std::vector<std::string> names() {
   std::vector<std::string> out;
   for (const SharedSet& s : kShared) out.emplace_back(s.name);
   out.emplace_back("creature_gallop");
+  for (const AssimpSet& s : kAssimp) out.emplace_back(s.name);
   return out;
 }
 
 bool available(const std::string& name, const std::string& shared_data_dir) {
   if (name == "creature_gallop") return true;
+  if (const AssimpSet* a = find_assimp(name))
+    return baker::is_assimp_input(a->file) && std::filesystem::exists(std::filesystem::path(kAssimpModels) / a->file);
   const SharedSet* s = find_shared(name);
   return s != nullptr && std::filesystem::exists(std::filesystem::path(shared_data_dir) / s->file);
 }
@@ -88,6 +129,10 @@ Status load(const std::string& name, const std::string& shared_data_dir, TruthSe
     set.clip.mesh.examples = creature.gallop;
     set.setup.feet.assign(creature.feet.begin(), creature.feet.end());
     finish_setup(&set, Vec3::UnitY(), nullptr);
+  } else if (const AssimpSet* a = find_assimp(name)) {
+    if (Status st = load_assimp_clip(*a, &set.clip); !st.ok()) return st;
+    set.setup.feet = biped_feet(set.clip.mesh.rest, a->up, a->side);
+    finish_setup(&set, a->up, &a->side);
   } else {
     const SharedSet* s = find_shared(name);
     if (s == nullptr) return Status::error(ErrorCode::kInvalidArgument, "no truth set '%s'", name.c_str());

@@ -17,8 +17,11 @@ struct TruthSet {
 };
 
 // The names load() knows: "fox_run", "fox_walk", "cesium_man_walk",
-// "greenman_move" (from ../shared/data), and "creature_gallop" (the project's
-// own creature and the true gallop of its rig).
+// "greenman_move" (from ../shared/data), "creature_gallop" (the project's
+// own creature and the true gallop of its rig), and from Assimp's corpus
+// (/usr/share/assimp/models, through the baker's Assimp path):
+// "sydney_md2_taunt", "faerie_md2_salute" (MD2 keyframes) and "epileptic_x"
+// (a skinned DirectX X character).
 std::vector<std::string> names();
 // Whether the set's data is there (the shared sets need ../shared/data).
 bool available(const std::string& name, const std::string& shared_data_dir);
