@@ -56,8 +56,8 @@ Status Container::open(std::span<const std::byte> blob, Container* out) {
   // let a blob at an 8-byte boundary through).
   if (reinterpret_cast<std::uintptr_t>(blob.data()) % kAlignment != 0)
     return Status::error(ErrorCode::kInvalidArgument,
-                         "asset bytes start at %p, not on a %zu-byte boundary: read or copy them into memory from "
-                         "malloc or operator new", static_cast<const void*>(blob.data()), kAlignment);
+                         "asset bytes at %p are not aligned: they must start on a %zu-byte boundary (read or copy "
+                         "them into memory from malloc or operator new)", static_cast<const void*>(blob.data()), kAlignment);
   if (blob.size() < kHeaderSize)
     return Status::error(ErrorCode::kCorruptAsset, "asset is %zu bytes, smaller than its %zu-byte header",
                          blob.size(), kHeaderSize);
