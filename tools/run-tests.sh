@@ -4,10 +4,12 @@
 #   tools/run-tests.sh         the newcomer's: installs the missing Debian
 #                              packages, configures and builds (Release, with
 #                              warnings as errors; the benchmarks are left
-#                              out), runs ctest over the whole suite.
+#                              out), runs ctest over the whole suite but the
+#                              nested CMake builds (label embedding).
 #                              ~15 minutes on a fresh 2-core machine.
 #   tools/run-tests.sh --all   CI's (.ci/run): the same with the benchmarks
-#                              built too, then the whole suite again under
+#                              built too and the embedding tests run, then
+#                              the whole suite again under
 #                              ASan + UBSan, the threaded tests under TSan, and
 #                              a fuzz smoke. ~50 minutes on 2 cores.
 #
@@ -30,7 +32,13 @@ cmake --build "$build" -j"$(nproc)"
 # no surface; the tests' own ENVIRONMENT property says the same.
 lavapipe=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json
 export VK_DRIVER_FILES=${VK_DRIVER_FILES:-$lavapipe} VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-$lavapipe}
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --output-junit "$build/ctest-junit.xml"
+# The quick command leaves out the `embedding` label: the package, the
+# add_subdirectory and FetchContent consumers and the OGRE sample, each a
+# CMake build of its own (500 of ctest's 810 test-seconds); --all runs them,
+# and so does `ctest --test-dir build -L embedding`.
+embedding=()
+[ $matrix = 1 ] || embedding=(--label-exclude embedding)
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --output-junit "$build/ctest-junit.xml" "${embedding[@]}"
 # CTest's "100% tests passed" counts skipped tests (GTEST_SKIP: no real data
 # in SHELLIK_TEST_DATA_DIR, no AVX2) as passed; the last lines say how many.
 data_summary=$("$root/tools/count-real-data-tests.sh" "$build/ctest-junit.xml")
