@@ -30,6 +30,7 @@ add_library(shellik_runtime
   src/upsample/upsample_kernels.cpp
   src/upsample/fast_upsample.cpp
   src/playback/instance.cpp
+  src/playback/crowd_job.cpp
   src/c_api/shellik_c.cpp
 )
 add_library(shellik::runtime ALIAS shellik_runtime)

@@ -80,7 +80,8 @@ if(SHELLIK_BUILD_BAKER)
 
   # Playback that recovers (issue 22): stuck warm solves, the quality flag,
   # soaks of sane and cut targets, on the build's content and the lion.
-  add_executable(playback_tests test_playback_recovery.cpp test_soft_targets.cpp)
+  add_executable(playback_tests test_playback_recovery.cpp test_soft_targets.cpp test_crowd_job.cpp
+                 support/allocation_counter.cpp)
   target_link_libraries(playback_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main shellik_warnings)
   if(TARGET shellik_content_assets)
     add_dependencies(playback_tests shellik_content_assets)

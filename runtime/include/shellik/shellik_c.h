@@ -209,6 +209,34 @@ typedef struct shk_frame_result {
 } shk_frame_result;
 SHELLIK_API uint32_t shk_instance_solve_frame(shk_instance* instance, int32_t max_iterations, const double* alpha,
                                               size_t alpha_count, shk_frame_result* result, shk_error* error);
+/* A crowd of instances of one asset and level, for an engine's job system
+ * (shellik::CrowdJob, shellik/crowd_job.h): set each member's targets on its
+ * instance, call shk_crowd_validate once per frame, then shk_crowd_run_range
+ * over disjoint [begin, end) ranges on any threads. A member is solved on the
+ * crowd frames where frame % update_interval == phase % update_interval
+ * (update_interval 1 to 64; 1: every frame) and carried, untouched and at no
+ * cost, on the others. positions/normals: the member's render mesh (3 floats
+ * a vertex, shk_asset_render_vertex_count() of them), or NULL. Out: solved,
+ * result (on solved frames) and status, the member's own shk_status; a
+ * refused member is left as it was, the others run on. Nothing is
+ * allocated. */
+typedef struct shk_crowd_member {
+  shk_instance* instance;
+  float* positions;
+  float* normals;
+  uint32_t update_interval;
+  uint32_t phase;
+  int32_t solved;
+  uint32_t status;
+  shk_frame_result result;
+} shk_crowd_member;
+/* 1 to 1024 members, distinct instances of one asset and level, intervals in
+ * range; max_iterations as shk_instance_solve's. */
+SHELLIK_API uint32_t shk_crowd_validate(const shk_crowd_member* members, size_t count, int32_t max_iterations,
+                                        shk_error* error);
+/* Returns the first failing member's status in the range (0: all ok). */
+SHELLIK_API uint32_t shk_crowd_run_range(shk_crowd_member* members, size_t count, size_t begin, size_t end,
+                                         int32_t max_iterations, uint64_t frame, shk_error* error);
 /* The render mesh: 3 floats per vertex each; normals may be NULL. count must
  * be shk_asset_render_vertex_count(). */
 SHELLIK_API uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, float* normals,

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "shellik/asset.h"
+#include "shellik/crowd_job.h"
 #include "shellik/instance.h"
 #include "shellik/status.h"
 #include "shellik/version.h"
@@ -309,6 +310,102 @@ uint32_t shk_instance_set_soft_transform_target(shk_instance* instance, int32_t 
   return set_transform_target(instance, handle, m, weight, error);
 }
 
+namespace {
+
+void to_c_result(const shellik::SolveResult& r, shk_frame_result* result) {
+  result->converged = r.converged ? 1 : 0;
+  result->iterations = r.iterations;
+  result->energy = r.energy;
+  result->max_handle_error = r.max_handle_error;
+  result->solve_ms = r.timings.assembly_ms + r.timings.factorization_ms + r.timings.back_substitution_ms +
+                     r.timings.line_search_ms;
+  result->reference_energy = r.reference_energy;
+  result->far_above_reference = r.far_above_reference ? 1 : 0;
+  result->took_shadow = r.took_shadow ? 1 : 0;
+  result->restarted = r.restarted ? 1 : 0;
+}
+
+// A C crowd member as the C++ one (spans over the caller's arrays).
+shellik::CrowdMember to_member(const shk_crowd_member& m) {
+  shellik::CrowdMember member;
+  member.instance = m.instance == nullptr ? nullptr : m.instance->instance.get();
+  if (member.instance != nullptr && m.positions != nullptr) {
+    const std::size_t n = member.instance->asset().render_vertex_count();
+    member.positions = std::span(reinterpret_cast<shellik::Float3*>(m.positions), n);
+    if (m.normals != nullptr) member.normals = std::span(reinterpret_cast<shellik::Float3*>(m.normals), n);
+  }
+  member.update_interval = m.update_interval;
+  member.phase = m.phase;
+  return member;
+}
+
+}  // namespace
+
+uint32_t shk_crowd_validate(const shk_crowd_member* members, size_t count, int32_t max_iterations, shk_error* error) {
+  if (members == nullptr && count > 0)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_validate: null argument", error);
+  if (count == 0 || count > shellik::CrowdJob::kMaxMembers)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_validate: count must be 1 to 1024", error);
+  // The C++ job's checks, member by member and pair by pair, without
+  // building a C++ array (no allocation).
+  shellik::SolveSettings settings = shellik::frame_settings();
+  settings.max_iterations = max_iterations;
+  const shellik::CrowdMember first = to_member(members[0]);
+  for (size_t m = 0; m < count; ++m) {
+    shellik::CrowdMember member = to_member(members[m]);
+    shellik::CrowdJob one;
+    one.members = std::span(&member, 1);
+    one.settings = settings;
+    if (shellik::Status s = one.validate(); !s.ok()) {
+      // The one-member job's message names its member 0: name the real one.
+      const char* why = s.message();
+      if (const char* colon = std::strstr(why, "member 0: ")) why = colon + std::strlen("member 0: ");
+      char message[256];
+      std::snprintf(message, sizeof message, "shk_crowd_validate: member %zu: %.200s", m, why);
+      return fail(s.code(), message, error);
+    }
+    if (&member.instance->asset() != &first.instance->asset() || member.instance->level() != first.instance->level())
+      return fail(shellik::ErrorCode::kInvalidArgument,
+                  "shk_crowd_validate: a member plays another asset or level than member 0", error);
+    for (size_t o = 0; o < m; ++o)
+      if (members[o].instance == members[m].instance)
+        return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_validate: two members share one instance", error);
+  }
+  return 0;
+}
+
+uint32_t shk_crowd_run_range(shk_crowd_member* members, size_t count, size_t begin, size_t end,
+                             int32_t max_iterations, uint64_t frame, shk_error* error) {
+  if (members == nullptr || begin > end || end > count)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_run_range: null members or a range outside them",
+                error);
+  shellik::SolveSettings settings = shellik::frame_settings();
+  settings.max_iterations = max_iterations;
+  uint32_t first_failure = 0;
+  for (size_t m = begin; m < end; ++m) {
+    shellik::CrowdMember member = to_member(members[m]);
+    member.result = shellik::SolveResult{};
+    shellik::CrowdJob one;
+    one.members = std::span(&member, 1);
+    one.settings = settings;
+    one.frame = frame;
+    uint32_t code = 0;
+    shellik::Status s = shellik::Status::ok_status();
+    code = guarded("shk_crowd_run_range: out of memory", error, [&] {
+      s = one.run();
+      return 0u;
+    });
+    members[m].solved = member.solved ? 1 : 0;
+    if (member.solved) to_c_result(member.result, &members[m].result);
+    members[m].status = code != 0 ? code : static_cast<uint32_t>(s.code());
+    if (members[m].status != 0 && first_failure == 0) {
+      first_failure = members[m].status;
+      if (code == 0) report(s, error);
+    }
+  }
+  return first_failure;
+}
+
 uint32_t shk_instance_solve_frame(shk_instance* instance, int32_t max_iterations, const double* alpha,
                                   size_t alpha_count, shk_frame_result* result, shk_error* error) {
   if (instance == nullptr || (alpha == nullptr && alpha_count > 0))
@@ -322,18 +419,7 @@ uint32_t shk_instance_solve_frame(shk_instance* instance, int32_t max_iterations
       });
       code != 0)
     return code;
-  if (result != nullptr) {
-    result->converged = r.converged ? 1 : 0;
-    result->iterations = r.iterations;
-    result->energy = r.energy;
-    result->max_handle_error = r.max_handle_error;
-    result->solve_ms = r.timings.assembly_ms + r.timings.factorization_ms + r.timings.back_substitution_ms +
-                       r.timings.line_search_ms;
-    result->reference_energy = r.reference_energy;
-    result->far_above_reference = r.far_above_reference ? 1 : 0;
-    result->took_shadow = r.took_shadow ? 1 : 0;
-    result->restarted = r.restarted ? 1 : 0;
-  }
+  if (result != nullptr) to_c_result(r, result);
   return report(r.status, error);
 }
 

@@ -1,0 +1,88 @@
+#include "shellik/crowd_job.h"
+
+#include <algorithm>
+
+#include "shellik/frame_job.h"
+
+namespace shellik {
+namespace {
+
+FrameJob frame_job_of(const CrowdMember& member, const SolveSettings& settings) {
+  FrameJob job;
+  job.instance = member.instance;
+  job.targets = member.targets;
+  job.settings = settings;
+  job.positions = member.positions;
+  job.normals = member.normals;
+  return job;
+}
+
+}  // namespace
+
+Status CrowdJob::validate() const {
+  if (members.empty()) return Status::error(ErrorCode::kInvalidArgument, "crowd job: no members");
+  if (members.size() > kMaxMembers)
+    return Status::error(ErrorCode::kInvalidArgument, "crowd job: %zu members; at most %zu a job (split the crowd)",
+                         members.size(), kMaxMembers);
+  if (members_per_range == 0) return Status::error(ErrorCode::kInvalidArgument, "crowd job: members_per_range is 0");
+  const Instance* first = members[0].instance;
+  if (first == nullptr) return Status::error(ErrorCode::kInvalidArgument, "crowd job: member 0 has no instance");
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const CrowdMember& member = members[m];
+    if (member.instance == nullptr)
+      return Status::error(ErrorCode::kInvalidArgument, "crowd job: member %zu has no instance", m);
+    if (&member.instance->asset() != &first->asset() || member.instance->level() != first->level())
+      return Status::error(ErrorCode::kInvalidArgument,
+                           "crowd job: member %zu plays another asset or level than member 0 (level %u against %u): "
+                           "one job per asset and level", m, member.instance->level(), first->level());
+    if (member.update_interval == 0 || member.update_interval > CrowdMember::kMaxUpdateInterval)
+      return Status::error(ErrorCode::kInvalidArgument, "crowd job: member %zu: update_interval %u, expected 1 to %u",
+                           m, member.update_interval, CrowdMember::kMaxUpdateInterval);
+    // The members' own spans and the settings, as their frame job checks them.
+    const FrameJob job = frame_job_of(member, settings);
+    if (Status s = job.validate(); !s.ok())
+      return Status::error(s.code(), "crowd job: member %zu: %s", m, s.message());
+    // Two members on one instance would race when their ranges run on two
+    // threads: refused, every pair compared (kMaxMembers bounds the cost).
+    for (std::size_t o = 0; o < m; ++o)
+      if (members[o].instance == member.instance)
+        return Status::error(ErrorCode::kInvalidArgument, "crowd job: members %zu and %zu share one instance", o, m);
+  }
+  return first->validate_solve(settings);
+}
+
+std::uint32_t CrowdJob::range_count() const {
+  if (members_per_range == 0) return 0;
+  return static_cast<std::uint32_t>((members.size() + members_per_range - 1) / members_per_range);
+}
+
+Status CrowdJob::run_range(std::uint32_t range) {
+  if (range >= range_count())
+    return Status::error(ErrorCode::kInvalidArgument, "crowd job: range %u of %u", range, range_count());
+  const std::size_t begin = static_cast<std::size_t>(range) * members_per_range;
+  const std::size_t end = std::min(members.size(), begin + members_per_range);
+  Status first_failure = Status::ok_status();
+  for (std::size_t m = begin; m < end; ++m) {
+    CrowdMember& member = members[m];
+    member.solved = frame % member.update_interval == member.phase % member.update_interval;
+    if (!member.solved) continue;  // carried: instance, frames and buffers as the last solve left them
+    FrameJob job = frame_job_of(member, settings);
+    const Status s = job.run();
+    member.result = job.result;
+    if (!s.ok() && first_failure.ok())
+      first_failure = Status::error(s.code(), "crowd job: member %zu: %s", m, s.message());
+  }
+  return first_failure;
+}
+
+Status CrowdJob::run() {
+  if (Status s = validate(); !s.ok()) return s;
+  Status first_failure = Status::ok_status();
+  for (std::uint32_t r = 0; r < range_count(); ++r) {
+    const Status s = run_range(r);
+    if (!s.ok() && first_failure.ok()) first_failure = s;
+  }
+  return first_failure;
+}
+
+}  // namespace shellik

@@ -1,0 +1,320 @@
+// CrowdJob (issue 24): a crowd of one asset as ranges for an engine's job
+// system. Each member's frame is exactly its FrameJob's, whichever split and
+// thread runs it; a lower update rate carries members untouched; a refused
+// member changes nothing, in it or in the others; nothing is allocated per
+// frame. Also the C interface (shk_crowd_*). On the build's creature.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "allocation_counter.h"
+#include "shellik/asset.h"
+#include "shellik/crowd_job.h"
+#include "shellik/frame_job.h"
+#include "shellik/shellik_c.h"
+
+namespace shellik {
+namespace {
+
+#ifdef SHELLIK_CONTENT_DIR
+
+constexpr int kCrowd = 6;
+
+class Crowd : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::filesystem::path path = std::filesystem::path(SHELLIK_CONTENT_DIR) / "creature.shk";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not built";
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<char> text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    bytes_.resize(text.size());
+    std::memcpy(bytes_.data(), text.data(), text.size());
+    ASSERT_TRUE(Asset::open(bytes_, &asset_).ok());
+    for (const char* name : {"foot_fl", "foot_fr", "foot_bl", "foot_br"}) {
+      feet_.push_back(asset_.find_handle(name));
+      ASSERT_GE(feet_.back(), 0) << name;
+    }
+    config_.level = asset_.level_count() - 1;
+  }
+
+  std::unique_ptr<Instance> make(std::uint32_t level) const {
+    InstanceConfig config = config_;
+    config.level = level;
+    std::unique_ptr<Instance> out;
+    EXPECT_TRUE(Instance::create(asset_, config, &out).ok());
+    return out;
+  }
+  std::unique_ptr<Instance> make() const { return make(config_.level); }
+
+  // Character c's feet at frame f: each foot a small circle, each character
+  // at its own phase.
+  std::vector<HandleTarget> targets(int c, int f) const {
+    const AssetLevel& lv = asset_.level(config_.level);
+    const double r = 0.04 * lv.model.bbox_diagonal();
+    std::vector<HandleTarget> out;
+    for (std::size_t h = 0; h < feet_.size(); ++h) {
+      const auto handle = static_cast<std::uint32_t>(feet_[h]);
+      Vec3 centre = Vec3::Zero();
+      const std::size_t first = asset_.handle_first_vertex(handle), n = asset_.handle_shell_vertices(handle).size();
+      for (std::size_t e = first; e < first + n; ++e) centre += lv.model.rest_positions()[lv.handle_vertices[e]];
+      centre /= static_cast<double>(n);
+      const double a = 0.3 * f + 0.9 * c + 1.57 * static_cast<double>(h);
+      HandleTarget t;
+      t.handle = feet_[h];
+      t.point = centre + r * Vec3(0, 1 + std::sin(a), std::cos(a));
+      out.push_back(t);
+    }
+    return out;
+  }
+
+  std::vector<std::byte> bytes_;
+  Asset asset_;
+  InstanceConfig config_;
+  std::vector<std::int32_t> feet_;
+};
+
+// The crowd, whatever its ranges and threads, gives each member the bits of
+// its own FrameJob on a twin instance.
+TEST_F(Crowd, EveryMemberGetsTheBitsOfItsOwnFrameJobWhateverTheSplitAndThreads) {
+  const std::size_t n = asset_.render_vertex_count();
+  for (std::uint32_t per_range : {1u, 2u, 4u}) {
+    for (bool two_threads : {false, true}) {
+      std::vector<std::unique_ptr<Instance>> crowd, twins;
+      std::vector<std::vector<Float3>> positions(kCrowd, std::vector<Float3>(n)), normals = positions;
+      std::vector<std::vector<Float3>> twin_positions = positions, twin_normals = positions;
+      std::vector<CrowdMember> members(kCrowd);
+      for (int c = 0; c < kCrowd; ++c) {
+        crowd.push_back(make());
+        twins.push_back(make());
+        members[static_cast<std::size_t>(c)].instance = crowd.back().get();
+        members[static_cast<std::size_t>(c)].positions = positions[static_cast<std::size_t>(c)];
+        members[static_cast<std::size_t>(c)].normals = normals[static_cast<std::size_t>(c)];
+      }
+      for (int f = 0; f < 8; ++f) {
+        std::vector<std::vector<HandleTarget>> frame_targets;
+        for (int c = 0; c < kCrowd; ++c) frame_targets.push_back(targets(c, f));
+        for (int c = 0; c < kCrowd; ++c) members[static_cast<std::size_t>(c)].targets = frame_targets[static_cast<std::size_t>(c)];
+        CrowdJob job;
+        job.members = members;
+        job.frame = static_cast<std::uint64_t>(f);
+        job.members_per_range = per_range;
+        ASSERT_TRUE(job.validate().ok());
+        if (two_threads) {
+          // Ranges claimed from the two ends by two threads, as a job system would.
+          std::thread other([&] {
+            for (std::uint32_t r = job.range_count(); r-- > job.range_count() / 2;) EXPECT_TRUE(job.run_range(r).ok());
+          });
+          for (std::uint32_t r = 0; r < job.range_count() / 2; ++r) EXPECT_TRUE(job.run_range(r).ok());
+          other.join();
+        } else {
+          ASSERT_TRUE(job.run().ok());
+        }
+        for (int c = 0; c < kCrowd; ++c) {
+          const auto k = static_cast<std::size_t>(c);
+          FrameJob twin;
+          twin.instance = twins[k].get();
+          twin.targets = frame_targets[k];
+          twin.positions = twin_positions[k];
+          twin.normals = twin_normals[k];
+          ASSERT_TRUE(twin.run().ok());
+          EXPECT_TRUE(members[k].solved);
+          EXPECT_EQ(members[k].result.energy, twin.result.energy) << "member " << c << " frame " << f;
+          EXPECT_EQ(0, std::memcmp(positions[k].data(), twin_positions[k].data(), n * sizeof(Float3)));
+          EXPECT_EQ(0, std::memcmp(normals[k].data(), twin_normals[k].data(), n * sizeof(Float3)));
+        }
+      }
+    }
+  }
+}
+
+// update_interval 2: each member solves on its phase's frames and is carried
+// on the others: its instance, frames and buffers exactly as left.
+TEST_F(Crowd, AMemberAtHalfRateIsCarriedUntouchedBetweenItsFrames) {
+  const std::size_t n = asset_.render_vertex_count();
+  std::vector<std::unique_ptr<Instance>> crowd;
+  std::vector<std::vector<Float3>> positions(2, std::vector<Float3>(n));
+  std::vector<CrowdMember> members(2);
+  for (int c = 0; c < 2; ++c) {
+    crowd.push_back(make());
+    members[static_cast<std::size_t>(c)].instance = crowd.back().get();
+    members[static_cast<std::size_t>(c)].positions = positions[static_cast<std::size_t>(c)];
+    members[static_cast<std::size_t>(c)].update_interval = 2;
+    members[static_cast<std::size_t>(c)].phase = static_cast<std::uint32_t>(c);
+  }
+  for (int f = 0; f < 6; ++f) {
+    std::vector<std::vector<HandleTarget>> frame_targets{targets(0, f), targets(1, f)};
+    for (int c = 0; c < 2; ++c) members[static_cast<std::size_t>(c)].targets = frame_targets[static_cast<std::size_t>(c)];
+    const std::vector<std::vector<Float3>> before = positions;
+    const std::vector<CoarseFrame> frames_before(crowd[0]->frames().begin(), crowd[0]->frames().end());
+    CrowdJob job;
+    job.members = members;
+    job.frame = static_cast<std::uint64_t>(f);
+    ASSERT_TRUE(job.run().ok());
+    for (int c = 0; c < 2; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      const bool due = f % 2 == c;
+      EXPECT_EQ(members[k].solved, due) << "member " << c << " frame " << f;
+      const bool same = std::memcmp(positions[k].data(), before[k].data(), n * sizeof(Float3)) == 0;
+      EXPECT_EQ(same, !due) << "member " << c << " frame " << f;
+    }
+    if (f % 2 == 1) {  // member 0 carried: its frames as they were
+      ASSERT_EQ(crowd[0]->frames().size(), frames_before.size());
+      EXPECT_EQ(0, std::memcmp(crowd[0]->frames().data(), frames_before.data(), frames_before.size() * sizeof(CoarseFrame)));
+    }
+  }
+}
+
+// What validate() refuses, and a member whose targets are refused at run:
+// it is left bit-identical and says why; the others run as their twins.
+TEST_F(Crowd, RefusalsChangeNothingInTheRefusedMemberOrTheOthers) {
+  auto a = make(), b = make(), finer = make(config_.level > 0 ? config_.level - 1 : config_.level);
+  std::vector<CrowdMember> members(2);
+  members[0].instance = a.get();
+  members[1].instance = b.get();
+  CrowdJob job;
+  job.members = members;
+  EXPECT_TRUE(job.validate().ok());
+  members[1].instance = a.get();
+  EXPECT_NE(std::string(job.validate().message()).find("share one instance"), std::string::npos);
+  members[1].instance = nullptr;
+  EXPECT_EQ(job.validate().code(), ErrorCode::kInvalidArgument);
+  if (config_.level > 0) {
+    members[1].instance = finer.get();
+    EXPECT_NE(std::string(job.validate().message()).find("another asset or level"), std::string::npos);
+  }
+  members[1].instance = b.get();
+  for (std::uint32_t bad : {0u, CrowdMember::kMaxUpdateInterval + 1}) {
+    members[1].update_interval = bad;
+    EXPECT_EQ(job.validate().code(), ErrorCode::kInvalidArgument) << bad;
+  }
+  members[1].update_interval = 1;
+  std::vector<Float3> short_buffer(3);
+  members[1].positions = short_buffer;
+  EXPECT_EQ(job.validate().code(), ErrorCode::kInvalidArgument);
+  members[1].positions = {};
+  job.members_per_range = 0;
+  EXPECT_EQ(job.validate().code(), ErrorCode::kInvalidArgument);
+  job.members_per_range = 1;
+  job.members = {};
+  EXPECT_EQ(job.validate().code(), ErrorCode::kInvalidArgument);
+
+  // A NaN target on member 0: refused there, member 1 solves as its twin.
+  auto twin = make();
+  job.members = members;
+  std::vector<HandleTarget> bad_targets = targets(0, 1), good_targets = targets(1, 1);
+  bad_targets[0].point.x() = std::numeric_limits<double>::quiet_NaN();
+  members[0].targets = bad_targets;
+  members[1].targets = good_targets;
+  const std::vector<CoarseFrame> frames_before(a->frames().begin(), a->frames().end());
+  const Status s = job.run();
+  EXPECT_EQ(s.code(), ErrorCode::kNonFiniteInput) << s.message();
+  EXPECT_EQ(members[0].result.status.code(), ErrorCode::kNonFiniteInput);
+  EXPECT_EQ(0, std::memcmp(a->frames().data(), frames_before.data(), frames_before.size() * sizeof(CoarseFrame)));
+  EXPECT_TRUE(members[1].result.status.ok());
+  FrameJob reference;
+  reference.instance = twin.get();
+  reference.targets = good_targets;
+  ASSERT_TRUE(reference.run().ok());
+  EXPECT_EQ(members[1].result.energy, reference.result.energy);
+}
+
+// Past its first frame a crowd frame allocates nothing (operator new).
+TEST_F(Crowd, AFrameAllocatesNothing) {
+  const std::size_t n = asset_.render_vertex_count();
+  std::vector<std::unique_ptr<Instance>> crowd;
+  std::vector<std::vector<Float3>> positions(kCrowd, std::vector<Float3>(n)), normals = positions;
+  std::vector<CrowdMember> members(kCrowd);
+  std::vector<std::vector<HandleTarget>> frame_targets(kCrowd);
+  for (int c = 0; c < kCrowd; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    crowd.push_back(make());
+    members[k].instance = crowd.back().get();
+    members[k].positions = positions[k];
+    members[k].normals = normals[k];
+    members[k].update_interval = 1 + k % 2;
+    members[k].phase = static_cast<std::uint32_t>(k);
+    frame_targets[k] = targets(c, 0);
+    members[k].targets = frame_targets[k];
+  }
+  CrowdJob job;
+  job.members = members;
+  job.members_per_range = 2;
+  ASSERT_TRUE(job.run().ok());  // the first frame may (cold start)
+  long allocations = 0;
+  for (int f = 1; f < 6; ++f) {
+    for (int c = 0; c < kCrowd; ++c) {
+      const std::vector<HandleTarget> t = targets(c, f);
+      std::copy(t.begin(), t.end(), frame_targets[static_cast<std::size_t>(c)].begin());
+    }
+    job.frame = static_cast<std::uint64_t>(f);
+    testing::AllocationCounter counter;
+    ASSERT_TRUE(job.validate().ok());
+    for (std::uint32_t r = 0; r < job.range_count(); ++r) ASSERT_TRUE(job.run_range(r).ok());
+    allocations += counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
+}
+
+// The C interface: the same frames as the C++ job, member statuses, refusals.
+TEST_F(Crowd, TheCInterfaceRunsTheSameFrames) {
+  shk_asset* asset = nullptr;
+  shk_error error{};
+  ASSERT_EQ(shk_asset_open(bytes_.data(), bytes_.size(), &asset, &error), 0u) << error.message;
+  const std::size_t n = shk_asset_render_vertex_count(asset);
+  std::vector<shk_instance*> instances(2, nullptr);
+  for (shk_instance*& i : instances) ASSERT_EQ(shk_instance_create(asset, config_.level, 1, &i, &error), 0u);
+  std::vector<std::unique_ptr<Instance>> twins;
+  std::vector<std::vector<float>> positions(2, std::vector<float>(3 * n));
+  std::vector<shk_crowd_member> members(2);
+  for (int c = 0; c < 2; ++c) {
+    members[static_cast<std::size_t>(c)] = shk_crowd_member{};
+    members[static_cast<std::size_t>(c)].instance = instances[static_cast<std::size_t>(c)];
+    members[static_cast<std::size_t>(c)].positions = positions[static_cast<std::size_t>(c)].data();
+    members[static_cast<std::size_t>(c)].update_interval = 1;
+    twins.push_back(make());
+  }
+  for (int f = 0; f < 3; ++f) {
+    for (int c = 0; c < 2; ++c)
+      for (const HandleTarget& t : targets(c, f)) {
+        const double xyz[3] = {t.point.x(), t.point.y(), t.point.z()};
+        ASSERT_EQ(shk_instance_set_point_target(instances[static_cast<std::size_t>(c)], t.handle, xyz, &error), 0u);
+      }
+    ASSERT_EQ(shk_crowd_validate(members.data(), members.size(), 1, &error), 0u) << error.message;
+    ASSERT_EQ(shk_crowd_run_range(members.data(), members.size(), 0, 2, 1, static_cast<std::uint64_t>(f), &error), 0u)
+        << error.message;
+    for (int c = 0; c < 2; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      std::vector<Float3> expected(n);
+      const std::vector<HandleTarget> t = targets(c, f);
+      FrameJob twin;
+      twin.instance = twins[k].get();
+      twin.targets = t;
+      twin.positions = expected;
+      ASSERT_TRUE(twin.run().ok());
+      EXPECT_EQ(members[k].solved, 1);
+      EXPECT_EQ(members[k].status, 0u);
+      EXPECT_EQ(members[k].result.energy, twin.result.energy);
+      EXPECT_EQ(0, std::memcmp(positions[k].data(), expected.data(), n * sizeof(Float3)));
+    }
+  }
+  members[1].instance = instances[0];
+  EXPECT_EQ(shk_crowd_validate(members.data(), members.size(), 1, &error),
+            static_cast<std::uint32_t>(SHK_ERROR_INVALID_ARGUMENT));
+  EXPECT_NE(std::strstr(error.message, "share one instance"), nullptr) << error.message;
+  EXPECT_NE(shk_crowd_run_range(members.data(), members.size(), 1, 3, 1, 0, &error), 0u);
+  for (shk_instance* i : instances) shk_instance_destroy(i);
+  shk_asset_destroy(asset);
+}
+
+#endif  // SHELLIK_CONTENT_DIR
+
+}  // namespace
+}  // namespace shellik
