@@ -3,8 +3,14 @@
 // play one game frame per benchmark iteration on the engine's threads (two
 // here: the caller and one worker of CrowdJobs, crowd_jobs.h):
 //
-//   Crowd/<asset>/solve/<N>      per character: the track, FrameJob (targets,
-//                                solve, frames); the upsampling is elsewhere
+//   Crowd/<asset>/solve/<N>      per character: the track, then the runtime's
+//                                CrowdJob (crowd_job.h), one member a range on
+//                                the engine's threads (targets, solve, frames);
+//                                the upsampling is elsewhere
+//   Crowd/<asset>/solve_half_rate/<N>  the same with every member at
+//                                update_interval 2, phases alternating: half
+//                                the crowd solves each frame, the rest is
+//                                carried (the far characters' policy)
 //   Crowd/<asset>/cpu_fast/<N>   ... and the fast CPU upsampler (positions and
 //                                normals of the whole render mesh)
 //   Crowd/<asset>/solve_reuse<k>/<N>  solve with SolveSettings::refactor_interval
@@ -51,6 +57,7 @@
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
 #include "shellik/content/track.h"
+#include "shellik/crowd_job.h"
 #include "shellik/frame_job.h"
 #include "shellik/instance.h"
 
@@ -196,7 +203,7 @@ const Content& lion() {
   return *c;
 }
 
-enum class Variant { kSolve, kCpuFast, kGpuBatch };
+enum class Variant { kSolve, kCpuFast, kGpuBatch, kSolveHalfRate };
 
 struct Character {
   std::unique_ptr<Instance> instance;
@@ -235,6 +242,8 @@ void play(const Content& c, Character& ch, double t, Variant variant) {
 
 struct Crowd {
   std::vector<Character> characters;
+  std::vector<CrowdMember> members;  // the CPU rows' CrowdJob, one per character
+  std::uint64_t frame = 0;
   double time = 0;
   double energy = 0, iterations = 0, restarted = 0, frames = 0;
   // The profile, summed over characters and frames (SolveResult::timings).
@@ -274,21 +283,73 @@ struct Crowd {
         ch.positions.resize(c.asset.render_vertex_count());
         ch.normals.resize(c.asset.render_vertex_count());
       }
+      c.motion.evaluate(ch.phase, &ch.targets);  // sized once: the members' spans stay valid
+    }
+    members.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      CrowdMember& m = members[i];
+      m.instance = characters[i].instance.get();
+      m.targets = characters[i].targets;
+      m.positions = characters[i].positions;
+      m.normals = characters[i].normals;
+      if (variant == Variant::kSolveHalfRate) {
+        m.update_interval = 2;
+        m.phase = static_cast<std::uint32_t>(i % 2);
+      }
     }
     for (int f = 0; f < 10 && error.empty(); ++f) step(c, variant, jobs, /*counted=*/false);  // past the cold start
   }
 
+  // One game frame of the CPU rows: a CrowdJob, one member a range, the
+  // ranges claimed by the job system's threads; each range evaluates its
+  // member's track first (the engine's animation work) and is timed on its
+  // thread's CPU clock.
   void step(const Content& c, Variant variant, CrowdJobs& jobs, bool counted = true) {
-    jobs.parallel_for(characters.size(), [&](std::size_t i) { play(c, characters[i], time, variant); });
+    (void)variant;
+    CrowdJob job;
+    job.members = members;
+    job.settings = characters.front().settings;
+    job.frame = frame;
+    if (Status s = job.validate(); !s.ok()) {
+      error = s.message();
+      return;
+    }
+    jobs.parallel_for(job.range_count(), [&](std::size_t r) {
+      Character& ch = characters[r];
+      const double start = thread_cpu_ms();
+      c.motion.evaluate(time + ch.phase, &ch.targets);
+      ch.status = job.run_range(static_cast<std::uint32_t>(r));
+      ch.result = members[r].result;
+      ch.cpu_ms = thread_cpu_ms() - start;
+    });
     time += kDt;
-    for (const Character& ch : characters) {
+    ++frame;
+    double carried_ms = 0;
+    for (std::size_t i = 0; i < characters.size(); ++i) {
+      const Character& ch = characters[i];
       if (!ch.status.ok()) {
         error = ch.status.message();
         return;
       }
-      if (counted) count(ch);
+      if (!counted) continue;
+      if (members[i].solved) {
+        count(ch);
+      } else {
+        carried_ms += ch.cpu_ms;  // the track only: a carried member's cost
+      }
     }
+    // Per character and frame: a carried member's frame counts as a frame
+    // (its cost is in cpu_ms), its solve's energy is not counted again.
+    if (!counted) return;
+    cpu_ms += carried_ms;
+    carried_frames += static_cast<double>(characters.size()) - solved_in(members);
   }
+  static double solved_in(const std::vector<CrowdMember>& m) {
+    double s = 0;
+    for (const CrowdMember& x : m) s += x.solved ? 1 : 0;
+    return s;
+  }
+  double carried_frames = 0;
 };
 
 void set_counters(benchmark::State& state, const Crowd& crowd, double frame_ms) {
@@ -301,7 +362,9 @@ void set_counters(benchmark::State& state, const Crowd& crowd, double frame_ms) 
   // both threads' 16.7 ms over one character's CPU time. Less sensitive than
   // the wall clock to other processes on a shared machine; it leaves out the
   // job system's and the batch record's own time.
-  const double cpu_per_character = crowd.cpu_ms / std::max(1.0, crowd.frames);
+  // Carried frames (solve_half_rate) are character frames too.
+  const double cpu_per_character = crowd.cpu_ms / std::max(1.0, crowd.frames + crowd.carried_frames);
+  state.counters["solved_share"] = crowd.frames / std::max(1.0, crowd.frames + crowd.carried_frames);
   state.counters["cpu_ms_per_character"] = cpu_per_character;
   state.counters["characters_per_frame_cpu"] = kThreads * kFrameMs / std::max(1e-9, cpu_per_character);
   state.counters["mean_energy"] = crowd.energy / std::max(1.0, crowd.frames);
@@ -454,6 +517,10 @@ int main(int argc, char** argv) {
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
         if (refactor != 1) continue;  // the reuse rows measure the solve alone
+        benchmark::RegisterBenchmark((prefix + "solve_half_rate" + suffix).c_str(), cpu_crowd, source.content,
+                                     Variant::kSolveHalfRate, n, refactor)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
         benchmark::RegisterBenchmark((prefix + "cpu_fast" + suffix).c_str(), cpu_crowd, source.content,
                                      Variant::kCpuFast, n, refactor)
             ->Unit(benchmark::kMillisecond)

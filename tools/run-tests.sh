@@ -93,9 +93,11 @@ tsan_build=${SHELLIK_TSAN_BUILD_DIR:-$build-tsan}
 cmake -S "$root" -B "$tsan_build" -DCMAKE_BUILD_TYPE=None "-DCMAKE_CXX_FLAGS=-O1 -fsanitize=thread" \
   -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_BUILD_VULKAN=OFF \
   -DSHELLIK_BUILD_BENCHMARKS=OFF
-cmake --build "$tsan_build" -j"$(nproc)" --target baker_tests
+cmake --build "$tsan_build" -j"$(nproc)" --target baker_tests playback_tests
 TSAN_OPTIONS=halt_on_error=1 "$tsan_build/tests/baker_tests" \
   --gtest_filter='Threads.*:ManyRhsCholesky.*:Bake.SameInputGivesIdenticalBytesWhateverTheThreadCount'
+# A crowd's ranges on two threads (CrowdJob, issue 24).
+TSAN_OPTIONS=halt_on_error=1 "$tsan_build/tests/playback_tests" --gtest_filter='Crowd.*'
 
 # Fuzzers (fuzz/, libFuzzer with ASan + UBSan, clang): a smoke run of every
 # target from the seed corpora the build makes from the project's content
