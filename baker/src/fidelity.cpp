@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include <Eigen/Cholesky>
@@ -21,7 +22,7 @@ namespace {
 struct Pass {
   std::vector<std::int32_t> frame;  // per played frame: the clip's frame it shows (-1: the rest pose)
   std::vector<PoseError> plain, aligned;
-  std::vector<double> energy;  // per frame, stretch + bend + anchor (solved rows only)
+  std::vector<double> energy;  // per frame, stretch + bend + anchor (solved rows only; NaN: carried)
   double iterations = 0;
   std::int32_t restarts = 0, shadow_takes = 0, alarms = 0;
 };
@@ -83,7 +84,7 @@ FidelityRow make_row(const std::string& method, const std::string& start, const 
     double sum = 0;
     std::int32_t count = 0;
     for (std::size_t f = 0; f < pass.energy.size(); ++f)
-      if (held_out(pass, f, is_example)) {
+      if (held_out(pass, f, is_example) && !std::isnan(pass.energy[f])) {  // NaN: a carried frame
         sum += pass.energy[f];
         ++count;
       }
@@ -229,10 +230,26 @@ struct Measurement {
   }
 
   // Game playback of `frames` on `instance`: one FrameJob (its default
-  // budget) per played frame, scored against its own true frame.
-  Status play(Instance* instance, std::span<const std::int32_t> frames, Pass* pass) const {
+  // budget) per played frame, or per `solve_every` played frames (the others
+  // carried or extrapolated, PlaybackScript), scored against its own true
+  // frame.
+  Status play(Instance* instance, std::span<const std::int32_t> frames, Pass* pass, std::int32_t solve_every = 1,
+              bool extrapolate = false) const {
     std::vector<Float3> p(asset.render_vertex_count());
-    for (const std::int32_t f : frames) {
+    std::vector<Vec3> last, before_last;  // the last two solved poses
+    for (std::size_t played = 0; played < frames.size(); ++played) {
+      const std::int32_t f = frames[played];
+      const auto phase = static_cast<std::int32_t>(played % static_cast<std::size_t>(std::max(1, solve_every)));
+      if (phase != 0) {
+        std::vector<Vec3> shown = last;
+        if (extrapolate && !before_last.empty()) {
+          const double u = static_cast<double>(phase) / solve_every;
+          for (std::size_t v = 0; v < shown.size(); ++v) shown[v] += u * (last[v] - before_last[v]);
+        }
+        pass->energy.push_back(std::numeric_limits<double>::quiet_NaN());  // nothing was solved
+        record(pass, shown, f);
+        continue;
+      }
       const auto t = targets(f);
       FrameJob job;
       job.instance = instance;
@@ -245,7 +262,9 @@ struct Measurement {
       pass->restarts += job.result.restarted ? 1 : 0;
       pass->shadow_takes += job.result.took_shadow ? 1 : 0;
       pass->alarms += job.result.far_above_reference ? 1 : 0;
-      record(pass, to_vec3(p), f);
+      before_last = std::move(last);
+      last = to_vec3(p);
+      record(pass, last, f);
     }
     return Status::ok_status();
   }
@@ -268,7 +287,7 @@ struct Measurement {
   Status scripted(std::uint32_t level, const PlaybackScript& script, Pass* pass) const {
     std::unique_ptr<Instance> instance;
     if (Status s = create(level, true, &instance); !s.ok()) return s;
-    return play(instance.get(), script.frames, pass);
+    return play(instance.get(), script.frames, pass, script.solve_every, script.extrapolate);
   }
 
   // The oracle: α from the true frame's features, then the shell solved with
@@ -432,7 +451,7 @@ std::vector<PlaybackScript> stress_scripts(std::int32_t n) {
   std::vector<PlaybackScript> scripts;
   if (n < 4) return scripts;
   auto add = [&](const char* name) -> std::vector<std::int32_t>& {
-    scripts.push_back({name, {}});
+    scripts.push_back({name, {}, 1, false});
     return scripts.back().frames;
   };
   auto wrap = [n](std::int64_t f) { return static_cast<std::int32_t>(((f % n) + n) % n); };
@@ -466,6 +485,14 @@ std::vector<PlaybackScript> stress_scripts(std::int32_t n) {
     dropped.push_back(wrap(f));
     bits = bits * 1664525u + 1013904223u;
     f += (bits >> 28) < 4 ? 1 + static_cast<std::int32_t>((bits >> 24) % 3) + 1 : 1;
+  }
+  // The far characters' update rate: the clean cycle twice, solved every
+  // other frame, carried or extrapolated between.
+  for (const bool extrapolate : {false, true}) {
+    auto& half = add(extrapolate ? "1/2 extrap" : "1/2 carry");
+    for (std::int32_t i = 0; i < 2 * n; ++i) half.push_back(wrap(i));
+    scripts.back().solve_every = 2;
+    scripts.back().extrapolate = extrapolate;
   }
   return scripts;
 }

@@ -67,9 +67,18 @@ struct ExtraHandles {
 struct PlaybackScript {
   std::string name;
   std::vector<std::int32_t> frames;
+  // The update rate (issue 24; CrowdMember::update_interval): solve every
+  // Nth played frame only; on the others the character is carried (its last
+  // solved pose, as CrowdJob leaves it) or, with extrapolate, its render
+  // positions moved on along their last step, p1 + (p1 - p0) · k / N (what
+  // an engine can do with two buffers). Scored against its own true frame
+  // either way.
+  std::int32_t solve_every = 1;
+  bool extrapolate = false;
 };
 // rest then a jump into the clip; cuts to other phases; a reversal; 0.5x and
-// 2x speed; dropped frames. Each at least two cycles long.
+// 2x speed; dropped frames; the clean cycle at half the update rate, carried
+// and extrapolated. Each at least two cycles long.
 std::vector<PlaybackScript> stress_scripts(std::int32_t frame_count);
 
 struct FidelitySetup {
