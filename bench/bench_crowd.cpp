@@ -40,6 +40,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -270,6 +271,9 @@ struct Crowd {
     for (std::size_t i = 0; i < n; ++i) {
       Character& ch = characters[i];
       ch.settings.refactor_interval = refactor_interval;
+      // SHELLIK_SHADOW_INTERVAL: the shadow's interval for an experiment
+      // (0: off; the default, 1, runs it beside every frame's solve).
+      if (const char* shadow = std::getenv("SHELLIK_SHADOW_INTERVAL")) ch.settings.shadow_interval = std::atoi(shadow);
       InstanceConfig config;
       config.level = c.level;
       if (Status s = Instance::create(c.asset, config, &ch.instance); !s.ok()) {
