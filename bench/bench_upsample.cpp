@@ -20,7 +20,13 @@
 // Sizes: 5k (sumner_lion_poses.glb, 5,000 vertices), 42k (sumner_elephant_poses.glb,
 // 42,321) and 134k (static/cyberware_igea_tris.glb, 134,345), each with a synthetic
 // binding (tests/gpu/synthetic_binding.h): 500 coarse vertices, 8 influences,
-// 8 examples of detail, 100 duplicated render vertices. The GPU is whatever
+// 8 examples of detail, 100 duplicated render vertices, and the render
+// vertices shuffled: every row misses the cache, a worst case no real mesh
+// has. real_5k, real_42k and real_134k are the same meshes baked here (one
+// 500-vertex level: the asset's own binding and detail, the render vertices
+// in the file's order; the igea, static, with one bent example), posed at
+// their first example: what a game's upsampling meets, beside the same
+// yardsticks, which then read the binding in that same order. The GPU is whatever
 // the Vulkan loader finds first (lavapipe in this project's VM: set
 // VK_DRIVER_FILES); the benchmark names the device in its context.
 #include <benchmark/benchmark.h>
@@ -35,7 +41,10 @@
 #include <string>
 #include <vector>
 
+#include "shellik/asset.h"
+#include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
+#include "shellik/instance.h"
 #include "lbs_baseline.h"
 #include "shellik/fast_upsample.h"
 #include "shellik/upsample.h"
@@ -56,18 +65,78 @@ namespace {
 struct Mesh {
   const char* size;
   const char* file;
+  bool real = false;  // baked here: the asset's own binding, render vertices in the file's order
 };
 constexpr Mesh kMeshes[] = {{"5k", "poses/sumner_lion_poses.glb"},
                             {"42k", "poses/sumner_elephant_poses.glb"},
-                            {"134k", "static/cyberware_igea_tris.glb"}};
+                            {"134k", "static/cyberware_igea_tris.glb"},
+                            {"real_5k", "poses/sumner_lion_poses.glb", true},
+                            {"real_42k", "poses/sumner_elephant_poses.glb", true},
+                            {"real_134k", "static/cyberware_igea_tris.glb", true}};
 
 struct Workload {
   std::string error;
-  testing::SyntheticBinding binding;
+  testing::SyntheticBinding binding;  // the synthetic rows'
+  // The real rows': the baked asset (its bytes must outlive it).
+  std::vector<std::byte> bytes;
+  Asset asset;
   UpsampleData data;
   std::vector<CoarseFrame> frames;
   std::vector<float> alpha;
+  double diagonal = 0;
 };
+
+// A static mesh (the igea head) gets one example to bake: the rest bent
+// smoothly about its box's middle, so that the detail is not all zero.
+void add_bent_example(PoseSet* poses) {
+  Vec3 lo = poses->rest[0], hi = poses->rest[0];
+  for (const Vec3& p : poses->rest) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double height = std::max(1e-9, hi.y() - lo.y());
+  std::vector<Vec3> bent = poses->rest;
+  for (Vec3& p : bent) {
+    const double u = (p.y() - lo.y()) / height;  // 0 at the bottom, 1 at the top
+    const double a = 0.4 * u * u;
+    const double z = p.z(), y = p.y() - lo.y();
+    p.y() = lo.y() + std::cos(a) * y - std::sin(a) * z;
+    p.z() = std::sin(a) * y + std::cos(a) * z;
+  }
+  poses->examples.push_back(std::move(bent));
+  poses->names.push_back("bent");
+}
+
+// The real rows' workload: the mesh baked with one 500-vertex level (the
+// synthetic binding's coarse count) and the render vertices in the file's own
+// order, posed at its first example (Instance::pose_example: its frames and
+// α), as a game frame would leave them.
+void bake_real(const std::string& path, Workload* w) {
+  PoseSet poses;
+  if (Status s = baker::import_pose_set_gltf(path, &poses); !s.ok()) {
+    w->error = path + ": " + s.message() + " (SHELLIK_SHARED_DATA_DIR=" SHELLIK_SHARED_DATA_DIR ")";
+    return;
+  }
+  if (poses.examples.empty()) add_bent_example(&poses);
+  baker::BakeDescription description;
+  description.levels = {500};
+  if (Status s = baker::bake(poses, {}, description, &w->bytes); !s.ok()) {
+    w->error = path + ": bake: " + s.message();
+    return;
+  }
+  std::unique_ptr<Instance> instance;
+  Status s = Asset::open(w->bytes, &w->asset);
+  if (s.ok()) s = Instance::create(w->asset, {}, &instance);
+  if (s.ok()) s = instance->pose_example(0);
+  if (!s.ok()) {
+    w->error = path + ": " + s.message();
+    return;
+  }
+  w->data = w->asset.level(0).upsample;
+  w->frames.assign(instance->frames().begin(), instance->frames().end());
+  w->alpha.assign(instance->alpha_float().begin(), instance->alpha_float().end());
+  w->diagonal = w->asset.bbox_diagonal();
+}
 
 // Built once per process, on first use, so a filtered run loads only what it needs.
 const Workload& workload(const Mesh& mesh) {
@@ -76,6 +145,10 @@ const Workload& workload(const Mesh& mesh) {
   if (w) return *w;
   w = std::make_unique<Workload>();
   const std::string path = std::string(SHELLIK_SHARED_DATA_DIR) + "/" + mesh.file;
+  if (mesh.real) {
+    bake_real(path, w.get());
+    return *w;
+  }
   PoseSet poses;
   if (Status s = baker::import_pose_set_gltf(path, &poses); !s.ok()) {
     w->error = std::string(mesh.file) + ": " + s.message() + " (SHELLIK_SHARED_DATA_DIR=" SHELLIK_SHARED_DATA_DIR ")";
@@ -89,6 +162,7 @@ const Workload& workload(const Mesh& mesh) {
   w->data = w->binding.data();
   w->frames = testing::random_frames(w->binding, 7);
   w->alpha = testing::random_alpha(w->binding, 7);
+  w->diagonal = w->binding.diagonal;
   return *w;
 }
 
@@ -239,7 +313,7 @@ std::string make_lbs_gpu(Gpu& g, const Workload& w, std::uint32_t characters, Lb
   for (std::size_t r = 0; r < cpu.size(); ++r)
     worst = std::max({worst, std::fabs(double{cpu[r].x} - gpu[r].x), std::fabs(double{cpu[r].y} - gpu[r].y),
                       std::fabs(double{cpu[r].z} - gpu[r].z)});
-  if (!(worst <= 1e-5 * w.binding.diagonal)) return "the GPU yardstick disagrees with the CPU loop";
+  if (!(worst <= 1e-5 * w.diagonal)) return "the GPU yardstick disagrees with the CPU loop";
   return "";
 }
 
