@@ -228,6 +228,14 @@ if(TARGET shellik_content_assets)
   endblock()
 endif()
 
+# The public structs' layout under an engine's AVX2 flags (tests/abi): a
+# compile-time test, built with everything else.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_library(shellik_abi_avx2 OBJECT abi/public_headers_avx2.cpp)
+  target_compile_options(shellik_abi_avx2 PRIVATE -mavx2 -mfma)
+  target_link_libraries(shellik_abi_avx2 PRIVATE shellik::runtime shellik_warnings)
+endif()
+
 foreach(target IN ITEMS shellik_test_support runtime_tests baker_tests allocator_tests soak_tests playback_tests
                         fidelity_tests c_api_tests upsample_tests gpu_tests demo_tests)
   if(TARGET ${target})

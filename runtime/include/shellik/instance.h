@@ -59,10 +59,16 @@ struct HandleTarget {
     kPoint = 0,      // translate the handle so that its rest centroid lands on `point`
     kTransform = 1,  // place each handle vertex at `transform` · (its rest position)
   };
+  // [R | t] without Eigen's alignment (DontAlign): 12 doubles is a multiple
+  // of 32 bytes, which Eigen aligns to 32 under AVX and to 16 without, so an
+  // engine built with -mavx (or -march=native) against a library built
+  // without would see another HandleTarget. Unaligned, its layout is one on
+  // every build (the static_asserts below; tests/abi checks under AVX2).
+  using Transform = Eigen::Matrix<double, 3, 4, Eigen::DontAlign>;
   std::int32_t handle = -1;  // Asset::find_handle(name)
   Kind kind = Kind::kPoint;
   Vec3 point = Vec3::Zero();
-  Eigen::Matrix<double, 3, 4> transform = Eigen::Matrix<double, 3, 4>::Identity();  // [R | t]
+  Transform transform = Transform::Identity();  // [R | t]
   // How hard the target pulls. kHard (the default): the handle is placed
   // exactly, which only a hard handle can be. On a soft handle
   // (InstanceConfig::soft_handles) a finite weight w >= 0 adds
@@ -74,6 +80,10 @@ struct HandleTarget {
   static constexpr double kHard = std::numeric_limits<double>::infinity();
   double weight = kHard;
 };
+// One layout whatever the vectorisation flags (an engine's spans of targets
+// cross into the library).
+static_assert(alignof(HandleTarget) == 8 && sizeof(HandleTarget) == 136,
+              "HandleTarget's layout must not depend on the build's SIMD flags");
 
 class SHELLIK_API Instance : public AllocatedObject {
  public:
@@ -91,7 +101,10 @@ class SHELLIK_API Instance : public AllocatedObject {
   // frames, upsample) stays in model space; draw it with this transform.
   // Targets already set keep their model-space positions.
   Status set_root_transform(const Eigen::Isometry3d& world_from_model);
-  const Eigen::Isometry3d& root_transform() const;
+  // By value: an Isometry3d (a 4x4 of doubles) is 32-byte aligned under
+  // AVX and 16-byte without, so a reference into the library's Instance
+  // could be misaligned for an engine built with other SIMD flags.
+  Eigen::Isometry3d root_transform() const;
   // The engine's character transform as a soft rigid target (issue 22): a
   // kTransform target that holds handle `handle` (the hips or the pelvis,
   // listed in InstanceConfig::soft_handles) where root_transform() carries

@@ -349,7 +349,7 @@ Status Instance::set_root_transform(const Eigen::Isometry3d& world_from_model) {
   return Status::ok_status();
 }
 
-const Eigen::Isometry3d& Instance::root_transform() const { return impl_->world_from_model; }
+Eigen::Isometry3d Instance::root_transform() const { return impl_->world_from_model; }
 
 HandleTarget Instance::root_target(std::int32_t handle, double weight) const {
   HandleTarget t;
