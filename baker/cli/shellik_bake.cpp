@@ -325,6 +325,15 @@ int main(int argc, char** argv) {
   baker::BakeExtras extras;
   const std::string extension = std::filesystem::path(input).extension().string();
   Status s;
+  std::vector<baker::ClipSample> clip_samples;
+  for (const std::string& text : clips) {
+    baker::ClipSample clip;
+    if (!parse_clip(text, &clip)) {
+      std::fprintf(stderr, "shellik-bake: '%s' is not NAME, NAME@T,T,... or NAME/N\n", text.c_str());
+      return kExitUsage;
+    }
+    clip_samples.push_back(std::move(clip));
+  }
   const bool through_assimp = extension != ".obj" && extension != ".OBJ" && baker::is_assimp_input(input);
   if ((!keyframes.empty() || !up_axis.empty() || !mirror_axis.empty()) && !through_assimp) {
     std::fprintf(stderr, "shellik-bake: --keyframe, --up and --mirror are for the formats read through Assimp (not glTF or OBJ)\n");
@@ -339,14 +348,7 @@ int main(int argc, char** argv) {
       return kExitUsage;
     }
     baker::AssimpImportOptions options;
-    for (const std::string& text : clips) {
-      baker::ClipSample clip;
-      if (!parse_clip(text, &clip)) {
-        std::fprintf(stderr, "shellik-bake: '%s' is not NAME, NAME@T,T,... or NAME/N\n", text.c_str());
-        return kExitUsage;
-      }
-      options.samples.push_back(std::move(clip));
-    }
+    options.samples = clip_samples;
     options.keyframes.assign(keyframes.begin(), keyframes.end());
     options.pose_files = pose_files;
     options.up = up_axis;
@@ -374,14 +376,7 @@ int main(int argc, char** argv) {
       return kExitUsage;
     }
     baker::SkinnedImportOptions skinned;
-    for (const std::string& text : clips) {
-      baker::ClipSample clip;
-      if (!parse_clip(text, &clip)) {
-        std::fprintf(stderr, "shellik-bake: '%s' is not NAME, NAME@T,T,... or NAME/N\n", text.c_str());
-        return kExitUsage;
-      }
-      skinned.samples.push_back(std::move(clip));
-    }
+    skinned.samples = clip_samples;
     baker::ExtrasMesh posed = baker::ExtrasMesh::kFirstMesh;
     if (!clips.empty()) {
       s = baker::import_pose_set_skinned(input, skinned, &poses);

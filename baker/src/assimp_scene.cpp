@@ -40,31 +40,46 @@ bool metadata_number(const aiScene& scene, const char* key, double* out) {
   return false;
 }
 
-// Linear (slerp for rotations) between the keys around `t`, held before the
-// first and after the last, as Assimp's own viewers play it.
+// The keys around `t`: *a and *b with b = a + 1 and u in [0, 1] between
+// them, or a == b at either end (held before the first key and after the
+// last, as Assimp's own viewers play it). `keys` is not empty.
+template <class T>
+void bracket(const std::vector<AssimpKey<T>>& keys, double t, const AssimpKey<T>** a, const AssimpKey<T>** b,
+             double* u) {
+  *u = 0;
+  if (t <= keys.front().time) {
+    *a = *b = &keys.front();
+    return;
+  }
+  if (t >= keys.back().time) {
+    *a = *b = &keys.back();
+    return;
+  }
+  const auto it = std::upper_bound(keys.begin(), keys.end(), t, [](double x, const auto& k) { return x < k.time; });
+  *b = &*it;
+  *a = &*(it - 1);
+  const double span = (*b)->time - (*a)->time;
+  *u = span > 0 ? (t - (*a)->time) / span : 0.0;
+}
+
+// Linear for positions and scales, slerp for rotations.
 Vec3 sample(const std::vector<AssimpKey<Vec3>>& keys, double t, const Vec3& fallback) {
   if (keys.empty()) return fallback;
-  if (t <= keys.front().time) return keys.front().value;
-  if (t >= keys.back().time) return keys.back().value;
-  const auto it = std::upper_bound(keys.begin(), keys.end(), t, [](double x, const auto& k) { return x < k.time; });
-  const auto& b = *it;
-  const auto& a = *(it - 1);
-  const double span = b.time - a.time;
-  const double u = span > 0 ? (t - a.time) / span : 0.0;
-  return a.value + u * (b.value - a.value);
+  const AssimpKey<Vec3>* a = nullptr;
+  const AssimpKey<Vec3>* b = nullptr;
+  double u = 0;
+  bracket(keys, t, &a, &b, &u);
+  return a->value + u * (b->value - a->value);
 }
 
 Eigen::Quaterniond sample(const std::vector<AssimpKey<Eigen::Quaterniond>>& keys, double t,
                           const Eigen::Quaterniond& fallback) {
   if (keys.empty()) return fallback;
-  if (t <= keys.front().time) return keys.front().value;
-  if (t >= keys.back().time) return keys.back().value;
-  const auto it = std::upper_bound(keys.begin(), keys.end(), t, [](double x, const auto& k) { return x < k.time; });
-  const auto& b = *it;
-  const auto& a = *(it - 1);
-  const double span = b.time - a.time;
-  const double u = span > 0 ? (t - a.time) / span : 0.0;
-  return a.value.slerp(u, b.value).normalized();  // Eigen's slerp takes the shorter arc
+  const AssimpKey<Eigen::Quaterniond>* a = nullptr;
+  const AssimpKey<Eigen::Quaterniond>* b = nullptr;
+  double u = 0;
+  bracket(keys, t, &a, &b, &u);
+  return a->value.slerp(u, b->value).normalized();  // Eigen's slerp takes the shorter arc
 }
 
 // The node's local TRS split, for a channel that animates only some parts.
