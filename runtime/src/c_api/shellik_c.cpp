@@ -107,6 +107,34 @@ size_t copy_name(std::string_view name, char* buffer, size_t buffer_size) {
   return name.size();
 }
 
+
+void to_c_result(const shellik::SolveResult& r, shk_frame_result* result) {
+  result->converged = r.converged ? 1 : 0;
+  result->iterations = r.iterations;
+  result->energy = r.energy;
+  result->max_handle_error = r.max_handle_error;
+  result->solve_ms = r.timings.assembly_ms + r.timings.factorization_ms + r.timings.back_substitution_ms +
+                     r.timings.line_search_ms;
+  result->reference_energy = r.reference_energy;
+  result->far_above_reference = r.far_above_reference ? 1 : 0;
+  result->took_shadow = r.took_shadow ? 1 : 0;
+  result->restarted = r.restarted ? 1 : 0;
+}
+
+// A C crowd member as the C++ one (spans over the caller's arrays).
+shellik::CrowdMember to_member(const shk_crowd_member& m) {
+  shellik::CrowdMember member;
+  member.instance = m.instance == nullptr ? nullptr : m.instance->instance.get();
+  if (member.instance != nullptr && m.positions != nullptr) {
+    const std::size_t n = member.instance->asset().render_vertex_count();
+    member.positions = std::span(reinterpret_cast<shellik::Float3*>(m.positions), n);
+    if (m.normals != nullptr) member.normals = std::span(reinterpret_cast<shellik::Float3*>(m.normals), n);
+  }
+  member.update_interval = m.update_interval;
+  member.phase = m.phase;
+  return member;
+}
+
 }  // namespace
 
 extern "C" {
@@ -310,36 +338,6 @@ uint32_t shk_instance_set_soft_transform_target(shk_instance* instance, int32_t 
   return set_transform_target(instance, handle, m, weight, error);
 }
 
-namespace {
-
-void to_c_result(const shellik::SolveResult& r, shk_frame_result* result) {
-  result->converged = r.converged ? 1 : 0;
-  result->iterations = r.iterations;
-  result->energy = r.energy;
-  result->max_handle_error = r.max_handle_error;
-  result->solve_ms = r.timings.assembly_ms + r.timings.factorization_ms + r.timings.back_substitution_ms +
-                     r.timings.line_search_ms;
-  result->reference_energy = r.reference_energy;
-  result->far_above_reference = r.far_above_reference ? 1 : 0;
-  result->took_shadow = r.took_shadow ? 1 : 0;
-  result->restarted = r.restarted ? 1 : 0;
-}
-
-// A C crowd member as the C++ one (spans over the caller's arrays).
-shellik::CrowdMember to_member(const shk_crowd_member& m) {
-  shellik::CrowdMember member;
-  member.instance = m.instance == nullptr ? nullptr : m.instance->instance.get();
-  if (member.instance != nullptr && m.positions != nullptr) {
-    const std::size_t n = member.instance->asset().render_vertex_count();
-    member.positions = std::span(reinterpret_cast<shellik::Float3*>(m.positions), n);
-    if (m.normals != nullptr) member.normals = std::span(reinterpret_cast<shellik::Float3*>(m.normals), n);
-  }
-  member.update_interval = m.update_interval;
-  member.phase = m.phase;
-  return member;
-}
-
-}  // namespace
 
 uint32_t shk_crowd_validate(const shk_crowd_member* members, size_t count, int32_t max_iterations, shk_error* error) {
   if (members == nullptr && count > 0)
