@@ -14,7 +14,7 @@ all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf
               libglfw3-dev xvfb xauth
               libassimp-dev assimp-utils assimp-testmodels  # the Assimp importer, its CLI and its test corpus
               python3  # tools/play-*.sh read the baker's and the demo's JSON reports
-              libogre-1.12-dev  # examples/ogre, the engine sample
+              libogre-1.12-dev libgl1-mesa-dri  # examples/ogre, the engine sample, and the GL it renders on (llvmpipe)
               clang libclang-rt-14-dev)  # the fuzzers (fuzz/: libFuzzer, ASan, UBSan)
 case "${1:-all}" in
   runtime) wanted=("${runtime_packages[@]}") ;;
