@@ -217,25 +217,22 @@ struct Character {
   Status status;
 };
 
-// One character's frame at time t: targets, solve, frames, and (kCpuFast)
-// the fast upsampler.
+// This thread's CPU time, in ms.
 double thread_cpu_ms() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
-void play(const Content& c, Character& ch, double t, Variant variant) {
+// One character's frame at time t for the GPU rows: targets, solve, frames
+// (the CPU rows run the runtime's CrowdJob, Crowd::step).
+void play(const Content& c, Character& ch, double t) {
   const double start = thread_cpu_ms();
   c.motion.evaluate(t + ch.phase, &ch.targets);
   FrameJob job;
   job.instance = ch.instance.get();
   job.targets = ch.targets;
   job.settings = ch.settings;
-  if (variant == Variant::kCpuFast) {
-    job.positions = ch.positions;
-    job.normals = ch.normals;
-  }
   ch.status = job.run();
   ch.result = job.result;
   ch.cpu_ms = thread_cpu_ms() - start;
@@ -301,15 +298,14 @@ struct Crowd {
         m.phase = static_cast<std::uint32_t>(i % 2);
       }
     }
-    for (int f = 0; f < 10 && error.empty(); ++f) step(c, variant, jobs, /*counted=*/false);  // past the cold start
+    for (int f = 0; f < 10 && error.empty(); ++f) step(c, jobs, /*counted=*/false);  // past the cold start
   }
 
   // One game frame of the CPU rows: a CrowdJob, one member a range, the
   // ranges claimed by the job system's threads; each range evaluates its
   // member's track first (the engine's animation work) and is timed on its
   // thread's CPU clock.
-  void step(const Content& c, Variant variant, CrowdJobs& jobs, bool counted = true) {
-    (void)variant;
+  void step(const Content& c, CrowdJobs& jobs, bool counted = true) {
     CrowdJob job;
     job.members = members;
     job.settings = characters.front().settings;
@@ -328,7 +324,6 @@ struct Crowd {
     });
     time += kDt;
     ++frame;
-    double carried_ms = 0;
     for (std::size_t i = 0; i < characters.size(); ++i) {
       const Character& ch = characters[i];
       if (!ch.status.ok()) {
@@ -339,19 +334,12 @@ struct Crowd {
       if (members[i].solved) {
         count(ch);
       } else {
-        carried_ms += ch.cpu_ms;  // the track only: a carried member's cost
+        // A carried member's frame is a character frame too: its cost (the
+        // track only) counts, its last solve's energy is not counted again.
+        cpu_ms += ch.cpu_ms;
+        carried_frames += 1;
       }
     }
-    // Per character and frame: a carried member's frame counts as a frame
-    // (its cost is in cpu_ms), its solve's energy is not counted again.
-    if (!counted) return;
-    cpu_ms += carried_ms;
-    carried_frames += static_cast<double>(characters.size()) - solved_in(members);
-  }
-  static double solved_in(const std::vector<CrowdMember>& m) {
-    double s = 0;
-    for (const CrowdMember& x : m) s += x.solved ? 1 : 0;
-    return s;
   }
   double carried_frames = 0;
 };
@@ -398,7 +386,7 @@ void cpu_crowd(benchmark::State& state, const Content* (*content)(), Variant var
   double total_ms = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    crowd.step(c, variant, jobs);
+    crowd.step(c, jobs);
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (!crowd.error.empty()) {
       state.SkipWithError(crowd.error.c_str());
@@ -457,7 +445,7 @@ void gpu_crowd(benchmark::State& state, const Content* (*content)(), long n, int
     // (update() writes only that instance's mapped buffers).
     jobs.parallel_for(crowd.characters.size(), [&](std::size_t i) {
       Character& ch = crowd.characters[i];
-      play(c, ch, crowd.time, Variant::kGpuBatch);
+      play(c, ch, crowd.time);
       if (!ch.status.ok()) return;
       const double upload_start = thread_cpu_ms();
       ch.status = list[i]->update(0, ch.instance->frames(), ch.instance->alpha_float());

@@ -310,6 +310,16 @@ TEST_F(Crowd, TheCInterfaceRunsTheSameFrames) {
             static_cast<std::uint32_t>(SHK_ERROR_INVALID_ARGUMENT));
   EXPECT_NE(std::strstr(error.message, "share one instance"), nullptr) << error.message;
   EXPECT_NE(shk_crowd_run_range(members.data(), members.size(), 1, 3, 1, 0, &error), 0u);
+  // Run without shk_crowd_validate: a member the job cannot run is refused
+  // by its own status, under its own index, never a division by zero.
+  members[1].instance = instances[1];
+  members[1].update_interval = 0;
+  EXPECT_EQ(shk_crowd_run_range(members.data(), members.size(), 0, 2, 1, 5, &error),
+            static_cast<std::uint32_t>(SHK_ERROR_INVALID_ARGUMENT));
+  EXPECT_EQ(members[0].status, 0u);
+  EXPECT_EQ(members[1].status, static_cast<std::uint32_t>(SHK_ERROR_INVALID_ARGUMENT));
+  EXPECT_EQ(members[1].solved, 0);
+  EXPECT_NE(std::strstr(error.message, "member 1: update_interval 0"), nullptr) << error.message;
   for (shk_instance* i : instances) shk_instance_destroy(i);
   shk_asset_destroy(asset);
 }

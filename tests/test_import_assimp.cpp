@@ -128,6 +128,13 @@ TEST(ImportAssimp, StaticMeshIsRefusedWithTheReasonOrTakesPoseFiles) {
   ASSERT_TRUE(baker::import_pose_set_assimp((kCorpus / "MS3D/Wuson.ms3d").string(), options, &poses, nullptr).ok());
   EXPECT_EQ(poses.examples.size(), 1u);
   EXPECT_EQ(poses.names[0], "Wuson");
+  // --pose on a file with motion of its own is refused, saying what it has.
+  baker::AssimpImportOptions animated;
+  animated.pose_files = {(kCorpus / "X/Testwuson.X").string()};
+  const Status has_motion = baker::import_pose_set_assimp((kCorpus / "X/Testwuson.X").string(), animated, &poses, nullptr);
+  EXPECT_EQ(has_motion.code(), ErrorCode::kInvalidArgument);
+  EXPECT_NE(std::string(has_motion.message()).find("this file has animations"), std::string::npos)
+      << has_motion.message();
   // A pose of another connectivity is refused.
   options.pose_files = {(kCorpus / "MD2/sydney.md2").string()};
   EXPECT_EQ(baker::import_pose_set_assimp((kCorpus / "MS3D/Wuson.ms3d").string(), options, &poses, nullptr).code(),

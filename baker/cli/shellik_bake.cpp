@@ -334,7 +334,7 @@ int main(int argc, char** argv) {
     }
     clip_samples.push_back(std::move(clip));
   }
-  const bool through_assimp = extension != ".obj" && extension != ".OBJ" && baker::is_assimp_input(input);
+  const bool through_assimp = baker::is_assimp_input(input);  // every format but glTF and OBJ
   if ((!keyframes.empty() || !up_axis.empty() || !mirror_axis.empty()) && !through_assimp) {
     std::fprintf(stderr, "shellik-bake: --keyframe, --up and --mirror are for the formats read through Assimp (not glTF or OBJ)\n");
     return kExitUsage;

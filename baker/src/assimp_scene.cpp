@@ -121,7 +121,7 @@ Status copy_keys(const Key* keys, unsigned count, const std::string& file, const
   return Status::ok_status();
 }
 
-Status copy_part(const aiScene& scene, const aiMesh& mesh, int node, std::int32_t mesh_index,
+Status copy_part(const aiMesh& mesh, int node, std::int32_t mesh_index,
                  const std::unordered_map<std::string, int>& node_by_name, const std::string& file,
                  const std::string& node_name, AssimpPart* part, std::size_t* dropped_faces,
                  std::size_t* unmoved_bones, std::size_t* seams_unified) {
@@ -229,7 +229,6 @@ Status copy_part(const aiScene& scene, const aiMesh& mesh, int node, std::int32_
     part->target_names.push_back(target != nullptr && target->mName.length > 0 ? name_of(target->mName)
                                                                                : "target_" + std::to_string(a));
   }
-  (void)scene;
   return Status::ok_status();
 }
 
@@ -304,7 +303,7 @@ Status copy_assimp_scene(const aiScene& scene, const std::string& file, AssimpMo
         return Status::error(ErrorCode::kIndexOutOfRange, "%s: node \"%s\" shows mesh %u of %u", file.c_str(),
                              model.nodes[i].name.c_str(), m, scene.mNumMeshes);
       AssimpPart part;
-      if (Status s = copy_part(scene, *scene.mMeshes[m], static_cast<int>(i), static_cast<std::int32_t>(m),
+      if (Status s = copy_part(*scene.mMeshes[m], static_cast<int>(i), static_cast<std::int32_t>(m),
                                node_by_name, file, model.nodes[i].name.empty() ? "node " + std::to_string(i)
                                                                               : model.nodes[i].name,
                                &part, &dropped_faces, &unmoved_bones, &seams_unified);

@@ -221,6 +221,9 @@ Status import(const Source& source, const AssimpImportOptions& options, PoseSet*
   if (Status s = read_model(source, 0, &model); !s.ok()) return s;
   if (model.parts.empty())
     return Status::error(ErrorCode::kEmptyMesh, "%s: no mesh of the file has triangles", file.c_str());
+  if (!options.mirror.empty() && options.mirror != "x" && options.mirror != "y" && options.mirror != "z")
+    return Status::error(ErrorCode::kInvalidArgument, "mirror axis \"%s\": expected x, y or z",
+                         options.mirror.c_str());
   Eigen::Matrix3d frame;
   std::string frame_said;
   if (Status s = to_gltf_frame(model, source.extension, options.up, &frame, &frame_said); !s.ok()) return s;
@@ -249,8 +252,21 @@ Status import(const Source& source, const AssimpImportOptions& options, PoseSet*
 
   std::size_t target_count = 0;
   for (const auto& part : model.parts) target_count = std::max(target_count, part.targets.size());
+  // Where the examples come from (import_assimp.h's order), decided before
+  // any of them is made, so that a --pose the file cannot take is refused
+  // at once.
+  enum class From { kMorphTargets, kKeyframes, kAnimations, kPoseFiles };
+  const From from = target_count > 0 ? From::kMorphTargets
+                    : keyframe_format != detail::KeyframeFormat::kNone ? From::kKeyframes
+                    : moves(model) || !options.samples.empty()        ? From::kAnimations
+                                                                      : From::kPoseFiles;
+  if (!options.pose_files.empty() && from != From::kPoseFiles)
+    return Status::error(ErrorCode::kInvalidArgument, "%s: --pose is for a static mesh; this file has %s",
+                         file.c_str(), from == From::kMorphTargets ? "morph targets"
+                                       : from == From::kKeyframes  ? "keyframes"
+                                                                   : "animations");
   std::string examples_said;
-  if (target_count > 0) {
+  if (from == From::kMorphTargets) {
     for (std::size_t t = 0; t < target_count; ++t) {
       std::vector<Vec3> pose;
       if (Status s = detail::pose_assimp_model(model, -1, 0, static_cast<int>(t), &pose); !s.ok()) return s;
@@ -265,7 +281,7 @@ Status import(const Source& source, const AssimpImportOptions& options, PoseSet*
       poses.names.push_back(std::move(name));
     }
     examples_said = std::to_string(target_count) + " morph targets";
-  } else if (keyframe_format != detail::KeyframeFormat::kNone) {
+  } else if (from == From::kKeyframes) {
     std::vector<unsigned char> bytes;
     if (source.bytes.empty()) {
       if (Status s = detail::read_whole_file(source.path, &bytes); !s.ok()) return s;
@@ -290,7 +306,7 @@ Status import(const Source& source, const AssimpImportOptions& options, PoseSet*
       poses.names.push_back(names[k]);
     }
     examples_said = std::to_string(frames.size()) + " keyframes of " + std::to_string(table.frame_count);
-  } else if (moves(model) || !options.samples.empty()) {
+  } else if (from == From::kAnimations) {
     std::vector<ClipSample> samples = options.samples;
     if (samples.empty()) {
       for (const auto& a : model.animations) {
@@ -343,14 +359,7 @@ Status import(const Source& source, const AssimpImportOptions& options, PoseSet*
                          "animations to take examples from; give example poses of the same connectivity with --pose",
                          file.c_str(), poses.rest.size(), triangle_count);
   }
-  if (!options.pose_files.empty() && examples_said.find("pose files") == std::string::npos)
-    return Status::error(ErrorCode::kInvalidArgument, "%s: --pose is for a static mesh; this file has %s",
-                         file.c_str(), examples_said.c_str());
-
   if (!options.mirror.empty()) {
-    if (options.mirror != "x" && options.mirror != "y" && options.mirror != "z")
-      return Status::error(ErrorCode::kInvalidArgument, "mirror axis \"%s\": expected x, y or z",
-                           options.mirror.c_str());
     const int axis = options.mirror[0] - 'x';
     for (std::vector<Vec3>* pose : {&poses.rest}) for (Vec3& p : *pose) p[axis] = -p[axis];
     for (auto& pose : poses.examples) for (Vec3& p : pose) p[axis] = -p[axis];

@@ -64,12 +64,18 @@ struct SHELLIK_API CrowdJob {
   // level; update intervals in [1, kMaxUpdateInterval]; span sizes;
   // members_per_range ≥ 1; the settings (as Instance::validate_solve).
   Status validate() const;
+  // validate()'s checks of one member against the first (`first` may be
+  // `member`): an instance of first's asset and level, the interval, the
+  // spans and the settings. The pairwise distinctness check is the caller's.
+  // For wrappers whose members are not CrowdMembers (the C interface).
+  static Status validate_member(const CrowdMember& member, const CrowdMember& first, const SolveSettings& settings);
   std::uint32_t range_count() const;
   // The members of range r: each solved or carried, as its update interval
   // says, each with FrameJob's rule (a member whose targets or settings are
   // refused is left bit-identical and its result.status says why; the others
   // run on). Returns the first member's failure in the range, else ok.
-  // Call validate() once per frame before the ranges; run_range assumes it.
+  // Call validate() once per frame before the ranges: run_range checks only
+  // what each member's FrameJob checks, and its interval.
   Status run_range(std::uint32_t range);
   // validate(), then every range on the calling thread.
   Status run();

@@ -344,27 +344,17 @@ uint32_t shk_crowd_validate(const shk_crowd_member* members, size_t count, int32
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_validate: null argument", error);
   if (count == 0 || count > shellik::CrowdJob::kMaxMembers)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_validate: count must be 1 to 1024", error);
-  // The C++ job's checks, member by member and pair by pair, without
-  // building a C++ array (no allocation).
+  // CrowdJob::validate's checks over the C array (no C++ copy of it, no
+  // allocation): each member against the first, then every pair.
   shellik::SolveSettings settings = shellik::frame_settings();
   settings.max_iterations = max_iterations;
   const shellik::CrowdMember first = to_member(members[0]);
   for (size_t m = 0; m < count; ++m) {
-    shellik::CrowdMember member = to_member(members[m]);
-    shellik::CrowdJob one;
-    one.members = std::span(&member, 1);
-    one.settings = settings;
-    if (shellik::Status s = one.validate(); !s.ok()) {
-      // The one-member job's message names its member 0: name the real one.
-      const char* why = s.message();
-      if (const char* colon = std::strstr(why, "member 0: ")) why = colon + std::strlen("member 0: ");
+    if (shellik::Status s = shellik::CrowdJob::validate_member(to_member(members[m]), first, settings); !s.ok()) {
       char message[256];
-      std::snprintf(message, sizeof message, "shk_crowd_validate: member %zu: %.200s", m, why);
+      std::snprintf(message, sizeof message, "shk_crowd_validate: member %zu: %.200s", m, s.message());
       return fail(s.code(), message, error);
     }
-    if (&member.instance->asset() != &first.instance->asset() || member.instance->level() != first.instance->level())
-      return fail(shellik::ErrorCode::kInvalidArgument,
-                  "shk_crowd_validate: a member plays another asset or level than member 0", error);
     for (size_t o = 0; o < m; ++o)
       if (members[o].instance == members[m].instance)
         return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_validate: two members share one instance", error);
@@ -381,16 +371,16 @@ uint32_t shk_crowd_run_range(shk_crowd_member* members, size_t count, size_t beg
   settings.max_iterations = max_iterations;
   uint32_t first_failure = 0;
   for (size_t m = begin; m < end; ++m) {
+    // One member's range of a one-member job: what CrowdJob::run_range does
+    // for it (shk_crowd_validate has checked the crowd once this frame).
     shellik::CrowdMember member = to_member(members[m]);
-    member.result = shellik::SolveResult{};
     shellik::CrowdJob one;
     one.members = std::span(&member, 1);
     one.settings = settings;
     one.frame = frame;
-    uint32_t code = 0;
     shellik::Status s = shellik::Status::ok_status();
-    code = guarded("shk_crowd_run_range: out of memory", error, [&] {
-      s = one.run();
+    const uint32_t code = guarded("shk_crowd_run_range: out of memory", error, [&] {
+      s = one.run_range(0);
       return 0u;
     });
     members[m].solved = member.solved ? 1 : 0;
@@ -398,7 +388,12 @@ uint32_t shk_crowd_run_range(shk_crowd_member* members, size_t count, size_t beg
     members[m].status = code != 0 ? code : static_cast<uint32_t>(s.code());
     if (members[m].status != 0 && first_failure == 0) {
       first_failure = members[m].status;
-      if (code == 0) report(s, error);
+      if (code == 0) {  // the member's own reason, under its index in the caller's array
+        char message[256];
+        std::snprintf(message, sizeof message, "shk_crowd_run_range: member %zu: %.200s", m,
+                      member.result.status.message());
+        fail(s.code(), message, error);
+      }
     }
   }
   return first_failure;

@@ -19,36 +19,37 @@ FrameJob frame_job_of(const CrowdMember& member, const SolveSettings& settings) 
 
 }  // namespace
 
+Status CrowdJob::validate_member(const CrowdMember& member, const CrowdMember& first, const SolveSettings& settings) {
+  if (member.instance == nullptr || first.instance == nullptr)
+    return Status::error(ErrorCode::kInvalidArgument, "no instance");
+  if (&member.instance->asset() != &first.instance->asset() || member.instance->level() != first.instance->level())
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "plays another asset or level than member 0 (level %u against %u): one job per asset and "
+                         "level", member.instance->level(), first.instance->level());
+  if (member.update_interval == 0 || member.update_interval > CrowdMember::kMaxUpdateInterval)
+    return Status::error(ErrorCode::kInvalidArgument, "update_interval %u, expected 1 to %u", member.update_interval,
+                         CrowdMember::kMaxUpdateInterval);
+  // The member's own spans and the settings, as its frame job checks them.
+  if (Status s = frame_job_of(member, settings).validate(); !s.ok()) return s;
+  return member.instance->validate_solve(settings);
+}
+
 Status CrowdJob::validate() const {
   if (members.empty()) return Status::error(ErrorCode::kInvalidArgument, "crowd job: no members");
   if (members.size() > kMaxMembers)
     return Status::error(ErrorCode::kInvalidArgument, "crowd job: %zu members; at most %zu a job (split the crowd)",
                          members.size(), kMaxMembers);
   if (members_per_range == 0) return Status::error(ErrorCode::kInvalidArgument, "crowd job: members_per_range is 0");
-  const Instance* first = members[0].instance;
-  if (first == nullptr) return Status::error(ErrorCode::kInvalidArgument, "crowd job: member 0 has no instance");
   for (std::size_t m = 0; m < members.size(); ++m) {
-    const CrowdMember& member = members[m];
-    if (member.instance == nullptr)
-      return Status::error(ErrorCode::kInvalidArgument, "crowd job: member %zu has no instance", m);
-    if (&member.instance->asset() != &first->asset() || member.instance->level() != first->level())
-      return Status::error(ErrorCode::kInvalidArgument,
-                           "crowd job: member %zu plays another asset or level than member 0 (level %u against %u): "
-                           "one job per asset and level", m, member.instance->level(), first->level());
-    if (member.update_interval == 0 || member.update_interval > CrowdMember::kMaxUpdateInterval)
-      return Status::error(ErrorCode::kInvalidArgument, "crowd job: member %zu: update_interval %u, expected 1 to %u",
-                           m, member.update_interval, CrowdMember::kMaxUpdateInterval);
-    // The members' own spans and the settings, as their frame job checks them.
-    const FrameJob job = frame_job_of(member, settings);
-    if (Status s = job.validate(); !s.ok())
+    if (Status s = validate_member(members[m], members[0], settings); !s.ok())
       return Status::error(s.code(), "crowd job: member %zu: %s", m, s.message());
     // Two members on one instance would race when their ranges run on two
     // threads: refused, every pair compared (kMaxMembers bounds the cost).
     for (std::size_t o = 0; o < m; ++o)
-      if (members[o].instance == member.instance)
+      if (members[o].instance == members[m].instance)
         return Status::error(ErrorCode::kInvalidArgument, "crowd job: members %zu and %zu share one instance", o, m);
   }
-  return first->validate_solve(settings);
+  return Status::ok_status();
 }
 
 std::uint32_t CrowdJob::range_count() const {
@@ -64,11 +65,21 @@ Status CrowdJob::run_range(std::uint32_t range) {
   Status first_failure = Status::ok_status();
   for (std::size_t m = begin; m < end; ++m) {
     CrowdMember& member = members[m];
-    member.solved = frame % member.update_interval == member.phase % member.update_interval;
-    if (!member.solved) continue;  // carried: instance, frames and buffers as the last solve left them
-    FrameJob job = frame_job_of(member, settings);
-    const Status s = job.run();
-    member.result = job.result;
+    Status s = Status::ok_status();
+    if (member.update_interval == 0 || member.update_interval > CrowdMember::kMaxUpdateInterval) {
+      // validate() refuses it; without it, refuse the member, not divide by 0.
+      member.solved = false;
+      s = Status::error(ErrorCode::kInvalidArgument, "update_interval %u, expected 1 to %u", member.update_interval,
+                        CrowdMember::kMaxUpdateInterval);
+      member.result = SolveResult{};
+      member.result.status = s;
+    } else {
+      member.solved = frame % member.update_interval == member.phase % member.update_interval;
+      if (!member.solved) continue;  // carried: instance, frames and buffers as the last solve left them
+      FrameJob job = frame_job_of(member, settings);
+      s = job.run();
+      member.result = job.result;
+    }
     if (!s.ok() && first_failure.ok())
       first_failure = Status::error(s.code(), "crowd job: member %zu: %s", m, s.message());
   }
