@@ -25,6 +25,7 @@ add_library(shellik_runtime
   src/asset/asset_container.cpp
   src/asset/asset.cpp
   src/upsample/frames.cpp
+  src/upsample/rotation_lanes.cpp
   src/upsample/upsample.cpp
   src/upsample/upsample_layout.cpp
   src/upsample/upsample_kernels.cpp

@@ -30,6 +30,7 @@ target_compile_definitions(shellik_test_support PUBLIC
 add_executable(runtime_tests
   test_features.cpp
   test_fast_atan2.cpp
+  test_frame_fit.cpp
   test_hinge_kernels.cpp
   test_topology.cpp
   test_energy.cpp

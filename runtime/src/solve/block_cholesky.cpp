@@ -121,7 +121,10 @@ Eigen::Vector3d transpose_times(const PaddedBlock& m, const Eigen::Vector3d& x) 
 bool BlockCholesky::factorize(std::span<const Block3> blocks, Eigen::Ref<const BorderMatrix> border_cols,
                               Eigen::Ref<const Eigen::MatrixXd> border_diag,
                               Eigen::Ref<const Eigen::VectorXd> diag_shift) {
-  for (std::int32_t q : fill_positions_) l_[static_cast<std::size_t>(q)] = PaddedBlock{};
+  // Packet stores: `= PaddedBlock{}` compiled to a `rep stos` per block,
+  // whose start-up cost was a quarter of this function's time (issue 24).
+  for (std::int32_t q : fill_positions_)
+    Eigen::Map<Eigen::Matrix<double, 12, 1>, Eigen::Aligned32>(l_[static_cast<std::size_t>(q)].v).setZero();
   for (std::size_t p = 0; p < blocks.size(); ++p)
     l_[static_cast<std::size_t>(input_to_l_[p])] = pad(blocks[p], input_transposed_[p] != 0);
   for (std::int32_t j = 0; j < n_; ++j) {

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include "shellik/allocator.h"
+#include "upsample/rotation_lanes.h"
 
 namespace shellik {
 
@@ -42,6 +43,13 @@ Status FrameFitJob::validate() const {
                          deformed.size(), frames.size(), ring_offsets.size());
   if (ring_offsets[n] != ring_vertices.size())
     return Status::error(ErrorCode::kInvalidArgument, "frame fit: ring table does not span its list");
+  for (std::size_t k = 0; k < ring_vertices.size(); ++k)
+    if (ring_vertices[k] >= n)
+      return Status::error(ErrorCode::kInvalidArgument, "frame fit: ring entry %zu names vertex %u of %zu", k,
+                           ring_vertices[k], n);
+  for (std::size_t v = 0; v < n; ++v)
+    if (ring_offsets[v] > ring_offsets[v + 1])
+      return Status::error(ErrorCode::kInvalidArgument, "frame fit: ring offsets decrease at vertex %zu", v);
   if (max_iterations < 1)
     return Status::error(ErrorCode::kInvalidArgument, "frame fit: max_iterations %d < 1", max_iterations);
   for (std::size_t v = 0; v < n; ++v)
@@ -52,91 +60,84 @@ Status FrameFitJob::validate() const {
 
 namespace {
 
-// H⁻¹ g with H = tr(B) I − sym(B), by a 3×3 Cholesky written out (Eigen's
-// LLT was 3.6% of a crowd's frame); false where H is not positive definite.
-bool newton_step(const Eigen::Matrix3d& B, double trace, const Eigen::Vector3d& g, Eigen::Vector3d* out) {
-  const double h00 = trace - B(0, 0), h11 = trace - B(1, 1), h22 = trace - B(2, 2);
-  const double h10 = -0.5 * (B(1, 0) + B(0, 1)), h20 = -0.5 * (B(2, 0) + B(0, 2)), h21 = -0.5 * (B(2, 1) + B(1, 2));
-  if (!(h00 > 0.0)) return false;
-  const double l00 = std::sqrt(h00), l10 = h10 / l00, l20 = h20 / l00;
-  const double d1 = h11 - l10 * l10;
-  if (!(d1 > 0.0)) return false;
-  const double l11 = std::sqrt(d1), l21 = (h21 - l20 * l10) / l11;
-  const double d2 = h22 - l20 * l20 - l21 * l21;
-  if (!(d2 > 0.0)) return false;
-  const double l22 = std::sqrt(d2);
-  const double y0 = g.x() / l00, y1 = (g.y() - l10 * y0) / l11, y2 = (g.z() - l20 * y0 - l21 * y1) / l22;
-  const double x2 = y2 / l22, x1 = (y1 - l21 * x2) / l11, x0 = (y0 - l10 * x1 - l20 * x2) / l00;
-  *out = Eigen::Vector3d(x0, x1, x2);
-  return out->allFinite();
+// The ring's covariance A = Σ_k d_k r_kᵀ of vertex j (deformed edges d,
+// rest edges r). Written out in nine sums: Eigen's `A += d * rᵀ` built each
+// outer product on the stack with stores its next load could not forward
+// from, which was 60% of the frame fit's time in a crowd (issue 24).
+Eigen::Matrix3d ring_covariance(const FrameFitJob& job, std::size_t j) {
+  double a[9] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  const Vec3 dj = job.deformed[j], rj = job.rest[j];
+  for (std::uint32_t k = job.ring_offsets[j]; k < job.ring_offsets[j + 1]; ++k) {
+    const std::uint32_t o = job.ring_vertices[k];
+    const double d[3] = {job.deformed[o].x() - dj.x(), job.deformed[o].y() - dj.y(), job.deformed[o].z() - dj.z()};
+    const double r[3] = {job.rest[o].x() - rj.x(), job.rest[o].y() - rj.y(), job.rest[o].z() - rj.z()};
+    for (int row = 0; row < 3; ++row)
+      for (int col = 0; col < 3; ++col) a[3 * row + col] += d[row] * r[col];
+  }
+  Eigen::Matrix3d A;
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 3; ++col) A(row, col) = a[3 * row + col];
+  return A;
+}
+
+// Vertex j into lane l: its covariance scaled to norm 1 (the iteration's ε
+// is then relative) and its start, the previous rotation or, cold, the
+// polar decomposition. A ring without a covariance keeps the previous one.
+void load_lane(const FrameFitJob& job, std::size_t j, int l, detail::RotationLanes* lanes) {
+  Eigen::Matrix3d A = ring_covariance(job, j);
+  const CoarseFrame& previous = job.frames[j];
+  Eigen::Quaterniond q(previous.rotation[3], previous.rotation[0], previous.rotation[1], previous.rotation[2]);
+  if (!(q.norm() > 0.5)) q = Eigen::Quaterniond::Identity();  // garbage in: cold start
+  q.normalize();
+  const double scale = A.norm();
+  const bool fit = scale > 0.0 && std::isfinite(scale);
+  if (fit) {
+    A /= scale;
+    if (job.cold_start) {
+      const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d U = svd.matrixU();
+      if ((U * svd.matrixV().transpose()).determinant() < 0.0) U.col(2) = -U.col(2);
+      q = Eigen::Quaterniond(Eigen::Matrix3d(U * svd.matrixV().transpose()));
+      q.normalize();
+    }
+  }
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) lanes->a[3 * r + c][l] = fit ? A(r, c) : 0.0;
+  lanes->qx[l] = q.x();
+  lanes->qy[l] = q.y();
+  lanes->qz[l] = q.z();
+  lanes->qw[l] = q.w();
+  lanes->active[l] = fit ? 1.0 : 0.0;
+}
+
+void store_lane(const FrameFitJob& job, std::size_t j, int l, const detail::RotationLanes& lanes) {
+  CoarseFrame& frame = job.frames[j];
+  // Keep the quaternion in the previous frame's hemisphere (q and −q are
+  // the same rotation; a sign flip would break the GPU's blend between frames).
+  const double same = lanes.qx[l] * frame.rotation[0] + lanes.qy[l] * frame.rotation[1] +
+                      lanes.qz[l] * frame.rotation[2] + lanes.qw[l] * frame.rotation[3];
+  const double sign = same < 0.0 ? -1.0 : 1.0;
+  frame = {{static_cast<float>(sign * lanes.qx[l]), static_cast<float>(sign * lanes.qy[l]),
+            static_cast<float>(sign * lanes.qz[l]), static_cast<float>(sign * lanes.qw[l])},
+           {static_cast<float>(job.deformed[j].x()), static_cast<float>(job.deformed[j].y()),
+            static_cast<float>(job.deformed[j].z()), 0.0f}};
 }
 
 }  // namespace
 
 Status FrameFitJob::run() const {
   if (Status s = validate(); !s.ok()) return s;
-  for (std::size_t j = 0; j < rest.size(); ++j) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    for (std::uint32_t k = ring_offsets[j]; k < ring_offsets[j + 1]; ++k) {
-      const std::uint32_t o = ring_vertices[k];
-      A += (deformed[o] - deformed[j]) * (rest[o] - rest[j]).transpose();
+  constexpr auto kLanes = static_cast<std::size_t>(detail::kRotationLanes);
+  for (std::size_t group = 0; group < rest.size(); group += kLanes) {
+    const std::size_t count = std::min(kLanes, rest.size() - group);
+    detail::RotationLanes lanes;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      // Past the end, a lane repeats the last vertex, inactive: it only fills the packet.
+      load_lane(*this, group + std::min(l, count - 1), static_cast<int>(l), &lanes);
+      if (l >= count) lanes.active[static_cast<Eigen::Index>(l)] = 0.0;
     }
-    const CoarseFrame& previous = frames[j];
-    Eigen::Quaterniond q(previous.rotation[3], previous.rotation[0], previous.rotation[1], previous.rotation[2]);
-    if (!(q.norm() > 0.5)) q = Eigen::Quaterniond::Identity();  // garbage in: cold start
-    q.normalize();
-    const double scale = A.norm();
-    if (scale > 0.0 && std::isfinite(scale)) {
-      A /= scale;  // the iteration's ε is then relative
-      if (cold_start) {
-        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        Eigen::Matrix3d U = svd.matrixU();
-        if ((U * svd.matrixV().transpose()).determinant() < 0.0) U.col(2) = -U.col(2);
-        q = Eigen::Quaterniond(Eigen::Matrix3d(U * svd.matrixV().transpose()));
-        q.normalize();
-      }
-      for (std::int32_t it = 0; it < max_iterations; ++it) {
-        // The rotation maximises f(R) = tr(RᵀA). With R' = exp([ω]×) R and
-        // B = A Rᵀ, f(R') ≈ tr B + g·ω − ½ ωᵀ H ω, where g = axial(B − Bᵀ)
-        // (Σ_i R_i × A_i, the torque of Müller et al.) and H = tr(B) I − sym(B).
-        // Müller's step g / tr(B) replaces H by tr(B) I: it converges
-        // linearly, at rate 1/2 on a flat one-ring (singular values s, s, 0),
-        // and used to stop at the iteration cap (7.1 of 8 on average on the
-        // creature's crowd, issue 15). Newton's step H⁻¹ g reaches the same
-        // fixed point (g = 0) quadratically. Where H is not positive definite
-        // or its step is more than 2.5x Müller's (far from the optimum, or a
-        // degenerate ring whose H is singular), Müller's step is taken.
-        const Eigen::Matrix3d R = q.toRotationMatrix();
-        const Eigen::Matrix3d B = A * R.transpose();
-        const Eigen::Vector3d torque(B(2, 1) - B(1, 2), B(0, 2) - B(2, 0), B(1, 0) - B(0, 1));
-        const double trace = B.trace();
-        Eigen::Vector3d omega = torque / (std::fabs(trace) + 1e-9);
-        bool converging = false;  // omega is Newton's step
-        if (trace > 0.0) {
-          Eigen::Vector3d newton;
-          if (newton_step(B, trace, torque, &newton) && newton.squaredNorm() <= 6.25 * omega.squaredNorm()) {
-            omega = newton;
-            converging = true;
-          }
-        }
-        const double angle = omega.norm();
-        if (angle < 1e-7) break;
-        q = Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega / angle)) * q;
-        q.normalize();
-        // After a Newton step of θ the next would be about θ² (quadratic
-        // convergence): below 1e-4 rad it would be under the 1e-7 test above,
-        // so the iteration that only confirms it is skipped.
-        if (converging && angle < 1e-4) break;
-      }
-    }
-    // Keep the quaternion in the previous frame's hemisphere (q and −q are
-    // the same rotation; a sign flip would break the GPU's blend between frames).
-    const double same = q.x() * previous.rotation[0] + q.y() * previous.rotation[1] + q.z() * previous.rotation[2] +
-                        q.w() * previous.rotation[3];
-    if (same < 0.0) q.coeffs() = -q.coeffs();
-    frames[j] = {{static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()), static_cast<float>(q.w())},
-                 {static_cast<float>(deformed[j].x()), static_cast<float>(deformed[j].y()),
-                  static_cast<float>(deformed[j].z()), 0.0f}};
+    detail::refine_rotations(&lanes, max_iterations);
+    for (std::size_t l = 0; l < count; ++l) store_lane(*this, group + l, static_cast<int>(l), lanes);
   }
   return Status::ok_status();
 }
