@@ -89,3 +89,16 @@ if(TARGET shellik::baker AND TARGET shellik_content_assets)
     target_compile_definitions(bench_crowd PRIVATE SHELLIK_BENCH_HAVE_GPU=0)
   endif()
 endif()
+
+# bench_lockstep: the block factorisation of four instances in SIMD lanes
+# against four of the runtime's (issue 24: is a lockstep solve worth it?).
+# White-box: it includes the runtime's private headers. x86-64 only (its
+# lanes are AVX2 registers).
+if(TARGET shellik_content_assets AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_executable(bench_lockstep bench_lockstep.cpp)
+  target_include_directories(bench_lockstep PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+  target_link_libraries(bench_lockstep PRIVATE shellik::runtime shellik::content benchmark::benchmark
+                        benchmark::benchmark_main shellik_warnings)
+  target_compile_options(bench_lockstep PRIVATE -mavx2 -mfma)
+  add_dependencies(bench_lockstep shellik_content_assets)
+endif()

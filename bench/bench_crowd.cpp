@@ -11,6 +11,10 @@
 //                                update_interval 2, phases alternating: half
 //                                the crowd solves each frame, the rest is
 //                                carried (the far characters' policy)
+//   Crowd/<asset>/solve_shadow_rest/<N>  the same with SolveSettings::
+//                                shadow_rest = 16: after each join the shadow
+//                                rests 16 frames unless a cut or a rising
+//                                energy wakes it (the crowd's shadow policy)
 //   Crowd/<asset>/cpu_fast/<N>   ... and the fast CPU upsampler (positions and
 //                                normals of the whole render mesh)
 //   Crowd/<asset>/solve_reuse<k>/<N>  solve with SolveSettings::refactor_interval
@@ -204,7 +208,10 @@ const Content& lion() {
   return *c;
 }
 
-enum class Variant { kSolve, kCpuFast, kGpuBatch, kSolveHalfRate };
+// The crowd rows' shadow rest (solve_shadow_rest; docs/ENGINE_INTEGRATION.md).
+constexpr std::int32_t kCrowdShadowRest = 16;
+
+enum class Variant { kSolve, kCpuFast, kGpuBatch, kSolveHalfRate, kSolveShadowRest };
 
 struct Character {
   std::unique_ptr<Instance> instance;
@@ -271,6 +278,7 @@ struct Crowd {
       // SHELLIK_SHADOW_INTERVAL: the shadow's interval for an experiment
       // (0: off; the default, 1, runs it beside every frame's solve).
       if (const char* shadow = std::getenv("SHELLIK_SHADOW_INTERVAL")) ch.settings.shadow_interval = std::atoi(shadow);
+      if (variant == Variant::kSolveShadowRest) ch.settings.shadow_rest = kCrowdShadowRest;
       InstanceConfig config;
       config.level = c.level;
       if (Status s = Instance::create(c.asset, config, &ch.instance); !s.ok()) {
@@ -511,6 +519,10 @@ int main(int argc, char** argv) {
         if (refactor != 1) continue;  // the reuse rows measure the solve alone
         benchmark::RegisterBenchmark((prefix + "solve_half_rate" + suffix).c_str(), cpu_crowd, source.content,
                                      Variant::kSolveHalfRate, n, refactor)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+        benchmark::RegisterBenchmark((prefix + "solve_shadow_rest" + suffix).c_str(), cpu_crowd, source.content,
+                                     Variant::kSolveShadowRest, n, refactor)
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
         benchmark::RegisterBenchmark((prefix + "cpu_fast" + suffix).c_str(), cpu_crowd, source.content,

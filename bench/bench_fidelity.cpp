@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
     // Experiments: SHELLIK_ANCHOR overrides the placement anchor's η,
     // SHELLIK_RIDGE the blend ridge, SHELLIK_CARRY=0 drops the carried start,
     // SHELLIK_WARM_ITERATIONS the warm rows' iterations per frame (default 1),
-    // SHELLIK_RHO the α regulariser's weight; SHELLIK_SHADOW, SHELLIK_ADOPT below.
+    // SHELLIK_RHO the α regulariser's weight; SHELLIK_SHADOW, SHELLIK_ADOPT,
+    // SHELLIK_SHADOW_REST below.
     if (const char* eta = std::getenv("SHELLIK_ANCHOR")) {
       set.setup.cold_settings.placement_anchor = std::atof(eta);
       set.setup.warm_settings.placement_anchor = std::atof(eta);
@@ -53,6 +54,10 @@ int main(int argc, char** argv) {
     if (const char* adopt = std::getenv("SHELLIK_ADOPT")) {
       set.setup.cold_settings.adopt_shadow = std::atoi(adopt) != 0;
       set.setup.warm_settings.adopt_shadow = std::atoi(adopt) != 0;
+    }
+    if (const char* rest = std::getenv("SHELLIK_SHADOW_REST")) {  // the shadow's rest after a join
+      set.setup.cold_settings.shadow_rest = std::atoi(rest);
+      set.setup.warm_settings.shadow_rest = std::atoi(rest);
     }
     if (const char* iterations = std::getenv("SHELLIK_WARM_ITERATIONS"))
       set.setup.warm_settings.max_iterations = std::atoi(iterations);

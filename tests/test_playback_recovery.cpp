@@ -176,13 +176,14 @@ SolveSettings without_shadow() {
 // recovers"). `late` of them may need more than 10, none more than 40.
 // Also counts the trials that stick without the shadow (within 60 frames),
 // so that the test shows the case is there.
-void expect_recovery(const Playable& p, int trials, int min_stuck_without_shadow, int late) {
+void expect_recovery(const Playable& p, int trials, int min_stuck_without_shadow, int late,
+                     const SolveSettings& settings = frame_settings()) {
   Lcg rng;
   int stuck_without = 0, after_ten = 0, worst = 0;
   for (int trial = 0; trial < trials; ++trial) {
     const auto targets = sane_targets(p, &rng);
     const double converged = converged_energy(p, targets);
-    const Held with = hold(p, targets, frame_settings(), 40);
+    const Held with = hold(p, targets, settings, 40);
     int settled = 40;  // the first frame from which every frame is within 1.5x
     for (int f = 39; f >= 0 && with.energy[static_cast<std::size_t>(f)] <= 1.5 * converged + 1e-9; --f) settled = f;
     EXPECT_LT(settled, 40) << "trial " << trial << ": frame 40 at " << with.energy.back() << ", converged " << converged;
@@ -296,7 +297,7 @@ int soak(const Playable& p, const SolveSettings& settings) {
   job.settings = settings;
   EXPECT_TRUE(job.run().ok());
   std::vector<HandleTarget> current = sane_targets(p, &rng);
-  int frame = 0, longest = 0, segments = 0;
+  int frame = 0, longest = 0, segments = 0, shadow_steps = 0;
   while (frame < 10000) {
     const auto next = sane_targets(p, &rng);
     const double converged = converged_energy(p, next);
@@ -309,19 +310,23 @@ int soak(const Playable& p, const SolveSettings& settings) {
       for (std::size_t i = 0; i < targets.size(); ++i) targets[i].point = (1 - t) * current[i].point + t * next[i].point;
       job.targets = targets;
       EXPECT_TRUE(job.run().ok());
+      shadow_steps += job.result.shadow_iterations > 0 ? 1 : 0;
     }
     job.targets = next;
     int above = 0;
     for (int f = 0; f < held; ++f, ++frame) {
       EXPECT_TRUE(job.run().ok());
+      shadow_steps += job.result.shadow_iterations > 0 ? 1 : 0;
       above = job.result.energy > 2.0 * converged + 1e-9 ? above + 1 : 0;
       longest = std::max(longest, above);
     }
     current = next;
     ++segments;
   }
-  std::printf("[ soak ] %d frames, %d segments, shadow %s: at most %d frames in a row above 2x the converged energy\n",
-              frame, segments, settings.shadow_interval > 0 ? "on" : "off", longest);
+  std::printf("[ soak ] %d frames, %d segments, shadow %s (rest %d, stepped on %.0f%% of frames): at most %d frames in "
+              "a row above 2x the converged energy\n",
+              frame, segments, settings.shadow_interval > 0 ? "on" : "off", settings.shadow_rest,
+              100.0 * shadow_steps / frame, longest);
   return longest;
 }
 
@@ -341,6 +346,81 @@ TEST(PlaybackRecovery, CreatureSoakNeverStaysAboveTwiceTheConvergedEnergy) {
   Playable p;
   if (!open_content("creature.shk", 1, &p)) GTEST_SKIP() << "the build's content/creature.shk is not built";
   EXPECT_LE(soak(p, frame_settings()), 10);
+}
+
+SolveSettings shadow_at_rest(std::int32_t rest) {
+  SolveSettings s = frame_settings();
+  s.shadow_rest = rest;
+  return s;
+}
+
+// A crowd's shadow rests after each join (SolveSettings::shadow_rest), and
+// wakes on a cut or a rising energy: the same soak keeps the same bounds.
+TEST(PlaybackRecovery, SoakWithTheShadowAtRestKeepsTheSameBounds) {
+  Playable gallop, creature;
+  if (!open_content("gallop.shk", 1, &gallop) || !open_content("creature.shk", 1, &creature))
+    GTEST_SKIP() << "the build's content/gallop.shk or creature.shk is not built";
+  EXPECT_LE(soak(gallop, shadow_at_rest(16)), 25);
+  EXPECT_LE(soak(creature, shadow_at_rest(16)), 10);
+}
+
+// The rest never delays a recovery: it begins on held targets only once the
+// warm solve has converged, and a stuck pose is one that has not.
+TEST(PlaybackRecovery, WithTheShadowAtRestTheStuckPosesRecoverAsFast) {
+  Playable gallop, creature;
+  if (!open_content("gallop.shk", 1, &gallop) || !open_content("creature.shk", 0, &creature))
+    GTEST_SKIP() << "the build's content/gallop.shk or creature.shk is not built";
+  expect_recovery(gallop, 100, 1, 0, shadow_at_rest(16));
+  expect_recovery(creature, 60, 0, 2, shadow_at_rest(16));
+}
+
+TEST(PlaybackRecovery, ARestingShadowSkipsHeldFramesAndWakesOnACut) {
+  Playable p;
+  if (!open_content("gallop.shk", 1, &p)) GTEST_SKIP() << "the build's content/gallop.shk is not built";
+  Lcg rng;
+  const auto first = sane_targets(p, &rng), second = sane_targets(p, &rng);
+  auto instance = make_instance(p);
+  FrameJob job;
+  job.instance = instance.get();
+  job.settings = shadow_at_rest(16);
+  ASSERT_TRUE(job.run().ok());
+  job.targets = first;
+  // Held targets: the shadow runs until it joins, then rests for 16 due
+  // frames, stepping on none of them and reporting no reference.
+  int first_rest = -1, resting = 0;
+  for (int f = 0; f < 200 && resting < 16; ++f) {
+    ASSERT_TRUE(job.run().ok());
+    if (job.result.shadow_iterations == 0 && !job.result.restarted) {
+      if (first_rest < 0) first_rest = f;
+      ++resting;
+      EXPECT_EQ(job.result.reference_energy, -1.0) << "frame " << f;
+      EXPECT_FALSE(job.result.far_above_reference);
+    } else {
+      EXPECT_EQ(resting, 0) << "frame " << f << ": the shadow stepped in the middle of its rest";
+    }
+  }
+  ASSERT_GE(first_rest, 0) << "the shadow never joined the warm solution on held targets";
+  EXPECT_EQ(resting, 16);
+  // Rest again, then a cut: the feet jump, and the shadow steps at once.
+  ASSERT_TRUE(job.run().ok());
+  for (int f = 0; f < 200 && job.result.shadow_iterations > 0; ++f) ASSERT_TRUE(job.run().ok());
+  ASSERT_EQ(job.result.shadow_iterations, 0) << "no second rest";
+  job.targets = second;
+  ASSERT_TRUE(job.run().ok());
+  EXPECT_TRUE(job.result.shadow_iterations > 0 || job.result.restarted)
+      << "a cut during the rest did not wake the shadow";
+}
+
+TEST(PlaybackRecovery, ANegativeShadowRestIsRefused) {
+  Playable p;
+  if (!open_content("gallop.shk", 1, &p)) GTEST_SKIP() << "the build's content/gallop.shk is not built";
+  auto instance = make_instance(p);
+  FrameJob job;
+  job.instance = instance.get();
+  job.settings = shadow_at_rest(-1);
+  const Status s = job.run();
+  EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument);
+  EXPECT_NE(std::string(s.message()).find("shadow_rest"), std::string::npos) << s.message();
 }
 
 }  // namespace

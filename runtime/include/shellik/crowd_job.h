@@ -18,6 +18,11 @@
 // Measured (BENCHMARKS.md, "Crowds: CrowdJob and update rate"): solving every
 // other frame with the poses carried in between costs the in-house truth
 // sets a few tenths of a percent of the diagonal, mean.
+//   - the shadow at rest: settings.shadow_rest = 16 (solver.h) skips the
+//     shadow's second factorisation while it has nothing to find, with every
+//     recovery test unchanged: 1.46 factorisations a frame instead of 2 on a
+//     galloping crowd (BENCHMARKS.md, "Crowds: frame fit in lanes, the
+//     shadow at rest").
 #pragma once
 
 #include <cstddef>

@@ -131,6 +131,21 @@ struct SolveSettings {
   std::int32_t shadow_interval = 1;
   std::int32_t shadow_iterations = 1;
   std::int32_t shadow_lifetime = 30;
+  // Rest after a join: a shadow that joined the warm solution found nothing
+  // lower, so the next fresh one waits this many due solves. Only where a
+  // rest is safe: the warm solve converged, or the targets are moving and
+  // the two poses are one (no vertex 1% of the diagonal apart). A rest ends
+  // early when the targets stop before the warm solve has converged (a warm
+  // solve settles in a wrong valley on held targets, issue 22), when a hard
+  // handle moves more than kShadowWakeMove diagonals in one solve (a cut, a
+  // teleport), or when the warm energy rises above kShadowWakeRise times its
+  // value at the join. A resting solve has no reference energy
+  // (SolveResult::reference_energy −1, far_above_reference false). 0: a
+  // fresh shadow at once (issue 22's rule). For crowds and idle characters:
+  // BENCHMARKS.md, "Crowds: frame fit in lanes, the shadow at rest".
+  std::int32_t shadow_rest = 0;
+  static constexpr double kShadowWakeMove = 0.02;
+  static constexpr double kShadowWakeRise = 2.0;
   bool adopt_shadow = true;  // false: the shadow only measures (reference_energy, far_above_reference)
   std::int32_t max_iterations = 50;     // Gauss–Newton iterations per substep
   // Continuation: the handle targets (and, with α given, the example weights)

@@ -60,6 +60,7 @@ Status check_settings(const SolveSettings& s) {
       {"shadow_interval", s.shadow_interval, 0, SolveSettings::kMaxShadowInterval},
       {"shadow_iterations", s.shadow_iterations, 1, SolveSettings::kMaxIterations},
       {"shadow_lifetime", s.shadow_lifetime, 1, SolveSettings::kMaxIterations},
+      {"shadow_rest", s.shadow_rest, 0, SolveSettings::kMaxIterations},
   };
   for (const CountRange& c : counts)
     if (c.value < c.min || c.value > c.max)
@@ -322,6 +323,7 @@ SolveResult Solver::solve(const SolveInput& input, const SolveSettings& settings
 void Solver::Impl::forget_history() {
   has_previous = false;
   shadow_age = -1;
+  shadow_resting = 0;
 }
 
 Status Solver::Impl::check_input(const SolveInput& input) const {

@@ -103,6 +103,9 @@ struct Solver::Impl : AllocatedObject {
   double shadow_damping = 0.0;      // its Levenberg–Marquardt ν, carried from solve to solve
   bool shadow_lower = false;        // it ended below the warm solution last time it stepped
   std::uint32_t shadow_clock = 0;   // solves that could have advanced it, for the interval
+  std::int32_t shadow_resting = 0;  // due solves left to rest after a join (SolveSettings::shadow_rest)
+  double shadow_join_energy = 0.0;  // the warm shape energy at that join
+  bool shadow_rest_held = false;    // that join was on held targets (else in motion)
   // The reach bound (kMaxTargetDiagonals): the rest bounding box's centre.
   Vec3 rest_centre = Vec3::Zero();
   double reach_diagonals(const Vec3& p) const { return (p - rest_centre).norm() / model->bbox_diagonal(); }
@@ -151,6 +154,12 @@ struct Solver::Impl : AllocatedObject {
   // when it ends lower than the warm solution (energy: the warm one's).
   void advance_shadow(const SolveInput& input, const SolveSettings& settings, detail::EnergyParams params,
                       detail::EnergyBreakdown* energy, SolveResult* result);
+  // The shadow's rest (SolveSettings::shadow_rest): the largest hard-handle
+  // move of this solve (diagonals); whether the joined shadow's pose is the
+  // warm one; whether a resting shadow must wake (solver_shadow.cpp).
+  double largest_handle_move(const SolveInput& input) const;
+  bool shadow_pose_agrees() const;
+  bool shadow_should_wake(const SolveInput& input, double warm_energy, bool converged) const;
 };
 
 }  // namespace shellik

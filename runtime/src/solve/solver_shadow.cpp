@@ -29,6 +29,11 @@ constexpr double kTakeShadow = 0.9;
 // twisted bar, at 20x on none. A stuck pose sits 100 to 1000x above it (the
 // gallop: 97 against 0.10).
 constexpr double kFarAboveReference = 20.0;
+// The shadow's rest (SolveSettings::shadow_rest). A frame whose handles all
+// moved less than kHeldMove diagonals holds its targets; a joined shadow's
+// pose is the warm one when no vertex is kJoinedPose diagonals from it.
+constexpr double kHeldMove = 1e-6;
+constexpr double kJoinedPose = 1e-2;
 
 }  // namespace
 
@@ -46,6 +51,13 @@ void Solver::Impl::advance_shadow(const SolveInput& input, const SolveSettings& 
   // without ending lower than the warm solution (one that did, and was not
   // taken because adopt_shadow is off, stays: it is the reference).
   if (shadow_age < 0 || (shadow_age >= settings.shadow_lifetime && !shadow_lower)) {
+    if (shadow_resting > 0) {
+      if (!shadow_should_wake(input, detail::shape_energy(*energy), result->converged)) {
+        --shadow_resting;
+        return;
+      }
+      shadow_resting = 0;
+    }
     // A fresh start: the blend fitted with the frame's ridge, as a cold start.
     if (!fit_blend(input.handle_targets, settings.blend_ridge)) return;
     pin_x_blend(input.handle_targets);
@@ -100,9 +112,46 @@ void Solver::Impl::advance_shadow(const SolveInput& input, const SolveSettings& 
     has_previous = false;  // the motion so far was the other trajectory's
     shadow_age = -1;
   } else if (shadow_age >= 2 && std::abs(fresh - warm) <= 1e-3 * std::max(warm, tiny)) {
-    // It has joined the warm trajectory: begin a fresh one next time.
+    // It has joined the warm trajectory: begin a fresh one next time, or
+    // after a rest (SolveSettings::shadow_rest).
     shadow_age = -1;
+    // It rests only where a rest is safe: on a converged warm solution, or
+    // in motion with the two poses one (shadow_should_wake ends a rest when
+    // the targets stop before the warm solve has converged).
+    const bool held = largest_handle_move(input) <= kHeldMove;
+    if (settings.shadow_rest > 0 && (held ? result->converged : shadow_pose_agrees())) {
+      shadow_resting = settings.shadow_rest;
+      shadow_join_energy = warm;
+      shadow_rest_held = held;
+    }
   }
+}
+
+double Solver::Impl::largest_handle_move(const SolveInput& input) const {
+  // handle_start: where each hard handle was before this solve moved it.
+  double largest = 0.0;
+  for (std::size_t h = 0; h < hard.size(); ++h)
+    largest = std::max(largest, (input.handle_targets[h] - handle_start[h]).norm());
+  return largest / model->bbox_diagonal();
+}
+
+bool Solver::Impl::shadow_pose_agrees() const {
+  const double far = kJoinedPose * model->bbox_diagonal();
+  for (std::size_t v = 0; v < x.size(); ++v)
+    if (!((x[v] - x_shadow[v]).norm() <= far)) return false;
+  return true;
+}
+
+bool Solver::Impl::shadow_should_wake(const SolveInput& input, double warm_energy, bool converged) const {
+  const double move = largest_handle_move(input);
+  const bool held = move <= kHeldMove;
+  // A rest holds while the frames are like the one that earned it: a rest
+  // begun on held targets ends when they move (an idle character setting
+  // off), one begun in motion when they stop before the warm solve has
+  // converged (where a warm solve settles in a wrong valley, issue 22).
+  if (held != shadow_rest_held && !(held && converged)) return true;
+  if (!(move <= SolveSettings::kShadowWakeMove)) return true;  // a cut, a teleport (or NaN)
+  return !(warm_energy <= SolveSettings::kShadowWakeRise * shadow_join_energy + 1e-12);
 }
 
 }  // namespace shellik
