@@ -38,14 +38,26 @@ struct RenderVertex {
 };
 layout(std430, set = 1, binding = 0) readonly buffer Frames { CoarseFrame frames[]; };
 layout(std430, set = 1, binding = 1) readonly buffer Alpha { float alpha[]; };
-// Per coarse vertex j, written by upsample_frames.comp: [4 j + row] the rows
-// of the 3x4 matrix [R_j | c_j − R_j (C_j − o)], [4 j + 3] the quaternion q_j.
+// Per coarse vertex j, written by upsample_frames.comp: [2 j] the quaternion
+// q_j, [2 j + 1] the translation t_j = c_j − R_j (C_j − o) (w unused), so that
+// vertex P's image under frame j is rotate(q_j, P − o) + t_j. Seven floats an
+// influence instead of a 3x4 matrix's twelve plus q_j's four: on lavapipe
+// every non-uniform load is a loop over the SIMD lanes, one per component,
+// and these loads were most of the positions dispatch's time.
 layout(std430, set = 1, binding = 2) buffer Transforms { vec4 transforms[]; };
 // Per layout vertex: the render vertices (the engine's vertex buffer, whose
 // first render_count entries it draws), then the extra ones. The positions
 // dispatch writes .position, the normals dispatch reads positions and writes
 // .normal.
 layout(std430, set = 1, binding = 3) buffer Output { RenderVertex render_vertices[]; };
+
+// v rotated by the linear map the CPU reference's quaternion rotation
+// applies, v + 2w (u × v) + 2 u × (u × v): exact rotation for a unit q, and
+// the same map the reference applies to a q a little off unit length.
+vec3 rotate(const vec4 q, const vec3 v) {
+  const vec3 a = cross(q.xyz, v);
+  return v + 2.0 * (q.w * a + cross(q.xyz, a));
+}
 
 layout(push_constant) uniform Counts {
   uint layout_count;

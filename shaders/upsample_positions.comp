@@ -1,38 +1,48 @@
 #version 450
 // Dispatch 2 of the upsampler, one invocation per layout vertex v, into the
 // output's position:
-//   p_v = Σ_k w_k M_k (P_v − o, 1) + R_v Σ_i α_i d_v^(i)
+//   p_v = Σ_k w_k (rotate(q_k, P_v − o) + t_k) + R_v Σ_i α_i d_v^(i)
 //   R_v = R(normalize(Σ_k w_k s_k q_k)),  s_k = sign(q_k · q_first)
-// with M_k the 3x4 matrices of dispatch 1, so each influence costs three
-// vec4 multiply-adds and the quaternion's. The loops are uniform across
-// invocations: all 8 influence slots (an unused one has weight 0) and every
-// example (α is the same for the whole dispatch).
+// with (q_k, t_k) the records of dispatch 1: seven floats read and two cross
+// products per influence. The loops are uniform across invocations: all 8
+// influence slots (an unused one has weight 0) and every example (α is the
+// same for the whole dispatch).
 #extension GL_GOOGLE_include_directive : require
 #include "upsample_layout.glsl"
 
 layout(local_size_x = 64) in;
 
+vec3 P;
+vec3 p = vec3(0.0);
+vec4 qb = vec4(0.0);
+vec4 q_first;
+
+// Influence (j, w): its frame's image of P, and its quaternion sign-aligned
+// with the first influence's, as the CPU reference aligns each pair.
+void influence(const uint j, const float w) {
+  const vec4 q = transforms[2u * j];
+  p += w * (rotate(q, P) + transforms[2u * j + 1u].xyz);
+  qb += (dot(q, q_first) < 0.0 ? -w : w) * q;
+}
+
 void main() {
   const uint v = gl_GlobalInvocationID.x;
   if (v >= counts.layout_count) return;
 
-  const vec4 P = vec4(rest[v].xyz, 1.0);
-  const uvec4 index[2] = uvec4[2](influence_index[2u * v], influence_index[2u * v + 1u]);
-  const vec4 weight[2] = vec4[2](influence_weight[2u * v], influence_weight[2u * v + 1u]);
-  const vec4 q_first = transforms[4u * index[0].x + 3u];
-  vec4 m0 = vec4(0.0), m1 = vec4(0.0), m2 = vec4(0.0), qb = vec4(0.0);
-  for (uint h = 0u; h < 2u; ++h) {
-    for (uint k = 0u; k < 4u; ++k) {
-      const uint j = 4u * index[h][k];
-      const float w = weight[h][k];
-      m0 += w * transforms[j];
-      m1 += w * transforms[j + 1u];
-      m2 += w * transforms[j + 2u];
-      const vec4 q = transforms[j + 3u];
-      qb += (dot(q, q_first) < 0.0 ? -w : w) * q;
-    }
-  }
-  vec3 p = vec3(dot(m0, P), dot(m1, P), dot(m2, P));
+  P = rest[v].xyz;
+  const uvec4 i0 = influence_index[2u * v], i1 = influence_index[2u * v + 1u];
+  const vec4 w0 = influence_weight[2u * v], w1 = influence_weight[2u * v + 1u];
+  // The first influence's quaternion, read once; its own sign test is +.
+  q_first = transforms[2u * i0.x];
+  p = w0.x * (rotate(q_first, P) + transforms[2u * i0.x + 1u].xyz);
+  qb = w0.x * q_first;
+  influence(i0.y, w0.y);
+  influence(i0.z, w0.z);
+  influence(i0.w, w0.w);
+  influence(i1.x, w1.x);
+  influence(i1.y, w1.y);
+  influence(i1.z, w1.z);
+  influence(i1.w, w1.w);
 
   vec3 o = vec3(0.0);
   for (uint i = 0u; i < counts.example_count; ++i) {

@@ -565,7 +565,7 @@ TEST_F(UpsamplePassTest, ReportsItsMemory) {
   std::unique_ptr<GpuInstance> inst = instance(*binding, 3);
   ASSERT_TRUE(inst);
   const std::size_t per_slot = 32 * data.coarse_vertex_count + 4 * data.example_count +
-                               64 * data.coarse_vertex_count + 32 * layout;
+                               32 * data.coarse_vertex_count + 32 * layout;
   EXPECT_GE(inst->memory_bytes(), 3 * per_slot);
   EXPECT_LE(inst->memory_bytes(), 3 * per_slot + 12 * 4096);
   EXPECT_EQ(inst->vertex_buffer_bytes(), 32u * data.render_vertex_count);

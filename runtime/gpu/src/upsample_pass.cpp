@@ -45,7 +45,7 @@ struct GpuInstance::Slots {
 namespace {
 
 constexpr std::uint32_t kMaxSlots = 16;
-constexpr std::uint32_t kTransformBytes = 64;  // per coarse vertex: a 3x4 matrix and a quaternion
+constexpr std::uint32_t kTransformBytes = 32;  // per coarse vertex: a quaternion and a translation
 
 struct PushCounts {
   std::uint32_t layout_count;
@@ -269,7 +269,7 @@ Status UpsamplePass::create_binding(const UpsampleData& data, const BindingOptio
   const std::uint64_t most = std::uint64_t{limits_.maxComputeWorkGroupCount[0]} * kWorkgroupSize;
   if (layout.layout_count > most || data.render_vertex_count > most || data.coarse_vertex_count > most ||
       std::uint64_t{data.render_vertex_count} * sizeof(RenderVertex) > limits_.maxStorageBufferRange ||
-      std::uint64_t{data.coarse_vertex_count} * 64 > limits_.maxStorageBufferRange ||
+      std::uint64_t{data.coarse_vertex_count} * kTransformBytes > limits_.maxStorageBufferRange ||
       std::uint64_t{layout.layout_count} * sizeof(RenderVertex) > limits_.maxStorageBufferRange)
     return Status::error(ErrorCode::kInvalidArgument,
                          "create_binding: %u shell / %u render vertices exceed the device's dispatch or storage "

@@ -5,10 +5,12 @@
 // dispatches per instance over a layout of the binding made at
 // create_binding (render order, the rest box's centre as origin):
 //   1. upsample_frames.comp, one invocation per coarse vertex: its frame as
-//      a 3x4 matrix and its quaternion, once per frame;
+//      its quaternion and the translation that goes with rotating rest
+//      positions about the box's centre, once per frame;
 //   2. upsample_positions.comp, one invocation per render vertex (plus the
-//      few shell vertices only triangles use): the blended matrices plus the
-//      examples' detail rotated by the blended quaternion;
+//      few shell vertices only triangles use): the influences' rotated and
+//      translated rest positions blended, plus the examples' detail rotated
+//      by the blended quaternion;
 //   3. upsample_fan_normals.comp, one invocation per render vertex: the
 //      area-weighted normal over its triangle fan, writing RenderVertex
 //      {position (w = 1), normal (w = 0)}.
@@ -34,7 +36,7 @@
 //                 descriptor pool with one set.
 //   GpuInstance   per character: `slot_count` copies (frames in flight) of
 //                   - the coarse frames (32·coarse bytes) and α (4·examples), host visible;
-//                   - the coarse transforms (64·coarse bytes), device local;
+//                   - the coarse transforms (32·coarse bytes), device local;
 //                   - the output vertex buffer (32·L bytes, of which the first
 //                     32·render are the render vertices), device local,
 //                     VERTEX_BUFFER | STORAGE_BUFFER | TRANSFER_SRC usage;
