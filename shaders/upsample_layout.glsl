@@ -21,10 +21,14 @@ layout(std430, set = 0, binding = 5) readonly buffer FanOffsets { uint fan_offse
 // triangle (r, previous, this), whose face normal is
 // (p_prev − p_r) × (p_this − p_r), the reference's (b − a) × (c − a) with
 // the triangle turned to start at r's corner. kStripStart marks an entry
-// that begins a strip. A closed fan of m triangles is one strip of m + 1
-// entries; a triangle without r's corner is its three edges, strips of two,
-// which sum to the same normal.
+// that begins a strip. A strip that ends where it began (a closed fan) leaves
+// its last entry out and marks the one before it kRingEnd, which also closes
+// the triangle (r, this, strip's first): a closed fan of m triangles is m
+// entries, one index and one position load a triangle. A triangle without
+// r's corner is its three edges, strips of two, which sum to the same normal.
 const uint kStripStart = 0x80000000u;
+const uint kRingEnd = 0x40000000u;
+const uint kEntryIndex = 0x3fffffffu;
 layout(std430, set = 0, binding = 6) readonly buffer FanStrips { uint fan_strips[]; };
 
 // Set 1: one instance's slot (GpuInstance).

@@ -24,7 +24,9 @@ struct Edge {
 
 // The fan's edges chained into strips: each strip starts where no unused
 // edge ends (a boundary of the fan) if it can, then follows c → the next
-// edge's b. A closed manifold fan of m edges becomes one strip of m + 1.
+// edge's b. A strip that comes back to its first vertex drops that repeat
+// and flags its new last entry kRingEnd, so a closed manifold fan of m edges
+// becomes m entries.
 void append_strips(std::vector<Edge>& edges, std::vector<std::uint32_t>* strips) {
   if (edges.size() > kMaxChainedValence) {
     for (const Edge& e : edges) {
@@ -45,6 +47,7 @@ void append_strips(std::vector<Edge>& edges, std::vector<std::uint32_t>* strips)
     if (start == edges.size())  // every remaining edge continues another: a closed loop
       for (std::size_t i = 0; i < edges.size() && start == edges.size(); ++i)
         if (!edges[i].used) start = i;
+    const std::size_t first = strips->size();
     strips->push_back(edges[start].b | kStripStart);
     std::size_t at = start;
     while (at != edges.size()) {
@@ -55,6 +58,10 @@ void append_strips(std::vector<Edge>& edges, std::vector<std::uint32_t>* strips)
       at = edges.size();
       for (std::size_t i = 0; i < edges.size() && at == edges.size(); ++i)
         if (!edges[i].used && edges[i].b == next_b) at = i;
+    }
+    if (strips->back() == ((*strips)[first] & kEntryIndex)) {
+      strips->pop_back();
+      strips->back() |= kRingEnd;
     }
   }
 }
@@ -92,7 +99,7 @@ Status build_gpu_layout(const UpsampleData& data, GpuLayout* out) {
         }
     }
   }
-  if (pair_count > std::numeric_limits<std::uint32_t>::max() / 2 || shell_of.size() >= kStripStart ||
+  if (pair_count > std::numeric_limits<std::uint32_t>::max() / 2 || shell_of.size() > kEntryIndex ||
       shell_of.size() * std::size_t{data.example_count} > std::numeric_limits<std::uint32_t>::max())
     return Status::error(ErrorCode::kInvalidArgument, "create_binding: the binding's triangle fans (%llu pairs) or "
                          "detail overflow 32-bit indices", static_cast<unsigned long long>(pair_count));

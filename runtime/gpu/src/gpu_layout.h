@@ -23,11 +23,14 @@ struct GpuLayout {
   std::vector<Float4> detail;                  // example-major, [i * layout_count + v]
   std::vector<Float4> coarse_rest;             // coarse_count: C − o
   std::vector<std::uint32_t> fan_offsets;      // render_count + 1
-  std::vector<std::uint32_t> fan_strips;       // layout vertices, kStripStart on each strip's first
+  std::vector<std::uint32_t> fan_strips;       // layout vertices and flags (kStripStart, kRingEnd)
 };
 
-// shaders/upsample_layout.glsl's flag on an entry that begins a strip.
+// shaders/upsample_layout.glsl's flags on a fan entry: it begins a strip;
+// it ends a strip that closes back to the strip's first entry (left out).
 inline constexpr std::uint32_t kStripStart = 0x80000000u;
+inline constexpr std::uint32_t kRingEnd = 0x40000000u;
+inline constexpr std::uint32_t kEntryIndex = kRingEnd - 1;  // the layout vertex
 // Fans with more triangles than this are not chained into strips (a strip of
 // two per triangle): chaining is quadratic in the valence.
 inline constexpr std::size_t kMaxChainedValence = 64;
