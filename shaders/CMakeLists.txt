@@ -7,7 +7,7 @@ include(compile_shaders.cmake)
 set(generated_headers "")
 shellik_compile_shaders(generated_headers
   OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/include/shellik/gpu/spirv"
-  SOURCES upsample_frames.comp upsample_positions.comp upsample_fan_normals.comp
+  SOURCES upsample_positions.comp upsample_fan_normals.comp
   DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/upsample_layout.glsl")
 
 add_custom_target(shellik_shaders_compile DEPENDS ${generated_headers})

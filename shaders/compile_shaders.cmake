@@ -3,8 +3,8 @@
 # Compiles each GLSL source of shaders/ to SPIR-V with glslangValidator
 # (Debian glslang-tools) and embeds it as a word array (embed_spirv.cmake):
 # OUTPUT_DIR/<stem>.spv.h declaring k<Stem> in CamelCase. The stem is the file
-# name without its extension (upsample_frames.comp -> upsample_frames.spv.h,
-# kUpsampleFrames), or with it when KEEP_EXTENSION is given (demo_mesh.vert ->
+# name without its extension (upsample_positions.comp -> upsample_positions.spv.h,
+# kUpsamplePositions), or with it when KEEP_EXTENSION is given (demo_mesh.vert ->
 # demo_mesh_vert.spv.h, kDemoMeshVert: a vertex and a fragment shader share a
 # name). The generated headers are appended to <headers_var>.
 include_guard(GLOBAL)

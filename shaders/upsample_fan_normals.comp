@@ -1,5 +1,5 @@
 #version 450
-// Dispatch 3 of the upsampler, one invocation per render vertex r: the
+// Dispatch 2 of the upsampler, one invocation per render vertex r: the
 // area-weighted normal of the triangles around its shell vertex,
 // normalize(Σ (p_prev − p_r) × (p_this − p_r)) along its fan's strips, into
 // the output's normal (w = 0). A closed fan costs one index and one position

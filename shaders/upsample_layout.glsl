@@ -1,4 +1,4 @@
-// The bindings of the three upsampling dispatches (runtime/gpu/src/upsample_pass.cpp
+// The bindings of the two upsampling dispatches (runtime/gpu/src/upsample_pass.cpp
 // creates the matching descriptor set layouts and builds the binding's arrays,
 // gpu_layout.cpp). The binding is rearranged once, at create_binding, for
 // these shaders: "layout vertices" are the render vertices in render order
@@ -14,8 +14,7 @@ layout(std430, set = 0, binding = 0) readonly buffer Rest { vec4 rest[]; };     
 layout(std430, set = 0, binding = 1) readonly buffer InfluenceIndex { uvec4 influence_index[]; };  // [2 lv + h]
 layout(std430, set = 0, binding = 2) readonly buffer InfluenceWeight { vec4 influence_weight[]; }; // [2 lv + h]
 layout(std430, set = 0, binding = 3) readonly buffer Detail { vec4 detail[]; };            // [i * layout_count + lv]
-layout(std430, set = 0, binding = 4) readonly buffer CoarseRest { vec4 coarse_rest[]; };   // C − o
-layout(std430, set = 0, binding = 5) readonly buffer FanOffsets { uint fan_offsets[]; };   // render_count + 1
+layout(std430, set = 0, binding = 4) readonly buffer FanOffsets { uint fan_offsets[]; };   // render_count + 1
 // Per render vertex r, the triangles around its shell vertex as strips of
 // layout vertices x_0, x_1, ...: each entry after a strip's first closes the
 // triangle (r, previous, this), whose face normal is
@@ -29,35 +28,32 @@ layout(std430, set = 0, binding = 5) readonly buffer FanOffsets { uint fan_offse
 const uint kStripStart = 0x80000000u;
 const uint kRingEnd = 0x40000000u;
 const uint kEntryIndex = 0x3fffffffu;
-layout(std430, set = 0, binding = 6) readonly buffer FanStrips { uint fan_strips[]; };
+layout(std430, set = 0, binding = 5) readonly buffer FanStrips { uint fan_strips[]; };
 
 // Set 1: one instance's slot (GpuInstance).
-struct CoarseFrame {
-  vec4 rotation;     // unit quaternion (x, y, z, w)
-  vec4 translation;  // deformed position c_j, w unused
-};
 struct RenderVertex {
   vec4 position;  // w = 1
   vec4 normal;    // w = 0
 };
-layout(std430, set = 1, binding = 0) readonly buffer Frames { CoarseFrame frames[]; };
+// Per coarse vertex j, written by GpuInstance::update on the CPU (and copied
+// to device-local memory where the upload memory is not): [2 j] the
+// quaternion q_j, [2 j + 1] the translation t_j = c_j − R_j (C_j − o) (w
+// unused), so that vertex P's image under frame j is rotate(q_j, P − o) + t_j.
+// Seven floats an influence instead of a 3x4 matrix's twelve plus q_j's
+// four: on lavapipe every non-uniform load is a loop over the SIMD lanes, one
+// per component, and these loads were most of the positions dispatch's time.
+layout(std430, set = 1, binding = 0) readonly buffer Transforms { vec4 transforms[]; };
 layout(std430, set = 1, binding = 1) readonly buffer Alpha { float alpha[]; };
-// Per coarse vertex j, written by upsample_frames.comp: [2 j] the quaternion
-// q_j, [2 j + 1] the translation t_j = c_j − R_j (C_j − o) (w unused), so that
-// vertex P's image under frame j is rotate(q_j, P − o) + t_j. Seven floats an
-// influence instead of a 3x4 matrix's twelve plus q_j's four: on lavapipe
-// every non-uniform load is a loop over the SIMD lanes, one per component,
-// and these loads were most of the positions dispatch's time.
-layout(std430, set = 1, binding = 2) buffer Transforms { vec4 transforms[]; };
 // Per layout vertex: the render vertices (the engine's vertex buffer, whose
 // first render_count entries it draws), then the extra ones. The positions
 // dispatch writes .position, the normals dispatch reads positions and writes
 // .normal.
-layout(std430, set = 1, binding = 3) buffer Output { RenderVertex render_vertices[]; };
+layout(std430, set = 1, binding = 2) buffer Output { RenderVertex render_vertices[]; };
 
 // v rotated by the linear map the CPU reference's quaternion rotation
 // applies, v + 2w (u × v) + 2 u × (u × v): exact rotation for a unit q, and
-// the same map the reference applies to a q a little off unit length.
+// the same map the reference applies to a q a little off unit length
+// (GpuInstance::update applies it too, to the coarse rest positions).
 vec3 rotate(const vec4 q, const vec3 v) {
   const vec3 a = cross(q.xyz, v);
   return v + 2.0 * (q.w * a + cross(q.xyz, a));

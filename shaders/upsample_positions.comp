@@ -1,10 +1,10 @@
 #version 450
-// Dispatch 2 of the upsampler, one invocation per layout vertex v, into the
+// Dispatch 1 of the upsampler, one invocation per layout vertex v, into the
 // output's position:
 //   p_v = Σ_k w_k (rotate(q_k, P_v − o) + t_k) + R_v Σ_i α_i d_v^(i)
 //   R_v = R(normalize(Σ_k w_k s_k q_k)),  s_k = sign(q_k · q_first)
-// with (q_k, t_k) the records of dispatch 1: seven floats read and two cross
-// products per influence. The loops are uniform across invocations: all 8
+// with (q_k, t_k) the coarse transforms GpuInstance::update wrote: seven
+// floats read and two cross products per influence. The loops are uniform across invocations: all 8
 // influence slots (an unused one has weight 0) and every example (α is the
 // same for the whole dispatch).
 #extension GL_GOOGLE_include_directive : require

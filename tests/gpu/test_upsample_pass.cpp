@@ -137,9 +137,11 @@ class UpsamplePassTest : public ::testing::Test {
     return binding;
   }
 
-  std::unique_ptr<GpuInstance> instance(const GpuBinding& binding, std::uint32_t slots = 1) {
+  std::unique_ptr<GpuInstance> instance(const GpuBinding& binding, std::uint32_t slots = 1,
+                                        bool force_transform_copy = false) {
     gpu::InstanceOptions options;
     options.slot_count = slots;
+    options.force_transform_copy = force_transform_copy;
     std::unique_ptr<GpuInstance> inst;
     const Status s = pass_->create_instance(binding, options, &inst);
     EXPECT_TRUE(s.ok()) << s.message();
@@ -153,11 +155,12 @@ class UpsamplePassTest : public ::testing::Test {
   }
 
   // Uploads, runs one instance on the GPU and on the CPU, and compares.
-  void expect_matches_cpu(const SyntheticBinding& sb, std::uint32_t seed, bool force_staging = false) {
+  void expect_matches_cpu(const SyntheticBinding& sb, std::uint32_t seed, bool force_staging = false,
+                          bool force_transform_copy = false) {
     const UpsampleData data = sb.data();
     std::unique_ptr<GpuBinding> binding = upload(data, force_staging);
     ASSERT_TRUE(binding);
-    std::unique_ptr<GpuInstance> inst = instance(*binding);
+    std::unique_ptr<GpuInstance> inst = instance(*binding, 1, force_transform_copy);
     ASSERT_TRUE(inst);
     const std::vector<CoarseFrame> frames = testing::random_frames(sb, seed);
     const std::vector<float> alpha = testing::random_alpha(sb, seed);
@@ -279,6 +282,12 @@ TEST_F(UpsamplePassTest, HelixMatchesCpuReference) { expect_matches_cpu(helix_bi
 
 TEST_F(UpsamplePassTest, StagingUploadMatchesCpuReference) {
   expect_matches_cpu(bar_binding(40, 4), 13, /*force_staging=*/true);
+}
+
+// The path of a device without host-visible device-local memory: update()
+// writes host memory, record() copies it to the device before the dispatches.
+TEST_F(UpsamplePassTest, TransformCopyMatchesCpuReference) {
+  expect_matches_cpu(bar_binding(40, 4), 15, /*force_staging=*/true, /*force_transform_copy=*/true);
 }
 
 TEST_F(UpsamplePassTest, FewInfluencesAndNoExamples) { expect_matches_cpu(bar_binding(5, 0), 14); }
@@ -448,7 +457,8 @@ TEST_F(UpsamplePassTest, BatchOfSixteenInstances) {
   std::vector<std::vector<float>> alphas;
   for (int i = 0; i < kCount; ++i) {
     const int which = i % 2;
-    owned.push_back(instance(*bindings[which], 2));
+    // Every fourth one on the transform-copy path, mixed in one record().
+    owned.push_back(instance(*bindings[which], 2, /*force_transform_copy=*/i % 4 == 1));
     ASSERT_TRUE(owned.back());
     list.push_back(owned.back().get());
     const auto seed = static_cast<std::uint32_t>(100 + i);
@@ -558,16 +568,19 @@ TEST_F(UpsamplePassTest, ReportsItsMemory) {
   for (std::uint32_t s : data.render_to_shell)
     triangles += data.vertex_triangle_offsets[s + 1] - data.vertex_triangle_offsets[s];
   const std::size_t arrays = 80 * layout + 16 * std::size_t{data.example_count} * layout +
-                             16 * std::size_t{data.coarse_vertex_count} +
                              4 * (std::size_t{data.render_vertex_count} + 1);
   EXPECT_GE(binding->memory_bytes(), arrays + 4 * triangles);
   EXPECT_LE(binding->memory_bytes(), arrays + 8 * triangles + 7 * 4096);
   std::unique_ptr<GpuInstance> inst = instance(*binding, 3);
   ASSERT_TRUE(inst);
-  const std::size_t per_slot = 32 * data.coarse_vertex_count + 4 * data.example_count +
-                               32 * data.coarse_vertex_count + 32 * layout;
+  // lavapipe's memory is device local and host visible: no transform copies.
+  const std::size_t per_slot = 32 * data.coarse_vertex_count + 4 * data.example_count + 32 * layout;
   EXPECT_GE(inst->memory_bytes(), 3 * per_slot);
-  EXPECT_LE(inst->memory_bytes(), 3 * per_slot + 12 * 4096);
+  EXPECT_LE(inst->memory_bytes(), 3 * per_slot + 9 * 4096);
+  std::unique_ptr<GpuInstance> copying = instance(*binding, 3, /*force_transform_copy=*/true);
+  ASSERT_TRUE(copying);
+  EXPECT_GE(copying->memory_bytes(), 3 * (per_slot + 32 * data.coarse_vertex_count));
+  EXPECT_LE(copying->memory_bytes(), 3 * (per_slot + 32 * data.coarse_vertex_count) + 12 * 4096);
   EXPECT_EQ(inst->vertex_buffer_bytes(), 32u * data.render_vertex_count);
   EXPECT_EQ(inst->vertex_buffer(3), VK_NULL_HANDLE);
 }

@@ -5,7 +5,6 @@
 
 #include "gpu_layout.h"
 #include "shellik/gpu/spirv/upsample_fan_normals.spv.h"
-#include "shellik/gpu/spirv/upsample_frames.spv.h"
 #include "shellik/gpu/spirv/upsample_positions.spv.h"
 #include "vk_buffers.h"
 
@@ -18,15 +17,16 @@ enum BindingArray : std::uint32_t {
   kInfluenceIndex,
   kInfluenceWeight,
   kDetail,
-  kCoarseRest,
   kFanOffsets,
-  kFanPairs,
+  kFanStrips,
   kBindingArrayCount
 };
-// An instance slot's buffers, in descriptor binding order (set 1): the first
-// two in the host-visible upload block, the others in the device-local one.
-enum SlotArray : std::uint32_t { kFrames = 0, kAlpha, kTransforms, kOutput, kSlotArrayCount };
-constexpr std::uint32_t kUploadPerSlot = 2, kDevicePerSlot = 2;
+// An instance slot's buffers, in descriptor binding order (set 1). The
+// transforms and α are in the upload block, which update() writes; where
+// that block is not device local, the transforms are copied each frame into
+// a device-local copy in the output block, before the output.
+enum SlotArray : std::uint32_t { kTransforms = 0, kAlpha, kOutput, kSlotArrayCount };
+constexpr std::uint32_t kUploadPerSlot = 2;
 // Storage buffers the pipeline layout gives each shader stage.
 constexpr std::uint32_t kStorageBuffersPerStage =
     static_cast<std::uint32_t>(kBindingArrayCount) + static_cast<std::uint32_t>(kSlotArrayCount);
@@ -34,8 +34,10 @@ constexpr std::uint32_t kStorageBuffersPerStage =
 struct GpuBinding::Block : detail::BufferBlock {};
 
 struct GpuInstance::Slots {
-  detail::BufferBlock upload;  // per slot: frames, alpha (host visible, mapped)
-  detail::BufferBlock output;  // per slot: transforms, output (device local)
+  detail::BufferBlock upload;  // per slot: transforms, alpha (host visible, mapped)
+  detail::BufferBlock output;  // per slot: [the transforms' device-local copy,] output (device local)
+  bool copy_transforms = false;  // the upload block is not device local: record() copies
+  std::uint32_t output_per_slot() const { return copy_transforms ? 2 : 1; }
   VkDescriptorPool pool = VK_NULL_HANDLE;
   std::vector<VkDescriptorSet> sets;
   std::vector<std::uint8_t> updated;  // update() was called for the slot at least once
@@ -45,7 +47,12 @@ struct GpuInstance::Slots {
 namespace {
 
 constexpr std::uint32_t kMaxSlots = 16;
-constexpr std::uint32_t kTransformBytes = 32;  // per coarse vertex: a quaternion and a translation
+// Per coarse vertex: its quaternion and translation (shaders/upsample_layout.glsl).
+struct CoarseTransform {
+  float rotation[4];
+  float translation[4];  // w unused
+};
+constexpr std::uint32_t kTransformBytes = sizeof(CoarseTransform);
 
 struct PushCounts {
   std::uint32_t layout_count;
@@ -156,6 +163,24 @@ void write_set(VkDevice device, VkDescriptorSet set, const detail::BufferBlock& 
   vkUpdateDescriptorSets(device, count, writes, 0, nullptr);
 }
 
+// Frame j's transform as the positions shader applies it: rest positions P
+// relative to the box's centre o go to rotate(q, P) + t, with
+// t = c − rotate(q, C − o) and rotate the reference's v + 2w (u × v) +
+// 2 u × (u × v). Computed here, in double, rather than in a dispatch: on
+// lavapipe the dispatch and its barrier cost more than the CPU's 500
+// rotations (docs/DECISIONS.md, "Fast GPU upsampling pass").
+CoarseTransform coarse_transform(const CoarseFrame& frame, const Float4& coarse_rest) {
+  const double x = frame.rotation[0], y = frame.rotation[1], z = frame.rotation[2], w = frame.rotation[3];
+  const double v[3] = {coarse_rest.x, coarse_rest.y, coarse_rest.z};
+  const double a[3] = {y * v[2] - z * v[1], z * v[0] - x * v[2], x * v[1] - y * v[0]};  // u × v
+  const double b[3] = {y * a[2] - z * a[1], z * a[0] - x * a[2], x * a[1] - y * a[0]};  // u × a
+  CoarseTransform t{};
+  for (int k = 0; k < 4; ++k) t.rotation[k] = frame.rotation[k];
+  for (int k = 0; k < 3; ++k)
+    t.translation[k] = static_cast<float>(frame.translation[k] - (v[k] + 2.0 * (w * a[k] + b[k])));
+  return t;
+}
+
 bool finite_frames(std::span<const CoarseFrame> frames) {
   for (const CoarseFrame& f : frames)
     for (int c = 0; c < 4; ++c)
@@ -192,7 +217,7 @@ Status UpsamplePass::create(const VulkanDeviceInfo& info, std::unique_ptr<Upsamp
   vkGetPhysicalDeviceMemoryProperties(info.physical_device, &pass->memory_);
 
   // What the shaders and the layouts use; core Vulkan guarantees all but the
-  // per-stage storage buffer count (11 here, 4 guaranteed).
+  // per-stage storage buffer count (9 here, 4 guaranteed).
   const VkPhysicalDeviceLimits& l = pass->limits_;
   if (l.maxComputeWorkGroupSize[0] < kWorkgroupSize || l.maxComputeWorkGroupInvocations < kWorkgroupSize ||
       l.maxPushConstantsSize < sizeof(PushCounts) || l.maxBoundDescriptorSets < 2 ||
@@ -221,9 +246,6 @@ Status UpsamplePass::create(const VulkanDeviceInfo& info, std::unique_ptr<Upsamp
     pass->pipeline_layout_ = VK_NULL_HANDLE;
     return detail::vk_failure("vkCreatePipelineLayout", r);
   }
-  if (Status s = create_pipeline(info, pass->pipeline_layout_, spirv::kUpsampleFrames, &pass->frames_pipeline_);
-      !s.ok())
-    return s;
   if (Status s = create_pipeline(info, pass->pipeline_layout_, spirv::kUpsamplePositions, &pass->positions_pipeline_);
       !s.ok())
     return s;
@@ -237,7 +259,6 @@ Status UpsamplePass::create(const VulkanDeviceInfo& info, std::unique_ptr<Upsamp
 UpsamplePass::~UpsamplePass() {
   const VkDevice d = info_.device;
   const VkAllocationCallbacks* a = info_.allocator;
-  if (frames_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(d, frames_pipeline_, a);
   if (positions_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(d, positions_pipeline_, a);
   if (normals_pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(d, normals_pipeline_, a);
   if (pipeline_layout_ != VK_NULL_HANDLE) vkDestroyPipelineLayout(d, pipeline_layout_, a);
@@ -256,11 +277,10 @@ Status UpsamplePass::create_binding(const UpsampleData& data, const BindingOptio
   const std::span<const std::byte> arrays[kBindingArrayCount] = {
       std::as_bytes(std::span(layout.rest)),         std::as_bytes(std::span(layout.influence_index)),
       std::as_bytes(std::span(layout.influence_weight)), std::as_bytes(std::span(layout.detail)),
-      std::as_bytes(std::span(layout.coarse_rest)),  std::as_bytes(std::span(layout.fan_offsets)),
-      std::as_bytes(std::span(layout.fan_strips))};
+      std::as_bytes(std::span(layout.fan_offsets)),  std::as_bytes(std::span(layout.fan_strips))};
   static const char* const kNames[kBindingArrayCount] = {
-      "rest positions", "influence indices", "influence weights", "detail", "coarse rest positions",
-      "triangle fan offsets", "triangle fans"};
+      "rest positions", "influence indices", "influence weights", "detail", "triangle fan offsets",
+      "triangle fans"};
   for (std::uint32_t i = 0; i < kBindingArrayCount; ++i)
     if (arrays[i].size() > limits_.maxStorageBufferRange)
       return Status::error(ErrorCode::kInvalidArgument,
@@ -282,6 +302,7 @@ Status UpsamplePass::create_binding(const UpsampleData& data, const BindingOptio
   binding->render_count_ = data.render_vertex_count;
   binding->coarse_count_ = data.coarse_vertex_count;
   binding->example_count_ = data.example_count;
+  binding->coarse_rest_ = std::move(layout.coarse_rest);  // update() turns frames into transforms with it
 
   const detail::DeviceContext context = context_of(info_, memory_, limits_);
   detail::BufferRequest requests[kBindingArrayCount];
@@ -348,29 +369,46 @@ Status UpsamplePass::create_instance(const GpuBinding& binding, const InstanceOp
   st.updated.assign(slots, 0);
 
   const detail::DeviceContext context = context_of(info_, memory_, limits_);
-  detail::BufferRequest upload[kUploadPerSlot * kMaxSlots], output[kDevicePerSlot * kMaxSlots];
-  for (std::uint32_t s = 0; s < slots; ++s) {
-    upload[kUploadPerSlot * s] = {VkDeviceSize{sizeof(CoarseFrame)} * binding.coarse_count_,
-                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
-    upload[kUploadPerSlot * s + 1] = {VkDeviceSize{sizeof(float)} * binding.example_count_,
-                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
-    output[kDevicePerSlot * s] = {VkDeviceSize{kTransformBytes} * binding.coarse_count_,
-                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
-    // The vertex buffer holds every layout vertex: the render vertices the
-    // engine draws, then the few extra ones whose positions normals need.
-    output[kDevicePerSlot * s + 1] = {VkDeviceSize{sizeof(RenderVertex)} * binding.layout_count_,
-                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
-                                          VK_BUFFER_USAGE_TRANSFER_SRC_BIT};
-  }
-  if (upload[0].bytes > limits_.maxStorageBufferRange)
+  const VkDeviceSize transform_bytes = VkDeviceSize{kTransformBytes} * binding.coarse_count_;
+  if (transform_bytes > limits_.maxStorageBufferRange)
     return Status::error(ErrorCode::kInvalidArgument,
                          "create_instance: %u coarse frames exceed the storage buffer range", binding.coarse_count_);
-  if (Status s = st.upload.create(context, std::span(upload, kUploadPerSlot * slots),
-                                  VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, true);
-      !s.ok())
-    return s;
-  if (Status s = st.output.create(context, std::span(output, kDevicePerSlot * slots),
-                                  VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0, false);
+  // The transforms straight from device-local memory the host writes where
+  // the device has it (lavapipe, integrated GPUs, a discrete GPU's BAR heap);
+  // else from host memory through a copy that record() places.
+  detail::BufferRequest upload[kUploadPerSlot * kMaxSlots];
+  for (std::uint32_t s = 0; s < slots; ++s) {
+    upload[kUploadPerSlot * s] = {transform_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+    upload[kUploadPerSlot * s + 1] = {VkDeviceSize{sizeof(float)} * binding.example_count_,
+                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+  }
+  const std::span<const detail::BufferRequest> uploads(upload, kUploadPerSlot * slots);
+  st.copy_transforms =
+      options.force_transform_copy ||
+      !st.upload
+           .create(context, uploads, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT,
+                   VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, true)
+           .ok();
+  if (st.copy_transforms) {
+    for (std::uint32_t s = 0; s < slots; ++s) upload[kUploadPerSlot * s].usage |= VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+    if (Status s = st.upload.create(context, uploads, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT,
+                                    VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, true);
+        !s.ok())
+      return s;
+  }
+  const std::uint32_t per_slot = st.output_per_slot();
+  detail::BufferRequest output[2 * kMaxSlots];
+  for (std::uint32_t s = 0; s < slots; ++s) {
+    if (st.copy_transforms)
+      output[per_slot * s] = {transform_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT};
+    // The vertex buffer holds every layout vertex: the render vertices the
+    // engine draws, then the few extra ones whose positions normals need.
+    output[per_slot * s + per_slot - 1] = {VkDeviceSize{sizeof(RenderVertex)} * binding.layout_count_,
+                                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
+                                               VK_BUFFER_USAGE_TRANSFER_SRC_BIT};
+  }
+  if (Status s = st.output.create(context, std::span(output, per_slot * slots), VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
+                                  0, false);
       !s.ok())
     return s;
   for (std::uint32_t i = 0; i < kUploadPerSlot * slots; ++i) {
@@ -382,10 +420,10 @@ Status UpsamplePass::create_instance(const GpuBinding& binding, const InstanceOp
     return s;
   for (std::uint32_t s = 0; s < slots; ++s) {
     VkDescriptorBufferInfo buffers[kSlotArrayCount]{};
-    buffers[kFrames].buffer = st.upload.buffer(kUploadPerSlot * s);
+    buffers[kTransforms].buffer =
+        st.copy_transforms ? st.output.buffer(per_slot * s) : st.upload.buffer(kUploadPerSlot * s);
     buffers[kAlpha].buffer = st.upload.buffer(kUploadPerSlot * s + 1);
-    buffers[kTransforms].buffer = st.output.buffer(kDevicePerSlot * s);
-    buffers[kOutput].buffer = st.output.buffer(kDevicePerSlot * s + 1);
+    buffers[kOutput].buffer = st.output.buffer(per_slot * s + per_slot - 1);
     VkWriteDescriptorSet writes[kSlotArrayCount]{};
     for (std::uint32_t b = 0; b < kSlotArrayCount; ++b) {
       buffers[b].offset = 0;
@@ -421,13 +459,34 @@ Status UpsamplePass::record(VkCommandBuffer cmd, std::uint32_t slot, std::span<G
   }
   if (instances.empty()) return Status::ok_status();
 
-  // Three dispatches per instance, each kind for every instance before the
-  // next: the transforms (per coarse vertex), the positions (per layout
-  // vertex), the normals (per render vertex), with a barrier between kinds.
-  const VkPipeline pipelines[3] = {frames_pipeline_, positions_pipeline_, normals_pipeline_};
-  for (int pass = 0; pass < 3; ++pass) {
+  // Where update() wrote host memory, the transforms' device-local copies
+  // first, then one transfer→compute barrier for all of them.
+  bool copied = false;
+  for (GpuInstance* inst : instances) {
+    const GpuInstance::Slots& st = *inst->slots_;
+    if (!st.copy_transforms) continue;
+    VkBufferCopy copy{};
+    copy.size = st.upload.buffer_bytes(kUploadPerSlot * slot);
+    vkCmdCopyBuffer(cmd, st.upload.buffer(kUploadPerSlot * slot), st.output.buffer(st.output_per_slot() * slot), 1,
+                    &copy);
+    copied = true;
+  }
+  if (copied) {
+    VkMemoryBarrier barrier{};
+    barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
+    barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier, 0,
+                         nullptr, 0, nullptr);
+  }
+
+  // Two dispatches per instance, each kind for every instance before the
+  // next: the positions (per layout vertex), then the normals (per render
+  // vertex), with a barrier between the kinds.
+  const VkPipeline pipelines[2] = {positions_pipeline_, normals_pipeline_};
+  for (int pass = 0; pass < 2; ++pass) {
     if (pass > 0) {
-      // What each kind wrote (transforms, positions) the next one reads.
+      // The positions the normals read.
       VkMemoryBarrier barrier{};
       barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
       barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
@@ -447,7 +506,7 @@ Status UpsamplePass::record(VkCommandBuffer cmd, std::uint32_t slot, std::span<G
       }
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_layout_, 1, 1, &inst->slots_->sets[slot],
                               0, nullptr);
-      const std::uint32_t n = pass == 0 ? b.coarse_count_ : pass == 1 ? b.layout_count_ : b.render_count_;
+      const std::uint32_t n = pass == 0 ? b.layout_count_ : b.render_count_;
       vkCmdDispatch(cmd, group_count(n), 1, 1);
     }
   }
@@ -512,16 +571,18 @@ Status GpuInstance::update(std::uint32_t slot, std::span<const CoarseFrame> fram
     if (!std::isfinite(alpha[i]))
       return Status::error(ErrorCode::kNonFiniteInput, "GpuInstance::update: alpha[%zu] is not finite", i);
   const detail::BufferBlock& up = slots_->upload;
-  std::memcpy(up.mapped(kUploadPerSlot * slot), frames.data(), frames.size_bytes());
+  auto* transforms = static_cast<CoarseTransform*>(up.mapped(kUploadPerSlot * slot));
+  for (std::size_t j = 0; j < frames.size(); ++j) transforms[j] = coarse_transform(frames[j], binding_->coarse_rest_[j]);
   if (!alpha.empty()) std::memcpy(up.mapped(kUploadPerSlot * slot + 1), alpha.data(), alpha.size_bytes());
-  if (Status s = up.flush(kUploadPerSlot * slot, frames.size_bytes()); !s.ok()) return s;
+  if (Status s = up.flush(kUploadPerSlot * slot, frames.size() * sizeof(CoarseTransform)); !s.ok()) return s;
   if (Status s = up.flush(kUploadPerSlot * slot + 1, alpha.size_bytes()); !s.ok()) return s;
   slots_->updated[slot] = 1;
   return Status::ok_status();
 }
 
 VkBuffer GpuInstance::vertex_buffer(std::uint32_t slot) const {
-  return slot < slot_count_ ? slots_->output.buffer(kDevicePerSlot * slot + 1) : VK_NULL_HANDLE;
+  const std::uint32_t per_slot = slots_->output_per_slot();
+  return slot < slot_count_ ? slots_->output.buffer(per_slot * slot + per_slot - 1) : VK_NULL_HANDLE;
 }
 
 VkDeviceSize GpuInstance::vertex_buffer_bytes() const {

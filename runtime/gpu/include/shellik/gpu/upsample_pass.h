@@ -1,17 +1,16 @@
 // The Vulkan compute upsampler (DESIGN.md §6, §8): the GPU twin of
 // shellik::UpsampleJob (shellik/upsample.h). It computes the same formula,
 // rounded differently (within the tolerance docs/DECISIONS.md gives, "Fast
-// GPU upsampling pass", tested against UpsampleJob), in three compute
+// GPU upsampling pass", tested against UpsampleJob), in two compute
 // dispatches per instance over a layout of the binding made at
-// create_binding (render order, the rest box's centre as origin):
-//   1. upsample_frames.comp, one invocation per coarse vertex: its frame as
-//      its quaternion and the translation that goes with rotating rest
-//      positions about the box's centre, once per frame;
-//   2. upsample_positions.comp, one invocation per render vertex (plus the
+// create_binding (render order, the rest box's centre as origin), after
+// GpuInstance::update turned each coarse frame into its quaternion and the
+// translation that goes with rotating rest positions about that centre:
+//   1. upsample_positions.comp, one invocation per render vertex (plus the
 //      few shell vertices only triangles use): the influences' rotated and
 //      translated rest positions blended, plus the examples' detail rotated
 //      by the blended quaternion;
-//   3. upsample_fan_normals.comp, one invocation per render vertex: the
+//   2. upsample_fan_normals.comp, one invocation per render vertex: the
 //      area-weighted normal over its triangle fan, writing RenderVertex
 //      {position (w = 1), normal (w = 0)}.
 //
@@ -29,14 +28,17 @@
 //   GpuBinding    per asset level, uploaded once: the binding rearranged
 //                 (L = render vertices + shell vertices only triangles use,
 //                 usually 0), as storage buffers: 80·L + 16·examples·L +
-//                 16·coarse + 4·(render + 1) + 4·(fan entries) bytes, a fan
-//                 entry per triangle around each render vertex plus one per
-//                 strip (about 1.2 per triangle on a closed mesh); each array
-//                 at least 16 bytes, in one allocation, plus its own
-//                 descriptor pool with one set.
+//                 4·(render + 1) + 4·(fan entries) bytes, a fan entry per
+//                 triangle around each render vertex plus one per strip that
+//                 does not close on itself (one per triangle on a closed
+//                 mesh); each array at least 16 bytes, in one allocation,
+//                 plus its own descriptor pool with one set. On the host, the
+//                 coarse rest positions (16·coarse bytes) for update().
 //   GpuInstance   per character: `slot_count` copies (frames in flight) of
-//                   - the coarse frames (32·coarse bytes) and α (4·examples), host visible;
-//                   - the coarse transforms (32·coarse bytes), device local;
+//                   - the coarse transforms (32·coarse bytes) and α (4·examples),
+//                     host visible, device local where the device has such
+//                     memory, else with a device-local copy of the transforms
+//                     (32·coarse bytes) that record() fills;
 //                   - the output vertex buffer (32·L bytes, of which the first
 //                     32·render are the render vertices), device local,
 //                     VERTEX_BUFFER | STORAGE_BUFFER | TRANSFER_SRC usage;
@@ -52,8 +54,7 @@
 //     record(..., slot, ...) again, the GPU must have finished the previous
 //     submission that used that slot (the engine's per-frame fence: use
 //     slot = frame_index % slot_count with slot_count = frames in flight).
-//   - record() places the compute→compute barriers between its dispatches
-//     itself. Before drawing with GpuInstance::vertex_buffer(slot) as vertex
+//   - record() places the barriers between its own commands itself. Before drawing with GpuInstance::vertex_buffer(slot) as vertex
 //     input, the engine records
 //       vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
 //                            VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0,
@@ -67,8 +68,10 @@
 //     family needs a queue family ownership transfer (release + acquire
 //     barriers) of the vertex buffer.
 //   - Two record() calls that touch the same instance slot in one submission
-//     need a compute→compute barrier between them (the engine's; record()
-//     does not place one at its start).
+//     need a barrier between them from the compute stage to the compute and
+//     transfer stages (the engine's; record() does not place one at its
+//     start, and where it copies the transforms the copy would overwrite what
+//     the earlier dispatches read).
 //
 // Errors: every Vulkan failure returns a Status with ErrorCode::kGpuFailure
 // and names the call and its VkResult; bad arguments return kInvalidArgument,
@@ -81,6 +84,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include "shellik/status.h"
 #include "shellik/upsample.h"
@@ -157,6 +161,7 @@ class GpuBinding {
   State state_ = State::kReady;
   std::uint32_t shell_count_ = 0, render_count_ = 0, coarse_count_ = 0, example_count_ = 0;
   std::uint32_t layout_count_ = 0;  // vertices the positions dispatch computes
+  std::vector<Float4> coarse_rest_;  // C − o per coarse vertex, for update()
   std::unique_ptr<Block> device_;   // the arrays the shaders read
   std::unique_ptr<Block> staging_;  // staging path only, until release_staging()
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
@@ -166,6 +171,10 @@ class GpuBinding {
 struct InstanceOptions {
   // Independent copies of the per-frame buffers, one per frame in flight.
   std::uint32_t slot_count = 1;
+  // Write the coarse transforms to host memory and have record() copy them
+  // to device-local memory even where device-local memory is host visible
+  // (the path of a device that has none; the tests run it on lavapipe).
+  bool force_transform_copy = false;
 };
 
 // One character's per-frame state: its frames and α, its scratch and its
@@ -177,9 +186,11 @@ class GpuInstance {
   GpuInstance& operator=(const GpuInstance&) = delete;
 
   // Writes this frame's coarse frames (coarse_vertex_count, the layout
-  // frames.h's FrameFitJob produces) and α (example_count) into slot `slot`'s
-  // mapped memory. Checks the sizes and that every value is finite; on an
-  // error nothing is written. Allocation-free.
+  // frames.h's FrameFitJob produces), each turned into the transform the
+  // shader applies (a quaternion rotation of the coarse rest position, O(coarse)),
+  // and α (example_count) into slot `slot`'s mapped memory. Checks the sizes
+  // and that every value is finite; on an error nothing is written.
+  // Allocation-free.
   Status update(std::uint32_t slot, std::span<const CoarseFrame> frames, std::span<const float> alpha);
 
   // The output, render_vertex_count() RenderVertex entries, at offset 0.
@@ -220,8 +231,9 @@ class UpsamplePass {
   Status create_instance(const GpuBinding& binding, const InstanceOptions& options,
                          std::unique_ptr<GpuInstance>* out) const;
 
-  // Records, for every instance, the transforms dispatch, a compute→compute
-  // barrier, every instance's positions dispatch, a barrier, then every
+  // Records, for every instance that needs it, the transforms' copy to
+  // device-local memory and a transfer→compute barrier, then every
+  // instance's positions dispatch, a compute→compute barrier, then every
   // instance's normals dispatch, into
   // `cmd` (recording, outside a render pass, on a queue of
   // queue_family_index). Instances may be of different bindings. Checks first
@@ -245,7 +257,6 @@ class UpsamplePass {
   VkDescriptorSetLayout binding_layout_ = VK_NULL_HANDLE;   // set 0
   VkDescriptorSetLayout instance_layout_ = VK_NULL_HANDLE;  // set 1
   VkPipelineLayout pipeline_layout_ = VK_NULL_HANDLE;
-  VkPipeline frames_pipeline_ = VK_NULL_HANDLE;
   VkPipeline positions_pipeline_ = VK_NULL_HANDLE;
   VkPipeline normals_pipeline_ = VK_NULL_HANDLE;
 };
