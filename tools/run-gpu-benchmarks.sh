@@ -37,7 +37,7 @@ path, commit, reps, cpu, cores = sys.argv[1:6]
 rows = {}
 device = "?"
 for b in json.load(open(path))["benchmarks"]:
-    if b.get("aggregate_name") != "median":
+    if b.get("aggregate_name", "median") != "median":  # one repetition: no aggregates, the row itself
         continue
     name = b["run_name"].removesuffix("/real_time")  # e.g. Upsample/gpu/134k
     kind, size = name.rsplit("/", 1)
@@ -53,7 +53,11 @@ def cell(r, k):
     return f"{ms(r[k]):.3g} ms" if k in r else "–"
 def ratio(r, k):
     return f"{r[k]['x_lbs_gpu']:.2f}" if k in r and "x_lbs_gpu" in r[k] else "–"
-for size in sorted(rows, key=lambda s: float(s.rstrip("k"))):
+# Synthetic sizes (5k, 42k, 134k) first, then the real meshes (real_5k, ...), each by vertex count.
+def order(size):
+    real = size.startswith("real_")
+    return (real, float(size.removeprefix("real_").rstrip("k")))
+for size in sorted(rows, key=order):
     r = rows[size]
     n = next((int(b["render_vertices"]) for b in r.values() if "render_vertices" in b), 0)
     print(f"| {size} | {n:,} | {cell(r, 'Upsample/gpu')} | {cell(r, 'Baseline/lbs_gpu')} | {ratio(r, 'Upsample/gpu')} "
