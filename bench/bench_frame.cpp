@@ -3,6 +3,7 @@
 //                           example-driven, 9 examples, 4 foot handles) + frame fit
 //   Frame/solve_no_restart/<level>  the same without the restart test
 //   Frame/solve_no_shadow/<level>   the same without the shadow (issue 22)
+//   Frame/solve_dynamic/<level>     the same in the dynamic mode (issue 25: mass 1, 60 Hz)
 //   Frame/frames/<level>    the frame fit alone (FrameFitJob, warm)
 //   Frame/upsample/<level>  Instance::upsample (the fast CPU upsampler since issue 15)
 //                           to the 5k render mesh
@@ -75,8 +76,13 @@ struct Player {
   int frame = 0;
   SolveSettings settings = frame_settings();  // the game budget: one iteration (FrameJob's default)
 
-  explicit Player(std::uint32_t level, bool restart_from_blend = true, bool shadow = true) {
+  explicit Player(std::uint32_t level, bool restart_from_blend = true, bool shadow = true, bool dynamic = false) {
     settings.restart_from_blend = restart_from_blend;
+    if (dynamic) {  // the dynamic mode at 60 Hz (issue 25): the whole lion has inertia
+      settings.dynamics.mass = 1.0;
+      settings.dynamics.time_step = 1.0 / 60.0;
+      settings.dynamics.damping = 2.0;
+    }
     // SHELLIK_SHADOW_INTERVAL: the shadow's interval for the rows with it (default 1).
     if (const char* interval = std::getenv("SHELLIK_SHADOW_INTERVAL")) settings.shadow_interval = std::atoi(interval);
     if (!shadow) settings.shadow_interval = 0;
@@ -113,9 +119,9 @@ bool check(benchmark::State& state) {
   return true;
 }
 
-void solve_frames(benchmark::State& state, bool restart_from_blend, bool shadow = true) {
+void solve_frames(benchmark::State& state, bool restart_from_blend, bool shadow = true, bool dynamic = false) {
   if (!check(state)) return;
-  Player p(static_cast<std::uint32_t>(state.range(0)), restart_from_blend, shadow);
+  Player p(static_cast<std::uint32_t>(state.range(0)), restart_from_blend, shadow, dynamic);
   double iterations = 0, restarts = 0, takes = 0;
   for (auto _ : state) {
     const SolveResult r = p.step();
@@ -131,6 +137,8 @@ void solve_frames(benchmark::State& state, bool restart_from_blend, bool shadow 
 void BM_Solve(benchmark::State& state) { solve_frames(state, true); }
 // Without the shadow (SolveSettings::shadow_interval = 0): what it costs.
 void BM_SolveWithoutShadow(benchmark::State& state) { solve_frames(state, true, false); }
+// The dynamic mode (SolveSettings::dynamics, mass 1, 60 Hz): what the mass term costs.
+void BM_SolveDynamic(benchmark::State& state) { solve_frames(state, true, true, true); }
 // The same frames without the per-frame restart test (SolveSettings::
 // restart_from_blend): what the test costs, as a ratio in one run.
 void BM_SolveWithoutRestart(benchmark::State& state) { solve_frames(state, false); }
@@ -190,6 +198,7 @@ void levels(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_Solve)->Name("Frame/solve")->Apply(levels);
 BENCHMARK(BM_SolveWithoutRestart)->Name("Frame/solve_no_restart")->Apply(levels);
 BENCHMARK(BM_SolveWithoutShadow)->Name("Frame/solve_no_shadow")->Apply(levels);
+BENCHMARK(BM_SolveDynamic)->Name("Frame/solve_dynamic")->Apply(levels);
 BENCHMARK(BM_Frames)->Name("Frame/frames")->Apply(levels);
 BENCHMARK(BM_Upsample)->Name("Frame/upsample")->Apply(levels);
 BENCHMARK(BM_Total)->Name("Frame/total")->Apply(levels);

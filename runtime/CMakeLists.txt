@@ -22,6 +22,7 @@ add_library(shellik_runtime
   src/solve/solver_start.cpp
   src/solve/solver_step.cpp
   src/solve/solver_shadow.cpp
+  src/solve/solver_dynamics.cpp
   src/asset/asset_container.cpp
   src/asset/asset.cpp
   src/upsample/frames.cpp

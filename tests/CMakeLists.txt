@@ -31,6 +31,7 @@ add_executable(runtime_tests
   test_features.cpp
   test_fast_atan2.cpp
   test_frame_fit.cpp
+  test_dynamics.cpp
   test_hinge_kernels.cpp
   test_topology.cpp
   test_energy.cpp

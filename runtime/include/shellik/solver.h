@@ -206,6 +206,35 @@ struct SolveSettings {
   // only needs a descent direction; on the coarse bar 3e-2 tracks as well as an
   // exact step (energy 0.1823 against 0.1824 after 400 frames) at 2/3 the CG cost.
   double cg_tolerance = 3e-2;
+  // The dynamic mode (issue 25, solver_dynamics.cpp). Off (mass 0, the
+  // default) every solve is quasi-static, bit for bit the solve without
+  // it. On, a solve is one implicit-Euler step of the shell as an elastic
+  // body:
+  //   min over (x, α) of  (1/(2h²)) Σ_v m_v |x_v − x̂_v|² + E_shell(x, α) + the anchor terms,
+  //   x̂ = x_t + h v_t + h² g,   m_v = mass · a_v,
+  // a_v the vertex's share of the rest area (they sum to the vertex count,
+  // over diag², as the placement anchor's), h = time_step. The velocity is
+  // then v = (x_{t+1} − x_t) / h · exp(−damping · h), so damping is a rate
+  // per second and the decay does not depend on the frame rate. The mass
+  // term is diagonal in the x block: no fill. Implicit, so stable for any h.
+  // Ears, tails and bellies lag, overshoot and swing; with one iteration a
+  // frame the step is the first Gauss–Newton iterate of the implicit step.
+  // The velocity is zeroed, so that the body is not thrown, by any reset,
+  // by a frame that took the shadow, and by a teleport: a hard handle moving
+  // more than kTeleportDiagonals in one solve. Positions, x̂ and gravity are
+  // in the model's space (Instance: after the root transform).
+  struct Dynamics {
+    static constexpr double kMaxMass = 1e8;
+    static constexpr double kMaxTimeStep = 1.0;      // seconds
+    static constexpr double kMaxDampingRate = 1e4;   // per second
+    static constexpr double kMaxGravity = 1e8;       // model units per second², each axis
+    static constexpr double kTeleportDiagonals = 0.25;
+    double mass = 0.0;               // 0: quasi-static
+    double time_step = 1.0 / 60.0;   // h, seconds: the game's frame time (> 0 when mass > 0)
+    double damping = 0.0;            // per second: 0 keeps the motion, 10 loses 15% of it a 60 Hz frame
+    Vec3 gravity = Vec3::Zero();     // model units per second², in the model's space
+  };
+  Dynamics dynamics;
 };
 
 // The settings of one game frame (DESIGN.md §4): warm started from the last
@@ -249,8 +278,10 @@ struct SolveResult {
   bool stalled = false;
   std::int32_t iterations = 0;
   double initial_energy = 0;   // at the start of the solve (after the handles moved)
-  double energy = 0;           // total, = stretch + bend + soft + regulariser + anchor
+  double energy = 0;           // total, = stretch + bend + soft + regulariser + anchor + inertia
   double stretch_energy = 0, bend_energy = 0, soft_energy = 0, regularizer_energy = 0, anchor_energy = 0;
+  double inertia_energy = 0;   // the dynamic mode's mass term (SolveSettings::dynamics), 0 when off
+  bool teleported = false;     // dynamic mode: a hard handle jumped, the velocity was zeroed
   double max_handle_error = 0; // largest |x_v − target| over hard and active soft handles
   double damping = 0;          // final Levenberg–Marquardt ν
   // Quality at run time. blend_energy: the energy (without the α
@@ -339,6 +370,9 @@ class SHELLIK_API Solver : public AllocatedObject {
 
   std::span<const Vec3> positions() const;
   std::span<const double> alpha() const;
+  // The dynamic mode's velocity per vertex (SolveSettings::dynamics), model
+  // units per second; zero after a reset, a teleport, and while it is off.
+  std::span<const Vec3> velocities() const;
   const ShellModel& model() const;
 
   // Bytes held by this solver (pattern, factor, work space), excluding the model.

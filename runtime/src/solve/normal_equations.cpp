@@ -225,6 +225,17 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
       }
     }
   }
+  if (params.inertia > 0.0) {
+    // Residual √(m a_v) (x_v − x̂_v) on each free vertex: diagonal, no fill.
+    for (std::int32_t f = 0; f < free_count_; ++f) {
+      const auto v = static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)]);
+      const double w = params.inertia * anchor_weight_[v];
+      const Vec3 d = x[v] - params.inertial_targets[v];
+      energy.inertia += w * d.squaredNorm();
+      blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+      gradient_block(f) += w * d;
+    }
+  }
   if (border_ > 0) {
     for (std::int32_t i = 0; i < border_; ++i) {
       const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
@@ -258,6 +269,11 @@ EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<con
   if (params.anchor > 0.0 && m.example_count() > 0)
     for (std::int32_t v = 0; v < m.vertex_count(); ++v)
       energy.anchor += params.anchor * anchor_weight_[static_cast<std::size_t>(v)] * anchor_offset(v, x, alpha).squaredNorm();
+  if (params.inertia > 0.0)
+    for (std::int32_t f = 0; f < free_count_; ++f) {
+      const auto v = static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)]);
+      energy.inertia += params.inertia * anchor_weight_[v] * (x[v] - params.inertial_targets[v]).squaredNorm();
+    }
   for (std::int32_t i = 0; i < border_; ++i) {
     const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
     energy.regularizer += params.rho * d * d;

@@ -26,11 +26,17 @@ struct EnergyParams {
   // B(α) = rest + Σ α_i (X_i − rest) is the examples' linear blend in their
   // common frame and a_v the vertex's dimensionless area weight (anchor_weight).
   double anchor = 0.0;
+  // The dynamic mode's inertia (issue 25, solver_dynamics.cpp):
+  // inertia Σ_free a_v |x_v − x̂_v|², a_v the anchor's area weights and x̂
+  // (inertial_targets, one per vertex) where each vertex would coast to.
+  // Zero: off, and the terms are never touched.
+  double inertia = 0.0;
+  std::span<const Vec3> inertial_targets;
 };
 
 struct EnergyBreakdown {
-  double stretch = 0, bend = 0, soft = 0, regularizer = 0, anchor = 0;
-  double total() const { return stretch + bend + soft + regularizer + anchor; }
+  double stretch = 0, bend = 0, soft = 0, regularizer = 0, anchor = 0, inertia = 0;
+  double total() const { return stretch + bend + soft + regularizer + anchor + inertia; }
 };
 
 class NormalEquations {

@@ -42,6 +42,9 @@ Status check_settings(const SolveSettings& s) {
       {"min_damping", s.min_damping, SolveSettings::kMaxDamping},
       {"blend_ridge", s.blend_ridge, SolveSettings::kMaxBlendRidge},
       {"cg_tolerance", s.cg_tolerance, 1.0},
+      {"dynamics.mass", s.dynamics.mass, SolveSettings::Dynamics::kMaxMass},
+      {"dynamics.damping", s.dynamics.damping, SolveSettings::Dynamics::kMaxDampingRate},
+      {"dynamics.time_step", s.dynamics.time_step, SolveSettings::Dynamics::kMaxTimeStep},
   };
   for (const RealRange& r : reals)
     if (!std::isfinite(r.value) || r.value < 0.0 || r.value > r.max)
@@ -51,6 +54,15 @@ Status check_settings(const SolveSettings& s) {
     return Status::error(ErrorCode::kInvalidArgument, "solve settings: λ and μ are both zero");
   if (!(s.cg_tolerance > 0.0))
     return Status::error(ErrorCode::kInvalidArgument, "solve settings: cg_tolerance must be > 0");
+  if (s.dynamics.mass > 0.0 && !(s.dynamics.time_step > 0.0))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "solve settings: dynamics.time_step is %g; the dynamic mode (mass %g) needs a step > 0",
+                         s.dynamics.time_step, s.dynamics.mass);
+  for (int c = 0; c < 3; ++c)
+    if (!(std::abs(s.dynamics.gravity[c]) <= SolveSettings::Dynamics::kMaxGravity))
+      return Status::error(std::isfinite(s.dynamics.gravity[c]) ? ErrorCode::kInvalidArgument : ErrorCode::kNonFiniteInput,
+                           "solve settings: dynamics.gravity[%d] is %g; it must be finite and at most %g in magnitude",
+                           c, s.dynamics.gravity[c], SolveSettings::Dynamics::kMaxGravity);
   const CountRange counts[] = {
       {"max_iterations", s.max_iterations, 0, SolveSettings::kMaxIterations},
       {"substeps", s.substeps, 1, SolveSettings::kMaxSubsteps},
@@ -194,6 +206,9 @@ Status Solver::create_checked(const ShellModel& model, const SolverConfig& confi
   impl->x_trial = impl->x;
   impl->x_expanded = impl->x;
   impl->x_previous = impl->x;
+  impl->velocity.assign(impl->x.size(), Vec3::Zero());
+  impl->x_step_start = impl->x;
+  impl->x_inertial = impl->x;
   impl->alpha.assign(k, 0.0);
   impl->alpha_trial = impl->alpha;
   impl->alpha_expanded = impl->alpha;
@@ -294,6 +309,7 @@ double Solver::reach_diagonals(const Vec3& p) const { return impl_->reach_diagon
 
 std::span<const Vec3> Solver::positions() const { return impl_->x; }
 std::span<const double> Solver::alpha() const { return impl_->alpha; }
+std::span<const Vec3> Solver::velocities() const { return impl_->velocity; }
 const ShellModel& Solver::model() const { return *impl_->model; }
 
 std::size_t Solver::memory_bytes() const {
@@ -322,6 +338,7 @@ SolveResult Solver::solve(const SolveInput& input, const SolveSettings& settings
 
 void Solver::Impl::forget_history() {
   has_previous = false;
+  std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
   shadow_age = -1;
   shadow_resting = 0;
 }
@@ -397,6 +414,9 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   params.anchor = m.example_count() == 0       ? 0.0
                   : equations.solves_alpha() ? settings.placement_anchor
                                              : settings.interpolation_anchor;
+  // The dynamic mode's mass term (solver_dynamics.cpp): part of every energy
+  // this solve compares, the restart test's and the shadow's included.
+  const bool dynamic = begin_dynamics(input, settings, &params, &result.teleported);
   equations.set_stiffness(params);
 
   // 1. Where to start: the warm start or a blend (solver_start.cpp), ρ = 0.
@@ -452,8 +472,11 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   if (settings.shadow_interval > 0 && equations.solves_alpha() && !hard.empty() && settings.max_iterations > 0)
     advance_shadow(input, settings, params, &energy, &result);
 
+  if (dynamic) end_dynamics(settings, result.teleported || result.took_shadow);
+
   // 4. What the frame reports.
   result.energy = energy.total();
+  result.inertia_energy = energy.inertia;
   result.stretch_energy = energy.stretch;
   result.bend_energy = energy.bend;
   result.soft_energy = energy.soft;

@@ -7,6 +7,8 @@
 //                      search and its expansion, the convergence tests
 //   solver_shadow.cpp  the shadow: a fresh solve advanced beside the warm one,
 //                      taken when it ends lower (issue 22)
+//   solver_dynamics.cpp the dynamic mode: where each vertex coasts to, and
+//                      the velocity after the step (issue 25)
 #pragma once
 
 #include <chrono>
@@ -33,8 +35,9 @@ inline double ms_since(Clock::time_point start) {
 
 // The energy a solve is judged by: everything but the α regulariser, whose
 // centre is each trajectory's own last α (a warm and a fresh trajectory of
-// one frame are compared on the same function).
-inline double shape_energy(const EnergyBreakdown& e) { return e.stretch + e.bend + e.soft + e.anchor; }
+// one frame are compared on the same function). The dynamic mode's mass term
+// is in it: both trajectories coast toward the same x̂.
+inline double shape_energy(const EnergyBreakdown& e) { return e.stretch + e.bend + e.soft + e.anchor + e.inertia; }
 
 // What a run of Gauss–Newton iterations on (x, α) did (Impl::iterate).
 struct IterationRun {
@@ -106,6 +109,9 @@ struct Solver::Impl : AllocatedObject {
   std::int32_t shadow_resting = 0;  // due solves left to rest after a join (SolveSettings::shadow_rest)
   double shadow_join_energy = 0.0;  // the warm shape energy at that join
   bool shadow_rest_held = false;    // that join was on held targets (else in motion)
+  // The dynamic mode (SolveSettings::dynamics): the velocity per vertex, the
+  // positions the step began at (x_t) and where each vertex coasts to (x̂).
+  Vector<Vec3> velocity, x_step_start, x_inertial;
   // The reach bound (kMaxTargetDiagonals): the rest bounding box's centre.
   Vec3 rest_centre = Vec3::Zero();
   double reach_diagonals(const Vec3& p) const { return (p - rest_centre).norm() / model->bbox_diagonal(); }
@@ -149,6 +155,14 @@ struct Solver::Impl : AllocatedObject {
   detail::IterationRun iterate(const detail::EnergyParams& params, const SolveSettings& settings,
                                std::int32_t max_iterations, double* damping, detail::EnergyBreakdown* energy,
                                std::int32_t* iterations, SolveTimings* timings, std::span<double> trace);
+
+  // solver_dynamics.cpp. begin: x_t and x̂ of this step and the mass term
+  // into params (false: the mode is off, params untouched); teleported: a
+  // hard handle jumped, the velocity was zeroed. end: the velocity from the
+  // accepted step (zero after a teleport or a switch to the shadow).
+  bool begin_dynamics(const SolveInput& input, const SolveSettings& settings, detail::EnergyParams* params,
+                      bool* teleported);
+  void end_dynamics(const SolveSettings& settings, bool zero_velocity);
 
   // solver_shadow.cpp: one shadow iteration (when due), and the switch to it
   // when it ends lower than the warm solution (energy: the warm one's).

@@ -1,0 +1,52 @@
+// The dynamic mode (issue 25; SolveSettings::dynamics, solver_impl.h). A
+// solve is one implicit-Euler step: the shell energy plus a mass term that
+// pulls every free vertex toward where it would coast to, x̂ = x_t + h v_t +
+// h² g. With m_v = mass · a_v, minimising (1/(2h²)) Σ m_v |x_v − x̂_v|² + E
+// gives M (x − x̂)/h² = −∇E, Newton's second law for the elastic body, and
+// the implicit step is stable for any h. In the Gauss–Newton system the
+// term is a diagonal weight on each free vertex, like a soft target
+// (normal_equations.cpp): it adds no fill.
+#include <algorithm>
+#include <cmath>
+
+#include "solve/solver_impl.h"
+
+namespace shellik {
+
+bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& settings,
+                                  detail::EnergyParams* params, bool* teleported) {
+  *teleported = false;
+  const SolveSettings::Dynamics& d = settings.dynamics;
+  if (!(d.mass > 0.0)) return false;
+  const double h = d.time_step;
+  // A teleport: a hard handle jumps farther in one step than a body moves.
+  // Its momentum would throw the body after it, so the step starts at rest.
+  const double jump = SolveSettings::Dynamics::kTeleportDiagonals * model->bbox_diagonal();
+  for (std::size_t i = 0; i < hard.size(); ++i)
+    if (!((input.handle_targets[i] - x[static_cast<std::size_t>(hard[i])]).norm() <= jump)) *teleported = true;
+  if (*teleported) std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
+  const Vec3 fall = h * h * d.gravity;
+  for (std::size_t v = 0; v < x.size(); ++v) {
+    x_step_start[v] = x[v];
+    x_inertial[v] = x[v] + h * velocity[v] + fall;
+  }
+  params->inertia = d.mass / (2.0 * h * h);
+  params->inertial_targets = x_inertial;
+  return true;
+}
+
+void Solver::Impl::end_dynamics(const SolveSettings& settings, bool zero_velocity) {
+  const SolveSettings::Dynamics& d = settings.dynamics;
+  if (zero_velocity) {
+    std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
+    return;
+  }
+  // Damping as a rate: the same decay per second at any frame rate.
+  const double keep = std::exp(-d.damping * d.time_step) / d.time_step;
+  for (std::size_t v = 0; v < x.size(); ++v) velocity[v] = keep * (x[v] - x_step_start[v]);
+  // Data, not bodies: the handles and the frozen vertices carry no momentum.
+  for (const std::int32_t v : hard) velocity[static_cast<std::size_t>(v)] = Vec3::Zero();
+  for (const std::int32_t v : frozen) velocity[static_cast<std::size_t>(v)] = Vec3::Zero();
+}
+
+}  // namespace shellik
