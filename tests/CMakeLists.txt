@@ -52,7 +52,7 @@ if(SHELLIK_BUILD_BAKER)
                  test_decimate.cpp test_asset_container.cpp test_bake.cpp test_bake_pipeline.cpp test_refine.cpp
                  test_bake_quality.cpp test_bake_cli.cpp test_creature.cpp test_creature_gallop.cpp test_many_rhs_cholesky.cpp test_threads.cpp
                  test_large_mesh_convergence.cpp test_frame_tracking.cpp test_embedding.cpp test_import_selection.cpp
-                 test_elimination_order.cpp test_render_parts.cpp test_nonmanifold.cpp
+                 test_elimination_order.cpp test_render_parts.cpp test_nonmanifold.cpp test_painted_inertia.cpp
                  support/allocation_counter.cpp)
   if(SHELLIK_BAKER_ASSIMP)
     target_sources(baker_tests PRIVATE test_import_assimp.cpp)  # the Assimp corpus (assimp-testmodels)

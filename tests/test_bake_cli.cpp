@@ -144,6 +144,7 @@ TEST_F(BakeCli, BadInputFailsWithExitCode2AndLeavesNoFile) {
       {args + " --handle top=99999", "top"},
       {args + " --exclude-example bend_45", "bend_45"},
       {args + " --description " + (dir_ / "bad.json").string(), "bad.json"},
+      {args + " --inertia-attribute _EARS", "no vertex attribute '_EARS' for the inertia"},
   };
   if (!lion.empty()) {
     const std::string glb = read(lion);

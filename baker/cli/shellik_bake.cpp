@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
                "shellik asset (.shk) for the runtime.\nExit codes: 0 ok, 1 bad command line, 2 bad input, 3 bake "
                "failed, 4 output not written, 5 invalid asset (--validate).",
                "shellik-bake"};
-  std::string input, output, description_file, report_file, validate_file, stiffness_attribute;
+  std::string input, output, description_file, report_file, validate_file, stiffness_attribute, inertia_attribute;
   std::vector<std::int32_t> levels;
   bool register_examples = false;
   std::vector<std::string> index_handles, node_handles, attribute_handles, frozen_handles, excluded, pose_files;
@@ -197,6 +197,8 @@ int main(int argc, char** argv) {
                  "a handle from a vertex attribute (> 0.5 selects): NAME=ATTRIBUTE (repeatable)");
   app.add_option("--frozen", frozen_handles, "a frozen region (held at rest) from vertex indices: NAME=V,V,...");
   app.add_option("--stiffness-attribute", stiffness_attribute, "vertex attribute that scales the stiffness (> 0)");
+  app.add_option("--inertia-attribute", inertia_attribute,
+                 "vertex attribute in [0, 1]: the dynamic mode's inertia (0 the body, 1 ears, tails, cloth)");
   app.add_option("--exclude-example", excluded, "leave an example out, by name (repeatable)");
   app.add_flag("--register-examples", register_examples,
                "register every example rigidly onto the rest pose (files that place poses arbitrarily)");
@@ -261,6 +263,7 @@ int main(int argc, char** argv) {
   }
   if (!levels.empty()) description.levels = levels;
   if (!stiffness_attribute.empty()) description.stiffness_attribute = stiffness_attribute;
+  if (!inertia_attribute.empty()) description.inertia_attribute = inertia_attribute;
   if (margin >= 0) description.bend_drop_margin = margin;
   if (threads > 0) description.threads = threads;
   for (const std::string& e : excluded) description.exclude_examples.push_back(e);
@@ -341,9 +344,9 @@ int main(int argc, char** argv) {
   }
   if (through_assimp) {
     if (!mesh_choice.empty() || !primitive_choice.empty() || !node_handles.empty() || !attribute_handles.empty() ||
-        !stiffness_attribute.empty()) {
-      std::fprintf(stderr, "shellik-bake: --mesh, --primitive, --handle-node, --handle-attribute and "
-                           "--stiffness-attribute read glTF nodes and attributes; for %s give handles as "
+        !stiffness_attribute.empty() || !inertia_attribute.empty()) {
+      std::fprintf(stderr, "shellik-bake: --mesh, --primitive, --handle-node, --handle-attribute, "
+                           "--stiffness-attribute and --inertia-attribute read glTF nodes and attributes; for %s give handles as "
                            "--handle NAME=V,V,...\n", extension.c_str());
       return kExitUsage;
     }

@@ -270,6 +270,23 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     }
   }
 
+  // Inertia per shell vertex (the dynamic mode's paint), in [0, 1].
+  if (!description.inertia_attribute.empty()) {
+    const std::vector<float>* values = find_attribute(extras, description.inertia_attribute);
+    if (values == nullptr)
+      return Status::error(ErrorCode::kInvalidArgument, "bake: the mesh has no vertex attribute '%s' for the inertia",
+                           description.inertia_attribute.c_str());
+    output.shell_inertia.resize(static_cast<std::size_t>(ns));
+    for (std::int32_t v = 0; v < ns; ++v) {
+      const float value = (*values)[welded.shell_to_render[static_cast<std::size_t>(v)]];
+      if (!(value >= 0.0f && value <= 1.0f))
+        return Status::error(ErrorCode::kInvalidArgument, "bake: inertia '%s' of vertex %u is %g; it must be in [0, 1]",
+                             description.inertia_attribute.c_str(), welded.shell_to_render[static_cast<std::size_t>(v)],
+                             static_cast<double>(value));
+      output.shell_inertia[static_cast<std::size_t>(v)] = value;
+    }
+  }
+
   // Handles, as sorted unique shell vertices.
   std::set<std::string> handle_names;
   for (const HandleSpec& spec : description.handles) {

@@ -31,7 +31,7 @@ Status parse_bake_description(const std::string& json_text, const std::string& f
   if (root.is_discarded()) return bad(file, "document", "not valid JSON");
   if (!root.is_object()) return bad(file, "document", "the top level must be an object");
   if (Status s = check_keys(root,
-                            {"levels", "handles", "stiffness_attribute", "bend_drop_margin", "exclude_examples", "register_examples",
+                            {"levels", "handles", "stiffness_attribute", "inertia_attribute", "bend_drop_margin", "exclude_examples", "register_examples",
                              "max_influences", "threads", "glue_stiffness"},
                             file, "document");
       !s.ok())
@@ -72,6 +72,10 @@ Status parse_bake_description(const std::string& json_text, const std::string& f
   if (root.contains("stiffness_attribute")) {
     if (!root["stiffness_attribute"].is_string()) return bad(file, "stiffness_attribute", "must be a string");
     d.stiffness_attribute = root["stiffness_attribute"].get<std::string>();
+  }
+  if (root.contains("inertia_attribute")) {
+    if (!root["inertia_attribute"].is_string()) return bad(file, "inertia_attribute", "must be a string");
+    d.inertia_attribute = root["inertia_attribute"].get<std::string>();
   }
   if (root.contains("register_examples")) {
     if (!root["register_examples"].is_boolean()) return bad(file, "register_examples", "must be true or false");

@@ -221,6 +221,11 @@ Status BakeOutput::write(std::vector<std::byte>* bytes,
     if (Status s = Solver::plan_elimination_order(level.model, fixed, &elimination_order); !s.ok())
       return Status::error(s.code(), "bake: level %zu: %s", l, s.message());
     add(id(kLevelEliminationOrder), "levels: shell tables", std::span<const std::int32_t>(elimination_order));
+    std::vector<float> level_inertia;
+    if (!shell_inertia.empty()) {
+      for (std::uint32_t v : level.shell_vertex) level_inertia.push_back(shell_inertia[v]);
+      add(id(kLevelInertia), "levels: shell tables", std::span<const float>(level_inertia));
+    }
     add(id(kLevelCoarseRest), "levels: binding", std::span<const Float4>(level.coarse_rest));
     add(id(kLevelInfluences), "levels: binding", std::span<const Influences>(level.influences));
     add(id(kLevelDetail), "levels: detail", std::span<const Float4>(level.detail));

@@ -34,6 +34,7 @@ struct BakeOutput {
   const WeldedMesh* welded = nullptr;
   std::span<const std::int32_t> welded_vertex;  // per shell vertex: the welded vertex it copies (manifold_shell.h)
   double bend_drop_margin = 0.3;
+  std::vector<float> shell_inertia;  // per shell vertex in [0, 1], or empty: no inertia section
   std::vector<Handle> handles;
   std::vector<Level> levels;
 

@@ -36,6 +36,7 @@ struct AssetLevel : AllocatedObject {
   std::span<const std::uint32_t> handle_vertices;  // per handle-vertex entry: its coarse vertex
   std::span<const std::int32_t> dropped_edges;     // hinges without bending (±π rule)
   std::span<const std::int32_t> elimination_order; // the baker's, a permutation; empty if not stored
+  std::span<const float> inertia;                  // per coarse vertex in [0, 1] (painted); empty: all 1
   Vector<std::uint32_t> ring_offsets, ring_vertices;  // coarse one-rings (frames)
   // The fast CPU upsampler's layout of `upsample` (fast_upsample.h), built by
   // the first Instance of this level that uses it and shared by all of them.

@@ -67,6 +67,9 @@ enum LevelSection : std::uint32_t {
                                   // copies of a non-manifold mesh and the parts of a many-part one; they
                                   // follow the triangles' edges in every per-edge table and in
                                   // LevelInfo::edge_count; optional: absent, no glue
+  kLevelInertia = 19,             // float per coarse vertex in [0, 1]: the painted inertia (issue 25;
+                                  // 0 quasi-static, 1 fully dynamic), the shell vertex's value;
+                                  // optional: absent, every vertex 1
 };
 
 inline constexpr std::uint32_t kMaxLevels = 15;

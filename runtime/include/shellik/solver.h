@@ -54,6 +54,11 @@ struct SolverConfig {
   // restricted to its free vertices. Empty: create() chooses one itself, with
   // Eigen's AMD, which allocates outside the allocator hook (allocator.h).
   std::span<const std::int32_t> elimination_order;
+  // Optional: the painted inertia per vertex in [0, 1] (the asset's
+  // AssetLevel::inertia): the share of the dynamic mode's mass each vertex
+  // has (SolveSettings::dynamics; 0 quasi-static, 1 fully dynamic). Empty:
+  // every vertex 1.
+  std::span<const float> inertia;
 };
 
 // May change on every solve. Every field has a range, checked before a solve

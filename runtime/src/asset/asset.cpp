@@ -82,6 +82,7 @@ struct LevelViews {
   std::span<const std::uint32_t> shell_vertex, handle_vertices;
   std::span<const Float4> coarse_rest, detail;
   std::span<const Influences> influences;
+  std::span<const float> inertia;
 };
 
 }  // namespace
@@ -233,6 +234,15 @@ Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
       }
     }
 
+    if (c.find(id(kLevelInertia)).element_size != 0) {  // optional: only assets baked with an inertia paint
+      if (!(s = sized_section(c, id(kLevelInertia), "level inertia", nc, &v.inertia)).ok())
+        return Status::error(s.code(), "level %u: %s", l, s.message());
+      for (std::size_t i = 0; i < nc; ++i)
+        if (!(v.inertia[i] >= 0.0f && v.inertia[i] <= 1.0f))
+          return Status::error(ErrorCode::kCorruptAsset, "asset: level %u inertia of vertex %zu is %g; it must be in [0, 1]",
+                               l, i, static_cast<double>(v.inertia[i]));
+    }
+
     if (c.find(id(kLevelGlueEdges)).element_size != 0) {  // optional: only non-manifold or many-part meshes
       if (!(s = section(c, id(kLevelGlueEdges), "level glue edges", &v.glue_edges)).ok())
         return Status::error(s.code(), "level %u: %s", l, s.message());
@@ -310,6 +320,7 @@ Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
     level->handle_vertices = v.handle_vertices;
     level->dropped_edges = v.dropped;
     level->elimination_order = v.elimination_order;
+    level->inertia = v.inertia;
     build_one_rings(level->model.topology(), &level->ring_offsets, &level->ring_vertices);
     a.levels_.push_back(std::move(level));
   }

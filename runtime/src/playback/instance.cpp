@@ -168,6 +168,7 @@ Status Instance::create_checked(const Asset& asset, const InstanceConfig& config
   m.config.solve_alpha = config.solve_alpha && model.example_count() > 0;
   m.config.linear_solver = config.linear_solver;
   m.config.elimination_order = m.level->elimination_order;
+  m.config.inertia = m.level->inertia;
   if (Status s = Solver::create(model, m.config, &m.solver); !s.ok()) return s;
   out->reset(new Instance(std::move(impl)));
   return Status::ok_status();

@@ -125,6 +125,7 @@ void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_
   const double diag = model.bbox_diagonal();
   const double scale = total_area > 0.0 && diag > 0.0 ? n / (total_area * diag * diag) : 0.0;
   for (double& w : anchor_weight_) w *= scale;
+  inertia_weight_ = anchor_weight_;
   alpha_gram_anchor_.setZero(border_, border_);
   for (std::int32_t v = 0; v < n && border_ > 0; ++v)
     for (std::int32_t i = 0; i < k; ++i)
@@ -149,6 +150,11 @@ void NormalEquations::set_stiffness(const EnergyParams& params) {
   if (border_ == 0) return;
   border_diag_ = params.lambda * alpha_gram_stretch_ + params.mu * alpha_gram_bend_ + params.anchor * alpha_gram_anchor_;
   border_diag_.diagonal().array() += params.rho;
+}
+
+void NormalEquations::set_inertia(std::span<const float> inertia) {
+  inertia_weight_ = anchor_weight_;
+  for (std::size_t v = 0; v < inertia.size() && v < inertia_weight_.size(); ++v) inertia_weight_[v] *= inertia[v];
 }
 
 EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<const double> alpha,
@@ -229,7 +235,7 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
     // Residual √(m a_v) (x_v − x̂_v) on each free vertex: diagonal, no fill.
     for (std::int32_t f = 0; f < free_count_; ++f) {
       const auto v = static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)]);
-      const double w = params.inertia * anchor_weight_[v];
+      const double w = params.inertia * inertia_weight_[v];
       const Vec3 d = x[v] - params.inertial_targets[v];
       energy.inertia += w * d.squaredNorm();
       blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
@@ -272,7 +278,7 @@ EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<con
   if (params.inertia > 0.0)
     for (std::int32_t f = 0; f < free_count_; ++f) {
       const auto v = static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)]);
-      energy.inertia += params.inertia * anchor_weight_[v] * (x[v] - params.inertial_targets[v]).squaredNorm();
+      energy.inertia += params.inertia * inertia_weight_[v] * (x[v] - params.inertial_targets[v]).squaredNorm();
     }
   for (std::int32_t i = 0; i < border_; ++i) {
     const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
@@ -417,7 +423,7 @@ std::size_t NormalEquations::memory_bytes() const {
                                                    alpha_gram_stretch_.size() + alpha_gram_bend_.size() +
                                                    alpha_gram_anchor_.size() +
                                                    gradient_.size()) +
-         sizeof(double) * (coeff_.size() + anchor_weight_.size());
+         sizeof(double) * (coeff_.size() + anchor_weight_.size() + inertia_weight_.size());
 }
 
 }  // namespace shellik::detail

@@ -47,6 +47,10 @@ class NormalEquations {
              std::span<const std::int32_t> soft_handles, bool solve_alpha,
              const BlockKernels* kernels = nullptr);
 
+  // The painted inertia per vertex in [0, 1] (SolverConfig::inertia; empty:
+  // all 1): scales each vertex's share of the dynamic mode's mass term.
+  void set_inertia(std::span<const float> inertia);
+
   // Stiffness-dependent constants (the α block JαᵀJα does not depend on x).
   void set_stiffness(const EnergyParams& params);
 
@@ -116,6 +120,7 @@ class NormalEquations {
   // scale as the shell energy's sum over edges, on every level), and the
   // α block Σ_v a_v D_vᵀ D_v of the example offsets D_v = X_v − rest_v.
   Vector<double> anchor_weight_;
+  Vector<double> inertia_weight_;  // anchor_weight_ times the painted inertia (set_inertia)
   DenseMatrix alpha_gram_anchor_;
   DenseVector gradient_;
   Vector<double> coeff_;

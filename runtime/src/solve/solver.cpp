@@ -168,6 +168,16 @@ Status Solver::create_checked(const ShellModel& model, const SolverConfig& confi
   if (config.solve_alpha && model.example_count() == 0)
     return Status::error(ErrorCode::kInvalidArgument,
                          "solve_alpha needs example poses, and the model has none");
+  if (!config.inertia.empty()) {
+    if (config.inertia.size() != static_cast<std::size_t>(n))
+      return Status::error(ErrorCode::kInvalidArgument, "inertia has %zu entries, but the model has %d vertices",
+                           config.inertia.size(), n);
+    for (std::size_t i = 0; i < config.inertia.size(); ++i)
+      if (!(config.inertia[i] >= 0.0f && config.inertia[i] <= 1.0f))
+        return Status::error(std::isfinite(config.inertia[i]) ? ErrorCode::kInvalidArgument : ErrorCode::kNonFiniteInput,
+                             "inertia of vertex %zu is %g; it must be in [0, 1]", i,
+                             static_cast<double>(config.inertia[i]));
+  }
 
   auto impl = std::make_unique<Impl>();
   impl->model = &model;
@@ -184,6 +194,7 @@ Status Solver::create_checked(const ShellModel& model, const SolverConfig& confi
       config.linear_solver == LinearSolver::kBlockCholeskyPortable ? detail::KernelIsa::kPortable
                                                                    : detail::KernelIsa::kBest);
   impl->equations.build(model, fixed, impl->soft, config.solve_alpha, kernels);
+  impl->equations.set_inertia(config.inertia);
   if (impl->equations.unknown_count() == 0)
     return Status::error(ErrorCode::kInvalidArgument,
                          "every vertex is a handle or frozen and α is fixed: nothing to solve");
@@ -316,7 +327,8 @@ std::size_t Solver::memory_bytes() const {
   const Impl& m = *impl_;
   std::size_t bytes = sizeof(Impl) + m.equations.memory_bytes() + m.block_cholesky.memory_bytes();
   bytes += sizeof(Vec3) * (m.x.size() + m.x_trial.size() + m.x_expanded.size() + m.x_previous.size() +
-                           m.x_blend.size() + m.x_shadow.size() + m.handle_start.size() + m.handle_motion.size());
+                           m.x_blend.size() + m.x_shadow.size() + m.handle_start.size() + m.handle_motion.size() +
+                           m.velocity.size() + m.x_step_start.size() + m.x_inertial.size());
   // α, its trial, expanded and previous copies, the motion, the blend's and the shadow's two.
   bytes += sizeof(double) * (m.alpha.size() * 8 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
   bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size());

@@ -42,6 +42,11 @@ struct BakeDescription {
   // A per-vertex scalar (a painted glTF attribute such as "_STIFFNESS") that
   // scales the shell's stiffness locally; values must be > 0.
   std::string stiffness_attribute;
+  // A per-vertex scalar in [0, 1] (a painted attribute such as "_INERTIA"):
+  // how much of the dynamic mode's inertia each vertex has (issue 25; 0 the
+  // quasi-static body, 1 ears, tails, cloth). Stored per level
+  // (kLevelInertia); empty: none stored, every vertex 1.
+  std::string inertia_attribute;
   double bend_drop_margin = 0.3;            // the ±π rule (shell_model.h)
   std::vector<std::string> exclude_examples;  // left out (leave-one-out tests, trimming)
   // Register every example rigidly onto the rest pose first (Kabsch over all
