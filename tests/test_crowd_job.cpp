@@ -135,6 +135,51 @@ TEST_F(Crowd, EveryMemberGetsTheBitsOfItsOwnFrameJobWhateverTheSplitAndThreads) 
   }
 }
 
+// The dynamic mode (issue 25) in a crowd: each member's velocity is its
+// own, and its frames are its FrameJob twin's bits.
+TEST_F(Crowd, DynamicMembersGetTheBitsOfTheirOwnFrameJob) {
+  const std::size_t n = asset_.render_vertex_count();
+  SolveSettings dynamic = frame_settings();
+  dynamic.dynamics.mass = 1.0;
+  dynamic.dynamics.time_step = 1.0 / 60.0;
+  dynamic.dynamics.damping = 2.0;
+  std::vector<std::unique_ptr<Instance>> crowd, twins;
+  std::vector<std::vector<Float3>> positions(kCrowd, std::vector<Float3>(n)), twin_positions = positions;
+  std::vector<CrowdMember> members(kCrowd);
+  for (int c = 0; c < kCrowd; ++c) {
+    crowd.push_back(make());
+    twins.push_back(make());
+    members[static_cast<std::size_t>(c)].instance = crowd.back().get();
+    members[static_cast<std::size_t>(c)].positions = positions[static_cast<std::size_t>(c)];
+  }
+  double inertia = 0.0;
+  for (int f = 0; f < 10; ++f) {
+    std::vector<std::vector<HandleTarget>> frame_targets;
+    for (int c = 0; c < kCrowd; ++c) frame_targets.push_back(targets(c, f));
+    for (int c = 0; c < kCrowd; ++c) members[static_cast<std::size_t>(c)].targets = frame_targets[static_cast<std::size_t>(c)];
+    CrowdJob job;
+    job.members = members;
+    job.settings = dynamic;
+    job.frame = static_cast<std::uint64_t>(f);
+    job.members_per_range = 2;
+    ASSERT_TRUE(job.validate().ok());
+    ASSERT_TRUE(job.run().ok());
+    for (int c = 0; c < kCrowd; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      FrameJob twin;
+      twin.instance = twins[k].get();
+      twin.targets = frame_targets[k];
+      twin.settings = dynamic;
+      twin.positions = twin_positions[k];
+      ASSERT_TRUE(twin.run().ok());
+      EXPECT_EQ(members[k].result.energy, twin.result.energy) << "member " << c << " frame " << f;
+      EXPECT_EQ(0, std::memcmp(positions[k].data(), twin_positions[k].data(), n * sizeof(Float3)));
+      inertia = std::max(inertia, members[k].result.inertia_energy);
+    }
+  }
+  EXPECT_GT(inertia, 0.0) << "the mass term never weighed anything";
+}
+
 // update_interval 2: each member solves on its phase's frames and is carried
 // on the others: its instance, frames and buffers exactly as left.
 TEST_F(Crowd, AMemberAtHalfRateIsCarriedUntouchedBetweenItsFrames) {
