@@ -206,10 +206,12 @@ TEST(Dynamics, BadSettingsAreRefusedBeforeAnythingChanges) {
       {1.0, 0.01, nan, 0.0, ErrorCode::kNonFiniteInput, "damping"},
       {1.0, 0.01, 0.0, nan, ErrorCode::kNonFiniteInput, "gravity"},
       {1.0, 0.01, 0.0, 1e9, ErrorCode::kInvalidArgument, "gravity"},
+      {1.0, 1.0, 0.0, 0.0, ErrorCode::kInvalidArgument, "internal steps"},  // max_step below: 100 steps
   };
   for (const Bad& b : bad) {
     SolveSettings s = dynamic_settings(b.mass, b.h, b.damping);
     s.dynamics.gravity = Vec3(0, b.gravity, 0);
+    s.dynamics.max_step = 0.01;
     const SolveResult r = step(&c, s);
     EXPECT_EQ(r.status.code(), b.code) << b.field << ": " << r.status.message();
     EXPECT_NE(std::string(r.status.message()).find(b.field), std::string::npos) << r.status.message();
@@ -293,6 +295,50 @@ TEST(Dynamics, WithDampingTheSwingDecaysMonotonically) {
   }
   ASSERT_GE(peaks.size(), 4u) << "fewer than four half swings";
   for (std::size_t i = 1; i < peaks.size(); ++i) EXPECT_LT(peaks[i], peaks[i - 1]) << "peak " << i;
+}
+
+// The tip's swing after the release, sampled every 1/30 s for 1 s, played at
+// `rate` Hz (frames of 1/rate s), with the given internal step (0: none).
+std::vector<double> swing_at(double rate, double max_step, double mass) {
+  Cantilever c;
+  make_cantilever(&c);
+  bend(&c, 0.02);
+  SolveSettings s = dynamic_settings(mass, 1.0 / rate, 0.0);
+  s.dynamics.max_step = max_step;
+  const int per_sample = static_cast<int>(std::lround(rate / 30.0));
+  std::vector<double> samples;
+  for (int frame = 1; frame <= static_cast<int>(std::lround(rate)); ++frame) {
+    EXPECT_TRUE(step(&c, s).status.ok());
+    if (frame % per_sample == 0) samples.push_back(tip_x(c));
+  }
+  return samples;
+}
+
+TEST(Dynamics, WithAFixedInternalStepEveryFrameRateGivesTheSameMotion) {
+  // A bar swinging at 2 Hz, like an ear: at 30 Hz one implicit step a frame
+  // damps it by about exp(−π ω h) = 27% a period, at 240 Hz by 4%.
+  Cantilever c;
+  make_cantilever(&c);
+  const Modes unit = linearised_modes(c, 1.0);
+  const double omega = 2.0 * std::numbers::pi * 2.0;
+  const double mass = unit.omega2[0] / (omega * omega);
+  const std::vector<double> reference = swing_at(240.0, 0.0, mass);
+  double amplitude = 0.0;
+  for (double u : reference) amplitude = std::max(amplitude, std::abs(u));
+  ASSERT_GT(amplitude, 0.0);
+  for (const double rate : {30.0, 60.0, 120.0}) {
+    double one_step = 0.0, internal = 0.0;
+    const std::vector<double> plain = swing_at(rate, 0.0, mass), fixed = swing_at(rate, 1.0 / 240.0, mass);
+    ASSERT_EQ(plain.size(), reference.size());
+    for (std::size_t i = 0; i < reference.size(); ++i) {
+      one_step = std::max(one_step, std::abs(plain[i] - reference[i]) / amplitude);
+      internal = std::max(internal, std::abs(fixed[i] - reference[i]) / amplitude);
+    }
+    EXPECT_LT(internal, 1e-6) << rate << " Hz with 1/240 s internal steps";
+    std::printf("[ frame rate ] %3.0f Hz against 240 Hz, largest difference over 1 s: one step a frame %.1f%%, "
+                "1/240 s internal steps %.2g%% of the amplitude\n",
+                rate, 100.0 * one_step, 100.0 * internal);
+  }
 }
 
 TEST(Dynamics, ATeleportDoesNotThrowTheBody) {

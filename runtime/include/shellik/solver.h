@@ -234,10 +234,20 @@ struct SolveSettings {
     static constexpr double kMaxDampingRate = 1e4;   // per second
     static constexpr double kMaxGravity = 1e8;       // model units per second², each axis
     static constexpr double kTeleportDiagonals = 0.25;
+    static constexpr std::int32_t kMaxInternalSteps = 64;
     double mass = 0.0;               // 0: quasi-static
     double time_step = 1.0 / 60.0;   // h, seconds: the game's frame time (> 0 when mass > 0)
     double damping = 0.0;            // per second: 0 keeps the motion, 10 loses 15% of it a 60 Hz frame
     Vec3 gravity = Vec3::Zero();     // model units per second², in the model's space
+    // A fixed internal step: a frame longer than max_step is made of
+    // ceil(time_step / max_step) implicit steps of equal length (at most
+    // kMaxInternalSteps), the handles moving across them as in `substeps`,
+    // each at least one Gauss–Newton iteration. Implicit Euler damps a mode
+    // of frequency ω by about exp(−π ω h) a period, so the motion depends on
+    // the frame rate unless ω h is small: with the same internal step, 30,
+    // 60 and 120 Hz frames give the same motion (tests/test_dynamics.cpp).
+    // It costs one step a substep. 0: one step a frame.
+    double max_step = 0.0;
   };
   Dynamics dynamics;
 };

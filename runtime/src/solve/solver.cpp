@@ -45,6 +45,7 @@ Status check_settings(const SolveSettings& s) {
       {"dynamics.mass", s.dynamics.mass, SolveSettings::Dynamics::kMaxMass},
       {"dynamics.damping", s.dynamics.damping, SolveSettings::Dynamics::kMaxDampingRate},
       {"dynamics.time_step", s.dynamics.time_step, SolveSettings::Dynamics::kMaxTimeStep},
+      {"dynamics.max_step", s.dynamics.max_step, SolveSettings::Dynamics::kMaxTimeStep},
   };
   for (const RealRange& r : reals)
     if (!std::isfinite(r.value) || r.value < 0.0 || r.value > r.max)
@@ -58,6 +59,11 @@ Status check_settings(const SolveSettings& s) {
     return Status::error(ErrorCode::kInvalidArgument,
                          "solve settings: dynamics.time_step is %g; the dynamic mode (mass %g) needs a step > 0",
                          s.dynamics.time_step, s.dynamics.mass);
+  if (s.dynamics.mass > 0.0 && s.dynamics.max_step > 0.0 &&
+      !(s.dynamics.time_step <= SolveSettings::Dynamics::kMaxInternalSteps * s.dynamics.max_step))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "solve settings: dynamics.time_step %g over dynamics.max_step %g is more than %d internal steps",
+                         s.dynamics.time_step, s.dynamics.max_step, SolveSettings::Dynamics::kMaxInternalSteps);
   for (int c = 0; c < 3; ++c)
     if (!(std::abs(s.dynamics.gravity[c]) <= SolveSettings::Dynamics::kMaxGravity))
       return Status::error(std::isfinite(s.dynamics.gravity[c]) ? ErrorCode::kInvalidArgument : ErrorCode::kNonFiniteInput,
@@ -428,7 +434,9 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
                                              : settings.interpolation_anchor;
   // The dynamic mode's mass term (solver_dynamics.cpp): part of every energy
   // this solve compares, the restart test's and the shadow's included.
-  const bool dynamic = begin_dynamics(input, settings, &params, &result.teleported);
+  const std::int32_t steps = solve_steps(settings);
+  const double step_length = settings.dynamics.time_step / steps;
+  const bool dynamic = begin_dynamics(input, settings, step_length, &params, &result.teleported);
   equations.set_stiffness(params);
 
   // 1. Where to start: the warm start or a blend (solver_start.cpp), ρ = 0.
@@ -458,15 +466,18 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   // Gauss–Newton iterations (solver_step.cpp).
   double damping = std::max(settings.initial_damping, settings.min_damping);
   detail::EnergyBreakdown energy{};
-  for (std::int32_t sub = 1; sub <= settings.substeps; ++sub) {
-    const double t = static_cast<double>(sub) / settings.substeps;
+  for (std::int32_t sub = 1; sub <= steps; ++sub) {
+    const double t = static_cast<double>(sub) / steps;
+    // The dynamic mode's internal steps: the last one's velocity, and where
+    // each vertex coasts to in this one.
+    if (dynamic && sub > 1) advance_dynamics(settings, step_length, result.teleported);
     for (std::size_t h = 0; h < hard.size(); ++h)
       x[static_cast<std::size_t>(hard[h])] =
-          sub == settings.substeps ? input.handle_targets[h]
-                                   : Vec3(handle_start[h] + t * (input.handle_targets[h] - handle_start[h]));
+          sub == steps ? input.handle_targets[h]
+                       : Vec3(handle_start[h] + t * (input.handle_targets[h] - handle_start[h]));
     if (alpha_path)
       for (std::size_t i = 0; i < alpha.size(); ++i)
-        alpha[i] = sub == settings.substeps ? input.alpha[i] : alpha_prev[i] + t * (input.alpha[i] - alpha_prev[i]);
+        alpha[i] = sub == steps ? input.alpha[i] : alpha_prev[i] + t * (input.alpha[i] - alpha_prev[i]);
     if (sub == 1 && gamma > 0.0) predict_motion(gamma, params, &result.timings);
     x_trial = x;
     alpha_trial = alpha;
@@ -484,7 +495,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   if (settings.shadow_interval > 0 && equations.solves_alpha() && !hard.empty() && settings.max_iterations > 0)
     advance_shadow(input, settings, params, &energy, &result);
 
-  if (dynamic) end_dynamics(settings, result.teleported || result.took_shadow);
+  if (dynamic) end_dynamics(settings, step_length, result.teleported || result.took_shadow);
 
   // 4. What the frame reports.
   result.energy = energy.total();

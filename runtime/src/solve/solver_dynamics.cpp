@@ -13,12 +13,21 @@
 
 namespace shellik {
 
-bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& settings,
+std::int32_t Solver::Impl::solve_steps(const SolveSettings& settings) {
+  const SolveSettings::Dynamics& d = settings.dynamics;
+  if (!(d.mass > 0.0) || !(d.max_step > 0.0)) return settings.substeps;
+  // check_settings bounds the quotient by kMaxInternalSteps; the 1e-9 keeps
+  // an exact multiple (1/30 over 1/240) from rounding up to one step more.
+  const auto internal = static_cast<std::int32_t>(std::ceil(d.time_step / d.max_step - 1e-9));
+  return std::max(settings.substeps, std::max(internal, 1));
+}
+
+bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& settings, double step_length,
                                   detail::EnergyParams* params, bool* teleported) {
   *teleported = false;
   const SolveSettings::Dynamics& d = settings.dynamics;
   if (!(d.mass > 0.0)) return false;
-  const double h = d.time_step;
+  const double h = step_length;
   // A teleport: a hard handle jumps farther in one step than a body moves.
   // Its momentum would throw the body after it, so the step starts at rest.
   const double jump = SolveSettings::Dynamics::kTeleportDiagonals * model->bbox_diagonal();
@@ -35,14 +44,23 @@ bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& 
   return true;
 }
 
-void Solver::Impl::end_dynamics(const SolveSettings& settings, bool zero_velocity) {
+void Solver::Impl::advance_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity) {
+  end_dynamics(settings, step_length, zero_velocity);
+  const Vec3 fall = step_length * step_length * settings.dynamics.gravity;
+  for (std::size_t v = 0; v < x.size(); ++v) {
+    x_step_start[v] = x[v];
+    x_inertial[v] = x[v] + step_length * velocity[v] + fall;
+  }
+}
+
+void Solver::Impl::end_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity) {
   const SolveSettings::Dynamics& d = settings.dynamics;
   if (zero_velocity) {
     std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
     return;
   }
   // Damping as a rate: the same decay per second at any frame rate.
-  const double keep = std::exp(-d.damping * d.time_step) / d.time_step;
+  const double keep = std::exp(-d.damping * step_length) / step_length;
   for (std::size_t v = 0; v < x.size(); ++v) velocity[v] = keep * (x[v] - x_step_start[v]);
   // Data, not bodies: the handles and the frozen vertices carry no momentum.
   for (const std::int32_t v : hard) velocity[static_cast<std::size_t>(v)] = Vec3::Zero();

@@ -160,9 +160,14 @@ struct Solver::Impl : AllocatedObject {
   // into params (false: the mode is off, params untouched); teleported: a
   // hard handle jumped, the velocity was zeroed. end: the velocity from the
   // accepted step (zero after a teleport or a switch to the shadow).
-  bool begin_dynamics(const SolveInput& input, const SolveSettings& settings, detail::EnergyParams* params,
-                      bool* teleported);
-  void end_dynamics(const SolveSettings& settings, bool zero_velocity);
+  // steps: the solve's substeps, the dynamic mode's internal steps included
+  // (Dynamics::max_step); step_length: the time_step over them.
+  static std::int32_t solve_steps(const SolveSettings& settings);
+  bool begin_dynamics(const SolveInput& input, const SolveSettings& settings, double step_length,
+                      detail::EnergyParams* params, bool* teleported);
+  // Between two internal steps: the velocity of the last, x_t and x̂ of the next.
+  void advance_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity);
+  void end_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity);
 
   // solver_shadow.cpp: one shadow iteration (when due), and the switch to it
   // when it ends lower than the warm solution (energy: the warm one's).
