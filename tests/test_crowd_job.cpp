@@ -273,39 +273,49 @@ TEST_F(Crowd, RefusalsChangeNothingInTheRefusedMemberOrTheOthers) {
 
 // Past its first frame a crowd frame allocates nothing (operator new).
 TEST_F(Crowd, AFrameAllocatesNothing) {
-  const std::size_t n = asset_.render_vertex_count();
-  std::vector<std::unique_ptr<Instance>> crowd;
-  std::vector<std::vector<Float3>> positions(kCrowd, std::vector<Float3>(n)), normals = positions;
-  std::vector<CrowdMember> members(kCrowd);
-  std::vector<std::vector<HandleTarget>> frame_targets(kCrowd);
-  for (int c = 0; c < kCrowd; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    crowd.push_back(make());
-    members[k].instance = crowd.back().get();
-    members[k].positions = positions[k];
-    members[k].normals = normals[k];
-    members[k].update_interval = 1 + k % 2;
-    members[k].phase = static_cast<std::uint32_t>(k);
-    frame_targets[k] = targets(c, 0);
-    members[k].targets = frame_targets[k];
-  }
-  CrowdJob job;
-  job.members = members;
-  job.members_per_range = 2;
-  ASSERT_TRUE(job.run().ok());  // the first frame may (cold start)
-  long allocations = 0;
-  for (int f = 1; f < 6; ++f) {
+  // Quasi-static, the dynamic mode, and the dynamic mode with internal steps.
+  SolveSettings dynamic = frame_settings(), stepped;
+  dynamic.dynamics.mass = 1.0;
+  dynamic.dynamics.damping = 2.0;
+  stepped = dynamic;
+  stepped.dynamics.time_step = 1.0 / 30.0;
+  stepped.dynamics.max_step = 1.0 / 120.0;
+  for (const SolveSettings& settings : {frame_settings(), dynamic, stepped}) {
+    const std::size_t n = asset_.render_vertex_count();
+    std::vector<std::unique_ptr<Instance>> crowd;
+    std::vector<std::vector<Float3>> positions(kCrowd, std::vector<Float3>(n)), normals = positions;
+    std::vector<CrowdMember> members(kCrowd);
+    std::vector<std::vector<HandleTarget>> frame_targets(kCrowd);
     for (int c = 0; c < kCrowd; ++c) {
-      const std::vector<HandleTarget> t = targets(c, f);
-      std::copy(t.begin(), t.end(), frame_targets[static_cast<std::size_t>(c)].begin());
+      const auto k = static_cast<std::size_t>(c);
+      crowd.push_back(make());
+      members[k].instance = crowd.back().get();
+      members[k].positions = positions[k];
+      members[k].normals = normals[k];
+      members[k].update_interval = 1 + k % 2;
+      members[k].phase = static_cast<std::uint32_t>(k);
+      frame_targets[k] = targets(c, 0);
+      members[k].targets = frame_targets[k];
     }
-    job.frame = static_cast<std::uint64_t>(f);
-    testing::AllocationCounter counter;
-    ASSERT_TRUE(job.validate().ok());
-    for (std::uint32_t r = 0; r < job.range_count(); ++r) ASSERT_TRUE(job.run_range(r).ok());
-    allocations += counter.count();
+    CrowdJob job;
+    job.members = members;
+    job.members_per_range = 2;
+    job.settings = settings;
+    ASSERT_TRUE(job.run().ok());  // the first frame may (cold start)
+    long allocations = 0;
+    for (int f = 1; f < 6; ++f) {
+      for (int c = 0; c < kCrowd; ++c) {
+        const std::vector<HandleTarget> t = targets(c, f);
+        std::copy(t.begin(), t.end(), frame_targets[static_cast<std::size_t>(c)].begin());
+      }
+      job.frame = static_cast<std::uint64_t>(f);
+      testing::AllocationCounter counter;
+      ASSERT_TRUE(job.validate().ok());
+      for (std::uint32_t r = 0; r < job.range_count(); ++r) ASSERT_TRUE(job.run_range(r).ok());
+      allocations += counter.count();
+    }
+    EXPECT_EQ(allocations, 0) << "dynamic mass " << settings.dynamics.mass << ", max_step " << settings.dynamics.max_step;
   }
-  EXPECT_EQ(allocations, 0);
 }
 
 // The C interface: the same frames as the C++ job, member statuses, refusals.
