@@ -233,6 +233,7 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
       row["cpu_upsample_ms"] = st.upsample_ms;
       row["alpha"] = std::vector<double>(player.instance().alpha().begin(), player.instance().alpha().end());
       row["energy"] = st.energy;
+      row["inertia_energy"] = st.inertia_energy;
       row["blend_energy"] = st.blend_energy;
       row["restarted"] = st.restarted;
       row["far_above_blend"] = st.far_above_blend;

@@ -81,6 +81,16 @@ std::string Player::step(double time) {
   job.instance = instance_.get();
   job.targets = targets_;
   job.settings.max_iterations = options_.iterations;
+  if (options_.mass > 0.0) {
+    // The step is the track time since the last frame: 1/fps in playback;
+    // a first frame, a loop or a jump back steps 1/60 s.
+    const double dt = time - last_time_;
+    job.settings.dynamics.mass = options_.mass;
+    job.settings.dynamics.damping = options_.damping;
+    job.settings.dynamics.time_step = last_time_ >= 0.0 && dt > 0.0 && dt <= 0.25 ? dt : 1.0 / 60.0;
+    job.settings.dynamics.max_step = 1.0 / 240.0;
+  }
+  last_time_ = time;
   const Status s = job.run();
   const double total = ms_since(start);
   if (!s.ok()) return "frame at t = " + std::to_string(time) + " s: " + s.message();
@@ -93,6 +103,7 @@ std::string Player::step(double time) {
   stats_.frames_ms = std::max(0.0, total - stats_.solve_ms);
   stats_.coarse_error = job.result.max_handle_error;
   stats_.energy = job.result.energy;
+  stats_.inertia_energy = job.result.inertia_energy;
   stats_.blend_energy = job.result.blend_energy;
   stats_.restarted = job.result.restarted;
   stats_.far_above_blend = job.result.far_above_blend;

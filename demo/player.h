@@ -22,6 +22,12 @@ struct PlayerOptions {
   // what a game would run per character.
   std::int32_t level = -1;
   std::int32_t iterations = 8;    // Gauss–Newton iterations per frame
+  // The dynamic mode (SolveSettings::dynamics, issue 25): 0 quasi-static.
+  // The painted parts of the asset (the creature's tail) lag and swing;
+  // steps of at most 1/240 s inside each frame, so that every --fps gives
+  // the same motion.
+  double mass = 0.0;
+  double damping = 3.0;           // per second
 };
 
 struct FrameStats {
@@ -43,6 +49,7 @@ struct FrameStats {
   double reference_energy = -1;
   bool far_above_reference = false;
   bool took_shadow = false;
+  double inertia_energy = 0;  // the dynamic mode's mass term (0 when off)
 };
 
 class Player {
@@ -84,6 +91,7 @@ class Player {
   Asset asset_;
   std::unique_ptr<Instance> instance_;
   PlayerOptions options_;
+  double last_time_ = -1.0;  // the last step's track time, for the dynamic mode's step length
   Track track_;
   std::vector<HandleTarget> targets_;
   FrameStats stats_;

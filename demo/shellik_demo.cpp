@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   std::uint32_t width = 0, height = 0;
   double fps = 60;
   int iterations = 8;
+  double mass = 0.0, damping = 3.0;
   app.add_option("asset", asset_path, "baked asset (.shk); default: the project's creature");
   app.add_option("--track", track_path, "track (JSON key frames per handle); default: ASSET with .track.json");
   app.add_flag("--headless", headless, "render offscreen (no display, no surface) and write PNG frames");
@@ -80,6 +81,10 @@ int main(int argc, char** argv) {
   app.add_option("--height", height, "image / window height in pixels");
   app.add_option("--fps", fps, "frames per second of track time")->check(CLI::PositiveNumber);
   app.add_option("--iterations", iterations, "Gauss-Newton iterations per frame")->check(CLI::Range(1, 1000));
+  app.add_option("--mass", mass,
+                 "the dynamic mode: the painted parts (the creature's tail) lag and swing with this mass; 0: off")
+      ->check(CLI::Range(0.0, 1e8));
+  app.add_option("--damping", damping, "the dynamic mode's damping, per second")->check(CLI::Range(0.0, 1e4));
   app.add_flag("--cpu-upsample", cpu_upsample, "upsample on the CPU (the fast upsampler, fast_upsample.h) instead of the Vulkan compute pass");
   app.add_flag("--validation", validation, "enable the Khronos validation layer where installed");
   app.add_flag("--coarse", show_coarse, "start with the coarse shell shown (key c)");
@@ -110,6 +115,8 @@ int main(int argc, char** argv) {
   PlayerOptions player_options;
   player_options.level = level;
   player_options.iterations = iterations;
+  player_options.mass = mass;
+  player_options.damping = damping;
   std::unique_ptr<Player> player;
   if (std::string e = Player::open(asset_path, player_options, &player); !e.empty()) return fail(e);
 

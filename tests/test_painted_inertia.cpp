@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
@@ -197,6 +200,36 @@ TEST(PaintedInertia, AnInstanceWeighsItsMassByThePaint) {
   for (std::size_t v = 0; v < c.size(); ++v) moved = std::max(moved, (c[v] - d[v]).norm());
   EXPECT_GT(moved / ramp.bbox_diagonal(), 1e-3) << "the painted part did not lag";
 }
+
+#ifdef SHELLIK_CONTENT_DIR
+// The project's creature comes painted (content/src/creature.cpp: its tail's
+// skin weight as "_INERTIA"), and the build's bake stores it on both levels.
+TEST(PaintedInertia, TheBuildsCreatureHasItsTailPainted) {
+  const std::filesystem::path path = std::filesystem::path(SHELLIK_CONTENT_DIR) / "creature.shk";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not built";
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<char> text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::byte> bytes(text.size());
+  std::memcpy(bytes.data(), text.data(), text.size());
+  Asset asset;
+  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  for (std::uint32_t l = 0; l < asset.level_count(); ++l) {
+    const AssetLevel& level = asset.level(l);
+    ASSERT_EQ(level.inertia.size(), static_cast<std::size_t>(level.model.vertex_count())) << "level " << l;
+    // The tail is the rear end (−z); the feet and the torso carry none.
+    std::int32_t rearmost = 0;
+    for (std::int32_t v = 0; v < level.model.vertex_count(); ++v)
+      if (level.model.rest_positions()[static_cast<std::size_t>(v)].z() <
+          level.model.rest_positions()[static_cast<std::size_t>(rearmost)].z())
+        rearmost = v;
+    EXPECT_GT(level.inertia[static_cast<std::size_t>(rearmost)], 0.9f) << "level " << l << ": the tail tip";
+    for (std::uint32_t h = 0; h < asset.handle_count(); ++h)
+      for (std::size_t k = 0; k < asset.handle_shell_vertices(h).size(); ++k)
+        EXPECT_EQ(level.inertia[level.handle_vertices[asset.handle_first_vertex(h) + k]], 0.0f)
+            << "level " << l << ", handle " << asset.handle_name(h);
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace shellik

@@ -149,8 +149,24 @@ PoseSet quantize_pose_set_for_gltf(const PoseSet& poses) {
 }
 
 Status export_pose_set_glb(const PoseSet& poses, std::vector<std::byte>* glb) {
+  return export_pose_set_glb(poses, std::span<const PaintedAttribute>{}, glb);
+}
+
+Status export_pose_set_glb(const PoseSet& poses, std::span<const PaintedAttribute> attributes,
+                           std::vector<std::byte>* glb) {
   if (glb == nullptr) return Status::error(ErrorCode::kInvalidArgument, "glTF export: no output");
   if (Status s = check(poses); !s.ok()) return s;
+  for (const auto& [name, values] : attributes) {
+    if (name.size() < 2 || name[0] != '_')
+      return Status::error(ErrorCode::kInvalidArgument, "glTF export: attribute '%s' must be named _NAME", name.c_str());
+    if (values.size() != poses.rest.size())
+      return Status::error(ErrorCode::kInvalidArgument, "glTF export: attribute '%s' has %zu values for %zu vertices",
+                           name.c_str(), values.size(), poses.rest.size());
+    for (std::size_t v = 0; v < values.size(); ++v)
+      if (!std::isfinite(values[v]))
+        return Status::error(ErrorCode::kInvalidArgument, "glTF export: attribute '%s' of vertex %zu is not finite",
+                             name.c_str(), v);
+  }
   tinygltf::Model model;
   start_gltf_model(&model, "shellik");
 
@@ -175,6 +191,11 @@ Status export_pose_set_glb(const PoseSet& poses, std::vector<std::byte>* glb) {
       }
     primitive.targets.push_back({{"POSITION", append_gltf_vec3(&model, delta, /*bounds=*/true)}});
   }
+  for (const auto& [name, values] : attributes) {
+    const int view = append_gltf_view(&model, values.data(), values.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
+    primitive.attributes[name] =
+        append_gltf_accessor(&model, view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, values.size());
+  }
 
   tinygltf::Mesh mesh;
   mesh.name = "shellik";
@@ -192,8 +213,13 @@ Status export_pose_set_glb(const PoseSet& poses, std::vector<std::byte>* glb) {
 }
 
 Status export_pose_set_glb(const PoseSet& poses, const std::string& path) {
+  return export_pose_set_glb(poses, std::span<const PaintedAttribute>{}, path);
+}
+
+Status export_pose_set_glb(const PoseSet& poses, std::span<const PaintedAttribute> attributes,
+                           const std::string& path) {
   std::vector<std::byte> bytes;
-  if (Status s = export_pose_set_glb(poses, &bytes); !s.ok())
+  if (Status s = export_pose_set_glb(poses, attributes, &bytes); !s.ok())
     return Status::error(s.code(), "%s: %s", path.c_str(), s.message());
   return write_file_atomically(path, bytes);
 }

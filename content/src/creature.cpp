@@ -463,6 +463,12 @@ Creature make_creature(const CreatureParams& params) {
   for (std::int32_t f = 0; f < params.gallop_frames; ++f)
     creature.gallop.push_back(gallop_frame(rig, poses.rest, weights, static_cast<double>(f) / params.gallop_frames));
 
+  creature.inertia.resize(poses.rest.size());
+  for (std::size_t v = 0; v < poses.rest.size(); ++v) {
+    const auto& w = weights[v];
+    const double tail = w[kTail1] + w[kTail2] + w[kTail3];
+    creature.inertia[v] = static_cast<float>(std::clamp(tail, 0.0, 1.0));
+  }
   creature.feet = lowest_vertex_per_quadrant(poses.rest, Vec3::UnitY(), Vec3::UnitZ());
   // The torso patch: vertices on the top of the back, mid-body.
   Vec3 back_top(0, 0, -0.05);

@@ -13,9 +13,11 @@
 // file is written atomically, and the same program writes the same bytes.
 // Exit codes: 0 done, 1 bad arguments, 2 a file could not be written or the
 // content failed its own checks.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,7 +39,8 @@ struct Handle {
   bool frozen = false;
 };
 
-std::string bake_description_json(const std::vector<std::int32_t>& levels, const std::vector<Handle>& handles) {
+std::string bake_description_json(const std::vector<std::int32_t>& levels, const std::vector<Handle>& handles,
+                                  const std::string& inertia_attribute) {
   std::string out = "{\n  \"levels\": [";
   for (std::size_t i = 0; i < levels.size(); ++i) out += (i ? ", " : "") + std::to_string(levels[i]);
   out += "],\n  \"handles\": [";
@@ -50,7 +53,9 @@ std::string bake_description_json(const std::vector<std::int32_t>& levels, const
       out += (i ? ", " : "") + std::to_string(handles[h].vertices[i]);
     out += "]}";
   }
-  out += "\n  ]\n}\n";
+  out += "\n  ]";
+  if (!inertia_attribute.empty()) out += ",\n  \"inertia_attribute\": \"" + inertia_attribute + "\"";
+  out += "\n}\n";
   return out;
 }
 
@@ -61,14 +66,17 @@ Status write_text(const std::filesystem::path& path, const std::string& text) {
 // Writes NAME.glb, NAME.bake.json and NAME.track.json.
 bool write_asset(const std::filesystem::path& dir, const std::string& name, const shellik::PoseSet& poses,
                  const std::vector<std::int32_t>& levels, const std::vector<Handle>& handles,
-                 const shellik::content::Track& track) {
+                 const shellik::content::Track& track,
+                 std::span<const shellik::baker::PaintedAttribute> paint = {}) {
   shellik::ShellModel model;  // the content's own check: a valid shell with its examples
   if (Status s = shellik::ShellModel::build(poses, &model); !s.ok()) {
     std::fprintf(stderr, "shellik-make-content: %s is not a valid shell: %s\n", name.c_str(), s.message());
     return false;
   }
-  Status s = shellik::baker::export_pose_set_glb(poses, (dir / (name + ".glb")).string());
-  if (s.ok()) s = write_text(dir / (name + ".bake.json"), bake_description_json(levels, handles));
+  Status s = shellik::baker::export_pose_set_glb(poses, paint, (dir / (name + ".glb")).string());
+  // A paint named _INERTIA is the dynamic mode's (issue 25): the bake stores it.
+  const bool inertia = std::any_of(paint.begin(), paint.end(), [](const auto& a) { return a.first == "_INERTIA"; });
+  if (s.ok()) s = write_text(dir / (name + ".bake.json"), bake_description_json(levels, handles, inertia ? "_INERTIA" : ""));
   if (s.ok()) s = write_text(dir / (name + ".track.json"), shellik::content::track_to_json(track));
   if (!s.ok()) {
     std::fprintf(stderr, "shellik-make-content: %s\n", s.message());
@@ -190,7 +198,9 @@ int main(int argc, char** argv) {
     for (std::size_t f = 0; f < 4; ++f) handles.push_back({content::kFootHandleNames[f], {creature.feet[f]}, false});
     handles.push_back({"torso", creature.torso, true});
     const shellik::PoseSet poses = shellik::baker::quantize_pose_set_for_gltf(creature.poses);
-    if (!write_asset(dir, "creature", poses, {500, 150}, handles, content::make_gallop_track(creature))) return 2;
+    const std::vector<shellik::baker::PaintedAttribute> paint = {{"_INERTIA", creature.inertia}};
+    if (!write_asset(dir, "creature", poses, {500, 150}, handles, content::make_gallop_track(creature), paint))
+      return 2;
     if (!write_gallop(dir, creature)) return 2;
     if (!write_gallop_asset(dir, creature)) return 2;
   }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -192,6 +193,25 @@ TEST(DemoHeadless, CpuUpsamplerGivesTheSameFeet) {
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["upsampler"], "cpu");
   for (const auto& row : j["frames"]) EXPECT_LE(row["foot_error"].get<double>(), 1e-3 * j["asset_bbox_diagonal"].get<double>());
+}
+
+// --mass: the dynamic mode on the creature's painted tail (issue 25).
+TEST(DemoHeadless, TheDynamicModePlaysWithTheFeetOnTargets) {
+  REQUIRE_DEMO_ASSET();
+  const std::string dir = scratch_dir("dynamic");
+  const CommandResult r = run_command(demo_exe() + " " + quote(demo.asset) + " --track " + quote(demo.track) +
+                                      " --headless --frames 12 --mass 1000 --report " + quote(dir + "/r.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir + "/r.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  double inertia = 0.0;
+  for (const auto& row : j["frames"]) {
+    EXPECT_TRUE(row["finite"].get<bool>());
+    EXPECT_LE(row["foot_error"].get<double>(), 1e-3 * j["asset_bbox_diagonal"].get<double>());
+    inertia = std::max(inertia, row["inertia_energy"].get<double>());
+  }
+  EXPECT_GT(inertia, 0.0) << "the mass term never weighed anything";
+  EXPECT_EQ(run_command(demo_exe() + " " + quote(demo.asset) + " --headless --frames 1 --mass -1").exit_code, 1);
 }
 
 struct BadTrack {

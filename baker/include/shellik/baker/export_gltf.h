@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,17 @@ Status export_pose_set_glb(const PoseSet& poses, std::vector<std::byte>* glb);
 
 // The same, written atomically to `path` (write_file_atomically).
 Status export_pose_set_glb(const PoseSet& poses, const std::string& path);
+
+// With painted scalar vertex attributes (name, one float per rest vertex),
+// written as FLOAT SCALAR attributes of the primitive: what the baker's
+// import_gltf_extras reads back for painted handles, stiffness and inertia.
+// Names must start with '_' (the glTF rule for application attributes);
+// kInvalidArgument otherwise, or for a wrong count or a non-finite value.
+using PaintedAttribute = std::pair<std::string, std::vector<float>>;
+Status export_pose_set_glb(const PoseSet& poses, std::span<const PaintedAttribute> attributes,
+                           std::vector<std::byte>* glb);
+Status export_pose_set_glb(const PoseSet& poses, std::span<const PaintedAttribute> attributes,
+                           const std::string& path);
 
 // What the importer returns for the exported file: rest = float(rest),
 // example = rest' + float(example - rest') (computed in double, as the

@@ -51,6 +51,10 @@ struct Creature {
   std::array<std::int32_t, 4> feet{};
   // A patch of vertices on top of the back: the frozen "torso" region.
   std::vector<std::int32_t> torso;
+  // The painted inertia per rest vertex (issue 25, the "_INERTIA" attribute
+  // of creature.glb): the vertex's skin weight on the three tail bones, so 1
+  // along the tail, 0 on the body, blended where the tail meets the rump.
+  std::vector<float> inertia;
   double body_length = 0;  // extent of the rest pose along +z (nose to tail tip)
   double leg_length = 0;   // shoulder and hip pivot height above the ground
   // One cycle of a rotary gallop posed by the rig (linear blend skinning, as
