@@ -225,8 +225,9 @@ struct SolveSettings {
   // Ears, tails and bellies lag, overshoot and swing; with one iteration a
   // frame the step is the first Gauss–Newton iterate of the implicit step.
   // The velocity is zeroed, so that the body is not thrown, by any reset,
-  // by a frame that took the shadow, and by a teleport: a hard handle moving
-  // more than kTeleportDiagonals in one solve. Positions, x̂ and gravity are
+  // by a frame that took the shadow or restarted from the fitted blend (a
+  // jump that corrects a wrong pose, not motion), and by a teleport: a hard
+  // handle moving more than kTeleportDiagonals in one solve. Positions, x̂ and gravity are
   // in the model's space (Instance: after the root transform).
   struct Dynamics {
     static constexpr double kMaxMass = 1e8;

@@ -495,7 +495,8 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   if (settings.shadow_interval > 0 && equations.solves_alpha() && !hard.empty() && settings.max_iterations > 0)
     advance_shadow(input, settings, params, &energy, &result);
 
-  if (dynamic) end_dynamics(settings, step_length, result.teleported || result.took_shadow);
+  // A restart or a taken shadow corrects a wrong pose: a jump, not motion.
+  if (dynamic) end_dynamics(settings, step_length, result.teleported || result.took_shadow || result.restarted);
 
   // 4. What the frame reports.
   result.energy = energy.total();
