@@ -31,7 +31,6 @@
 
 #include "shellik/asset.h"
 #include "solve/block_cholesky.h"
-#include "solve/block_ordering.h"
 #include "solve/normal_equations.h"
 
 namespace shellik::bench {
@@ -45,55 +44,9 @@ struct alignas(32) LaneBlock {
   Lane m[9];
 };
 
-// The symbolic factor of BlockCholesky::analyze, made again here from the
-// same ordering and pattern (its members are private): columns of L with the
-// diagonal first, the row lists, and where each input block lands.
-struct Structure {
-  std::int32_t n = 0;
-  Vector<std::int32_t> old_of_new, new_of_old, l_start, l_row, row_start, row_col, row_pos, input_to_l;
-  Vector<std::uint8_t> input_transposed;
-};
-
-Structure make_structure(const detail::BlockPattern& pattern) {
-  Structure s;
-  s.n = pattern.block_count;
-  const auto un = static_cast<std::size_t>(s.n);
-  detail::OrderingChoice choice = detail::choose_fill_reducing_order(pattern);
-  s.old_of_new = choice.old_of_new;
-  s.l_start = choice.factor.col_start;
-  s.l_row = choice.factor.row;
-  s.new_of_old.assign(un, 0);
-  for (std::int32_t i = 0; i < s.n; ++i) s.new_of_old[static_cast<std::size_t>(s.old_of_new[static_cast<std::size_t>(i)])] = i;
-  s.row_start.assign(un + 1, 0);
-  for (std::int32_t k = 0; k < s.n; ++k)
-    for (std::int32_t p = s.l_start[static_cast<std::size_t>(k)] + 1; p < s.l_start[static_cast<std::size_t>(k) + 1]; ++p)
-      ++s.row_start[static_cast<std::size_t>(s.l_row[static_cast<std::size_t>(p)]) + 1];
-  for (std::size_t i = 0; i < un; ++i) s.row_start[i + 1] += s.row_start[i];
-  s.row_col.assign(static_cast<std::size_t>(s.row_start.back()), 0);
-  s.row_pos.assign(static_cast<std::size_t>(s.row_start.back()), 0);
-  Vector<std::int32_t> fill(s.row_start.begin(), s.row_start.end() - 1);
-  for (std::int32_t k = 0; k < s.n; ++k)
-    for (std::int32_t p = s.l_start[static_cast<std::size_t>(k)] + 1; p < s.l_start[static_cast<std::size_t>(k) + 1]; ++p) {
-      const auto i = static_cast<std::size_t>(s.l_row[static_cast<std::size_t>(p)]);
-      s.row_col[static_cast<std::size_t>(fill[i])] = k;
-      s.row_pos[static_cast<std::size_t>(fill[i])] = p;
-      ++fill[i];
-    }
-  s.input_to_l.assign(pattern.row.size(), 0);
-  s.input_transposed.assign(pattern.row.size(), 0);
-  for (std::int32_t j = 0; j < s.n; ++j)
-    for (std::int32_t p = pattern.col_start[static_cast<std::size_t>(j)]; p < pattern.col_start[static_cast<std::size_t>(j) + 1]; ++p) {
-      const std::int32_t pi = s.new_of_old[static_cast<std::size_t>(pattern.row[static_cast<std::size_t>(p)])];
-      const std::int32_t pj = s.new_of_old[static_cast<std::size_t>(j)];
-      const std::int32_t col = std::min(pi, pj), row = std::max(pi, pj);
-      const auto begin = s.l_row.begin() + s.l_start[static_cast<std::size_t>(col)];
-      const auto end = s.l_row.begin() + s.l_start[static_cast<std::size_t>(col) + 1];
-      const auto it = row == col ? begin : std::lower_bound(begin + 1, end, row);
-      s.input_to_l[static_cast<std::size_t>(p)] = static_cast<std::int32_t>(it - s.l_row.begin());
-      s.input_transposed[static_cast<std::size_t>(p)] = pi < pj ? 1 : 0;
-    }
-  return s;
-}
+// The runtime's symbolic factor (BlockCholesky::analyze): the lanes use the
+// same elimination order and the same pattern of L.
+using Structure = detail::BlockCholesky::Symbolic;
 
 // The factorisation of four systems of one structure in lanes: the same
 // left-looking elimination as BlockCholesky::factorize, every operation on
@@ -232,7 +185,8 @@ struct Systems {
   std::unique_ptr<detail::NormalEquations> eq[kLanes];
   std::vector<detail::Block3> blocks[kLanes];
   Eigen::VectorXd shift[kLanes], rhs[kLanes];
-  std::unique_ptr<Structure> structure;
+  detail::BlockCholesky analyzed;  // its symbolic() is the lanes' structure
+  Structure structure;
 };
 
 const Systems& systems() {
@@ -275,7 +229,8 @@ const Systems& systems() {
     eq.damping_shift(1e-3, s->shift[l]);
     s->rhs[l] = -eq.gradient();
   }
-  s->structure = std::make_unique<Structure>(make_structure(s->eq[0]->pattern()));
+  s->analyzed.analyze(s->eq[0]->pattern(), 0);
+  s->structure = s->analyzed.symbolic();
   return *s;
 }
 
@@ -316,7 +271,7 @@ void BM_PerInstance(benchmark::State& state) {
 void BM_FourLanes(benchmark::State& state) {
   if (!check(state)) return;
   const Systems& s = systems();
-  LaneCholesky lanes(*s.structure);
+  LaneCholesky lanes(s.structure);
   std::span<const detail::Block3> blocks[kLanes];
   const Eigen::VectorXd* shift[kLanes];
   Eigen::VectorXd x[kLanes];
@@ -351,7 +306,7 @@ void BM_FourLanes(benchmark::State& state) {
   }
   state.counters["instances"] = kLanes;
   state.counters["unknowns"] = static_cast<double>(s.shift[0].size());
-  state.counters["factor_blocks"] = static_cast<double>(s.structure->l_row.size());
+  state.counters["factor_blocks"] = static_cast<double>(s.structure.l_row.size());
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // frame. Also the C interface (shk_crowd_*). On the build's creature.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -75,109 +76,87 @@ class Crowd : public ::testing::Test {
     return out;
   }
 
+  double expect_twins(std::uint32_t per_range, bool two_threads, const SolveSettings& settings, int frames);
+
   std::vector<std::byte> bytes_;
   Asset asset_;
   InstanceConfig config_;
   std::vector<std::int32_t> feet_;
 };
 
-// The crowd, whatever its ranges and threads, gives each member the bits of
-// its own FrameJob on a twin instance.
-TEST_F(Crowd, EveryMemberGetsTheBitsOfItsOwnFrameJobWhateverTheSplitAndThreads) {
+// `frames` crowd frames split into ranges of `per_range` members, on one
+// thread or two; every member must get the bits of its own FrameJob on a
+// twin instance. Returns the largest inertia energy of any member's frame.
+double Crowd::expect_twins(std::uint32_t per_range, bool two_threads, const SolveSettings& settings, int frames) {
   const std::size_t n = asset_.render_vertex_count();
-  for (std::uint32_t per_range : {1u, 2u, 4u}) {
-    for (bool two_threads : {false, true}) {
-      std::vector<std::unique_ptr<Instance>> crowd, twins;
-      std::vector<std::vector<Float3>> positions(kCrowd, std::vector<Float3>(n)), normals = positions;
-      std::vector<std::vector<Float3>> twin_positions = positions, twin_normals = positions;
-      std::vector<CrowdMember> members(kCrowd);
-      for (int c = 0; c < kCrowd; ++c) {
-        crowd.push_back(make());
-        twins.push_back(make());
-        members[static_cast<std::size_t>(c)].instance = crowd.back().get();
-        members[static_cast<std::size_t>(c)].positions = positions[static_cast<std::size_t>(c)];
-        members[static_cast<std::size_t>(c)].normals = normals[static_cast<std::size_t>(c)];
-      }
-      for (int f = 0; f < 8; ++f) {
-        std::vector<std::vector<HandleTarget>> frame_targets;
-        for (int c = 0; c < kCrowd; ++c) frame_targets.push_back(targets(c, f));
-        for (int c = 0; c < kCrowd; ++c) members[static_cast<std::size_t>(c)].targets = frame_targets[static_cast<std::size_t>(c)];
-        CrowdJob job;
-        job.members = members;
-        job.frame = static_cast<std::uint64_t>(f);
-        job.members_per_range = per_range;
-        ASSERT_TRUE(job.validate().ok());
-        if (two_threads) {
-          // Ranges claimed from the two ends by two threads, as a job system would.
-          std::thread other([&] {
-            for (std::uint32_t r = job.range_count(); r-- > job.range_count() / 2;) EXPECT_TRUE(job.run_range(r).ok());
-          });
-          for (std::uint32_t r = 0; r < job.range_count() / 2; ++r) EXPECT_TRUE(job.run_range(r).ok());
-          other.join();
-        } else {
-          ASSERT_TRUE(job.run().ok());
-        }
-        for (int c = 0; c < kCrowd; ++c) {
-          const auto k = static_cast<std::size_t>(c);
-          FrameJob twin;
-          twin.instance = twins[k].get();
-          twin.targets = frame_targets[k];
-          twin.positions = twin_positions[k];
-          twin.normals = twin_normals[k];
-          ASSERT_TRUE(twin.run().ok());
-          EXPECT_TRUE(members[k].solved);
-          EXPECT_EQ(members[k].result.energy, twin.result.energy) << "member " << c << " frame " << f;
-          EXPECT_EQ(0, std::memcmp(positions[k].data(), twin_positions[k].data(), n * sizeof(Float3)));
-          EXPECT_EQ(0, std::memcmp(normals[k].data(), twin_normals[k].data(), n * sizeof(Float3)));
-        }
-      }
-    }
-  }
-}
-
-// The dynamic mode (issue 25) in a crowd: each member's velocity is its
-// own, and its frames are its FrameJob twin's bits.
-TEST_F(Crowd, DynamicMembersGetTheBitsOfTheirOwnFrameJob) {
-  const std::size_t n = asset_.render_vertex_count();
-  SolveSettings dynamic = frame_settings();
-  dynamic.dynamics.mass = 1.0;
-  dynamic.dynamics.time_step = 1.0 / 60.0;
-  dynamic.dynamics.damping = 2.0;
   std::vector<std::unique_ptr<Instance>> crowd, twins;
-  std::vector<std::vector<Float3>> positions(kCrowd, std::vector<Float3>(n)), twin_positions = positions;
+  std::vector<std::vector<Float3>> positions(kCrowd, std::vector<Float3>(n)), normals = positions;
+  std::vector<std::vector<Float3>> twin_positions = positions, twin_normals = positions;
   std::vector<CrowdMember> members(kCrowd);
   for (int c = 0; c < kCrowd; ++c) {
     crowd.push_back(make());
     twins.push_back(make());
     members[static_cast<std::size_t>(c)].instance = crowd.back().get();
     members[static_cast<std::size_t>(c)].positions = positions[static_cast<std::size_t>(c)];
+    members[static_cast<std::size_t>(c)].normals = normals[static_cast<std::size_t>(c)];
   }
   double inertia = 0.0;
-  for (int f = 0; f < 10; ++f) {
+  for (int f = 0; f < frames; ++f) {
     std::vector<std::vector<HandleTarget>> frame_targets;
     for (int c = 0; c < kCrowd; ++c) frame_targets.push_back(targets(c, f));
     for (int c = 0; c < kCrowd; ++c) members[static_cast<std::size_t>(c)].targets = frame_targets[static_cast<std::size_t>(c)];
     CrowdJob job;
     job.members = members;
-    job.settings = dynamic;
+    job.settings = settings;
     job.frame = static_cast<std::uint64_t>(f);
-    job.members_per_range = 2;
-    ASSERT_TRUE(job.validate().ok());
-    ASSERT_TRUE(job.run().ok());
+    job.members_per_range = per_range;
+    EXPECT_TRUE(job.validate().ok());
+    if (two_threads) {
+      // Ranges claimed from the two ends by two threads, as a job system would.
+      std::thread other([&] {
+        for (std::uint32_t r = job.range_count(); r-- > job.range_count() / 2;) EXPECT_TRUE(job.run_range(r).ok());
+      });
+      for (std::uint32_t r = 0; r < job.range_count() / 2; ++r) EXPECT_TRUE(job.run_range(r).ok());
+      other.join();
+    } else {
+      EXPECT_TRUE(job.run().ok());
+    }
     for (int c = 0; c < kCrowd; ++c) {
       const auto k = static_cast<std::size_t>(c);
       FrameJob twin;
       twin.instance = twins[k].get();
       twin.targets = frame_targets[k];
-      twin.settings = dynamic;
+      twin.settings = settings;
       twin.positions = twin_positions[k];
-      ASSERT_TRUE(twin.run().ok());
-      EXPECT_EQ(members[k].result.energy, twin.result.energy) << "member " << c << " frame " << f;
+      twin.normals = twin_normals[k];
+      EXPECT_TRUE(twin.run().ok());
+      EXPECT_TRUE(members[k].solved);
+      EXPECT_EQ(members[k].result.energy, twin.result.energy)
+          << "member " << c << " frame " << f << ", " << per_range << " a range, threads " << (two_threads ? 2 : 1);
       EXPECT_EQ(0, std::memcmp(positions[k].data(), twin_positions[k].data(), n * sizeof(Float3)));
+      EXPECT_EQ(0, std::memcmp(normals[k].data(), twin_normals[k].data(), n * sizeof(Float3)));
       inertia = std::max(inertia, members[k].result.inertia_energy);
     }
   }
-  EXPECT_GT(inertia, 0.0) << "the mass term never weighed anything";
+  return inertia;
+}
+
+// The crowd, whatever its ranges and threads, gives each member the bits of
+// its own FrameJob on a twin instance.
+TEST_F(Crowd, EveryMemberGetsTheBitsOfItsOwnFrameJobWhateverTheSplitAndThreads) {
+  for (std::uint32_t per_range : {1u, 2u, 4u})
+    for (bool two_threads : {false, true}) expect_twins(per_range, two_threads, frame_settings(), 8);
+}
+
+// The dynamic mode (issue 25) in a crowd: each member's velocity is its
+// own, and its frames are its FrameJob twin's bits, on one thread or two.
+TEST_F(Crowd, DynamicMembersGetTheBitsOfTheirOwnFrameJob) {
+  SolveSettings dynamic = frame_settings();
+  dynamic.dynamics.mass = 1.0;
+  dynamic.dynamics.time_step = 1.0 / 60.0;
+  dynamic.dynamics.damping = 2.0;
+  for (bool two_threads : {false, true})
+    EXPECT_GT(expect_twins(2, two_threads, dynamic, 10), 0.0) << "the mass term never weighed anything";
 }
 
 // update_interval 2: each member solves on its phase's frames and is carried

@@ -148,6 +148,12 @@ Modes linearised_modes(const Cantilever& c, double mass) {
   return out;
 }
 
+// The mass that gives the cantilever's lowest mode this period (ω² scales as 1/mass).
+double mass_for_period(const Cantilever& c, double period) {
+  const double omega = 2.0 * std::numbers::pi / period;
+  return linearised_modes(c, 1.0).omega2[0] / (omega * omega);
+}
+
 // The times at which u goes from below 0 to above it, linearly interpolated.
 std::vector<double> upward_crossings(const std::vector<double>& u, double h) {
   std::vector<double> t;
@@ -241,9 +247,7 @@ TEST(Dynamics, ACantileverSwingsAtTheLinearisedShellsPeriod) {
   // Pick the mass that gives the lowest mode a 0.1 s period, so that the
   // 1 ms steps resolve it (ωh = 0.063; implicit Euler lengthens a period by
   // about (ωh)²/3, 0.13%).
-  const Modes unit = linearised_modes(c, 1.0);
-  const double target_omega = 2.0 * std::numbers::pi / 0.1;
-  const double mass = unit.omega2[0] / (target_omega * target_omega);
+  const double mass = mass_for_period(c, 0.1);
   const Modes modes = linearised_modes(c, mass);
   const double predicted = 2.0 * std::numbers::pi / std::sqrt(modes.omega2[0]);
   ASSERT_NEAR(predicted, 0.1, 1e-9);
@@ -279,9 +283,7 @@ TEST(Dynamics, ACantileverSwingsAtTheLinearisedShellsPeriod) {
 TEST(Dynamics, WithDampingTheSwingDecaysMonotonically) {
   Cantilever c;
   make_cantilever(&c);
-  const Modes unit = linearised_modes(c, 1.0);
-  const double target_omega = 2.0 * std::numbers::pi / 0.1;
-  const double mass = unit.omega2[0] / (target_omega * target_omega);
+  const double mass = mass_for_period(c, 0.1);
   bend(&c, 0.08);
   const SolveSettings s = dynamic_settings(mass, 1e-3, 5.0);
   std::vector<double> peaks;
@@ -315,13 +317,11 @@ std::vector<double> swing_at(double rate, double max_step, double mass) {
 }
 
 TEST(Dynamics, WithAFixedInternalStepEveryFrameRateGivesTheSameMotion) {
-  // A bar swinging at 2 Hz, like an ear: at 30 Hz one implicit step a frame
-  // damps it by about exp(−π ω h) = 27% a period, at 240 Hz by 4%.
+  // A bar swinging at 2 Hz, like an ear: with one implicit step a frame it
+  // keeps about exp(−π ω h) of its swing a period, 27% at 30 Hz, 85% at 240 Hz.
   Cantilever c;
   make_cantilever(&c);
-  const Modes unit = linearised_modes(c, 1.0);
-  const double omega = 2.0 * std::numbers::pi * 2.0;
-  const double mass = unit.omega2[0] / (omega * omega);
+  const double mass = mass_for_period(c, 0.5);
   const std::vector<double> reference = swing_at(240.0, 0.0, mass);
   double amplitude = 0.0;
   for (double u : reference) amplitude = std::max(amplitude, std::abs(u));

@@ -8,8 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
+#include <span>
 #include <limits>
 #include <string>
 #include <vector>
@@ -22,6 +21,7 @@
 #include "shellik/content/shapes.h"
 #include "shellik/instance.h"
 #include "shellik/solver.h"
+#include "test_files.h"
 #include "test_meshes.h"
 
 namespace shellik {
@@ -207,12 +207,9 @@ TEST(PaintedInertia, AnInstanceWeighsItsMassByThePaint) {
 TEST(PaintedInertia, TheBuildsCreatureHasItsTailPainted) {
   const std::filesystem::path path = std::filesystem::path(SHELLIK_CONTENT_DIR) / "creature.shk";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not built";
-  std::ifstream in(path, std::ios::binary);
-  const std::vector<char> text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::vector<std::byte> bytes(text.size());
-  std::memcpy(bytes.data(), text.data(), text.size());
+  const std::vector<unsigned char> bytes = testing::read_bytes(path);
   Asset asset;
-  ASSERT_TRUE(Asset::open(bytes, &asset).ok());
+  ASSERT_TRUE(Asset::open(std::as_bytes(std::span(bytes)), &asset).ok());
   for (std::uint32_t l = 0; l < asset.level_count(); ++l) {
     const AssetLevel& level = asset.level(l);
     ASSERT_EQ(level.inertia.size(), static_cast<std::size_t>(level.model.vertex_count())) << "level " << l;

@@ -188,6 +188,15 @@ bool finite_frames(std::span<const CoarseFrame> frames) {
   return true;
 }
 
+// What `src_stage` wrote (src_access) becomes visible to the compute shaders' reads.
+void record_memory_barrier(VkCommandBuffer cmd, VkAccessFlags src_access, VkPipelineStageFlags src_stage) {
+  VkMemoryBarrier barrier{};
+  barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
+  barrier.srcAccessMask = src_access;
+  barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+  vkCmdPipelineBarrier(cmd, src_stage, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier, 0, nullptr, 0, nullptr);
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- UpsamplePass
@@ -472,12 +481,7 @@ Status UpsamplePass::record(VkCommandBuffer cmd, std::uint32_t slot, std::span<G
     copied = true;
   }
   if (copied) {
-    VkMemoryBarrier barrier{};
-    barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
-    barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier, 0,
-                         nullptr, 0, nullptr);
+    record_memory_barrier(cmd, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
   }
 
   // Two dispatches per instance, each kind for every instance before the
@@ -487,12 +491,7 @@ Status UpsamplePass::record(VkCommandBuffer cmd, std::uint32_t slot, std::span<G
   for (int pass = 0; pass < 2; ++pass) {
     if (pass > 0) {
       // The positions the normals read.
-      VkMemoryBarrier barrier{};
-      barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
-      barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-      barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1,
-                           &barrier, 0, nullptr, 0, nullptr);
+      record_memory_barrier(cmd, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
     }
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines[pass]);
     const GpuBinding* bound = nullptr;
@@ -528,12 +527,7 @@ void GpuBinding::record_upload(VkCommandBuffer cmd) {
     copy.size = staging_->buffer_bytes(i);
     vkCmdCopyBuffer(cmd, staging_->buffer(i), device_->buffer(i), 1, &copy);
   }
-  VkMemoryBarrier barrier{};
-  barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
-  barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-  barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier, 0,
-                       nullptr, 0, nullptr);
+  record_memory_barrier(cmd, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
   state_ = State::kUploadRecorded;
 }
 

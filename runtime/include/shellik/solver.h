@@ -243,8 +243,8 @@ struct SolveSettings {
     // A fixed internal step: a frame longer than max_step is made of
     // ceil(time_step / max_step) implicit steps of equal length (at most
     // kMaxInternalSteps), the handles moving across them as in `substeps`,
-    // each at least one Gauss–Newton iteration. Implicit Euler damps a mode
-    // of frequency ω by about exp(−π ω h) a period, so the motion depends on
+    // each at least one Gauss–Newton iteration. Implicit Euler leaves a mode
+    // of frequency ω about exp(−π ω h) of its amplitude a period, so the motion depends on
     // the frame rate unless ω h is small: with the same internal step, 30,
     // 60 and 120 Hz frames give the same motion (tests/test_dynamics.cpp).
     // It costs one step a substep. 0: one step a frame.

@@ -73,6 +73,20 @@ class BlockCholesky {
   // "given" (the caller's, normally the baker's).
   const char* ordering_name() const { return ordering_; }
 
+  // The symbolic factor analyze() made, read-only, for white-box users (the
+  // lockstep benchmark factors other instances with exactly this structure).
+  struct Symbolic {
+    std::int32_t n = 0;                              // block columns
+    std::span<const std::int32_t> old_of_new;        // the elimination order
+    std::span<const std::int32_t> l_start, l_row;    // L: block CSC, diagonal first
+    std::span<const std::int32_t> row_start, row_col, row_pos;  // L's row lists
+    std::span<const std::int32_t> input_to_l;        // where each input block lands in L
+    std::span<const std::uint8_t> input_transposed;  // and whether it lands transposed
+  };
+  Symbolic symbolic() const {
+    return {n_, old_of_new_, l_start_, l_row_, row_start_, row_col_, row_pos_, input_to_l_, input_transposed_};
+  }
+
  private:
   // std::allocator honours alignas(32) (C++17 aligned new): the AVX2 kernels load aligned.
   using BlockVector = Vector<PaddedBlock>;

@@ -34,23 +34,23 @@ bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& 
   for (std::size_t i = 0; i < hard.size(); ++i)
     if (!((input.handle_targets[i] - x[static_cast<std::size_t>(hard[i])]).norm() <= jump)) *teleported = true;
   if (*teleported) std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
-  const Vec3 fall = h * h * d.gravity;
-  for (std::size_t v = 0; v < x.size(); ++v) {
-    x_step_start[v] = x[v];
-    x_inertial[v] = x[v] + h * velocity[v] + fall;
-  }
+  coast(settings, h);
   params->inertia = d.mass / (2.0 * h * h);
   params->inertial_targets = x_inertial;
   return true;
 }
 
-void Solver::Impl::advance_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity) {
-  end_dynamics(settings, step_length, zero_velocity);
+void Solver::Impl::coast(const SolveSettings& settings, double step_length) {
   const Vec3 fall = step_length * step_length * settings.dynamics.gravity;
   for (std::size_t v = 0; v < x.size(); ++v) {
     x_step_start[v] = x[v];
     x_inertial[v] = x[v] + step_length * velocity[v] + fall;
   }
+}
+
+void Solver::Impl::advance_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity) {
+  end_dynamics(settings, step_length, zero_velocity);
+  coast(settings, step_length);
 }
 
 void Solver::Impl::end_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity) {

@@ -165,6 +165,8 @@ struct Solver::Impl : AllocatedObject {
   static std::int32_t solve_steps(const SolveSettings& settings);
   bool begin_dynamics(const SolveInput& input, const SolveSettings& settings, double step_length,
                       detail::EnergyParams* params, bool* teleported);
+  // x_t = x and x̂ = x + h v + h² g, for a step of `step_length`.
+  void coast(const SolveSettings& settings, double step_length);
   // Between two internal steps: the velocity of the last, x_t and x̂ of the next.
   void advance_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity);
   void end_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity);
