@@ -70,6 +70,14 @@ if(TARGET shellik::baker)
   target_compile_definitions(bench_fidelity PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_TEST_DATA_DIR}")
 endif()
 
+# bench_frame_rate: the dynamic mode's ear and tail tips at 30/60/120 Hz
+# against 240 Hz on the build's painted creature (issue 25). A table CLI.
+if(TARGET shellik_content_assets)
+  add_executable(bench_frame_rate bench_frame_rate.cpp)
+  target_link_libraries(bench_frame_rate PRIVATE shellik::runtime shellik::content shellik_warnings)
+  add_dependencies(bench_frame_rate shellik_content_assets)
+endif()
+
 # bench_crowd: N characters on one asset, on two threads through a tiny job
 # system of its own (crowd_jobs.h); the creature from the build's content,
 # the lion from the shared data; the GPU rows where shellik::gpu is built.

@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
       set.setup.cold_settings.shadow_rest = std::atoi(rest);
       set.setup.warm_settings.shadow_rest = std::atoi(rest);
     }
+    // The dynamic rows: SHELLIK_MASS (0: none), SHELLIK_DAMPING, SHELLIK_MAX_STEP (seconds; 0: one step a frame).
+    if (const char* mass = std::getenv("SHELLIK_MASS")) set.setup.dynamics.mass = std::atof(mass);
+    if (const char* damping = std::getenv("SHELLIK_DAMPING")) set.setup.dynamics.damping = std::atof(damping);
+    if (const char* step = std::getenv("SHELLIK_MAX_STEP")) set.setup.dynamics.max_step = std::atof(step);
     if (const char* iterations = std::getenv("SHELLIK_WARM_ITERATIONS"))
       set.setup.warm_settings.max_iterations = std::atoi(iterations);
     if (s.ok()) s = baker::measure_fidelity(set.clip, set.setup, &report);

@@ -5,6 +5,7 @@
 
 #include "shellik/baker/import_assimp.h"
 #include "shellik/content/creature.h"
+#include "shellik/content/flag.h"
 #include "shellik/content/selection.h"
 
 namespace shellik::truth_sets {
@@ -97,6 +98,38 @@ void finish_setup(TruthSet* set, const Vec3& up, const Vec3* side) {
   set->setup.extra_handles.push_back({"hips~", {}, set->setup.root_patch, kHipsWeight});
 }
 
+// The seed's flag (issue 25): a simulated cloth flag in wind, its fourteen
+// examples (Flag::example_frames) and the four corners as the handles ("feet"
+// in the table), every other frame held out. One loop (the simulation is not
+// a cycle), no stress scripts (they cut and reverse cycles). The dynamic
+// rows' mass and damping were chosen on the validation run (seed 2,
+// "flag_wind_validation"), not on the truth it is scored on
+// (BENCHMARKS.md, "The flag").
+constexpr double kFlagMass = 3e-4;
+constexpr double kFlagDamping = 10.0;
+
+Status load_flag(const std::string& name, std::uint32_t seed, TruthSet* set) {
+  content::FlagParams params;
+  params.seed = seed;
+  content::Flag flag = content::make_flag(params);
+  if (flag.frames.empty())
+    return Status::error(ErrorCode::kInvalidArgument, "truth set %s: the flag simulation failed", name.c_str());
+  set->clip.name = name;
+  set->clip.fps = flag.fps;
+  set->clip.mesh.rest = flag.poses.rest;
+  set->clip.mesh.triangles = flag.poses.triangles;
+  set->clip.mesh.examples = std::move(flag.frames);
+  set->setup.example_frames = flag.example_frames;
+  set->setup.feet.assign(flag.corners.begin(), flag.corners.end());
+  set->setup.levels = {400, 150};  // the finest and the coarsest of the goal
+  set->setup.loops = 1;
+  set->setup.stress = false;
+  set->setup.dynamics.mass = kFlagMass;
+  set->setup.dynamics.damping = kFlagDamping;
+  set->setup.dynamics.max_step = 1.0 / 240.0;
+  return Status::ok_status();
+}
+
 }  // namespace
 
 std::vector<std::string> names() {
@@ -104,11 +137,13 @@ std::vector<std::string> names() {
   for (const SharedSet& s : kShared) out.emplace_back(s.name);
   out.emplace_back("creature_gallop");
   for (const AssimpSet& s : kAssimp) out.emplace_back(s.name);
+  out.emplace_back("flag_wind");
+  out.emplace_back("flag_wind_validation");
   return out;
 }
 
 bool available(const std::string& name, const std::string& shared_data_dir) {
-  if (name == "creature_gallop") return true;
+  if (name == "creature_gallop" || name == "flag_wind" || name == "flag_wind_validation") return true;
   if (const AssimpSet* a = find_assimp(name))
     return baker::is_assimp_input(a->file) && std::filesystem::exists(std::filesystem::path(kAssimpModels) / a->file);
   const SharedSet* s = find_shared(name);
@@ -117,7 +152,9 @@ bool available(const std::string& name, const std::string& shared_data_dir) {
 
 Status load(const std::string& name, const std::string& shared_data_dir, TruthSet* out) {
   TruthSet set;
-  if (name == "creature_gallop") {
+  if (name == "flag_wind" || name == "flag_wind_validation") {
+    if (Status st = load_flag(name, name == "flag_wind" ? 1u : 2u, &set); !st.ok()) return st;
+  } else if (name == "creature_gallop") {
     content::CreatureParams params;
     params.edge_length = 0.08;  // ~1,100 vertices: a game's coarse creature, quick to bake
     const content::Creature creature = content::make_creature(params);

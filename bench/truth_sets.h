@@ -21,7 +21,9 @@ struct TruthSet {
 // own creature and the true gallop of its rig), and from Assimp's corpus
 // (/usr/share/assimp/models, through the baker's Assimp path):
 // "sydney_md2_taunt", "faerie_md2_salute" (MD2 keyframes) and "epileptic_x"
-// (a skinned DirectX X character).
+// (a skinned DirectX X character), and the project's simulated flag in wind
+// (issue 25): "flag_wind" (the truth) and "flag_wind_validation" (another
+// run of the same flag, to tune on).
 std::vector<std::string> names();
 // Whether the set's data is there (the shared sets need ../shared/data).
 bool available(const std::string& name, const std::string& shared_data_dir);

@@ -53,6 +53,7 @@ if(SHELLIK_BUILD_BAKER)
                  test_bake_quality.cpp test_bake_cli.cpp test_creature.cpp test_creature_gallop.cpp test_many_rhs_cholesky.cpp test_threads.cpp
                  test_large_mesh_convergence.cpp test_frame_tracking.cpp test_embedding.cpp test_import_selection.cpp
                  test_elimination_order.cpp test_render_parts.cpp test_nonmanifold.cpp test_painted_inertia.cpp
+                 test_flag.cpp test_dynamic_playback.cpp
                  support/allocation_counter.cpp)
   if(SHELLIK_BAKER_ASSIMP)
     target_sources(baker_tests PRIVATE test_import_assimp.cpp)  # the Assimp corpus (assimp-testmodels)
@@ -99,8 +100,8 @@ if(SHELLIK_BUILD_BAKER)
 
   # The C interface, called from a C file (so the header must be C).
   enable_language(C)
-  add_executable(c_api_tests c_api/test_c_api.cpp c_api/c_api_scenario.c c_api/c_api_refusals.c)
-  set_source_files_properties(c_api/c_api_scenario.c c_api/c_api_refusals.c PROPERTIES
+  add_executable(c_api_tests c_api/test_c_api.cpp c_api/c_api_scenario.c c_api/c_api_refusals.c c_api/c_api_dynamics.c)
+  set_source_files_properties(c_api/c_api_scenario.c c_api/c_api_refusals.c c_api/c_api_dynamics.c PROPERTIES
                               COMPILE_OPTIONS "-std=c11;-Wall;-Wextra;-Werror")
   target_link_libraries(c_api_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main m)
   gtest_discover_tests(c_api_tests DISCOVERY_TIMEOUT 60)

@@ -373,6 +373,37 @@ TEST(Dynamics, ATeleportDoesNotThrowTheBody) {
   for (const Vec3& v : c.solver->velocities()) EXPECT_EQ(v, Vec3::Zero());
 }
 
+TEST(Dynamics, TheFirstFrameAfterACreateOrAResetPlacesTheBody) {
+  // A spawn: the handles go from rest to a track's first targets in one
+  // frame. That jump is a placement, not motion: the frame ends at rest, and
+  // the next one moves. A quasi-static frame stops the body (the next
+  // dynamic frame starts at rest and moves), and a reset spawns again.
+  Cantilever c;
+  make_cantilever(&c);
+  const SolveSettings s = dynamic_settings(1.0, 1.0 / 60, 0.0);
+  SolveSettings still = s;
+  still.dynamics.mass = 0.0;
+  std::vector<Vec3> targets = c.clamp_targets;
+  auto frame = [&](double dx, const SolveSettings& settings) {
+    for (Vec3& t : targets) t.x() += dx;
+    SolveInput in;
+    in.handle_targets = targets;
+    EXPECT_TRUE(c.solver->solve(in, settings).status.ok());
+    double speed = 0.0;
+    for (const Vec3& v : c.solver->velocities()) speed = std::max(speed, v.norm());
+    return speed;
+  };
+  EXPECT_EQ(frame(0.2, s), 0.0) << "the spawn";
+  EXPECT_GT(frame(0.01, s), 0.1) << "then motion";
+  EXPECT_GT(frame(0.01, s), 0.1);
+  EXPECT_EQ(frame(0.01, still), 0.0) << "a quasi-static frame stops the body";
+  EXPECT_GT(frame(0.01, s), 0.1) << "and the next dynamic frame moves from rest";
+  c.solver->reset();
+  targets = c.clamp_targets;
+  EXPECT_EQ(frame(0.2, s), 0.0) << "a reset spawns again";
+  EXPECT_GT(frame(0.01, s), 0.1);
+}
+
 TEST(Dynamics, ALargeStepNeverExplodes) {
   // Implicit Euler is stable for any h: 1/15 s on the swinging bar.
   Cantilever c;

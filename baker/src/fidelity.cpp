@@ -234,7 +234,7 @@ struct Measurement {
   // carried or extrapolated, PlaybackScript), scored against its own true
   // frame.
   Status play(Instance* instance, std::span<const std::int32_t> frames, Pass* pass, std::int32_t solve_every = 1,
-              bool extrapolate = false) const {
+              bool extrapolate = false, const SolveSettings* settings = nullptr) const {
     std::vector<Float3> p(asset.render_vertex_count());
     std::vector<Vec3> last, before_last;  // the last two solved poses
     for (std::size_t played = 0; played < frames.size(); ++played) {
@@ -255,7 +255,7 @@ struct Measurement {
       job.instance = instance;
       job.targets = t;
       job.positions = p;
-      job.settings = setup.warm_settings;
+      job.settings = settings != nullptr ? *settings : setup.warm_settings;
       if (Status s = job.run(); !s.ok()) return s;
       pass->iterations += job.result.iterations;
       pass->energy.push_back(shape_energy(job.result));
@@ -269,15 +269,16 @@ struct Measurement {
     return Status::ok_status();
   }
 
-  // Clean playback: reset at frame 0, then the cycle `loops` times; one pass per loop.
-  Status warm(std::uint32_t level, std::vector<Pass>* passes) const {
+  // Clean playback: reset at frame 0, then the cycle `loops` times; one pass
+  // per loop. `settings`: other than warm_settings (the dynamic rows).
+  Status warm(std::uint32_t level, std::vector<Pass>* passes, const SolveSettings* settings = nullptr) const {
     std::unique_ptr<Instance> instance;
     if (Status s = create(level, true, &instance); !s.ok()) return s;
     std::vector<std::int32_t> cycle(static_cast<std::size_t>(frame_count()));
     for (std::int32_t f = 0; f < frame_count(); ++f) cycle[static_cast<std::size_t>(f)] = f;
     for (std::int32_t loop = 0; loop < setup.loops; ++loop) {
       Pass pass;
-      if (Status s = play(instance.get(), cycle, &pass); !s.ok()) return s;
+      if (Status s = play(instance.get(), cycle, &pass, 1, false, settings); !s.ok()) return s;
       passes->push_back(std::move(pass));
     }
     return Status::ok_status();
@@ -355,6 +356,9 @@ Status check_setup(const TruthClip& truth, const FidelitySetup& setup) {
       if (v < 0 || v >= n)
         return Status::error(ErrorCode::kIndexOutOfRange, "fidelity '%s': vertex %d of %d", truth.name.c_str(), v, n);
   if (setup.loops < 1) return Status::error(ErrorCode::kInvalidArgument, "fidelity: loops %d < 1", setup.loops);
+  if (setup.dynamics.mass > 0.0 && !(truth.fps > 0.0 && std::isfinite(truth.fps)))
+    return Status::error(ErrorCode::kInvalidArgument, "fidelity '%s': the dynamic rows need the clip's fps (%g)",
+                         truth.name.c_str(), truth.fps);
   return Status::ok_status();
 }
 
@@ -562,6 +566,16 @@ Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, Fide
       if (Status s = mm.warm(level, &loops); !s.ok()) return s;
       for (std::size_t l = 0; l < loops.size(); ++l)
         report.rows.push_back(make_row("shellik", "warm", handles, static_cast<std::int32_t>(l) + 1, lv, nv, loops[l],
+                                       is_example));
+    }
+    if (setup.dynamics.mass > 0.0) {
+      SolveSettings dynamic = setup.warm_settings;
+      dynamic.dynamics = setup.dynamics;
+      dynamic.dynamics.time_step = 1.0 / truth.fps;
+      std::vector<Pass> loops;
+      if (Status s = m.warm(level, &loops, &dynamic); !s.ok()) return s;
+      for (std::size_t l = 0; l < loops.size(); ++l)
+        report.rows.push_back(make_row("shellik", "dynamic", "feet", static_cast<std::int32_t>(l) + 1, lv, nv, loops[l],
                                        is_example));
     }
     for (const PlaybackScript& script : scripts) {

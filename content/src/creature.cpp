@@ -97,6 +97,29 @@ Primitive ellipsoid(Vec3 centre, Vec3 radii, int bone) {
   return p;
 }
 
+// The ears (the two capsules the head's group ends with, left then right).
+const Primitive& ear(const Rig& rig, int side) {
+  return rig.primitives[static_cast<std::size_t>(rig.head_end - 2 + side)];
+}
+// How far along the ear's axis, from its base (0) to its tip (1), p lies.
+double ear_reach(const Rig& rig, int side, const Vec3& p) {
+  const Primitive& e = ear(rig, side);
+  const Vec3 axis = e.b - e.a;
+  return (p - e.a).dot(axis) / axis.squaredNorm();
+}
+// An ear's inertia paint at p: 0 on the head, rising to 1 at the tip, on the
+// vertices nearer the ear than the rest of the head. The base of the capsule
+// sits inside the head, so the ramp starts where the ear leaves it (a third
+// of the way along the axis).
+double ear_paint(const Rig& rig, int side, const Vec3& p) {
+  double head = 1e300;
+  for (int i = rig.body_end; i < rig.head_end - 2; ++i)
+    head = std::min(head, distance(rig.primitives[static_cast<std::size_t>(i)], p));
+  if (!(distance(ear(rig, side), p) < head)) return 0.0;
+  const double s = std::clamp((ear_reach(rig, side, p) - 1.0 / 3.0) / (2.0 / 3.0), 0.0, 1.0);
+  return s * s * (3.0 - 2.0 * s);
+}
+
 Rig make_rig() {
   Rig rig;
   auto& P = rig.primitives;
@@ -463,11 +486,23 @@ Creature make_creature(const CreatureParams& params) {
   for (std::int32_t f = 0; f < params.gallop_frames; ++f)
     creature.gallop.push_back(gallop_frame(rig, poses.rest, weights, static_cast<double>(f) / params.gallop_frames));
 
+  // The inertia paint: the tail by its skin weight, the ears by a ramp from
+  // their base (where they leave the head, 0) to their tip (1).
   creature.inertia.resize(poses.rest.size());
+  double tip_reach[2] = {-1.0, -1.0};
   for (std::size_t v = 0; v < poses.rest.size(); ++v) {
     const auto& w = weights[v];
     const double tail = w[kTail1] + w[kTail2] + w[kTail3];
-    creature.inertia[v] = static_cast<float>(std::clamp(tail, 0.0, 1.0));
+    double paint = std::clamp(tail, 0.0, 1.0);
+    for (int side = 0; side < 2; ++side) {
+      const double ear = ear_paint(rig, side, poses.rest[v]);
+      paint = std::max(paint, ear);
+      if (ear > 0.0 && ear_reach(rig, side, poses.rest[v]) > tip_reach[side]) {
+        tip_reach[side] = ear_reach(rig, side, poses.rest[v]);
+        creature.ear_tips[static_cast<std::size_t>(side)] = static_cast<std::int32_t>(v);
+      }
+    }
+    creature.inertia[v] = static_cast<float>(paint);
   }
   creature.feet = lowest_vertex_per_quadrant(poses.rest, Vec3::UnitY(), Vec3::UnitZ());
   // The torso patch: vertices on the top of the back, mid-body.

@@ -1,14 +1,17 @@
 // shellik-make-content OUT_DIR [-q]
 //
 // Writes the project's own content into OUT_DIR, the way an artist's export
-// would hand it to the baker: for each of creature, bar, helix and gallop
+// would hand it to the baker: for each of creature, bar, helix, gallop and flag
 //   NAME.glb         the rest mesh and one morph target per example pose
 //   NAME.bake.json   the bake description (levels, handles, frozen regions)
 //   NAME.track.json  a looping track of handle targets for the demo
 // and creature_gallop.glb, the creature's true gallop (Creature::gallop): the
 // rest mesh and one morph target per frame, named gallop_00, gallop_01, ...
 // gallop is the creature again, its examples four frames of that gallop and
-// its track the true feet: the content whose every frame has a truth.
+// its track the true feet: the content whose every frame has a truth. flag
+// is the seed's flag (content/flag.h): fourteen frames of a cloth simulation
+// in wind, the corners as handles, the track a walk; flag_wind.glb and
+// flag_wind.track.json are every simulated frame and the corners' paths.
 // The build then runs shellik-bake on each asset (content/CMakeLists.txt). Every
 // file is written atomically, and the same program writes the same bytes.
 // Exit codes: 0 done, 1 bad arguments, 2 a file could not be written or the
@@ -24,6 +27,7 @@
 #include "shellik/baker/asset_writer.h"
 #include "shellik/baker/export_gltf.h"
 #include "shellik/content/creature.h"
+#include "shellik/content/flag.h"
 #include "shellik/content/selection.h"
 #include "shellik/content/shapes.h"
 #include "shellik/content/track.h"
@@ -155,6 +159,56 @@ bool write_gallop_asset(const std::filesystem::path& dir, const shellik::content
   return write_asset(dir, "gallop", poses, {500, 150}, handles, track);
 }
 
+// Writes the seed's flag (issue 25): flag.{glb,bake.json,track.json}, the
+// flag with its fourteen simulated examples, the four corners as handles and
+// the walking track; and flag_wind.glb with flag_wind.track.json, every frame
+// of the simulation (the truth, morph targets wind_000, ...) and the corners'
+// simulated paths (30 keys a second, so at 30 fps each frame's targets are
+// the true frame's corners): played with --truth flag_wind.glb, the demo
+// scores the corners-only posing on frames it never saw.
+bool write_flag(const std::filesystem::path& dir, const shellik::content::Flag& flag) {
+  namespace content = shellik::content;
+  if (flag.frames.empty()) {
+    std::fprintf(stderr, "shellik-make-content: the flag simulation failed\n");
+    return false;
+  }
+  std::vector<Handle> handles;
+  for (std::size_t c = 0; c < 4; ++c) handles.push_back({content::kFlagCornerNames[c], {flag.corners[c]}, false});
+  const shellik::PoseSet poses = shellik::baker::quantize_pose_set_for_gltf(flag.poses);
+  if (!write_asset(dir, "flag", poses, {400, 150}, handles, content::make_flag_walk_track(flag))) return false;
+  shellik::PoseSet wind;
+  wind.rest = flag.poses.rest;
+  wind.triangles = flag.poses.triangles;
+  wind.examples = flag.frames;
+  for (std::size_t f = 0; f < flag.frames.size(); ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "wind_%03zu", f);
+    wind.names.emplace_back(name);
+  }
+  wind = shellik::baker::quantize_pose_set_for_gltf(wind);
+  content::Track track;
+  track.loop = false;
+  track.interpolation = content::TrackInterpolation::kCatmullRom;
+  for (std::size_t c = 0; c < 4; ++c) {
+    content::HandleTrack keys;
+    keys.handle = content::kFlagCornerNames[c];
+    for (std::size_t f = 0; f < wind.examples.size(); ++f) {
+      content::TrackKey key;
+      key.t = static_cast<double>(f) / flag.fps;
+      key.p = wind.examples[f][static_cast<std::size_t>(flag.corners[c])];
+      keys.keys.push_back(key);
+    }
+    track.handles.push_back(std::move(keys));
+  }
+  Status s = shellik::baker::export_pose_set_glb(wind, (dir / "flag_wind.glb").string());
+  if (s.ok()) s = write_text(dir / "flag_wind.track.json", content::track_to_json(track));
+  if (!s.ok()) {
+    std::fprintf(stderr, "shellik-make-content: %s\n", s.message());
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -209,6 +263,17 @@ int main(int argc, char** argv) {
                 "generated in %.0f ms\n",
                 creature.poses.rest.size(), creature.poses.triangles.size(), creature.poses.examples.size(),
                 creature.gallop.size(), creature_ms);
+
+  // The flag: its simulation, the walking asset and the truth.
+  {
+    t = std::chrono::steady_clock::now();
+    const content::Flag flag = content::make_flag();
+    const double flag_ms = ms_since(t);
+    if (!write_flag(dir, flag)) return 2;
+    if (!quiet)
+      std::printf("shellik-make-content: flag: %zu vertices, %zu simulated frames, %zu examples, simulated in %.0f ms\n",
+                  flag.poses.rest.size(), flag.frames.size(), flag.poses.examples.size(), flag_ms);
+  }
 
   // The bar: bottom ring frozen, the top ring a region handle that bends it.
   {

@@ -6,6 +6,7 @@
 
 extern "C" int shk_test_c_api_scenario(const void* bytes, size_t size);
 extern "C" int shk_test_c_api_refusals(const void* bytes, size_t size);
+extern "C" int shk_test_c_api_dynamics(const void* bytes, size_t size);
 
 namespace shellik {
 namespace {
@@ -31,6 +32,15 @@ TEST(CApi, RefusedCallsChangeNothingAndSoftTargetsWork) {
   const Status s = baker::bake(bar, {}, description, &bytes);
   ASSERT_TRUE(s.ok()) << s.message();
   EXPECT_EQ(shk_test_c_api_refusals(bytes.data(), bytes.size()), 0);
+}
+
+// The dynamic mode from C (c_api_dynamics.c): off is the quasi-static frame,
+// refusals change nothing, velocities and teleports, the crowd calls.
+TEST(CApi, TheDynamicModeFromC) {
+  const PoseSet bar = content::make_bar_pose_set();
+  std::vector<std::byte> bytes;
+  ASSERT_TRUE(baker::bake(bar, {}, testing::bar_description(bar, /*frozen_bottom=*/true), &bytes).ok());
+  EXPECT_EQ(shk_test_c_api_dynamics(bytes.data(), bytes.size()), 0);
 }
 
 }  // namespace

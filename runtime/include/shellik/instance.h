@@ -196,6 +196,9 @@ class SHELLIK_API Instance : public AllocatedObject {
   std::uint32_t level() const;
   const SolverConfig& solver_config() const;
   std::span<const Vec3> coarse_positions() const;
+  // The dynamic mode's velocity per coarse vertex (SolveSettings::dynamics):
+  // zero until a dynamic frame moves it, and after a reset or a teleport.
+  std::span<const Vec3> velocities() const;
   std::span<const double> alpha() const;
   std::span<const float> alpha_float() const;   // what the upsamplers take
   std::span<const CoarseFrame> frames() const;  // what the upsamplers take

@@ -209,6 +209,40 @@ typedef struct shk_frame_result {
 } shk_frame_result;
 SHELLIK_API uint32_t shk_instance_solve_frame(shk_instance* instance, int32_t max_iterations, const double* alpha,
                                               size_t alpha_count, shk_frame_result* result, shk_error* error);
+/* The dynamic mode (shellik::SolveSettings::Dynamics, issue 25): each solve
+ * one implicit-Euler step of the shell as an elastic body, so painted parts
+ * (ears, tails, cloth) lag, overshoot and swing. mass 0 is off (the
+ * quasi-static solve); time_step the frame's length in seconds; damping a
+ * rate per second; gravity in model units per second squared, in the model's
+ * space; max_step a fixed internal step (0: one step a frame; 1/240 gives
+ * the same motion at 30, 60 and 120 Hz). Out of range (mass outside
+ * [0, 1e8], time_step not in (0, 1], damping outside [0, 1e4], more than 64
+ * internal steps, NaN anywhere) is refused before anything changes. */
+typedef struct shk_dynamics {
+  double mass;
+  double time_step;
+  double damping;
+  double gravity[3];
+  double max_step;
+} shk_dynamics;
+/* shk_instance_solve_frame's result and the dynamic mode's own. */
+typedef struct shk_dynamic_frame_result {
+  shk_frame_result frame;
+  double inertia_energy; /* the mass term's share of frame.energy */
+  int32_t teleported;    /* a handle jumped more than a quarter diagonal: the body started this frame at rest */
+} shk_dynamic_frame_result;
+/* shk_instance_solve_frame in the dynamic mode; dynamics NULL is
+ * shk_instance_solve_frame. result may be NULL. */
+SHELLIK_API uint32_t shk_instance_solve_frame_dynamic(shk_instance* instance, int32_t max_iterations,
+                                                      const double* alpha, size_t alpha_count,
+                                                      const shk_dynamics* dynamics, shk_dynamic_frame_result* result,
+                                                      shk_error* error);
+/* The velocity of every coarse vertex (3 doubles each, count =
+ * shk_instance_coarse_vertex_count()): zero until a dynamic frame moves it. */
+SHELLIK_API uint32_t shk_instance_coarse_vertex_count(const shk_instance* instance);
+SHELLIK_API uint32_t shk_instance_velocities(const shk_instance* instance, double* xyz, size_t count,
+                                             shk_error* error);
+
 /* A crowd of instances of one asset and level, for an engine's job system
  * (shellik::CrowdJob, shellik/crowd_job.h): set each member's targets on its
  * instance, call shk_crowd_validate once per frame, then shk_crowd_run_range
@@ -237,6 +271,14 @@ SHELLIK_API uint32_t shk_crowd_validate(const shk_crowd_member* members, size_t 
 /* Returns the first failing member's status in the range (0: all ok). */
 SHELLIK_API uint32_t shk_crowd_run_range(shk_crowd_member* members, size_t count, size_t begin, size_t end,
                                          int32_t max_iterations, uint64_t frame, shk_error* error);
+/* The crowd calls in the dynamic mode (dynamics NULL: quasi-static, the
+ * calls above). Every member takes the same dynamics; a member's own refusal
+ * is its status, as above. */
+SHELLIK_API uint32_t shk_crowd_validate_dynamic(const shk_crowd_member* members, size_t count, int32_t max_iterations,
+                                                const shk_dynamics* dynamics, shk_error* error);
+SHELLIK_API uint32_t shk_crowd_run_range_dynamic(shk_crowd_member* members, size_t count, size_t begin, size_t end,
+                                                 int32_t max_iterations, const shk_dynamics* dynamics, uint64_t frame,
+                                                 shk_error* error);
 /* The render mesh: 3 floats per vertex each; normals may be NULL. count must
  * be shk_asset_render_vertex_count(). */
 SHELLIK_API uint32_t shk_instance_upsample(const shk_instance* instance, float* positions, float* normals,

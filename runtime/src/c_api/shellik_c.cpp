@@ -1,6 +1,7 @@
 // The C interface (shellik/shellik_c.h) over Asset, Instance and FrameJob.
 #include "shellik/shellik_c.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstring>
@@ -50,7 +51,12 @@ namespace {
 uint32_t report(const shellik::Status& s, shk_error* error) {
   if (error != nullptr) {
     error->code = static_cast<uint32_t>(s.code());
-    std::snprintf(error->message, sizeof error->message, "%s", s.message());
+    // Cut to the buffer, NUL-terminated (a copy, not snprintf: GCC warns
+    // that a Status message may be longer, which is why it is cut).
+    const std::string_view m = s.message();
+    const std::size_t n = std::min(m.size(), sizeof error->message - 1);
+    std::memcpy(error->message, m.data(), n);
+    error->message[n] = '\0';
   }
   return static_cast<uint32_t>(s.code());
 }
@@ -119,6 +125,16 @@ void to_c_result(const shellik::SolveResult& r, shk_frame_result* result) {
   result->far_above_reference = r.far_above_reference ? 1 : 0;
   result->took_shadow = r.took_shadow ? 1 : 0;
   result->restarted = r.restarted ? 1 : 0;
+}
+
+shellik::SolveSettings::Dynamics to_dynamics(const shk_dynamics& d) {
+  shellik::SolveSettings::Dynamics out;
+  out.mass = d.mass;
+  out.time_step = d.time_step;
+  out.damping = d.damping;
+  out.gravity = shellik::Vec3(d.gravity[0], d.gravity[1], d.gravity[2]);
+  out.max_step = d.max_step;
+  return out;
 }
 
 // A C crowd member as the C++ one (spans over the caller's arrays).
@@ -339,15 +355,25 @@ uint32_t shk_instance_set_soft_transform_target(shk_instance* instance, int32_t 
 }
 
 
-uint32_t shk_crowd_validate(const shk_crowd_member* members, size_t count, int32_t max_iterations, shk_error* error) {
+namespace {
+
+// The frame's settings: frame_settings() with the caller's budget and, when
+// given, the dynamic mode's.
+shellik::SolveSettings crowd_settings(int32_t max_iterations, const shk_dynamics* dynamics) {
+  shellik::SolveSettings settings = shellik::frame_settings();
+  settings.max_iterations = max_iterations;
+  if (dynamics != nullptr) settings.dynamics = to_dynamics(*dynamics);
+  return settings;
+}
+
+uint32_t validate_crowd(const shk_crowd_member* members, size_t count, const shellik::SolveSettings& settings,
+                        shk_error* error) {
   if (members == nullptr && count > 0)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_validate: null argument", error);
   if (count == 0 || count > shellik::CrowdJob::kMaxMembers)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_validate: count must be 1 to 1024", error);
   // CrowdJob::validate's checks over the C array (no C++ copy of it, no
   // allocation): each member against the first, then every pair.
-  shellik::SolveSettings settings = shellik::frame_settings();
-  settings.max_iterations = max_iterations;
   const shellik::CrowdMember first = to_member(members[0]);
   for (size_t m = 0; m < count; ++m) {
     if (shellik::Status s = shellik::CrowdJob::validate_member(to_member(members[m]), first, settings); !s.ok()) {
@@ -362,13 +388,11 @@ uint32_t shk_crowd_validate(const shk_crowd_member* members, size_t count, int32
   return 0;
 }
 
-uint32_t shk_crowd_run_range(shk_crowd_member* members, size_t count, size_t begin, size_t end,
-                             int32_t max_iterations, uint64_t frame, shk_error* error) {
+uint32_t run_crowd_range(shk_crowd_member* members, size_t count, size_t begin, size_t end,
+                         const shellik::SolveSettings& settings, uint64_t frame, shk_error* error) {
   if (members == nullptr || begin > end || end > count)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_crowd_run_range: null members or a range outside them",
                 error);
-  shellik::SolveSettings settings = shellik::frame_settings();
-  settings.max_iterations = max_iterations;
   uint32_t first_failure = 0;
   for (size_t m = begin; m < end; ++m) {
     // One member's range of a one-member job: what CrowdJob::run_range does
@@ -399,21 +423,83 @@ uint32_t shk_crowd_run_range(shk_crowd_member* members, size_t count, size_t beg
   return first_failure;
 }
 
-uint32_t shk_instance_solve_frame(shk_instance* instance, int32_t max_iterations, const double* alpha,
-                                  size_t alpha_count, shk_frame_result* result, shk_error* error) {
+}  // namespace
+
+uint32_t shk_crowd_validate(const shk_crowd_member* members, size_t count, int32_t max_iterations, shk_error* error) {
+  return validate_crowd(members, count, crowd_settings(max_iterations, nullptr), error);
+}
+uint32_t shk_crowd_validate_dynamic(const shk_crowd_member* members, size_t count, int32_t max_iterations,
+                                    const shk_dynamics* dynamics, shk_error* error) {
+  return validate_crowd(members, count, crowd_settings(max_iterations, dynamics), error);
+}
+uint32_t shk_crowd_run_range(shk_crowd_member* members, size_t count, size_t begin, size_t end,
+                             int32_t max_iterations, uint64_t frame, shk_error* error) {
+  return run_crowd_range(members, count, begin, end, crowd_settings(max_iterations, nullptr), frame, error);
+}
+uint32_t shk_crowd_run_range_dynamic(shk_crowd_member* members, size_t count, size_t begin, size_t end,
+                                     int32_t max_iterations, const shk_dynamics* dynamics, uint64_t frame,
+                                     shk_error* error) {
+  return run_crowd_range(members, count, begin, end, crowd_settings(max_iterations, dynamics), frame, error);
+}
+
+namespace {
+
+uint32_t solve_frame(shk_instance* instance, int32_t max_iterations, const double* alpha, size_t alpha_count,
+                     const shk_dynamics* dynamics, shellik::SolveResult* r, shk_error* error) {
   if (instance == nullptr || (alpha == nullptr && alpha_count > 0))
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_solve: null argument", error);
   shellik::SolveSettings settings;
   settings.max_iterations = max_iterations;
-  shellik::SolveResult r;
+  if (dynamics != nullptr) settings.dynamics = to_dynamics(*dynamics);
   if (uint32_t code = guarded("shk_instance_solve: out of memory", error, [&] {
-        r = instance->instance->solve(settings, std::span(alpha, alpha == nullptr ? 0 : alpha_count));
+        *r = instance->instance->solve(settings, std::span(alpha, alpha == nullptr ? 0 : alpha_count));
         return 0u;
       });
       code != 0)
     return code;
-  if (result != nullptr) to_c_result(r, result);
-  return report(r.status, error);
+  return report(r->status, error);
+}
+
+}  // namespace
+
+uint32_t shk_instance_solve_frame(shk_instance* instance, int32_t max_iterations, const double* alpha,
+                                  size_t alpha_count, shk_frame_result* result, shk_error* error) {
+  shellik::SolveResult r;
+  const uint32_t code = solve_frame(instance, max_iterations, alpha, alpha_count, nullptr, &r, error);
+  if (result != nullptr && instance != nullptr) to_c_result(r, result);
+  return code;
+}
+
+uint32_t shk_instance_solve_frame_dynamic(shk_instance* instance, int32_t max_iterations, const double* alpha,
+                                          size_t alpha_count, const shk_dynamics* dynamics,
+                                          shk_dynamic_frame_result* result, shk_error* error) {
+  shellik::SolveResult r;
+  const uint32_t code = solve_frame(instance, max_iterations, alpha, alpha_count, dynamics, &r, error);
+  if (result != nullptr && instance != nullptr) {
+    to_c_result(r, &result->frame);
+    result->inertia_energy = r.inertia_energy;
+    result->teleported = r.teleported ? 1 : 0;
+  }
+  return code;
+}
+
+uint32_t shk_instance_coarse_vertex_count(const shk_instance* instance) {
+  return instance == nullptr ? 0u : static_cast<uint32_t>(instance->instance->velocities().size());
+}
+
+uint32_t shk_instance_velocities(const shk_instance* instance, double* xyz, size_t count, shk_error* error) {
+  if (instance == nullptr || (xyz == nullptr && count > 0))
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_velocities: null argument", error);
+  const auto v = instance->instance->velocities();
+  if (count != v.size()) {
+    char message[128];
+    std::snprintf(message, sizeof message, "shk_instance_velocities: count %zu, the level has %zu vertices", count,
+                  v.size());
+    return fail(shellik::ErrorCode::kInvalidArgument, message, error);
+  }
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int a = 0; a < 3; ++a) xyz[3 * i + static_cast<std::size_t>(a)] = v[i][a];
+  return 0;
 }
 
 uint32_t shk_instance_solve(shk_instance* instance, int32_t max_iterations, const double* alpha, size_t alpha_count,

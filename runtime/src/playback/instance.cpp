@@ -488,6 +488,7 @@ const Asset& Instance::asset() const { return *impl_->asset; }
 std::uint32_t Instance::level() const { return impl_->level_index; }
 const SolverConfig& Instance::solver_config() const { return impl_->config; }
 std::span<const Vec3> Instance::coarse_positions() const { return impl_->solver->positions(); }
+std::span<const Vec3> Instance::velocities() const { return impl_->solver->velocities(); }
 std::span<const double> Instance::alpha() const { return impl_->solver->alpha(); }
 std::span<const float> Instance::alpha_float() const { return impl_->alpha_f; }
 std::span<const CoarseFrame> Instance::frames() const { return impl_->frames; }

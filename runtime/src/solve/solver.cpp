@@ -201,6 +201,8 @@ Status Solver::create_checked(const ShellModel& model, const SolverConfig& confi
                                                                    : detail::KernelIsa::kBest);
   impl->equations.build(model, fixed, impl->soft, config.solve_alpha, kernels);
   impl->equations.set_inertia(config.inertia);
+  impl->has_inertia = config.inertia.empty() ||
+                      std::any_of(config.inertia.begin(), config.inertia.end(), [](float w) { return w > 0.0f; });
   if (impl->equations.unknown_count() == 0)
     return Status::error(ErrorCode::kInvalidArgument,
                          "every vertex is a handle or frozen and α is fixed: nothing to solve");
@@ -357,6 +359,8 @@ SolveResult Solver::solve(const SolveInput& input, const SolveSettings& settings
 void Solver::Impl::forget_history() {
   has_previous = false;
   std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
+  in_motion = false;
+  placed = false;
   shadow_age = -1;
   shadow_resting = 0;
 }
@@ -470,7 +474,17 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
     const double t = static_cast<double>(sub) / steps;
     // The dynamic mode's internal steps: the last one's velocity, and where
     // each vertex coasts to in this one.
-    if (dynamic && sub > 1) advance_dynamics(settings, step_length, result.teleported);
+    if (dynamic && sub > 1) {
+      advance_dynamics(settings, step_length, result.teleported || placing);
+      // Each internal step starts as a frame of its length does (its own
+      // Levenberg–Marquardt ν, the α regulariser centred on where α is), so
+      // that a frame of N steps is N frames of one.
+      damping = std::max(settings.initial_damping, settings.min_damping);
+      if (!alpha_path) {  // with α given, alpha_prev is where α's own path starts
+        alpha_prev = alpha;
+        params.alpha_prev = alpha_prev;
+      }
+    }
     for (std::size_t h = 0; h < hard.size(); ++h)
       x[static_cast<std::size_t>(hard[h])] =
           sub == steps ? input.handle_targets[h]
@@ -495,8 +509,15 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   if (settings.shadow_interval > 0 && equations.solves_alpha() && !hard.empty() && settings.max_iterations > 0)
     advance_shadow(input, settings, params, &energy, &result);
 
-  // A restart or a taken shadow corrects a wrong pose: a jump, not motion.
-  if (dynamic) end_dynamics(settings, step_length, result.teleported || result.took_shadow || result.restarted);
+  // A restart or a taken shadow corrects a wrong pose: a jump, not motion;
+  // so is the handles' move from the rest pose on the first solve after a
+  // create or a reset (a spawn places the body).
+  if (dynamic) {
+    end_dynamics(settings, step_length, result.teleported || placing || result.took_shadow || result.restarted);
+    in_motion = true;
+  }
+
+  placed = true;
 
   // 4. What the frame reports.
   result.energy = energy.total();

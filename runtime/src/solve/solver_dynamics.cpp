@@ -25,14 +25,26 @@ std::int32_t Solver::Impl::solve_steps(const SolveSettings& settings) {
 bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& settings, double step_length,
                                   detail::EnergyParams* params, bool* teleported) {
   *teleported = false;
+  placing = false;
   const SolveSettings::Dynamics& d = settings.dynamics;
-  if (!(d.mass > 0.0)) return false;
+  if (!(d.mass > 0.0)) {
+    // Quasi-static: the body stops (a later dynamic frame starts at rest).
+    if (in_motion) std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
+    in_motion = false;
+    return false;
+  }
   const double h = step_length;
   // A teleport: a hard handle jumps farther in one step than a body moves.
   // Its momentum would throw the body after it, so the step starts at rest.
+  // The first solve after a create or a reset, when dynamic and moving a
+  // handle, places the body there: it ends at rest too, so that a spawn on a
+  // track's first targets is no throw at any frame rate.
   const double jump = SolveSettings::Dynamics::kTeleportDiagonals * model->bbox_diagonal();
-  for (std::size_t i = 0; i < hard.size(); ++i)
-    if (!((input.handle_targets[i] - x[static_cast<std::size_t>(hard[i])]).norm() <= jump)) *teleported = true;
+  for (std::size_t i = 0; i < hard.size(); ++i) {
+    const double move = (input.handle_targets[i] - x[static_cast<std::size_t>(hard[i])]).norm();
+    if (!(move <= jump)) *teleported = true;
+    if (!placed && move > 0.0) placing = true;
+  }
   if (*teleported) std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
   coast(settings, h);
   params->inertia = d.mass / (2.0 * h * h);

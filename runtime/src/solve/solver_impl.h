@@ -112,6 +112,15 @@ struct Solver::Impl : AllocatedObject {
   // The dynamic mode (SolveSettings::dynamics): the velocity per vertex, the
   // positions the step began at (x_t) and where each vertex coasts to (x̂).
   Vector<Vec3> velocity, x_step_start, x_inertial;
+  bool has_inertia = true;  // some vertex carries mass (no paint, or a paint above 0 somewhere)
+  // The last solve was dynamic and left its velocity (a quasi-static solve
+  // or a reset stops the body).
+  bool in_motion = false;
+  // Some solve ran since the create or the last reset; until then the body
+  // sits at rest, and the first dynamic solve that moves a handle places it
+  // there (`placing`): it ends at rest, a spawn and not a throw.
+  bool placed = false;
+  bool placing = false;
   // The reach bound (kMaxTargetDiagonals): the rest bounding box's centre.
   Vec3 rest_centre = Vec3::Zero();
   double reach_diagonals(const Vec3& p) const { return (p - rest_centre).norm() / model->bbox_diagonal(); }

@@ -113,7 +113,12 @@ void Solver::Impl::choose_start(const SolveInput& input, const SolveSettings& se
       blend_onto(m.rest_positions(), alpha_blend, x_blend);
       if (!all_finite(x_blend)) continue;
       consider(true);
-      if (!settings.carry_warm_start) continue;
+      // Not in the dynamic mode (on a model with mass anywhere: painted 0
+      // everywhere it is the quasi-static solve, bit for bit): the carried
+      // start would move every vertex once a frame, outside the motion (a
+      // frame of N internal steps would then not be N frames), and where the
+      // body coasts to is the start that mode needs (x̂, solver_dynamics.cpp).
+      if (!settings.carry_warm_start || (settings.dynamics.mass > 0.0 && has_inertia)) continue;
       // The warm start carried along by the fitted blend: x + B(α_fit) − B(α),
       // the last solve's nonlinear correction of its blend kept on the new
       // one. The warm start alone has its handles jump while the limbs stay

@@ -96,6 +96,10 @@ struct FidelitySetup {
   // (one game frame each). Defaults: the library's.
   SolveSettings cold_settings{};
   SolveSettings warm_settings = frame_settings();
+  // The dynamic mode's rows (issue 25): the clean playback again, warm, with
+  // warm_settings and these dynamics, one frame a time step (time_step is
+  // set to 1 / TruthClip::fps). Mass 0: no such rows.
+  SolveSettings::Dynamics dynamics{};
 };
 
 // Mean over the held-out frames of each frame's mean vertex error, and the
@@ -110,6 +114,7 @@ struct ErrorStats {
 struct FidelityRow {
   std::string method;   // "shellik", "oracle", "linear blend"
   // "cold": every frame from a fresh start, converged; "warm": game playback;
+  // "dynamic": game playback in the dynamic mode (FidelitySetup::dynamics);
   // a PlaybackScript's name: warm playback of that script.
   std::string start;
   std::string handles;  // "feet" or "feet+root"
@@ -139,7 +144,8 @@ struct FidelityReport {
 // Bakes the examples (FidelitySetup::levels, handles "foot_0".. and "root"),
 // then measures, at every level: the linear blend; shellik cold and warm
 // (every loop), with the feet and (root_patch non-empty) feet + root; the
-// oracle (cold, with the feet). The solver runs with its defaults.
+// oracle (cold, with the feet); the dynamic mode (warm, with the feet) when
+// FidelitySetup::dynamics has a mass. The solver runs with its defaults.
 Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, FidelityReport* out);
 
 // Render-mesh error of one pose against the truth, in % of `diagonal`.

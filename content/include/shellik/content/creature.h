@@ -52,9 +52,13 @@ struct Creature {
   // A patch of vertices on top of the back: the frozen "torso" region.
   std::vector<std::int32_t> torso;
   // The painted inertia per rest vertex (issue 25, the "_INERTIA" attribute
-  // of creature.glb): the vertex's skin weight on the three tail bones, so 1
-  // along the tail, 0 on the body, blended where the tail meets the rump.
+  // of creature.glb): on the tail, the vertex's skin weight on the three tail
+  // bones (1 along the tail, 0 on the body, blended where it meets the rump);
+  // on the ears, a smooth ramp from 0 where an ear leaves the head to 1 at
+  // its tip; 0 everywhere else.
   std::vector<float> inertia;
+  // The tip of each ear (left, right): its vertex farthest along the ear.
+  std::array<std::int32_t, 2> ear_tips{};
   double body_length = 0;  // extent of the rest pose along +z (nose to tail tip)
   double leg_length = 0;   // shoulder and hip pivot height above the ground
   // One cycle of a rotary gallop posed by the rig (linear blend skinning, as
