@@ -105,8 +105,8 @@ void finish_setup(TruthSet* set, const Vec3& up, const Vec3* side) {
 // rows' mass and damping were chosen on the validation run (seed 2,
 // "flag_wind_validation"), not on the truth it is scored on
 // (BENCHMARKS.md, "The flag").
-constexpr double kFlagMass = 3e-4;
-constexpr double kFlagDamping = 10.0;
+constexpr double kFlagMass = 3e-5;
+constexpr double kFlagDamping = 0.0;
 
 Status load_flag(const std::string& name, std::uint32_t seed, TruthSet* set) {
   content::FlagParams params;

@@ -196,6 +196,45 @@ TEST_F(Crowd, AMemberAtHalfRateIsCarriedUntouchedBetweenItsFrames) {
   }
 }
 
+// In the dynamic mode a member at half rate steps two crowd frames at once:
+// its frames are the bits of a FrameJob twin stepping 2 h on the same frames.
+TEST_F(Crowd, AHalfRateDynamicMemberStepsTwoFramesOfTime) {
+  const std::size_t n = asset_.render_vertex_count();
+  auto member_instance = make(), twin = make();
+  std::vector<Float3> positions(n), twin_positions(n);
+  SolveSettings settings = frame_settings();
+  settings.dynamics.mass = 1.0;
+  settings.dynamics.time_step = 1.0 / 60.0;
+  settings.dynamics.damping = 2.0;
+  SolveSettings twice = settings;
+  twice.dynamics.time_step = 2.0 / 60.0;
+  std::vector<CrowdMember> members(1);
+  members[0].instance = member_instance.get();
+  members[0].positions = positions;
+  members[0].update_interval = 2;
+  double inertia = 0.0;
+  for (int f = 0; f < 10; ++f) {
+    const std::vector<HandleTarget> t = targets(0, f);
+    members[0].targets = t;
+    CrowdJob job;
+    job.members = members;
+    job.settings = settings;
+    job.frame = static_cast<std::uint64_t>(f);
+    ASSERT_TRUE(job.run().ok());
+    if (f % 2 != 0) continue;
+    FrameJob reference;
+    reference.instance = twin.get();
+    reference.targets = t;
+    reference.settings = twice;
+    reference.positions = twin_positions;
+    ASSERT_TRUE(reference.run().ok());
+    EXPECT_EQ(members[0].result.energy, reference.result.energy) << "frame " << f;
+    EXPECT_EQ(0, std::memcmp(positions.data(), twin_positions.data(), n * sizeof(Float3))) << "frame " << f;
+    inertia = std::max(inertia, members[0].result.inertia_energy);
+  }
+  EXPECT_GT(inertia, 0.0) << "the mass term never weighed anything";
+}
+
 // What validate() refuses, and a member whose targets are refused at run:
 // it is left bit-identical and says why; the others run as their twins.
 TEST_F(Crowd, RefusalsChangeNothingInTheRefusedMemberOrTheOthers) {

@@ -14,7 +14,9 @@
 //     others it is carried: its instance, its frames and its render buffers
 //     are left exactly as the last solve left them, and it costs nothing.
 //     Give the members of one interval different phases, so that each frame
-//     solves an even share of them.
+//     solves an even share of them. In the dynamic mode (settings.dynamics)
+//     such a member takes one step of N crowd frames (dynamics.time_step ×
+//     N), so its motion keeps the crowd's time.
 // Measured (BENCHMARKS.md, "Crowds: CrowdJob and update rate"): solving every
 // other frame with the poses carried in between costs the in-house truth
 // sets a few tenths of a percent of the diagonal, mean.

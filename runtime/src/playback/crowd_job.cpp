@@ -12,6 +12,10 @@ FrameJob frame_job_of(const CrowdMember& member, const SolveSettings& settings) 
   job.instance = member.instance;
   job.targets = member.targets;
   job.settings = settings;
+  // In the dynamic mode a member at a lower rate steps over all the crowd
+  // frames since its last solve, not one: its motion keeps the crowd's time.
+  if (settings.dynamics.mass > 0.0 && member.update_interval > 1)
+    job.settings.dynamics.time_step = settings.dynamics.time_step * member.update_interval;
   job.positions = member.positions;
   job.normals = member.normals;
   return job;
@@ -29,9 +33,10 @@ Status CrowdJob::validate_member(const CrowdMember& member, const CrowdMember& f
   if (member.update_interval == 0 || member.update_interval > CrowdMember::kMaxUpdateInterval)
     return Status::error(ErrorCode::kInvalidArgument, "update_interval %u, expected 1 to %u", member.update_interval,
                          CrowdMember::kMaxUpdateInterval);
-  // The member's own spans and the settings, as its frame job checks them.
-  if (Status s = frame_job_of(member, settings).validate(); !s.ok()) return s;
-  return member.instance->validate_solve(settings);
+  // The member's own spans and its settings (its own step), as its frame job checks them.
+  const FrameJob job = frame_job_of(member, settings);
+  if (Status s = job.validate(); !s.ok()) return s;
+  return member.instance->validate_solve(job.settings);
 }
 
 Status CrowdJob::validate() const {
