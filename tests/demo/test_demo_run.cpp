@@ -412,6 +412,49 @@ TEST(DemoTruth, TheGallopContentBeatsTheLinearBlendAgainstItsTruth) {
   }
 }
 
+// The seed's flag (issue 25): flag.shk walks on its corners in the dynamic
+// mode with the corners on their targets; replayed along the wind
+// simulation's corners against flag_wind.glb it is nearer the truth than the
+// linear blend, and its example frames are the examples.
+TEST(DemoTruth, TheFlagWalksAndReplaysItsWindNearerThanTheBlend) {
+  const std::string content = SHELLIK_DEMO_CONTENT_DIR;
+  const std::string asset = content + "/flag.shk", wind = content + "/flag_wind.track.json",
+                    truth = content + "/flag_wind.glb";
+  if (!std::filesystem::exists(asset) || !std::filesystem::exists(truth))
+    GTEST_SKIP() << "the build's content (" << asset << ", " << truth << ") is not there";
+  const std::string dir = scratch_dir("flag");
+  CommandResult r = run_command(demo_exe() + " " + quote(asset) + " --headless --frames 24 --mass 0.001 -q" +
+                                " --no-text --width 160 --height 120 --report " + quote(dir + "/walk.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  {
+    std::ifstream in(dir + "/walk.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    double inertia = 0.0;
+    for (const auto& row : j["frames"]) {
+      EXPECT_TRUE(row["finite"].get<bool>());
+      EXPECT_LE(row["foot_error"].get<double>(), 1e-3 * j["asset_bbox_diagonal"].get<double>());
+      inertia = std::max(inertia, row["inertia_energy"].get<double>());
+    }
+    EXPECT_GT(inertia, 0.0) << "the mass term never weighed anything";
+  }
+  const std::string report = dir + "/wind.json";
+  r = run_command(demo_exe() + " " + quote(asset) + " --track " + quote(wind) +
+                  " --headless --fps 30 --frames 60 --no-text --width 160 --height 120 -q --truth " + quote(truth) +
+                  " --report " + quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const TruthLine line = parse_truth_line(r.out);
+  ASSERT_TRUE(line.found) << r.out;
+  EXPECT_EQ(line.frames, 60);
+  EXPECT_LT(line.mean, line.blend_mean);
+  EXPECT_LT(line.aligned, line.blend_aligned);
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const int f : {0, 13, 26, 39, 51}) {  // the examples among the first 60 frames (make_flag's)
+    const nlohmann::json& row = j["frames"][static_cast<std::size_t>(f)];
+    EXPECT_LT(row["truth"]["max"].get<double>(), 0.1) << "example frame " << f;
+  }
+}
+
 // Writes a one-triangle glTF (3 vertices, one morph target), its buffer inline.
 void write_triangle_gltf(const std::string& path) {
   std::vector<unsigned char> bytes;
