@@ -89,18 +89,26 @@ bool write_asset(const std::filesystem::path& dir, const std::string& name, cons
   return true;
 }
 
+// A truth clip as a pose set: the rest mesh and each frame a morph target,
+// named PREFIX_00, PREFIX_01, ... (at least `digits` digits).
+shellik::PoseSet frames_as_pose_set(const shellik::PoseSet& mesh, const std::vector<std::vector<shellik::Vec3>>& frames,
+                                    const char* prefix, int digits) {
+  shellik::PoseSet out;
+  out.rest = mesh.rest;
+  out.triangles = mesh.triangles;
+  out.examples = frames;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    char name[48];
+    std::snprintf(name, sizeof name, "%s_%0*zu", prefix, digits, f);
+    out.names.emplace_back(name);
+  }
+  return out;
+}
+
 // Writes creature_gallop.glb: the gallop's frames as morph targets of the
 // rest mesh (not baked: it is the ground truth to compare a solve with).
 bool write_gallop(const std::filesystem::path& dir, const shellik::content::Creature& creature) {
-  shellik::PoseSet gallop;
-  gallop.rest = creature.poses.rest;
-  gallop.triangles = creature.poses.triangles;
-  gallop.examples = creature.gallop;
-  for (std::size_t f = 0; f < creature.gallop.size(); ++f) {
-    char name[32];
-    std::snprintf(name, sizeof name, "gallop_%02zu", f);
-    gallop.names.emplace_back(name);
-  }
+  const shellik::PoseSet gallop = frames_as_pose_set(creature.poses, creature.gallop, "gallop", 2);
   const std::filesystem::path path = dir / "creature_gallop.glb";
   if (Status s = shellik::baker::export_pose_set_glb(gallop, path.string()); !s.ok()) {
     std::fprintf(stderr, "shellik-make-content: %s\n", s.message());
@@ -176,16 +184,8 @@ bool write_flag(const std::filesystem::path& dir, const shellik::content::Flag& 
   for (std::size_t c = 0; c < 4; ++c) handles.push_back({content::kFlagCornerNames[c], {flag.corners[c]}, false});
   const shellik::PoseSet poses = shellik::baker::quantize_pose_set_for_gltf(flag.poses);
   if (!write_asset(dir, "flag", poses, {400, 150}, handles, content::make_flag_walk_track(flag))) return false;
-  shellik::PoseSet wind;
-  wind.rest = flag.poses.rest;
-  wind.triangles = flag.poses.triangles;
-  wind.examples = flag.frames;
-  for (std::size_t f = 0; f < flag.frames.size(); ++f) {
-    char name[32];
-    std::snprintf(name, sizeof name, "wind_%03zu", f);
-    wind.names.emplace_back(name);
-  }
-  wind = shellik::baker::quantize_pose_set_for_gltf(wind);
+  const shellik::PoseSet wind =
+      shellik::baker::quantize_pose_set_for_gltf(frames_as_pose_set(flag.poses, flag.frames, "wind", 3));
   content::Track track;
   track.loop = false;
   track.interpolation = content::TrackInterpolation::kCatmullRom;

@@ -196,13 +196,10 @@ TEST(DemoHeadless, CpuUpsamplerGivesTheSameFeet) {
 }
 
 // --mass: the dynamic mode on the creature's painted tail (issue 25).
-TEST(DemoHeadless, TheDynamicModePlaysWithTheFeetOnTargets) {
-  REQUIRE_DEMO_ASSET();
-  const std::string dir = scratch_dir("dynamic");
-  const CommandResult r = run_command(demo_exe() + " " + quote(demo.asset) + " --track " + quote(demo.track) +
-                                      " --headless --frames 12 --mass 1000 --report " + quote(dir + "/r.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::ifstream in(dir + "/r.json");
+// A --report of a dynamic run: every frame finite, the handles on their
+// targets (1e-3 of the diagonal), and the mass term weighed something.
+void expect_dynamic_report_on_target(const std::string& path) {
+  std::ifstream in(path);
   const nlohmann::json j = nlohmann::json::parse(in);
   double inertia = 0.0;
   for (const auto& row : j["frames"]) {
@@ -211,6 +208,15 @@ TEST(DemoHeadless, TheDynamicModePlaysWithTheFeetOnTargets) {
     inertia = std::max(inertia, row["inertia_energy"].get<double>());
   }
   EXPECT_GT(inertia, 0.0) << "the mass term never weighed anything";
+}
+
+TEST(DemoHeadless, TheDynamicModePlaysWithTheFeetOnTargets) {
+  REQUIRE_DEMO_ASSET();
+  const std::string dir = scratch_dir("dynamic");
+  const CommandResult r = run_command(demo_exe() + " " + quote(demo.asset) + " --track " + quote(demo.track) +
+                                      " --headless --frames 12 --mass 1000 --report " + quote(dir + "/r.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_dynamic_report_on_target(dir + "/r.json");
   EXPECT_EQ(run_command(demo_exe() + " " + quote(demo.asset) + " --headless --frames 1 --mass -1").exit_code, 1);
 }
 
@@ -426,17 +432,7 @@ TEST(DemoTruth, TheFlagWalksAndReplaysItsWindNearerThanTheBlend) {
   CommandResult r = run_command(demo_exe() + " " + quote(asset) + " --headless --frames 24 --mass 0.001 -q" +
                                 " --no-text --width 160 --height 120 --report " + quote(dir + "/walk.json"));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  {
-    std::ifstream in(dir + "/walk.json");
-    const nlohmann::json j = nlohmann::json::parse(in);
-    double inertia = 0.0;
-    for (const auto& row : j["frames"]) {
-      EXPECT_TRUE(row["finite"].get<bool>());
-      EXPECT_LE(row["foot_error"].get<double>(), 1e-3 * j["asset_bbox_diagonal"].get<double>());
-      inertia = std::max(inertia, row["inertia_energy"].get<double>());
-    }
-    EXPECT_GT(inertia, 0.0) << "the mass term never weighed anything";
-  }
+  expect_dynamic_report_on_target(dir + "/walk.json");
   const std::string report = dir + "/wind.json";
   r = run_command(demo_exe() + " " + quote(asset) + " --track " + quote(wind) +
                   " --headless --fps 30 --frames 60 --no-text --width 160 --height 120 -q --truth " + quote(truth) +
