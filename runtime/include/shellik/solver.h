@@ -226,9 +226,14 @@ struct SolveSettings {
   // frame the step is the first Gauss–Newton iterate of the implicit step.
   // The velocity is zeroed, so that the body is not thrown, by any reset,
   // by a frame that took the shadow or restarted from the fitted blend (a
-  // jump that corrects a wrong pose, not motion), and by a teleport: a hard
-  // handle moving more than kTeleportDiagonals in one solve. Positions, x̂ and gravity are
-  // in the model's space (Instance: after the root transform).
+  // jump that corrects a wrong pose, not motion), by a teleport (a hard
+  // handle moving more than kTeleportDiagonals in one solve), by the first
+  // solve after a create or a reset (a spawn: the move from the rest pose
+  // places the body, which ends that frame at rest), and by a quasi-static
+  // solve (mass 0 stops the body). On a model with mass the warm start is not
+  // carried along the fitted blend (carry_warm_start): where the body coasts
+  // to is the start. Positions, x̂ and gravity are in the model's space
+  // (Instance: after the root transform).
   struct Dynamics {
     static constexpr double kMaxMass = 1e8;
     static constexpr double kMaxTimeStep = 1.0;      // seconds
@@ -246,7 +251,9 @@ struct SolveSettings {
     // each at least one Gauss–Newton iteration. Implicit Euler leaves a mode
     // of frequency ω about exp(−π ω h) of its amplitude a period, so the motion depends on
     // the frame rate unless ω h is small: with the same internal step, 30,
-    // 60 and 120 Hz frames give the same motion (tests/test_dynamics.cpp).
+    // 60 and 120 Hz frames give the same motion (tests/test_dynamics.cpp,
+    // tests/test_dynamic_playback.cpp; each internal step starts as a frame
+    // does: its own Levenberg–Marquardt ν and α regulariser centre).
     // It costs one step a substep. 0: one step a frame.
     double max_step = 0.0;
   };
