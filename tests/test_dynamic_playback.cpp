@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
@@ -221,6 +222,64 @@ TEST(DynamicPlayback, AFrameOfInternalStepsIsThatManyFrames) {
   one_step.sample_every = 1;
   one_step.max_step = 0;
   EXPECT_GT(largest_gap(play(c.asset, level, c.track, one_step), reference), 0.1 * swing);
+}
+
+// A creature that runs (its root moving forward, the feet held where the
+// root carries their rest positions) and then stops: in the dynamic mode its
+// ears swing forward at the stop, as the world is the inertial frame; in the
+// quasi-static mode the root's motion changes nothing, bit for bit.
+std::vector<std::vector<Float3>> run_and_stop(const BuiltCreature& c, const content::Creature& creature, double mass,
+                                              double speed) {
+  InstanceConfig config;
+  config.level = c.asset.level_count() - 1;
+  std::unique_ptr<Instance> instance;
+  EXPECT_TRUE(Instance::create(c.asset, config, &instance).ok());
+  std::vector<Float3> positions(c.asset.render_vertex_count());
+  std::vector<std::vector<Float3>> poses;
+  for (int f = 0; f < 180; ++f) {  // 2 s at 60 Hz running forward (+z), then 1 s stopped
+    const double z = speed * std::min(f, 120) / 60.0;
+    Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
+    root.translation() = Vec3(0, 0, z);
+    EXPECT_TRUE(instance->set_root_transform(root).ok());
+    std::vector<HandleTarget> targets;
+    for (std::size_t foot = 0; foot < 4; ++foot) {  // each foot handle is one vertex: its rest position
+      HandleTarget t;
+      t.handle = c.asset.find_handle(content::kFootHandleNames[foot]);
+      t.point = root * creature.poses.rest[static_cast<std::size_t>(creature.feet[foot])];
+      targets.push_back(t);
+    }
+    FrameJob job;
+    job.instance = instance.get();
+    job.targets = targets;
+    job.positions = positions;
+    job.settings.dynamics.mass = mass;
+    job.settings.dynamics.damping = 3.0;
+    job.settings.dynamics.time_step = 1.0 / 60.0;
+    job.settings.dynamics.max_step = 1.0 / 240.0;
+    EXPECT_TRUE(job.run().ok()) << "frame " << f;
+    poses.push_back(positions);
+  }
+  return poses;
+}
+
+TEST(DynamicPlayback, ACreatureThatStopsSwingsItsEarsForward) {
+  const BuiltCreature& c = built_creature();
+  if (!c.built) GTEST_SKIP() << "the build's creature.shk is not there";
+  const content::Creature creature = content::make_creature();
+  const auto ear = static_cast<std::size_t>(creature.ear_tips[0]);
+  const double diagonal = c.asset.bbox_diagonal();
+  const auto running = run_and_stop(c, creature, 0.5, 0.5 * diagonal), standing = run_and_stop(c, creature, 0.5, 0.0);
+  double swing = 0.0;  // the ear tip ahead (+z, model space) of the standing creature's, after the stop
+  for (std::size_t f = 121; f < running.size(); ++f)
+    swing = std::max(swing, static_cast<double>(running[f][ear].z - standing[f][ear].z));
+  EXPECT_GT(swing, 5e-3 * diagonal) << "the stop did not throw the ears forward";
+  // In steady running (the last frames before the stop) they have settled back.
+  EXPECT_LT(std::abs(static_cast<double>(running[119][ear].z - standing[119][ear].z)), 0.5 * swing);
+  const auto quasi_running = run_and_stop(c, creature, 0.0, 0.5 * diagonal);
+  const auto quasi_standing = run_and_stop(c, creature, 0.0, 0.0);
+  for (std::size_t f = 0; f < quasi_running.size(); ++f)
+    EXPECT_EQ(0, std::memcmp(quasi_running[f].data(), quasi_standing[f].data(), quasi_running[f].size() * sizeof(Float3)))
+        << "frame " << f;
 }
 
 TEST(DynamicPlayback, AFifteenthOfASecondStepNeverExplodesOnTheCreature) {

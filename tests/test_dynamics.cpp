@@ -404,6 +404,96 @@ TEST(Dynamics, TheFirstFrameAfterACreateOrAResetPlacesTheBody) {
   EXPECT_GT(frame(0.01, s), 0.1);
 }
 
+// The cantilever clamped in a frame that moves along +x at `speed` for
+// `moving` frames, then stops for `still` frames (frames of 1/rate s, with
+// `max_step`). Returns the tip's mean displacement along x, in the frame,
+// every 1/30 s.
+std::vector<double> tip_in_moving_frame(double rate, double max_step, double speed, int moving, int still) {
+  Cantilever c;
+  make_cantilever(&c);
+  SolveSettings s = dynamic_settings(1e-3, 1.0 / rate, 4.0);
+  s.dynamics.max_step = max_step;
+  s.max_iterations = 2;
+  const int per_sample = static_cast<int>(std::lround(rate / 30.0));
+  std::vector<double> samples;
+  for (int f = 0; f < moving + still; ++f) {
+    // The frame moved by speed / rate along +x: the old frame's points sit
+    // that far back in the new one.
+    if (f < moving) {
+      EXPECT_TRUE(c.solver->set_frame_motion(Eigen::Matrix3d::Identity(), Vec3(-speed / rate, 0, 0)).ok());
+    }
+    SolveInput in;
+    in.handle_targets = c.clamp_targets;
+    EXPECT_TRUE(c.solver->solve(in, s).status.ok());
+    if ((f + 1) % per_sample == 0) samples.push_back(tip_x(c));
+  }
+  return samples;
+}
+
+TEST(Dynamics, AFrameThatStartsOrStopsIsFeltOneInSteadyMotionIsNot) {
+  // 2 s moving at 1 diagonal a second from rest, then 1 s stopped, at 240 Hz.
+  Cantilever c;
+  make_cantilever(&c);
+  const double speed = c.model.bbox_diagonal();
+  const std::vector<double> tip = tip_in_moving_frame(240.0, 0.0, speed, 480, 240);
+  double start_lag = 0.0, stop_swing = 0.0;
+  for (std::size_t i = 0; i < 15; ++i) start_lag = std::min(start_lag, tip[i]);        // the first 0.5 s
+  for (std::size_t i = 60; i < tip.size(); ++i) stop_swing = std::max(stop_swing, tip[i]);  // after the stop
+  const double diagonal = c.model.bbox_diagonal();
+  EXPECT_LT(start_lag, -1e-3 * diagonal) << "a frame that starts moving leaves the tip behind";
+  EXPECT_LT(std::abs(tip[58]), 0.1 * std::abs(start_lag)) << "in steady motion the tip settles back";
+  EXPECT_GT(stop_swing, 1e-3 * diagonal) << "a frame that stops throws the tip forward";
+  // Without the frame's motion the body never moves.
+  const std::vector<double> still = tip_in_moving_frame(240.0, 0.0, 0.0, 480, 240);
+  for (double x : still) EXPECT_LT(std::abs(x), 1e-9 * diagonal);
+}
+
+TEST(Dynamics, AMovingFrameGivesTheSameMotionAtEveryFrameRate) {
+  // The frame's motion is spread over the internal steps: 30, 60 and 120 Hz
+  // with 1/240 s steps against 240 Hz, through the start and the stop.
+  Cantilever c;
+  make_cantilever(&c);
+  const double speed = c.model.bbox_diagonal();
+  const std::vector<double> reference = tip_in_moving_frame(240.0, 1.0 / 240.0, speed, 240, 240);
+  double amplitude = 0.0;
+  for (double x : reference) amplitude = std::max(amplitude, std::abs(x));
+  ASSERT_GT(amplitude, 0.0);
+  for (const double rate : {30.0, 60.0, 120.0}) {
+    const int per_second = static_cast<int>(rate);
+    const std::vector<double> run = tip_in_moving_frame(rate, 1.0 / 240.0, speed, per_second, per_second);
+    ASSERT_EQ(run.size(), reference.size());
+    double gap = 0.0;
+    for (std::size_t i = 0; i < run.size(); ++i) gap = std::max(gap, std::abs(run[i] - reference[i]));
+    EXPECT_LT(gap, 1e-3 * amplitude) << rate << " Hz";
+  }
+}
+
+TEST(Dynamics, AFrameThatJumpsIsATeleportAndBadMotionsAreRefused) {
+  Cantilever c;
+  make_cantilever(&c);
+  const SolveSettings s = dynamic_settings(1e-3, 1.0 / 60, 0.0);
+  SolveInput in;
+  in.handle_targets = c.clamp_targets;
+  for (int f = 0; f < 10; ++f) {
+    ASSERT_TRUE(c.solver->set_frame_motion(Eigen::Matrix3d::Identity(), Vec3(-0.01, 0, 0)).ok());
+    ASSERT_TRUE(c.solver->solve(in, s).status.ok());
+  }
+  double speed = 0.0;
+  for (const Vec3& v : c.solver->velocities()) speed = std::max(speed, v.norm());
+  ASSERT_GT(speed, 0.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(c.solver->set_frame_motion(Eigen::Matrix3d::Identity(), Vec3(nan, 0, 0)).code(), ErrorCode::kNonFiniteInput);
+  EXPECT_EQ(c.solver->set_frame_motion(2.0 * Eigen::Matrix3d::Identity(), Vec3::Zero()).code(),
+            ErrorCode::kInvalidArgument);
+  EXPECT_EQ(c.solver->set_frame_motion(-Eigen::Matrix3d::Identity(), Vec3::Zero()).code(), ErrorCode::kInvalidArgument);
+  // A jump of three diagonals: the body starts (and ends) the frame at rest.
+  ASSERT_TRUE(c.solver->set_frame_motion(Eigen::Matrix3d::Identity(), Vec3(3.0 * c.model.bbox_diagonal(), 0, 0)).ok());
+  const SolveResult r = c.solver->solve(in, s);
+  ASSERT_TRUE(r.status.ok());
+  EXPECT_TRUE(r.teleported);
+  for (const Vec3& v : c.solver->velocities()) EXPECT_EQ(v, Vec3::Zero());
+}
+
 TEST(Dynamics, ALargeStepNeverExplodes) {
   // Implicit Euler is stable for any h: 1/15 s on the swinging bar.
   Cantilever c;

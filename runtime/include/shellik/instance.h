@@ -99,7 +99,13 @@ class SHELLIK_API Instance : public AllocatedObject {
   // happens: the placement anchor (SolveSettings::placement_anchor) and the
   // fitted blend need the targets there. Every output (coarse_positions,
   // frames, upsample) stays in model space; draw it with this transform.
-  // Targets already set keep their model-space positions.
+  // Targets already set keep their model-space positions. In the dynamic
+  // mode (SolveSettings::dynamics) the world is the inertial frame: the
+  // root's change since the last solve is the frame's motion the body is
+  // carried through (Solver::set_frame_motion), so a character that starts,
+  // stops or turns swings its painted parts; a root that jumps more than a
+  // quarter diagonal (or turns more than a radian) in one solve is a
+  // teleport, and the body starts at rest.
   Status set_root_transform(const Eigen::Isometry3d& world_from_model);
   // By value: an Isometry3d (a 4x4 of doubles) is 32-byte aligned under
   // AVX and 16-byte without, so a reference into the library's Instance

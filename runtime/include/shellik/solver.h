@@ -233,7 +233,9 @@ struct SolveSettings {
   // solve (mass 0 stops the body). On a model with mass the warm start is not
   // carried along the fitted blend (carry_warm_start): where the body coasts
   // to is the start. Positions, x̂ and gravity are in the model's space
-  // (Instance: after the root transform).
+  // (Instance: after the root transform); the model's frame may move
+  // (set_frame_motion: an Instance's root transform), and the body is then
+  // carried through that motion, the world being the inertial frame.
   struct Dynamics {
     static constexpr double kMaxMass = 1e8;
     static constexpr double kMaxTimeStep = 1.0;      // seconds
@@ -390,6 +392,20 @@ class SHELLIK_API Solver : public AllocatedObject {
   // weights, x = rest + Σ α_i (X_i − rest), and α to them: the start for an
   // interpolation solve far from rest (the blend is exact at α = e_i).
   Status reset_to_blend(std::span<const double> alpha);
+
+  // The dynamic mode in a moving frame: the model's frame moved since the
+  // last solve, x_new = rotation · x_old + translation (new_from_old; an
+  // Instance passes its root transform's change). The next dynamic solve
+  // carries the body's last positions and velocity into the new frame,
+  // spread evenly over its internal steps, so that the frame's acceleration
+  // is felt (a character that stops swings its ears forward) and a frame in
+  // steady motion is not. Replaces an earlier call; a quasi-static solve or
+  // a reset drops it. A move of more than kTeleportDiagonals or a turn of
+  // more than kTeleportRadians is a teleport of the frame: the body starts
+  // the next solve at rest. Refused, changing nothing: non-finite values or
+  // a rotation that is not one (kNonFiniteInput, kInvalidArgument).
+  static constexpr double kTeleportRadians = 1.0;
+  Status set_frame_motion(const Eigen::Matrix3d& rotation, const Vec3& translation);
 
   std::span<const Vec3> positions() const;
   std::span<const double> alpha() const;

@@ -28,6 +28,9 @@ struct Instance::Impl : AllocatedObject {
   Vector<Vec3> handle_rest;              // per hard handle: its rest position
   Eigen::Isometry3d model_from_world = Eigen::Isometry3d::Identity();  // inverse of the root transform
   Eigen::Isometry3d world_from_model = Eigen::Isometry3d::Identity();
+  // The root transform at the last solve: its change is the frame's motion
+  // that the dynamic mode carries the body through (Solver::set_frame_motion).
+  Eigen::Isometry3d world_from_model_solved = Eigen::Isometry3d::Identity();
   Vector<double> zero_alpha;
   Vector<float> alpha_f;
   Vector<CoarseFrame> frames;
@@ -310,8 +313,18 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
     input.soft_weights = m.soft_weights;
   }
   input.alpha = fixed_alpha ? alpha : std::span<const double>();
+  if (settings.dynamics.mass > 0.0) {
+    // The world is the inertial frame: the root's motion since the last
+    // solve, as the model's frame seen from its new place (new_from_old).
+    const Eigen::Isometry3d moved = m.model_from_world * m.world_from_model_solved;
+    if (Status s = m.solver->set_frame_motion(moved.linear(), moved.translation()); !s.ok()) {
+      result.status = s;
+      return result;
+    }
+  }
   result = m.solver->solve(input, settings);
   if (!result.status.ok()) return result;
+  m.world_from_model_solved = m.world_from_model;
   m.cold = false;
   // A restarted solve may land far from the last pose (an example's own
   // targets give that example exactly): the frames then start from the exact
@@ -333,6 +346,7 @@ Status Instance::pose_example(std::uint32_t example) {
   unit[example] = 0.0;
   if (!s.ok()) return s;
   for (std::size_t j = 0; j < m.hard.size(); ++j) m.targets[j] = m.solver->positions()[static_cast<std::size_t>(m.hard[j])];
+  m.world_from_model_solved = m.world_from_model;
   m.cold = false;
   m.frames_cold = true;  // the example may be far from the last pose
   return m.fit_frames();
@@ -363,6 +377,7 @@ HandleTarget Instance::root_target(std::int32_t handle, double weight) const {
 
 void Instance::reset() {
   Impl& m = *impl_;
+  m.world_from_model_solved = m.world_from_model;
   m.cold = true;
   m.frames_cold = true;
   m.solver->reset();
@@ -398,6 +413,7 @@ Status Instance::start_from(const Instance& coarser) {
     m.scratch_positions[v] = Vec3(p.x, p.y, p.z);
   }
   if (Status s = m.solver->reset(m.scratch_positions, c.solver->alpha()); !s.ok()) return s;
+  m.world_from_model_solved = m.world_from_model;
   // Handle targets: every level holds every handle vertex, in the same entry
   // order, at the same rest position, so the targets carry over entry by entry.
   // Soft handles too, where both instances have the same handle soft.

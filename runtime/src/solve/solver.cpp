@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "shellik/allocator.h"
 #include "solve/block_ordering.h"
 #include "solve/solver_impl.h"
@@ -329,6 +331,27 @@ double Solver::reach_diagonals(const Vec3& p) const { return impl_->reach_diagon
 std::span<const Vec3> Solver::positions() const { return impl_->x; }
 std::span<const double> Solver::alpha() const { return impl_->alpha; }
 std::span<const Vec3> Solver::velocities() const { return impl_->velocity; }
+
+Status Solver::set_frame_motion(const Eigen::Matrix3d& rotation, const Vec3& translation) {
+  if (!rotation.allFinite() || !translation.allFinite())
+    return Status::error(ErrorCode::kNonFiniteInput, "frame motion: not finite");
+  if (!(rotation.transpose() * rotation).isIdentity(1e-6) || !(rotation.determinant() > 0.0))
+    return Status::error(ErrorCode::kInvalidArgument, "frame motion: not a rotation and a translation");
+  Impl& m = *impl_;
+  const double turn = Eigen::AngleAxisd(rotation).angle();
+  const double diagonal = m.model->bbox_diagonal();
+  // The translation the frame's origin moved, and a body point's at most
+  // (the rotation about the origin sweeps the rest box's far side).
+  const double sweep = translation.norm() + turn * ((m.rest_centre).norm() + diagonal);
+  // Kept for the next solve, which applies it after its own checks (a
+  // refused solve changes nothing); a teleport of the frame drops the
+  // momentum there.
+  m.frame_teleport = turn > kTeleportRadians || sweep > SolveSettings::Dynamics::kTeleportDiagonals * diagonal;
+  m.frame_rotation = rotation;
+  m.frame_shift = translation;
+  m.frame_moving = !m.frame_teleport && !(rotation.isIdentity(0.0) && translation.isZero(0.0));
+  return Status::ok_status();
+}
 const ShellModel& Solver::model() const { return *impl_->model; }
 
 std::size_t Solver::memory_bytes() const {
@@ -361,6 +384,7 @@ void Solver::Impl::forget_history() {
   std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
   in_motion = false;
   placed = false;
+  frame_moving = frame_teleport = false;
   shadow_age = -1;
   shadow_resting = 0;
 }
@@ -515,6 +539,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   if (dynamic) {
     end_dynamics(settings, step_length, result.teleported || placing || result.took_shadow || result.restarted);
     in_motion = true;
+    frame_moving = frame_teleport = false;  // the frame's motion is consumed
   }
 
   placed = true;

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "solve/solver_impl.h"
 
 namespace shellik {
@@ -31,6 +33,7 @@ bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& 
     // Quasi-static: the body stops (a later dynamic frame starts at rest).
     if (in_motion) std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
     in_motion = false;
+    frame_moving = frame_teleport = false;
     return false;
   }
   const double h = step_length;
@@ -45,7 +48,12 @@ bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& 
     if (!(move <= jump)) *teleported = true;
     if (!placed && move > 0.0) placing = true;
   }
-  if (*teleported) std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
+  if (frame_teleport) *teleported = true;
+  if (*teleported) {
+    std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
+    frame_moving = false;
+  }
+  if (frame_moving) split_frame_motion(static_cast<std::int32_t>(std::lround(d.time_step / h)));
   coast(settings, h);
   params->inertia = d.mass / (2.0 * h * h);
   params->inertial_targets = x_inertial;
@@ -54,10 +62,36 @@ bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& 
 
 void Solver::Impl::coast(const SolveSettings& settings, double step_length) {
   const Vec3 fall = step_length * step_length * settings.dynamics.gravity;
+  if (frame_moving) {
+    // The frame moved: where the body was and how it moved, seen from the
+    // new frame (one internal step's share of the motion).
+    for (std::size_t v = 0; v < x.size(); ++v) {
+      x_step_start[v] = frame_step_rotation * x[v] + frame_step_shift;
+      velocity[v] = frame_step_rotation * velocity[v];
+      x_inertial[v] = x_step_start[v] + step_length * velocity[v] + fall;
+    }
+    return;
+  }
   for (std::size_t v = 0; v < x.size(); ++v) {
     x_step_start[v] = x[v];
     x_inertial[v] = x[v] + step_length * velocity[v] + fall;
   }
+}
+
+// The frame's motion split into `steps` equal parts: the rotation's angle
+// and the translation along the screw, so that N internal steps are N frames.
+void Solver::Impl::split_frame_motion(std::int32_t steps) {
+  const Eigen::AngleAxisd turn(frame_rotation);
+  const double fraction = 1.0 / std::max(steps, 1);
+  frame_step_rotation = Eigen::AngleAxisd(turn.angle() * fraction, turn.axis()).toRotationMatrix();
+  // R^N t_step + ... + t_step = shift: sum of the first N powers of the step rotation.
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero(), power = Eigen::Matrix3d::Identity();
+  for (std::int32_t i = 0; i < std::max(steps, 1); ++i) {
+    sum += power;
+    power = frame_step_rotation * power;
+  }
+  frame_step_shift = sum.fullPivLu().solve(frame_shift);
+  if (!frame_step_shift.allFinite()) frame_step_shift = fraction * frame_shift;
 }
 
 void Solver::Impl::advance_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity) {
@@ -67,13 +101,26 @@ void Solver::Impl::advance_dynamics(const SolveSettings& settings, double step_l
 
 void Solver::Impl::end_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity) {
   const SolveSettings::Dynamics& d = settings.dynamics;
-  if (zero_velocity) {
-    std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
-    return;
-  }
   // Damping as a rate: the same decay per second at any frame rate.
   const double keep = std::exp(-d.damping * step_length) / step_length;
-  for (std::size_t v = 0; v < x.size(); ++v) velocity[v] = keep * (x[v] - x_step_start[v]);
+  if (frame_moving) {
+    // In a moving frame, at rest means at rest in the frame (moving with it),
+    // and the damping acts on the motion relative to the frame, not on the
+    // frame's own (which would be a drag that streams the ears back for as
+    // long as the character runs): the velocity is the frame's at the point,
+    // plus the damped rest.
+    const Eigen::Matrix3d back = frame_step_rotation.transpose();
+    for (std::size_t v = 0; v < x.size(); ++v) {
+      const Vec3 was = back * (x_step_start[v] - frame_step_shift);  // x_t: a point riding the frame is here now
+      const Vec3 riding = (was - x_step_start[v]) / step_length;
+      velocity[v] = zero_velocity ? riding : Vec3(riding + keep * (x[v] - was));
+    }
+  } else if (zero_velocity) {
+    std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
+    return;
+  } else {
+    for (std::size_t v = 0; v < x.size(); ++v) velocity[v] = keep * (x[v] - x_step_start[v]);
+  }
   // Data, not bodies: the handles and the frozen vertices carry no momentum.
   for (const std::int32_t v : hard) velocity[static_cast<std::size_t>(v)] = Vec3::Zero();
   for (const std::int32_t v : frozen) velocity[static_cast<std::size_t>(v)] = Vec3::Zero();

@@ -121,6 +121,14 @@ struct Solver::Impl : AllocatedObject {
   // there (`placing`): it ends at rest, a spawn and not a throw.
   bool placed = false;
   bool placing = false;
+  // The frame's motion since the last solve (set_frame_motion): applied to
+  // x_t and v_t a fraction per internal step (frame_step_*), then dropped.
+  bool frame_moving = false;
+  bool frame_teleport = false;  // the frame jumped: the next dynamic solve starts at rest
+  Eigen::Matrix3d frame_step_rotation = Eigen::Matrix3d::Identity();
+  Vec3 frame_step_shift = Vec3::Zero();
+  Eigen::Matrix3d frame_rotation = Eigen::Matrix3d::Identity();
+  Vec3 frame_shift = Vec3::Zero();
   // The reach bound (kMaxTargetDiagonals): the rest bounding box's centre.
   Vec3 rest_centre = Vec3::Zero();
   double reach_diagonals(const Vec3& p) const { return (p - rest_centre).norm() / model->bbox_diagonal(); }
@@ -176,6 +184,7 @@ struct Solver::Impl : AllocatedObject {
                       detail::EnergyParams* params, bool* teleported);
   // x_t = x and x̂ = x + h v + h² g, for a step of `step_length`.
   void coast(const SolveSettings& settings, double step_length);
+  void split_frame_motion(std::int32_t steps);
   // Between two internal steps: the velocity of the last, x_t and x̂ of the next.
   void advance_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity);
   void end_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity);
