@@ -105,6 +105,21 @@ int shk_test_c_api_dynamics(const void* bytes, size_t size) {
     failed = 35;
   free(v);
 
+  /* The root transform from C: refused when not a rotation; accepted, a
+   * moving root carries the body (its velocity follows the root's). */
+  const double scaled[12] = {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0};
+  const double not_finite[12] = {1, 0, 0, NAN, 0, 1, 0, 0, 0, 0, 1, 0};
+  if (!failed && shk_instance_set_root_transform(b, scaled, &error) != SHK_ERROR_INVALID_ARGUMENT) failed = 36;
+  if (!failed && shk_instance_set_root_transform(b, not_finite, &error) != SHK_ERROR_NON_FINITE_INPUT) failed = 37;
+  double root[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+  for (int f = 1; f <= 5 && !failed; ++f) {
+    root[3] = 0.002 * f * shk_asset_bbox_diagonal(asset); /* the root moves along x */
+    if (shk_instance_set_root_transform(b, root, &error) != SHK_OK ||
+        shk_instance_solve_frame_dynamic(b, 1, NULL, 0, &good, &dynamic, &error) != SHK_OK)
+      failed = 38;
+  }
+  if (!failed && dynamic.teleported != 0) failed = 39;
+
   /* The crowd calls, with the dynamics and refusing bad ones. */
   shk_crowd_member members[2];
   memset(members, 0, sizeof members);

@@ -173,6 +173,13 @@ SHELLIK_API void shk_instance_destroy(shk_instance* instance);
 /* Moves a handle so that its rest centroid lands on xyz[0..2]. */
 SHELLIK_API uint32_t shk_instance_set_point_target(shk_instance* instance, int32_t handle, const double xyz[3],
                                                    shk_error* error);
+/* The character's placement in the world (shellik::Instance::set_root_transform):
+ * row-major 3x4 [R | t], world_from_model, a rotation and a translation.
+ * Targets set afterwards are in world space; outputs stay in model space. In
+ * the dynamic mode the world is the inertial frame: the root's motion swings
+ * the painted parts. Refused: not finite (SHK_ERROR_NON_FINITE_INPUT), a
+ * scale or a shear (SHK_ERROR_INVALID_ARGUMENT). */
+SHELLIK_API uint32_t shk_instance_set_root_transform(shk_instance* instance, const double m[12], shk_error* error);
 /* Places a handle rigidly: row-major 3x4 [R | t] applied to its rest positions. */
 SHELLIK_API uint32_t shk_instance_set_transform_target(shk_instance* instance, int32_t handle, const double m[12],
                                                        shk_error* error);

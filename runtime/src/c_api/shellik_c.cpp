@@ -344,6 +344,15 @@ uint32_t shk_instance_set_transform_target(shk_instance* instance, int32_t handl
   return set_transform_target(instance, handle, m, shellik::HandleTarget::kHard, error);
 }
 
+uint32_t shk_instance_set_root_transform(shk_instance* instance, const double m[12], shk_error* error) {
+  if (instance == nullptr || m == nullptr)
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_set_root_transform: null argument", error);
+  Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) root.matrix()(r, c) = m[4 * r + c];
+  return report(instance->instance->set_root_transform(root), error);
+}
+
 uint32_t shk_instance_set_soft_point_target(shk_instance* instance, int32_t handle, const double xyz[3],
                                             double weight, shk_error* error) {
   return set_point_target(instance, handle, xyz, weight, error);
