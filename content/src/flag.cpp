@@ -38,7 +38,7 @@ struct Phases {
 // The pole's rigid motion at time t (about the hoist's midpoint): the
 // bearer's sway, bob and tilt.
 struct Pole {
-  double phase[7]{};
+  double phase[7]{};  // six used; the seventh is drawn too, so that each seed stays the run measured
   Vec3 centre = Vec3::Zero();
   Eigen::Isometry3d at(double t) const {
     // Eased in over the first second from the still pole, so the warm-up
