@@ -137,6 +137,15 @@ shellik::SolveSettings::Dynamics to_dynamics(const shk_dynamics& d) {
   return out;
 }
 
+// A crowd frame's settings (outside extern "C": it returns a C++ type): frame_settings() with the caller's budget and, when
+// given, the dynamic mode's.
+shellik::SolveSettings crowd_settings(int32_t max_iterations, const shk_dynamics* dynamics) {
+  shellik::SolveSettings settings = shellik::frame_settings();
+  settings.max_iterations = max_iterations;
+  if (dynamics != nullptr) settings.dynamics = to_dynamics(*dynamics);
+  return settings;
+}
+
 // A C crowd member as the C++ one (spans over the caller's arrays).
 shellik::CrowdMember to_member(const shk_crowd_member& m) {
   shellik::CrowdMember member;
@@ -365,15 +374,6 @@ uint32_t shk_instance_set_soft_transform_target(shk_instance* instance, int32_t 
 
 
 namespace {
-
-// The frame's settings: frame_settings() with the caller's budget and, when
-// given, the dynamic mode's.
-shellik::SolveSettings crowd_settings(int32_t max_iterations, const shk_dynamics* dynamics) {
-  shellik::SolveSettings settings = shellik::frame_settings();
-  settings.max_iterations = max_iterations;
-  if (dynamics != nullptr) settings.dynamics = to_dynamics(*dynamics);
-  return settings;
-}
 
 uint32_t validate_crowd(const shk_crowd_member* members, size_t count, const shellik::SolveSettings& settings,
                         shk_error* error) {
