@@ -168,19 +168,17 @@ TEST(DynamicPlayback, AFifteenthOfASecondStepNeverExplodesOnTheFlag) {
 #ifdef SHELLIK_CONTENT_DIR
 // The build's creature (its ears and tail painted) and its gallop track.
 struct BuiltCreature {
-  std::vector<unsigned char> bytes;
-  Asset asset;
+  testing::BuiltAsset built;
+  const Asset& asset = built.asset;
   content::Track track;
-  bool built = false;
+  bool ok = false;
+  std::string why;
 };
 const BuiltCreature& built_creature() {
   static const BuiltCreature* creature = [] {
     auto* c = new BuiltCreature;
-    const std::filesystem::path path = std::filesystem::path(SHELLIK_CONTENT_DIR) / "creature.shk";
-    if (!std::filesystem::exists(path)) return c;
-    c->bytes = testing::read_bytes(path);
-    c->built = Asset::open(std::as_bytes(std::span(c->bytes)), &c->asset).ok();
-    c->track = content::make_gallop_track(content::make_creature());
+    c->ok = testing::open_built_asset("creature.shk", &c->built, &c->why);
+    if (c->ok) c->track = content::make_gallop_track(content::make_creature());
     return c;
   }();
   return *creature;
@@ -193,7 +191,7 @@ TEST(DynamicPlayback, AFrameOfInternalStepsIsThatManyFrames) {
   // motion must be the same, to far below the secondary motion itself.
   // (bench_frame_rate: the same with the track sampled at each rate.)
   const BuiltCreature& c = built_creature();
-  if (!c.built) GTEST_SKIP() << "the build's creature.shk is not there";
+  if (!c.ok) GTEST_SKIP() << c.why;
   const std::uint32_t level = c.asset.level_count() - 1;
   Playback p;
   p.mass = 3.0;
@@ -264,7 +262,7 @@ std::vector<std::vector<Float3>> run_and_stop(const BuiltCreature& c, const cont
 
 TEST(DynamicPlayback, ACreatureThatStopsSwingsItsEarsForward) {
   const BuiltCreature& c = built_creature();
-  if (!c.built) GTEST_SKIP() << "the build's creature.shk is not there";
+  if (!c.ok) GTEST_SKIP() << c.why;
   const content::Creature creature = content::make_creature();
   const auto ear = static_cast<std::size_t>(creature.ear_tips[0]);
   const double diagonal = c.asset.bbox_diagonal();
@@ -285,7 +283,7 @@ TEST(DynamicPlayback, ACreatureThatStopsSwingsItsEarsForward) {
 TEST(DynamicPlayback, AFifteenthOfASecondStepNeverExplodesOnTheCreature) {
   // Galloping at 15 Hz with one implicit step a frame, light to very heavy.
   const BuiltCreature& c = built_creature();
-  if (!c.built) GTEST_SKIP() << "the build's creature.shk is not there";
+  if (!c.ok) GTEST_SKIP() << c.why;
   for (const double mass : {3.0, 1e3, 1e6}) {
     Playback p;
     p.rate = 15;

@@ -152,11 +152,10 @@ TEST(Flag, TheWalkKeepsItsFeetOnTheGroundInStance) {
 
 #ifdef SHELLIK_CONTENT_DIR
 TEST(Flag, TheBuildsFlagHasItsCornersAsHandlesOnTwoLevels) {
-  const std::filesystem::path path = std::filesystem::path(SHELLIK_CONTENT_DIR) / "flag.shk";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not built";
-  const std::vector<unsigned char> bytes = testing::read_bytes(path);
-  Asset asset;
-  ASSERT_TRUE(Asset::open(std::as_bytes(std::span(bytes)), &asset).ok());
+  testing::BuiltAsset built;
+  std::string why;
+  if (!testing::open_built_asset("flag.shk", &built, &why)) GTEST_SKIP() << why;
+  const Asset& asset = built.asset;
   EXPECT_EQ(asset.render_vertex_count(), 651u);
   EXPECT_EQ(asset.example_count(), 14u);
   ASSERT_EQ(asset.level_count(), 2u);

@@ -205,11 +205,10 @@ TEST(PaintedInertia, AnInstanceWeighsItsMassByThePaint) {
 // The project's creature comes painted (content/src/creature.cpp: its tail's
 // skin weight as "_INERTIA"), and the build's bake stores it on both levels.
 TEST(PaintedInertia, TheBuildsCreatureHasItsTailPainted) {
-  const std::filesystem::path path = std::filesystem::path(SHELLIK_CONTENT_DIR) / "creature.shk";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not built";
-  const std::vector<unsigned char> bytes = testing::read_bytes(path);
-  Asset asset;
-  ASSERT_TRUE(Asset::open(std::as_bytes(std::span(bytes)), &asset).ok());
+  testing::BuiltAsset built;
+  std::string why;
+  if (!testing::open_built_asset("creature.shk", &built, &why)) GTEST_SKIP() << why;
+  const Asset& asset = built.asset;
   for (std::uint32_t l = 0; l < asset.level_count(); ++l) {
     const AssetLevel& level = asset.level(l);
     ASSERT_EQ(level.inertia.size(), static_cast<std::size_t>(level.model.vertex_count())) << "level " << l;

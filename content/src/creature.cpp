@@ -497,8 +497,9 @@ Creature make_creature(const CreatureParams& params) {
     for (int side = 0; side < 2; ++side) {
       const double ear = ear_paint(rig, side, poses.rest[v]);
       paint = std::max(paint, ear);
-      if (ear > 0.0 && ear_reach(rig, side, poses.rest[v]) > tip_reach[side]) {
-        tip_reach[side] = ear_reach(rig, side, poses.rest[v]);
+      if (ear <= 0.0) continue;
+      if (const double reach = ear_reach(rig, side, poses.rest[v]); reach > tip_reach[side]) {
+        tip_reach[side] = reach;
         creature.ear_tips[static_cast<std::size_t>(side)] = static_cast<std::int32_t>(v);
       }
     }

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <span>
 
 namespace shellik::testing {
 
@@ -41,6 +42,26 @@ void ScratchDirTest::SetUp() {
 void ScratchDirTest::TearDown() {
   std::error_code ec;
   std::filesystem::remove_all(dir_, ec);
+}
+
+bool open_built_asset(const std::string& name, BuiltAsset* out, std::string* why) {
+#ifdef SHELLIK_CONTENT_DIR
+  const std::filesystem::path path = std::filesystem::path(SHELLIK_CONTENT_DIR) / name;
+  if (!std::filesystem::exists(path)) {
+    *why = path.string() + " not built";
+    return false;
+  }
+  out->bytes = read_bytes(path);
+  if (const Status s = Asset::open(std::as_bytes(std::span(out->bytes)), &out->asset); !s.ok()) {
+    *why = path.string() + ": " + describe(s);
+    return false;
+  }
+  return true;
+#else
+  *why = "this build makes no content (no baker)";
+  (void)name, (void)out;
+  return false;
+#endif
 }
 
 }  // namespace shellik::testing

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "shellik/asset.h"
 #include "shellik/status.h"
 
 // Skips the test, saying what is missing and where it was looked for, when
@@ -37,6 +38,18 @@ bool note_test_data(const std::filesystem::path& path);
 std::string describe(const Status& s);
 
 std::vector<unsigned char> read_bytes(const std::filesystem::path& path);
+
+// An asset the build baked into its content folder (SHELLIK_CONTENT_DIR,
+// content/): the file's bytes and the Asset that views them (so it stays
+// where it is opened).
+struct BuiltAsset {
+  std::vector<unsigned char> bytes;
+  Asset asset;
+};
+// Opens content/`name`. False, saying why in *why, when the build made no
+// content (a build without the baker), the file is not there, or it does
+// not open.
+bool open_built_asset(const std::string& name, BuiltAsset* out, std::string* why);
 void write_bytes(const std::filesystem::path& path, const void* data, std::size_t size);
 
 // A fixture with a fresh folder under the system's temporary folder (named

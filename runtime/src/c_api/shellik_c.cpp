@@ -137,8 +137,8 @@ shellik::SolveSettings::Dynamics to_dynamics(const shk_dynamics& d) {
   return out;
 }
 
-// A crowd frame's settings (outside extern "C": it returns a C++ type): frame_settings() with the caller's budget and, when
-// given, the dynamic mode's.
+// A crowd frame's settings: frame_settings() with the caller's budget and,
+// when given, the dynamic mode's (outside extern "C": it returns a C++ type).
 shellik::SolveSettings crowd_settings(int32_t max_iterations, const shk_dynamics* dynamics) {
   shellik::SolveSettings settings = shellik::frame_settings();
   settings.max_iterations = max_iterations;
@@ -493,7 +493,7 @@ uint32_t shk_instance_solve_frame_dynamic(shk_instance* instance, int32_t max_it
 }
 
 uint32_t shk_instance_coarse_vertex_count(const shk_instance* instance) {
-  return instance == nullptr ? 0u : static_cast<uint32_t>(instance->instance->velocities().size());
+  return instance == nullptr ? 0u : static_cast<uint32_t>(instance->instance->coarse_positions().size());
 }
 
 uint32_t shk_instance_velocities(const shk_instance* instance, double* xyz, size_t count, shk_error* error) {

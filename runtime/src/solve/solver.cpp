@@ -342,7 +342,7 @@ Status Solver::set_frame_motion(const Eigen::Matrix3d& rotation, const Vec3& tra
   const double diagonal = m.model->bbox_diagonal();
   // The translation the frame's origin moved, and a body point's at most
   // (the rotation about the origin sweeps the rest box's far side).
-  const double sweep = translation.norm() + turn * ((m.rest_centre).norm() + diagonal);
+  const double sweep = translation.norm() + turn * (m.rest_centre.norm() + diagonal);
   // Kept for the next solve, which applies it after its own checks (a
   // refused solve changes nothing); a teleport of the frame drops the
   // momentum there.
@@ -464,7 +464,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   // this solve compares, the restart test's and the shadow's included.
   const std::int32_t steps = solve_steps(settings);
   const double step_length = settings.dynamics.time_step / steps;
-  const bool dynamic = begin_dynamics(input, settings, step_length, &params, &result.teleported);
+  const bool dynamic = begin_dynamics(input, settings, steps, step_length, &params, &result.teleported);
   equations.set_stiffness(params);
 
   // 1. Where to start: the warm start or a blend (solver_start.cpp), ρ = 0.

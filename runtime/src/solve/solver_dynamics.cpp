@@ -24,8 +24,8 @@ std::int32_t Solver::Impl::solve_steps(const SolveSettings& settings) {
   return std::max(settings.substeps, std::max(internal, 1));
 }
 
-bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& settings, double step_length,
-                                  detail::EnergyParams* params, bool* teleported) {
+bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& settings, std::int32_t steps,
+                                  double step_length, detail::EnergyParams* params, bool* teleported) {
   *teleported = false;
   placing = false;
   const SolveSettings::Dynamics& d = settings.dynamics;
@@ -53,7 +53,7 @@ bool Solver::Impl::begin_dynamics(const SolveInput& input, const SolveSettings& 
     std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
     frame_moving = false;
   }
-  if (frame_moving) split_frame_motion(static_cast<std::int32_t>(std::lround(d.time_step / h)));
+  if (frame_moving) split_frame_motion(steps);
   coast(settings, h);
   params->inertia = d.mass / (2.0 * h * h);
   params->inertial_targets = x_inertial;
@@ -84,14 +84,16 @@ void Solver::Impl::split_frame_motion(std::int32_t steps) {
   const Eigen::AngleAxisd turn(frame_rotation);
   const double fraction = 1.0 / std::max(steps, 1);
   frame_step_rotation = Eigen::AngleAxisd(turn.angle() * fraction, turn.axis()).toRotationMatrix();
-  // R^N t_step + ... + t_step = shift: sum of the first N powers of the step rotation.
+  // N steps of (R_s, t_s) give (R_s^N, (R_s^(N−1) + … + R_s + I) t_s) = (R, t):
+  // t_s solves the sum of powers against t. The sum is regular: a turn above
+  // kTeleportRadians (1) is a teleport and never split, and the sum is
+  // singular only for a whole turn.
   Eigen::Matrix3d sum = Eigen::Matrix3d::Zero(), power = Eigen::Matrix3d::Identity();
   for (std::int32_t i = 0; i < std::max(steps, 1); ++i) {
     sum += power;
     power = frame_step_rotation * power;
   }
-  frame_step_shift = sum.fullPivLu().solve(frame_shift);
-  if (!frame_step_shift.allFinite()) frame_step_shift = fraction * frame_shift;
+  frame_step_shift = sum.partialPivLu().solve(frame_shift);
 }
 
 void Solver::Impl::advance_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity) {

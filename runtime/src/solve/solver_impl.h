@@ -180,10 +180,11 @@ struct Solver::Impl : AllocatedObject {
   // steps: the solve's substeps, the dynamic mode's internal steps included
   // (Dynamics::max_step); step_length: the time_step over them.
   static std::int32_t solve_steps(const SolveSettings& settings);
-  bool begin_dynamics(const SolveInput& input, const SolveSettings& settings, double step_length,
+  bool begin_dynamics(const SolveInput& input, const SolveSettings& settings, std::int32_t steps, double step_length,
                       detail::EnergyParams* params, bool* teleported);
   // x_t = x and x̂ = x + h v + h² g, for a step of `step_length`.
   void coast(const SolveSettings& settings, double step_length);
+  // The frame's motion as `steps` equal screw motions (frame_step_*).
   void split_frame_motion(std::int32_t steps);
   // Between two internal steps: the velocity of the last, x_t and x̂ of the next.
   void advance_dynamics(const SolveSettings& settings, double step_length, bool zero_velocity);
