@@ -19,10 +19,12 @@ add_library(shellik_baker
   src/many_rhs_cholesky.cpp
   src/bake.cpp
   src/bake_output.cpp
+  src/regions.cpp
   src/bake_description.cpp
   src/import_extras.cpp
   src/export_gltf.cpp
   src/fidelity.cpp
+  src/fidelity_json.cpp
   src/keyframe_headers.cpp
 )
 add_library(shellik::baker ALIAS shellik_baker)

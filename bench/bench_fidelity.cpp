@@ -4,20 +4,53 @@
 // and rigidly aligned, cold and warm, first and second loop, feet only and
 // feet + root. Not a timing benchmark: quality, with the solver's defaults.
 //
-//   bench_fidelity [SET ...]        (default: every set whose data is present)
+//   bench_fidelity [--regions R,R,...] [--json FILE] [SET ...]
+//     SET      default: every set whose data is present
+//     regions  bake each set once per region count (issue 31; default: 1
+//              and the baker's default), the rows' `regions` column
+//     json     every row as one JSON array (baker::fidelity_json); the rows
+//              with the shipped defaults carry "default": true
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "shellik/baker/bake.h"
 #include "truth_sets.h"
 
 int main(int argc, char** argv) {
   using namespace shellik;
-  std::vector<std::string> sets(argv + 1, argv + argc);
+  std::vector<std::string> sets;
+  std::vector<std::int32_t> region_counts;
+  std::string json_file;
+  const std::int32_t default_regions = baker::BakeDescription{}.regions;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if ((arg == "--regions" || arg == "--json") && a + 1 >= argc) {
+      std::fprintf(stderr, "bench_fidelity: %s needs a value\n", arg.c_str());
+      return 2;
+    }
+    if (arg == "--regions") {
+      std::stringstream list(argv[++a]);
+      for (std::string item; std::getline(list, item, ',');) region_counts.push_back(std::atoi(item.c_str()));
+    } else if (arg == "--json") {
+      json_file = argv[++a];
+    } else {
+      sets.push_back(arg);
+    }
+  }
+  if (region_counts.empty()) {
+    region_counts.push_back(1);
+    if (default_regions != 1) region_counts.push_back(default_regions);
+  }
   if (sets.empty()) sets = truth_sets::names();
+  std::vector<baker::FidelityReport> reports;
+  std::vector<std::int32_t> requested;  // per report: the regions asked of the bake
   int failures = 0;
-  for (const std::string& name : sets) {
+  for (const std::string& name : sets)
+  for (const std::int32_t regions : region_counts) {
     if (!truth_sets::available(name, SHELLIK_SHARED_DATA_DIR)) {
       std::printf("%s: skipped (its data is not in %s)\n\n", name.c_str(), SHELLIK_SHARED_DATA_DIR);
       continue;
@@ -65,14 +98,46 @@ int main(int argc, char** argv) {
     if (const char* step = std::getenv("SHELLIK_MAX_STEP")) set.setup.dynamics.max_step = std::atof(step);
     if (const char* iterations = std::getenv("SHELLIK_WARM_ITERATIONS"))
       set.setup.warm_settings.max_iterations = std::atoi(iterations);
+    // Regions: SHELLIK_REGION_METHOD (motion, rest), SHELLIK_REGION_SMOOTH (ρ_s), SHELLIK_REGION_PRIOR (ρ_p).
+    set.setup.regions = regions;
+    if (const char* method = std::getenv("SHELLIK_REGION_METHOD")) set.setup.region_method = method;
+    if (const char* smooth = std::getenv("SHELLIK_REGION_SMOOTH")) {
+      set.setup.cold_settings.region_smoothness = std::atof(smooth);
+      set.setup.warm_settings.region_smoothness = std::atof(smooth);
+    }
+    if (const char* prior = std::getenv("SHELLIK_REGION_PRIOR")) {
+      set.setup.cold_settings.region_prior = std::atof(prior);
+      set.setup.warm_settings.region_prior = std::atof(prior);
+    }
     if (s.ok()) s = baker::measure_fidelity(set.clip, set.setup, &report);
     if (!s.ok()) {
       std::fprintf(stderr, "%s: %s\n", name.c_str(), s.message());
       ++failures;
       continue;
     }
-    std::printf("%s\n", baker::fidelity_table(report).c_str());
+    std::printf("regions %d (%s)\n%s\n", regions, set.setup.region_method.c_str(),
+                baker::fidelity_table(report).c_str());
     std::fflush(stdout);
+    reports.push_back(std::move(report));
+    requested.push_back(regions);
+  }
+  if (!json_file.empty()) {
+    // The shipped defaults: the baker's region count, the library's settings
+    // (no experiment variable set).
+    const bool experiment = std::getenv("SHELLIK_REGION_SMOOTH") != nullptr ||
+                            std::getenv("SHELLIK_REGION_PRIOR") != nullptr ||
+                            std::getenv("SHELLIK_REGION_METHOD") != nullptr || std::getenv("SHELLIK_ANCHOR") != nullptr;
+    const std::string text =
+        baker::fidelity_json(reports, [&](const baker::FidelityReport& report, const baker::FidelityRow& r) {
+          const auto index = static_cast<std::size_t>(&report - reports.data());
+          return !experiment && requested[index] == default_regions && r.method == "shellik";
+        });
+    std::ofstream out(json_file, std::ios::binary);
+    out << text;
+    if (!out) {
+      std::fprintf(stderr, "bench_fidelity: cannot write %s\n", json_file.c_str());
+      return 1;
+    }
   }
   return failures == 0 ? 0 : 1;
 }

@@ -11,6 +11,7 @@ add_library(shellik_runtime
   src/solve/topology.cpp
   src/solve/features.cpp
   src/solve/shell_model.cpp
+  src/solve/shell_regions.cpp
   src/solve/rigid_fit.cpp
   src/solve/energy.cpp
   src/solve/block_kernels.cpp
@@ -18,6 +19,7 @@ add_library(shellik_runtime
   src/solve/block_ordering.cpp
   src/solve/block_cholesky.cpp
   src/solve/normal_equations.cpp
+  src/solve/normal_equations_regions.cpp
   src/solve/solver.cpp
   src/solve/solver_start.cpp
   src/solve/solver_step.cpp
@@ -25,6 +27,7 @@ add_library(shellik_runtime
   src/solve/solver_dynamics.cpp
   src/asset/asset_container.cpp
   src/asset/asset.cpp
+  src/asset/asset_regions.cpp
   src/upsample/frames.cpp
   src/upsample/rotation_lanes.cpp
   src/upsample/upsample.cpp

@@ -35,6 +35,7 @@ add_executable(runtime_tests
   test_hinge_kernels.cpp
   test_topology.cpp
   test_energy.cpp
+  test_regions.cpp
   test_block_cholesky.cpp
   test_solver_modes.cpp
   test_robustness.cpp

@@ -156,9 +156,11 @@ int validate_asset(const std::string& path) {
   std::printf("\n");
   for (std::uint32_t l = 0; l < asset.level_count(); ++l) {
     const ShellModel& m = asset.level(l).model;
-    std::printf("  level %u: %d vertices, %d edges (%d of them glue), %zu bend terms, %d dropped by the ±π rule\n", l,
+    std::printf("  level %u: %d vertices, %d edges (%d of them glue), %zu bend terms, %d dropped by the ±π rule", l,
                 m.vertex_count(), m.edge_count(), m.topology().glue_edge_count(), m.bend_edges().size(),
                 m.dropped_bend_count());
+    if (m.region_count() > 1) std::printf(", %d regions (%zu touching pairs)", m.region_count(), m.region_adjacency().size());
+    std::printf("\n");
   }
   return kExitOk;
 }
@@ -180,7 +182,8 @@ int main(int argc, char** argv) {
   std::vector<std::int32_t> levels;
   bool register_examples = false;
   std::vector<std::string> index_handles, node_handles, attribute_handles, frozen_handles, excluded, pose_files;
-  std::int32_t threads = 0;
+  std::int32_t threads = 0, regions = 0;
+  std::string region_method;
   double margin = -1;
   bool quiet = false;
   app.add_option("input", input,
@@ -199,6 +202,12 @@ int main(int argc, char** argv) {
   app.add_option("--stiffness-attribute", stiffness_attribute, "vertex attribute that scales the stiffness (> 0)");
   app.add_option("--inertia-attribute", inertia_attribute,
                  "vertex attribute in [0, 1]: the dynamic mode's inertia (0 the body, 1 ears, tails, cloth)");
+  app.add_option("--regions", regions,
+                 "mix the examples per region: up to N regions per level, 1..64 (default 1: one mix for the whole "
+                 "body)");
+  app.add_option("--region-method", region_method,
+                 "how regions are found: motion (vertices that move together across the examples, default) or rest "
+                 "(the rest pose alone)");
   app.add_option("--exclude-example", excluded, "leave an example out, by name (repeatable)");
   app.add_flag("--register-examples", register_examples,
                "register every example rigidly onto the rest pose (files that place poses arbitrarily)");
@@ -264,6 +273,8 @@ int main(int argc, char** argv) {
   if (!levels.empty()) description.levels = levels;
   if (!stiffness_attribute.empty()) description.stiffness_attribute = stiffness_attribute;
   if (!inertia_attribute.empty()) description.inertia_attribute = inertia_attribute;
+  if (regions != 0) description.regions = regions;
+  if (!region_method.empty()) description.region_method = region_method;
   if (margin >= 0) description.bend_drop_margin = margin;
   if (threads > 0) description.threads = threads;
   for (const std::string& e : excluded) description.exclude_examples.push_back(e);

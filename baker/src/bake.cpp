@@ -9,6 +9,7 @@
 #include <set>
 
 #include "bake_output.h"
+#include "regions.h"
 #include "shellik/asset_schema.h"
 #include "shellik/baker/binding.h"
 #include "shellik/baker/decimate.h"
@@ -183,6 +184,11 @@ static Status check_render_parts(const PoseSet& mesh) {
 Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescription& description,
             std::vector<std::byte>* asset_out, BakeReport* report_out, const ProgressFn& progress) {
   if (asset_out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "bake: output is null");
+  if (RegionMethod method; description.regions < 1 || description.regions > ShellModel::kMaxRegions ||
+                           !parse_region_method(description.region_method, &method))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "bake: regions %d with method '%s'; 1 to %d regions, method 'motion' or 'rest'",
+                         description.regions, description.region_method.c_str(), ShellModel::kMaxRegions);
   auto step = [&](const char* name, double fraction) {
     if (progress) progress(name, fraction);
   };
@@ -387,6 +393,13 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     desc.glue_stiffness = description.glue_stiffness;
     if (Status s = ShellModel::build(desc, &level.model); !s.ok())
       return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
+    if (description.regions > 1) {
+      RegionOptions region_options;
+      region_options.count = description.regions;
+      parse_region_method(description.region_method, &region_options.method);  // checked above
+      if (Status s = assign_regions(region_options, &level.model); !s.ok())
+        return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());
+    }
     report.timings_ms.emplace_back("shell tables " + tag, ms_since(t));
 
     t = Clock::now();
@@ -432,6 +445,7 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     level_report.edges = level.model.edge_count();
     level_report.bend_terms = static_cast<std::int32_t>(level.model.bend_edges().size());
     level_report.dropped_edges = level.model.dropped_bend_count();
+    level_report.regions = level.model.region_count();
     report.levels.push_back(std::move(level_report));
     output.levels.push_back(std::move(level));
   }

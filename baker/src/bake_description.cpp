@@ -32,7 +32,7 @@ Status parse_bake_description(const std::string& json_text, const std::string& f
   if (!root.is_object()) return bad(file, "document", "the top level must be an object");
   if (Status s = check_keys(root,
                             {"levels", "handles", "stiffness_attribute", "inertia_attribute", "bend_drop_margin", "exclude_examples", "register_examples",
-                             "max_influences", "threads", "glue_stiffness"},
+                             "max_influences", "threads", "glue_stiffness", "regions", "region_method"},
                             file, "document");
       !s.ok())
     return s;
@@ -52,6 +52,18 @@ Status parse_bake_description(const std::string& json_text, const std::string& f
         !std::isfinite(root["glue_stiffness"].get<double>()))
       return bad(file, "glue_stiffness", "must be a number > 0");
     d.glue_stiffness = root["glue_stiffness"].get<double>();
+  }
+  if (root.contains("regions")) {
+    const Json& r = root["regions"];
+    if (!r.is_number_integer() || r.get<std::int64_t>() < 1 || r.get<std::int64_t>() > 64)
+      return bad(file, "regions", "must be an integer in 1..64 (1: the examples mixed over the whole body)");
+    d.regions = r.get<std::int32_t>();
+  }
+  if (root.contains("region_method")) {
+    const Json& r = root["region_method"];
+    if (!r.is_string() || (r.get<std::string>() != "motion" && r.get<std::string>() != "rest"))
+      return bad(file, "region_method", "must be \"motion\" or \"rest\"");
+    d.region_method = r.get<std::string>();
   }
   if (root.contains("bend_drop_margin")) {
     if (!root["bend_drop_margin"].is_number()) return bad(file, "bend_drop_margin", "must be a number (radians)");
@@ -169,6 +181,7 @@ std::string report_to_json(const BakeReport& r) {
                       {"edges", l.edges},
                       {"bend_terms", l.bend_terms},
                       {"dropped_edges", l.dropped_edges},
+                      {"regions", l.regions},
                       {"components", l.components},
                       {"glued_parts", l.glued_parts},
                       {"glue_edges", l.glue_edges},

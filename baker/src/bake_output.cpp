@@ -226,6 +226,27 @@ Status BakeOutput::write(std::vector<std::byte>* bytes,
       for (std::uint32_t v : level.shell_vertex) level_inertia.push_back(shell_inertia[v]);
       add(id(kLevelInertia), "levels: shell tables", std::span<const float>(level_inertia));
     }
+    if (level.model.region_count() > 1) {  // issue 31; one region writes no section (bit for bit the old asset)
+      const RegionInfo region_info{kRegionSectionVersion, static_cast<std::uint32_t>(level.model.region_count()), {0, 0}};
+      std::vector<RegionInfluences> weights(static_cast<std::size_t>(level.model.vertex_count()));
+      for (std::int32_t v = 0; v < level.model.vertex_count(); ++v) {
+        RegionInfluences& r = weights[static_cast<std::size_t>(v)];
+        r = {};
+        const auto mine = level.model.vertex_regions(v);
+        for (std::size_t slot = 0; slot < mine.size(); ++slot) {
+          r.region[slot] = static_cast<std::uint32_t>(mine[slot].region);
+          r.weight[slot] = static_cast<float>(mine[slot].weight);
+        }
+      }
+      std::vector<std::uint32_t> pairs;
+      for (const VertexPair& p : level.model.region_adjacency()) {
+        pairs.push_back(static_cast<std::uint32_t>(p[0]));
+        pairs.push_back(static_cast<std::uint32_t>(p[1]));
+      }
+      add(id(kLevelRegionInfo), "levels: regions", std::span<const RegionInfo>(&region_info, 1));
+      add(id(kLevelRegionWeights), "levels: regions", std::span<const RegionInfluences>(weights));
+      add(id(kLevelRegionAdjacency), "levels: regions", std::span<const std::uint32_t>(pairs));
+    }
     add(id(kLevelCoarseRest), "levels: binding", std::span<const Float4>(level.coarse_rest));
     add(id(kLevelInfluences), "levels: binding", std::span<const Influences>(level.influences));
     add(id(kLevelDetail), "levels: detail", std::span<const Float4>(level.detail));

@@ -136,32 +136,44 @@ std::vector<HandleTarget> frame_targets(const TruthClip& truth, const FidelitySe
 
 // The α whose edge lengths and dihedral angles best fit the true frame's on
 // this level's mesh, weighted as the energy weighs them (λ = μ = 1).
-std::vector<double> oracle_alpha(const ShellModel& model, std::span<const Vec3> truth_coarse) {
+// regional: one α per region (R · k, region-major), each term's delta row
+// spread over its edge's regions as the energy spreads it; otherwise one α.
+std::vector<double> oracle_alpha(const ShellModel& model, std::span<const Vec3> truth_coarse, bool regional = false) {
   const std::int32_t k = model.example_count();
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(k, k);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k);
+  const std::int32_t R = regional ? model.region_count() : 1;
+  const std::int32_t W = R * k;
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(W, W);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(W);
+  Eigen::VectorXd row(W);
   const auto edges = model.topology().edges();
-  auto add = [&](double w, std::span<const double> delta, double misfit) {
+  auto add = [&](std::int32_t edge, double w, std::span<const double> delta, double misfit) {
     const Eigen::Map<const Eigen::VectorXd> d(delta.data(), k);
-    normal.noalias() += w * d * d.transpose();
-    rhs += w * misfit * d;
+    if (R == 1) {
+      row = d;
+    } else {
+      row.setZero();
+      for (const RegionWeight& r : model.edge_regions(edge)) row.segment(r.region * k, k) += r.weight * d;
+    }
+    normal.noalias() += w * row * row.transpose();
+    rhs += w * misfit * row;
   };
   for (std::int32_t e = 0; e < model.edge_count(); ++e) {
     const EdgeStencil& s = edges[static_cast<std::size_t>(e)];
     const double l = edge_length(truth_coarse[static_cast<std::size_t>(s.p1)], truth_coarse[static_cast<std::size_t>(s.p2)]);
-    add(model.stretch_weight()[static_cast<std::size_t>(e)], model.length_delta(e),
+    add(e, model.stretch_weight()[static_cast<std::size_t>(e)], model.length_delta(e),
         l - model.rest_length()[static_cast<std::size_t>(e)]);
   }
   for (std::int32_t t = 0; t < static_cast<std::int32_t>(model.bend_edges().size()); ++t) {
-    const EdgeStencil& s = edges[static_cast<std::size_t>(model.bend_edges()[static_cast<std::size_t>(t)])];
+    const std::int32_t e = model.bend_edges()[static_cast<std::size_t>(t)];
+    const EdgeStencil& s = edges[static_cast<std::size_t>(e)];
     auto at = [&](std::int32_t v) -> const Vec3& { return truth_coarse[static_cast<std::size_t>(v)]; };
     const double theta = dihedral_angle(at(s.p0), at(s.p1), at(s.p2), at(s.p3));
-    add(model.bend_weight()[static_cast<std::size_t>(t)], model.angle_delta(t),
+    add(e, model.bend_weight()[static_cast<std::size_t>(t)], model.angle_delta(t),
         wrap_angle(theta - model.rest_angle()[static_cast<std::size_t>(t)]));
   }
   normal.diagonal().array() += 1e-9 * std::max(normal.trace(), 1e-300);
   const Eigen::VectorXd a = normal.ldlt().solve(rhs);
-  return std::vector<double>(a.data(), a.data() + k);
+  return std::vector<double>(a.data(), a.data() + W);
 }
 
 struct Measurement {
@@ -293,7 +305,7 @@ struct Measurement {
 
   // The oracle: α from the true frame's features, then the shell solved with
   // that α fixed and the feet hard, from the blend with that α.
-  Status oracle(std::uint32_t level, Pass* pass) const {
+  Status oracle(std::uint32_t level, Pass* pass, bool regional = false) const {
     const AssetLevel& lv = asset.level(level);
     std::unique_ptr<Instance> instance;
     if (Status s = create(level, false, &instance); !s.ok()) return s;
@@ -305,7 +317,7 @@ struct Measurement {
     for (std::int32_t f = 0; f < frame_count(); ++f) {
       const auto& t = truth.mesh.examples[static_cast<std::size_t>(f)];
       for (std::size_t c = 0; c < coarse.size(); ++c) coarse[c] = t[render_of[lv.shell_vertex[c]]];
-      const std::vector<double> alpha = oracle_alpha(lv.model, coarse);
+      const std::vector<double> alpha = oracle_alpha(lv.model, coarse, regional);
       instance->reset();
       if (Status s = instance->set_targets(targets(f, false)); !s.ok()) return s;
       // The oracle is placed as shellik is: anchored to the blend with its α.
@@ -523,6 +535,8 @@ Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, Fide
   for (std::size_t a = 0; a < assets.size(); ++a) {
     BakeDescription description;
     description.levels = setup.levels;
+    description.regions = setup.regions;
+    description.region_method = setup.region_method;
     auto add_handle = [&](std::string name, std::vector<std::int32_t> vertices) {
       HandleSpec h;
       h.name = std::move(name);
@@ -587,7 +601,14 @@ Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, Fide
       Pass oracle;
       if (Status s = m.oracle(level, &oracle); !s.ok()) return s;
       report.rows.push_back(make_row("oracle", "cold", "feet", 1, lv, nv, oracle, is_example));
+      if (asset.level(level).model.region_count() > 1) {
+        Pass regional;
+        if (Status s = m.oracle(level, &regional, true); !s.ok()) return s;
+        report.rows.push_back(make_row("oracle regional", "cold", "feet", 1, lv, nv, regional, is_example));
+      }
     }
+    for (FidelityRow& r : report.rows)
+      if (r.level == lv) r.regions = asset.level(level).model.region_count();
   }
   *out = std::move(report);
   return Status::ok_status();
@@ -601,7 +622,7 @@ std::string fidelity_table(const FidelityReport& report) {
   out += line;
   for (std::int32_t f : report.example_frames) out += " " + std::to_string(f);
   out += "\n";
-  std::snprintf(line, sizeof line, "%-6s %-13s %-9s %-10s %-4s %8s %8s %8s %8s %9s %6s %9s %5s %5s  %s\n", "level",
+  std::snprintf(line, sizeof line, "%-6s %-15s %-9s %-10s %-4s %8s %8s %8s %8s %9s %6s %9s %5s %5s  %s\n", "level",
                 "method", "start", "handles", "loop", "mean%", "max%", "al.mean%", "al.max%", "example%", "iters",
                 "energy", "takes", "flags", "max at frame:vertex");
   out += line;
@@ -609,7 +630,7 @@ std::string fidelity_table(const FidelityReport& report) {
     char energy[16] = "-";
     if (r.held_out_energy >= 0.0) std::snprintf(energy, sizeof energy, "%.3g", r.held_out_energy);
     std::snprintf(line, sizeof line,
-                  "%-6s %-13s %-9s %-10s %-4d %8.3f %8.3f %8.3f %8.3f %9.2e %6.2f %9s %5d %5d  %d:%d\n",
+                  "%-6s %-15s %-9s %-10s %-4d %8.3f %8.3f %8.3f %8.3f %9.2e %6.2f %9s %5d %5d  %d:%d\n",
                   (std::to_string(r.level) + "/" + std::to_string(r.level_vertices)).c_str(), r.method.c_str(),
                   r.start.c_str(), r.handles.c_str(), r.loop, r.held_out.mean, r.held_out.max, r.held_out.aligned_mean,
                   r.held_out.aligned_max, r.example_max, r.mean_iterations, energy, r.shadow_takes, r.alarms,

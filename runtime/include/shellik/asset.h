@@ -37,6 +37,9 @@ struct AssetLevel : AllocatedObject {
   std::span<const std::int32_t> dropped_edges;     // hinges without bending (±π rule)
   std::span<const std::int32_t> elimination_order; // the baker's, a permutation; empty if not stored
   std::span<const float> inertia;                  // per coarse vertex in [0, 1] (painted); empty: all 1
+  // Per coarse vertex, its regions (issue 31; model.region_count() > 1);
+  // empty: one region. The model holds them too (ShellModel::vertex_regions).
+  std::span<const asset::RegionInfluences> region_weights;
   Vector<std::uint32_t> ring_offsets, ring_vertices;  // coarse one-rings (frames)
   // The fast CPU upsampler's layout of `upsample` (fast_upsample.h), built by
   // the first Instance of this level that uses it and shared by all of them.

@@ -70,6 +70,11 @@ enum LevelSection : std::uint32_t {
   kLevelInertia = 19,             // float per coarse vertex in [0, 1]: the painted inertia (issue 25;
                                   // 0 quasi-static, 1 fully dynamic), the shell vertex's value;
                                   // optional: absent, every vertex 1
+  // The examples mixed per region (issue 31), optional: absent, the level has
+  // one region (the global α). All three or none.
+  kLevelRegionInfo = 20,          // RegionInfo, 1 element: the section's own version and the region count
+  kLevelRegionWeights = 21,       // RegionInfluences per coarse vertex: a sparse partition of unity
+  kLevelRegionAdjacency = 22,     // uint32 × 2 per pair of touching regions (r < s, ascending)
 };
 
 inline constexpr std::uint32_t kMaxLevels = 15;
@@ -127,6 +132,26 @@ struct RenderPartRecord {
   std::uint32_t reserved;        // 0
 };
 static_assert(sizeof(RenderPartRecord) == 32);
+
+// The region section's layout version (RegionInfo::version): a runtime reads
+// the versions it knows and refuses a newer one by name, with its number.
+inline constexpr std::uint32_t kRegionSectionVersion = 1;
+inline constexpr std::uint32_t kMaxRegionsPerVertex = 4;
+
+struct RegionInfo {
+  std::uint32_t version;       // kRegionSectionVersion
+  std::uint32_t region_count;  // >= 2 (one region is stored as no section)
+  std::uint32_t reserved[2];   // 0
+};
+static_assert(sizeof(RegionInfo) == 16);
+
+// One coarse vertex's regions; unused slots have weight 0 and region 0. The
+// used weights are in (0, 1] and sum to 1.
+struct RegionInfluences {
+  std::uint32_t region[kMaxRegionsPerVertex];
+  float weight[kMaxRegionsPerVertex];
+};
+static_assert(sizeof(RegionInfluences) == 32);
 
 struct LevelInfo {
   std::uint32_t vertex_count;

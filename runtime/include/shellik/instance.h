@@ -205,8 +205,16 @@ class SHELLIK_API Instance : public AllocatedObject {
   // The dynamic mode's velocity per coarse vertex (SolveSettings::dynamics):
   // zero until a dynamic frame moves it, and after a reset or a teleport.
   std::span<const Vec3> velocities() const;
+  // The example weights: with regions (issue 31), their area-weighted mix over the body.
   std::span<const double> alpha() const;
   std::span<const float> alpha_float() const;   // what the upsamplers take
+  // Regions (issue 31): how many this level has (1: one global α), the
+  // weights per region (region_count() × examples, region-major), and per
+  // coarse vertex (coarse vertices × examples, vertex-major, float: what the
+  // upsamplers and the GPU pass take; empty with one region).
+  std::int32_t region_count() const;
+  std::span<const double> region_alpha() const;
+  std::span<const float> coarse_alpha_float() const;
   std::span<const CoarseFrame> frames() const;  // what the upsamplers take
   std::size_t memory_bytes() const;             // all of this instance's state
 

@@ -50,6 +50,28 @@ struct ShellModelTables {
   std::int32_t dropped_bend_count = 0;
 };
 
+// Regions (issue 31): the examples mixed per region. Each vertex has a few
+// regions with weights that sum to 1 (a smooth partition of unity the baker
+// derives from how the examples deform); an edge or hinge takes the mean of
+// its edge's two vertices' weights, and its targets from
+// α(e) = Σ_r w_r(e) A_r, A the R × k region weights (region-major: A[r·k + i]).
+// One region is the global α of the seed's method, bit for bit.
+struct RegionWeight {
+  std::int32_t region = 0;
+  double weight = 0.0;
+};
+
+struct ShellRegionsDesc {
+  std::int32_t region_count = 1;
+  // CSR per vertex: vertex v's weights are weights[vertex_offsets[v] .. vertex_offsets[v + 1]),
+  // at most kMaxRegionsPerVertex, distinct regions, each weight in (0, 1], summing to 1.
+  std::span<const std::uint32_t> vertex_offsets;
+  std::span<const RegionWeight> weights;
+  // Pairs (r, s), r < s, ascending and distinct: regions that touch on the mesh
+  // (the solver's smoothness term couples them).
+  std::span<const VertexPair> adjacency;
+};
+
 class SHELLIK_API ShellModel {
  public:
   // Adopts baked tables after checking them completely (counts, index ranges,
@@ -62,6 +84,37 @@ class SHELLIK_API ShellModel {
 
   static Status build(const ShellModelDesc& desc, ShellModel* out);
   static Status build(const PoseSet& poses, ShellModel* out, double bend_drop_margin = 0.3);
+
+  static constexpr std::int32_t kMaxRegions = 64;
+  static constexpr std::int32_t kMaxRegionsPerVertex = 4;
+  // Installs regions after checking them completely (kCorruptAsset naming the
+  // vertex or the pair): untrusted bytes from an asset. R = 1 (the default)
+  // needs no call; a call with region_count 1 is refused unless every vertex
+  // has the one region with weight 1.
+  Status set_regions(const ShellRegionsDesc& regions);
+  std::int32_t region_count() const { return region_count_; }
+  // R · k: the example weights a solve has in example-driven mode.
+  std::int32_t weight_count() const { return region_count_ * example_count_; }
+  std::span<const RegionWeight> vertex_regions(std::int32_t v) const {
+    if (region_count_ == 1) return {};
+    const auto b = vertex_region_offsets_[static_cast<std::size_t>(v)], e = vertex_region_offsets_[static_cast<std::size_t>(v) + 1];
+    return {vertex_regions_.data() + b, e - b};
+  }
+  // An edge's regions: the mean of its two vertices' weights (empty for R = 1).
+  std::span<const RegionWeight> edge_regions(std::int32_t edge) const {
+    if (region_count_ == 1) return {};
+    const auto b = edge_region_offsets_[static_cast<std::size_t>(edge)], e = edge_region_offsets_[static_cast<std::size_t>(edge) + 1];
+    return {edge_regions_.data() + b, e - b};
+  }
+  std::span<const VertexPair> region_adjacency() const { return region_adjacency_; }
+  // Each region's share of the rest surface area (summing to 1; {1} for R = 1).
+  std::span<const double> region_area() const { return region_area_; }
+  // The example weights of a vertex or an edge, Σ_r w_r A_r (k values into out),
+  // from region weights A (weight_count() values; with R = 1, A itself).
+  void vertex_alpha(std::int32_t v, std::span<const double> region_alpha, double* out) const;
+  void edge_alpha(std::int32_t edge, std::span<const double> region_alpha, double* out) const;
+  // The area-weighted mean of the regions' weights (k values): the global mix.
+  void mean_alpha(std::span<const double> region_alpha, double* out) const;
 
   // The glue edges as given (topology().glue_edges() holds them as stencils).
   std::span<const VertexPair> glue_edges() const { return glue_; }
@@ -116,6 +169,11 @@ class SHELLIK_API ShellModel {
   Vector<double> rest_length_, stretch_weight_, length_delta_;
   Vector<std::int32_t> bend_edge_;
   Vector<double> rest_angle_, bend_weight_, angle_delta_;
+  std::int32_t region_count_ = 1;
+  Vector<std::uint32_t> vertex_region_offsets_, edge_region_offsets_;
+  Vector<RegionWeight> vertex_regions_, edge_regions_;
+  Vector<VertexPair> region_adjacency_;
+  Vector<double> region_area_{1.0};
 };
 
 }  // namespace shellik

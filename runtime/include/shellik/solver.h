@@ -100,6 +100,18 @@ struct SolveSettings {
   // rest within 1e-3 by iterating (restart_from_blend does it). At α = e_i the anchor's
   // target is the example itself, so it does not bias the end of such a solve.
   double interpolation_anchor = 0.0;
+  // Regions (issue 31; models whose asset has more than one region, in
+  // example-driven mode): the examples are mixed per region, A_r for region
+  // r, each edge and hinge taking its targets from its own vertices' mix.
+  // region_smoothness ρ_s: (n/R) Σ over touching regions |A_r − A_s|², so that a
+  // region no handle reaches follows its neighbours. region_prior ρ_p:
+  // n Σ_r m_r |A_r − Ā|², each region pulled toward the body's area-weighted
+  // mix Ā (the global α), so that regions the handles cannot tell apart stay
+  // with the global fit. Both are 0 wherever all regions agree; with one
+  // region they do nothing. Chosen on validation clips (BENCHMARKS.md,
+  // "Regions").
+  double region_smoothness = 0.1;
+  double region_prior = 0.1;
   // Per-frame restart test (example-driven mode with hard handles): before
   // iterating, the warm start's energy at the new targets is compared with
   // those of the linear blend fitted to them (reset_to_fitted_blend) with
@@ -303,8 +315,9 @@ struct SolveResult {
   bool stalled = false;
   std::int32_t iterations = 0;
   double initial_energy = 0;   // at the start of the solve (after the handles moved)
-  double energy = 0;           // total, = stretch + bend + soft + regulariser + anchor + inertia
+  double energy = 0;           // total, = stretch + bend + soft + regulariser + anchor + inertia + region
   double stretch_energy = 0, bend_energy = 0, soft_energy = 0, regularizer_energy = 0, anchor_energy = 0;
+  double region_energy = 0;    // the region smoothness and prior (0 with one region)
   double inertia_energy = 0;   // the dynamic mode's mass term (SolveSettings::dynamics), 0 when off
   bool teleported = false;     // dynamic mode: a hard handle jumped, the velocity was zeroed
   double max_handle_error = 0; // largest |x_v − target| over hard and active soft handles
@@ -408,7 +421,11 @@ class SHELLIK_API Solver : public AllocatedObject {
   Status set_frame_motion(const Eigen::Matrix3d& rotation, const Vec3& translation);
 
   std::span<const Vec3> positions() const;
+  // The example weights, k of them: with regions, their area-weighted mix
+  // over the body (ShellModel::mean_alpha).
   std::span<const double> alpha() const;
+  // Per region (R · k, region-major: region_alpha()[r · k + i]); alpha() with one region.
+  std::span<const double> region_alpha() const;
   // The dynamic mode's velocity per vertex (SolveSettings::dynamics), model
   // units per second; zero after a reset, a teleport, and while it is off.
   std::span<const Vec3> velocities() const;

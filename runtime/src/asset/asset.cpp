@@ -1,5 +1,7 @@
 #include "shellik/asset.h"
 
+#include "asset/asset_regions.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -321,6 +323,7 @@ Status Asset::open_checked(std::span<const std::byte> blob, Asset* out) {
     level->dropped_edges = v.dropped;
     level->elimination_order = v.elimination_order;
     level->inertia = v.inertia;
+    if (Status r = detail::open_level_regions(c, l, level.get()); !r.ok()) return r;
     build_one_rings(level->model.topology(), &level->ring_offsets, &level->ring_vertices);
     a.levels_.push_back(std::move(level));
   }

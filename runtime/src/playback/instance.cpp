@@ -33,6 +33,9 @@ struct Instance::Impl : AllocatedObject {
   Eigen::Isometry3d world_from_model_solved = Eigen::Isometry3d::Identity();
   Vector<double> zero_alpha;
   Vector<float> alpha_f;
+  // Regions: each coarse vertex's own mix (vertex-major), and one vertex's in double.
+  Vector<float> coarse_alpha_f;
+  Vector<double> vertex_mix;
   Vector<CoarseFrame> frames;
   mutable Vector<Float3> shell_scratch;  // the reference upsampler's, and start_from's
   CpuUpsampler upsampler = CpuUpsampler::kFast;
@@ -60,6 +63,21 @@ struct Instance::Impl : AllocatedObject {
       if (!std::isfinite(alpha_f[i]))
         return Status::error(ErrorCode::kNumericalFailure, "instance: example weight %zu (%g) is beyond float range",
                              i, a[i]);
+    }
+    if (!coarse_alpha_f.empty()) {
+      const std::size_t k = alpha_f.size();
+      const auto region_alpha = solver->region_alpha();
+      for (std::int32_t j = 0; j < level->model.vertex_count(); ++j) {
+        level->model.vertex_alpha(j, region_alpha, vertex_mix.data());
+        for (std::size_t i = 0; i < k; ++i) {
+          float& out = coarse_alpha_f[static_cast<std::size_t>(j) * k + i];
+          out = static_cast<float>(vertex_mix[i]);
+          if (!std::isfinite(out))
+            return Status::error(ErrorCode::kNumericalFailure,
+                                 "instance: example weight %zu of coarse vertex %d (%g) is beyond float range", i, j,
+                                 vertex_mix[i]);
+        }
+      }
     }
     FrameFitJob fit;
     fit.rest = level->model.rest_positions();
@@ -155,6 +173,10 @@ Status Instance::create_checked(const Asset& asset, const InstanceConfig& config
   m.scratch_positions.resize(rest.size());
   m.zero_alpha.assign(static_cast<std::size_t>(model.example_count()), 0.0);
   m.alpha_f.assign(m.zero_alpha.size(), 0.0f);
+  if (model.region_count() > 1) {
+    m.coarse_alpha_f.assign(static_cast<std::size_t>(model.vertex_count()) * m.zero_alpha.size(), 0.0f);
+    m.vertex_mix.assign(m.zero_alpha.size(), 0.0);
+  }
   m.frames.resize(rest.size());
   reset_frames(rest, m.frames);
   m.shell_scratch.resize(asset.shell_vertex_count());
@@ -264,8 +286,12 @@ Status Instance::validate_solve(const SolveSettings& settings, std::span<const d
   const Impl& m = *impl_;
   const bool fixed_alpha = !m.config.solve_alpha;
   const std::size_t k = m.zero_alpha.size();
-  if (fixed_alpha && !(alpha.size() == k || (alpha.empty() && k == 0)))
-    return Status::error(ErrorCode::kInvalidArgument, "instance: %zu weights for %zu examples", alpha.size(), k);
+  const auto per_region = static_cast<std::size_t>(m.level->model.weight_count());
+  // Fixed α: one weight per example (every region the same), or with
+  // regions one per region and example.
+  if (fixed_alpha && !(alpha.size() == k || (alpha.empty() && k == 0) || (per_region > k && alpha.size() == per_region)))
+    return Status::error(ErrorCode::kInvalidArgument, "instance: %zu weights for %zu examples (%zu with regions)",
+                         alpha.size(), k, per_region);
   if (!fixed_alpha && !alpha.empty())
     return Status::error(ErrorCode::kInvalidArgument,
                          "instance: an example-driven instance solves α itself; pass no weights");
@@ -507,6 +533,9 @@ std::span<const Vec3> Instance::coarse_positions() const { return impl_->solver-
 std::span<const Vec3> Instance::velocities() const { return impl_->solver->velocities(); }
 std::span<const double> Instance::alpha() const { return impl_->solver->alpha(); }
 std::span<const float> Instance::alpha_float() const { return impl_->alpha_f; }
+std::int32_t Instance::region_count() const { return impl_->level->model.region_count(); }
+std::span<const double> Instance::region_alpha() const { return impl_->solver->region_alpha(); }
+std::span<const float> Instance::coarse_alpha_float() const { return impl_->coarse_alpha_f; }
 std::span<const CoarseFrame> Instance::frames() const { return impl_->frames; }
 
 std::size_t Instance::memory_bytes() const {
@@ -516,7 +545,8 @@ std::size_t Instance::memory_bytes() const {
                          m.scratch_positions.size() + m.handle_rest.size()) +
          sizeof(std::int32_t) * (m.hard.size() + m.soft.size()) + sizeof(std::uint32_t) * m.entry_hard.size() +
          sizeof(Vec3) * m.soft_targets.size() + sizeof(double) * m.soft_weights.size() + m.handle_soft.size() +
-         sizeof(double) * m.zero_alpha.size() + sizeof(float) * m.alpha_f.size() +
+         sizeof(double) * (m.zero_alpha.size() + m.vertex_mix.size()) +
+         sizeof(float) * (m.alpha_f.size() + m.coarse_alpha_f.size()) +
          sizeof(CoarseFrame) * m.frames.size() + sizeof(Float3) * m.shell_scratch.size() +
          (m.fast_layout != nullptr ? m.fast_frame.memory_bytes() - sizeof(UpsampleFrame) : 0);  // the layout is the level's
 }
@@ -535,11 +565,13 @@ Status FrameJob::validate() const {
     return Status::error(ErrorCode::kInvalidArgument,
                          "frame job: prepare_ranges on an instance that runs the reference upsampler");
   const std::size_t k = instance->asset().example_count();
-  if (instance->solver_config().solve_alpha ? !alpha.empty() : alpha.size() != k)
+  const std::size_t per_region = k * static_cast<std::size_t>(instance->region_count());
+  if (instance->solver_config().solve_alpha ? !alpha.empty()
+                                            : alpha.size() != k && !(per_region > k && alpha.size() == per_region))
     return Status::error(ErrorCode::kInvalidArgument,
                          "frame job: %zu example weights; this instance takes %zu (%s)", alpha.size(),
                          instance->solver_config().solve_alpha ? std::size_t{0} : k,
-                         instance->solver_config().solve_alpha ? "it solves α itself" : "one per example");
+                         instance->solver_config().solve_alpha ? "it solves α itself" : "one per example, or per region and example");
   return Status::ok_status();
 }
 

@@ -25,7 +25,10 @@ void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_
   model_ = &model;
   kernels_ = kernels != nullptr ? kernels : find_block_kernels(KernelIsa::kBest);
   const std::int32_t n = model.vertex_count();
-  border_ = solve_alpha ? model.example_count() : 0;
+  regional_ = model.region_count() > 1;
+  k_ = model.example_count();
+  border_ = solve_alpha ? model.weight_count() : 0;
+  term_alpha_.assign(static_cast<std::size_t>(k_), 0.0);
   free_index_.assign(static_cast<std::size_t>(n), -1);
   free_vertex_.clear();
   for (std::int32_t v = 0; v < n; ++v)
@@ -101,7 +104,7 @@ void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_
   const auto k = model.example_count();
   alpha_gram_stretch_.setZero(border_, border_);
   alpha_gram_bend_.setZero(border_, border_);
-  if (border_ > 0) {
+  if (border_ > 0 && !regional_) {
     for (std::int32_t e = 0; e < model.edge_count(); ++e) {
       const auto d = Eigen::Map<const Eigen::VectorXd>(model.length_delta(e).data(), k);
       alpha_gram_stretch_.noalias() += model.stretch_weight()[static_cast<std::size_t>(e)] * d * d.transpose();
@@ -127,13 +130,14 @@ void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_
   for (double& w : anchor_weight_) w *= scale;
   inertia_weight_ = anchor_weight_;
   alpha_gram_anchor_.setZero(border_, border_);
-  for (std::int32_t v = 0; v < n && border_ > 0; ++v)
+  for (std::int32_t v = 0; v < n && border_ > 0 && !regional_; ++v)
     for (std::int32_t i = 0; i < k; ++i)
       for (std::int32_t j = i; j < k; ++j) {
         const double g = anchor_weight_[static_cast<std::size_t>(v)] * example_offset(v, i).dot(example_offset(v, j));
         alpha_gram_anchor_(i, j) += g;
         if (j != i) alpha_gram_anchor_(j, i) += g;
       }
+  if (regional_) build_regional_grams();
 }
 
 Vec3 NormalEquations::example_offset(std::int32_t v, std::int32_t i) const {
@@ -150,6 +154,10 @@ void NormalEquations::set_stiffness(const EnergyParams& params) {
   if (border_ == 0) return;
   border_diag_ = params.lambda * alpha_gram_stretch_ + params.mu * alpha_gram_bend_ + params.anchor * alpha_gram_anchor_;
   border_diag_.diagonal().array() += params.rho;
+  if (regional_) {
+    region_quadratic_ = params.region_smoothness * region_smooth_ + params.region_prior * region_prior_;
+    border_diag_ += region_quadratic_;
+  }
 }
 
 void NormalEquations::set_inertia(std::span<const float> inertia) {
@@ -159,6 +167,7 @@ void NormalEquations::set_inertia(std::span<const float> inertia) {
 
 EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<const double> alpha,
                                           const EnergyParams& params) {
+  if (regional_) return assemble_regional(x, alpha, params);
   const ShellModel& m = *model_;
   for (Block3& b : blocks_) b.setZero();
   gradient_.setZero();
@@ -254,6 +263,7 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
 
 EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<const double> alpha,
                                           const EnergyParams& params) const {
+  if (regional_) return evaluate_regional(x, alpha, params);
   const ShellModel& m = *model_;
   EnergyBreakdown energy;
   for (std::int32_t e = 0; e < m.edge_count(); ++e) {
@@ -421,7 +431,8 @@ std::size_t NormalEquations::memory_bytes() const {
          sizeof(Block3) * blocks_.size() +
          sizeof(double) * static_cast<std::size_t>(border_cols_.size() + border_diag_.size() +
                                                    alpha_gram_stretch_.size() + alpha_gram_bend_.size() +
-                                                   alpha_gram_anchor_.size() +
+                                                   alpha_gram_anchor_.size() + region_smooth_.size() +
+                                                   region_prior_.size() + region_quadratic_.size() +
                                                    gradient_.size()) +
          sizeof(double) * (coeff_.size() + anchor_weight_.size() + inertia_weight_.size());
 }

@@ -32,11 +32,18 @@ struct EnergyParams {
   // Zero: off, and the terms are never touched.
   double inertia = 0.0;
   std::span<const Vec3> inertial_targets;
+  // Regions (issue 31; example-driven mode with more than one region):
+  // smoothness ρ_s (n/R) Σ_{r~s} |A_r − A_s|² over adjacent regions, and the
+  // prior ρ_p n Σ_r m_r |A_r − Ā|² that keeps each region near the body's
+  // area-weighted mix Ā (m_r: the region's share of the area). Both vanish
+  // where all regions agree, so the global solve is a point of the regional one.
+  double region_smoothness = 0.0, region_prior = 0.0;
 };
 
 struct EnergyBreakdown {
   double stretch = 0, bend = 0, soft = 0, regularizer = 0, anchor = 0, inertia = 0;
-  double total() const { return stretch + bend + soft + regularizer + anchor + inertia; }
+  double regions = 0;  // the region smoothness and prior (0 with one region)
+  double total() const { return stretch + bend + soft + regularizer + anchor + inertia + regions; }
 };
 
 class NormalEquations {
@@ -95,6 +102,17 @@ class NormalEquations {
   // Hinge angles (and, with dtheta, their gradients: 12 doubles per term) of
   // bending terms first … first + 3 at x, in one kernel call; returns how many
   // of those terms exist (1–4).
+  // The same assembly and evaluation with more than one region
+  // (normal_equations_regions.cpp): each term's α from its edge's regions,
+  // its α border spread over those regions' columns.
+  EnergyBreakdown assemble_regional(std::span<const Vec3> x, std::span<const double> alpha,
+                                    const EnergyParams& params);
+  EnergyBreakdown evaluate_regional(std::span<const Vec3> x, std::span<const double> alpha,
+                                    const EnergyParams& params) const;
+  void build_regional_grams();
+  // border_rows[3f + c, r k .. r k + k) += g_a[c] w_r coeff, and the α gradient, per region of a term.
+  void scatter_regions(std::span<const RegionWeight> regions, const std::int32_t* verts, int count, const Vec3* g,
+                       double r, const double* coeff);
   int hinge_batch(std::span<const Vec3> x, std::int32_t first, double* theta, double* dtheta) const;
   // D_iv = X_iv − rest_v, and x_v − B_v(α) (the placement anchor's offset).
   Vec3 example_offset(std::int32_t v, std::int32_t i) const;
@@ -124,7 +142,13 @@ class NormalEquations {
   DenseMatrix alpha_gram_anchor_;
   DenseVector gradient_;
   Vector<double> coeff_;
-  Vector<std::int32_t> scalar_source_;  // per scalar nonzero: where its value comes from
+  Vector<std::int32_t> scalar_source_;
+  bool regional_ = false;                    // the model has more than one region
+  std::int32_t k_ = 0;                       // examples (the border is R · k)
+  DenseMatrix region_smooth_, region_prior_;  // (R k)²: the region terms' Hessians at ρ = 1
+  DenseMatrix region_quadratic_;             // ρ_s region_smooth_ + ρ_p region_prior_
+  mutable Vector<double> term_alpha_;        // k: one term's α (evaluate is const)
+  mutable Vector<double> region_work_;       // R k: Q A  // per scalar nonzero: where its value comes from
 };
 
 }  // namespace shellik::detail

@@ -37,6 +37,8 @@ Status check_settings(const SolveSettings& s) {
       {"bend_stiffness", s.bend_stiffness, SolveSettings::kMaxStiffness},
       {"alpha_regularization", s.alpha_regularization, SolveSettings::kMaxStiffness},
       {"placement_anchor", s.placement_anchor, SolveSettings::kMaxStiffness},
+      {"region_smoothness", s.region_smoothness, SolveSettings::kMaxStiffness},
+      {"region_prior", s.region_prior, SolveSettings::kMaxStiffness},
       {"interpolation_anchor", s.interpolation_anchor, SolveSettings::kMaxStiffness},
       {"energy_tolerance", s.energy_tolerance, 1.0},
       {"step_tolerance", s.step_tolerance, 1.0},
@@ -230,13 +232,17 @@ Status Solver::create_checked(const ShellModel& model, const SolverConfig& confi
   impl->velocity.assign(impl->x.size(), Vec3::Zero());
   impl->x_step_start = impl->x;
   impl->x_inertial = impl->x;
-  impl->alpha.assign(k, 0.0);
+  impl->alpha.assign(static_cast<std::size_t>(std::max(model.weight_count(), model.example_count())), 0.0);
+  impl->alpha_mean.assign(k, 0.0);
+  impl->alpha_input = impl->alpha;
+  impl->alpha_scratch = impl->alpha;
+  impl->vertex_alpha.assign(k, 0.0);
   impl->alpha_trial = impl->alpha;
   impl->alpha_expanded = impl->alpha;
   impl->alpha_prev = impl->alpha;
   impl->handle_start.resize(impl->hard.size());
   impl->handle_motion.assign(impl->hard.size(), Vec3::Zero());
-  impl->alpha_motion.assign(k, 0.0);
+  impl->alpha_motion.assign(impl->alpha.size(), 0.0);
   impl->step.setZero(eq.unknown_count());
   impl->shift.setZero(eq.unknown_count());
   impl->cg_r.setZero(eq.unknown_count());
@@ -280,26 +286,30 @@ void Solver::reset() {
   impl_->forget_history();
 }
 
-Status Solver::reset(std::span<const Vec3> positions, std::span<const double> alpha) {
-  if (positions.size() != impl_->x.size() || alpha.size() != impl_->alpha.size())
+Status Solver::reset(std::span<const Vec3> positions, std::span<const double> given_alpha) {
+  if (positions.size() != impl_->x.size() ||
+      (given_alpha.size() != impl_->alpha.size() && given_alpha.size() != impl_->alpha_mean.size()))
     return Status::error(ErrorCode::kInvalidArgument,
-                         "reset: got %zu positions and %zu weights, expected %zu and %zu",
-                         positions.size(), alpha.size(), impl_->x.size(), impl_->alpha.size());
-  if (!all_finite(positions) || !all_finite(alpha))
+                         "reset: got %zu positions and %zu weights, expected %zu and %zu (or %zu, one per region and example)",
+                         positions.size(), given_alpha.size(), impl_->x.size(), impl_->alpha_mean.size(),
+                         impl_->alpha.size());
+  if (!all_finite(positions) || !all_finite(given_alpha))
     return Status::error(ErrorCode::kNonFiniteInput, "reset: non-finite position or weight");
+  const auto alpha = impl_->expand_alpha(given_alpha);
   std::copy(positions.begin(), positions.end(), impl_->x.begin());
   std::copy(alpha.begin(), alpha.end(), impl_->alpha.begin());
   impl_->forget_history();
   return Status::ok_status();
 }
 
-Status Solver::reset_to_blend(std::span<const double> alpha) {
+Status Solver::reset_to_blend(std::span<const double> given_alpha) {
   Impl& m = *impl_;
   const ShellModel& model = *m.model;
-  if (alpha.size() != m.alpha.size())
+  if (given_alpha.size() != m.alpha.size() && given_alpha.size() != m.alpha_mean.size())
     return Status::error(ErrorCode::kInvalidArgument, "reset_to_blend: %zu weights for %zu examples",
-                         alpha.size(), m.alpha.size());
-  if (!all_finite(alpha)) return Status::error(ErrorCode::kNonFiniteInput, "reset_to_blend: non-finite weight");
+                         given_alpha.size(), m.alpha_mean.size());
+  if (!all_finite(given_alpha)) return Status::error(ErrorCode::kNonFiniteInput, "reset_to_blend: non-finite weight");
+  const auto alpha = m.expand_alpha(given_alpha);
   m.blend_onto(model.rest_positions(), alpha, m.x);
   std::copy(alpha.begin(), alpha.end(), m.alpha.begin());
   m.forget_history();
@@ -329,7 +339,10 @@ Status Solver::validate_settings(const SolveSettings& settings) { return check_s
 double Solver::reach_diagonals(const Vec3& p) const { return impl_->reach_diagonals(p); }
 
 std::span<const Vec3> Solver::positions() const { return impl_->x; }
-std::span<const double> Solver::alpha() const { return impl_->alpha; }
+std::span<const double> Solver::alpha() const {
+  return impl_->model->region_count() == 1 ? std::span<const double>(impl_->alpha) : impl_->alpha_mean;
+}
+std::span<const double> Solver::region_alpha() const { return impl_->alpha; }
 std::span<const Vec3> Solver::velocities() const { return impl_->velocity; }
 
 Status Solver::set_frame_motion(const Eigen::Matrix3d& rotation, const Vec3& translation) {
@@ -379,7 +392,19 @@ SolveResult Solver::solve(const SolveInput& input, const SolveSettings& settings
 }
 
 
+std::span<const double> Solver::Impl::expand_alpha(std::span<const double> given) {
+  if (given.size() == alpha.size()) return given;
+  const std::size_t k = given.size();
+  for (std::size_t p = 0; p < alpha_input.size(); ++p) alpha_input[p] = given[p % k];
+  return alpha_input;
+}
+
+void Solver::Impl::sync_alpha_mean() {
+  if (model->region_count() > 1) model->mean_alpha(alpha, alpha_mean.data());
+}
+
 void Solver::Impl::forget_history() {
+  sync_alpha_mean();
   has_previous = false;
   std::fill(velocity.begin(), velocity.end(), Vec3::Zero());
   in_motion = false;
@@ -397,9 +422,11 @@ Status Solver::Impl::check_input(const SolveInput& input) const {
       (input.soft_targets.size() != soft.size() || input.soft_weights.size() != soft.size()))
     return Status::error(ErrorCode::kInvalidArgument, "%zu soft targets and %zu weights given for %zu soft handles",
                          input.soft_targets.size(), input.soft_weights.size(), soft.size());
-  if (!input.alpha.empty() && input.alpha.size() != alpha.size())
-    return Status::error(ErrorCode::kInvalidArgument, "%zu example weights given, the model has %zu examples",
-                         input.alpha.size(), alpha.size());
+  if (!input.alpha.empty() && input.alpha.size() != alpha.size() && input.alpha.size() != alpha_mean.size())
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "%zu example weights given, the model has %zu examples (or %zu weights, one per region and "
+                         "example)",
+                         input.alpha.size(), alpha_mean.size(), alpha.size());
   for (std::size_t i = 0; i < input.handle_targets.size(); ++i)
     if (!input.handle_targets[i].allFinite())
       return Status::error(ErrorCode::kNonFiniteInput, "handle target %zu (vertex %d) is not finite", i, hard[i]);
@@ -436,7 +463,7 @@ Status Solver::Impl::check_input(const SolveInput& input) const {
   return Status::ok_status();
 }
 
-SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& settings) {
+SolveResult Solver::Impl::run(const SolveInput& given, const SolveSettings& settings) {
   SolveResult result;
   const ShellModel& m = *model;
   // Validate everything before touching the state: a rejected solve changes nothing.
@@ -444,10 +471,14 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
     result.status = s;
     return result;
   }
-  if (Status s = check_input(input); !s.ok()) {
+  if (Status s = check_input(given); !s.ok()) {
     result.status = s;
     return result;
   }
+  // With regions, k given weights are every region's.
+  SolveInput expanded = given;
+  if (!given.alpha.empty()) expanded.alpha = expand_alpha(given.alpha);
+  const SolveInput& input = expanded;
 
   // Fixed-α mode: α moves to the requested weights along the substeps too.
   const bool alpha_path = !input.alpha.empty() && !equations.solves_alpha();
@@ -460,6 +491,8 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   params.anchor = m.example_count() == 0       ? 0.0
                   : equations.solves_alpha() ? settings.placement_anchor
                                              : settings.interpolation_anchor;
+  params.region_smoothness = settings.region_smoothness;
+  params.region_prior = settings.region_prior;
   // The dynamic mode's mass term (solver_dynamics.cpp): part of every energy
   // this solve compares, the restart test's and the shadow's included.
   const std::int32_t steps = solve_steps(settings);
@@ -543,6 +576,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   }
 
   placed = true;
+  sync_alpha_mean();
 
   // 4. What the frame reports.
   result.energy = energy.total();
@@ -552,6 +586,7 @@ SolveResult Solver::Impl::run(const SolveInput& input, const SolveSettings& sett
   result.soft_energy = energy.soft;
   result.regularizer_energy = energy.regularizer;
   result.anchor_energy = energy.anchor;
+  result.region_energy = energy.regions;
   result.far_above_blend = result.blend_energy >= 0.0 && result.energy > 2.0 * result.blend_energy + 1e-12;
   result.damping = damping;
   double worst = 0.0;

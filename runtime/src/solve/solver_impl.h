@@ -37,7 +37,9 @@ inline double ms_since(Clock::time_point start) {
 // centre is each trajectory's own last α (a warm and a fresh trajectory of
 // one frame are compared on the same function). The dynamic mode's mass term
 // is in it: both trajectories coast toward the same x̂.
-inline double shape_energy(const EnergyBreakdown& e) { return e.stretch + e.bend + e.soft + e.anchor + e.inertia; }
+inline double shape_energy(const EnergyBreakdown& e) {
+  return e.stretch + e.bend + e.soft + e.anchor + e.inertia + e.regions;
+}
 
 // What a run of Gauss–Newton iterations on (x, α) did (Impl::iterate).
 struct IterationRun {
@@ -70,7 +72,13 @@ struct Solver::Impl : AllocatedObject {
   // solve asked for the prediction, and no reset came since).
   Vector<Vec3> x, x_trial, x_expanded, x_previous;
   bool has_previous = false;
+  // α: the example weights the energy takes, R · k of them (region-major,
+  // shell_model.h; k with one region). alpha_mean: their area-weighted mix,
+  // what Solver::alpha() shows (kept in step by sync_alpha_mean). alpha_input:
+  // a caller's k weights given to every region.
   Vector<double> alpha, alpha_trial, alpha_expanded, alpha_prev;
+  Vector<double> alpha_mean, alpha_input, alpha_scratch;
+  mutable Vector<double> vertex_alpha;  // k: blend_onto's per-vertex mix
   Vector<Vec3> handle_start;
   // What drove the last solve: each hard handle's move and, in fixed-α mode,
   // each weight's change (the motion prediction compares this solve's with them).
@@ -137,6 +145,9 @@ struct Solver::Impl : AllocatedObject {
   SolveResult run(const SolveInput& input, const SolveSettings& settings);
   Status check_input(const SolveInput& input) const;
   void forget_history();  // after any reset: no motion to predict, no shadow running
+  // k weights (every region the same) or R · k into alpha_input, as a span of alpha's size.
+  std::span<const double> expand_alpha(std::span<const double> given);
+  void sync_alpha_mean();
 
   // solver_start.cpp. The fit into alpha_blend (and fit_alpha), then its
   // blend into x_blend. fit_misfit: the fit's largest handle miss |A α − b|.

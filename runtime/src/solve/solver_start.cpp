@@ -34,7 +34,10 @@ bool Solver::Impl::fit_weights(std::span<const Vec3> targets, double ridge) {
   fit_alpha = fit_rhs;
   fit_llt->solveInPlace(fit_alpha);
   if (!fit_alpha.allFinite()) return false;
-  for (std::size_t i = 0; i < alpha_blend.size(); ++i) alpha_blend[i] = fit_alpha[static_cast<Eigen::Index>(i)];
+  // With regions every region starts at the global fit: a few handles leave
+  // R · k weights underdetermined, and the solve moves them from there.
+  const auto k = static_cast<std::size_t>(fit_alpha.size());
+  for (std::size_t i = 0; i < alpha_blend.size(); ++i) alpha_blend[i] = fit_alpha[static_cast<Eigen::Index>(i % k)];
   return true;
 }
 
@@ -58,6 +61,18 @@ void Solver::Impl::blend_onto(std::span<const Vec3> base, std::span<const double
                               std::span<Vec3> out) const {
   const ShellModel& m = *model;
   const auto rest = m.rest_positions();
+  if (m.region_count() > 1 && weights.size() == static_cast<std::size_t>(m.weight_count())) {
+    // Per region: each vertex blends with its own α_v = Σ_r w_r(v) A_r.
+    const auto k = static_cast<std::size_t>(m.example_count());
+    for (std::size_t v = 0; v < out.size(); ++v) {
+      m.vertex_alpha(static_cast<std::int32_t>(v), weights, vertex_alpha.data());
+      Vec3 p = base[v];
+      for (std::size_t i = 0; i < k; ++i)
+        p += vertex_alpha[i] * (m.example_positions(static_cast<std::int32_t>(i))[v] - rest[v]);
+      out[v] = p;
+    }
+    return;
+  }
   for (std::size_t v = 0; v < out.size(); ++v) {
     Vec3 p = base[v];
     for (std::size_t i = 0; i < weights.size(); ++i)
@@ -124,8 +139,13 @@ void Solver::Impl::choose_start(const SolveInput& input, const SolveSettings& se
       // one. The warm start alone has its handles jump while the limbs stay
       // (thin legs then fold on the way, issue 12); the blend alone loses
       // the correction.
-      for (std::size_t i = 0; i < alpha.size(); ++i) fit_alpha[static_cast<Eigen::Index>(i)] -= alpha[i];
-      blend_onto(x, std::span<const double>(fit_alpha.data(), alpha.size()), x_blend);
+      if (m.region_count() == 1) {
+        for (std::size_t i = 0; i < alpha.size(); ++i) fit_alpha[static_cast<Eigen::Index>(i)] -= alpha[i];
+        blend_onto(x, std::span<const double>(fit_alpha.data(), alpha.size()), x_blend);
+      } else {
+        for (std::size_t p = 0; p < alpha.size(); ++p) alpha_scratch[p] = alpha_blend[p] - alpha[p];
+        blend_onto(x, alpha_scratch, x_blend);
+      }
       consider(false);
     }
     if (!from_warm) {

@@ -61,6 +61,13 @@ struct BakeDescription {
   // They hold what the shell's triangles do not (split copies, free parts),
   // so stiffer than the skin (docs/DECISIONS.md, "Non-manifold meshes and parts").
   double glue_stiffness = 10.0;
+  // Regions (issue 31): the examples mixed per region at run time. Each
+  // level gets up to `regions` regions (fewer on a level of under 8 vertices
+  // a region), a smooth partition of unity from how the vertices move across
+  // the examples ("motion") or from the rest pose alone ("rest"). 1: no
+  // region section, the asset of a bake without this option, bit for bit.
+  std::int32_t regions = 1;
+  std::string region_method = "motion";
 };
 
 // What the render mesh brings beyond its poses (from the glTF importer).
@@ -77,6 +84,7 @@ struct LevelReport {
   std::int32_t glued_parts = 0;    // pieces glued to the body (glue.h)
   std::int32_t glue_edges = 0;     // all glue edges (copy ties + parts)
   std::int32_t copy_glue_edges = 0;
+  std::int32_t regions = 1;        // the level's region count (issue 31)
 };
 
 // How the baker made the shell from the mesh (manifold_shell.h, glue.h).

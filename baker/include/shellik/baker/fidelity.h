@@ -23,6 +23,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,12 @@ struct FidelitySetup {
   // warm_settings and these dynamics, one frame a time step (time_step is
   // set to 1 / TruthClip::fps). Mass 0: no such rows.
   SolveSettings::Dynamics dynamics{};
+  // Regions (issue 31): the bake's BakeDescription::regions and
+  // region_method. With more than one region the oracle rows come twice:
+  // "oracle" (one α for the body, every region given it) and
+  // "oracle regional" (each region's α fitted to the true frame's features).
+  std::int32_t regions = 1;
+  std::string region_method = "motion";
 };
 
 // Mean over the held-out frames of each frame's mean vertex error, and the
@@ -121,6 +128,7 @@ struct FidelityRow {
   std::int32_t loop = 1;
   std::int32_t level = 0;
   std::int32_t level_vertices = 0;
+  std::int32_t regions = 1;  // the level's region count (1: one global α)
   ErrorStats held_out;
   double example_max = 0;      // largest vertex error at the example frames (% of the diagonal)
   double mean_iterations = 0;  // Gauss–Newton iterations per frame (shellik, oracle)
@@ -162,5 +170,11 @@ std::vector<Vec3> fitted_linear_blend(const PoseSet& examples, std::span<const s
 
 // One table per report: a header line, then one line per row.
 std::string fidelity_table(const FidelityReport& report);
+// Every row of the reports as one JSON array of objects (bench_fidelity
+// --json): set, level, level_vertices, method, start, handles, script,
+// regions, loop, mean, max, aligned_mean, aligned_max, iterations, energy,
+// and `default: true` where `is_default(report, row)` says so.
+std::string fidelity_json(const std::vector<FidelityReport>& reports,
+                          const std::function<bool(const FidelityReport&, const FidelityRow&)>& is_default);
 
 }  // namespace shellik::baker
