@@ -1,7 +1,9 @@
 // The fast CPU upsampler (shellik/fast_upsample.h) against the CPU reference
 // (UpsampleJob): positions within 1e-5 of the diagonal, the normals' error
 // bound on real bakes (docs/DECISIONS.md, "Fast CPU upsampler"), the two
-// kernels against each other, ranges and threads, refusals.
+// kernels against each other, ranges and threads, refusals. Per-coarse-vertex
+// α (coarse_alpha): the reference against the global path and a hand
+// computation.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include <random>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "allocation_counter.h"
@@ -30,7 +33,8 @@ struct Output {
   std::vector<Float3> positions, normals;
 };
 
-Output reference(const UpsampleData& data, std::span<const CoarseFrame> frames, std::span<const float> alpha) {
+Output reference(const UpsampleData& data, std::span<const CoarseFrame> frames, std::span<const float> alpha,
+                 std::span<const float> coarse_alpha = {}) {
   Output out;
   std::vector<Float3> scratch(data.shell_vertex_count);
   out.positions.resize(data.render_vertex_count);
@@ -39,6 +43,7 @@ Output reference(const UpsampleData& data, std::span<const CoarseFrame> frames, 
   job.data = &data;
   job.frames = frames;
   job.alpha = alpha;
+  job.coarse_alpha = coarse_alpha;
   job.shell_scratch = scratch;
   job.positions = out.positions;
   job.normals = out.normals;
@@ -447,6 +452,154 @@ TEST(FastUpsample, BadInputIsAnError) {
     if (v == lost) v = lost == 0 ? 1 : 0;
   orphan.render_to_shell = render_to_shell;
   EXPECT_EQ(UpsampleLayout::create(orphan, &layout).code(), ErrorCode::kCorruptAsset);
+}
+
+
+// ---- Per-coarse-vertex α (UpsampleJob::coarse_alpha, UpsamplePositionsJob::coarse_alpha)
+
+// The same α at every coarse vertex, vertex-major.
+std::vector<float> everywhere(const SyntheticBinding& sb, std::span<const float> alpha) {
+  std::vector<float> out;
+  for (std::size_t j = 0; j < sb.coarse_rest.size(); ++j) out.insert(out.end(), alpha.begin(), alpha.end());
+  return out;
+}
+
+// The reference's rotation map v + 2w (u × v) + 2 u × (u × v), in double.
+void rotate_by_hand(const double q[4], const double v[3], double out[3]) {
+  const double a[3] = {q[1] * v[2] - q[2] * v[1], q[2] * v[0] - q[0] * v[2], q[0] * v[1] - q[1] * v[0]};
+  const double b[3] = {q[1] * a[2] - q[2] * a[1], q[2] * a[0] - q[0] * a[2], q[0] * a[1] - q[1] * a[0]};
+  for (int c = 0; c < 3; ++c) out[c] = v[c] + 2.0 * (q[3] * a[c] + b[c]);
+}
+
+// Shell vertex v by upsample.h's formula in double, its α blended by hand
+// from the per-coarse-vertex weights: α_v,i = Σ_k w_k coarse_alpha[j_k, i].
+Float3 shell_position_by_hand(const UpsampleData& d, std::span<const CoarseFrame> frames,
+                              std::span<const float> coarse_alpha, std::uint32_t v) {
+  const Influences& inf = d.influences[v];
+  const Float4& P = d.shell_rest[v];
+  const float* first = frames[inf.index[0]].rotation;
+  double p[3] = {0, 0, 0}, qb[4] = {0, 0, 0, 0};
+  for (std::uint32_t k = 0; k < kMaxInfluences; ++k) {
+    const double w = inf.weight[k];
+    if (w == 0.0) continue;
+    const CoarseFrame& f = frames[inf.index[k]];
+    const Float4& C = d.coarse_rest[inf.index[k]];
+    const double q[4] = {f.rotation[0], f.rotation[1], f.rotation[2], f.rotation[3]};
+    const double rel[3] = {double(P.x) - C.x, double(P.y) - C.y, double(P.z) - C.z};
+    double r[3];
+    rotate_by_hand(q, rel, r);
+    for (int c = 0; c < 3; ++c) p[c] += w * (r[c] + f.translation[c]);
+    const double dot = q[0] * first[0] + q[1] * first[1] + q[2] * first[2] + q[3] * first[3];
+    for (int c = 0; c < 4; ++c) qb[c] += (dot < 0 ? -w : w) * q[c];
+  }
+  const double len = std::sqrt(qb[0] * qb[0] + qb[1] * qb[1] + qb[2] * qb[2] + qb[3] * qb[3]);
+  for (double& c : qb) c /= len;
+  double o[3] = {0, 0, 0};
+  for (std::uint32_t i = 0; i < d.example_count; ++i) {
+    double a = 0;
+    for (std::uint32_t k = 0; k < kMaxInfluences; ++k)
+      a += double(inf.weight[k]) * coarse_alpha[std::size_t{inf.index[k]} * d.example_count + i];
+    const Float4& dv = d.detail[std::size_t{i} * d.shell_vertex_count + v];
+    o[0] += a * dv.x;
+    o[1] += a * dv.y;
+    o[2] += a * dv.z;
+  }
+  double r[3];
+  rotate_by_hand(qb, o, r);
+  return {static_cast<float>(p[0] + r[0]), static_cast<float>(p[1] + r[1]), static_cast<float>(p[2] + r[2])};
+}
+
+// One α at every coarse vertex is the global α: the weights sum to 1, so the
+// blend changes α by float rounding only.
+TEST(UpsampleReference, TheSameCoarseAlphaEverywhereIsTheGlobalPath) {
+  for (const SyntheticBinding& sb : {sphere_binding(8, 0.01), bar_binding(40, 4)}) {
+    const UpsampleData data = sb.data();
+    const std::vector<CoarseFrame> frames = testing::random_frames(sb, 81, 0.5);
+    const std::vector<float> alpha = testing::random_alpha(sb, 81);
+    const std::vector<float> coarse_alpha = everywhere(sb, alpha);
+    const Output global = reference(data, frames, alpha), per_vertex = reference(data, frames, alpha, coarse_alpha);
+    EXPECT_LE(largest_position_difference(global, per_vertex) / sb.diagonal, 1e-5);
+    EXPECT_LE(largest_normal_difference(global, per_vertex), kNormalTolerance);
+  }
+}
+
+// Varying per-vertex α: the reference's shell positions are the formula's,
+// computed by hand for a few vertices, and differ from every global α's.
+TEST(UpsampleReference, PerVertexAlphaIsTheInfluencesBlendOfTheCoarseAlpha) {
+  const SyntheticBinding sb = bar_binding(40, 4, 1, 0.05);
+  const UpsampleData data = sb.data();
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, 82, 0.5);
+  const std::vector<float> alpha = testing::random_alpha(sb, 82);
+  const std::vector<float> coarse_alpha = testing::random_coarse_alpha(sb, 82);
+  std::vector<Float3> scratch(data.shell_vertex_count);
+  UpsampleJob job;
+  job.data = &data;
+  job.frames = frames;
+  job.alpha = alpha;
+  job.coarse_alpha = coarse_alpha;
+  job.shell_scratch = scratch;
+  const Status s = job.run_shell_pass();
+  ASSERT_TRUE(s.ok()) << s.message();
+  for (const std::uint32_t v : {0u, 7u, 123u, data.shell_vertex_count / 2, data.shell_vertex_count - 1}) {
+    const Float3 by_hand = shell_position_by_hand(data, frames, coarse_alpha, v);
+    EXPECT_LE(distance(scratch[v], by_hand) / sb.diagonal, 1e-6) << "shell vertex " << v;
+  }
+  const Output global = reference(data, frames, alpha), per_vertex = reference(data, frames, alpha, coarse_alpha);
+  EXPECT_GT(largest_position_difference(global, per_vertex) / sb.diagonal, 1e-3) << "coarse_alpha was not used";
+  for (std::uint32_t r = 0; r < data.render_vertex_count; ++r)
+    ASSERT_EQ(std::memcmp(&per_vertex.positions[r], &scratch[data.render_to_shell[r]], sizeof(Float3)), 0) << r;
+}
+
+// A wrong size or a non-finite entry is refused, naming it, before anything
+// is written; alpha is still required.
+TEST(UpsampleReference, RefusesBadCoarseAlphaAndWritesNothing) {
+  const SyntheticBinding sb = bar_binding(20, 3);
+  const UpsampleData data = sb.data();
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, 83);
+  const std::vector<float> alpha = testing::random_alpha(sb, 83);
+  std::vector<float> coarse_alpha = testing::random_coarse_alpha(sb, 83);
+  const Float3 untouched{-7.0f, -7.0f, -7.0f};
+  std::vector<Float3> scratch(data.shell_vertex_count, untouched), positions(data.render_vertex_count, untouched),
+      normals(data.render_vertex_count, untouched);
+  UpsampleJob job;
+  job.data = &data;
+  job.frames = frames;
+  job.alpha = alpha;
+  job.shell_scratch = scratch;
+  job.positions = positions;
+  job.normals = normals;
+  const auto nothing_written = [&] {
+    for (const std::vector<Float3>* v : {&scratch, &positions, &normals})
+      for (const Float3& p : *v)
+        if (std::memcmp(&p, &untouched, sizeof(Float3)) != 0) return false;
+    return true;
+  };
+  const auto refuses = [&](std::span<const float> bad, ErrorCode code, const char* names) {
+    UpsampleJob b = job;
+    b.coarse_alpha = bad;
+    for (const Status& s : {b.validate(), b.run(), b.run_shell_pass()}) {
+      EXPECT_EQ(s.code(), code) << s.message();
+      EXPECT_NE(std::string(s.message()).find(names), std::string::npos) << s.message();
+    }
+    EXPECT_TRUE(nothing_written());
+  };
+  refuses(std::span(coarse_alpha).first(coarse_alpha.size() - 1), ErrorCode::kInvalidArgument, "coarse_alpha");
+  refuses(alpha, ErrorCode::kInvalidArgument, "coarse_alpha");  // the global α where per-vertex is expected
+  const std::vector<float> longer(coarse_alpha.size() + 3, 0.5f);
+  refuses(longer, ErrorCode::kInvalidArgument, "coarse_alpha");
+  const std::size_t nan_at = 5 * 3 + 2;  // coarse vertex 5, example 2
+  coarse_alpha[nan_at] = std::nanf("");
+  refuses(coarse_alpha, ErrorCode::kNonFiniteInput, "coarse_alpha[17] (coarse vertex 5, example 2)");
+  coarse_alpha[nan_at] = -INFINITY;
+  refuses(coarse_alpha, ErrorCode::kNonFiniteInput, "coarse_alpha[17]");
+  coarse_alpha[nan_at] = 0.25f;
+  UpsampleJob no_alpha = job;
+  no_alpha.alpha = {};
+  no_alpha.coarse_alpha = coarse_alpha;
+  EXPECT_EQ(no_alpha.run().code(), ErrorCode::kInvalidArgument);
+  EXPECT_TRUE(nothing_written());
+  job.coarse_alpha = coarse_alpha;
+  EXPECT_TRUE(job.run().ok());
 }
 
 }  // namespace

@@ -138,4 +138,13 @@ std::vector<float> random_alpha(const SyntheticBinding& binding, std::uint32_t s
   return alpha;
 }
 
+std::vector<float> random_coarse_alpha(const SyntheticBinding& binding, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> dist(-0.5, 1.0);
+  std::vector<float> alpha(binding.coarse_rest.size() * binding.example_count);
+  for (std::size_t e = 0; e < alpha.size(); ++e)
+    alpha[e] = (e + seed) % 5 == 0 ? 0.0f : static_cast<float>(dist(rng));
+  return alpha;
+}
+
 }  // namespace shellik::testing

@@ -51,4 +51,9 @@ std::vector<CoarseFrame> random_frames(const SyntheticBinding& binding, std::uin
 // exactly 0 (the CPU reference skips those).
 std::vector<float> random_alpha(const SyntheticBinding& binding, std::uint32_t seed);
 
+// Per-coarse-vertex α (UpsampleJob::coarse_alpha: coarse × examples,
+// vertex-major), each uniform in [-0.5, 1.0] with every fifth exactly 0, so
+// that neighbouring coarse vertices mix the examples differently.
+std::vector<float> random_coarse_alpha(const SyntheticBinding& binding, std::uint32_t seed);
+
 }  // namespace shellik::testing

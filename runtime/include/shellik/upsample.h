@@ -15,9 +15,12 @@
 //                    normal   = normalize(Σ over shell triangles t around shell(r)
 //                               of the (area-weighted) face normal of t)
 //
-// with P_v, C_j the rest positions. The baker computes d_v^(i) with this exact
-// formula at example i's coarse pose, so α = e_i at that pose reproduces
-// example i (up to float rounding). Normals are smooth across welded seams;
+// with P_v, C_j the rest positions. Where the solver mixes the examples per
+// region, each coarse vertex j has its own weights α_j (UpsampleJob::
+// coarse_alpha), and shell vertex v uses α_v,i = Σ_j w_vj α_j,i (the
+// skinning's influences and weights) in place of α_i. The baker computes
+// d_v^(i) with this exact formula at example i's coarse pose, so α = e_i at
+// that pose reproduces example i (up to float rounding). Normals are smooth across welded seams;
 // UVs and other attributes stay with the render vertices, which keep their
 // order and count.
 //
@@ -99,11 +102,13 @@ struct SHELLIK_API UpsampleJob {
   const UpsampleData* data = nullptr;
   std::span<const CoarseFrame> frames;   // coarse_vertex_count
   std::span<const float> alpha;          // example_count
+  std::span<const float> coarse_alpha;   // optional: coarse_vertex_count × example_count, vertex-major
+                                         // ([j · example_count + i]); empty: `alpha` everywhere
   std::span<Float3> shell_scratch;       // shell_vertex_count
   std::span<Float3> positions;           // render_vertex_count (output)
   std::span<Float3> normals;             // render_vertex_count (output), or empty: skip normals
 
-  Status validate() const;        // counts, finite frames and α (not the data: see UpsampleData)
+  Status validate() const;        // counts, finite frames, α and coarse_alpha (not the data: see UpsampleData)
   // validate(), then both passes. A non-finite output (a pose near float
   // range) is refused with kNumericalFailure naming the vertex; the spans
   // then hold a partial result.

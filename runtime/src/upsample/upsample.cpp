@@ -117,10 +117,33 @@ Status validate_shell_inputs(const UpsampleJob& job) {
   for (std::size_t i = 0; i < job.alpha.size(); ++i)
     if (!std::isfinite(job.alpha[i]))
       return Status::error(ErrorCode::kNonFiniteInput, "upsample job: alpha[%zu] is not finite", i);
+  const std::size_t coarse_alpha_count = std::size_t{d.coarse_vertex_count} * d.example_count;
+  if (!job.coarse_alpha.empty() && job.coarse_alpha.size() != coarse_alpha_count)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample job: %zu coarse_alpha for %u coarse vertices × %u examples (or empty)",
+                         job.coarse_alpha.size(), d.coarse_vertex_count, d.example_count);
+  for (std::size_t e = 0; e < job.coarse_alpha.size(); ++e)
+    if (!std::isfinite(job.coarse_alpha[e]))
+      return Status::error(ErrorCode::kNonFiniteInput,
+                           "upsample job: coarse_alpha[%zu] (coarse vertex %zu, example %zu) is not finite", e,
+                           e / d.example_count, e % d.example_count);
   return Status::ok_status();
 }
 
 bool finite3(const Float3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+// Example i's weight at a shell vertex with influences `inf`: the coarse
+// vertices' own weights blended as the skinning blends their frames.
+float blended_alpha(const UpsampleData& d, std::span<const float> coarse_alpha, const Influences& inf,
+                    std::uint32_t i) {
+  float a = 0;
+  for (std::uint32_t k = 0; k < kMaxInfluences; ++k) {
+    const float w = inf.weight[k];
+    if (w == 0.0f) continue;
+    a += w * coarse_alpha[static_cast<std::size_t>(inf.index[k]) * d.example_count + i];
+  }
+  return a;
+}
 
 // Pass 1 (the callers validated the inputs). Finite frames far out (a pose
 // near float range) can still overflow: such an output is refused, never
@@ -154,7 +177,7 @@ Status shell_pass(const UpsampleJob& job) {
     }
     float ox = 0, oy = 0, oz = 0;
     for (std::uint32_t i = 0; i < d.example_count; ++i) {
-      const float a = alpha[i];
+      const float a = job.coarse_alpha.empty() ? alpha[i] : blended_alpha(d, job.coarse_alpha, inf, i);
       if (a == 0.0f) continue;
       const Float4& dv = d.detail[static_cast<std::size_t>(i) * ns + v];
       ox += a * dv.x;
