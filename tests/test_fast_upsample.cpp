@@ -3,7 +3,7 @@
 // bound on real bakes (docs/DECISIONS.md, "Fast CPU upsampler"), the two
 // kernels against each other, ranges and threads, refusals. Per-coarse-vertex
 // α (coarse_alpha): the reference against the global path and a hand
-// computation.
+// computation, the fast path against the reference.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -57,6 +57,7 @@ struct Fast {
   UpsampleLayout layout;
   UpsampleFrame frame;
   Output out;
+  std::span<const float> coarse_alpha;  // what positions() passes on (empty: the global α)
 
   explicit Fast(const UpsampleData& data) {
     const Status s = UpsampleLayout::create(data, &layout);
@@ -78,6 +79,7 @@ struct Fast {
     job.layout = &layout;
     job.frame = &frame;
     job.alpha = alpha;
+    job.coarse_alpha = coarse_alpha;
     job.begin = begin;
     job.end = end;
     job.positions = out.positions;
@@ -600,6 +602,115 @@ TEST(UpsampleReference, RefusesBadCoarseAlphaAndWritesNothing) {
   EXPECT_TRUE(nothing_written());
   job.coarse_alpha = coarse_alpha;
   EXPECT_TRUE(job.run().ok());
+}
+
+// The fast path with per-vertex α, both kernels, against the reference
+// (aligned and unaligned signs), and the two kernels against each other.
+TEST(FastUpsample, PerVertexAlphaMatchesReference) {
+  struct Case {
+    SyntheticBinding sb;
+    std::uint32_t seed;
+    double max_angle;
+    bool aligned;
+  };
+  const Case cases[] = {{sphere_binding(8, 0.01), 91, 0.4, true},
+                        {bar_binding(40, 4), 92, 0.2, true},
+                        {bar_binding(40, 4, 2), 93, 3.1, false},
+                        {bar_binding(5, 3), 94, 0.3, true}};
+  for (const Case& c : cases) {
+    const UpsampleData data = c.sb.data();
+    const std::vector<CoarseFrame> frames = testing::random_frames(c.sb, c.seed, c.max_angle);
+    const std::vector<float> alpha = testing::random_alpha(c.sb, c.seed);
+    const std::vector<float> coarse_alpha = testing::random_coarse_alpha(c.sb, c.seed);
+    const Output ref = reference(data, frames, alpha, coarse_alpha);
+    const Output global = reference(data, frames, alpha);
+    EXPECT_GT(largest_position_difference(ref, global) / c.sb.diagonal, 1e-4) << "seed " << c.seed;
+    Fast portable(data), best(data);
+    portable.coarse_alpha = best.coarse_alpha = coarse_alpha;
+    ASSERT_TRUE(portable.run(frames, alpha, UpsampleKernel::kPortable).ok());
+    ASSERT_TRUE(best.run(frames, alpha, UpsampleKernel::kBest).ok());
+    for (const Fast* fast : {&portable, &best}) {
+      EXPECT_EQ(fast->frame.signs_aligned(), c.aligned);
+      EXPECT_LE(largest_position_difference(ref, fast->out) / c.sb.diagonal, kPositionTolerance) << "seed " << c.seed;
+      EXPECT_LE(largest_normal_difference(ref, fast->out), kNormalTolerance) << "seed " << c.seed;
+    }
+    double largest_translation = 0;
+    for (const CoarseFrame& f : frames)
+      largest_translation = std::max(largest_translation, distance({f.translation[0], f.translation[1], f.translation[2]}, {}));
+    EXPECT_LE(largest_position_difference(portable.out, best.out) / (c.sb.diagonal + largest_translation),
+              kFastUpsampleKernelTolerance);
+  }
+}
+
+// Ranges split anywhere give one run's bits with per-vertex α too, and the
+// per-frame path allocates nothing.
+TEST(FastUpsample, PerVertexAlphaRangesAndAllocations) {
+  const SyntheticBinding sb = sphere_binding(8, 0.01);
+  const UpsampleData data = sb.data();
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, 95);
+  const std::vector<float> alpha = testing::random_alpha(sb, 95);
+  const std::vector<float> coarse_alpha = testing::random_coarse_alpha(sb, 95);
+  const std::uint32_t n = data.render_vertex_count;
+  for (const UpsampleKernel kernel : {UpsampleKernel::kPortable, UpsampleKernel::kBest}) {
+    Fast whole(data), split(data), global(data);
+    whole.coarse_alpha = split.coarse_alpha = coarse_alpha;
+    ASSERT_TRUE(whole.run(frames, alpha, kernel).ok());
+    ASSERT_TRUE(split.prepare(frames).ok());
+    for (const auto& [begin, end] : {std::pair{13u, n}, std::pair{0u, 5u}, std::pair{5u, 13u}})
+      ASSERT_TRUE(split.positions(alpha, begin, end, kernel).run().ok());
+    ASSERT_TRUE(split.normals(0, n).run().ok());
+    EXPECT_TRUE(same_bits(whole.out, split.out));
+
+    testing::AllocationCounter counter;
+    for (int frame = 0; frame < 3; ++frame) ASSERT_TRUE(whole.run(frames, alpha, kernel).ok());
+    EXPECT_EQ(counter.count(), 0);
+
+    ASSERT_TRUE(global.run(frames, alpha, kernel).ok());
+    EXPECT_FALSE(same_bits(global.out, whole.out)) << "coarse_alpha was not used";
+  }
+}
+
+TEST(FastUpsample, RefusesBadCoarseAlpha) {
+  const SyntheticBinding sb = bar_binding(20, 3);
+  const UpsampleData data = sb.data();
+  const std::vector<CoarseFrame> frames = testing::random_frames(sb, 96);
+  const std::vector<float> alpha = testing::random_alpha(sb, 96);
+  std::vector<float> coarse_alpha = testing::random_coarse_alpha(sb, 96);
+  Fast fast(data);
+  ASSERT_TRUE(fast.prepare(frames).ok());
+  const Output before = fast.out;
+  const std::uint32_t n = data.render_vertex_count;
+  UpsamplePositionsJob job = fast.positions(alpha, 0, n);
+  const auto refuses = [&](std::span<const float> bad, ErrorCode code, const char* names) {
+    UpsamplePositionsJob b = job;
+    b.coarse_alpha = bad;
+    const Status s = b.run();
+    EXPECT_EQ(s.code(), code) << s.message();
+    EXPECT_NE(std::string(s.message()).find(names), std::string::npos) << s.message();
+    EXPECT_TRUE(same_bits(before, fast.out));
+  };
+  refuses(std::span(coarse_alpha).first(coarse_alpha.size() - 1), ErrorCode::kInvalidArgument, "coarse_alpha");
+  refuses(alpha, ErrorCode::kInvalidArgument, "coarse_alpha");
+  coarse_alpha[4 * 3 + 1] = std::nanf("");
+  refuses(coarse_alpha, ErrorCode::kNonFiniteInput, "coarse_alpha[13] (coarse vertex 4, example 1)");
+  coarse_alpha[4 * 3 + 1] = 0.5f;
+  job.coarse_alpha = coarse_alpha;
+  EXPECT_TRUE(job.run().ok());
+
+  // Detail near float's limit at α = 2 per vertex overflows, refused as on the global path.
+  const SyntheticBinding big = sphere_binding(2, 0.01);
+  UpsampleData big_data = big.data();
+  const std::vector<Float4> detail(big_data.detail.size(), Float4{3e38f, 3e38f, 3e38f, 0.0f});
+  big_data.detail = detail;
+  Fast overflowing(big_data);
+  const std::vector<float> twos(big.coarse_rest.size() * big.example_count, 2.0f);
+  overflowing.coarse_alpha = twos;
+  const std::vector<float> zeros(big.example_count, 0.0f);
+  for (const UpsampleKernel kernel : {UpsampleKernel::kPortable, UpsampleKernel::kBest}) {
+    const Status s = overflowing.run(testing::random_frames(big, 97), zeros, kernel);
+    EXPECT_EQ(s.code(), ErrorCode::kNumericalFailure) << s.message();
+    EXPECT_NE(std::string(s.message()).find("render vertex"), std::string::npos) << s.message();
+  }
 }
 
 }  // namespace

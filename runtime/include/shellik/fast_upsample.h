@@ -168,11 +168,15 @@ struct SHELLIK_API UpsamplePositionsJob {
   const UpsampleLayout* layout = nullptr;
   const UpsampleFrame* frame = nullptr;  // after UpsampleFrameJob of this frame
   std::span<const float> alpha;          // example_count
+  std::span<const float> coarse_alpha;   // optional, as UpsampleJob::coarse_alpha; empty: `alpha` everywhere
   std::uint32_t begin = 0, end = 0;      // render vertices, begin <= end <= render_vertex_count
   std::span<Float3> positions;           // render_vertex_count (the job writes [begin, end))
   UpsampleKernel kernel = UpsampleKernel::kBest;
 
-  Status validate() const;  // sizes, range, finite α, the kernel exists on this CPU
+  // Sizes, range, finite α and coarse_alpha, the kernel exists on this CPU.
+  // A coarse_alpha of 2^31 entries or more (8 GiB) is refused: the AVX2
+  // kernel gathers it with 32-bit offsets.
+  Status validate() const;
   // validate(), then the range. A non-finite output (a pose near float range)
   // is refused with kNumericalFailure naming the render vertex; the span then
   // holds a partial result.

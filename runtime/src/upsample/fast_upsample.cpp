@@ -137,6 +137,20 @@ Status UpsamplePositionsJob::validate() const {
   for (std::size_t i = 0; i < alpha.size(); ++i)
     if (!std::isfinite(alpha[i]))
       return Status::error(ErrorCode::kNonFiniteInput, "upsample positions job: alpha[%zu] is not finite", i);
+  const std::size_t examples = layout->example_count();
+  if (!coarse_alpha.empty() && coarse_alpha.size() != layout->coarse_vertex_count() * examples)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample positions job: %zu coarse_alpha for %u coarse vertices × %u examples (or empty)",
+                         coarse_alpha.size(), layout->coarse_vertex_count(), layout->example_count());
+  if (coarse_alpha.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample positions job: %zu coarse_alpha, more than the kernels' 32-bit offsets reach",
+                         coarse_alpha.size());
+  for (std::size_t e = 0; e < coarse_alpha.size(); ++e)
+    if (!std::isfinite(coarse_alpha[e]))
+      return Status::error(ErrorCode::kNonFiniteInput,
+                           "upsample positions job: coarse_alpha[%zu] (coarse vertex %zu, example %zu) is not finite",
+                           e, e / examples, e % examples);
   if (detail::find_upsample_kernel(kernel) == nullptr)
     return Status::error(ErrorCode::kInvalidArgument, "upsample positions job: no such kernel on this CPU");
   return Status::ok_status();
@@ -151,7 +165,8 @@ Status UpsamplePositionsJob::run() const {
                                layout->example_count(),
                                frame->transforms().data(),
                                frame->signs_aligned(),
-                               alpha.data()};
+                               alpha.data(),
+                               coarse_alpha.empty() ? nullptr : coarse_alpha.data()};
   detail::BlockOutputs out;
   for (std::uint32_t block = begin / kBlock; block * kBlock < end; ++block) {
     const unsigned finite = kernel_fn(in, block, &out);
@@ -233,8 +248,17 @@ bool careful_position(const BlockInputs& in, std::uint32_t vertex, float positio
   const float* rec = in.blocks + static_cast<std::size_t>(vertex / kBlock) * block_rows(e) * kBlock;
   const auto at = [&](std::uint32_t row) { return static_cast<double>(rec[row * kBlock + lane]); };
   double d[3] = {0, 0, 0};
-  for (std::uint32_t i = 0; i < e; ++i)
-    for (std::uint32_t c = 0; c < 3; ++c) d[c] += in.alpha[i] * at(3 + 3 * i + c);
+  if (in.coarse_alpha == nullptr) {
+    for (std::uint32_t i = 0; i < e; ++i)
+      for (std::uint32_t c = 0; c < 3; ++c) d[c] += in.alpha[i] * at(3 + 3 * i + c);
+  } else {
+    for (std::uint32_t i = 0; i < e; ++i) {
+      double a = 0;
+      for (std::uint32_t k = 0; k < kBlock; ++k)
+        a += static_cast<double>(w[k]) * in.coarse_alpha[static_cast<std::size_t>(idx[k]) * e + i];
+      for (std::uint32_t c = 0; c < 3; ++c) d[c] += a * at(3 + 3 * i + c);
+    }
+  }
   double q[4] = {m[12], m[13], m[14], m[15]};
   const double len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (len > 0.0 && std::isfinite(len)) {

@@ -47,11 +47,22 @@ unsigned block_portable(const BlockInputs& in, std::uint32_t block, BlockOutputs
   const float* rec = in.blocks + static_cast<std::size_t>(block) * block_rows(e) * kBlock;
   const auto row = [&](std::uint32_t r) { return rec + static_cast<std::size_t>(r) * kBlock; };
   float d[3][kBlock] = {};
-  for (std::uint32_t i = 0; i < e; ++i) {
-    const float a = in.alpha[i];
-    for (std::uint32_t c = 0; c < 3; ++c) {
-      const float* dr = row(3 + 3 * i + c);
-      for (std::uint32_t l = 0; l < kBlock; ++l) d[c][l] += a * dr[l];
+  if (in.coarse_alpha == nullptr) {
+    for (std::uint32_t i = 0; i < e; ++i) {
+      const float a = in.alpha[i];
+      for (std::uint32_t c = 0; c < 3; ++c) {
+        const float* dr = row(3 + 3 * i + c);
+        for (std::uint32_t l = 0; l < kBlock; ++l) d[c][l] += a * dr[l];
+      }
+    }
+  } else {
+    for (std::uint32_t i = 0; i < e; ++i) {
+      float a[kBlock];
+      for (std::uint32_t l = 0; l < kBlock; ++l) a[l] = blended_alpha(in, std::size_t{block} * kBlock + l, i);
+      for (std::uint32_t c = 0; c < 3; ++c) {
+        const float* dr = row(3 + 3 * i + c);
+        for (std::uint32_t l = 0; l < kBlock; ++l) d[c][l] += a[l] * dr[l];
+      }
     }
   }
   unsigned finite = 0;
@@ -147,6 +158,23 @@ SHELLIK_AVX2 void blend_avx2(const BlockInputs& in, std::uint32_t block, __m256 
   transpose8(hi);
 }
 
+// The block's influences a register per slot k, a lane per vertex: weight
+// w_k and the offset index_k · example_count of the coarse vertex's row in
+// coarse_alpha (fewer than 2^31 entries, so it fits a gather's int32).
+SHELLIK_AVX2 void influence_lanes(const BlockInputs& in, std::uint32_t block, __m256 weight[kBlock],
+                                  __m256i offset[kBlock]) {
+  __m256 index[kBlock];
+  for (std::uint32_t l = 0; l < kBlock; ++l) {
+    const std::size_t v = static_cast<std::size_t>(block) * kBlock + l;
+    weight[l] = _mm256_load_ps(in.weight + kBlock * v);
+    index[l] = _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const __m256i*>(in.index + kBlock * v)));
+  }
+  transpose8(weight);
+  transpose8(index);
+  const __m256i stride = _mm256_set1_epi32(static_cast<int>(in.example_count));
+  for (std::uint32_t k = 0; k < kBlock; ++k) offset[k] = _mm256_mullo_epi32(_mm256_castps_si256(index[k]), stride);
+}
+
 SHELLIK_AVX2 unsigned block_avx2(const BlockInputs& in, std::uint32_t block, BlockOutputs* out) {
   __m256 m[8], h8[8];
   blend_avx2(in, block, m, h8);
@@ -154,11 +182,26 @@ SHELLIK_AVX2 unsigned block_avx2(const BlockInputs& in, std::uint32_t block, Blo
   const float* rec = in.blocks + static_cast<std::size_t>(block) * block_rows(e) * kBlock;
   const auto row_ptr = [&](std::uint32_t r) { return rec + static_cast<std::size_t>(r) * kBlock; };
   __m256 dx = _mm256_setzero_ps(), dy = dx, dz = dx;
-  for (std::uint32_t i = 0; i < e; ++i) {
-    const __m256 a = _mm256_broadcast_ss(in.alpha + i);
-    dx = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(3 + 3 * i)), dx);
-    dy = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(4 + 3 * i)), dy);
-    dz = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(5 + 3 * i)), dz);
+  if (in.coarse_alpha == nullptr) {
+    for (std::uint32_t i = 0; i < e; ++i) {
+      const __m256 a = _mm256_broadcast_ss(in.alpha + i);
+      dx = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(3 + 3 * i)), dx);
+      dy = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(4 + 3 * i)), dy);
+      dz = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(5 + 3 * i)), dz);
+    }
+  } else {
+    __m256 weight[kBlock];
+    __m256i offset[kBlock];
+    influence_lanes(in, block, weight, offset);
+    for (std::uint32_t i = 0; i < e; ++i) {
+      const float* column = in.coarse_alpha + i;
+      __m256 a = _mm256_setzero_ps();
+      for (std::uint32_t k = 0; k < kBlock; ++k)
+        a = _mm256_fmadd_ps(weight[k], _mm256_i32gather_ps(column, offset[k], 4), a);
+      dx = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(3 + 3 * i)), dx);
+      dy = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(4 + 3 * i)), dy);
+      dz = _mm256_fmadd_ps(a, _mm256_load_ps(row_ptr(5 + 3 * i)), dz);
+    }
   }
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f);
   __m256 x = h8[4], y = h8[5], z = h8[6], w = h8[7];

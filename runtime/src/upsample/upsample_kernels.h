@@ -7,6 +7,7 @@
 // its detail d^(i).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "shellik/fast_upsample.h"
@@ -37,7 +38,22 @@ struct BlockInputs {
   const CoarseTransform* transforms;   // phase 1's
   bool signs_aligned;                  // phase 1's
   const float* alpha;                  // example_count
+  // coarse_count × example_count, vertex-major (UpsampleJob::coarse_alpha),
+  // fewer than 2^31 entries; nullptr: `alpha` everywhere.
+  const float* coarse_alpha;
 };
+
+// Example i's weight at render vertex `vertex` from the per-coarse-vertex
+// weights: its influences' blended as the skinning blends their frames, in
+// the reference's order (unused slots add w = 0).
+inline float blended_alpha(const BlockInputs& in, std::size_t vertex, std::uint32_t i) {
+  const std::uint32_t* idx = in.index + kBlock * vertex;
+  const float* w = in.weight + kBlock * vertex;
+  float a = 0;
+  for (std::uint32_t k = 0; k < kBlock; ++k)
+    a += w[k] * in.coarse_alpha[static_cast<std::size_t>(idx[k]) * in.example_count + i];
+  return a;
+}
 
 // One block's positions, a row per component, a lane per vertex.
 struct BlockOutputs {
