@@ -43,12 +43,21 @@ struct RenderVertex {
 // four: on lavapipe every non-uniform load is a loop over the SIMD lanes, one
 // per component, and these loads were most of the positions dispatch's time.
 layout(std430, set = 1, binding = 0) readonly buffer Transforms { vec4 transforms[]; };
-layout(std430, set = 1, binding = 1) readonly buffer Alpha { float alpha[]; };
+// α, and the flag GpuInstance::update sets with it: 1 when the slot's
+// detail weights come per coarse vertex (CoarseAlpha) instead.
+layout(std430, set = 1, binding = 1) readonly buffer Alpha {
+  uint per_vertex_alpha;
+  float alpha[];
+};
 // Per layout vertex: the render vertices (the engine's vertex buffer, whose
 // first render_count entries it draws), then the extra ones. The positions
 // dispatch writes .position, the normals dispatch reads positions and writes
 // .normal.
 layout(std430, set = 1, binding = 2) buffer Output { RenderVertex render_vertices[]; };
+// Per coarse vertex j, its own example weights [j * example_count + i]
+// (UpsampleJob::coarse_alpha), read where per_vertex_alpha is 1; copied to
+// device-local memory with the transforms where those are.
+layout(std430, set = 1, binding = 3) readonly buffer CoarseAlpha { float coarse_alpha[]; };
 
 // v rotated by the linear map the CPU reference's quaternion rotation
 // applies, v + 2w (u × v) + 2 u × (u × v): exact rotation for a unit q, and

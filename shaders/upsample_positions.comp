@@ -6,7 +6,9 @@
 // with (q_k, t_k) the coarse transforms GpuInstance::update wrote: seven
 // floats read and two cross products per influence. The loops are uniform across invocations: all 8
 // influence slots (an unused one has weight 0) and every example (α is the
-// same for the whole dispatch).
+// same for the whole dispatch). Where update() was given per-coarse-vertex
+// α (per_vertex_alpha, uniform too), α_i is instead the influences' blend
+// Σ_k w_k coarse_alpha[j_k, i], as the skinning blends their frames.
 #extension GL_GOOGLE_include_directive : require
 #include "upsample_layout.glsl"
 
@@ -45,9 +47,20 @@ void main() {
   influence(i1.w, w1.w);
 
   vec3 o = vec3(0.0);
-  for (uint i = 0u; i < counts.example_count; ++i) {
-    const float a = alpha[i];
-    if (a != 0.0) o += a * detail[i * counts.layout_count + v].xyz;
+  if (per_vertex_alpha == 0u) {
+    for (uint i = 0u; i < counts.example_count; ++i) {
+      const float a = alpha[i];
+      if (a != 0.0) o += a * detail[i * counts.layout_count + v].xyz;
+    }
+  } else {
+    const uint e = counts.example_count;
+    for (uint i = 0u; i < e; ++i) {
+      const float a = w0.x * coarse_alpha[i0.x * e + i] + w0.y * coarse_alpha[i0.y * e + i] +
+                      w0.z * coarse_alpha[i0.z * e + i] + w0.w * coarse_alpha[i0.w * e + i] +
+                      w1.x * coarse_alpha[i1.x * e + i] + w1.y * coarse_alpha[i1.y * e + i] +
+                      w1.z * coarse_alpha[i1.z * e + i] + w1.w * coarse_alpha[i1.w * e + i];
+      if (a != 0.0) o += a * detail[i * counts.layout_count + v].xyz;
+    }
   }
   // o rotated by qb / |qb| without the square root: o + (2 / |qb|²) (w t + u × t),
   // t = u × o. A zero blend is the identity, as in the CPU reference.

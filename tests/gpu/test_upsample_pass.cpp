@@ -40,7 +40,8 @@ struct CpuResult {
   std::vector<Float3> positions, normals;
 };
 
-CpuResult cpu_upsample(const UpsampleData& data, std::span<const CoarseFrame> frames, std::span<const float> alpha) {
+CpuResult cpu_upsample(const UpsampleData& data, std::span<const CoarseFrame> frames, std::span<const float> alpha,
+                       std::span<const float> coarse_alpha = {}) {
   CpuResult out;
   std::vector<Float3> scratch(data.shell_vertex_count);
   out.positions.resize(data.render_vertex_count);
@@ -49,6 +50,7 @@ CpuResult cpu_upsample(const UpsampleData& data, std::span<const CoarseFrame> fr
   job.data = &data;
   job.frames = frames;
   job.alpha = alpha;
+  job.coarse_alpha = coarse_alpha;
   job.shell_scratch = scratch;
   job.positions = out.positions;
   job.normals = out.normals;
@@ -78,6 +80,16 @@ Difference compare(const CpuResult& cpu, const std::vector<RenderVertex>& gpu, d
     if (g.position[3] != 1.0f || g.normal[3] != 0.0f) d.bad_w = true;
   }
   return d;
+}
+
+// Largest |Δp| between two CPU results, in units of the diagonal.
+double largest_position_difference(const CpuResult& a, const CpuResult& b, double diagonal) {
+  double d = 0;
+  for (std::size_t r = 0; r < a.positions.size(); ++r)
+    d = std::max(d, std::sqrt(std::pow(a.positions[r].x - b.positions[r].x, 2) +
+                              std::pow(a.positions[r].y - b.positions[r].y, 2) +
+                              std::pow(a.positions[r].z - b.positions[r].z, 2)));
+  return d / diagonal;
 }
 
 // The GPU pass rounds differently from the CPU reference (3x4 matrices
@@ -154,9 +166,10 @@ class UpsamplePassTest : public ::testing::Test {
     return out;
   }
 
-  // Uploads, runs one instance on the GPU and on the CPU, and compares.
+  // Uploads, runs one instance on the GPU and on the CPU, and compares;
+  // `per_vertex_alpha`: with random per-coarse-vertex α.
   void expect_matches_cpu(const SyntheticBinding& sb, std::uint32_t seed, bool force_staging = false,
-                          bool force_transform_copy = false) {
+                          bool force_transform_copy = false, bool per_vertex_alpha = false) {
     const UpsampleData data = sb.data();
     std::unique_ptr<GpuBinding> binding = upload(data, force_staging);
     ASSERT_TRUE(binding);
@@ -164,12 +177,19 @@ class UpsamplePassTest : public ::testing::Test {
     ASSERT_TRUE(inst);
     const std::vector<CoarseFrame> frames = testing::random_frames(sb, seed);
     const std::vector<float> alpha = testing::random_alpha(sb, seed);
-    ASSERT_TRUE(inst->update(0, frames, alpha).ok());
+    const std::vector<float> coarse_alpha =
+        per_vertex_alpha ? testing::random_coarse_alpha(sb, seed) : std::vector<float>();
+    ASSERT_TRUE(inst->update(0, frames, alpha, coarse_alpha).ok());
     GpuInstance* const list[] = {inst.get()};
     Status recorded;
     ASSERT_EQ(device_->submit_and_wait([&](VkCommandBuffer cmd) { recorded = pass_->record(cmd, 0, list); }), "");
     ASSERT_TRUE(recorded.ok()) << recorded.message();
-    const Difference d = compare(cpu_upsample(data, frames, alpha), read(*inst, 0), sb.diagonal);
+    const CpuResult cpu = cpu_upsample(data, frames, alpha, coarse_alpha);
+    if (per_vertex_alpha) {
+      EXPECT_GT(largest_position_difference(cpu, cpu_upsample(data, frames, alpha), sb.diagonal), 100 * kTolerance)
+          << "the per-vertex α should move the mesh well beyond the tolerance";
+    }
+    const Difference d = compare(cpu, read(*inst, 0), sb.diagonal);
     EXPECT_LE(d.position, kTolerance) << "largest position difference / bbox diagonal";
     EXPECT_LE(d.normal, kNormalTolerance) << "largest normal difference";
     EXPECT_FALSE(d.bad_w) << "position.w must be 1 and normal.w 0";
@@ -574,15 +594,90 @@ TEST_F(UpsamplePassTest, ReportsItsMemory) {
   std::unique_ptr<GpuInstance> inst = instance(*binding, 3);
   ASSERT_TRUE(inst);
   // lavapipe's memory is device local and host visible: no transform copies.
-  const std::size_t per_slot = 32 * data.coarse_vertex_count + 4 * data.example_count + 32 * layout;
+  const std::size_t coarse_alpha = 4 * std::size_t{data.coarse_vertex_count} * data.example_count;
+  const std::size_t per_slot = 32 * data.coarse_vertex_count + 4 * data.example_count + 4 + coarse_alpha + 32 * layout;
   EXPECT_GE(inst->memory_bytes(), 3 * per_slot);
   EXPECT_LE(inst->memory_bytes(), 3 * per_slot + 9 * 4096);
   std::unique_ptr<GpuInstance> copying = instance(*binding, 3, /*force_transform_copy=*/true);
   ASSERT_TRUE(copying);
-  EXPECT_GE(copying->memory_bytes(), 3 * (per_slot + 32 * data.coarse_vertex_count));
-  EXPECT_LE(copying->memory_bytes(), 3 * (per_slot + 32 * data.coarse_vertex_count) + 12 * 4096);
+  const std::size_t copies = 32 * data.coarse_vertex_count + coarse_alpha;
+  EXPECT_GE(copying->memory_bytes(), 3 * (per_slot + copies));
+  EXPECT_LE(copying->memory_bytes(), 3 * (per_slot + copies) + 12 * 4096);
   EXPECT_EQ(inst->vertex_buffer_bytes(), 32u * data.render_vertex_count);
   EXPECT_EQ(inst->vertex_buffer(3), VK_NULL_HANDLE);
+}
+
+
+// Per-coarse-vertex α (GpuInstance::update's coarse_alpha) against the CPU
+// reference given the same, on the direct path, the staging upload and the
+// transform-copy path (which copies the per-vertex α too).
+TEST_F(UpsamplePassTest, PerVertexAlphaMatchesCpuReference) {
+  expect_matches_cpu(bar_binding(40, 4), 31, false, false, /*per_vertex_alpha=*/true);
+  expect_matches_cpu(helix_binding(), 32, false, false, /*per_vertex_alpha=*/true);
+  expect_matches_cpu(bar_binding(40, 4), 33, /*force_staging=*/true, /*force_transform_copy=*/true,
+                     /*per_vertex_alpha=*/true);
+  expect_matches_cpu(bar_binding(5, 3), 34, false, false, /*per_vertex_alpha=*/true);
+}
+
+// At the elephant's size, with 8 examples and 500 coarse vertices.
+TEST_F(UpsamplePassTest, PerVertexAlphaOnALargeGeneratedMesh) {
+  const PoseSet sphere = testing::icosphere(6);
+  SyntheticBindingOptions o;
+  o.coarse_count = 500;
+  o.example_count = 8;
+  o.duplicated_render_vertices = 100;
+  expect_matches_cpu(testing::make_synthetic_binding(sphere.rest, sphere.triangles, o), 35, false, false,
+                     /*per_vertex_alpha=*/true);
+}
+
+// The flag is per slot and per update: one slot with per-vertex α beside
+// one without, then the first back to the global α; a refused update (wrong
+// size, NaN: named) writes nothing, so the slot keeps its last frame.
+TEST_F(UpsamplePassTest, PerVertexAlphaIsPerSlotAndPerUpdate) {
+  const SyntheticBinding sb = bar_binding(40, 4, 9);
+  const UpsampleData data = sb.data();
+  std::unique_ptr<GpuBinding> binding = upload(data);
+  ASSERT_TRUE(binding);
+  for (const bool copy : {false, true}) {
+    SCOPED_TRACE(copy ? "transform copy" : "direct");
+    std::unique_ptr<GpuInstance> inst = instance(*binding, 2, copy);
+    ASSERT_TRUE(inst);
+    const std::vector<CoarseFrame> frames = testing::random_frames(sb, 41);
+    const std::vector<float> alpha = testing::random_alpha(sb, 41);
+    std::vector<float> coarse_alpha = testing::random_coarse_alpha(sb, 41);
+    const CpuResult global = cpu_upsample(data, frames, alpha);
+    const CpuResult per_vertex = cpu_upsample(data, frames, alpha, coarse_alpha);
+    ASSERT_GT(largest_position_difference(global, per_vertex, sb.diagonal), 100 * kTolerance)
+        << "the per-vertex α should move the mesh well beyond the tolerance";
+    GpuInstance* const list[] = {inst.get()};
+    const auto run_and_compare = [&](std::uint32_t slot, const CpuResult& expected, const char* what) {
+      Status recorded;
+      ASSERT_EQ(device_->submit_and_wait([&](VkCommandBuffer cmd) { recorded = pass_->record(cmd, slot, list); }),
+                "");
+      ASSERT_TRUE(recorded.ok()) << recorded.message();
+      const Difference d = compare(expected, read(*inst, slot), sb.diagonal);
+      EXPECT_LE(d.position, kTolerance) << what;
+      EXPECT_LE(d.normal, kNormalTolerance) << what;
+    };
+    ASSERT_TRUE(inst->update(0, frames, alpha, coarse_alpha).ok());
+    ASSERT_TRUE(inst->update(1, frames, alpha).ok());
+    run_and_compare(0, per_vertex, "slot 0, per-vertex α");
+    run_and_compare(1, global, "slot 1, global α");
+    ASSERT_TRUE(inst->update(0, frames, alpha).ok());
+    run_and_compare(0, global, "slot 0, back to the global α");
+
+    Status s = inst->update(0, frames, alpha, std::span(coarse_alpha).first(coarse_alpha.size() - 1));
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << s.message();
+    EXPECT_NE(std::string(s.message()).find("coarse_alpha"), std::string::npos) << s.message();
+    s = inst->update(0, frames, alpha, alpha);
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument) << s.message();
+    coarse_alpha[6 * 4 + 3] = std::nanf("");
+    s = inst->update(0, frames, alpha, coarse_alpha);
+    EXPECT_EQ(s.code(), ErrorCode::kNonFiniteInput) << s.message();
+    EXPECT_NE(std::string(s.message()).find("coarse_alpha[27] (coarse vertex 6, example 3)"), std::string::npos)
+        << s.message();
+    run_and_compare(0, global, "slot 0 after refused updates");
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "gpu_layout.h"
 #include "shellik/gpu/spirv/upsample_fan_normals.spv.h"
@@ -22,11 +23,15 @@ enum BindingArray : std::uint32_t {
   kBindingArrayCount
 };
 // An instance slot's buffers, in descriptor binding order (set 1). The
-// transforms and α are in the upload block, which update() writes; where
-// that block is not device local, the transforms are copied each frame into
-// a device-local copy in the output block, before the output.
-enum SlotArray : std::uint32_t { kTransforms = 0, kAlpha, kOutput, kSlotArrayCount };
-constexpr std::uint32_t kUploadPerSlot = 2;
+// transforms, α (with the per-vertex flag) and the per-coarse-vertex α are in
+// the upload block, which update() writes; where that block is not device
+// local, the transforms and the per-coarse-vertex α are copied each frame
+// into device-local copies in the output block, before the output.
+enum SlotArray : std::uint32_t { kTransforms = 0, kAlpha, kOutput, kCoarseAlpha, kSlotArrayCount };
+// The upload block's buffers of one slot, in this order.
+enum UploadArray : std::uint32_t { kUploadTransforms = 0, kUploadAlpha, kUploadCoarseAlpha, kUploadPerSlot };
+// The alpha buffer: the flag (shaders/upsample_layout.glsl's per_vertex_alpha), then α.
+constexpr std::size_t kAlphaHeaderBytes = sizeof(std::uint32_t);
 // Storage buffers the pipeline layout gives each shader stage.
 constexpr std::uint32_t kStorageBuffersPerStage =
     static_cast<std::uint32_t>(kBindingArrayCount) + static_cast<std::uint32_t>(kSlotArrayCount);
@@ -34,10 +39,19 @@ constexpr std::uint32_t kStorageBuffersPerStage =
 struct GpuBinding::Block : detail::BufferBlock {};
 
 struct GpuInstance::Slots {
-  detail::BufferBlock upload;  // per slot: transforms, alpha (host visible, mapped)
-  detail::BufferBlock output;  // per slot: [the transforms' device-local copy,] output (device local)
+  detail::BufferBlock upload;  // per slot: UploadArray's buffers (host visible, mapped)
+  // Per slot: [the device-local copies of the transforms and the
+  // per-coarse-vertex α,] output (device local).
+  detail::BufferBlock output;
   bool copy_transforms = false;  // the upload block is not device local: record() copies
-  std::uint32_t output_per_slot() const { return copy_transforms ? 2 : 1; }
+  std::uint32_t output_per_slot() const { return copy_transforms ? 3 : 1; }
+  std::size_t upload_index(std::uint32_t slot, UploadArray array) const {
+    return std::size_t{kUploadPerSlot} * slot + array;
+  }
+  // The output block's buffers of a slot: the copies (copy path only), then the output.
+  std::size_t transforms_copy_index(std::uint32_t slot) const { return std::size_t{output_per_slot()} * slot; }
+  std::size_t coarse_alpha_copy_index(std::uint32_t slot) const { return std::size_t{output_per_slot()} * slot + 1; }
+  std::size_t output_index(std::uint32_t slot) const { return std::size_t{output_per_slot()} * (slot + 1) - 1; }
   VkDescriptorPool pool = VK_NULL_HANDLE;
   std::vector<VkDescriptorSet> sets;
   std::vector<std::uint8_t> updated;  // update() was called for the slot at least once
@@ -226,7 +240,7 @@ Status UpsamplePass::create(const VulkanDeviceInfo& info, std::unique_ptr<Upsamp
   vkGetPhysicalDeviceMemoryProperties(info.physical_device, &pass->memory_);
 
   // What the shaders and the layouts use; core Vulkan guarantees all but the
-  // per-stage storage buffer count (9 here, 4 guaranteed).
+  // per-stage storage buffer count (10 here, 4 guaranteed).
   const VkPhysicalDeviceLimits& l = pass->limits_;
   if (l.maxComputeWorkGroupSize[0] < kWorkgroupSize || l.maxComputeWorkGroupInvocations < kWorkgroupSize ||
       l.maxPushConstantsSize < sizeof(PushCounts) || l.maxBoundDescriptorSets < 2 ||
@@ -299,6 +313,7 @@ Status UpsamplePass::create_binding(const UpsampleData& data, const BindingOptio
   if (layout.layout_count > most || data.render_vertex_count > most || data.coarse_vertex_count > most ||
       std::uint64_t{data.render_vertex_count} * sizeof(RenderVertex) > limits_.maxStorageBufferRange ||
       std::uint64_t{data.coarse_vertex_count} * kTransformBytes > limits_.maxStorageBufferRange ||
+      std::uint64_t{data.coarse_vertex_count} * data.example_count * sizeof(float) > limits_.maxStorageBufferRange ||
       std::uint64_t{layout.layout_count} * sizeof(RenderVertex) > limits_.maxStorageBufferRange)
     return Status::error(ErrorCode::kInvalidArgument,
                          "create_binding: %u shell / %u render vertices exceed the device's dispatch or storage "
@@ -379,17 +394,22 @@ Status UpsamplePass::create_instance(const GpuBinding& binding, const InstanceOp
 
   const detail::DeviceContext context = context_of(info_, memory_, limits_);
   const VkDeviceSize transform_bytes = VkDeviceSize{kTransformBytes} * binding.coarse_count_;
-  if (transform_bytes > limits_.maxStorageBufferRange)
+  const VkDeviceSize coarse_alpha_bytes =
+      VkDeviceSize{sizeof(float)} * binding.coarse_count_ * binding.example_count_;
+  if (transform_bytes > limits_.maxStorageBufferRange || coarse_alpha_bytes > limits_.maxStorageBufferRange)
     return Status::error(ErrorCode::kInvalidArgument,
-                         "create_instance: %u coarse frames exceed the storage buffer range", binding.coarse_count_);
+                         "create_instance: %u coarse frames or their %u examples' weights exceed the storage "
+                         "buffer range",
+                         binding.coarse_count_, binding.example_count_);
   // The transforms straight from device-local memory the host writes where
   // the device has it (lavapipe, integrated GPUs, a discrete GPU's BAR heap);
   // else from host memory through a copy that record() places.
   detail::BufferRequest upload[kUploadPerSlot * kMaxSlots];
   for (std::uint32_t s = 0; s < slots; ++s) {
-    upload[kUploadPerSlot * s] = {transform_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
-    upload[kUploadPerSlot * s + 1] = {VkDeviceSize{sizeof(float)} * binding.example_count_,
-                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+    upload[st.upload_index(s, kUploadTransforms)] = {transform_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+    upload[st.upload_index(s, kUploadAlpha)] = {
+        kAlphaHeaderBytes + VkDeviceSize{sizeof(float)} * binding.example_count_, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
+    upload[st.upload_index(s, kUploadCoarseAlpha)] = {coarse_alpha_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT};
   }
   const std::span<const detail::BufferRequest> uploads(upload, kUploadPerSlot * slots);
   st.copy_transforms =
@@ -399,22 +419,28 @@ Status UpsamplePass::create_instance(const GpuBinding& binding, const InstanceOp
                    VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, true)
            .ok();
   if (st.copy_transforms) {
-    for (std::uint32_t s = 0; s < slots; ++s) upload[kUploadPerSlot * s].usage |= VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+    for (std::uint32_t s = 0; s < slots; ++s) {
+      upload[st.upload_index(s, kUploadTransforms)].usage |= VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+      upload[st.upload_index(s, kUploadCoarseAlpha)].usage |= VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+    }
     if (Status s = st.upload.create(context, uploads, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT,
                                     VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, true);
         !s.ok())
       return s;
   }
   const std::uint32_t per_slot = st.output_per_slot();
-  detail::BufferRequest output[2 * kMaxSlots];
+  detail::BufferRequest output[3 * kMaxSlots];
   for (std::uint32_t s = 0; s < slots; ++s) {
-    if (st.copy_transforms)
-      output[per_slot * s] = {transform_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT};
+    if (st.copy_transforms) {
+      constexpr VkBufferUsageFlags kCopied = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+      output[st.transforms_copy_index(s)] = {transform_bytes, kCopied};
+      output[st.coarse_alpha_copy_index(s)] = {coarse_alpha_bytes, kCopied};
+    }
     // The vertex buffer holds every layout vertex: the render vertices the
     // engine draws, then the few extra ones whose positions normals need.
-    output[per_slot * s + per_slot - 1] = {VkDeviceSize{sizeof(RenderVertex)} * binding.layout_count_,
-                                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
-                                               VK_BUFFER_USAGE_TRANSFER_SRC_BIT};
+    output[st.output_index(s)] = {VkDeviceSize{sizeof(RenderVertex)} * binding.layout_count_,
+                                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT |
+                                      VK_BUFFER_USAGE_TRANSFER_SRC_BIT};
   }
   if (Status s = st.output.create(context, std::span(output, per_slot * slots), VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
                                   0, false);
@@ -429,10 +455,12 @@ Status UpsamplePass::create_instance(const GpuBinding& binding, const InstanceOp
     return s;
   for (std::uint32_t s = 0; s < slots; ++s) {
     VkDescriptorBufferInfo buffers[kSlotArrayCount]{};
-    buffers[kTransforms].buffer =
-        st.copy_transforms ? st.output.buffer(per_slot * s) : st.upload.buffer(kUploadPerSlot * s);
-    buffers[kAlpha].buffer = st.upload.buffer(kUploadPerSlot * s + 1);
-    buffers[kOutput].buffer = st.output.buffer(per_slot * s + per_slot - 1);
+    buffers[kTransforms].buffer = st.copy_transforms ? st.output.buffer(st.transforms_copy_index(s))
+                                                     : st.upload.buffer(st.upload_index(s, kUploadTransforms));
+    buffers[kAlpha].buffer = st.upload.buffer(st.upload_index(s, kUploadAlpha));
+    buffers[kOutput].buffer = st.output.buffer(st.output_index(s));
+    buffers[kCoarseAlpha].buffer = st.copy_transforms ? st.output.buffer(st.coarse_alpha_copy_index(s))
+                                                      : st.upload.buffer(st.upload_index(s, kUploadCoarseAlpha));
     VkWriteDescriptorSet writes[kSlotArrayCount]{};
     for (std::uint32_t b = 0; b < kSlotArrayCount; ++b) {
       buffers[b].offset = 0;
@@ -468,16 +496,22 @@ Status UpsamplePass::record(VkCommandBuffer cmd, std::uint32_t slot, std::span<G
   }
   if (instances.empty()) return Status::ok_status();
 
-  // Where update() wrote host memory, the transforms' device-local copies
-  // first, then one transfer→compute barrier for all of them.
+  // Where update() wrote host memory, the device-local copies of the
+  // transforms and the per-coarse-vertex α first (the latter whether or not
+  // the slot uses it: the flag is read on the device, and the copy is small),
+  // then one transfer→compute barrier for all of them.
   bool copied = false;
   for (GpuInstance* inst : instances) {
     const GpuInstance::Slots& st = *inst->slots_;
     if (!st.copy_transforms) continue;
-    VkBufferCopy copy{};
-    copy.size = st.upload.buffer_bytes(kUploadPerSlot * slot);
-    vkCmdCopyBuffer(cmd, st.upload.buffer(kUploadPerSlot * slot), st.output.buffer(st.output_per_slot() * slot), 1,
-                    &copy);
+    const std::pair<std::size_t, std::size_t> copies[2] = {
+        {st.upload_index(slot, kUploadTransforms), st.transforms_copy_index(slot)},
+        {st.upload_index(slot, kUploadCoarseAlpha), st.coarse_alpha_copy_index(slot)}};
+    for (const auto& [from, to] : copies) {
+      VkBufferCopy copy{};
+      copy.size = st.upload.buffer_bytes(from);
+      vkCmdCopyBuffer(cmd, st.upload.buffer(from), st.output.buffer(to), 1, &copy);
+    }
     copied = true;
   }
   if (copied) {
@@ -552,7 +586,8 @@ GpuInstance::~GpuInstance() {
     vkDestroyDescriptorPool(slots_->pass->info_.device, slots_->pool, slots_->pass->info_.allocator);
 }
 
-Status GpuInstance::update(std::uint32_t slot, std::span<const CoarseFrame> frames, std::span<const float> alpha) {
+Status GpuInstance::update(std::uint32_t slot, std::span<const CoarseFrame> frames, std::span<const float> alpha,
+                           std::span<const float> coarse_alpha) {
   if (slot >= slot_count_)
     return Status::error(ErrorCode::kInvalidArgument, "GpuInstance::update: slot %u of %u", slot, slot_count_);
   if (frames.size() != binding_->coarse_count_ || alpha.size() != binding_->example_count_)
@@ -564,19 +599,36 @@ Status GpuInstance::update(std::uint32_t slot, std::span<const CoarseFrame> fram
   for (std::size_t i = 0; i < alpha.size(); ++i)
     if (!std::isfinite(alpha[i]))
       return Status::error(ErrorCode::kNonFiniteInput, "GpuInstance::update: alpha[%zu] is not finite", i);
+  const std::size_t examples = binding_->example_count_;
+  if (!coarse_alpha.empty() && coarse_alpha.size() != std::size_t{binding_->coarse_count_} * examples)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "GpuInstance::update: %zu coarse_alpha for %u coarse vertices × %u examples (or empty)",
+                         coarse_alpha.size(), binding_->coarse_count_, binding_->example_count_);
+  for (std::size_t e = 0; e < coarse_alpha.size(); ++e)
+    if (!std::isfinite(coarse_alpha[e]))
+      return Status::error(ErrorCode::kNonFiniteInput,
+                           "GpuInstance::update: coarse_alpha[%zu] (coarse vertex %zu, example %zu) is not finite", e,
+                           e / examples, e % examples);
   const detail::BufferBlock& up = slots_->upload;
-  auto* transforms = static_cast<CoarseTransform*>(up.mapped(kUploadPerSlot * slot));
+  const std::size_t transforms_at = slots_->upload_index(slot, kUploadTransforms);
+  const std::size_t alpha_at = slots_->upload_index(slot, kUploadAlpha);
+  const std::size_t coarse_alpha_at = slots_->upload_index(slot, kUploadCoarseAlpha);
+  auto* transforms = static_cast<CoarseTransform*>(up.mapped(transforms_at));
   for (std::size_t j = 0; j < frames.size(); ++j) transforms[j] = coarse_transform(frames[j], binding_->coarse_rest_[j]);
-  if (!alpha.empty()) std::memcpy(up.mapped(kUploadPerSlot * slot + 1), alpha.data(), alpha.size_bytes());
-  if (Status s = up.flush(kUploadPerSlot * slot, frames.size() * sizeof(CoarseTransform)); !s.ok()) return s;
-  if (Status s = up.flush(kUploadPerSlot * slot + 1, alpha.size_bytes()); !s.ok()) return s;
+  auto* alpha_buffer = static_cast<std::byte*>(up.mapped(alpha_at));
+  const std::uint32_t per_vertex_alpha = coarse_alpha.empty() ? 0u : 1u;
+  std::memcpy(alpha_buffer, &per_vertex_alpha, kAlphaHeaderBytes);
+  if (!alpha.empty()) std::memcpy(alpha_buffer + kAlphaHeaderBytes, alpha.data(), alpha.size_bytes());
+  if (!coarse_alpha.empty()) std::memcpy(up.mapped(coarse_alpha_at), coarse_alpha.data(), coarse_alpha.size_bytes());
+  if (Status s = up.flush(transforms_at, frames.size() * sizeof(CoarseTransform)); !s.ok()) return s;
+  if (Status s = up.flush(alpha_at, kAlphaHeaderBytes + alpha.size_bytes()); !s.ok()) return s;
+  if (Status s = up.flush(coarse_alpha_at, coarse_alpha.size_bytes()); !s.ok()) return s;
   slots_->updated[slot] = 1;
   return Status::ok_status();
 }
 
 VkBuffer GpuInstance::vertex_buffer(std::uint32_t slot) const {
-  const std::uint32_t per_slot = slots_->output_per_slot();
-  return slot < slot_count_ ? slots_->output.buffer(per_slot * slot + per_slot - 1) : VK_NULL_HANDLE;
+  return slot < slot_count_ ? slots_->output.buffer(slots_->output_index(slot)) : VK_NULL_HANDLE;
 }
 
 VkDeviceSize GpuInstance::vertex_buffer_bytes() const {

@@ -9,7 +9,8 @@
 //   1. upsample_positions.comp, one invocation per render vertex (plus the
 //      few shell vertices only triangles use): the influences' rotated and
 //      translated rest positions blended, plus the examples' detail rotated
-//      by the blended quaternion;
+//      by the blended quaternion (weighted by α, or by the influences' blend
+//      of per-coarse-vertex α where update() was given them);
 //   2. upsample_fan_normals.comp, one invocation per render vertex: the
 //      area-weighted normal over its triangle fan, writing RenderVertex
 //      {position (w = 1), normal (w = 0)}.
@@ -35,10 +36,12 @@
 //                 plus its own descriptor pool with one set. On the host, the
 //                 coarse rest positions (16·coarse bytes) for update().
 //   GpuInstance   per character: `slot_count` copies (frames in flight) of
-//                   - the coarse transforms (32·coarse bytes) and α (4·examples),
-//                     host visible, device local where the device has such
-//                     memory, else with a device-local copy of the transforms
-//                     (32·coarse bytes) that record() fills;
+//                   - the coarse transforms (32·coarse bytes), α and a flag
+//                     (4·examples + 4) and the per-coarse-vertex α
+//                     (4·coarse·examples), host visible, device local where
+//                     the device has such memory, else with device-local
+//                     copies of the transforms and the per-coarse-vertex α
+//                     (32·coarse + 4·coarse·examples bytes) that record() fills;
 //                   - the output vertex buffer (32·L bytes, of which the first
 //                     32·render are the render vertices), device local,
 //                     VERTEX_BUFFER | STORAGE_BUFFER | TRANSFER_SRC usage;
@@ -177,8 +180,9 @@ struct InstanceOptions {
   bool force_transform_copy = false;
 };
 
-// One character's per-frame state: its frames and α, its scratch and its
-// output vertex buffer, times slot_count. Must be destroyed before its binding.
+// One character's per-frame state: its frames and α (global or per coarse
+// vertex), its scratch and its output vertex buffer, times slot_count. Must
+// be destroyed before its binding.
 class GpuInstance {
  public:
   ~GpuInstance();
@@ -188,10 +192,14 @@ class GpuInstance {
   // Writes this frame's coarse frames (coarse_vertex_count, the layout
   // frames.h's FrameFitJob produces), each turned into the transform the
   // shader applies (a quaternion rotation of the coarse rest position, O(coarse)),
-  // and α (example_count) into slot `slot`'s mapped memory. Checks the sizes
-  // and that every value is finite; on an error nothing is written.
-  // Allocation-free.
-  Status update(std::uint32_t slot, std::span<const CoarseFrame> frames, std::span<const float> alpha);
+  // and α (example_count) into slot `slot`'s mapped memory. `coarse_alpha`,
+  // optional, is UpsampleJob::coarse_alpha (coarse_vertex_count ×
+  // example_count, vertex-major): given, the slot's detail uses it in place
+  // of α; empty, α everywhere (the flag the shader reads is per slot and
+  // per update). Checks the sizes and that every value is finite; on an
+  // error nothing is written. Allocation-free.
+  Status update(std::uint32_t slot, std::span<const CoarseFrame> frames, std::span<const float> alpha,
+                std::span<const float> coarse_alpha = {});
 
   // The output, render_vertex_count() RenderVertex entries, at offset 0.
   VkBuffer vertex_buffer(std::uint32_t slot) const;
@@ -231,10 +239,10 @@ class UpsamplePass {
   Status create_instance(const GpuBinding& binding, const InstanceOptions& options,
                          std::unique_ptr<GpuInstance>* out) const;
 
-  // Records, for every instance that needs it, the transforms' copy to
-  // device-local memory and a transfer→compute barrier, then every
-  // instance's positions dispatch, a compute→compute barrier, then every
-  // instance's normals dispatch, into
+  // Records, for every instance that needs it, the copies of the transforms
+  // and the per-coarse-vertex α to device-local memory and a
+  // transfer→compute barrier, then every instance's positions dispatch, a
+  // compute→compute barrier, then every instance's normals dispatch, into
   // `cmd` (recording, outside a render pass, on a queue of
   // queue_family_index). Instances may be of different bindings. Checks first
   // that every instance is of this pass, has `slot`, that update() filled
