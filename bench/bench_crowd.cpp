@@ -189,6 +189,8 @@ const Content& lion() {
   const auto feet = content::lowest_vertex_per_quadrant(poses.rest, Vec3::UnitY(), Vec3::UnitZ());
   baker::BakeDescription d;
   d.levels = {500, 150};
+  // SHELLIK_REGIONS: the bake's region count (issue 31; default: the baker's).
+  if (const char* regions = std::getenv("SHELLIK_REGIONS")) d.regions = std::atoi(regions);
   for (int f = 0; f < 4; ++f) {
     d.handles.push_back({names[f], {feet[static_cast<std::size_t>(f)]}, "", 1, "", false});
     c->motion.circle_centre.push_back(poses.rest[static_cast<std::size_t>(feet[static_cast<std::size_t>(f)])]);
@@ -456,7 +458,7 @@ void gpu_crowd(benchmark::State& state, const Content* (*content)(), long n, int
       play(c, ch, crowd.time);
       if (!ch.status.ok()) return;
       const double upload_start = thread_cpu_ms();
-      ch.status = list[i]->update(0, ch.instance->frames(), ch.instance->alpha_float());
+      ch.status = list[i]->update(0, ch.instance->frames(), ch.instance->alpha_float(), ch.instance->coarse_alpha_float());
       ch.cpu_ms += thread_cpu_ms() - upload_start;
     });
     crowd.time += kDt;

@@ -60,6 +60,8 @@ const Lion& lion() {
   const auto feet = content::lowest_vertex_per_quadrant(poses.rest, Vec3::UnitY(), Vec3::UnitZ());
   baker::BakeDescription d;
   d.levels = {500, 150};
+  // SHELLIK_REGIONS: the bake's region count (issue 31; default: the baker's).
+  if (const char* regions = std::getenv("SHELLIK_REGIONS")) d.regions = std::atoi(regions);
   for (int f = 0; f < 4; ++f) {
     d.handles.push_back({kFeet[f], {feet[static_cast<std::size_t>(f)]}, "", 1, "", false});
     l->feet_rest.push_back(poses.rest[static_cast<std::size_t>(feet[static_cast<std::size_t>(f)])]);

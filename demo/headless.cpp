@@ -232,6 +232,15 @@ int run_headless(Player& player, const HeadlessOptions& options, std::vector<std
       row["gpu_ms"] = gpu_ms;
       row["cpu_upsample_ms"] = st.upsample_ms;
       row["alpha"] = std::vector<double>(player.instance().alpha().begin(), player.instance().alpha().end());
+      if (const std::int32_t regions = player.instance().region_count(); regions > 1) {
+        // Per region (issue 31): one array of example weights per region.
+        const auto a = player.instance().region_alpha();
+        const std::size_t k = a.size() / static_cast<std::size_t>(regions);
+        std::vector<std::vector<double>> per_region;
+        for (std::size_t r = 0; r < static_cast<std::size_t>(regions); ++r)
+          per_region.emplace_back(a.begin() + static_cast<std::ptrdiff_t>(r * k), a.begin() + static_cast<std::ptrdiff_t>((r + 1) * k));
+        row["region_alpha"] = per_region;
+      }
       row["energy"] = st.energy;
       row["inertia_energy"] = st.inertia_energy;
       row["blend_energy"] = st.blend_energy;

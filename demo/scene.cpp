@@ -154,6 +154,21 @@ void build_hud(const Player& player, const HudInfo& info, VkExtent2D extent, std
     text += entry;
   }
   add_text(text, 8, y, scale, {0.95f, 0.8f, 0.45f}, extent, overlay);
+  // With regions (issue 31), each region's weights on a line of its own.
+  if (const std::int32_t regions = player.instance().region_count(); regions > 1) {
+    const auto a = player.instance().region_alpha();
+    const std::size_t k = alpha.size();
+    for (std::int32_t r = 0; r < regions; ++r) {
+      y += 10 * scale;
+      text = "  region " + std::to_string(r);
+      for (std::size_t i = 0; i < k; ++i) {
+        char entry[24];
+        std::snprintf(entry, sizeof(entry), " %5.2f", a[static_cast<std::size_t>(r) * k + i]);
+        text += entry;
+      }
+      add_text(text, 8, y, scale, {0.85f, 0.7f, 0.4f}, extent, overlay);
+    }
+  }
   if (info.truth != nullptr) {
     // One line where it fits, else shellik's and the blend's on two.
     const std::string truth = truth_text(*info.truth);

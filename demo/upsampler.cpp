@@ -63,7 +63,8 @@ std::string Upsampler::update(Player& player) {
     }
     return "";
   }
-  const Status s = instance_->update(0, player.instance().frames(), player.instance().alpha_float());
+  const Status s = instance_->update(0, player.instance().frames(), player.instance().alpha_float(),
+                                     player.instance().coarse_alpha_float());
   return s.ok() ? "" : std::string("GPU upsampler update: ") + s.message();
 }
 

@@ -36,6 +36,7 @@ add_executable(runtime_tests
   test_topology.cpp
   test_energy.cpp
   test_regions.cpp
+  test_asset_compat.cpp
   test_block_cholesky.cpp
   test_solver_modes.cpp
   test_robustness.cpp
@@ -45,6 +46,7 @@ add_executable(runtime_tests
 )
 # White-box tests of the linear algebra include the runtime's private headers.
 target_include_directories(runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+target_compile_definitions(runtime_tests PRIVATE SHELLIK_COMPAT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/compat")
 target_link_libraries(runtime_tests PRIVATE shellik_test_support GTest::gtest_main shellik_warnings)
 gtest_discover_tests(runtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
@@ -54,7 +56,7 @@ if(SHELLIK_BUILD_BAKER)
                  test_bake_quality.cpp test_bake_cli.cpp test_creature.cpp test_creature_gallop.cpp test_many_rhs_cholesky.cpp test_threads.cpp
                  test_large_mesh_convergence.cpp test_frame_tracking.cpp test_embedding.cpp test_import_selection.cpp
                  test_elimination_order.cpp test_render_parts.cpp test_nonmanifold.cpp test_painted_inertia.cpp
-                 test_flag.cpp test_dynamic_playback.cpp
+                 test_flag.cpp test_dynamic_playback.cpp test_bake_regions.cpp
                  support/allocation_counter.cpp)
   if(SHELLIK_BAKER_ASSIMP)
     target_sources(baker_tests PRIVATE test_import_assimp.cpp)  # the Assimp corpus (assimp-testmodels)

@@ -138,7 +138,10 @@ std::vector<HandleTarget> frame_targets(const TruthClip& truth, const FidelitySe
 // this level's mesh, weighted as the energy weighs them (λ = μ = 1).
 // regional: one α per region (R · k, region-major), each term's delta row
 // spread over its edge's regions as the energy spreads it; otherwise one α.
-std::vector<double> oracle_alpha(const ShellModel& model, std::span<const Vec3> truth_coarse, bool regional = false) {
+// The regional fit carries the solver's own region terms (smoothness and
+// prior, SolveSettings), in the energy's units: what the energy could reach.
+std::vector<double> oracle_alpha(const ShellModel& model, std::span<const Vec3> truth_coarse, bool regional = false,
+                                 double smoothness = 0.0, double prior = 0.0) {
   const std::int32_t k = model.example_count();
   const std::int32_t R = regional ? model.region_count() : 1;
   const std::int32_t W = R * k;
@@ -170,6 +173,25 @@ std::vector<double> oracle_alpha(const ShellModel& model, std::span<const Vec3> 
     const double theta = dihedral_angle(at(s.p0), at(s.p1), at(s.p2), at(s.p3));
     add(e, model.bend_weight()[static_cast<std::size_t>(t)], model.angle_delta(t),
         wrap_angle(theta - model.rest_angle()[static_cast<std::size_t>(t)]));
+  }
+  if (R > 1) {
+    const double n = model.vertex_count();
+    for (const VertexPair& p : model.region_adjacency())
+      for (std::int32_t i = 0; i < k; ++i) {
+        const std::int32_t a = p[0] * k + i, b = p[1] * k + i;
+        const double w = smoothness * n / R;
+        normal(a, a) += w;
+        normal(b, b) += w;
+        normal(a, b) -= w;
+        normal(b, a) -= w;
+      }
+    const auto area = model.region_area();
+    for (std::int32_t r = 0; r < R; ++r)
+      for (std::int32_t q = 0; q < R; ++q)
+        for (std::int32_t i = 0; i < k; ++i)
+          normal(r * k + i, q * k + i) += prior * n *
+                                          ((r == q ? area[static_cast<std::size_t>(r)] : 0.0) -
+                                           area[static_cast<std::size_t>(r)] * area[static_cast<std::size_t>(q)]);
   }
   normal.diagonal().array() += 1e-9 * std::max(normal.trace(), 1e-300);
   const Eigen::VectorXd a = normal.ldlt().solve(rhs);
@@ -317,7 +339,8 @@ struct Measurement {
     for (std::int32_t f = 0; f < frame_count(); ++f) {
       const auto& t = truth.mesh.examples[static_cast<std::size_t>(f)];
       for (std::size_t c = 0; c < coarse.size(); ++c) coarse[c] = t[render_of[lv.shell_vertex[c]]];
-      const std::vector<double> alpha = oracle_alpha(lv.model, coarse, regional);
+      const std::vector<double> alpha = oracle_alpha(lv.model, coarse, regional, setup.cold_settings.region_smoothness,
+                                                     setup.cold_settings.region_prior);
       instance->reset();
       if (Status s = instance->set_targets(targets(f, false)); !s.ok()) return s;
       // The oracle is placed as shellik is: anchored to the blend with its α.

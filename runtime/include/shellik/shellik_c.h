@@ -303,8 +303,16 @@ SHELLIK_API uint32_t shk_instance_upsample_positions(const shk_instance* instanc
 SHELLIK_API uint32_t shk_instance_upsample_normals(const shk_instance* instance, uint32_t begin, uint32_t end,
                                                    const float* positions, float* normals, size_t count,
                                                    shk_error* error);
-/* The current example weights (shk_asset_example_count() entries). */
+/* The current example weights (shk_asset_example_count() entries); with
+ * regions, their area-weighted mix over the body. */
 SHELLIK_API const double* shk_instance_alpha(const shk_instance* instance);
+/* Regions (issue 31): the instance's level has this many (1: one α for the
+ * whole body; 0 for a null instance). */
+SHELLIK_API uint32_t shk_instance_region_count(const shk_instance* instance);
+/* The example weights per region, region-major: out[r * examples + i];
+ * count must be shk_instance_region_count() * shk_asset_example_count(). */
+SHELLIK_API uint32_t shk_instance_region_alpha(const shk_instance* instance, double* out, size_t count,
+                                               shk_error* error);
 SHELLIK_API void shk_instance_reset(shk_instance* instance);
 /* The next solve starts from `coarser`'s last solution (same asset, a coarser
  * level, solved since its reset), with its α and targets: Instance::start_from. */

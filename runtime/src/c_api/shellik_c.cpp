@@ -561,6 +561,25 @@ const double* shk_instance_alpha(const shk_instance* instance) {
   return instance ? instance->instance->alpha().data() : nullptr;
 }
 
+uint32_t shk_instance_region_count(const shk_instance* instance) {
+  return instance == nullptr ? 0u : static_cast<uint32_t>(instance->instance->region_count());
+}
+
+uint32_t shk_instance_region_alpha(const shk_instance* instance, double* out, size_t count, shk_error* error) {
+  if (instance == nullptr || (out == nullptr && count > 0))
+    return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_region_alpha: null argument", error);
+  const auto weights = instance->instance->region_alpha();
+  if (count != weights.size())
+    return report(shellik::Status::error(
+                      shellik::ErrorCode::kInvalidArgument,
+                      "shk_instance_region_alpha: room for %zu weights; the instance has %zu (%d regions x %zu examples)",
+                      count, weights.size(), instance->instance->region_count(),
+                      weights.size() / static_cast<std::size_t>(std::max(1, instance->instance->region_count()))),
+                  error);
+  std::copy(weights.begin(), weights.end(), out);
+  return report(shellik::Status::ok_status(), error);
+}
+
 void shk_instance_reset(shk_instance* instance) {
   if (instance != nullptr) instance->instance->reset();
 }

@@ -431,6 +431,7 @@ Status Instance::start_from(const Instance& coarser) {
   job.data = &c.level->upsample;
   job.frames = c.frames;
   job.alpha = c.alpha_f;
+  job.coarse_alpha = c.coarse_alpha_f;
   job.shell_scratch = m.shell_scratch;
   if (Status s = job.run_shell_pass(); !s.ok()) return s;
   const std::span<const std::uint32_t> shell_of = m.level->shell_vertex;
@@ -467,6 +468,7 @@ Status Instance::upsample(std::span<Float3> positions, std::span<Float3> normals
     job.data = &m.level->upsample;
     job.frames = m.frames;
     job.alpha = m.alpha_f;
+    job.coarse_alpha = m.coarse_alpha_f;
     job.shell_scratch = m.shell_scratch;
     job.positions = positions;
     job.normals = normals;
@@ -506,6 +508,7 @@ UpsamplePositionsJob Instance::upsample_positions_job(std::uint32_t begin, std::
     job.frame = &m.fast_frame;
   }
   job.alpha = m.alpha_f;
+  job.coarse_alpha = m.coarse_alpha_f;
   job.begin = begin;
   job.end = end;
   job.positions = positions;
