@@ -4,6 +4,7 @@
 // the asset of a bake without the option, bit for bit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
@@ -130,7 +131,8 @@ TEST(BakeRegions, ARegionalAssetPlaysWithItsRegionsAndItsRenderMeshFollows) {
     ASSERT_EQ(coarse.size(), static_cast<std::size_t>(asset.level(level).model.vertex_count()) * asset.example_count());
     double worst = 0;
     for (std::size_t v = 0; v < a.size(); ++v)
-      worst = std::max({worst, std::abs(a[v].x - b[v].x), std::abs(a[v].y - b[v].y), std::abs(a[v].z - b[v].z)});
+      worst = std::max({worst, static_cast<double>(std::abs(a[v].x - b[v].x)), static_cast<double>(std::abs(a[v].y - b[v].y)),
+                        static_cast<double>(std::abs(a[v].z - b[v].z))});
     EXPECT_LT(worst, 1e-5 * asset.bbox_diagonal());
     EXPECT_EQ(fast->region_alpha().size(), static_cast<std::size_t>(fast->region_count()) * asset.example_count());
   }
