@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
     // Regions: SHELLIK_REGION_METHOD (motion, rest), SHELLIK_REGION_SMOOTH (ρ_s), SHELLIK_REGION_PRIOR (ρ_p).
     set.setup.regions = regions;
     if (const char* method = std::getenv("SHELLIK_REGION_METHOD")) set.setup.region_method = method;
+    if (const char* rings = std::getenv("SHELLIK_REGION_RINGS")) set.setup.region_blend_rings = std::atoi(rings);
     if (const char* smooth = std::getenv("SHELLIK_REGION_SMOOTH")) {
       set.setup.cold_settings.region_smoothness = std::atof(smooth);
       set.setup.warm_settings.region_smoothness = std::atof(smooth);

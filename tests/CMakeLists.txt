@@ -103,8 +103,9 @@ if(SHELLIK_BUILD_BAKER)
 
   # The C interface, called from a C file (so the header must be C).
   enable_language(C)
-  add_executable(c_api_tests c_api/test_c_api.cpp c_api/c_api_scenario.c c_api/c_api_refusals.c c_api/c_api_dynamics.c)
-  set_source_files_properties(c_api/c_api_scenario.c c_api/c_api_refusals.c c_api/c_api_dynamics.c PROPERTIES
+  add_executable(c_api_tests c_api/test_c_api.cpp c_api/c_api_scenario.c c_api/c_api_refusals.c c_api/c_api_dynamics.c
+               c_api/c_api_regions.c)
+  set_source_files_properties(c_api/c_api_scenario.c c_api/c_api_refusals.c c_api/c_api_dynamics.c c_api/c_api_regions.c PROPERTIES
                               COMPILE_OPTIONS "-std=c11;-Wall;-Wextra;-Werror")
   target_link_libraries(c_api_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main m)
   gtest_discover_tests(c_api_tests DISCOVERY_TIMEOUT 60)

@@ -185,10 +185,13 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
             std::vector<std::byte>* asset_out, BakeReport* report_out, const ProgressFn& progress) {
   if (asset_out == nullptr) return Status::error(ErrorCode::kInvalidArgument, "bake: output is null");
   if (RegionMethod method; description.regions < 1 || description.regions > ShellModel::kMaxRegions ||
-                           !parse_region_method(description.region_method, &method))
+                           !parse_region_method(description.region_method, &method) ||
+                           description.region_blend_rings < -1 || description.region_blend_rings > 16)
     return Status::error(ErrorCode::kInvalidArgument,
-                         "bake: regions %d with method '%s'; 1 to %d regions, method 'motion' or 'rest'",
-                         description.regions, description.region_method.c_str(), ShellModel::kMaxRegions);
+                         "bake: regions %d with method '%s' and %d blend rings; 1 to %d regions, method 'motion' "
+                         "or 'rest', -1 (from the level's size) to 16 rings",
+                         description.regions, description.region_method.c_str(), description.region_blend_rings,
+                         ShellModel::kMaxRegions);
   auto step = [&](const char* name, double fraction) {
     if (progress) progress(name, fraction);
   };
@@ -396,6 +399,7 @@ Status bake(const PoseSet& render_in, const BakeExtras& extras, const BakeDescri
     if (description.regions > 1) {
       RegionOptions region_options;
       region_options.count = description.regions;
+      region_options.blend_rings = description.region_blend_rings;
       parse_region_method(description.region_method, &region_options.method);  // checked above
       if (Status s = assign_regions(region_options, &level.model); !s.ok())
         return Status::error(s.code(), "%s: %s", tag.c_str(), s.message());

@@ -560,6 +560,7 @@ Status measure_fidelity(const TruthClip& truth, const FidelitySetup& setup, Fide
     description.levels = setup.levels;
     description.regions = setup.regions;
     description.region_method = setup.region_method;
+    description.region_blend_rings = setup.region_blend_rings;
     auto add_handle = [&](std::string name, std::vector<std::int32_t> vertices) {
       HandleSpec h;
       h.name = std::move(name);

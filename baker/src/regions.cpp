@@ -189,7 +189,7 @@ Status assign_regions(const RegionOptions& o, ShellModel* model) {
   if (o.count < 1 || o.count > ShellModel::kMaxRegions)
     return Status::error(ErrorCode::kInvalidArgument, "regions: %d requested; 1 to %d are allowed", o.count,
                          ShellModel::kMaxRegions);
-  if (o.blend_rings < 0 || o.blend_rings > 16 || !std::isfinite(o.motion_weight) || o.motion_weight < 0.0)
+  if (o.blend_rings < -1 || o.blend_rings > 16 || !std::isfinite(o.motion_weight) || o.motion_weight < 0.0)
     return Status::error(ErrorCode::kInvalidArgument, "regions: blend rings %d (0 to 16) or motion weight %g (>= 0)",
                          o.blend_rings, o.motion_weight);
   const auto n = static_cast<std::size_t>(model->vertex_count());
@@ -210,9 +210,12 @@ Status assign_regions(const RegionOptions& o, ShellModel* model) {
 
   // Smooth borders: each region's indicator averaged over the one-ring,
   // blend_rings times; then the kMaxRegionsPerVertex largest kept, renormalised.
+  const std::int32_t rings =
+      o.blend_rings >= 0 ? o.blend_rings
+                         : std::max(2, static_cast<std::int32_t>(std::lround(0.5 * std::sqrt(static_cast<double>(n) / R))));
   std::vector<double> w(n * static_cast<std::size_t>(R), 0.0), next(w.size());
   for (std::size_t v = 0; v < n; ++v) w[v * R + static_cast<std::size_t>(label[v])] = 1.0;
-  for (std::int32_t round = 0; round < o.blend_rings; ++round) {
+  for (std::int32_t round = 0; round < rings; ++round) {
     for (std::size_t v = 0; v < n; ++v)
       for (std::int32_t r = 0; r < R; ++r) {
         double s = w[v * R + r];

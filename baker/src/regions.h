@@ -25,8 +25,8 @@ struct RegionOptions {
   RegionMethod method = RegionMethod::kMotion;
   double motion_weight = 1.0;
   // Rounds of neighbour averaging of each region's indicator: how many rings
-  // a border blends over.
-  std::int32_t blend_rings = 2;
+  // a border blends over. -1: max(2, round(sqrt(vertices / R) / 2)).
+  std::int32_t blend_rings = -1;
 };
 
 // Parses "motion" or "rest"; false for anything else.

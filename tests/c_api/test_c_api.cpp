@@ -7,6 +7,7 @@
 extern "C" int shk_test_c_api_scenario(const void* bytes, size_t size);
 extern "C" int shk_test_c_api_refusals(const void* bytes, size_t size);
 extern "C" int shk_test_c_api_dynamics(const void* bytes, size_t size);
+extern "C" int shk_test_c_api_regions(const void* bytes, size_t size);
 
 namespace shellik {
 namespace {
@@ -41,6 +42,17 @@ TEST(CApi, TheDynamicModeFromC) {
   std::vector<std::byte> bytes;
   ASSERT_TRUE(baker::bake(bar, {}, testing::bar_description(bar, /*frozen_bottom=*/true), &bytes).ok());
   EXPECT_EQ(shk_test_c_api_dynamics(bytes.data(), bytes.size()), 0);
+}
+
+// Regions from C (c_api_regions.c): the count and each region's weights.
+TEST(CApi, RegionWeightsFromC) {
+  const PoseSet bar = content::make_bar_pose_set();
+  baker::BakeDescription description = testing::bar_description(bar, /*frozen_bottom=*/true);
+  description.regions = 6;
+  std::vector<std::byte> bytes;
+  const Status s = baker::bake(bar, {}, description, &bytes);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(shk_test_c_api_regions(bytes.data(), bytes.size()), 0);
 }
 
 }  // namespace

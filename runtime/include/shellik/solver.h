@@ -108,10 +108,13 @@ struct SolveSettings {
   // n Σ_r m_r |A_r − Ā|², each region pulled toward the body's area-weighted
   // mix Ā (the global α), so that regions the handles cannot tell apart stay
   // with the global fit. Both are 0 wherever all regions agree; with one
-  // region they do nothing. Chosen on validation clips (BENCHMARKS.md,
-  // "Regions").
-  double region_smoothness = 0.1;
-  double region_prior = 0.1;
+  // region they do nothing. Chosen on the validation clips Fox Walk and
+  // the flag's validation run (BENCHMARKS.md, "Regions"): weaker lets the
+  // regions no handle reaches wander (1e-3 / 1e-2: Fox Walk cold 1.351%
+  // against 1.367%, but CesiumMan and Sydney lose 5-12% to one region),
+  // stronger gives back the global solve (0.01 / 0.1).
+  double region_smoothness = 0.003;
+  double region_prior = 0.03;
   // Per-frame restart test (example-driven mode with hard handles): before
   // iterating, the warm start's energy at the new targets is compared with
   // those of the linear blend fitted to them (reset_to_fitted_blend) with

@@ -68,6 +68,11 @@ struct BakeDescription {
   // region section, the asset of a bake without this option, bit for bit.
   std::int32_t regions = 1;
   std::string region_method = "motion";
+  // How many rings of neighbours a region's border blends over (0..16);
+  // -1: from the level's size, half the square root of its vertices per
+  // region (at least 2), so that a border is as wide on a fine level as on
+  // a coarse one.
+  std::int32_t region_blend_rings = -1;
 };
 
 // What the render mesh brings beyond its poses (from the glTF importer).

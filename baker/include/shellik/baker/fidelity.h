@@ -107,6 +107,7 @@ struct FidelitySetup {
   // "oracle regional" (each region's α fitted to the true frame's features).
   std::int32_t regions = 1;
   std::string region_method = "motion";
+  std::int32_t region_blend_rings = -1;
 };
 
 // Mean over the held-out frames of each frame's mean vertex error, and the
