@@ -57,6 +57,7 @@
 #include <nlohmann/json.hpp>
 
 #include "crowd_jobs.h"
+#include "frame_phases.h"
 #include "shellik/asset.h"
 #include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
@@ -253,8 +254,7 @@ struct Crowd {
   std::uint64_t frame = 0;
   double time = 0;
   double energy = 0, iterations = 0, restarted = 0, frames = 0;
-  // The profile, summed over characters and frames (SolveResult::timings).
-  double assembly_ms = 0, factorization_ms = 0, back_substitution_ms = 0, line_search_ms = 0, factorizations = 0;
+  FramePhases phases;  // the profile, summed over characters and frames (SolveResult::timings)
   double cpu_ms = 0;  // thread CPU time of the characters' jobs
   std::string error;
 
@@ -265,11 +265,7 @@ struct Crowd {
     iterations += r.iterations;
     restarted += r.restarted ? 1 : 0;
     frames += 1;
-    assembly_ms += r.timings.assembly_ms;
-    factorization_ms += r.timings.factorization_ms;
-    back_substitution_ms += r.timings.back_substitution_ms;
-    line_search_ms += r.timings.line_search_ms;
-    factorizations += r.timings.factorizations;
+    phases.add(r);
   }
 
   Crowd(const Content& c, std::size_t n, Variant variant, CrowdJobs& jobs, std::int32_t refactor_interval) {
@@ -370,15 +366,12 @@ void set_counters(benchmark::State& state, const Crowd& crowd, double frame_ms) 
   state.counters["cpu_ms_per_character"] = cpu_per_character;
   state.counters["characters_per_frame_cpu"] = kThreads * kFrameMs / std::max(1e-9, cpu_per_character);
   state.counters["mean_energy"] = crowd.energy / std::max(1.0, crowd.frames);
-  state.counters["gn_iterations"] = crowd.iterations / std::max(1.0, crowd.frames);
   state.counters["restarted"] = crowd.restarted / std::max(1.0, crowd.frames);
-  // Per character and frame, in ms of one thread: where the solve's time goes.
-  const double f = std::max(1.0, crowd.frames);
-  state.counters["assembly_ms"] = crowd.assembly_ms / f;
-  state.counters["factorization_ms"] = crowd.factorization_ms / f;
-  state.counters["backsub_ms"] = crowd.back_substitution_ms / f;
-  state.counters["line_search_ms"] = crowd.line_search_ms / f;
-  state.counters["factorizations"] = crowd.factorizations / f;
+  // Per solved character frame, in ms of one thread (wall clock inside the
+  // job): where the frame's time goes, by phase (frame_phases.h);
+  // gn_iterations: warm + shadow.
+  crowd.phases.set_counters(state);
+  state.counters["warm_iterations"] = crowd.iterations / std::max(1.0, crowd.frames);
 }
 
 void cpu_crowd(benchmark::State& state, const Content* (*content)(), Variant variant, long n, int refactor) {

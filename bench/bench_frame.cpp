@@ -30,6 +30,7 @@
 #include "shellik/frame_job.h"
 #include "shellik/frames.h"
 #include "shellik/instance.h"
+#include "frame_phases.h"
 
 #ifndef SHELLIK_SHARED_DATA_DIR
 #define SHELLIK_SHARED_DATA_DIR ""
@@ -124,14 +125,15 @@ bool check(benchmark::State& state) {
 void solve_frames(benchmark::State& state, bool restart_from_blend, bool shadow = true, bool dynamic = false) {
   if (!check(state)) return;
   Player p(static_cast<std::uint32_t>(state.range(0)), restart_from_blend, shadow, dynamic);
-  double iterations = 0, restarts = 0, takes = 0;
+  double restarts = 0, takes = 0;
+  FramePhases phases;
   for (auto _ : state) {
     const SolveResult r = p.step();
-    iterations += r.iterations + r.shadow_iterations;
+    phases.add(r);
     restarts += r.restarted ? 1 : 0;
     takes += r.took_shadow ? 1 : 0;
   }
-  state.counters["gn_iterations"] = iterations / static_cast<double>(state.iterations());  // warm + shadow
+  phases.set_counters(state);  // per frame, by phase; gn_iterations: warm + shadow
   state.counters["restarted"] = restarts / static_cast<double>(state.iterations());  // share of frames
   state.counters["took_shadow"] = takes / static_cast<double>(state.iterations());   // share of frames
 }
@@ -172,11 +174,14 @@ void BM_Total(benchmark::State& state) {
   job.instance = p.instance.get();
   job.positions = p.positions;
   job.normals = p.normals;
+  FramePhases phases;
   for (auto _ : state) {
     p.move();
     job.targets = p.targets;
     benchmark::DoNotOptimize(job.run());
+    phases.add(job.result);
   }
+  phases.set_counters(state);  // the whole frame by phase, the upsampling included
 }
 
 // The machine's memory bandwidth, to compare the upsampler with: a 256 MB

@@ -238,6 +238,9 @@ void accumulate(SolveTimings* sum, const SolveTimings& t) {
   sum->factorization_ms += t.factorization_ms;
   sum->back_substitution_ms += t.back_substitution_ms;
   sum->line_search_ms += t.line_search_ms;
+  sum->start_ms += t.start_ms;
+  sum->shadow_ms += t.shadow_ms;
+  sum->solve_ms += t.solve_ms;
   sum->factorizations += t.factorizations;
   sum->cg_iterations += t.cg_iterations;
 }

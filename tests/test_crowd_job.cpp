@@ -290,6 +290,39 @@ TEST_F(Crowd, RefusalsChangeNothingInTheRefusedMemberOrTheOthers) {
 }
 
 // Past its first frame a crowd frame allocates nothing (operator new).
+// A frame's cost by phase (SolveTimings, issue 32): every phase is counted
+// once, so the solve's named phases fit inside its whole time, and each
+// phase that ran shows.
+TEST_F(Crowd, AFramesPhasesAreEachCountedOnceInsideTheWhole) {
+  std::unique_ptr<Instance> instance = make();
+  const std::size_t n = asset_.render_vertex_count();
+  std::vector<Float3> positions(n), normals(n);
+  for (int f = 0; f < 12; ++f) {
+    const std::vector<HandleTarget> t = targets(0, f);
+    FrameJob job;
+    job.instance = instance.get();
+    job.targets = t;
+    job.positions = positions;
+    job.normals = normals;
+    ASSERT_TRUE(job.run().ok());
+    const SolveTimings& p = job.result.timings;
+    for (double ms : {p.start_ms, p.assembly_ms, p.factorization_ms, p.back_substitution_ms, p.line_search_ms,
+                      p.shadow_ms, p.solve_ms, p.frame_fit_ms, p.upsample_ms})
+      EXPECT_GE(ms, 0.0);
+    const double named =
+        p.start_ms + p.assembly_ms + p.factorization_ms + p.back_substitution_ms + p.line_search_ms + p.shadow_ms;
+    EXPECT_LE(named, p.solve_ms * (1 + 1e-9) + 1e-6) << "frame " << f;
+    // The default frame runs the restart test, one warm and one shadow
+    // iteration, the frame fit and the upsampling.
+    EXPECT_GT(p.start_ms, 0.0) << "frame " << f;
+    EXPECT_GT(p.assembly_ms, 0.0) << "frame " << f;
+    EXPECT_GT(p.factorization_ms, 0.0) << "frame " << f;
+    EXPECT_GT(p.frame_fit_ms, 0.0) << "frame " << f;
+    EXPECT_GT(p.upsample_ms, 0.0) << "frame " << f;
+    EXPECT_EQ(p.factorizations, job.result.iterations + job.result.shadow_iterations) << "frame " << f;
+  }
+}
+
 TEST_F(Crowd, AFrameAllocatesNothing) {
   // Quasi-static, the dynamic mode, and the dynamic mode with internal steps.
   SolveSettings dynamic = frame_settings(), stepped;

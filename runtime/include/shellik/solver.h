@@ -302,10 +302,21 @@ struct SolveInput {
   std::span<double> energy_trace;
 };
 
+// A frame's cost by phase (issue 32), wall-clock milliseconds, each counted
+// once. The first four are the Gauss–Newton iterations', the warm
+// trajectory's and the shadow's together; line_search_ms is every energy
+// evaluation of an iteration outside its assembly (the line search, its
+// expansion) and the motion prediction's check. start_ms: the restart test
+// (its fits, blends and energy evaluations). shadow_ms: the shadow beyond its
+// iterations (its fit and start). solve_ms: the whole Solver::solve, the
+// others' sum plus the checks and bookkeeping. frame_fit_ms (Instance::solve:
+// the coarse frames and the upsamplers' weights) and upsample_ms (FrameJob:
+// the CPU upsampler or its phase 1) are the playback layer's; a bare Solver
+// leaves them 0.
 struct SolveTimings {
-  // line_search_ms: every energy evaluation outside the assembly (the line
-  // search, its expansion, the motion prediction's check).
   double assembly_ms = 0, factorization_ms = 0, back_substitution_ms = 0, line_search_ms = 0;
+  double start_ms = 0, shadow_ms = 0, solve_ms = 0;
+  double frame_fit_ms = 0, upsample_ms = 0;
   std::int32_t factorizations = 0;   // numeric factorisations made
   std::int32_t cg_iterations = 0;    // conjugate-gradient iterations of lagged steps
 };

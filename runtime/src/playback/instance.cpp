@@ -1,6 +1,7 @@
 #include "shellik/instance.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string_view>
 
@@ -358,7 +359,9 @@ SolveResult Instance::solve(const SolveSettings& settings, std::span<const doubl
   // missed by up to 0.1% of the diagonal (issue 12).
   // The same after a switch to the shadow (issue 22), which can be as far.
   if (result.restarted || result.took_shadow) m.frames_cold = true;
+  const auto fit_start = std::chrono::steady_clock::now();
   if (Status s = m.fit_frames(); !s.ok()) result.status = s;
+  result.timings.frame_fit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - fit_start).count();
   return result;
 }
 
@@ -587,11 +590,14 @@ Status FrameJob::run() {
   if (Status s = instance->set_targets(targets); !s.ok()) return result.status = s;
   result = instance->solve(settings, alpha);
   if (!result.status.ok()) return result.status;
+  const auto upsample_start = std::chrono::steady_clock::now();
   if (!positions.empty()) {
     if (Status s = instance->upsample(positions, normals); !s.ok()) return result.status = s;
   } else if (prepare_ranges) {
     if (Status s = instance->prepare_upsample(); !s.ok()) return result.status = s;
   }
+  result.timings.upsample_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - upsample_start).count();
   return result.status;
 }
 

@@ -464,6 +464,7 @@ Status Solver::Impl::check_input(const SolveInput& input) const {
 }
 
 SolveResult Solver::Impl::run(const SolveInput& given, const SolveSettings& settings) {
+  const auto solve_start = detail::Clock::now();
   SolveResult result;
   const ShellModel& m = *model;
   // Validate everything before touching the state: a rejected solve changes nothing.
@@ -503,7 +504,9 @@ SolveResult Solver::Impl::run(const SolveInput& given, const SolveSettings& sett
   // 1. Where to start: the warm start or a blend (solver_start.cpp), ρ = 0.
   alpha_prev = alpha;
   params.alpha_prev = alpha_prev;
+  const auto start_start = detail::Clock::now();
   choose_start(input, settings, alpha_path, params, &result);
+  result.timings.start_ms = detail::ms_since(start_start);
   alpha_prev = alpha;
   params.rho = settings.alpha_regularization;
   params.alpha_prev = alpha_prev;
@@ -563,8 +566,16 @@ SolveResult Solver::Impl::run(const SolveInput& given, const SolveSettings& sett
 
   // 3. The shadow: a fresh trajectory beside this one (solver_shadow.cpp),
   // in example-driven mode with hard handles, on frames that iterate.
-  if (settings.shadow_interval > 0 && equations.solves_alpha() && !hard.empty() && settings.max_iterations > 0)
+  if (settings.shadow_interval > 0 && equations.solves_alpha() && !hard.empty() && settings.max_iterations > 0) {
+    // shadow_ms: what the shadow costs beyond its iterations, whose phases
+    // are counted with the warm ones.
+    const auto shadow_start = detail::Clock::now();
+    const SolveTimings& t = result.timings;
+    const double phases_before = t.assembly_ms + t.factorization_ms + t.back_substitution_ms + t.line_search_ms;
     advance_shadow(input, settings, params, &energy, &result);
+    const double phases_after = t.assembly_ms + t.factorization_ms + t.back_substitution_ms + t.line_search_ms;
+    result.timings.shadow_ms = std::max(0.0, detail::ms_since(shadow_start) - (phases_after - phases_before));
+  }
 
   // A restart or a taken shadow corrects a wrong pose: a jump, not motion;
   // so is the handles' move from the rest pose on the first solve after a
@@ -596,6 +607,7 @@ SolveResult Solver::Impl::run(const SolveInput& given, const SolveSettings& sett
     if (input.soft_weights[s] > 0.0)
       worst = std::max(worst, (x[static_cast<std::size_t>(soft[s])] - input.soft_targets[s]).norm());
   result.max_handle_error = worst;
+  result.timings.solve_ms = detail::ms_since(solve_start);
   return result;
 }
 

@@ -98,7 +98,6 @@ void Solver::Impl::choose_start(const SolveInput& input, const SolveSettings& se
     // slid into a valley far from the examples (issue 12) comes back as soon
     // as the fitted blend beats it. The comparison leaves out the α
     // regulariser, whose centre is the warm start's own α (ρ = 0 here).
-    const auto start = Clock::now();
     x_trial = x;
     for (std::size_t h = 0; h < hard.size(); ++h) x_trial[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
     double best = equations.evaluate(x_trial, alpha, params).total();
@@ -153,13 +152,11 @@ void Solver::Impl::choose_start(const SolveInput& input, const SolveSettings& se
       alpha = alpha_expanded;
       has_previous = false;
     }
-    result->timings.line_search_ms += ms_since(start);
   } else if (alpha_path) {
     // The same test with α given: the warm start against the examples' own
     // blend at the requested weights. At α = e_i that blend is example i
     // (zero energy), so asking for an example gives it from any state; in
     // between, the nonlinear solve starts from whichever is lower.
-    const auto start = Clock::now();
     x_trial = x;
     for (std::size_t h = 0; h < hard.size(); ++h) x_trial[static_cast<std::size_t>(hard[h])] = input.handle_targets[h];
     const double warm = equations.evaluate(x_trial, input.alpha, params).total();
@@ -175,7 +172,6 @@ void Solver::Impl::choose_start(const SolveInput& input, const SolveSettings& se
         result->restarted = true;
       }
     }
-    result->timings.line_search_ms += ms_since(start);
   }
 }
 
