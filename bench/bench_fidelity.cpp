@@ -98,6 +98,10 @@ int main(int argc, char** argv) {
     if (const char* step = std::getenv("SHELLIK_MAX_STEP")) set.setup.dynamics.max_step = std::atof(step);
     if (const char* iterations = std::getenv("SHELLIK_WARM_ITERATIONS"))
       set.setup.warm_settings.max_iterations = std::atoi(iterations);
+    // SHELLIK_WARM_TOLERANCE: the warm frames' energy tolerance (the frame
+    // budget stops when an iteration lowers the energy by less, issue 32).
+    if (const char* tolerance = std::getenv("SHELLIK_WARM_TOLERANCE"))
+      set.setup.warm_settings.energy_tolerance = std::atof(tolerance);
     // Regions: SHELLIK_REGION_METHOD (motion, rest), SHELLIK_REGION_SMOOTH (ρ_s), SHELLIK_REGION_PRIOR (ρ_p).
     set.setup.regions = regions;
     if (const char* method = std::getenv("SHELLIK_REGION_METHOD")) set.setup.region_method = method;

@@ -72,6 +72,13 @@ const Lion& lion() {
   return *l;
 }
 
+// SHELLIK_FRAME_ITERATIONS, SHELLIK_FRAME_TOLERANCE: the frame budget's
+// iteration cap and energy tolerance (issue 32; default: FrameJob's).
+void apply_budget_overrides(SolveSettings* s) {
+  if (const char* cap = std::getenv("SHELLIK_FRAME_ITERATIONS")) s->max_iterations = std::atoi(cap);
+  if (const char* tol = std::getenv("SHELLIK_FRAME_TOLERANCE")) s->energy_tolerance = std::atof(tol);
+}
+
 struct Player {
   std::unique_ptr<Instance> instance;
   std::vector<HandleTarget> targets;
@@ -89,6 +96,7 @@ struct Player {
     // SHELLIK_SHADOW_INTERVAL: the shadow's interval for the rows with it (default 1).
     if (const char* interval = std::getenv("SHELLIK_SHADOW_INTERVAL")) settings.shadow_interval = std::atoi(interval);
     if (!shadow) settings.shadow_interval = 0;
+    apply_budget_overrides(&settings);
     const Lion& L = lion();
     InstanceConfig config;
     config.level = level;
@@ -174,6 +182,7 @@ void BM_Total(benchmark::State& state) {
   job.instance = p.instance.get();
   job.positions = p.positions;
   job.normals = p.normals;
+  apply_budget_overrides(&job.settings);
   FramePhases phases;
   for (auto _ : state) {
     p.move();

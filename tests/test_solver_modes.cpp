@@ -9,6 +9,7 @@
 #include <iostream>
 #include <limits>
 #include <utility>
+#include <vector>
 
 #include "alignment.h"
 #include "allocation_counter.h"
@@ -132,6 +133,49 @@ TEST(SolverModes, ExampleDrivenFindsTheExampleFromItsHandles) {
     }
   EXPECT_LT(testing::pose_distance(s.solver->positions(), s.bar.examples[bend]).max,
             0.01 * s.model.bbox_diagonal());
+}
+
+// The frame budget's time limit (SolveSettings::time_limit_ms, issue 32):
+// once spent, no further warm iteration begins, but the first always runs;
+// without it the same solve iterates on; a limit out of range is refused.
+TEST(SolverModes, ATimeLimitStopsTheIterationsAfterTheFirst) {
+  for (const double limit : {0.0, 1e-9}) {
+    BarScenario s;
+    ASSERT_TRUE(s.init(true, true).ok());
+    std::size_t bend = 0;
+    while (s.bar.names[bend] != "bend_90") ++bend;
+    const auto targets = s.top_of(s.bar.examples[bend]);
+    SolveInput input;
+    input.handle_targets = targets;
+    SolveSettings settings;
+    settings.restart_from_blend = false;  // iterate from rest: many iterations to go
+    settings.time_limit_ms = limit;
+    const SolveResult r = s.solver->solve(input, settings);
+    ASSERT_TRUE(r.status.ok()) << r.status.message();
+    if (limit > 0.0) {
+      EXPECT_EQ(r.iterations, 1);
+      EXPECT_TRUE(r.time_limited);
+      EXPECT_FALSE(r.converged);
+      EXPECT_LT(r.energy, r.initial_energy);  // the one iteration it made
+    } else {
+      EXPECT_GT(r.iterations, 3);
+      EXPECT_FALSE(r.time_limited);
+    }
+  }
+  BarScenario s;
+  ASSERT_TRUE(s.init(true, true).ok());
+  const auto before = std::vector<Vec3>(s.solver->positions().begin(), s.solver->positions().end());
+  for (const double bad : {-1.0, std::numeric_limits<double>::quiet_NaN(), 2 * SolveSettings::kMaxTimeLimitMs}) {
+    SolveSettings settings;
+    settings.time_limit_ms = bad;
+    SolveInput input;
+    const auto targets = s.top_of(s.bar.examples[0]);
+    input.handle_targets = targets;
+    const SolveResult r = s.solver->solve(input, settings);
+    EXPECT_FALSE(r.status.ok()) << bad;
+    EXPECT_NE(std::string(r.status.message()).find("time_limit_ms"), std::string::npos) << r.status.message();
+  }
+  EXPECT_TRUE(std::equal(before.begin(), before.end(), s.solver->positions().begin()));
 }
 
 class BlockPaths : public ::testing::TestWithParam<LinearSolver> {};

@@ -133,6 +133,14 @@ class SHELLIK_API ShellModel {
     return {example_positions_.data() + static_cast<std::size_t>(i) * rest_.size(), rest_.size()};
   }
 
+  // The same as offsets from rest, vertex-major: example_offsets(v)[i] =
+  // X_iv − rest_v, the placement anchor's D_iv (one vertex's k offsets are
+  // contiguous: the anchor's loop over vertices reads them in one run).
+  std::span<const Vec3> example_offsets(std::int32_t v) const {
+    return {example_offsets_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(example_count_),
+            static_cast<std::size_t>(example_count_)};
+  }
+
   // Per edge: rest length L_e, stretch weight w_s,e = k_e / L_e² (k_e: local
   // stiffness factor), and the example deltas L_e^(i) − L_e, stored example-major
   // within an edge: length_delta(e)[i].
@@ -166,6 +174,8 @@ class SHELLIK_API ShellModel {
   Vector<Vec3> rest_;
   Vector<VertexPair> glue_;
   Vector<Vec3> example_positions_;  // example-major, common frame
+  Vector<Vec3> example_offsets_;    // vertex-major, X_iv − rest_v (derived: make_example_offsets)
+  void make_example_offsets();
   Vector<double> rest_length_, stretch_weight_, length_delta_;
   Vector<std::int32_t> bend_edge_;
   Vector<double> rest_angle_, bend_weight_, angle_delta_;

@@ -168,6 +168,14 @@ struct SolveSettings {
   static constexpr double kShadowWakeRise = 2.0;
   bool adopt_shadow = true;  // false: the shadow only measures (reference_energy, far_above_reference)
   std::int32_t max_iterations = 50;     // Gauss–Newton iterations per substep
+  // A wall-clock budget for the warm trajectory's iterations, in ms from the
+  // start of the solve (0: none). Once it is spent no further iteration
+  // begins; the first always runs, and so do the shadow's (recovery does not
+  // wait for a fast machine). NOT deterministic: the same frames on a busier
+  // machine stop earlier, so replays and lockstep networking must leave it 0
+  // and budget by max_iterations and energy_tolerance alone (frame_settings).
+  double time_limit_ms = 0.0;
+  static constexpr double kMaxTimeLimitMs = 1e6;
   // Continuation: the handle targets (and, with α given, the example weights)
   // move from their current values to the requested ones in this many equal
   // substeps, each solved in turn. Large jumps (a first frame, a cut) need it:
@@ -324,6 +332,7 @@ struct SolveTimings {
 struct SolveResult {
   Status status;
   bool converged = false;      // a stopping test was met (energy decrease or step size)
+  bool time_limited = false;   // SolveSettings::time_limit_ms stopped the warm iterations
   // No step lowered the energy even under heavy damping: the solve is stuck
   // (a poor local minimum or a crushed triangle); converged is false then.
   bool stalled = false;

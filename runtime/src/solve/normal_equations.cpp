@@ -141,12 +141,13 @@ void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_
 }
 
 Vec3 NormalEquations::example_offset(std::int32_t v, std::int32_t i) const {
-  return model_->example_positions(i)[static_cast<std::size_t>(v)] - model_->rest_positions()[static_cast<std::size_t>(v)];
+  return model_->example_offsets(v)[static_cast<std::size_t>(i)];
 }
 
 Vec3 NormalEquations::anchor_offset(std::int32_t v, std::span<const Vec3> x, std::span<const double> alpha) const {
   Vec3 d = x[static_cast<std::size_t>(v)] - model_->rest_positions()[static_cast<std::size_t>(v)];
-  for (std::size_t i = 0; i < alpha.size(); ++i) d -= alpha[i] * example_offset(v, static_cast<std::int32_t>(i));
+  const std::span<const Vec3> offsets = model_->example_offsets(v);
+  for (std::size_t i = 0; i < alpha.size(); ++i) d -= alpha[i] * offsets[i];
   return d;
 }
 

@@ -87,6 +87,7 @@ Status ShellModel::build(const ShellModelDesc& desc, ShellModel* out) {
   // depend on it.
   for (const auto& example : desc.examples)
     model.example_positions_.insert(model.example_positions_.end(), example.begin(), example.end());
+  model.make_example_offsets();
   Eigen::AlignedBox3d box;
   for (const Vec3& p : rest) box.extend(p);
   model.bbox_diagonal_ = box.diagonal().norm();
@@ -228,11 +229,19 @@ Status ShellModel::build_from_tables(const ShellModelTables& t, ShellModel* out)
   model.rest_angle_.assign(t.rest_angle.begin(), t.rest_angle.end());
   model.bend_weight_.assign(t.bend_weight.begin(), t.bend_weight.end());
   model.angle_delta_.assign(t.angle_delta.begin(), t.angle_delta.end());
+  model.make_example_offsets();
   Eigen::AlignedBox3d box;
   for (const Vec3& p : t.rest) box.extend(p);
   model.bbox_diagonal_ = box.diagonal().norm();
   *out = std::move(model);
   return Status::ok_status();
+}
+
+void ShellModel::make_example_offsets() {
+  const std::size_t n = rest_.size(), k = static_cast<std::size_t>(example_count_);
+  example_offsets_.resize(n * k);
+  for (std::size_t v = 0; v < n; ++v)
+    for (std::size_t i = 0; i < k; ++i) example_offsets_[v * k + i] = example_positions_[i * n + v] - rest_[v];
 }
 
 }  // namespace shellik

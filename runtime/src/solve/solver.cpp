@@ -46,6 +46,7 @@ Status check_settings(const SolveSettings& s) {
       {"min_damping", s.min_damping, SolveSettings::kMaxDamping},
       {"blend_ridge", s.blend_ridge, SolveSettings::kMaxBlendRidge},
       {"cg_tolerance", s.cg_tolerance, 1.0},
+      {"time_limit_ms", s.time_limit_ms, SolveSettings::kMaxTimeLimitMs},
       {"dynamics.mass", s.dynamics.mass, SolveSettings::Dynamics::kMaxMass},
       {"dynamics.damping", s.dynamics.damping, SolveSettings::Dynamics::kMaxDampingRate},
       {"dynamics.time_step", s.dynamics.time_step, SolveSettings::Dynamics::kMaxTimeStep},
@@ -530,6 +531,11 @@ SolveResult Solver::Impl::run(const SolveInput& given, const SolveSettings& sett
   // Gauss–Newton iterations (solver_step.cpp).
   double damping = std::max(settings.initial_damping, settings.min_damping);
   detail::EnergyBreakdown energy{};
+  has_deadline = settings.time_limit_ms > 0.0;
+  hit_deadline = false;
+  if (has_deadline)
+    deadline = solve_start + std::chrono::duration_cast<detail::Clock::duration>(
+                                 std::chrono::duration<double, std::milli>(settings.time_limit_ms));
   for (std::int32_t sub = 1; sub <= steps; ++sub) {
     const double t = static_cast<double>(sub) / steps;
     // The dynamic mode's internal steps: the last one's velocity, and where
@@ -564,6 +570,8 @@ SolveResult Solver::Impl::run(const SolveInput& given, const SolveSettings& sett
     result.converged = run.converged;
   }
 
+  has_deadline = false;  // the shadow's iterations always run
+  result.time_limited = hit_deadline;
   // 3. The shadow: a fresh trajectory beside this one (solver_shadow.cpp),
   // in example-driven mode with hard handles, on frames that iterate.
   if (settings.shadow_interval > 0 && equations.solves_alpha() && !hard.empty() && settings.max_iterations > 0) {

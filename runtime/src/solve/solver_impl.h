@@ -137,6 +137,11 @@ struct Solver::Impl : AllocatedObject {
   Vec3 frame_step_shift = Vec3::Zero();
   Eigen::Matrix3d frame_rotation = Eigen::Matrix3d::Identity();
   Vec3 frame_shift = Vec3::Zero();
+  // SolveSettings::time_limit_ms: the warm iterations begin none after this
+  // (has_deadline false: no limit, or the shadow's iterations, which always run).
+  detail::Clock::time_point deadline{};
+  bool has_deadline = false;
+  bool hit_deadline = false;  // the limit stopped an iterate() of this solve
   // The reach bound (kMaxTargetDiagonals): the rest bounding box's centre.
   Vec3 rest_centre = Vec3::Zero();
   double reach_diagonals(const Vec3& p) const { return (p - rest_centre).norm() / model->bbox_diagonal(); }

@@ -138,6 +138,12 @@ detail::IterationRun Solver::Impl::iterate(const detail::EnergyParams& params, c
   detail::EnergyBreakdown trial_energy{};
   std::int32_t accepted_steps = 0;
   for (std::int32_t iter = 0; iter < max_iterations; ++iter) {
+    // The time limit (SolveSettings::time_limit_ms): checked between
+    // iterations only, so the first always runs.
+    if (iter > 0 && has_deadline && Clock::now() >= deadline) {
+      hit_deadline = true;
+      break;
+    }
     const auto assembly_start = Clock::now();
     *energy = equations.assemble(x, alpha, params);
     timings->assembly_ms += ms_since(assembly_start);
