@@ -106,6 +106,16 @@ endif()
 if(SHELLIK_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+# The Python module `shellik` (python/, pybind11) and the Blender add-on
+# (blender/, packaged as a zip with the module): AUTO builds them where
+# pybind11, Python and NumPy are found (docs/python_and_blender.md).
+include(cmake/ShellikPython.cmake)
+if(SHELLIK_PYTHON_ENABLED)
+  add_subdirectory(python)
+  if(SHELLIK_BLENDER_ENABLED)
+    add_subdirectory(blender)
+  endif()
+endif()
 if(SHELLIK_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
