@@ -12,6 +12,7 @@ set(shellik_addon_files
 )
 set(shellik_addon_stage "${CMAKE_CURRENT_BINARY_DIR}/stage/shellik_blender")
 set(shellik_addon_zip "${CMAKE_CURRENT_BINARY_DIR}/shellik_blender.zip")
+file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/stage")
 set(shellik_addon_sources "")
 set(shellik_addon_copy_commands "")
 foreach(f ${shellik_addon_files})
@@ -45,6 +46,6 @@ if(SHELLIK_BUILD_TESTS)
              COMMAND "${PROJECT_SOURCE_DIR}/tests/blender/run_blender_test.sh"
                      "${PROJECT_SOURCE_DIR}/tests/blender/test_${name}.py")
     set_tests_properties(Blender.${name} PROPERTIES LABELS blender TIMEOUT 300 SKIP_RETURN_CODE 77
-      ENVIRONMENT "SHELLIK_ADDON_DIR=${CMAKE_CURRENT_BINARY_DIR}/stage;SHELLIK_CONTENT_DIR=${SHELLIK_CONTENT_DIR};SHELLIK_BAKE=$<TARGET_FILE:shellik-bake>;PYTHONDONTWRITEBYTECODE=1")
+      ENVIRONMENT "SHELLIK_ADDON_ZIP=${shellik_addon_zip};SHELLIK_CONTENT_DIR=${SHELLIK_CONTENT_DIR};SHELLIK_BAKE=$<TARGET_FILE:shellik-bake>;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()

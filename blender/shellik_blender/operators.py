@@ -272,6 +272,10 @@ def _played_frames(context, obj):
     scene = context.scene
     frames, poses = [], []
     saved = scene.frame_current
+    # From the start, as a playback: the same frames every time (the dynamic
+    # mode's velocities begin at rest).
+    s.instance.reset()
+    s.last_frame = None
     for f in range(scene.frame_start, scene.frame_end + 1):
         scene.frame_set(f)  # the frame handler solves
         frames.append(f)

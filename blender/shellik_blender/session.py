@@ -2,6 +2,7 @@
 # the viewport, or by its keyframes on the timeline) sets the targets, runs
 # one FrameJob (solve + render mesh) and writes the mesh's shellik_pose shape
 # key in one foreach_set.
+import os
 import time
 
 import bpy
@@ -33,8 +34,8 @@ class Session:
 
     def __init__(self, obj):
         path = asset_path_of(obj)
-        if not path:
-            raise ValueError("no asset: bake first (or set the asset path)")
+        if not path or not os.path.exists(path):
+            raise ValueError("no asset %s: bake first (or set the asset path)" % (path or "(save the .blend)"))
         self.obj_name = obj.name
         self.asset = shellik.Asset.load(path)
         if self.asset.render_vertex_count != len(obj.data.vertices):
