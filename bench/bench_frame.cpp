@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "shellik/asset.h"
+#include "shellik/baker/asset_writer.h"
 #include "shellik/baker/bake.h"
 #include "shellik/baker/import.h"
 #include "shellik/content/selection.h"
@@ -68,6 +69,10 @@ const Lion& lion() {
   }
   if (Status s = baker::bake(poses, {}, d, &l->bytes); !s.ok()) l->error = s.message();
   else if (Status o = Asset::open(l->bytes, &l->asset); !o.ok()) l->error = o.message();
+  // SHELLIK_BENCH_ASSET_OUT: write the baked lion there, for the same frames
+  // through the Python module (bench/python/bench_frame_job.py).
+  if (const char* out = std::getenv("SHELLIK_BENCH_ASSET_OUT"); out && l->error.empty())
+    if (Status w = baker::write_file_atomically(out, l->bytes); !w.ok()) l->error = w.message();
   return *l;
 }
 
