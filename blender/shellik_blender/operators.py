@@ -371,6 +371,9 @@ def import_examples(context, path):
     data = shellik.import_pose_set(path)
     name = os.path.splitext(os.path.basename(path))[0]
     obj = build_mesh(name, data["rest"], data["triangles"], data["examples"], data["names"])
+    # glTF's up is +Y, Blender's +Z: the object is turned and its mesh kept as
+    # the baker reads it (targets are taken in the mesh's own space).
+    obj.rotation_euler = (np.pi / 2, 0.0, 0.0)
     context.scene.collection.objects.link(obj)
     desc_path = os.path.splitext(path)[0] + ".bake.json"
     handles = 0
