@@ -5,8 +5,9 @@
 
 # The module is a shared object that links the static runtime and baker, so
 # both are compiled as position-independent code. The runtime hides every
-# symbol (CXX_VISIBILITY_PRESET hidden), so PIC costs it nothing measurable
-# (BENCHMARKS.md, "Python and Blender"); the baker is offline code.
+# symbol (CXX_VISIBILITY_PRESET hidden), so its PIC code needs no
+# interposable calls (BENCHMARKS.md, "Python and Blender", has its frame
+# time in this build); the baker is offline code.
 set_target_properties(shellik_runtime shellik_baker PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # NO_EXTRAS: no LTO and no strip, the flags the rest of the build has; the

@@ -23,7 +23,8 @@ case "${1:-}" in
   --all) matrix=1 ;;
   *) echo "usage: $0 [--all]" >&2; exit 2 ;;
 esac
-"$root/tools/install-deps.sh" all
+# --all also installs Blender, for the add-on's tests (label blender).
+"$root/tools/install-deps.sh" "$([ $matrix = 1 ] && echo blender || echo all)"
 # Benchmarks are built (with -Werror) by --all only: ctest runs none of them.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHELLIK_WARNINGS_AS_ERRORS=ON \
   -DSHELLIK_BUILD_BENCHMARKS=$([ $matrix = 1 ] && echo ON || echo OFF)
@@ -36,9 +37,13 @@ export VK_DRIVER_FILES=${VK_DRIVER_FILES:-$lavapipe} VK_ICD_FILENAMES=${VK_ICD_F
 # add_subdirectory and FetchContent consumers and the OGRE sample, each a
 # CMake build of its own (500 of ctest's 810 test-seconds); --all runs them,
 # and so does `ctest --test-dir build -L embedding`.
-embedding=()
-[ $matrix = 1 ] || embedding=(--label-exclude embedding)
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --output-junit "$build/ctest-junit.xml" "${embedding[@]}"
+# The same for the Blender add-on's tests (label blender, headless Blender,
+# ~10 s): --all runs them and fails if Blender is missing
+# (SHELLIK_REQUIRE_BLENDER); the Python module's (label python, ~5 s) run in both.
+excluded=()
+[ $matrix = 1 ] || excluded=(--label-exclude 'embedding|blender')
+[ $matrix = 0 ] || export SHELLIK_REQUIRE_BLENDER=1
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --output-junit "$build/ctest-junit.xml" "${excluded[@]}"
 # CTest's "100% tests passed" counts skipped tests (GTEST_SKIP: no real data
 # in SHELLIK_TEST_DATA_DIR, no AVX2) as passed; the last lines say how many.
 data_summary=$("$root/tools/count-real-data-tests.sh" "$build/ctest-junit.xml")
