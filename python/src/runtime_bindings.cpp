@@ -368,6 +368,7 @@ void register_runtime(py::module_& m) {
       .def_readwrite("refactor_interval", &SolveSettings::refactor_interval)
       .def_readwrite("max_cg_iterations", &SolveSettings::max_cg_iterations)
       .def_readwrite("cg_tolerance", &SolveSettings::cg_tolerance)
+      .def_readwrite("time_limit_ms", &SolveSettings::time_limit_ms)
       .def_readwrite("dynamics", &SolveSettings::dynamics)
       .def("validate", [](const SolveSettings& s) { check(Solver::validate_settings(s)); },
            "Raises shellik.Error for a value outside its range.");
@@ -380,10 +381,16 @@ void register_runtime(py::module_& m) {
       .def_readonly("factorization_ms", &SolveTimings::factorization_ms)
       .def_readonly("back_substitution_ms", &SolveTimings::back_substitution_ms)
       .def_readonly("line_search_ms", &SolveTimings::line_search_ms)
+      .def_readonly("start_ms", &SolveTimings::start_ms)
+      .def_readonly("shadow_ms", &SolveTimings::shadow_ms)
+      .def_readonly("solve_ms", &SolveTimings::solve_ms)
+      .def_readonly("frame_fit_ms", &SolveTimings::frame_fit_ms)
+      .def_readonly("upsample_ms", &SolveTimings::upsample_ms)
       .def_readonly("factorizations", &SolveTimings::factorizations)
       .def_readonly("cg_iterations", &SolveTimings::cg_iterations);
   py::class_<SolveResult>(m, "SolveResult", "What a solve did (shellik/solver.h). A failed solve raises instead.")
       .def_readonly("converged", &SolveResult::converged)
+      .def_readonly("time_limited", &SolveResult::time_limited)
       .def_readonly("stalled", &SolveResult::stalled)
       .def_readonly("iterations", &SolveResult::iterations)
       .def_readonly("initial_energy", &SolveResult::initial_energy)
