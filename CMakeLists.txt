@@ -17,6 +17,20 @@ option(SHELLIK_INSTALL "Generate the install rules and the CMake package" ${PROJ
 option(SHELLIK_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI)" OFF)
 option(SHELLIK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SHELLIK_FAST_TEST_BUILD "Compile the test programs' own code at -O1 (the libraries they test keep the build type's flags): ~30% off their compile time" ON)
+# CHOLMOD's supernodal Cholesky (SuiteSparse; Debian: libsuitesparse-dev) as
+# LinearSolver::kCholmod, for full-resolution solves (stills, cinematics,
+# the baker's checks). Used where found; off by default in a runtime-only
+# build and when taken in by an engine, whose runtime then needs Eigen alone.
+# Licence: CHOLMOD's Supernodal module is GPL-2.0+ (its Core and Cholesky
+# modules LGPL-2.1+): a runtime built with it is covered by the GPL
+# (THIRD_PARTY_LICENSES.md). Without it kCholmod is refused at create().
+if(PROJECT_IS_TOP_LEVEL AND SHELLIK_BUILD_BAKER)
+  set(shellik_cholmod_default ON)
+else()
+  set(shellik_cholmod_default OFF)
+endif()
+option(SHELLIK_WITH_CHOLMOD "Link CHOLMOD (SuiteSparse) for LinearSolver::kCholmod where it is found (GPL-2.0+: see THIRD_PARTY_LICENSES.md)"
+       ${shellik_cholmod_default})
 option(SHELLIK_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/, clang only; instruments the whole build)" OFF)
 
 # Directory scope only (a subproject's own scope): no cache entry, nothing
@@ -73,6 +87,16 @@ if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 endif()
 
+set(SHELLIK_HAVE_CHOLMOD OFF)
+if(SHELLIK_WITH_CHOLMOD)
+  list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+  find_package(ShellikCHOLMOD)
+  if(ShellikCHOLMOD_FOUND)
+    set(SHELLIK_HAVE_CHOLMOD ON)
+  else()
+    message(STATUS "shellik: CHOLMOD not found (libsuitesparse-dev): LinearSolver::kCholmod left out")
+  endif()
+endif()
 add_subdirectory(runtime)
 if(SHELLIK_BUILD_VULKAN)
   find_package(Vulkan REQUIRED)

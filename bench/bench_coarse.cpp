@@ -112,6 +112,7 @@ void coarse_memory(benchmark::State& state, CoarseSize size, LinearSolver linear
 const bool registered = [] {
   for (const CoarseSize& size : coarse_sizes()) {
     for (const LinearSolverKind& kind : kLinearSolverKinds) {
+      if (!Solver::has_linear_solver(kind.solver)) continue;
       const std::string suffix = std::to_string(size.nominal) + "/" + kind.name;
       benchmark::RegisterBenchmark(("CoarseIteration/" + suffix).c_str(),
                                    [size, kind](benchmark::State& st) { coarse_iteration(st, coarse_scenario(size), kind); })
@@ -122,12 +123,14 @@ const bool registered = [] {
     }
   }
   for (std::int32_t vertices : {150, 250, 500})
-    for (const LinearSolverKind& kind : kLinearSolverKinds)
+    for (const LinearSolverKind& kind : kLinearSolverKinds) {
+      if (!Solver::has_linear_solver(kind.solver)) continue;
       benchmark::RegisterBenchmark(("CoarseIteration/lion" + std::to_string(vertices) + "/" + kind.name).c_str(),
                                    [vertices, kind](benchmark::State& st) {
                                      coarse_iteration(st, coarse_lion_scenario(vertices), kind);
                                    })
           ->Unit(benchmark::kMillisecond);
+    }
   // The opt-in motion prediction on the fresh-factor path (docs/DECISIONS.md):
   // what it costs per frame and how well the frames track with it.
   const LinearSolverKind block = kLinearSolverKinds[0];

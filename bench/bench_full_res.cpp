@@ -19,7 +19,8 @@
 // solve; the time is the whole chain.
 // FullRes/<model>/instance: the same baked whole-shell level through an
 // Instance from its cold start (fitted blend, rigidly aligned): the chain's
-// like-for-like baseline.
+// like-for-like baseline. The _cholmod rows (SHELLIK_WITH_CHOLMOD builds):
+// the same with LinearSolver::kCholmod at the whole-shell level.
 //
 // Counters: gn_iterations (Gauss–Newton iterations per solve), converged
 // (1 when the solve met its stopping test), initial_energy / energy (at the
@@ -161,7 +162,7 @@ const BakedScenario& baked(const Scenario& scenario) {
 
 // through_hierarchy: 150 -> 500 -> whole shell; else the whole-shell Instance
 // alone from its cold start (the like-for-like baseline of the chain).
-void baked_solve(benchmark::State& state, ScenarioGetter get, bool through_hierarchy) {
+void baked_solve(benchmark::State& state, ScenarioGetter get, bool through_hierarchy, LinearSolver finest) {
   const Scenario& scenario = get();
   if (!scenario.ok()) {
     state.SkipWithError(scenario.error.c_str());
@@ -177,6 +178,7 @@ void baked_solve(benchmark::State& state, ScenarioGetter get, bool through_hiera
     InstanceConfig config;
     config.level = l;
     config.solve_alpha = scenario.solve_alpha;
+    if (l == 0) config.linear_solver = finest;
     if (Status s = Instance::create(b.asset, config, &chain[l]); !s.ok()) {
       state.SkipWithError(s.message());
       return;
@@ -189,6 +191,11 @@ void baked_solve(benchmark::State& state, ScenarioGetter get, bool through_hiera
     return;
   }
   const SolveSettings settings = full_res_settings();
+  // SHELLIK_FINE_ANCHOR: the placement anchor's η at the whole-shell level
+  // of the chain only (the coarse levels keep `settings`).
+  SolveSettings finest_settings = settings;
+  if (const char* eta = std::getenv("SHELLIK_FINE_ANCHOR"); eta && through_hierarchy)
+    finest_settings.placement_anchor = std::atof(eta);
   SolveTimings sum;
   SolveResult result;
   double gn_iterations = 0;
@@ -197,7 +204,7 @@ void baked_solve(benchmark::State& state, ScenarioGetter get, bool through_hiera
     SolveResult r = coarsest.solve(settings);
     for (std::size_t l = chain.size() - 1; l-- > 0 && r.status.ok();) {
       if (Status s = chain[l]->start_from(*chain[l + 1]); !s.ok()) r.status = s;
-      else r = chain[l]->solve(settings);
+      else r = chain[l]->solve(l == 0 ? finest_settings : settings);
     }
     if (skip_if_failed(state, scenario, r)) break;
     result = r;
@@ -216,6 +223,7 @@ void full_res_memory(benchmark::State& state, ScenarioGetter get, LinearSolver l
 const bool registered = [] {
   for (const FullResCase& c : kCases) {
     for (const LinearSolverKind& kind : kLinearSolverKinds) {
+      if (!Solver::has_linear_solver(kind.solver)) continue;
       const std::string suffix = std::string(c.name) + "/" + kind.name;
       auto* b = benchmark::RegisterBenchmark(("FullRes/" + suffix).c_str(), full_res_solve,
                                              c.scenario, kind);
@@ -228,11 +236,15 @@ const bool registered = [] {
     }
 #if SHELLIK_BENCH_HAVE_BAKER
     if (std::string(c.name) != "helix") {  // the helix has no examples to bake
-      for (const bool through : {true, false}) {
-        const std::string name = std::string("FullRes/") + c.name + (through ? "/hierarchical" : "/instance");
-        auto* b = benchmark::RegisterBenchmark(name.c_str(), baked_solve, c.scenario, through);
-        b->Unit(benchmark::kMillisecond);
-        if (c.iterations > 0) b->Iterations(c.iterations);
+      for (const LinearSolver finest : {LinearSolver::kBlockCholesky, LinearSolver::kCholmod}) {
+        if (!Solver::has_linear_solver(finest)) continue;
+        for (const bool through : {true, false}) {
+          const std::string name = std::string("FullRes/") + c.name + (through ? "/hierarchical" : "/instance") +
+                                   (finest == LinearSolver::kCholmod ? "_cholmod" : "");
+          auto* b = benchmark::RegisterBenchmark(name.c_str(), baked_solve, c.scenario, through, finest);
+          b->Unit(benchmark::kMillisecond);
+          if (c.iterations > 0) b->Iterations(c.iterations);
+        }
       }
     }
 #endif

@@ -70,8 +70,9 @@ const Scenario& coarse_lion_scenario(std::int32_t vertices);
 
 // The linear solver paths, with the names used in benchmark names: a fresh
 // block factorisation every iteration, the block factor lagged over 8
-// iterations (conjugate gradients in between), the simplicial reference, and
-// the block factorisation with its portable kernels (no AVX2).
+// iterations (conjugate gradients in between), the simplicial reference, the
+// block factorisation with its portable kernels (no AVX2), and CHOLMOD's
+// supernodal factorisation (SHELLIK_WITH_CHOLMOD builds).
 struct LinearSolverKind {
   LinearSolver solver;
   const char* name;
@@ -82,6 +83,7 @@ inline constexpr LinearSolverKind kLinearSolverKinds[] = {
     {LinearSolver::kBlockCholesky, "lagged", 8},
     {LinearSolver::kSimplicialLDLT, "simplicial", 1},
     {LinearSolver::kBlockCholeskyPortable, "portable", 1},
+    {LinearSolver::kCholmod, "cholmod", 1},  // only registered where the build has it
 };
 
 // Creates a solver for the scenario, or calls state.SkipWithError and returns null.

@@ -68,12 +68,17 @@ if(TARGET shellik_baker)
     set(SHELLIK_CONFIG_BAKER_STATIC ON)
   endif()
 endif()
+# A static runtime built with CHOLMOD links it into the consumer.
+set(SHELLIK_CONFIG_CHOLMOD OFF)
+if(SHELLIK_HAVE_CHOLMOD AND shellik_runtime_type STREQUAL "STATIC_LIBRARY")
+  set(SHELLIK_CONFIG_CHOLMOD ON)
+endif()
 configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/shellikConfig.cmake.in"
   "${PROJECT_BINARY_DIR}/shellikConfig.cmake" INSTALL_DESTINATION "${SHELLIK_INSTALL_CMAKEDIR}")
 write_basic_package_version_file("${PROJECT_BINARY_DIR}/shellikConfigVersion.cmake"
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/shellikConfig.cmake" "${PROJECT_BINARY_DIR}/shellikConfigVersion.cmake"
-              "${PROJECT_SOURCE_DIR}/cmake/ShellikBake.cmake"
+              "${PROJECT_SOURCE_DIR}/cmake/ShellikBake.cmake" "${PROJECT_SOURCE_DIR}/cmake/FindShellikCHOLMOD.cmake"
         DESTINATION "${SHELLIK_INSTALL_CMAKEDIR}" COMPONENT shellik_development)
 
 # pkg-config, for the runtime only (the C API and the C++ API).
@@ -82,6 +87,9 @@ set(shellik_pc_libs_private "")
 if(shellik_runtime_type STREQUAL "STATIC_LIBRARY")
   set(shellik_pc_cflags " -DSHELLIK_STATIC")
   set(shellik_pc_libs_private "-lstdc++ -lm")
+  if(SHELLIK_HAVE_CHOLMOD)
+    string(APPEND shellik_pc_libs_private " -lcholmod")
+  endif()
 endif()
 # Relocatable: the prefix is found from the .pc file's own place, so that
 # `cmake --install --prefix P` gives a shellik.pc that points into P.

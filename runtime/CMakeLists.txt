@@ -18,6 +18,7 @@ add_library(shellik_runtime
   src/solve/hinge_kernels.cpp
   src/solve/block_ordering.cpp
   src/solve/block_cholesky.cpp
+  src/solve/cholmod_solver.cpp
   src/solve/normal_equations.cpp
   src/solve/normal_equations_regions.cpp
   src/solve/solver.cpp
@@ -51,6 +52,14 @@ target_include_directories(shellik_runtime
   PRIVATE src)
 target_compile_features(shellik_runtime PUBLIC cxx_std_20)
 target_link_libraries(shellik_runtime PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:shellik_warnings>)
+# LinearSolver::kCholmod (SHELLIK_WITH_CHOLMOD, top-level CMakeLists.txt):
+# src/solve/cholmod_solver.cpp has it only where CHOLMOD was found, and
+# refuses it otherwise; a static runtime carries the library to the
+# consumer's link (shellikConfig.cmake finds it again).
+if(SHELLIK_HAVE_CHOLMOD)
+  target_link_libraries(shellik_runtime PRIVATE ShellikCHOLMOD::CHOLMOD)
+  target_compile_definitions(shellik_runtime PRIVATE SHELLIK_HAVE_CHOLMOD=1)
+endif()
 
 # Exports (shellik/export.h): only what SHELLIK_API marks, the C interface and
 # the public C++ API, leaves a shared runtime; on ELF a version script also

@@ -68,6 +68,14 @@ if(SHELLIK_BUILD_BAKER)
   target_compile_definitions(baker_tests PRIVATE SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>")
   gtest_discover_tests(baker_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+  # LinearSolver::kCholmod against the block path (issue 32; skips in a
+  # build without CHOLMOD, where it tests the refusal).
+  add_executable(cholmod_tests test_cholmod.cpp)
+  target_include_directories(cholmod_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+  target_link_libraries(cholmod_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main shellik_warnings)
+  shellik_test_fast_build(cholmod_tests)
+  gtest_discover_tests(cholmod_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
   # The engine's allocator (issue 13): its own executable, since counting the
   # C heap means defining malloc for the whole program (malloc_counter.h).
   add_executable(allocator_tests test_allocator.cpp support/allocation_counter.cpp support/malloc_counter.cpp)

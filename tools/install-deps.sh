@@ -15,7 +15,8 @@ all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf
               libassimp-dev assimp-utils assimp-testmodels  # the Assimp importer, its CLI and its test corpus
               python3  # tools/play-*.sh read the baker's and the demo's JSON reports
               libogre-1.12-dev libgl1-mesa-dri  # examples/ogre, the engine sample, and the GL it renders on (llvmpipe)
-              clang libclang-rt-14-dev)  # the fuzzers (fuzz/: libFuzzer, ASan, UBSan)
+              clang libclang-rt-14-dev  # the fuzzers (fuzz/: libFuzzer, ASan, UBSan)
+              libsuitesparse-dev libopenblas0-serial)  # LinearSolver::kCholmod (SHELLIK_WITH_CHOLMOD) and its BLAS
 case "${1:-all}" in
   runtime) wanted=("${runtime_packages[@]}") ;;
   all) wanted=("${all_packages[@]}") ;;

@@ -35,6 +35,15 @@ enum class LinearSolver : std::uint8_t {
   // for bit, on every CPU the library runs on (replays, lockstep networking),
   // at about half the factorisation speed of the AVX2 kernels.
   kBlockCholeskyPortable = 2,
+  // CHOLMOD's supernodal LLᵀ (SuiteSparse) of the scalar matrix, for
+  // full-resolution levels, where the block Cholesky's fill is large
+  // (BENCHMARKS.md, "The paper's timing tables").
+  // Only in builds with SHELLIK_WITH_CHOLMOD (Solver::has_linear_solver);
+  // elsewhere create() refuses it (kInvalidArgument). Allocates outside the
+  // allocator hook, and one work block in each factorisation
+  // (runtime/src/solve/cholmod_solver.h); lagged factors
+  // (SolveSettings::refactor_interval) do not apply to it.
+  kCholmod = 3,
 };
 
 // Fixed for the solver's life: it decides the unknowns and the sparsity pattern.
@@ -378,6 +387,8 @@ class SHELLIK_API Solver : public AllocatedObject {
   // outside the allocator hook.
   static Status plan_elimination_order(const ShellModel& model, std::span<const std::int32_t> fixed_vertices,
                                        std::vector<std::int32_t>* old_of_new);
+  // Whether this build has `linear` (kCholmod needs SHELLIK_WITH_CHOLMOD).
+  static bool has_linear_solver(LinearSolver linear);
   ~Solver();
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;

@@ -158,9 +158,11 @@ Status Solver::create_checked(const ShellModel& model, const SolverConfig& confi
   if (Status s = mark(config.hard_handles, 1, "hard handle"); !s.ok()) return s;
   if (Status s = mark(config.frozen, 2, "frozen vertex"); !s.ok()) return s;
   if (Status s = mark(config.soft_handles, 3, "soft handle"); !s.ok()) return s;
-  if (config.linear_solver != LinearSolver::kBlockCholesky && config.linear_solver != LinearSolver::kSimplicialLDLT &&
-      config.linear_solver != LinearSolver::kBlockCholeskyPortable)
-    return Status::error(ErrorCode::kInvalidArgument, "linear solver %d is not one of LinearSolver's values",
+  if (!has_linear_solver(config.linear_solver))
+    return Status::error(ErrorCode::kInvalidArgument,
+                         config.linear_solver == LinearSolver::kCholmod
+                             ? "linear solver %d (kCholmod): this build has no CHOLMOD (SHELLIK_WITH_CHOLMOD)"
+                             : "linear solver %d is not one of LinearSolver's values",
                          static_cast<int>(config.linear_solver));
   if (!config.elimination_order.empty()) {
     if (config.elimination_order.size() != static_cast<std::size_t>(n))
@@ -212,7 +214,10 @@ Status Solver::create_checked(const ShellModel& model, const SolverConfig& confi
                          "every vertex is a handle or frozen and α is fixed: nothing to solve");
 
   detail::NormalEquations& eq = impl->equations;
-  if (config.linear_solver != LinearSolver::kSimplicialLDLT) {
+  if (config.linear_solver == LinearSolver::kCholmod) {
+    impl->cholmod = std::make_unique<detail::CholmodSolver>();  // its own order (cholmod_solver.h)
+    if (Status s = impl->cholmod->analyze(eq); !s.ok()) return s;
+  } else if (config.linear_solver != LinearSolver::kSimplicialLDLT) {
     // The given order restricted to the free vertices, in block numbers.
     Vector<std::int32_t> order;
     order.reserve(static_cast<std::size_t>(eq.pattern().block_count));
@@ -367,6 +372,12 @@ Status Solver::set_frame_motion(const Eigen::Matrix3d& rotation, const Vec3& tra
 }
 const ShellModel& Solver::model() const { return *impl_->model; }
 
+bool Solver::has_linear_solver(LinearSolver linear) {
+  return linear == LinearSolver::kBlockCholesky || linear == LinearSolver::kSimplicialLDLT ||
+         linear == LinearSolver::kBlockCholeskyPortable ||
+         (linear == LinearSolver::kCholmod && detail::CholmodSolver::available());
+}
+
 std::size_t Solver::memory_bytes() const {
   const Impl& m = *impl_;
   std::size_t bytes = sizeof(Impl) + m.equations.memory_bytes() + m.block_cholesky.memory_bytes();
@@ -376,6 +387,7 @@ std::size_t Solver::memory_bytes() const {
   // α, its trial, expanded and previous copies, the motion, the blend's and the shadow's two.
   bytes += sizeof(double) * (m.alpha.size() * 8 + static_cast<std::size_t>(m.step.size() + m.shift.size() + 4 * m.cg_r.size()));
   bytes += sizeof(std::int32_t) * (m.hard.size() + m.frozen.size() + m.soft.size());
+  if (m.cholmod) bytes += m.cholmod->memory_bytes();
   if (m.linear_solver == LinearSolver::kSimplicialLDLT) {
     const Impl::SparseReference& r = *m.sparse;
     bytes += sizeof(std::int32_t) * r.scalar_diag_pos.size();

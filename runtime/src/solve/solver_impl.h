@@ -23,6 +23,7 @@
 #include "shellik/allocator.h"
 #include "shellik/solver.h"
 #include "solve/block_cholesky.h"
+#include "solve/cholmod_solver.h"
 #include "solve/normal_equations.h"
 
 namespace shellik {
@@ -65,6 +66,7 @@ struct Solver::Impl : AllocatedObject {
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
   };
   std::unique_ptr<SparseReference> sparse;
+  std::unique_ptr<detail::CholmodSolver> cholmod;  // LinearSolver::kCholmod only
 
   // x_expanded: the line search's extra trial point (expand_step), and the
   // motion prediction's candidate. x_previous: the positions the last solve

@@ -15,7 +15,9 @@ bool Solver::Impl::factorize(double damping, SolveTimings* timings) {
   const auto start = Clock::now();
   equations.damping_shift(damping, shift);
   bool ok;
-  if (linear_solver != LinearSolver::kSimplicialLDLT) {
+  if (cholmod) {
+    ok = cholmod->factorize(equations, shift);
+  } else if (linear_solver != LinearSolver::kSimplicialLDLT) {
     ok = block_cholesky.factorize(equations.blocks(), equations.border_cols(),
                                   equations.border_diag(), shift);
   } else {
@@ -66,7 +68,7 @@ bool Solver::Impl::lagged_step(double damping, const SolveSettings& settings, So
 }
 
 bool Solver::Impl::compute_step(double damping, const SolveSettings& settings, SolveTimings* timings) {
-  const bool may_lag = linear_solver != LinearSolver::kSimplicialLDLT && settings.refactor_interval > 1 &&
+  const bool may_lag = linear_solver != LinearSolver::kSimplicialLDLT && !cholmod && settings.refactor_interval > 1 &&
                        factor_age >= 0 && factor_age < settings.refactor_interval;
   if (may_lag && lagged_step(damping, settings, timings)) {
     ++factor_age;
@@ -83,7 +85,9 @@ bool Solver::Impl::compute_step(double damping, const SolveSettings& settings, S
 void Solver::Impl::solve_step(SolveTimings* timings) {
   const auto start = Clock::now();
   step = -equations.gradient();
-  if (linear_solver != LinearSolver::kSimplicialLDLT) {
+  if (cholmod) {
+    cholmod->solve(step);
+  } else if (linear_solver != LinearSolver::kSimplicialLDLT) {
     block_cholesky.solve(step);
   } else {
     step = sparse->ldlt.solve(step);
