@@ -62,6 +62,17 @@ if(TARGET shellik::baker)
   endforeach()
 endif()
 
+# bench_paper_tables: the seed talk's two timing tables (highres and
+# hierarchical optimisation) on this machine, the paper's numbers beside ours
+# (issue 32). A table CLI; scenarios.cpp's scenarios are bench_solver's.
+if(TARGET shellik::baker)
+  add_executable(bench_paper_tables bench_paper_tables.cpp scenarios.cpp)
+  target_link_libraries(bench_paper_tables PRIVATE shellik::runtime shellik::baker shellik::content
+                        benchmark::benchmark shellik_warnings)
+  target_compile_definitions(bench_paper_tables PRIVATE SHELLIK_SHARED_DATA_DIR="${SHELLIK_TEST_DATA_DIR}"
+                             SHELLIK_BENCH_HAVE_BAKER=1)
+endif()
+
 # bench_fidelity: quality against ground truth on the in-house truth sets
 # (issue 12). A table CLI, not a timing benchmark.
 if(TARGET shellik::baker)

@@ -96,6 +96,13 @@ int main(int argc, char** argv) {
     if (const char* mass = std::getenv("SHELLIK_MASS")) set.setup.dynamics.mass = std::atof(mass);
     if (const char* damping = std::getenv("SHELLIK_DAMPING")) set.setup.dynamics.damping = std::atof(damping);
     if (const char* step = std::getenv("SHELLIK_MAX_STEP")) set.setup.dynamics.max_step = std::atof(step);
+    // SHELLIK_LEVELS: the bake's levels, e.g. 1048576,150 (a count above the
+    // mesh's keeps the whole shell: a full-resolution level 0).
+    if (const char* levels = std::getenv("SHELLIK_LEVELS")) {
+      std::stringstream list(levels);
+      set.setup.levels.clear();
+      for (std::string item; std::getline(list, item, ',');) set.setup.levels.push_back(std::atoi(item.c_str()));
+    }
     if (const char* iterations = std::getenv("SHELLIK_WARM_ITERATIONS"))
       set.setup.warm_settings.max_iterations = std::atoi(iterations);
     // Regions: SHELLIK_REGION_METHOD (motion, rest), SHELLIK_REGION_SMOOTH (ρ_s), SHELLIK_REGION_PRIOR (ρ_p).
@@ -127,7 +134,8 @@ int main(int argc, char** argv) {
     // (no experiment variable set).
     const bool experiment = std::getenv("SHELLIK_REGION_SMOOTH") != nullptr ||
                             std::getenv("SHELLIK_REGION_PRIOR") != nullptr ||
-                            std::getenv("SHELLIK_REGION_METHOD") != nullptr || std::getenv("SHELLIK_ANCHOR") != nullptr;
+                            std::getenv("SHELLIK_REGION_METHOD") != nullptr || std::getenv("SHELLIK_ANCHOR") != nullptr ||
+                            std::getenv("SHELLIK_LEVELS") != nullptr;
     const std::string text =
         baker::fidelity_json(reports, [&](const baker::FidelityReport& report, const baker::FidelityRow& r) {
           const auto index = static_cast<std::size_t>(&report - reports.data());

@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <utility>
 
@@ -154,9 +152,6 @@ Status CholmodSolver::analyze(NormalEquations& equations) {
   if (!natural)
     return Status::error(ErrorCode::kNumericalFailure, "CHOLMOD did not keep the given order in a supernodal factor");
   s.rhs.assign(static_cast<std::size_t>(n), 0.0);
-  if (std::getenv("SHELLIK_CHOLMOD_DEBUG"))
-    std::fprintf(stderr, "cholmod: n %d nnz %zu lnz %g fl %g nsuper %zu maxcsize %zu maxesize %zu selected %d\n", n, nnz,
-                 c.lnz, c.fl, s.factor->nsuper, s.factor->maxcsize, s.factor->maxesize, c.selected);
   return Status::ok_status();
 }
 
