@@ -24,7 +24,9 @@
 //   returns). Assets carry the baker's order (asset_schema.h,
 //   kLevelEliminationOrder), so Instance::create routes everything; only
 //   assets baked before that section existed are ordered at create;
-// - the optional sparse reference solver (LinearSolver::kSimplicialLDLT);
+// - the optional sparse reference solver (LinearSolver::kSimplicialLDLT) and
+//   CHOLMOD (LinearSolver::kCholmod: SuiteSparse's malloc, one block per
+//   factorisation; runtime/src/solve/cholmod_solver.h);
 // - the reference energy of energy.h (it fills the caller's Eigen objects);
 // - the GPU pass (Vulkan's own allocation callbacks).
 // C: shk_set_allocator in shellik_c.h.
