@@ -19,6 +19,7 @@ all_packages=("${runtime_packages[@]}" libgtest-dev libbenchmark-dev libtinygltf
               python3  # tools/play-*.sh read the baker's and the demo's JSON reports
               libogre-1.12-dev libgl1-mesa-dri  # examples/ogre, the engine sample, and the GL it renders on (llvmpipe)
               clang libclang-rt-14-dev  # the fuzzers (fuzz/: libFuzzer, ASan, UBSan)
+              libsuitesparse-dev libopenblas0-serial  # LinearSolver::kCholmod (SHELLIK_WITH_CHOLMOD) and its BLAS
               pybind11-dev python3-dev python3-numpy)  # the Python module (python/) and its tests
 blender_packages=("${all_packages[@]}" blender)  # the Blender add-on's tests (blender/)
 case "${1:-all}" in
