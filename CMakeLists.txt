@@ -19,18 +19,16 @@ option(SHELLIK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SHELLIK_FAST_TEST_BUILD "Compile the test programs' own code at -O1 (the libraries they test keep the build type's flags): ~30% off their compile time" ON)
 # CHOLMOD's supernodal Cholesky (SuiteSparse; Debian: libsuitesparse-dev) as
 # LinearSolver::kCholmod, for full-resolution solves (stills, cinematics,
-# the baker's checks). Used where found; off by default in a runtime-only
-# build and when taken in by an engine, whose runtime then needs Eigen alone.
+# the baker's checks), with -DSHELLIK_WITH_CHOLMOD=ON where it is found.
 # Licence: CHOLMOD's Supernodal module is GPL-2.0+ (its Core and Cholesky
 # modules LGPL-2.1+): a runtime built with it is covered by the GPL
 # (THIRD_PARTY_LICENSES.md). Without it kCholmod is refused at create().
-if(PROJECT_IS_TOP_LEVEL AND SHELLIK_BUILD_BAKER)
-  set(shellik_cholmod_default ON)
-else()
-  set(shellik_cholmod_default OFF)
-endif()
+# Off by default everywhere, so that a plain build of this MIT library links
+# nothing under the GPL; the test command (tools/run-tests.sh) turns it on to
+# test the path. Measured worth it only at the elephant's size (BENCHMARKS.md,
+# "The paper's timing tables"): slower than the block Cholesky on the lion.
 option(SHELLIK_WITH_CHOLMOD "Link CHOLMOD (SuiteSparse) for LinearSolver::kCholmod where it is found (GPL-2.0+: see THIRD_PARTY_LICENSES.md)"
-       ${shellik_cholmod_default})
+       OFF)
 option(SHELLIK_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/, clang only; instruments the whole build)" OFF)
 
 # Directory scope only (a subproject's own scope): no cache entry, nothing

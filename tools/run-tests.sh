@@ -26,7 +26,8 @@ esac
 # --all also installs Blender, for the add-on's tests (label blender).
 "$root/tools/install-deps.sh" "$([ $matrix = 1 ] && echo blender || echo all)"
 # Benchmarks are built (with -Werror) by --all only: ctest runs none of them.
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHELLIK_WARNINGS_AS_ERRORS=ON \
+# CHOLMOD (GPL, off in a plain build) is on here so that its path is tested.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHELLIK_WARNINGS_AS_ERRORS=ON -DSHELLIK_WITH_CHOLMOD=ON \
   -DSHELLIK_BUILD_BENCHMARKS=$([ $matrix = 1 ] && echo ON || echo OFF)
 cmake --build "$build" -j"$(nproc)"
 # The GPU tests run on lavapipe (Mesa's CPU Vulkan driver), with no window and
