@@ -42,7 +42,7 @@ option(SHELLIK_BAKER_ASSIMP "Read FBX, Collada, X, MD2, SMD, B3D, MS3D and more 
 set(SHELLIK_BAKER_ASSIMP ${SHELLIK_BAKER_ASSIMP} PARENT_SCOPE)
 if(SHELLIK_BAKER_ASSIMP)
   find_package(assimp 5 REQUIRED)
-  target_sources(shellik_baker PRIVATE src/import_assimp.cpp src/assimp_scene.cpp)
+  target_sources(shellik_baker PRIVATE src/import_assimp.cpp src/assimp_scene.cpp src/assimp_wire.cpp src/import_isolated.cpp)
   target_link_libraries(shellik_baker PRIVATE assimp::assimp)
 else()
   target_sources(shellik_baker PRIVATE src/import_assimp_absent.cpp)

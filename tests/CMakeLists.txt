@@ -68,6 +68,18 @@ if(SHELLIK_BUILD_BAKER)
   target_compile_definitions(baker_tests PRIVATE SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>")
   gtest_discover_tests(baker_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+  # The importer's isolation: Assimp in a child process with limits, the
+  # hostile files of tests/data/hostile/, the scene's checked wire.
+  if(SHELLIK_BAKER_ASSIMP)
+    add_executable(isolation_tests test_isolation.cpp)
+    target_include_directories(isolation_tests PRIVATE ${PROJECT_SOURCE_DIR}/baker/src)
+    target_link_libraries(isolation_tests PRIVATE shellik::baker GTest::gtest_main shellik_warnings)
+    add_dependencies(isolation_tests shellik-bake)
+    target_compile_definitions(isolation_tests PRIVATE SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>"
+                               SHELLIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(isolation_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS isolation)
+  endif()
+
   # The engine's allocator (issue 13): its own executable, since counting the
   # C heap means defining malloc for the whole program (malloc_counter.h).
   add_executable(allocator_tests test_allocator.cpp support/allocation_counter.cpp support/malloc_counter.cpp)

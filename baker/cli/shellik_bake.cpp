@@ -36,7 +36,12 @@ namespace {
 
 using namespace shellik;
 
-enum Exit : int { kExitOk = 0, kExitUsage = 1, kExitInput = 2, kExitBake = 3, kExitOutput = 4, kExitInvalid = 5 };
+// 6: the importer's child process (Assimp's formats) crashed, ran out of
+// memory or of time: the file may be hostile or simply too big for the
+// limits (--import-memory-mib, --import-seconds), not malformed as such.
+enum Exit : int {
+  kExitOk = 0, kExitUsage = 1, kExitInput = 2, kExitBake = 3, kExitOutput = 4, kExitInvalid = 5, kExitImporter = 6
+};
 
 // "shellik-bake 0.1.0 (asset format 1)": the library's version (shellik/version.h).
 std::string version_line() {
@@ -176,7 +181,8 @@ int main(int argc, char** argv) {
   CLI::App app{"shellik-bake: bakes a render mesh and its example poses (glTF morph targets or skinned clips, OBJ files, "
                "or FBX, Collada, X, MD2, MD5, SMD, B3D, MS3D and the rest through Assimp) into a "
                "shellik asset (.shk) for the runtime.\nExit codes: 0 ok, 1 bad command line, 2 bad input, 3 bake "
-               "failed, 4 output not written, 5 invalid asset (--validate).",
+               "failed, 4 output not written, 5 invalid asset (--validate), 6 the importer's process crashed or ran out of "
+               "memory or time (--import-memory-mib, --import-seconds).",
                "shellik-bake"};
   std::string input, output, description_file, report_file, validate_file, stiffness_attribute, inertia_attribute;
   std::vector<std::int32_t> levels;
@@ -240,6 +246,14 @@ int main(int argc, char** argv) {
                  "(default: all, in file order)")
       ->delimiter(',');
   app.add_option("--bend-drop-margin", margin, "radians; hinges whose example angles come this close to ±π lose bending");
+  baker::ImportIsolation isolation;
+  app.add_option("--import-memory-mib", isolation.memory_mib,
+                 "Assimp formats: the importer's process may use this much memory beyond its start, in MiB (default "
+                 "2048); past it the bake stops with exit code 6")
+      ->check(CLI::Range(std::size_t{16}, std::size_t{1} << 20));
+  app.add_option("--import-seconds", isolation.seconds,
+                 "Assimp formats: wall-clock seconds per read of the file (default 120); past it exit code 6")
+      ->check(CLI::Range(0.1, 86400.0));
   app.add_option("--threads", threads, "worker threads for the binding (default 2)");
   app.add_option("--report", report_file, "write a JSON report: counts, decimation error, timings, sizes");
   app.add_option("--validate", validate_file, "check an existing asset and print what it holds (no bake)");
@@ -367,6 +381,7 @@ int main(int argc, char** argv) {
     options.pose_files = pose_files;
     options.up = up_axis;
     options.mirror = mirror_axis;
+    options.isolation = isolation;
     std::vector<std::string> notes;
     s = baker::import_pose_set_assimp(input, options, &poses, &notes);
     if (s.ok() && !quiet)
@@ -413,7 +428,7 @@ int main(int argc, char** argv) {
   }
   if (!s.ok()) {
     std::fprintf(stderr, "shellik-bake: %s (%s)\n", s.message(), to_string(s.code()));
-    return kExitInput;
+    return s.code() == ErrorCode::kImporterFailed ? kExitImporter : kExitInput;
   }
 
   std::vector<std::byte> bytes;

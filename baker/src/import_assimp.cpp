@@ -14,8 +14,10 @@
 #include <assimp/scene.h>
 
 #include "assimp_scene.h"
+#include "assimp_wire.h"
 #include "clip_times.h"
 #include "file_io.h"
+#include "import_isolated.h"
 #include "keyframe_headers.h"
 
 namespace shellik::baker {
@@ -44,7 +46,7 @@ struct Source {
 // shell) and no pretransform (the baker evaluates the nodes itself).
 constexpr unsigned kAssimpSteps = aiProcess_Triangulate | aiProcess_ValidateDataStructure;
 
-Status read_model(const Source& source, int keyframe, AssimpModel* model) {
+Status read_model_here(const Source& source, int keyframe, AssimpModel* model) {
   Assimp::Importer importer;
   // One keyframe per import for MD2/MD3/MDL/MDC (and SMD's animation frames).
   importer.SetPropertyInteger(AI_CONFIG_IMPORT_GLOBAL_KEYFRAME, keyframe);
@@ -66,6 +68,21 @@ Status read_model(const Source& source, int keyframe, AssimpModel* model) {
                          source.shown.c_str(), scene->mNumMeshes,
                          (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0 ? ", an incomplete scene" : "");
   return detail::copy_assimp_scene(*scene, source.shown, model);
+}
+
+// read_model_here in a child process (import_isolated.h), its copy of the
+// scene sent back as bytes and read with every count and index checked.
+Status read_model(const Source& source, int keyframe, const ImportIsolation& isolation, AssimpModel* model) {
+  if (!isolation.child_process) return read_model_here(source, keyframe, model);
+  std::vector<unsigned char> bytes;
+  Status s = detail::run_isolated(isolation, source.shown, [&](std::vector<unsigned char>* out) {
+    AssimpModel copy;
+    if (Status r = read_model_here(source, keyframe, &copy); !r.ok()) return r;
+    detail::write_assimp_model(copy, out);
+    return Status::ok_status();
+  }, &bytes);
+  if (!s.ok()) return s;
+  return detail::read_assimp_model(bytes, source.shown, model);
 }
 
 // The rotation (and scale) that takes the file's frame to glTF's: the up
@@ -218,7 +235,7 @@ Status import(const Source& source, const AssimpImportOptions& options, PoseSet*
   const std::string& file = source.shown;
   const detail::KeyframeFormat keyframe_format = detail::keyframe_format(source.extension);
   AssimpModel model;
-  if (Status s = read_model(source, 0, &model); !s.ok()) return s;
+  if (Status s = read_model(source, 0, options.isolation, &model); !s.ok()) return s;
   if (model.parts.empty())
     return Status::error(ErrorCode::kEmptyMesh, "%s: no mesh of the file has triangles", file.c_str());
   if (!options.mirror.empty() && options.mirror != "x" && options.mirror != "y" && options.mirror != "z")
@@ -295,7 +312,7 @@ Status import(const Source& source, const AssimpImportOptions& options, PoseSet*
     if (Status s = choose_keyframes(table, options, file, &frames, &names); !s.ok()) return s;
     for (std::size_t k = 0; k < frames.size(); ++k) {
       AssimpModel posed;
-      if (Status s = read_model(source, frames[k], &posed); !s.ok()) return s;
+      if (Status s = read_model(source, frames[k], options.isolation, &posed); !s.ok()) return s;
       if (!same_triangles(model, posed))
         return Status::error(ErrorCode::kConnectivityMismatch, "%s: keyframe %d has other vertices or triangles "
                              "than frame 0", file.c_str(), frames[k]);
@@ -342,7 +359,7 @@ Status import(const Source& source, const AssimpImportOptions& options, PoseSet*
   } else if (!options.pose_files.empty()) {
     for (const std::string& pose_file : options.pose_files) {
       AssimpModel posed;
-      if (Status s = read_model(Source{pose_file, detail::display_name(pose_file), lower_extension(pose_file), {}}, 0, &posed); !s.ok()) return s;
+      if (Status s = read_model(Source{pose_file, detail::display_name(pose_file), lower_extension(pose_file), {}}, 0, options.isolation, &posed); !s.ok()) return s;
       if (!same_triangles(model, posed))
         return Status::error(ErrorCode::kConnectivityMismatch, "%s: its meshes, vertex counts or triangles differ "
                              "from %s's", pose_file.c_str(), file.c_str());
@@ -399,10 +416,11 @@ Status import_pose_set_assimp(const std::string& path, const AssimpImportOptions
   return import(Source{path, detail::display_name(path), lower_extension(path), {}}, options, out, notes);
 }
 
-Status list_assimp_clips(const std::string& path, std::vector<ClipInfo>* clips) {
+Status list_assimp_clips(const std::string& path, std::vector<ClipInfo>* clips, const ImportIsolation& isolation) {
   if (clips == nullptr) return Status::error(ErrorCode::kInvalidArgument, "list_assimp_clips: output is null");
   AssimpModel model;
-  if (Status s = read_model(Source{path, detail::display_name(path), lower_extension(path), {}}, 0, &model); !s.ok())
+  if (Status s = read_model(Source{path, detail::display_name(path), lower_extension(path), {}}, 0, isolation, &model);
+      !s.ok())
     return s;
   clips->clear();
   for (const auto& a : model.animations)

@@ -29,7 +29,7 @@ Status import_pose_set_assimp(const std::string& path, const AssimpImportOptions
   return not_built(path);
 }
 
-Status list_assimp_clips(const std::string& path, std::vector<ClipInfo>*) { return not_built(path); }
+Status list_assimp_clips(const std::string& path, std::vector<ClipInfo>*, const ImportIsolation&) { return not_built(path); }
 
 Status import_pose_set_assimp_memory(std::span<const std::byte>, const std::string& extension,
                                      const AssimpImportOptions&, PoseSet*, std::vector<std::string>*) {

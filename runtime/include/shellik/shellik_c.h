@@ -52,7 +52,8 @@ typedef enum shk_status {
   SHK_ERROR_UNSUPPORTED_VERSION = 13,     /* an asset format newer than this runtime reads */
   SHK_ERROR_GPU_FAILURE = 14,
   SHK_ERROR_OUT_OF_MEMORY = 15,
-  SHK_ERROR_OUT_OF_REACH = 16             /* a finite target, example weight or soft weight beyond its documented reach */
+  SHK_ERROR_OUT_OF_REACH = 16,            /* a finite target, example weight or soft weight beyond its documented reach */
+  SHK_ERROR_IMPORTER_FAILED = 17          /* the baker's importer process crashed, ran out of memory or of time */
 } shk_status;
 
 /* The library's version: SHELLIK_VERSION of the headers it was built with

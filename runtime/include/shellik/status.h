@@ -29,6 +29,7 @@ enum class ErrorCode : std::uint32_t {
   kGpuFailure = 14,             // a Vulkan call failed, or the device lacks what the GPU pass needs
   kOutOfMemory = 15,            // an allocation failed (C interface; C++ callers see std::bad_alloc)
   kOutOfReach = 16,             // a finite target, example weight or soft weight beyond its documented reach
+  kImporterFailed = 17,         // the baker's importer process crashed, ran out of memory or of time
 };
 
 SHELLIK_API const char* to_string(ErrorCode code);

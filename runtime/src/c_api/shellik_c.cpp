@@ -102,6 +102,7 @@ static_assert(same_code(SHK_ERROR_UNSUPPORTED_VERSION, shellik::ErrorCode::kUnsu
 static_assert(same_code(SHK_ERROR_GPU_FAILURE, shellik::ErrorCode::kGpuFailure));
 static_assert(same_code(SHK_ERROR_OUT_OF_MEMORY, shellik::ErrorCode::kOutOfMemory));
 static_assert(same_code(SHK_ERROR_OUT_OF_REACH, shellik::ErrorCode::kOutOfReach));
+static_assert(same_code(SHK_ERROR_IMPORTER_FAILED, shellik::ErrorCode::kImporterFailed));
 
 // snprintf-style copy of a name that is not NUL-terminated.
 size_t copy_name(std::string_view name, char* buffer, size_t buffer_size) {

@@ -24,6 +24,7 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::kGpuFailure: return "GPU failure";
     case ErrorCode::kOutOfMemory: return "out of memory";
     case ErrorCode::kOutOfReach: return "out of reach";
+    case ErrorCode::kImporterFailed: return "importer failed";
   }
   return "unknown error";
 }

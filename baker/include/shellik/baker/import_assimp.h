@@ -45,7 +45,22 @@
 //                          triangles differ from the rest pose's
 //   kNonFiniteInput        NaN or Inf in a position or a transform
 //   kEmptyMesh             no triangles in any mesh
+//   kImporterFailed        the importer's child process crashed, ran out of
+//                          memory (its address-space or resident limit) or
+//                          of time (ImportIsolation); the message says which
+//   kCorruptAsset          what the child sent back does not read (never
+//                          seen: the child is this build)
 // On failure *out is left unchanged.
+//
+// Isolation: Assimp reads every file in a child process (fork, POSIX), with
+// an address-space limit and a wall-clock limit (ImportIsolation), and sends
+// the checked copy of its scene back through a pipe (assimp_wire.h), where
+// it is read with every count checked against the bytes that hold it. A
+// file whose header claims billions of elements, or that crashes libassimp,
+// costs the child only: the baker returns kImporterFailed and writes
+// nothing. The child also has no core dump. Under a sanitizer (whose shadow
+// memory reserves terabytes of address space) the address-space limit is
+// left off and the resident limit alone applies.
 #pragma once
 
 #include <cstddef>
@@ -59,7 +74,16 @@
 
 namespace shellik::baker {
 
+// Where and within what Assimp runs. The defaults are a build farm's: a bake
+// may use 2 GiB and 2 minutes of import, and a hostile file no more.
+struct ImportIsolation {
+  bool child_process = true;     // false: in the caller's process, unlimited (the fuzzer's second pass)
+  std::size_t memory_mib = 2048; // the child's address space beyond what it starts with, and its resident memory
+  double seconds = 120;          // wall clock per read of a file (a keyframe format reads it once per example)
+};
+
 struct AssimpImportOptions {
+  ImportIsolation isolation;
   std::vector<ClipSample> samples;      // animations by name; for keyframe formats, named frame runs
   std::vector<int> keyframes;           // keyframe formats: these frames (0-based)
   std::vector<std::string> pose_files;  // a static mesh's example poses
@@ -82,7 +106,8 @@ Status import_pose_set_assimp(const std::string& path, const AssimpImportOptions
 
 // The file's animations as import_pose_set_assimp samples them (seconds);
 // keyframe formats have none.
-Status list_assimp_clips(const std::string& path, std::vector<ClipInfo>* clips);
+Status list_assimp_clips(const std::string& path, std::vector<ClipInfo>* clips,
+                         const ImportIsolation& isolation = {});
 
 // The same from bytes in memory, `extension` ("x", "smd", "md2", ...) naming
 // the format: for the fuzzers. Files the format refers to (MD5's .md5anim,

@@ -1,0 +1,253 @@
+#include "import_isolated.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <new>
+
+#if defined(__unix__) || defined(__APPLE__)
+#define SHELLIK_ISOLATE_BY_FORK 1
+#include <cerrno>
+#include <csignal>
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#else
+#define SHELLIK_ISOLATE_BY_FORK 0
+#endif
+
+// Sanitizers reserve terabytes of shadow address space: an address-space
+// limit would fail their own mappings, so only the resident limit applies.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SHELLIK_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define SHELLIK_SANITIZED 1
+#endif
+#endif
+#ifndef SHELLIK_SANITIZED
+#define SHELLIK_SANITIZED 0
+#endif
+
+namespace shellik::baker::detail {
+
+#if SHELLIK_ISOLATE_BY_FORK
+namespace {
+
+// The child's own exit statuses (besides 0, and death by a signal).
+constexpr int kChildOutOfMemory = 86;  // its new_handler, or std::bad_alloc out of the work
+constexpr int kChildThrew = 87;        // another exception out of the work
+
+// The reply: [code u32][message length u32][message][payload], the payload
+// present when the code is kOk.
+void put32(std::vector<unsigned char>* out, std::uint32_t v) {
+  const auto* b = reinterpret_cast<const unsigned char*>(&v);
+  out->insert(out->end(), b, b + 4);
+}
+
+bool write_all(int fd, const unsigned char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+std::size_t page_size() { return static_cast<std::size_t>(::sysconf(_SC_PAGESIZE)); }
+
+// Field `field` (0: size, 1: resident) of /proc/<pid>/statm, in bytes; 0
+// where there is no /proc.
+std::size_t statm_bytes(pid_t pid, int field) {
+  char path[64];
+  std::snprintf(path, sizeof path, "/proc/%d/statm", static_cast<int>(pid));
+  FILE* f = std::fopen(path, "r");
+  if (f == nullptr) return 0;
+  unsigned long long size = 0, resident = 0;
+  const int read = std::fscanf(f, "%llu %llu", &size, &resident);
+  std::fclose(f);
+  if (read != 2) return 0;
+  return static_cast<std::size_t>(field == 0 ? size : resident) * page_size();
+}
+
+[[noreturn]] void child_main(int fd, const ImportIsolation& limits,
+                             const std::function<Status(std::vector<unsigned char>*)>& work) {
+  // No core file of a crash: a bake writes nothing but its output.
+  rlimit none{0, 0};
+  ::setrlimit(RLIMIT_CORE, &none);
+  const std::size_t budget = limits.memory_mib << 20;
+  if (!SHELLIK_SANITIZED) {
+    const std::size_t now = statm_bytes(::getpid(), 0);
+    rlimit as{static_cast<rlim_t>(now + budget), static_cast<rlim_t>(now + budget)};
+    ::setrlimit(RLIMIT_AS, &as);
+  }
+  // CPU seconds, a backstop should the parent be gone.
+  const auto cpu = static_cast<rlim_t>(std::ceil(limits.seconds)) + 1;
+  rlimit cpu_limit{cpu, cpu + 1};
+  ::setrlimit(RLIMIT_CPU, &cpu_limit);
+  std::set_new_handler([] { ::_exit(kChildOutOfMemory); });
+  std::vector<unsigned char> payload, reply;
+  Status s;
+  try {
+    s = work(&payload);
+  } catch (const std::bad_alloc&) {
+    ::_exit(kChildOutOfMemory);
+  } catch (...) {
+    ::_exit(kChildThrew);
+  }
+  try {
+    reply.reserve(8 + std::strlen(s.message()) + (s.ok() ? payload.size() : 0));
+    put32(&reply, static_cast<std::uint32_t>(s.code()));
+    const auto length = static_cast<std::uint32_t>(std::strlen(s.message()));
+    put32(&reply, length);
+    reply.insert(reply.end(), s.message(), s.message() + length);
+    if (s.ok()) reply.insert(reply.end(), payload.begin(), payload.end());
+  } catch (const std::bad_alloc&) {
+    ::_exit(kChildOutOfMemory);
+  }
+  // _exit: no atexit handlers, no flushing of the parent's stdio buffers a
+  // second time, no leak check of what libassimp left behind.
+  ::_exit(write_all(fd, reply.data(), reply.size()) ? 0 : kChildThrew);
+}
+
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGSEGV: return "SIGSEGV";
+    case SIGABRT: return "SIGABRT";
+    case SIGBUS: return "SIGBUS";
+    case SIGFPE: return "SIGFPE";
+    case SIGILL: return "SIGILL";
+    case SIGKILL: return "SIGKILL";
+    case SIGXCPU: return "SIGXCPU";
+    default: return "a signal";
+  }
+}
+
+}  // namespace
+
+Status run_isolated(const ImportIsolation& limits, const std::string& file,
+                    const std::function<Status(std::vector<unsigned char>*)>& work, std::vector<unsigned char>* reply) {
+  if (!limits.child_process) return work(reply);
+  if (!(limits.seconds > 0) || !std::isfinite(limits.seconds) || limits.memory_mib == 0 ||
+      limits.memory_mib > (std::size_t{1} << 30))
+    return Status::error(ErrorCode::kInvalidArgument, "import limits: %g s and %zu MiB: both must be positive",
+                         limits.seconds, limits.memory_mib);
+  int fds[2];
+  if (::pipe(fds) != 0)
+    return Status::error(ErrorCode::kImporterFailed, "%s: no pipe for the importer's process: %s", file.c_str(),
+                         std::strerror(errno));
+  // The parent's buffered output must not be written twice by the child.
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int e = errno;
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return Status::error(ErrorCode::kImporterFailed, "%s: cannot start the importer's process: %s", file.c_str(),
+                         std::strerror(e));
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    child_main(fds[1], limits, work);
+  }
+  ::close(fds[1]);
+  ::fcntl(fds[0], F_SETFD, FD_CLOEXEC);
+  const std::size_t budget = limits.memory_mib << 20;
+  // The parent's resident memory at the fork, which the child shares
+  // copy-on-write and /proc counts as the child's.
+  const std::size_t shared = statm_bytes(::getpid(), 1);
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + std::chrono::duration<double>(limits.seconds);
+  std::vector<unsigned char> bytes;
+  enum class Ended { kEof, kTimeout, kResident, kReadError } ended = Ended::kEof;
+  unsigned char chunk[1 << 16];
+  for (;;) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) {
+      ended = Ended::kTimeout;
+      break;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now).count();
+    pollfd p{fds[0], POLLIN, 0};
+    const int ready = ::poll(&p, 1, static_cast<int>(std::min<long long>(left + 1, 20)));
+    if (ready < 0 && errno != EINTR) {
+      ended = Ended::kReadError;
+      break;
+    }
+    if (ready > 0) {
+      const ssize_t n = ::read(fds[0], chunk, sizeof chunk);
+      if (n == 0) break;
+      if (n < 0 && errno != EINTR && errno != EAGAIN) {
+        ended = Ended::kReadError;
+        break;
+      }
+      // No more than the child could hold.
+      if (n > 0) {
+        if (bytes.size() + static_cast<std::size_t>(n) > budget) {
+          ended = Ended::kResident;
+          break;
+        }
+        bytes.insert(bytes.end(), chunk, chunk + n);
+      }
+    }
+    const std::size_t resident = statm_bytes(pid, 1);
+    if (resident > shared + budget) {
+      ended = Ended::kResident;
+      break;
+    }
+  }
+  ::close(fds[0]);
+  if (ended != Ended::kEof) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (ended == Ended::kTimeout)
+    return Status::error(ErrorCode::kImporterFailed, "%s: the importer ran out of time (%.0f s, --import-seconds)",
+                         file.c_str(), limits.seconds);
+  if (ended == Ended::kResident ||
+      (WIFEXITED(status) && WEXITSTATUS(status) == kChildOutOfMemory) ||
+      (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL && seconds < limits.seconds))
+    return Status::error(ErrorCode::kImporterFailed,
+                         "%s: the importer ran out of memory (%zu MiB, --import-memory-mib) after %.1f s",
+                         file.c_str(), limits.memory_mib, seconds);
+  if (WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU)
+    return Status::error(ErrorCode::kImporterFailed, "%s: the importer ran out of CPU time (%.0f s, --import-seconds)",
+                         file.c_str(), limits.seconds);
+  if (WIFSIGNALED(status))
+    return Status::error(ErrorCode::kImporterFailed, "%s: the importer crashed (%s, signal %d) after %.1f s",
+                         file.c_str(), signal_name(WTERMSIG(status)), WTERMSIG(status), seconds);
+  if (ended == Ended::kReadError || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return Status::error(ErrorCode::kImporterFailed, "%s: the importer failed (exit status %d)", file.c_str(),
+                         WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  // The child's reply: its Status, then on success the payload.
+  std::uint32_t code = 0, length = 0;
+  if (bytes.size() < 8) return Status::error(ErrorCode::kCorruptAsset, "%s: the importer's reply is short", file.c_str());
+  std::memcpy(&code, bytes.data(), 4);
+  std::memcpy(&length, bytes.data() + 4, 4);
+  if (length > bytes.size() - 8 || code > static_cast<std::uint32_t>(ErrorCode::kImporterFailed))
+    return Status::error(ErrorCode::kCorruptAsset, "%s: the importer's reply does not read", file.c_str());
+  if (code != 0) {
+    const std::string message(reinterpret_cast<const char*>(bytes.data() + 8), length);
+    return Status::error(static_cast<ErrorCode>(code), "%s", message.c_str());
+  }
+  reply->assign(bytes.begin() + 8 + length, bytes.end());
+  return Status::ok_status();
+}
+
+#else
+
+Status run_isolated(const ImportIsolation&, const std::string&,
+                    const std::function<Status(std::vector<unsigned char>*)>& work, std::vector<unsigned char>* reply) {
+  return work(reply);
+}
+
+#endif
+
+}  // namespace shellik::baker::detail
