@@ -62,6 +62,13 @@ if(TARGET shellik::baker)
   endforeach()
 endif()
 
+# bench_import_isolation: what importing in a child process costs on
+# Debian's assimp-testmodels (import_assimp.h, "Isolation").
+if(TARGET shellik::baker AND SHELLIK_BAKER_ASSIMP)
+  add_executable(bench_import_isolation bench_import_isolation.cpp)
+  target_link_libraries(bench_import_isolation PRIVATE shellik::baker shellik_warnings)
+endif()
+
 # bench_fidelity: quality against ground truth on the in-house truth sets
 # (issue 12). A table CLI, not a timing benchmark.
 if(TARGET shellik::baker)

@@ -276,7 +276,7 @@ void cpu_fast_upsample(benchmark::State& state, const Mesh* mesh) {
   position_job.alpha = w.alpha;
   position_job.end = w.data.render_vertex_count;
   position_job.positions = positions;
-  const UpsampleNormalsJob normal_job{&layout, positions, 0, w.data.render_vertex_count, normals};
+  const UpsampleNormalsJob normal_job{&layout, &frame, 0, w.data.render_vertex_count, normals};
   const auto run = [&] {
     Status s = prepare.run();
     if (s.ok()) s = position_job.run();

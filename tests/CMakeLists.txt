@@ -125,7 +125,7 @@ endif()
 
 # The fast CPU upsampler (issue 15) against the CPU reference; with the
 # baker, also the normals' error bound on real bakes.
-add_executable(upsample_tests test_fast_upsample.cpp gpu/synthetic_binding.cpp support/allocation_counter.cpp)
+add_executable(upsample_tests test_fast_upsample.cpp test_write_only.cpp gpu/synthetic_binding.cpp support/allocation_counter.cpp)
 target_include_directories(upsample_tests PRIVATE gpu)
 target_link_libraries(upsample_tests PRIVATE shellik_test_support GTest::gtest_main shellik_warnings)
 if(SHELLIK_BUILD_BAKER)

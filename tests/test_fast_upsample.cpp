@@ -89,7 +89,7 @@ struct Fast {
   UpsampleNormalsJob normals(std::uint32_t begin, std::uint32_t end) {
     UpsampleNormalsJob job;
     job.layout = &layout;
-    job.positions = out.positions;
+    job.frame = &frame;
     job.begin = begin;
     job.end = end;
     job.normals = out.normals;
@@ -195,6 +195,7 @@ TEST(FastUpsample, NormalsAreTheReferencesOnItsPositions) {
     const Output ref = reference(data, frames, alpha);
     Fast fast(data);
     fast.out.positions = ref.positions;
+    ASSERT_TRUE(fast.frame.set_positions(ref.positions).ok());
     ASSERT_TRUE(fast.normals(0, data.render_vertex_count).run().ok());
     EXPECT_TRUE(same_bits(ref, fast.out));
   }
@@ -292,7 +293,7 @@ TEST(FastUpsample, TwoThreadsGiveOneRunsBits) {
     positions.positions = out->positions;
     *status = positions.run();
     if (!status->ok()) return;
-    const UpsampleNormalsJob normals{&split.layout, out->positions, 0, n, out->normals};
+    const UpsampleNormalsJob normals{&split.layout, state, 0, n, out->normals};
     *status = normals.run();
   };
   std::thread ta(character, std::cref(frames), &frame_a, &out_a, &s1);
@@ -440,7 +441,7 @@ TEST(FastUpsample, BadInputIsAnError) {
   bad_normals.end = n + 1;
   EXPECT_EQ(bad_normals.run().code(), ErrorCode::kInvalidArgument);
   bad_normals = normals;
-  bad_normals.positions = bad_normals.positions.first(n - 1);
+  bad_normals.frame = nullptr;
   EXPECT_EQ(bad_normals.run().code(), ErrorCode::kInvalidArgument);
   bad_normals = normals;
   bad_normals.normals = {};

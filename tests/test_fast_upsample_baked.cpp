@@ -80,7 +80,7 @@ void measure(const Asset& asset, const std::vector<Pose>& poses, Errors* errors)
     positions.end = static_cast<std::uint32_t>(n);
     positions.positions = fast_p;
     ASSERT_TRUE(positions.run().ok());
-    const UpsampleNormalsJob normals{&layout, fast_p, 0, static_cast<std::uint32_t>(n), fast_n};
+    const UpsampleNormalsJob normals{&layout, &frame, 0, static_cast<std::uint32_t>(n), fast_n};
     ASSERT_TRUE(normals.run().ok());
     for (std::size_t v = 0; v < n; ++v) {
       errors->degrees.push_back(angle_degrees(ref_n[v], fast_n[v]));

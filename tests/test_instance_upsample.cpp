@@ -145,8 +145,8 @@ TEST(InstanceUpsample, RangesOnTwoThreadsGiveTheBitsOfUpsample) {
     }
     ASSERT_TRUE(a.ok() && b.ok()) << a.message() << b.message();
     {
-      std::thread t([&] { a = ranged.instance->upsample_normals_job(0, split, ranged.positions, ranged.normals).run(); });
-      b = ranged.instance->upsample_normals_job(split, n, ranged.positions, ranged.normals).run();
+      std::thread t([&] { a = ranged.instance->upsample_normals_job(0, split, ranged.normals).run(); });
+      b = ranged.instance->upsample_normals_job(split, n, ranged.normals).run();
       t.join();
     }
     ASSERT_TRUE(a.ok() && b.ok()) << a.message() << b.message();
@@ -180,7 +180,7 @@ TEST(InstanceUpsample, RefusalsWriteNothing) {
   const auto count = static_cast<std::uint32_t>(n);
   EXPECT_EQ(fast.instance->upsample_positions_job(2, 1, p).run().code(), ErrorCode::kInvalidArgument);
   EXPECT_EQ(fast.instance->upsample_positions_job(0, count + 1, p).run().code(), ErrorCode::kInvalidArgument);
-  EXPECT_EQ(fast.instance->upsample_normals_job(0, count, p, short_normals).run().code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(fast.instance->upsample_normals_job(0, count, short_normals).run().code(), ErrorCode::kInvalidArgument);
   EXPECT_TRUE(std::all_of(p.begin(), p.end(), [](const Float3& v) { return v.x == 7; }));
   // Positions alone are fine (normals may be empty).
   EXPECT_TRUE(fast.instance->upsample(p, {}).ok());
@@ -188,7 +188,7 @@ TEST(InstanceUpsample, RefusalsWriteNothing) {
   Character reference = make(asset, 0, CpuUpsampler::kReference);
   EXPECT_EQ(reference.instance->prepare_upsample().code(), ErrorCode::kInvalidArgument);
   EXPECT_FALSE(reference.instance->upsample_positions_job(0, count, p).validate().ok());
-  EXPECT_FALSE(reference.instance->upsample_normals_job(0, count, p, fast.normals).validate().ok());
+  EXPECT_FALSE(reference.instance->upsample_normals_job(0, count, fast.normals).validate().ok());
   FrameJob job;
   job.instance = reference.instance.get();
   job.prepare_ranges = true;

@@ -134,6 +134,8 @@ INSTANTIATE_TEST_SUITE_P(
         // The baker's own readers: counts against the bytes that hold them.
         Hostile{"accessor_2g.gltf", 2, "2000000000 elements"},
         Hostile{"indices_2g.gltf", 2, "1999999998"},
+        Hostile{"sparse_2g.gltf", 2, "implausible"},
+        Hostile{"buffer_4g.gltf", 2, "not a valid glTF file"},
         Hostile{"index_2g.obj", 2, "out of range"},
         Hostile{"index_negative_2g.obj", 2, "out of range"}),
     [](const ::testing::TestParamInfo<Hostile>& param) {

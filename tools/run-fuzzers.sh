@@ -14,11 +14,12 @@ shift $(( $# >= 2 ? 2 : 1 ))
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(fuzz_asset fuzz_asset_crc fuzz_gltf_poses fuzz_gltf_skinned fuzz_obj fuzz_bake_description fuzz_track)
-  # The Assimp importer's target only when asked (SHELLIK_FUZZ_ASSIMP=1):
-  # within seconds it finds libassimp's own failures, which no fix here can
-  # remove (a 775-byte compressed X file makes Assimp 5.2.5 allocate 1 GiB;
-  # docs/DECISIONS.md, "Formats through Assimp"), so it cannot gate CI.
-  if [ "${SHELLIK_FUZZ_ASSIMP:-0}" = 1 ] && [ -x "$build/fuzz/fuzz_assimp" ]; then targets+=(fuzz_assimp); fi
+  # The Assimp importer's target (built with SHELLIK_BAKER_ASSIMP): libassimp
+  # runs in the importer's child process there, as in the baker, so that its
+  # own failures (a 775-byte compressed X file that makes Assimp 5.2.5
+  # allocate 1 GiB, its crashes on malformed files) end the child and are
+  # suppressed by name (fuzz_assimp.cpp); the baker's code is fuzzed in process.
+  if [ -x "$build/fuzz/fuzz_assimp" ]; then targets+=(fuzz_assimp); fi
 fi
 mkdir -p "$build/fuzz/artifacts" "$build/fuzz/logs"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}

@@ -254,6 +254,10 @@ int main(int argc, char** argv) {
   app.add_option("--import-seconds", isolation.seconds,
                  "Assimp formats: wall-clock seconds per read of the file (default 120); past it exit code 6")
       ->check(CLI::Range(0.1, 86400.0));
+  bool import_in_process = false;
+  app.add_flag("--import-in-process", import_in_process,
+               "Assimp formats: read the file in the baker's own process, without the limits (debugging, timing); "
+               "a hostile file can then take the machine's memory");
   app.add_option("--threads", threads, "worker threads for the binding (default 2)");
   app.add_option("--report", report_file, "write a JSON report: counts, decimation error, timings, sizes");
   app.add_option("--validate", validate_file, "check an existing asset and print what it holds (no bake)");
@@ -382,6 +386,7 @@ int main(int argc, char** argv) {
     options.up = up_axis;
     options.mirror = mirror_axis;
     options.isolation = isolation;
+    options.isolation.child_process = !import_in_process;
     std::vector<std::string> notes;
     s = baker::import_pose_set_assimp(input, options, &poses, &notes);
     if (s.ok() && !quiet)

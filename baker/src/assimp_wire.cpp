@@ -23,6 +23,13 @@ class Writer {
     out_->insert(out_->end(), b, b + sizeof v);
   }
   void count(std::size_t n) { put(static_cast<std::uint64_t>(n)); }
+  // A count and then the elements' bytes, for element types without padding.
+  template <class T>
+  void array(const std::vector<T>& v) {
+    count(v.size());
+    const auto* b = static_cast<const unsigned char*>(static_cast<const void*>(v.data()));
+    out_->insert(out_->end(), b, b + v.size() * sizeof(T));
+  }
   void string(const std::string& s) {
     count(s.size());
     out_->insert(out_->end(), s.begin(), s.end());
@@ -71,6 +78,15 @@ class Reader {
     *n = static_cast<std::size_t>(c);
     return true;
   }
+  template <class T>
+  bool array(std::vector<T>* v, const char* what) {
+    std::size_t n = 0;
+    if (!count(sizeof(T), &n, what)) return false;
+    v->resize(n);
+    if (n > 0) std::memcpy(static_cast<void*>(v->data()), bytes_.data() + at_, n * sizeof(T));
+    at_ += n * sizeof(T);
+    return true;
+  }
   bool string(std::string* s, const char* what) {
     std::size_t n = 0;
     if (!count(1, &n, what)) return false;
@@ -114,6 +130,11 @@ class Reader {
 };
 
 constexpr std::size_t kVec3Bytes = 3 * sizeof(double);
+// Arrays of these cross as their bytes (no padding in them).
+// (Eigen's fixed-size Vector3d is three doubles; its copy is not formally
+// trivial, so its bytes are copied through void*.)
+static_assert(sizeof(Vec3) == kVec3Bytes && std::is_standard_layout_v<Vec3>);
+static_assert(sizeof(Triangle) == 3 * sizeof(std::int32_t));
 constexpr std::size_t kMatrixBytes = 16 * sizeof(double);
 
 template <class T>
@@ -148,40 +169,23 @@ bool read_keys(Reader& r, std::vector<AssimpKey<T>>* keys, const char* what) {
 bool read_part(Reader& r, AssimpPart* part) {
   std::size_t n = 0;
   if (!r.string(&part->name, "a part's name") || !r.get(&part->node, "a part's node") ||
-      !r.get(&part->mesh_index, "a part's mesh index") || !r.count(kVec3Bytes, &n, "a part's vertex count"))
+      !r.get(&part->mesh_index, "a part's mesh index") || !r.array(&part->positions, "a part's positions") ||
+      !r.array(&part->triangles, "a part's triangles"))
     return false;
-  part->positions.resize(n);
-  for (Vec3& p : part->positions)
-    if (!r.vec3(&p, "a position")) return false;
-  if (!r.count(sizeof(Triangle), &n, "a part's triangle count")) return false;
-  part->triangles.resize(n);
-  for (Triangle& t : part->triangles)
-    if (!r.get(&t, "a triangle")) return false;
   if (!r.count(sizeof(int) + kMatrixBytes, &n, "a part's bone count")) return false;
   part->bones.resize(n);
   for (AssimpBone& b : part->bones)
     if (!r.get(&b.node, "a bone's node") || !r.matrix(&b.offset, "a bone's offset")) return false;
-  if (!r.count(sizeof(std::uint32_t), &n, "a part's influence offsets")) return false;
-  part->influence_begin.resize(n);
-  for (auto& i : part->influence_begin)
-    if (!r.get(&i, "an influence offset")) return false;
+  if (!r.array(&part->influence_begin, "a part's influence offsets")) return false;
   if (!r.count(sizeof(std::uint32_t) + sizeof(double), &n, "a part's influence count")) return false;
   part->influences.resize(n);
   for (auto& [bone, weight] : part->influences)
     if (!r.get(&bone, "an influence's bone") || !r.get(&weight, "an influence's weight")) return false;
-  if (!r.count(sizeof(std::uint32_t), &n, "a part's seam leaders")) return false;
-  part->seam_leader.resize(n);
-  for (auto& l : part->seam_leader)
-    if (!r.get(&l, "a seam leader")) return false;
+  if (!r.array(&part->seam_leader, "a part's seam leaders")) return false;
   if (!r.count(sizeof(std::uint64_t), &n, "a part's morph target count")) return false;
   part->targets.resize(n);
-  for (auto& target : part->targets) {
-    std::size_t m = 0;
-    if (!r.count(kVec3Bytes, &m, "a morph target's vertex count")) return false;
-    target.resize(m);
-    for (Vec3& p : target)
-      if (!r.vec3(&p, "a morph target's position")) return false;
-  }
+  for (auto& target : part->targets)
+    if (!r.array(&target, "a morph target's positions")) return false;
   if (!r.count(sizeof(std::uint64_t), &n, "a part's morph target names")) return false;
   part->target_names.resize(n);
   for (auto& name : part->target_names)
@@ -240,29 +244,22 @@ void write_assimp_model(const AssimpModel& model, std::vector<unsigned char>* ou
     w.string(part.name);
     w.put(part.node);
     w.put(part.mesh_index);
-    w.count(part.positions.size());
-    for (const Vec3& p : part.positions) w.vec3(p);
-    w.count(part.triangles.size());
-    for (const Triangle& t : part.triangles) w.put(t);
+    w.array(part.positions);
+    w.array(part.triangles);
     w.count(part.bones.size());
     for (const AssimpBone& b : part.bones) {
       w.put(b.node);
       w.matrix(b.offset);
     }
-    w.count(part.influence_begin.size());
-    for (std::uint32_t i : part.influence_begin) w.put(i);
+    w.array(part.influence_begin);
     w.count(part.influences.size());
     for (const auto& [bone, weight] : part.influences) {
       w.put(bone);
       w.put(weight);
     }
-    w.count(part.seam_leader.size());
-    for (std::uint32_t l : part.seam_leader) w.put(l);
+    w.array(part.seam_leader);
     w.count(part.targets.size());
-    for (const auto& target : part.targets) {
-      w.count(target.size());
-      for (const Vec3& p : target) w.vec3(p);
-    }
+    for (const auto& target : part.targets) w.array(target);
     w.count(part.target_names.size());
     for (const std::string& name : part.target_names) w.string(name);
   }

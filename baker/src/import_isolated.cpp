@@ -142,6 +142,12 @@ Status run_isolated(const ImportIsolation& limits, const std::string& file,
   if (::pipe(fds) != 0)
     return Status::error(ErrorCode::kImporterFailed, "%s: no pipe for the importer's process: %s", file.c_str(),
                          std::strerror(errno));
+#ifdef F_SETPIPE_SZ
+  // A pipe that holds a typical scene whole (Linux allows 1 MiB unprivileged):
+  // the child writes it at once and exits, instead of waiting for the parent
+  // to drain 64 KiB at a time.
+  ::fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);
+#endif
   // The parent's buffered output must not be written twice by the child.
   std::fflush(nullptr);
   const pid_t pid = ::fork();
@@ -166,7 +172,7 @@ Status run_isolated(const ImportIsolation& limits, const std::string& file,
   const auto deadline = start + std::chrono::duration<double>(limits.seconds);
   std::vector<unsigned char> bytes;
   enum class Ended { kEof, kTimeout, kResident, kReadError } ended = Ended::kEof;
-  unsigned char chunk[1 << 16];
+  std::vector<unsigned char> chunk(std::size_t{1} << 20);
   for (;;) {
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline) {
@@ -181,7 +187,7 @@ Status run_isolated(const ImportIsolation& limits, const std::string& file,
       break;
     }
     if (ready > 0) {
-      const ssize_t n = ::read(fds[0], chunk, sizeof chunk);
+      const ssize_t n = ::read(fds[0], chunk.data(), chunk.size());
       if (n == 0) break;
       if (n < 0 && errno != EINTR && errno != EAGAIN) {
         ended = Ended::kReadError;
@@ -193,7 +199,7 @@ Status run_isolated(const ImportIsolation& limits, const std::string& file,
           ended = Ended::kResident;
           break;
         }
-        bytes.insert(bytes.end(), chunk, chunk + n);
+        bytes.insert(bytes.end(), chunk.data(), chunk.data() + n);
       }
     }
     const std::size_t resident = statm_bytes(pid, 1);

@@ -26,6 +26,13 @@
 // neighbours' positions. Inside a phase every render vertex reads only its
 // own data, so ranges split any way give the same bits as one run. Nothing
 // allocates after the two create() calls.
+//
+// Outputs are write-only: no job reads an element of a `positions` or
+// `normals` span it is given, so they may point straight into an engine's
+// write-only mapping (OGRE's HBU_DYNAMIC_WRITE_ONLY_DISCARDABLE, a GL or
+// Vulkan buffer mapped for writing on a discrete GPU). Phase 2 writes each
+// position twice, into the output and into the character's UpsampleFrame,
+// and phase 3 reads the frame's copy.
 #pragma once
 
 #include <atomic>
@@ -141,13 +148,26 @@ class SHELLIK_API UpsampleFrame {
   // quaternions without a per-vertex sign test. Otherwise phase 2 tests each
   // pair as the reference does (slower, same result).
   bool signs_aligned() const { return aligned_; }
+  // The render positions of this frame as phase 2 wrote them (all of them
+  // once every range is done): what phase 3 reads, so that it never reads
+  // the caller's output.
+  std::span<const Float3> positions() const { return positions_; }
+  // Phase 3 on positions from elsewhere (another upsampler's, a test's):
+  // copies them in place of phase 2's. kInvalidArgument unless there is one
+  // per render vertex. Allocation-free.
+  Status set_positions(std::span<const Float3> positions);
 
  private:
   friend struct UpsampleFrameJob;
+  friend struct UpsamplePositionsJob;
   friend struct detail::UpsampleLayoutAccess;
   const UpsampleLayout* layout_ = nullptr;
   Vector<CoarseTransform> transforms_;
   Vector<float> sign_;
+  // Phase 2's copy of the positions. Written through the const frame that
+  // phase 2 is given: ranges of one frame run at once on any threads and
+  // each writes its own [begin, end), as they do into the output.
+  mutable Vector<Float3> positions_;
   bool aligned_ = false;
 };
 
@@ -170,7 +190,7 @@ struct SHELLIK_API UpsamplePositionsJob {
   std::span<const float> alpha;          // example_count
   std::span<const float> coarse_alpha;   // optional, as UpsampleJob::coarse_alpha; empty: `alpha` everywhere
   std::uint32_t begin = 0, end = 0;      // render vertices, begin <= end <= render_vertex_count
-  std::span<Float3> positions;           // render_vertex_count (the job writes [begin, end))
+  std::span<Float3> positions;           // render_vertex_count (the job writes [begin, end), never reads it)
   UpsampleKernel kernel = UpsampleKernel::kBest;
 
   // Sizes, range, finite α and coarse_alpha, the kernel exists on this CPU.
@@ -184,12 +204,13 @@ struct SHELLIK_API UpsamplePositionsJob {
 };
 
 // Phase 3: the normals of render vertices [begin, end), once phase 2 has
-// written every position of the frame. Ranges as in phase 2.
+// written every position of the frame. Ranges as in phase 2. The positions
+// come from `frame` (UpsampleFrame::positions()), not from phase 2's output.
 struct SHELLIK_API UpsampleNormalsJob {
   const UpsampleLayout* layout = nullptr;
-  std::span<const Float3> positions;  // render_vertex_count, all of this frame
+  const UpsampleFrame* frame = nullptr;  // after every UpsamplePositionsJob range of this frame
   std::uint32_t begin = 0, end = 0;
-  std::span<Float3> normals;          // render_vertex_count (the job writes [begin, end))
+  std::span<Float3> normals;             // render_vertex_count (the job writes [begin, end), never reads it)
 
   Status validate() const;
   // validate(), then the range; a normal that overflows float (vertices

@@ -171,6 +171,7 @@ class SHELLIK_API Instance : public AllocatedObject {
   // and (optionally) normals, render_vertex_count() each, into caller-owned
   // spans. It uses the instance's scratch: one call at a time per instance
   // (like solve()). Refused without changing anything: wrong span sizes.
+  // Write-only: no element of either span is read (reference or fast).
   // A non-finite output (a pose near float range) is kNumericalFailure, the
   // spans then partly written. Allocation-free.
   Status upsample(std::span<Float3> positions, std::span<Float3> normals) const;
@@ -182,9 +183,11 @@ class SHELLIK_API Instance : public AllocatedObject {
   //                                                       (or FrameJob::prepare_ranges)
   //   instance.upsample_positions_job(b, e, pos).run();   phase 2, disjoint ranges, any threads
   //   -- every range of phase 2 done --
-  //   instance.upsample_normals_job(b, e, pos, nrm).run();  phase 3, disjoint ranges, any threads
+  //   instance.upsample_normals_job(b, e, nrm).run();     phase 3, disjoint ranges, any threads
   //
-  // Any split gives the bits of upsample(). The jobs read the instance's
+  // Any split gives the bits of upsample(). No call reads the spans it
+  // writes (positions, normals): they may be an engine's write-only mapping;
+  // phase 3 reads the positions the instance kept in phase 2. The jobs read the instance's
   // prepared state: no solve(), reset() or prepare_upsample() of this
   // instance until its ranges are done. On a kReference instance
   // prepare_upsample() is refused and the jobs have no layout (their
@@ -192,8 +195,7 @@ class SHELLIK_API Instance : public AllocatedObject {
   Status prepare_upsample() const;
   UpsamplePositionsJob upsample_positions_job(std::uint32_t begin, std::uint32_t end,
                                               std::span<Float3> positions) const;
-  UpsampleNormalsJob upsample_normals_job(std::uint32_t begin, std::uint32_t end, std::span<const Float3> positions,
-                                          std::span<Float3> normals) const;
+  UpsampleNormalsJob upsample_normals_job(std::uint32_t begin, std::uint32_t end, std::span<Float3> normals) const;
   CpuUpsampler upsampler() const;
   // The level's shared fast layout (kFast), else nullptr.
   const UpsampleLayout* upsample_layout() const;

@@ -297,7 +297,10 @@ SHELLIK_API uint32_t shk_instance_upsample(const shk_instance* instance, float* 
  * [begin, end) on any threads over disjoint ranges, then, once every range's
  * positions are written, normals the same way. positions and normals hold
  * count = shk_asset_render_vertex_count() vertices of 3 floats; each call
- * writes its range only. Any split gives the bits of shk_instance_upsample. */
+ * writes its range only. Any split gives the bits of shk_instance_upsample.
+ * Write-only: no call reads positions or normals (they may be a write-only
+ * mapping); shk_instance_upsample_normals takes its positions from the
+ * instance's own copy and ignores its positions argument, which may be NULL. */
 SHELLIK_API uint32_t shk_instance_prepare_upsample(const shk_instance* instance, shk_error* error);
 SHELLIK_API uint32_t shk_instance_upsample_positions(const shk_instance* instance, uint32_t begin, uint32_t end,
                                                      float* positions, size_t count, shk_error* error);

@@ -551,11 +551,13 @@ uint32_t shk_instance_upsample_positions(const shk_instance* instance, uint32_t 
 
 uint32_t shk_instance_upsample_normals(const shk_instance* instance, uint32_t begin, uint32_t end,
                                        const float* positions, float* normals, size_t count, shk_error* error) {
-  if (instance == nullptr || positions == nullptr || normals == nullptr)
+  // `positions` is not read (the instance keeps its own copy): it may be
+  // NULL, and may be a write-only mapping.
+  (void)positions;
+  if (instance == nullptr || normals == nullptr)
     return fail(shellik::ErrorCode::kInvalidArgument, "shk_instance_upsample_normals: null argument", error);
-  const std::span p(reinterpret_cast<const shellik::Float3*>(positions), count);
   const std::span n(reinterpret_cast<shellik::Float3*>(normals), count);
-  return report(instance->instance->upsample_normals_job(begin, end, p, n).run(), error);
+  return report(instance->instance->upsample_normals_job(begin, end, n).run(), error);
 }
 
 const double* shk_instance_alpha(const shk_instance* instance) {

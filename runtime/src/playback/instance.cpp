@@ -484,7 +484,7 @@ Status Instance::upsample(std::span<Float3> positions, std::span<Float3> normals
   const auto count = static_cast<std::uint32_t>(n);
   if (Status s = upsample_positions_job(0, count, positions).run(); !s.ok()) return s;
   if (normals.empty()) return Status::ok_status();
-  return upsample_normals_job(0, count, positions, normals).run();
+  return upsample_normals_job(0, count, normals).run();
 }
 
 Status Instance::prepare_upsample() const {
@@ -516,10 +516,13 @@ UpsamplePositionsJob Instance::upsample_positions_job(std::uint32_t begin, std::
 }
 
 UpsampleNormalsJob Instance::upsample_normals_job(std::uint32_t begin, std::uint32_t end,
-                                                  std::span<const Float3> positions, std::span<Float3> normals) const {
+                                                  std::span<Float3> normals) const {
+  const Impl& m = *impl_;
   UpsampleNormalsJob job;
-  job.layout = impl_->fast_layout;  // nullptr on a kReference instance: refused by validate()
-  job.positions = positions;
+  if (m.upsampler == CpuUpsampler::kFast) {  // else no layout: refused by validate()
+    job.layout = m.fast_layout;
+    job.frame = &m.fast_frame;
+  }
   job.begin = begin;
   job.end = end;
   job.normals = normals;

@@ -23,12 +23,22 @@ Status UpsampleFrame::create(const UpsampleLayout& layout) {
   layout_ = &layout;
   transforms_.assign(layout.coarse_vertex_count(), CoarseTransform{});
   sign_.assign(layout.coarse_vertex_count(), 1.0f);
+  positions_.assign(layout.render_vertex_count(), Float3{});
   aligned_ = false;
   return Status::ok_status();
 }
 
+Status UpsampleFrame::set_positions(std::span<const Float3> positions) {
+  if (layout_ == nullptr || positions.size() != positions_.size())
+    return Status::error(ErrorCode::kInvalidArgument, "upsample frame: %zu positions for %zu render vertices",
+                         positions.size(), positions_.size());
+  std::copy(positions.begin(), positions.end(), positions_.begin());
+  return Status::ok_status();
+}
+
 std::size_t UpsampleFrame::memory_bytes() const {
-  return sizeof(*this) + sizeof(CoarseTransform) * transforms_.size() + sizeof(float) * sign_.size();
+  return sizeof(*this) + sizeof(CoarseTransform) * transforms_.size() + sizeof(float) * sign_.size() +
+         sizeof(Float3) * positions_.size();
 }
 
 Status LazyUpsampleLayout::get(const UpsampleData& data, const UpsampleLayout** out) const {
@@ -168,6 +178,7 @@ Status UpsamplePositionsJob::run() const {
                                alpha.data(),
                                coarse_alpha.empty() ? nullptr : coarse_alpha.data()};
   detail::BlockOutputs out;
+  Float3* kept = frame->positions_.data();
   for (std::uint32_t block = begin / kBlock; block * kBlock < end; ++block) {
     const unsigned finite = kernel_fn(in, block, &out);
     const std::uint32_t first = std::max(begin, block * kBlock), last = std::min(end, (block + 1) * kBlock);
@@ -178,30 +189,36 @@ Status UpsamplePositionsJob::run() const {
         return Status::error(ErrorCode::kNumericalFailure,
                              "upsample positions job: render vertex %u is not finite (the pose overflows float range)",
                              r);
-      positions[r] = {p[0], p[1], p[2]};
+      // The output is written, never read back: phase 3 reads the copy.
+      kept[r] = {p[0], p[1], p[2]};
+      positions[r] = kept[r];
     }
   }
   return Status::ok_status();
 }
 
 Status UpsampleNormalsJob::validate() const {
-  if (layout == nullptr) return Status::error(ErrorCode::kInvalidArgument, "upsample normals job: no layout");
+  if (layout == nullptr || frame == nullptr)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample normals job: no layout or no frame");
+  if (UpsampleLayoutAccess::layout_of(*frame) != layout)
+    return Status::error(ErrorCode::kInvalidArgument,
+                         "upsample normals job: the frame was not created from this layout");
   const std::uint32_t nr = layout->render_vertex_count();
   if (Status s = check_range("upsample normals job", begin, end, nr); !s.ok()) return s;
-  if (positions.size() != nr || normals.size() != nr)
-    return Status::error(ErrorCode::kInvalidArgument,
-                         "upsample normals job: %zu positions and %zu normals for %u render vertices",
-                         positions.size(), normals.size(), nr);
+  if (normals.size() != nr)
+    return Status::error(ErrorCode::kInvalidArgument, "upsample normals job: %zu normals for %u render vertices",
+                         normals.size(), nr);
   return Status::ok_status();
 }
 
-// The reference's pass 2 (upsample.cpp), reading the render positions: the
-// same face normals, summed in the same order, scaled and normalised alike.
+// The reference's pass 2 (upsample.cpp), reading the render positions that
+// phase 2 kept in the frame: the same face normals, summed in the same
+// order, scaled and normalised alike.
 Status UpsampleNormalsJob::run() const {
   if (Status s = validate(); !s.ok()) return s;
   const std::uint32_t* offsets = UpsampleLayoutAccess::fan_offsets(*layout);
   const std::uint32_t* corners = UpsampleLayoutAccess::fan_corners(*layout);
-  const Float3* p = positions.data();
+  const Float3* p = frame->positions().data();
   for (std::uint32_t r = begin; r < end; ++r) {
     float n[3] = {0, 0, 0};
     for (std::uint32_t t = offsets[r]; t < offsets[r + 1]; ++t) {
