@@ -6,6 +6,8 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 
 #include <assimp/Importer.hpp>
@@ -70,18 +72,51 @@ Status read_model_here(const Source& source, int keyframe, AssimpModel* model) {
   return detail::copy_assimp_scene(*scene, source.shown, model);
 }
 
-// read_model_here in a child process (import_isolated.h), its copy of the
-// scene sent back as bytes and read with every count and index checked.
+// A read as the importer's worker process gets it: the source (its path,
+// name, extension and, for memory input, its bytes) and the keyframe.
+void put_text(std::vector<unsigned char>* out, const std::string& text) {
+  const auto n = static_cast<std::uint64_t>(text.size());
+  const auto* b = reinterpret_cast<const unsigned char*>(&n);
+  out->insert(out->end(), b, b + 8);
+  out->insert(out->end(), text.begin(), text.end());
+}
+
+bool get_text(std::span<const unsigned char>* in, std::string* text) {
+  std::uint64_t n = 0;
+  if (in->size() < 8) return false;
+  std::memcpy(&n, in->data(), 8);
+  if (n > in->size() - 8) return false;
+  text->assign(reinterpret_cast<const char*>(in->data() + 8), static_cast<std::size_t>(n));
+  *in = in->subspan(8 + static_cast<std::size_t>(n));
+  return true;
+}
+
+// What the worker runs: read_model_here, the copy sent back as bytes.
+Status serve_read(std::span<const unsigned char> request, std::vector<unsigned char>* reply) {
+  Source source;
+  std::string bytes, keyframe;
+  if (!get_text(&request, &source.path) || !get_text(&request, &source.shown) ||
+      !get_text(&request, &source.extension) || !get_text(&request, &bytes) || !get_text(&request, &keyframe))
+    return Status::error(ErrorCode::kInvalidArgument, "the importer's request does not read");
+  source.bytes = std::as_bytes(std::span(bytes.data(), bytes.size()));
+  AssimpModel model;
+  if (Status s = read_model_here(source, std::atoi(keyframe.c_str()), &model); !s.ok()) return s;
+  detail::write_assimp_model(model, reply);
+  return Status::ok_status();
+}
+
+// read_model_here in the importer's worker process (import_isolated.h), its
+// copy of the scene sent back as bytes and read with every count and index
+// checked.
 Status read_model(const Source& source, int keyframe, const ImportIsolation& isolation, AssimpModel* model) {
   if (!isolation.child_process) return read_model_here(source, keyframe, model);
-  std::vector<unsigned char> bytes;
-  Status s = detail::run_isolated(isolation, source.shown, [&](std::vector<unsigned char>* out) {
-    AssimpModel copy;
-    if (Status r = read_model_here(source, keyframe, &copy); !r.ok()) return r;
-    detail::write_assimp_model(copy, out);
-    return Status::ok_status();
-  }, &bytes);
-  if (!s.ok()) return s;
+  std::vector<unsigned char> request, bytes;
+  put_text(&request, source.path);
+  put_text(&request, source.shown);
+  put_text(&request, source.extension);
+  put_text(&request, std::string(reinterpret_cast<const char*>(source.bytes.data()), source.bytes.size()));
+  put_text(&request, std::to_string(keyframe));
+  if (Status s = detail::run_in_worker(isolation, source.shown, serve_read, request, &bytes); !s.ok()) return s;
   return detail::read_assimp_model(bytes, source.shown, model);
 }
 

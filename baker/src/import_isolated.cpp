@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <new>
 
 #if defined(__unix__) || defined(__APPLE__)
@@ -129,6 +130,28 @@ const char* signal_name(int sig) {
   }
 }
 
+// Why a child ended badly: a timeout or the resident check (the parent
+// killed it), else its exit status or signal.
+Status failure(const std::string& file, const ImportIsolation& limits, bool timeout, bool resident, int status,
+               double seconds) {
+  if (timeout)
+    return Status::error(ErrorCode::kImporterFailed, "%s: the importer ran out of time (%.0f s, --import-seconds)",
+                         file.c_str(), limits.seconds);
+  if (resident || (WIFEXITED(status) && WEXITSTATUS(status) == kChildOutOfMemory) ||
+      (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL))
+    return Status::error(ErrorCode::kImporterFailed,
+                         "%s: the importer ran out of memory (%zu MiB, --import-memory-mib) after %.1f s",
+                         file.c_str(), limits.memory_mib, seconds);
+  if (WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU)
+    return Status::error(ErrorCode::kImporterFailed, "%s: the importer ran out of CPU time (%.0f s, --import-seconds)",
+                         file.c_str(), limits.seconds);
+  if (WIFSIGNALED(status))
+    return Status::error(ErrorCode::kImporterFailed, "%s: the importer crashed (%s, signal %d) after %.1f s",
+                         file.c_str(), signal_name(WTERMSIG(status)), WTERMSIG(status), seconds);
+  return Status::error(ErrorCode::kImporterFailed, "%s: the importer failed (exit status %d) after %.1f s",
+                       file.c_str(), WIFEXITED(status) ? WEXITSTATUS(status) : -1, seconds);
+}
+
 }  // namespace
 
 Status run_isolated(const ImportIsolation& limits, const std::string& file,
@@ -214,24 +237,8 @@ Status run_isolated(const ImportIsolation& limits, const std::string& file,
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (ended == Ended::kTimeout)
-    return Status::error(ErrorCode::kImporterFailed, "%s: the importer ran out of time (%.0f s, --import-seconds)",
-                         file.c_str(), limits.seconds);
-  if (ended == Ended::kResident ||
-      (WIFEXITED(status) && WEXITSTATUS(status) == kChildOutOfMemory) ||
-      (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL && seconds < limits.seconds))
-    return Status::error(ErrorCode::kImporterFailed,
-                         "%s: the importer ran out of memory (%zu MiB, --import-memory-mib) after %.1f s",
-                         file.c_str(), limits.memory_mib, seconds);
-  if (WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU)
-    return Status::error(ErrorCode::kImporterFailed, "%s: the importer ran out of CPU time (%.0f s, --import-seconds)",
-                         file.c_str(), limits.seconds);
-  if (WIFSIGNALED(status))
-    return Status::error(ErrorCode::kImporterFailed, "%s: the importer crashed (%s, signal %d) after %.1f s",
-                         file.c_str(), signal_name(WTERMSIG(status)), WTERMSIG(status), seconds);
-  if (ended == Ended::kReadError || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    return Status::error(ErrorCode::kImporterFailed, "%s: the importer failed (exit status %d)", file.c_str(),
-                         WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  if (ended != Ended::kEof || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return failure(file, limits, ended == Ended::kTimeout, ended == Ended::kResident, status, seconds);
   // The child's reply: its Status, then on success the payload.
   std::uint32_t code = 0, length = 0;
   if (bytes.size() < 8) return Status::error(ErrorCode::kCorruptAsset, "%s: the importer's reply is short", file.c_str());
@@ -247,11 +254,233 @@ Status run_isolated(const ImportIsolation& limits, const std::string& file,
   return Status::ok_status();
 }
 
+
+namespace {
+
+bool read_all(int fd, unsigned char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::read(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+void put64(std::vector<unsigned char>* out, std::uint64_t v) {
+  const auto* b = reinterpret_cast<const unsigned char*>(&v);
+  out->insert(out->end(), b, b + 8);
+}
+
+// The worker's loop: [u64 length][request] in, [u32 code][u32 length]
+// [message][u64 length][payload] out, until the caller closes its end.
+[[noreturn]] void worker_main(int in, int out, const ImportIsolation& limits, WorkerFunction serve) {
+  rlimit none{0, 0};
+  ::setrlimit(RLIMIT_CORE, &none);
+  if (!SHELLIK_SANITIZED) {
+    const std::size_t now = statm_bytes(::getpid(), 0);
+    const std::size_t budget = limits.memory_mib << 20;
+    rlimit as{static_cast<rlim_t>(now + budget), static_cast<rlim_t>(now + budget)};
+    ::setrlimit(RLIMIT_AS, &as);
+  }
+  std::set_new_handler([] { ::_exit(kChildOutOfMemory); });
+  // A worker whose caller died without closing its end must not spin.
+  ::signal(SIGPIPE, SIG_DFL);
+  std::vector<unsigned char> request, payload, reply;
+  for (;;) {
+    std::uint64_t length = 0;
+    if (!read_all(in, reinterpret_cast<unsigned char*>(&length), 8)) ::_exit(0);
+    try {
+      request.resize(static_cast<std::size_t>(length));
+      if (!read_all(in, request.data(), request.size())) ::_exit(0);
+      payload.clear();
+      const Status s = serve(request, &payload);
+      reply.clear();
+      put32(&reply, static_cast<std::uint32_t>(s.code()));
+      const auto n = static_cast<std::uint32_t>(std::strlen(s.message()));
+      put32(&reply, n);
+      reply.insert(reply.end(), s.message(), s.message() + n);
+      put64(&reply, s.ok() ? payload.size() : 0);
+      if (s.ok()) reply.insert(reply.end(), payload.begin(), payload.end());
+    } catch (const std::bad_alloc&) {
+      ::_exit(kChildOutOfMemory);
+    } catch (...) {
+      ::_exit(kChildThrew);
+    }
+    if (!write_all(out, reply.data(), reply.size())) ::_exit(kChildThrew);
+  }
+}
+
+struct Worker {
+  pid_t pid = -1;
+  int to = -1, from = -1;
+  WorkerFunction serve = nullptr;
+  std::size_t memory_mib = 0;
+  std::size_t resident_at_start = 0;
+
+  bool running() const { return pid > 0; }
+  void stop(bool kill_it) {
+    if (!running()) return;
+    ::close(to);
+    ::close(from);
+    if (kill_it) ::kill(pid, SIGKILL);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid = -1;
+  }
+  // The worker ends on EOF when the caller's process exits.
+  ~Worker() { stop(false); }
+};
+
+std::mutex g_worker_mutex;
+Worker g_worker;
+
+Status start_worker(const ImportIsolation& limits, const std::string& file, WorkerFunction serve) {
+  int to[2], from[2];
+  if (::pipe2(to, O_CLOEXEC) != 0) return Status::error(ErrorCode::kImporterFailed, "%s: no pipe for the importer: %s",
+                                                         file.c_str(), std::strerror(errno));
+  if (::pipe2(from, O_CLOEXEC) != 0) {
+    const int e = errno;
+    ::close(to[0]);
+    ::close(to[1]);
+    return Status::error(ErrorCode::kImporterFailed, "%s: no pipe for the importer: %s", file.c_str(), std::strerror(e));
+  }
+#ifdef F_SETPIPE_SZ
+  ::fcntl(from[1], F_SETPIPE_SZ, 1 << 20);
+  ::fcntl(to[1], F_SETPIPE_SZ, 1 << 20);
+#endif
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int e = errno;
+    for (int fd : {to[0], to[1], from[0], from[1]}) ::close(fd);
+    return Status::error(ErrorCode::kImporterFailed, "%s: cannot start the importer's process: %s", file.c_str(),
+                         std::strerror(e));
+  }
+  if (pid == 0) {
+    ::close(to[1]);
+    ::close(from[0]);
+    worker_main(to[0], from[1], limits, serve);
+  }
+  ::close(to[0]);
+  ::close(from[1]);
+  g_worker.pid = pid;
+  g_worker.to = to[1];
+  g_worker.from = from[0];
+  g_worker.serve = serve;
+  g_worker.memory_mib = limits.memory_mib;
+  g_worker.resident_at_start = statm_bytes(::getpid(), 1);
+  return Status::ok_status();
+}
+
+}  // namespace
+
+Status run_in_worker(const ImportIsolation& limits, const std::string& file, WorkerFunction serve,
+                     std::span<const unsigned char> request, std::vector<unsigned char>* reply) {
+  if (!limits.child_process) return serve(request, reply);
+  if (!(limits.seconds > 0) || !std::isfinite(limits.seconds) || limits.memory_mib == 0 ||
+      limits.memory_mib > (std::size_t{1} << 30))
+    return Status::error(ErrorCode::kInvalidArgument, "import limits: %g s and %zu MiB: both must be positive",
+                         limits.seconds, limits.memory_mib);
+  const std::lock_guard<std::mutex> lock(g_worker_mutex);
+  const std::size_t budget = limits.memory_mib << 20;
+  Worker& w = g_worker;
+  if (w.running() && (w.serve != serve || w.memory_mib != limits.memory_mib ||
+                      statm_bytes(w.pid, 1) > w.resident_at_start + budget / 4))
+    w.stop(true);
+  if (!w.running())
+    if (Status s = start_worker(limits, file, serve); !s.ok()) return s;
+  std::vector<unsigned char> message;
+  put64(&message, request.size());
+  message.insert(message.end(), request.begin(), request.end());
+  // The request fits the pipe (a path, or the fuzzer's bytes up to 1 MiB);
+  // a worker that died meanwhile shows as EPIPE here or EOF below.
+  const bool sent = write_all(w.to, message.data(), message.size());
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + std::chrono::duration<double>(limits.seconds);
+  std::vector<unsigned char> bytes;
+  std::size_t want = 8;  // the code and the message length, then more as they say
+  bool header = false, sized = false;
+  std::uint32_t message_length = 0;
+  enum class Ended { kDone, kEof, kTimeout, kResident } ended = Ended::kDone;
+  std::vector<unsigned char> chunk(std::size_t{1} << 20);
+  while (sent && bytes.size() < want) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) {
+      ended = Ended::kTimeout;
+      break;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now).count();
+    pollfd p{w.from, POLLIN, 0};
+    const int ready = ::poll(&p, 1, static_cast<int>(std::min<long long>(left + 1, 20)));
+    if (ready > 0) {
+      const ssize_t n = ::read(w.from, chunk.data(), std::min(chunk.size(), want - bytes.size()));
+      if (n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN)) {
+        ended = Ended::kEof;
+        break;
+      }
+      if (n > 0) bytes.insert(bytes.end(), chunk.data(), chunk.data() + n);
+    }
+    if (!header && bytes.size() >= 8) {
+      std::memcpy(&message_length, bytes.data() + 4, 4);
+      header = true;
+      want = 8 + std::size_t{message_length} + 8;
+    }
+    if (header && !sized && bytes.size() >= want) {
+      std::uint64_t payload = 0;
+      std::memcpy(&payload, bytes.data() + 8 + message_length, 8);
+      sized = true;
+      if (payload > budget) {
+        ended = Ended::kResident;
+        break;
+      }
+      want += static_cast<std::size_t>(payload);
+    }
+    if (statm_bytes(w.pid, 1) > w.resident_at_start + budget) {
+      ended = Ended::kResident;
+      break;
+    }
+  }
+  if (!sent) ended = Ended::kEof;
+  if (ended == Ended::kDone) {
+    std::uint32_t code = 0;
+    std::memcpy(&code, bytes.data(), 4);
+    if (code > static_cast<std::uint32_t>(ErrorCode::kImporterFailed)) {
+      w.stop(true);
+      return Status::error(ErrorCode::kCorruptAsset, "%s: the importer's reply does not read", file.c_str());
+    }
+    if (code != 0) {
+      const std::string text(reinterpret_cast<const char*>(bytes.data() + 8), message_length);
+      return Status::error(static_cast<ErrorCode>(code), "%s", text.c_str());
+    }
+    reply->assign(bytes.begin() + 8 + message_length + 8, bytes.end());
+    return Status::ok_status();
+  }
+  // The worker is gone or goes now: how it ended says why.
+  const pid_t pid = w.pid;
+  ::close(w.to);
+  ::close(w.from);
+  if (ended != Ended::kEof) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  w.pid = -1;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return failure(file, limits, ended == Ended::kTimeout, ended == Ended::kResident, status, seconds);
+}
+
 #else
 
 Status run_isolated(const ImportIsolation&, const std::string&,
                     const std::function<Status(std::vector<unsigned char>*)>& work, std::vector<unsigned char>* reply) {
   return work(reply);
+}
+
+Status run_in_worker(const ImportIsolation&, const std::string&, WorkerFunction serve,
+                     std::span<const unsigned char> request, std::vector<unsigned char>* reply) {
+  return serve(request, reply);
 }
 
 #endif
