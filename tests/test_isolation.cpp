@@ -236,6 +236,51 @@ TEST(Isolation, ACrashOutOfMemoryOrTimeoutIsTheImportersFailureNamingWhich) {
   EXPECT_EQ(reply, (std::vector<unsigned char>{1, 2, 3})) << "a failed child leaves the reply as it was";
 }
 
+// The worker serves one request after another, and a new worker takes over
+// after one dies.
+Status serve_test(std::span<const unsigned char> request, std::vector<unsigned char>* reply) {
+  const std::string what(reinterpret_cast<const char*>(request.data()), request.size());
+  if (what == "crash") std::raise(SIGSEGV);
+  if (what == "hang") std::this_thread::sleep_for(std::chrono::seconds(30));
+  if (what == "refuse") return Status::error(ErrorCode::kEmptyMesh, "no mesh here");
+  reply->assign(request.begin(), request.end());
+  const std::int32_t pid = ::getpid();
+  const auto* b = reinterpret_cast<const unsigned char*>(&pid);
+  reply->insert(reply->end(), b, b + 4);
+  return Status::ok_status();
+}
+
+TEST(Isolation, TheWorkerServesRequestsInTurnAndIsReplacedAfterItDies) {
+  auto ask = [](const std::string& what, std::vector<unsigned char>* reply, double seconds = 10) {
+    return baker::detail::run_in_worker(limits(seconds, 256), "w", serve_test,
+                                        std::span(reinterpret_cast<const unsigned char*>(what.data()), what.size()),
+                                        reply);
+  };
+  std::vector<unsigned char> a, b, c;
+  ASSERT_TRUE(ask("one", &a).ok());
+  ASSERT_TRUE(ask("two", &b).ok());
+  auto pid_of = [](const std::vector<unsigned char>& r) {
+    std::int32_t pid = 0;
+    std::memcpy(&pid, r.data() + r.size() - 4, 4);
+    return pid;
+  };
+  ASSERT_EQ(a.size(), 7u);
+  EXPECT_EQ(pid_of(a), pid_of(b)) << "the same worker served both";
+  EXPECT_NE(pid_of(a), ::getpid()) << "not this process";
+  const Status refused = ask("refuse", &c);
+  EXPECT_EQ(refused.code(), ErrorCode::kEmptyMesh);
+  EXPECT_STREQ(refused.message(), "no mesh here");
+  const Status crashed = ask("crash", &c);
+  EXPECT_EQ(crashed.code(), ErrorCode::kImporterFailed);
+  EXPECT_NE(std::string(crashed.message()).find("w: the importer crashed (SIGSEGV"), std::string::npos)
+      << crashed.message();
+  const Status hung = ask("hang", &c, 0.3);
+  EXPECT_NE(std::string(hung.message()).find("ran out of time"), std::string::npos) << hung.message();
+  ASSERT_TRUE(ask("three", &c).ok()) << "a new worker after the crash and the timeout";
+  EXPECT_EQ(c.size(), 9u);
+  EXPECT_NE(pid_of(c), pid_of(a));
+}
+
 // The wire: a small model that has every field.
 baker::detail::AssimpModel small_model() {
   baker::detail::AssimpModel m;
