@@ -36,7 +36,6 @@ add_executable(runtime_tests
   test_topology.cpp
   test_energy.cpp
   test_regions.cpp
-  test_asset_compat.cpp
   test_block_cholesky.cpp
   test_solver_modes.cpp
   test_robustness.cpp
@@ -49,6 +48,14 @@ target_include_directories(runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime/s
 target_compile_definitions(runtime_tests PRIVATE SHELLIK_COMPAT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/compat")
 target_link_libraries(runtime_tests PRIVATE shellik_test_support GTest::gtest_main shellik_warnings)
 gtest_discover_tests(runtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Assets of earlier builds (tests/data/compat/) open and play bit for bit,
+# and the format's rules (asset_schema.h, "Compatibility"). Label compat.
+add_executable(compat_tests test_asset_compat.cpp)
+target_include_directories(compat_tests PRIVATE support)
+target_compile_definitions(compat_tests PRIVATE SHELLIK_COMPAT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/compat")
+target_link_libraries(compat_tests PRIVATE shellik::runtime GTest::gtest_main shellik_warnings)
+gtest_discover_tests(compat_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS compat)
 
 if(SHELLIK_BUILD_BAKER)
   add_executable(baker_tests test_import.cpp test_import_skinned.cpp test_example_driven.cpp

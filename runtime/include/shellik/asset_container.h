@@ -24,7 +24,9 @@
 namespace shellik::asset {
 
 inline constexpr std::uint32_t kMagic = 0x4B4C4853u;  // "SHLK" read as little-endian
-inline constexpr std::uint32_t kFormatVersion = 1;    // never renumbered; readers accept <= theirs
+// The format's major version (asset_schema.h, "Compatibility"): never
+// renumbered; readers accept <= theirs.
+inline constexpr std::uint32_t kFormatVersion = 1;
 inline constexpr std::size_t kHeaderSize = 32;
 inline constexpr std::size_t kSectionEntrySize = 24;
 inline constexpr std::size_t kAlignment = 16;
@@ -42,10 +44,14 @@ struct SectionInfo {
 
 class SHELLIK_API Container {
  public:
-  // Validates the whole container. On failure `out` is left empty.
+  // Validates the whole container. On failure `out` is left empty. Refused
+  // with kUnsupportedVersion, naming both versions or the section: a newer
+  // major version, or a required section (asset_schema.h,
+  // kRequiredSectionBit) this runtime does not know.
   static Status open(std::span<const std::byte> blob, Container* out);
 
-  std::uint32_t version() const { return version_; }
+  std::uint32_t version() const { return version_; }  // the major version
+  std::uint32_t minor_version() const { return minor_; }  // the kFormatSection's, 0 without one
   std::uint32_t section_count() const { return section_count_; }
   SectionInfo section_at(std::uint32_t index) const;
   // The section of a type, or an empty SectionInfo if there is none.
@@ -71,7 +77,7 @@ class SHELLIK_API Container {
 
  private:
   std::span<const std::byte> blob_;
-  std::uint32_t version_ = 0, section_count_ = 0;
+  std::uint32_t version_ = 0, minor_ = 0, section_count_ = 0;
 };
 
 }  // namespace shellik::asset

@@ -7,6 +7,29 @@
 // sections use the id level_section(level, kind): level L's sections live at
 // 0x1000 · (L + 1) + kind, so an asset holds up to 15 levels.
 //
+// Compatibility (what an asset baked by one release promises the next):
+//   - The format version is major.minor. The major is the container header's
+//     version field (asset_container.h, kFormatVersion); the minor is the
+//     kFormatSection's (FormatInfo), absent meaning 0. Assets of format 1.0
+//     (every asset baked up to now) have no kFormatSection.
+//   - A minor version only adds sections. It never changes what an existing
+//     section holds, its element size or its meaning, and never renumbers a
+//     type. A runtime opens any minor of its major, newer ones included.
+//   - A new section is optional (a runtime that does not know it ignores it
+//     and plays the asset as before; its absence has a documented default,
+//     as kLevelInertia's "every vertex 1") or required: its type has
+//     kRequiredSectionBit set, and a runtime that does not know the type
+//     refuses the asset (kUnsupportedVersion) naming the section and the
+//     asset's format, instead of playing it wrongly. Runtimes of 0.1 know no
+//     such bit and ignore every unknown section.
+//   - Anything else (a section's layout or meaning changed, a section
+//     dropped) is a new major version. A runtime refuses a major newer than
+//     its own, with both versions in the message.
+//   - A section with a layout version of its own (RegionInfo::version)
+//     follows the same rule inside it: a newer one is refused by name.
+//   - tests/test_asset_compat.cpp plays the committed assets of earlier
+//     builds (tests/data/compat/) bit for bit against their stored frames.
+//
 // Render side (shared by all levels):
 //   the render mesh (the artist's vertices, in their order), the welded shell
 //   vertices, the shell triangles with their vertex → triangle table (normals),
@@ -38,7 +61,25 @@ enum SectionType : std::uint32_t {
   kRenderPartsSection = 14,       // RenderPartRecord, one per part of the render mesh (glTF primitives), in
                                   // order, tiling the render vertices and triangles; optional: without it
                                   // the whole render mesh is one part
+  kFormatSection = 15,            // FormatInfo, 1 element: the format's minor version; optional: absent,
+                                  // minor 0 (every asset up to format 1.0)
 };
+
+// A section type with this bit set is required: a runtime that does not know
+// it refuses the asset. Types without it are optional (ignored when unknown).
+inline constexpr std::uint32_t kRequiredSectionBit = 0x8000'0000u;
+// The newest minor version of format kFormatVersion this runtime knows.
+inline constexpr std::uint32_t kFormatMinorVersion = 0;
+
+// Whether this runtime knows a required section type (none are defined yet;
+// the first one to be added goes here).
+inline constexpr bool is_known_required_section(std::uint32_t type) { return type == 0; }
+
+struct FormatInfo {
+  std::uint32_t minor;         // the format's minor version
+  std::uint32_t reserved[3];   // 0
+};
+static_assert(sizeof(FormatInfo) == 16);
 
 enum LevelSection : std::uint32_t {
   kLevelInfo = 0,                 // LevelInfo, 1 element

@@ -1,5 +1,9 @@
 #include "shellik/asset_container.h"
 
+#include <cstdio>
+
+#include "shellik/asset_schema.h"
+
 #include <cstdint>
 
 #include <array>
@@ -67,7 +71,9 @@ Status Container::open(std::span<const std::byte> blob, Container* out) {
   const std::uint32_t version = read_u32(blob, 4);
   if (version == 0 || version > kFormatVersion)
     return Status::error(ErrorCode::kUnsupportedVersion,
-                         "asset format version %u; this runtime reads versions 1 to %u", version, kFormatVersion);
+                         "asset format version %u.x; this runtime reads formats 1.0 to %u.%u (a newer major version "
+                         "changes what sections mean: rebake the asset, or update shellik)", version, kFormatVersion,
+                         kFormatMinorVersion);
   const std::uint64_t total = read_u64(blob, 8);
   if (total != blob.size())
     return Status::error(ErrorCode::kCorruptAsset,
@@ -104,8 +110,32 @@ Status Container::open(std::span<const std::byte> blob, Container* out) {
       return Status::error(ErrorCode::kCorruptAsset, "asset section %u: types must be unique and ascending (type %u)", i, e.type);
     previous_end = e.offset + e.size;
   }
+  // The minor version (kFormatSection), then every required section known.
+  std::uint32_t minor = 0;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const Entry e = read_entry(blob, i);
+    if (e.type == kFormatSection) {
+      if (e.element_size != sizeof(FormatInfo) || e.size != sizeof(FormatInfo))
+        return Status::error(ErrorCode::kCorruptAsset, "asset format section: %llu bytes of %u-byte elements, "
+                             "expected one of %zu", static_cast<unsigned long long>(e.size), e.element_size,
+                             sizeof(FormatInfo));
+      minor = read_u32(blob, static_cast<std::size_t>(e.offset));
+    }
+  }
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const Entry e = read_entry(blob, i);
+    if ((e.type & kRequiredSectionBit) == 0 || is_known_required_section(e.type)) continue;
+    const std::uint32_t id = e.type & ~kRequiredSectionBit;
+    char where[48] = "";
+    if (id >= 0x1000u) std::snprintf(where, sizeof where, " (level %u, kind %u)", id / 0x1000u - 1u, id % 0x1000u);
+    return Status::error(ErrorCode::kUnsupportedVersion,
+                         "asset format %u.%u: required section 0x%08x%s is unknown to this runtime, which reads "
+                         "formats 1.0 to %u.%u: update shellik to play this asset", version, minor, e.type, where,
+                         kFormatVersion, kFormatMinorVersion);
+  }
   out->blob_ = blob;
   out->version_ = version;
+  out->minor_ = minor;
   out->section_count_ = count;
   return Status::ok_status();
 }
