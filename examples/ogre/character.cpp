@@ -25,7 +25,7 @@ Eigen::Isometry3d world_from_model(const Ogre::SceneNode& node) {
 
 std::string Character::create(const std::string& name, const shellik::Asset& asset, std::uint32_t level,
                               const FootTrack& track, const Path& path, Ogre::SceneManager& scene,
-                              const std::string& material, bool shadow_positions) {
+                              const std::string& material) {
   name_ = name;
   track_ = &track;
   path_ = path;
@@ -33,7 +33,7 @@ std::string Character::create(const std::string& name, const shellik::Asset& ass
   config.level = level;
   if (shellik::Status s = shellik::Instance::create(asset, config, &instance_); !s.ok())
     return error(name, "Instance::create", s);
-  mesh_.create(name, asset, material, shadow_positions);
+  mesh_.create(name, asset, material);
   Ogre::Entity* entity = scene.createEntity(name, mesh_.mesh());
   node_ = scene.getRootSceneNode()->createChildSceneNode(name);
   node_->attachObject(entity);

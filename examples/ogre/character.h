@@ -30,7 +30,7 @@ class Character {
   // Returns "" or the error (shellik's status message).
   std::string create(const std::string& name, const shellik::Asset& asset, std::uint32_t level,
                      const FootTrack& track, const Path& path, Ogre::SceneManager& scene,
-                     const std::string& material, bool shadow_positions);
+                     const std::string& material);
 
   // The game side of a frame at `time` seconds: move the scene node along
   // the path, hand its transform to the instance, put the feet's targets in

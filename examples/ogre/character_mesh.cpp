@@ -39,8 +39,7 @@ std::vector<float> planar_uvs(const shellik::Asset& asset) {
 
 }  // namespace
 
-void CharacterMesh::create(const std::string& name, const shellik::Asset& asset, const std::string& material,
-                           bool shadow_positions) {
+void CharacterMesh::create(const std::string& name, const shellik::Asset& asset, const std::string& material) {
   count_ = asset.render_vertex_count();
   auto& buffers = Ogre::HardwareBufferManager::getSingleton();
   mesh_ = Ogre::MeshManager::getSingleton().createManual(name, Ogre::RGN_DEFAULT);
@@ -52,9 +51,10 @@ void CharacterMesh::create(const std::string& name, const shellik::Asset& asset,
   declaration->addElement(0, 0, Ogre::VET_FLOAT3, Ogre::VES_POSITION);
   declaration->addElement(1, 0, Ogre::VET_FLOAT3, Ogre::VES_NORMAL);
   declaration->addElement(2, 0, Ogre::VET_FLOAT2, Ogre::VES_TEXTURE_COORDINATES, 0);
-  // No shadow buffers by default: the upsampler's stores are the upload.
+  // No shadow buffers: the upsampler's stores are the upload, and it never
+  // reads them back (its outputs are write-only).
   positions_ = buffers.createVertexBuffer(sizeof(shellik::Float3), count_,
-                                          Ogre::HardwareBuffer::HBU_DYNAMIC_WRITE_ONLY_DISCARDABLE, shadow_positions);
+                                          Ogre::HardwareBuffer::HBU_DYNAMIC_WRITE_ONLY_DISCARDABLE, false);
   normals_ = buffers.createVertexBuffer(sizeof(shellik::Float3), count_,
                                         Ogre::HardwareBuffer::HBU_DYNAMIC_WRITE_ONLY_DISCARDABLE, false);
   const std::vector<float> uv = planar_uvs(asset);

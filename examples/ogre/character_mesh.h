@@ -22,10 +22,9 @@ class CharacterMesh {
  public:
   // Builds mesh `name` for `asset`'s render mesh, every part with `material`,
   // its positions and normals the rest pose until the first frame.
-  // `shadow_positions`: the positions stream gets an OGRE shadow buffer
-  // (the upsampler then writes system memory, which OGRE uploads at unlock).
-  void create(const std::string& name, const shellik::Asset& asset, const std::string& material,
-              bool shadow_positions);
+  // Both dynamic streams are write-only mappings without shadow buffers:
+  // the upsampler never reads what it writes (fast_upsample.h).
+  void create(const std::string& name, const shellik::Asset& asset, const std::string& material);
   const Ogre::MeshPtr& mesh() const { return mesh_; }
   std::uint32_t vertex_count() const { return count_; }
 
@@ -37,8 +36,7 @@ class CharacterMesh {
   Mapped lock();
   void unlock();
 
-  // What the GPU buffers hold (glGetBufferSubData; --check only; a shadowed
-  // stream reads its shadow, which OGRE uploaded whole at unlock).
+  // What the GPU buffers hold (glGetBufferSubData; --check only).
   void read_back(std::span<shellik::Float3> positions, std::span<shellik::Float3> normals) const;
 
  private:

@@ -123,8 +123,7 @@ int main(int argc, char** argv) {
       Ogre::ColourValue colour;
       colour.setHSB(std::fmod(0.08f + hue, 1.0f), 0.55f, 0.9f);
       app.make_material(name, colour);
-      if (std::string e = herd[i].create(name, asset, level, track, paths[i], app.scene(), name,
-                                    options.shadow_positions); !e.empty())
+      if (std::string e = herd[i].create(name, asset, level, track, paths[i], app.scene(), name); !e.empty())
         return failure(e);
     }
   } catch (const Ogre::Exception& e) {

@@ -22,7 +22,6 @@ bool parse_double(std::string_view s, double* out) {
 const char* usage() {
   return "usage: shellik_ogre_sample --asset FILE.shk --track FILE.track.json [--herd N] [--frames N]\n"
          "                           [--out DIR] [--size WxH] [--level L] [--fps F] [--check]\n"
-         "                           [--shadow-positions]\n"
          "  Plays a baked shellik character and a herd of N-1 more in an OGRE 1.12 scene (GL3Plus),\n"
          "  each on its own path and at its own phase of the foot track, upsampling every frame\n"
          "  straight into the characters' locked OGRE vertex buffers. Run it under xvfb-run -a\n"
@@ -41,10 +40,6 @@ std::string parse_options(int argc, char** argv, Options* out) {
     }
     if (flag == "--check") {
       o.check = true;
-      continue;
-    }
-    if (flag == "--shadow-positions") {
-      o.shadow_positions = true;
       continue;
     }
     if (i + 1 >= argc) return std::string(flag) + " needs a value (or is unknown)";

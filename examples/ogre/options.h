@@ -15,11 +15,6 @@ struct Options {
   int width = 640, height = 360;  // --size WxH of the rendered frames
   int level = -1;          // --level L: the asset level to solve (-1: the coarsest, what a game runs)
   double fps = 30;         // --fps: the fixed time step (reproducible runs, whatever the machine's speed)
-  // --shadow-positions: give the positions stream an OGRE shadow buffer
-  // (system memory, uploaded by OGRE at unlock). The normals pass reads the
-  // positions back; a write-only GL mapping does not promise reads
-  // (docs/ENGINE_INTEGRATION.md, "Reading back the mapped positions").
-  bool shadow_positions = false;
   bool check = false;      // --check: compare the OGRE buffers with Instance::upsample, PNGs not blank
   bool help = false;
 };
