@@ -1,4 +1,4 @@
-# shellik-demo: the player (README "The demo"). It needs the Vulkan module
+# shellik-demo: the player (docs/DEMO.md). It needs the Vulkan module
 # (the GPU upsampler), tinygltf (--export), GLFW (the window), CLI11 and
 # nlohmann-json; without the Vulkan module or the baker (tinygltf, and the
 # glTF writer's pieces it shares with the baker's export) it is not built.

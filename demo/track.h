@@ -1,4 +1,4 @@
-// Key-framed handle targets for the demo (README "The demo"): a JSON file
+// Key-framed handle targets for the demo (docs/DEMO.md): a JSON file
 // that gives, for each handle of an asset, a list of keys, either points
 //   { "t": seconds, "p": [x, y, z] }          (the handle's rest centroid goes there)
 // or rigid transforms

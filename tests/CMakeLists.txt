@@ -49,6 +49,14 @@ target_compile_definitions(runtime_tests PRIVATE SHELLIK_COMPAT_DATA_DIR="${CMAK
 target_link_libraries(runtime_tests PRIVATE shellik_test_support GTest::gtest_main shellik_warnings)
 gtest_discover_tests(runtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# Every relative link and image in the Markdown resolves, and the README
+# stays a front door (at most 220 lines, no issue numbers). Label docs.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME Docs.links COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check-doc-links.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Docs.links PROPERTIES LABELS docs TIMEOUT 60)
+endif()
+
 # Assets of earlier builds (tests/data/compat/) open and play bit for bit,
 # and the format's rules (asset_schema.h, "Compatibility"). Label compat.
 add_executable(compat_tests test_asset_compat.cpp)

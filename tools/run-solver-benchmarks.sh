@@ -1,18 +1,20 @@
 #!/usr/bin/env bash
-# Runs the solver's numbers that the README quotes and writes them there, so
-# that they cannot go stale (issue 22): the full-resolution solves
+# Runs the solver's numbers that the docs quote and writes them there, so
+# that they cannot go stale: the full-resolution solves
 # (bench_solver FullRes/helix, FullRes/lion from the fitted blend and through
 # the hierarchy), one frame of the baked lion (bench_frame Frame/solve with
 # and without the shadow, Frame/total) and the fidelity table (bench_fidelity:
 # clean playback, the stress rows and the linear blend, every truth set whose
 # data is present).
 #
-#   tools/run-solver-benchmarks.sh            run, print the tables, rewrite the README's
+#   tools/run-solver-benchmarks.sh            run, print the tables, rewrite the docs' sections
 #   tools/run-solver-benchmarks.sh --no-readme  run and print only
 #
-# The tables go to stdout and $SHELLIK_BUILD_DIR/solver-benchmarks.md; the
-# README's section between "<!-- solver-benchmarks:begin -->" and
-# "<!-- solver-benchmarks:end -->" is replaced by them. Medians of
+# The tables go to stdout and $SHELLIK_BUILD_DIR/solver-benchmarks.md. The
+# solver and playback rows replace docs/PERFORMANCE.md's section between
+# "<!-- solver-benchmarks:begin -->" and "<!-- solver-benchmarks:end -->",
+# the fidelity table (from its "Fidelity (" line on) docs/FIDELITY.md's
+# between "<!-- fidelity-table:begin -->" and "<!-- fidelity-table:end -->". Medians of
 # SHELLIK_BENCH_REPETITIONS (default 5). About 3 minutes on 2 cores.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -60,7 +62,7 @@ def ms_of(b):
 date = datetime.date.today().isoformat()
 print(f"Made by `tools/run-solver-benchmarks.sh` on {date}, commit `{commit}`, {cpu}, {cores} cores; "
       f"medians of {reps}, one thread.\n")
-print("| what | shellik | goal (issue 22) |")
+print("| what | shellik | goal |")
 print("|---|---:|---|")
 def full(name, label, goal):
     b = solver.get(name)
@@ -118,16 +120,23 @@ for (name, level), r in rows.items():
 PY
 
 if [ "$write_readme" = 1 ]; then
-  python3 - "$root/README.md" "$build/solver-benchmarks.md" <<'PY'
+  python3 - "$root/docs/PERFORMANCE.md" "$root/docs/FIDELITY.md" "$build/solver-benchmarks.md" <<'PY'
 import sys
-readme, table = sys.argv[1:3]
-text = open(readme).read()
-begin, end = "<!-- solver-benchmarks:begin -->", "<!-- solver-benchmarks:end -->"
-if begin not in text or end not in text:
-    sys.exit(f"{readme}: no {begin} ... {end} section")
-head, rest = text.split(begin, 1)
-_, tail = rest.split(end, 1)
-open(readme, "w").write(head + begin + "\n" + open(table).read().strip() + "\n" + end + tail)
+performance, fidelity, table = sys.argv[1:4]
+text = open(table).read().strip()
+at = text.find("\nFidelity (")
+solver, fidelity_rows = (text[:at], text[at + 1:]) if at >= 0 else (text, "")
+def replace(path, marker, rows):
+    doc = open(path).read()
+    begin, end = f"<!-- {marker}:begin -->", f"<!-- {marker}:end -->"
+    if begin not in doc or end not in doc:
+        sys.exit(f"{path}: no {begin} ... {end} section")
+    head, rest = doc.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    open(path, "w").write(head + begin + "\n" + rows.strip() + "\n" + end + tail)
+replace(performance, "solver-benchmarks", solver)
+if fidelity_rows:
+    replace(fidelity, "fidelity-table", fidelity_rows)
 PY
-  echo "README.md: the solver-benchmarks section rewritten" >&2
+  echo "docs/PERFORMANCE.md and docs/FIDELITY.md: the generated sections rewritten" >&2
 fi

@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
                  "glTF/GLB with morph targets or skinned clips, a reference OBJ (with --pose), or any format Assimp "
                  "reads (FBX, DAE, X, MD2, MD3, MD5, SMD, B3D, MS3D, ...)");
   app.add_option("-o,--output", output, "asset to write (.shk); written atomically, never half");
-  app.add_option("-d,--description", description_file, "bake description (JSON, see the README); flags override it");
+  app.add_option("-d,--description", description_file, "bake description (JSON, see docs/BAKING.md); flags override it");
   app.add_option("--levels", levels, "coarse vertex counts, e.g. --levels 500,150 (default: by mesh size); a count above the mesh's keeps the whole shell as level 0 (full-resolution solves)")
       ->delimiter(',');
   app.add_option("--handle", index_handles, "a handle from render vertex indices: NAME=V,V,... (repeatable)");

@@ -134,7 +134,7 @@ Status bake(const PoseSet& render, const BakeExtras& extras, const BakeDescripti
 void register_examples_to_rest(PoseSet* poses);
 
 // JSON (nlohmann) for the bake description file and the --report output.
-// The description format is documented in the README ("Bake description").
+// The description format is documented in docs/BAKING.md ("A bake description").
 Status parse_bake_description(const std::string& json_text, const std::string& file_name, BakeDescription* out);
 std::string report_to_json(const BakeReport& report);
 
