@@ -15,6 +15,10 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 #include <sys/wait.h>
 #include <unistd.h>
 #else
@@ -77,11 +81,24 @@ std::size_t statm_bytes(pid_t pid, int field) {
   return static_cast<std::size_t>(field == 0 ? size : resident) * page_size();
 }
 
+// A crash in the child is its own death, reported by the parent: not the
+// caller's crash handlers (a fuzzer's would write an artifact of the wrong
+// input, a sanitizer's a report of libassimp's own fault).
+// And a child whose caller dies (killed mid-read) must not run on: on
+// Linux it is killed with its parent.
+void default_crash_signals() {
+  for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) ::signal(sig, SIG_DFL);
+#ifdef __linux__
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+#endif
+}
+
 [[noreturn]] void child_main(int fd, const ImportIsolation& limits,
                              const std::function<Status(std::vector<unsigned char>*)>& work) {
   // No core file of a crash: a bake writes nothing but its output.
   rlimit none{0, 0};
   ::setrlimit(RLIMIT_CORE, &none);
+  default_crash_signals();
   const std::size_t budget = limits.memory_mib << 20;
   if (!SHELLIK_SANITIZED) {
     const std::size_t now = statm_bytes(::getpid(), 0);
@@ -278,6 +295,7 @@ void put64(std::vector<unsigned char>* out, std::uint64_t v) {
 [[noreturn]] void worker_main(int in, int out, const ImportIsolation& limits, WorkerFunction serve) {
   rlimit none{0, 0};
   ::setrlimit(RLIMIT_CORE, &none);
+  default_crash_signals();
   if (!SHELLIK_SANITIZED) {
     const std::size_t now = statm_bytes(::getpid(), 0);
     const std::size_t budget = limits.memory_mib << 20;
@@ -338,9 +356,13 @@ std::mutex g_worker_mutex;
 Worker g_worker;
 
 Status start_worker(const ImportIsolation& limits, const std::string& file, WorkerFunction serve) {
+  // Requests go through a socket (sent with MSG_NOSIGNAL: a worker that died
+  // is an error here, never a SIGPIPE that kills the caller), replies
+  // through a pipe of 1 MiB.
   int to[2], from[2];
-  if (::pipe2(to, O_CLOEXEC) != 0) return Status::error(ErrorCode::kImporterFailed, "%s: no pipe for the importer: %s",
-                                                         file.c_str(), std::strerror(errno));
+  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, to) != 0)
+    return Status::error(ErrorCode::kImporterFailed, "%s: no socket for the importer: %s", file.c_str(),
+                         std::strerror(errno));
   if (::pipe2(from, O_CLOEXEC) != 0) {
     const int e = errno;
     ::close(to[0]);
@@ -349,7 +371,6 @@ Status start_worker(const ImportIsolation& limits, const std::string& file, Work
   }
 #ifdef F_SETPIPE_SZ
   ::fcntl(from[1], F_SETPIPE_SZ, 1 << 20);
-  ::fcntl(to[1], F_SETPIPE_SZ, 1 << 20);
 #endif
   std::fflush(nullptr);
   const pid_t pid = ::fork();
@@ -362,7 +383,7 @@ Status start_worker(const ImportIsolation& limits, const std::string& file, Work
   if (pid == 0) {
     ::close(to[1]);
     ::close(from[0]);
-    worker_main(to[0], from[1], limits, serve);
+    worker_main(to[0], from[1], limits, serve);  // reads `to[0]` with read(): a socket reads as a pipe
   }
   ::close(to[0]);
   ::close(from[1]);
@@ -387,6 +408,14 @@ Status run_in_worker(const ImportIsolation& limits, const std::string& file, Wor
   const std::lock_guard<std::mutex> lock(g_worker_mutex);
   const std::size_t budget = limits.memory_mib << 20;
   Worker& w = g_worker;
+  // A worker that ended while idle (killed with the thread that forked it,
+  // say) is reaped and replaced, never blamed on this file.
+  int idle_status = 0;
+  if (w.running() && ::waitpid(w.pid, &idle_status, WNOHANG) == w.pid) {
+    ::close(w.to);
+    ::close(w.from);
+    w.pid = -1;
+  }
   if (w.running() && (w.serve != serve || w.memory_mib != limits.memory_mib ||
                       statm_bytes(w.pid, 1) > w.resident_at_start + budget / 4))
     w.stop(true);
@@ -395,9 +424,14 @@ Status run_in_worker(const ImportIsolation& limits, const std::string& file, Wor
   std::vector<unsigned char> message;
   put64(&message, request.size());
   message.insert(message.end(), request.begin(), request.end());
-  // The request fits the pipe (a path, or the fuzzer's bytes up to 1 MiB);
-  // a worker that died meanwhile shows as EPIPE here or EOF below.
-  const bool sent = write_all(w.to, message.data(), message.size());
+  // A worker that died meanwhile shows as EPIPE here or EOF below.
+  bool sent = true;
+  for (std::size_t at = 0; at < message.size() && sent;) {
+    const ssize_t n = ::send(w.to, message.data() + at, message.size() - at, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    sent = n > 0;
+    if (sent) at += static_cast<std::size_t>(n);
+  }
   const auto start = std::chrono::steady_clock::now();
   const auto deadline = start + std::chrono::duration<double>(limits.seconds);
   std::vector<unsigned char> bytes;
