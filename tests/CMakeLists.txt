@@ -36,7 +36,6 @@ add_executable(runtime_tests
   test_topology.cpp
   test_energy.cpp
   test_regions.cpp
-  test_asset_compat.cpp
   test_block_cholesky.cpp
   test_solver_modes.cpp
   test_robustness.cpp
@@ -49,6 +48,22 @@ target_include_directories(runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/runtime/s
 target_compile_definitions(runtime_tests PRIVATE SHELLIK_COMPAT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/compat")
 target_link_libraries(runtime_tests PRIVATE shellik_test_support GTest::gtest_main shellik_warnings)
 gtest_discover_tests(runtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Every relative link and image in the Markdown resolves, and the README
+# stays a front door (at most 220 lines, no issue numbers). Label docs.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME Docs.links COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check-doc-links.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Docs.links PROPERTIES LABELS docs TIMEOUT 60)
+endif()
+
+# Assets of earlier builds (tests/data/compat/) open and play bit for bit,
+# and the format's rules (asset_schema.h, "Compatibility"). Label compat.
+add_executable(compat_tests test_asset_compat.cpp)
+target_include_directories(compat_tests PRIVATE support)
+target_compile_definitions(compat_tests PRIVATE SHELLIK_COMPAT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/compat")
+target_link_libraries(compat_tests PRIVATE shellik::runtime GTest::gtest_main shellik_warnings)
+gtest_discover_tests(compat_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS compat)
 
 if(SHELLIK_BUILD_BAKER)
   add_executable(baker_tests test_import.cpp test_import_skinned.cpp test_example_driven.cpp
@@ -75,6 +90,18 @@ if(SHELLIK_BUILD_BAKER)
   target_link_libraries(cholmod_tests PRIVATE shellik::baker shellik_test_support GTest::gtest_main shellik_warnings)
   shellik_test_fast_build(cholmod_tests)
   gtest_discover_tests(cholmod_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+  # The importer's isolation: Assimp in a child process with limits, the
+  # hostile files of tests/data/hostile/, the scene's checked wire.
+  if(SHELLIK_BAKER_ASSIMP)
+    add_executable(isolation_tests test_isolation.cpp)
+    target_include_directories(isolation_tests PRIVATE ${PROJECT_SOURCE_DIR}/baker/src)
+    target_link_libraries(isolation_tests PRIVATE shellik::baker GTest::gtest_main shellik_warnings)
+    add_dependencies(isolation_tests shellik-bake)
+    target_compile_definitions(isolation_tests PRIVATE SHELLIK_BAKE_EXE="$<TARGET_FILE:shellik-bake>"
+                               SHELLIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(isolation_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS isolation)
+  endif()
 
   # The engine's allocator (issue 13): its own executable, since counting the
   # C heap means defining malloc for the whole program (malloc_counter.h).
@@ -121,7 +148,7 @@ endif()
 
 # The fast CPU upsampler (issue 15) against the CPU reference; with the
 # baker, also the normals' error bound on real bakes.
-add_executable(upsample_tests test_fast_upsample.cpp gpu/synthetic_binding.cpp support/allocation_counter.cpp)
+add_executable(upsample_tests test_fast_upsample.cpp test_write_only.cpp gpu/synthetic_binding.cpp support/allocation_counter.cpp)
 target_include_directories(upsample_tests PRIVATE gpu)
 target_link_libraries(upsample_tests PRIVATE shellik_test_support GTest::gtest_main shellik_warnings)
 if(SHELLIK_BUILD_BAKER)

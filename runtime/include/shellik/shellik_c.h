@@ -52,7 +52,8 @@ typedef enum shk_status {
   SHK_ERROR_UNSUPPORTED_VERSION = 13,     /* an asset format newer than this runtime reads */
   SHK_ERROR_GPU_FAILURE = 14,
   SHK_ERROR_OUT_OF_MEMORY = 15,
-  SHK_ERROR_OUT_OF_REACH = 16             /* a finite target, example weight or soft weight beyond its documented reach */
+  SHK_ERROR_OUT_OF_REACH = 16,            /* a finite target, example weight or soft weight beyond its documented reach */
+  SHK_ERROR_IMPORTER_FAILED = 17          /* the baker's importer process crashed, ran out of memory or of time */
 } shk_status;
 
 /* The library's version: SHELLIK_VERSION of the headers it was built with
@@ -296,7 +297,10 @@ SHELLIK_API uint32_t shk_instance_upsample(const shk_instance* instance, float* 
  * [begin, end) on any threads over disjoint ranges, then, once every range's
  * positions are written, normals the same way. positions and normals hold
  * count = shk_asset_render_vertex_count() vertices of 3 floats; each call
- * writes its range only. Any split gives the bits of shk_instance_upsample. */
+ * writes its range only. Any split gives the bits of shk_instance_upsample.
+ * Write-only: no call reads positions or normals (they may be a write-only
+ * mapping); shk_instance_upsample_normals takes its positions from the
+ * instance's own copy and ignores its positions argument, which may be NULL. */
 SHELLIK_API uint32_t shk_instance_prepare_upsample(const shk_instance* instance, shk_error* error);
 SHELLIK_API uint32_t shk_instance_upsample_positions(const shk_instance* instance, uint32_t begin, uint32_t end,
                                                      float* positions, size_t count, shk_error* error);
