@@ -298,12 +298,9 @@ void register_jobs(py::module_& m) {
       "Phase 2: render vertices [begin, end) into positions (GIL released; disjoint ranges on any threads).");
   m.def(
       "upsample_normals_range",
-      [](InstanceHolder& h, std::uint32_t begin, std::uint32_t end, const py::handle& positions,
-         const py::handle& normals) {
-        const std::size_t n = h.asset->asset.render_vertex_count();
-        Float3Buffer p = float3_output(positions, n, "positions");
-        Float3Buffer q = float3_output(normals, n, "normals");
-        UpsampleNormalsJob job = h.instance->upsample_normals_job(begin, end, p.span, q.span);
+      [](InstanceHolder& h, std::uint32_t begin, std::uint32_t end, const py::handle& normals) {
+        Float3Buffer q = float3_output(normals, h.asset->asset.render_vertex_count(), "normals");
+        UpsampleNormalsJob job = h.instance->upsample_normals_job(begin, end, q.span);
         Status s;
         {
           py::gil_scoped_release release;
@@ -311,8 +308,9 @@ void register_jobs(py::module_& m) {
         }
         check(s);
       },
-      py::arg("instance"), py::arg("begin"), py::arg("end"), py::arg("positions"), py::arg("normals"),
-      "Phase 3, after every positions range: normals of [begin, end).");
+      py::arg("instance"), py::arg("begin"), py::arg("end"), py::arg("normals"),
+      "Phase 3, after every positions range: normals of [begin, end), from the positions the instance kept "
+      "(outputs are write-only: the positions buffer is never read).");
 }
 
 }  // namespace shellik::python

@@ -112,7 +112,7 @@ class CrowdTest(unittest.TestCase):
         for b, e in zip(cuts, cuts[1:]):
             shellik.upsample_positions_range(inst, b, e, p)
         for b, e in zip(cuts, cuts[1:]):
-            shellik.upsample_normals_range(inst, b, e, p, q)
+            shellik.upsample_normals_range(inst, b, e, q)
         self.assertEqual(p.tobytes(), whole_p.tobytes())
         self.assertEqual(q.tobytes(), whole_n.tobytes())
 
