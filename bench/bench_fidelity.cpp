@@ -88,6 +88,12 @@ int main(int argc, char** argv) {
       set.setup.cold_settings.adopt_shadow = std::atoi(adopt) != 0;
       set.setup.warm_settings.adopt_shadow = std::atoi(adopt) != 0;
     }
+    // SHELLIK_SHADOW_ITERATIONS, SHELLIK_SHADOW_LIFETIME: the warm rows' shadow
+    // iterations per frame and its lifetime (issue 32's experiments).
+    if (const char* it = std::getenv("SHELLIK_SHADOW_ITERATIONS"))
+      set.setup.warm_settings.shadow_iterations = std::atoi(it);
+    if (const char* life = std::getenv("SHELLIK_SHADOW_LIFETIME"))
+      set.setup.warm_settings.shadow_lifetime = std::atoi(life);
     if (const char* rest = std::getenv("SHELLIK_SHADOW_REST")) {  // the shadow's rest after a join
       set.setup.cold_settings.shadow_rest = std::atoi(rest);
       set.setup.warm_settings.shadow_rest = std::atoi(rest);

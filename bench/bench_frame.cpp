@@ -78,10 +78,12 @@ const Lion& lion() {
 }
 
 // SHELLIK_FRAME_ITERATIONS, SHELLIK_FRAME_TOLERANCE: the frame budget's
-// iteration cap and energy tolerance (issue 32; default: FrameJob's).
+// iteration cap and energy tolerance, SHELLIK_SHADOW_ITERATIONS the shadow's
+// iterations a frame (issue 32; default: FrameJob's).
 void apply_budget_overrides(SolveSettings* s) {
   if (const char* cap = std::getenv("SHELLIK_FRAME_ITERATIONS")) s->max_iterations = std::atoi(cap);
   if (const char* tol = std::getenv("SHELLIK_FRAME_TOLERANCE")) s->energy_tolerance = std::atof(tol);
+  if (const char* shadow = std::getenv("SHELLIK_SHADOW_ITERATIONS")) s->shadow_iterations = std::atoi(shadow);
 }
 
 struct Player {

@@ -323,6 +323,37 @@ TEST_F(Crowd, AFramesPhasesAreEachCountedOnceInsideTheWhole) {
   }
 }
 
+// The frame budget (frame_settings(iterations, tolerance), issue 32): a
+// frame iterates until the warm solve converges or the cap is reached, says
+// how many it took, and is deterministic (a twin plays the same bits).
+TEST_F(Crowd, AFrameBudgetEndsWhenTheWarmSolveConvergesAndIsDeterministic) {
+  std::unique_ptr<Instance> a = make(), b = make();
+  const SolveSettings budget = frame_settings(8, 1e-3);
+  int early = 0;
+  for (int f = 0; f < 12; ++f) {
+    const std::vector<HandleTarget> t = targets(0, f);
+    FrameJob ja, jb;
+    ja.instance = a.get();
+    jb.instance = b.get();
+    ja.targets = jb.targets = t;
+    ja.settings = jb.settings = budget;
+    ASSERT_TRUE(ja.run().ok());
+    ASSERT_TRUE(jb.run().ok());
+    const SolveResult& r = ja.result;
+    EXPECT_GE(r.iterations, 1);
+    EXPECT_LE(r.iterations, 8);
+    if (r.iterations < 8) {
+      EXPECT_TRUE(r.converged || r.stalled) << "frame " << f << " stopped at " << r.iterations;
+      ++early;
+    }
+    EXPECT_FALSE(r.time_limited);
+    EXPECT_EQ(r.iterations, jb.result.iterations);
+    EXPECT_EQ(r.energy, jb.result.energy) << "frame " << f;
+    EXPECT_TRUE(std::equal(a->coarse_positions().begin(), a->coarse_positions().end(), b->coarse_positions().begin()));
+  }
+  EXPECT_GT(early, 0);  // on moving targets the tolerance ends some frames early
+}
+
 TEST_F(Crowd, AFrameAllocatesNothing) {
   // Quasi-static, the dynamic mode, and the dynamic mode with internal steps.
   SolveSettings dynamic = frame_settings(), stepped;

@@ -373,7 +373,9 @@ void register_runtime(py::module_& m) {
       .def("validate", [](const SolveSettings& s) { check(Solver::validate_settings(s)); },
            "Raises shellik.Error for a value outside its range.");
   m.def("frame_settings", &frame_settings, py::arg("iterations") = 1,
-        "A game frame's settings: warm started, `iterations` Gauss-Newton iterations (FrameJob's default: 1).");
+        py::arg("tolerance") = SolveSettings{}.energy_tolerance,
+        "A game frame's settings: warm started, at most `iterations` Gauss-Newton iterations, ending early once one "
+        "lowers the energy by less than `tolerance` of it (FrameJob's default: 1).");
 
   // --- SolveResult -----------------------------------------------------------
   py::class_<SolveTimings>(m, "SolveTimings")

@@ -295,15 +295,24 @@ struct SolveSettings {
 };
 
 // The settings of one game frame (DESIGN.md §4): warm started from the last
-// frame, a fixed budget of Gauss–Newton iterations instead of a solve to
-// convergence, so that a frame costs the same every time, plus the shadow's
-// iteration (shadow_interval). On moving targets one iteration a frame lags a
-// converged solve: on the truth sets of bench_fidelity its end energy is
-// 1.1–29x the converged one, its held-out pose error 1–14% above the
-// converged pose's (BENCHMARKS.md).
-inline SolveSettings frame_settings(std::int32_t iterations = 1) {
+// frame, a budget of Gauss–Newton iterations instead of a solve to
+// convergence, plus the shadow's iterations (shadow_interval,
+// shadow_iterations). The budget is deterministic: at most `iterations`
+// warm iterations, ending early once one lowers the energy by less than
+// `tolerance` of it (SolveResult::iterations says how many ran, converged
+// whether the test was met); SolveSettings::time_limit_ms adds a wall-clock
+// cap that is not. The default is one iteration: on the truth sets more warm
+// iterations a frame converge deeper into the warm trajectory's own valley
+// and are mostly no nearer the truth (2, 4 and 8 a frame: 0.90–1.17× one's
+// held-out error on six sets and levels, worse on four), while more shadow
+// iterations are (3 a frame: 0.87–0.98×, 6: 0.81–0.97×, on all six), at the
+// cost of an iteration each (BENCHMARKS.md,
+// "A frame's cost by phase, and its budget"). A game that can spend more
+// per character raises shadow_iterations first.
+inline SolveSettings frame_settings(std::int32_t iterations = 1, double tolerance = SolveSettings{}.energy_tolerance) {
   SolveSettings s;
   s.max_iterations = iterations;
+  s.energy_tolerance = tolerance;
   return s;
 }
 
