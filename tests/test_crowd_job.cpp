@@ -354,6 +354,56 @@ TEST_F(Crowd, AFrameBudgetEndsWhenTheWarmSolveConvergesAndIsDeterministic) {
   EXPECT_GT(early, 0);  // on moving targets the tolerance ends some frames early
 }
 
+// Staggered shadows (SolveSettings::shadow_phase, issue 32): with an
+// interval of 4, a crowd of 8 steps 2 shadows a frame, each member every 4th
+// frame, instead of all 8 every 4th frame; each member plays the bits of a
+// FrameJob with its own phase.
+TEST_F(Crowd, ShadowsAreStaggeredAcrossTheMembers) {
+  constexpr int kMembers = 8;
+  std::vector<std::unique_ptr<Instance>> crowd, twins;
+  std::vector<CrowdMember> members(kMembers);
+  for (int c = 0; c < kMembers; ++c) {
+    crowd.push_back(make());
+    twins.push_back(make());
+    members[static_cast<std::size_t>(c)].instance = crowd.back().get();
+  }
+  SolveSettings settings = frame_settings();
+  settings.shadow_interval = 4;
+  std::vector<int> steps(kMembers, 0);
+  for (int f = 0; f < 12; ++f) {
+    std::vector<std::vector<HandleTarget>> t;
+    for (int c = 0; c < kMembers; ++c) t.push_back(targets(c, f));
+    for (int c = 0; c < kMembers; ++c) members[static_cast<std::size_t>(c)].targets = t[static_cast<std::size_t>(c)];
+    CrowdJob job;
+    job.members = members;
+    job.settings = settings;
+    job.frame = static_cast<std::uint64_t>(f);
+    ASSERT_TRUE(job.run().ok());
+    int stepped = 0;
+    for (int c = 0; c < kMembers; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      const SolveResult& r = members[k].result;
+      if (r.shadow_iterations > 0) {
+        ++stepped;
+        ++steps[k];
+      }
+      if (r.restarted) continue;  // a restart is a fresh start: no shadow that frame
+      // Due on the frames where (f + c) % 4 == 0 (no restarts in this motion
+      // after the first frame, which the check above leaves out).
+      EXPECT_EQ(r.shadow_iterations > 0, (f + c) % 4 == 0) << "member " << c << " frame " << f;
+      FrameJob twin;
+      twin.instance = twins[k].get();
+      twin.targets = t[k];
+      twin.settings = settings;
+      twin.settings.shadow_phase = c % 4;
+      ASSERT_TRUE(twin.run().ok());
+      EXPECT_EQ(r.energy, twin.result.energy) << "member " << c << " frame " << f;
+    }
+    EXPECT_LE(stepped, kMembers / 4) << "frame " << f;
+  }
+  for (int c = 0; c < kMembers; ++c) EXPECT_GE(steps[static_cast<std::size_t>(c)], 2) << "member " << c;
+}
+
 TEST_F(Crowd, AFrameAllocatesNothing) {
   // Quasi-static, the dynamic mode, and the dynamic mode with internal steps.
   SolveSettings dynamic = frame_settings(), stepped;

@@ -353,6 +353,7 @@ void register_runtime(py::module_& m) {
       .def_readwrite("carry_warm_start", &SolveSettings::carry_warm_start)
       .def_readwrite("blend_ridge", &SolveSettings::blend_ridge)
       .def_readwrite("shadow_interval", &SolveSettings::shadow_interval)
+      .def_readwrite("shadow_phase", &SolveSettings::shadow_phase)
       .def_readwrite("shadow_iterations", &SolveSettings::shadow_iterations)
       .def_readwrite("shadow_lifetime", &SolveSettings::shadow_lifetime)
       .def_readwrite("shadow_rest", &SolveSettings::shadow_rest)

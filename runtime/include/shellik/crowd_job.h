@@ -75,7 +75,8 @@ struct SHELLIK_API CrowdJob {
   // `member`): an instance of first's asset and level, the interval, the
   // spans and the settings. The pairwise distinctness check is the caller's.
   // For wrappers whose members are not CrowdMembers (the C interface).
-  static Status validate_member(const CrowdMember& member, const CrowdMember& first, const SolveSettings& settings);
+  static Status validate_member(const CrowdMember& member, std::size_t index, const CrowdMember& first,
+                                const SolveSettings& settings);
   std::uint32_t range_count() const;
   // The members of range r: each solved or carried, as its update interval
   // says, each with FrameJob's rule (a member whose targets or settings are

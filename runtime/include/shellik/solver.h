@@ -158,6 +158,12 @@ struct SolveSettings {
   // (the solve is then bit for bit the one without it). It costs one more
   // iteration per due solve (docs/DECISIONS.md, "Playback that recovers").
   std::int32_t shadow_interval = 1;
+  // Which of every shadow_interval due solves the shadow steps on: those
+  // where (due solves so far + shadow_phase) % shadow_interval == 0. A
+  // CrowdJob staggers its members by their index (member m: shadow_phase + m),
+  // so that with an interval of S a crowd's frame holds 1/S of its shadows
+  // instead of all of them every S-th frame (issue 32).
+  std::int32_t shadow_phase = 0;
   std::int32_t shadow_iterations = 1;
   std::int32_t shadow_lifetime = 30;
   // Rest after a join: a shadow that joined the warm solution found nothing

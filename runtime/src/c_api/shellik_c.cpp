@@ -386,7 +386,7 @@ uint32_t validate_crowd(const shk_crowd_member* members, size_t count, const she
   // allocation): each member against the first, then every pair.
   const shellik::CrowdMember first = to_member(members[0]);
   for (size_t m = 0; m < count; ++m) {
-    if (shellik::Status s = shellik::CrowdJob::validate_member(to_member(members[m]), first, settings); !s.ok()) {
+    if (shellik::Status s = shellik::CrowdJob::validate_member(to_member(members[m]), m, first, settings); !s.ok()) {
       char message[256];
       std::snprintf(message, sizeof message, "shk_crowd_validate: member %zu: %.200s", m, s.message());
       return fail(s.code(), message, error);
@@ -411,6 +411,11 @@ uint32_t run_crowd_range(shk_crowd_member* members, size_t count, size_t begin, 
     shellik::CrowdJob one;
     one.members = std::span(&member, 1);
     one.settings = settings;
+    // A one-member job is member 0 of its own: its place in the crowd
+    // staggers its shadow as CrowdJob's members are (SolveSettings::shadow_phase).
+    if (settings.shadow_interval > 1)
+      one.settings.shadow_phase = static_cast<std::int32_t>((static_cast<std::size_t>(settings.shadow_phase) + m) %
+                                                            static_cast<std::size_t>(settings.shadow_interval));
     one.frame = frame;
     shellik::Status s = shellik::Status::ok_status();
     const uint32_t code = guarded("shk_crowd_run_range: out of memory", error, [&] {

@@ -7,11 +7,17 @@
 namespace shellik {
 namespace {
 
-FrameJob frame_job_of(const CrowdMember& member, const SolveSettings& settings) {
+// Member `index`'s frame job. The shadows are staggered by the index
+// (SolveSettings::shadow_phase): with an interval of S, 1/S of the crowd's
+// shadows step each frame. With the default interval, 1, this changes nothing.
+FrameJob frame_job_of(const CrowdMember& member, std::size_t index, const SolveSettings& settings) {
   FrameJob job;
   job.instance = member.instance;
   job.targets = member.targets;
   job.settings = settings;
+  if (settings.shadow_interval > 1)
+    job.settings.shadow_phase = static_cast<std::int32_t>(
+        (static_cast<std::size_t>(settings.shadow_phase) + index) % static_cast<std::size_t>(settings.shadow_interval));
   // In the dynamic mode a member at a lower rate steps over all the crowd
   // frames since its last solve, not one: its motion keeps the crowd's time.
   if (settings.dynamics.mass > 0.0 && member.update_interval > 1)
@@ -23,7 +29,8 @@ FrameJob frame_job_of(const CrowdMember& member, const SolveSettings& settings) 
 
 }  // namespace
 
-Status CrowdJob::validate_member(const CrowdMember& member, const CrowdMember& first, const SolveSettings& settings) {
+Status CrowdJob::validate_member(const CrowdMember& member, std::size_t index, const CrowdMember& first,
+                                 const SolveSettings& settings) {
   if (member.instance == nullptr || first.instance == nullptr)
     return Status::error(ErrorCode::kInvalidArgument, "no instance");
   if (&member.instance->asset() != &first.instance->asset() || member.instance->level() != first.instance->level())
@@ -34,7 +41,7 @@ Status CrowdJob::validate_member(const CrowdMember& member, const CrowdMember& f
     return Status::error(ErrorCode::kInvalidArgument, "update_interval %u, expected 1 to %u", member.update_interval,
                          CrowdMember::kMaxUpdateInterval);
   // The member's own spans and its settings (its own step), as its frame job checks them.
-  const FrameJob job = frame_job_of(member, settings);
+  const FrameJob job = frame_job_of(member, index, settings);
   if (Status s = job.validate(); !s.ok()) return s;
   return member.instance->validate_solve(job.settings);
 }
@@ -46,7 +53,7 @@ Status CrowdJob::validate() const {
                          members.size(), kMaxMembers);
   if (members_per_range == 0) return Status::error(ErrorCode::kInvalidArgument, "crowd job: members_per_range is 0");
   for (std::size_t m = 0; m < members.size(); ++m) {
-    if (Status s = validate_member(members[m], members[0], settings); !s.ok())
+    if (Status s = validate_member(members[m], m, members[0], settings); !s.ok())
       return Status::error(s.code(), "crowd job: member %zu: %s", m, s.message());
     // Two members on one instance would race when their ranges run on two
     // threads: refused, every pair compared (kMaxMembers bounds the cost).
@@ -81,7 +88,7 @@ Status CrowdJob::run_range(std::uint32_t range) {
     } else {
       member.solved = frame % member.update_interval == member.phase % member.update_interval;
       if (!member.solved) continue;  // carried: instance, frames and buffers as the last solve left them
-      FrameJob job = frame_job_of(member, settings);
+      FrameJob job = frame_job_of(member, m, settings);
       s = job.run();
       member.result = job.result;
     }

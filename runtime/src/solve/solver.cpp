@@ -81,6 +81,7 @@ Status check_settings(const SolveSettings& s) {
       {"max_cg_iterations", s.max_cg_iterations, 0, SolveSettings::kMaxIterations},
       {"max_step_expansions", s.max_step_expansions, 0, SolveSettings::kMaxStepExpansions},
       {"shadow_interval", s.shadow_interval, 0, SolveSettings::kMaxShadowInterval},
+      {"shadow_phase", s.shadow_phase, 0, SolveSettings::kMaxShadowInterval},
       {"shadow_iterations", s.shadow_iterations, 1, SolveSettings::kMaxIterations},
       {"shadow_lifetime", s.shadow_lifetime, 1, SolveSettings::kMaxIterations},
       {"shadow_rest", s.shadow_rest, 0, SolveSettings::kMaxIterations},

@@ -46,7 +46,7 @@ void Solver::Impl::advance_shadow(const SolveInput& input, const SolveSettings& 
     return;
   }
   const auto interval = static_cast<std::uint32_t>(settings.shadow_interval);
-  if (shadow_clock++ % interval != 0) return;
+  if ((shadow_clock++ + static_cast<std::uint32_t>(settings.shadow_phase)) % interval != 0) return;
   // A shadow begins afresh when none runs, or when it has lived its life
   // without ending lower than the warm solution (one that did, and was not
   // taken because adopt_shadow is off, stays: it is the reference).
