@@ -39,7 +39,7 @@ std::vector<std::byte> read_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::vector<char> chars((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::vector<std::byte> bytes(chars.size());
-  std::memcpy(bytes.data(), chars.data(), chars.size());
+  if (!chars.empty()) std::memcpy(bytes.data(), chars.data(), chars.size());  // a missing file: empty, no memcpy from null
   return bytes;
 }
 
@@ -195,7 +195,10 @@ std::vector<std::byte> rebuilt(const std::vector<std::byte>& bytes, std::uint32_
     put32(e + 4, sections[i].element_size);
     put64(e + 8, offsets[i]);
     put64(e + 16, sections[i].bytes.size());
-    std::memcpy(out.data() + offsets[i], sections[i].bytes.data(), sections[i].bytes.size());
+    // An empty section's bytes have no data() to copy from (memcpy from null is
+    // undefined even for 0 bytes: UBSan's nonnull-attribute).
+    if (!sections[i].bytes.empty())
+      std::memcpy(out.data() + offsets[i], sections[i].bytes.data(), sections[i].bytes.size());
   }
   testing::reseal(&out);
   return out;

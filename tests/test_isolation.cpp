@@ -79,10 +79,12 @@ struct Hostile {
   const char* message;  // a part of what the baker says
 };
 
-// Under a sanitizer the child's huge allocation is the sanitizer's own
-// report (a crash of the child) rather than an address-space refusal, and
-// its shadow memory adds to the resident peak: the codes hold, the budgets
-// are the Release build's.
+// Under a sanitizer there is no address-space limit (import_isolated.cpp):
+// the child's huge allocation is the sanitizer's own out-of-memory report,
+// which the child turns into its out-of-memory exit (under ASan), or the
+// resident check stops it; and the shadow memory adds to the resident peak:
+// the codes and messages hold, the time and memory budgets are the Release
+// build's.
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 constexpr bool kSanitized = true;
 #elif defined(__has_feature)

@@ -25,8 +25,10 @@
 #define SHELLIK_ISOLATE_BY_FORK 0
 #endif
 
-// Sanitizers reserve terabytes of shadow address space: an address-space
-// limit would fail their own mappings, so only the resident limit applies.
+// Sanitizers reserve terabytes of shadow address space, and at an
+// address-space limit their own internal mappings fail ("internal allocator
+// is out of memory", "Failed to mmap"): the child then dies inside the
+// sanitizer, not in the work. So only the resident limit applies.
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define SHELLIK_SANITIZED 1
 #elif defined(__has_feature)
@@ -36,6 +38,20 @@
 #endif
 #ifndef SHELLIK_SANITIZED
 #define SHELLIK_SANITIZED 0
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define SHELLIK_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SHELLIK_ASAN 1
+#endif
+#endif
+#ifndef SHELLIK_ASAN
+#define SHELLIK_ASAN 0
+#endif
+#if SHELLIK_ASAN && (defined(__unix__) || defined(__APPLE__))
+#include <sanitizer/asan_interface.h>
+#include <sanitizer/common_interface_defs.h>
 #endif
 
 namespace shellik::baker::detail {
@@ -90,6 +106,21 @@ void default_crash_signals() {
   for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) ::signal(sig, SIG_DFL);
 #ifdef __linux__
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+#endif
+#if SHELLIK_ASAN
+  // Under ASan an allocation that fails never throws std::bad_alloc (nor
+  // calls the new_handler): ASan reports it and dies. Its report stays on
+  // stderr; the child then ends as out of memory, as it would without ASan
+  // (its other reports still end it by SIGABRT or their exit code). This
+  // also replaces a fuzzer's death callback, which would write an artifact
+  // of the caller's input from the child.
+  __sanitizer_set_death_callback([] {
+    const char* what = __asan_get_report_description();
+    if (what != nullptr && (std::strcmp(what, "out-of-memory") == 0 ||
+                            std::strcmp(what, "allocation-size-too-big") == 0 ||
+                            std::strcmp(what, "rss-limit-exceeded") == 0))
+      ::_exit(kChildOutOfMemory);
+  });
 #endif
 }
 
