@@ -108,8 +108,9 @@ TSAN_OPTIONS=halt_on_error=1 "$tsan_build/tests/playback_tests" --gtest_filter='
 # Fuzzers (fuzz/, libFuzzer with ASan + UBSan, clang): a smoke run of every
 # target from the seed corpora the build makes from the project's content
 # (the main build's baked assets, so the fuzz build bakes nothing). 60 s each
-# (issue 14), 7 minutes in all; SHELLIK_FUZZ_SECONDS sets another length,
-# tools/run-fuzzers.sh runs longer ones (BENCHMARKS.md).
+# (issue 14), 8 targets with fuzz_assimp (which runs ~20 s over: one of its
+# units can take 10 s), ~8.5 minutes in all; SHELLIK_FUZZ_SECONDS sets another
+# length, tools/run-fuzzers.sh runs longer ones (BENCHMARKS.md).
 fuzz_build=${SHELLIK_FUZZ_BUILD_DIR:-$build-fuzz}
 if [ "${SHELLIK_SKIP_FUZZ:-0}" != 1 ]; then
   cmake -S "$root" -B "$fuzz_build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=None \
