@@ -212,15 +212,7 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
       accumulate(verts, 4, &bend_slot_[static_cast<std::size_t>(t) * 10], r);
     }
   }
-  for (std::size_t i = 0; i < params.soft_targets.size(); ++i) {
-    const double w = params.soft_weights[i];
-    const std::int32_t v = soft_[i];
-    const Vec3 d = x[static_cast<std::size_t>(v)] - params.soft_targets[i];
-    energy.soft += w * d.squaredNorm();
-    const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
-    blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
-    gradient_block(f) += w * d;
-  }
+  assemble_soft(x, params, &energy);
   if (params.anchor > 0.0 && m.example_count() > 0) {
     // Residual √(η a_v) (x_v − B_v(α)): ∂/∂x_v = √(η a_v) I, ∂/∂α_i = −√(η a_v) D_iv.
     // Handles are data, but their residuals still inform α.
@@ -241,25 +233,59 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
       }
     }
   }
+  assemble_inertia_and_regularizer(x, alpha, params, &energy);
+  return energy;
+}
+
+// The terms both assemblies share, in the order each adds them (the sums on
+// shared entries keep their bits): the soft targets before the anchor, the
+// dynamic mode's inertia and the α regulariser after it.
+void NormalEquations::assemble_soft(std::span<const Vec3> x, const EnergyParams& params, EnergyBreakdown* energy) {
+  for (std::size_t i = 0; i < params.soft_targets.size(); ++i) {
+    const double w = params.soft_weights[i];
+    const std::int32_t v = soft_[i];
+    const Vec3 d = x[static_cast<std::size_t>(v)] - params.soft_targets[i];
+    energy->soft += w * d.squaredNorm();
+    const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
+    blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+    gradient_.segment<3>(3 * f) += w * d;
+  }
+}
+
+void NormalEquations::assemble_inertia_and_regularizer(std::span<const Vec3> x, std::span<const double> alpha,
+                                                       const EnergyParams& params, EnergyBreakdown* energy) {
   if (params.inertia > 0.0) {
     // Residual √(m a_v) (x_v − x̂_v) on each free vertex: diagonal, no fill.
     for (std::int32_t f = 0; f < free_count_; ++f) {
       const auto v = static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)]);
       const double w = params.inertia * inertia_weight_[v];
       const Vec3 d = x[v] - params.inertial_targets[v];
-      energy.inertia += w * d.squaredNorm();
+      energy->inertia += w * d.squaredNorm();
       blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
-      gradient_block(f) += w * d;
+      gradient_.segment<3>(3 * f) += w * d;
     }
   }
-  if (border_ > 0) {
-    for (std::int32_t i = 0; i < border_; ++i) {
-      const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
-      energy.regularizer += params.rho * d * d;
-      gradient_[3 * free_count_ + i] += params.rho * d;
-    }
+  for (std::int32_t i = 0; i < border_; ++i) {
+    const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
+    energy->regularizer += params.rho * d * d;
+    gradient_[3 * free_count_ + i] += params.rho * d;
   }
-  return energy;
+}
+
+void NormalEquations::evaluate_point_terms(std::span<const Vec3> x, std::span<const double> alpha,
+                                           const EnergyParams& params, EnergyBreakdown* energy) const {
+  for (std::size_t i = 0; i < params.soft_targets.size(); ++i)
+    energy->soft += params.soft_weights[i] *
+                    (x[static_cast<std::size_t>(soft_[i])] - params.soft_targets[i]).squaredNorm();
+  if (params.inertia > 0.0)
+    for (std::int32_t f = 0; f < free_count_; ++f) {
+      const auto v = static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)]);
+      energy->inertia += params.inertia * inertia_weight_[v] * (x[v] - params.inertial_targets[v]).squaredNorm();
+    }
+  for (std::int32_t i = 0; i < border_; ++i) {
+    const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
+    energy->regularizer += params.rho * d * d;
+  }
 }
 
 EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<const double> alpha,
@@ -280,21 +306,10 @@ EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<con
       energy.bend += r * r;
     }
   }
-  for (std::size_t i = 0; i < params.soft_targets.size(); ++i)
-    energy.soft += params.soft_weights[i] *
-                   (x[static_cast<std::size_t>(soft_[i])] - params.soft_targets[i]).squaredNorm();
   if (params.anchor > 0.0 && m.example_count() > 0)
     for (std::int32_t v = 0; v < m.vertex_count(); ++v)
       energy.anchor += params.anchor * anchor_weight_[static_cast<std::size_t>(v)] * anchor_offset(v, x, alpha).squaredNorm();
-  if (params.inertia > 0.0)
-    for (std::int32_t f = 0; f < free_count_; ++f) {
-      const auto v = static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)]);
-      energy.inertia += params.inertia * inertia_weight_[v] * (x[v] - params.inertial_targets[v]).squaredNorm();
-    }
-  for (std::int32_t i = 0; i < border_; ++i) {
-    const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
-    energy.regularizer += params.rho * d * d;
-  }
+  evaluate_point_terms(x, alpha, params, &energy);
   return energy;
 }
 

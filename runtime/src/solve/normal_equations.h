@@ -110,6 +110,13 @@ class NormalEquations {
   EnergyBreakdown evaluate_regional(std::span<const Vec3> x, std::span<const double> alpha,
                                     const EnergyParams& params) const;
   void build_regional_grams();
+  // The terms both paths share (normal_equations.cpp): the soft targets, the
+  // dynamic mode's inertia and the α regulariser, assembled or evaluated.
+  void assemble_soft(std::span<const Vec3> x, const EnergyParams& params, EnergyBreakdown* energy);
+  void assemble_inertia_and_regularizer(std::span<const Vec3> x, std::span<const double> alpha,
+                                        const EnergyParams& params, EnergyBreakdown* energy);
+  void evaluate_point_terms(std::span<const Vec3> x, std::span<const double> alpha, const EnergyParams& params,
+                            EnergyBreakdown* energy) const;
   // border_rows[3f + c, r k .. r k + k) += g_a[c] w_r coeff, and the α gradient, per region of a term.
   void scatter_regions(std::span<const RegionWeight> regions, const std::int32_t* verts, int count, const Vec3* g,
                        double r, const double* coeff);

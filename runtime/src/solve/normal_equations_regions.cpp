@@ -130,15 +130,7 @@ EnergyBreakdown NormalEquations::assemble_regional(std::span<const Vec3> x, std:
       accumulate(e, verts, 4, &bend_slot_[static_cast<std::size_t>(t) * 10], r);
     }
   }
-  for (std::size_t i = 0; i < params.soft_targets.size(); ++i) {
-    const double w = params.soft_weights[i];
-    const std::int32_t v = soft_[i];
-    const Vec3 d = x[static_cast<std::size_t>(v)] - params.soft_targets[i];
-    energy.soft += w * d.squaredNorm();
-    const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
-    blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
-    gradient_.segment<3>(3 * f) += w * d;
-  }
+  assemble_soft(x, params, &energy);
   const Eigen::Index nx = 3 * free_count_;
   if (params.anchor > 0.0 && k > 0) {
     for (std::int32_t v = 0; v < m.vertex_count(); ++v) {
@@ -163,22 +155,8 @@ EnergyBreakdown NormalEquations::assemble_regional(std::span<const Vec3> x, std:
       }
     }
   }
-  if (params.inertia > 0.0) {
-    for (std::int32_t f = 0; f < free_count_; ++f) {
-      const auto v = static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)]);
-      const double w = params.inertia * inertia_weight_[v];
-      const Vec3 d = x[v] - params.inertial_targets[v];
-      energy.inertia += w * d.squaredNorm();
-      blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
-      gradient_.segment<3>(3 * f) += w * d;
-    }
-  }
+  assemble_inertia_and_regularizer(x, alpha, params, &energy);
   if (border_ > 0) {
-    for (std::int32_t i = 0; i < border_; ++i) {
-      const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
-      energy.regularizer += params.rho * d * d;
-      gradient_[nx + i] += params.rho * d;
-    }
     // The region terms: energy Aᵀ Q A, gradient Q A (Q = JᵀJ of their residuals).
     const auto a = Eigen::Map<const Eigen::VectorXd>(alpha.data(), border_);
     auto qa = Eigen::Map<Eigen::VectorXd>(region_work_.data(), border_);
@@ -210,24 +188,13 @@ EnergyBreakdown NormalEquations::evaluate_regional(std::span<const Vec3> x, std:
       energy.bend += r * r;
     }
   }
-  for (std::size_t i = 0; i < params.soft_targets.size(); ++i)
-    energy.soft += params.soft_weights[i] *
-                   (x[static_cast<std::size_t>(soft_[i])] - params.soft_targets[i]).squaredNorm();
   if (params.anchor > 0.0 && k > 0)
     for (std::int32_t v = 0; v < m.vertex_count(); ++v) {
       m.vertex_alpha(v, alpha, term_alpha_.data());
       energy.anchor += params.anchor * anchor_weight_[static_cast<std::size_t>(v)] * anchor_offset(v, x, term_alpha).squaredNorm();
     }
-  if (params.inertia > 0.0)
-    for (std::int32_t f = 0; f < free_count_; ++f) {
-      const auto v = static_cast<std::size_t>(free_vertex_[static_cast<std::size_t>(f)]);
-      energy.inertia += params.inertia * inertia_weight_[v] * (x[v] - params.inertial_targets[v]).squaredNorm();
-    }
+  evaluate_point_terms(x, alpha, params, &energy);
   if (border_ > 0) {
-    for (std::int32_t i = 0; i < border_; ++i) {
-      const double d = alpha[static_cast<std::size_t>(i)] - params.alpha_prev[static_cast<std::size_t>(i)];
-      energy.regularizer += params.rho * d * d;
-    }
     const auto a = Eigen::Map<const Eigen::VectorXd>(alpha.data(), border_);
     auto qa = Eigen::Map<Eigen::VectorXd>(region_work_.data(), border_);
     qa.noalias() = region_quadratic_ * a;
