@@ -116,6 +116,16 @@ if(TARGET shellik::baker AND TARGET shellik_content_assets)
   endif()
 endif()
 
+# bench_assembly: one assembly and one energy evaluation of the creature's
+# coarse level per kernel set (issue 32). White-box, like bench_lockstep.
+if(TARGET shellik_content_assets)
+  add_executable(bench_assembly bench_assembly.cpp)
+  target_include_directories(bench_assembly PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+  target_link_libraries(bench_assembly PRIVATE shellik::runtime shellik::content benchmark::benchmark
+                        benchmark::benchmark_main shellik_warnings)
+  add_dependencies(bench_assembly shellik_content_assets)
+endif()
+
 # bench_lockstep: the block factorisation of four instances in SIMD lanes
 # against four of the runtime's (issue 24: is a lockstep solve worth it?).
 # White-box: it includes the runtime's private headers. x86-64 only (its

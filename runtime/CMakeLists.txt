@@ -15,11 +15,13 @@ add_library(shellik_runtime
   src/solve/rigid_fit.cpp
   src/solve/energy.cpp
   src/solve/block_kernels.cpp
+  src/solve/gather_kernels.cpp
   src/solve/hinge_kernels.cpp
   src/solve/block_ordering.cpp
   src/solve/block_cholesky.cpp
   src/solve/cholmod_solver.cpp
   src/solve/normal_equations.cpp
+  src/solve/normal_equations_gathered.cpp
   src/solve/normal_equations_regions.cpp
   src/solve/solver.cpp
   src/solve/solver_start.cpp

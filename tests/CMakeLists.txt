@@ -33,6 +33,7 @@ add_executable(runtime_tests
   test_frame_fit.cpp
   test_dynamics.cpp
   test_hinge_kernels.cpp
+  test_gather_kernels.cpp
   test_topology.cpp
   test_energy.cpp
   test_regions.cpp

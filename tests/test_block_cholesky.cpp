@@ -142,7 +142,7 @@ TEST(BlockCholesky, KernelLookupRefusesWhatTheCpuCannotRun) {
   }
   EXPECT_STREQ(detail::find_block_kernels(detail::KernelIsa::kPortable)->name, "portable");
   EXPECT_STREQ(detail::find_block_kernels(detail::KernelIsa::kBest)->name,
-               detail::avx2_kernels_available() ? "avx2" : "portable");
+               detail::avx2_kernels_available() ? "avx2" : "portable-gather");
   detail::BlockCholesky chol;  // no kernels given: the best
   EXPECT_STREQ(chol.kernel_name(), detail::find_block_kernels(detail::KernelIsa::kBest)->name);
 }

@@ -101,7 +101,13 @@ TEST(Energy, EachResidualRowCarriesNoNetForce) {
   }
 }
 
-TEST(Energy, DirectAssemblyEqualsExplicitNormalEquations) {
+// Every kernel set's assembly (the reference scatter, the gathered border
+// in portable code and in AVX2) against JᵀJ and Jᵀr formed explicitly.
+class DirectAssembly : public ::testing::TestWithParam<detail::KernelIsa> {};
+
+TEST_P(DirectAssembly, EqualsExplicitNormalEquations) {
+  const detail::BlockKernels* kernels = detail::find_block_kernels(GetParam());
+  if (kernels == nullptr) GTEST_SKIP() << "this CPU does not run the AVX2 kernels";
   const PoseSet mesh = sphere_with_examples();
   ShellModel model;
   ASSERT_TRUE(ShellModel::build(mesh, &model).ok());
@@ -115,7 +121,7 @@ TEST(Energy, DirectAssemblyEqualsExplicitNormalEquations) {
   const std::vector<Vec3> soft_target = {Vec3(0.1, 0.2, 1.3)};
   const std::vector<double> soft_weight = {3.0};
   detail::NormalEquations eq;
-  eq.build(model, fixed, soft, true);
+  eq.build(model, fixed, soft, true, kernels);
   detail::EnergyParams params;
   params.lambda = 1.3;
   params.mu = 0.7;
@@ -159,7 +165,40 @@ TEST(Energy, DirectAssemblyEqualsExplicitNormalEquations) {
   const Eigen::MatrixXd upper = Eigen::MatrixXd(scalar);
   const Eigen::MatrixXd full = upper.selfadjointView<Eigen::Upper>();
   EXPECT_LT((full - jtj).norm(), 1e-10 * jtj.norm());
+  EXPECT_NEAR(eq.evaluate(x, alpha, params).total(), energy.total(), 1e-12 * energy.total());
+
+  // With the placement anchor on (its rows are not in shell_residuals): the
+  // same matrix, gradient and energy as the reference set's assembly, and
+  // evaluate() the energy assemble() returned.
+  params.anchor = 2.0;
+  detail::NormalEquations reference;
+  reference.build(model, fixed, soft, true, detail::find_block_kernels(detail::KernelIsa::kPortable));
+  reference.set_stiffness(params);
+  eq.set_stiffness(params);
+  const detail::EnergyBreakdown expected = reference.assemble(x, alpha, params);
+  const detail::EnergyBreakdown anchored = eq.assemble(x, alpha, params);
+  EXPECT_GT(expected.anchor, 0.0);
+  EXPECT_NEAR(anchored.anchor, expected.anchor, 1e-12 * expected.anchor);
+  EXPECT_NEAR(anchored.total(), expected.total(), 1e-12 * expected.total());
+  EXPECT_NEAR(eq.evaluate(x, alpha, params).total(), expected.total(), 1e-12 * expected.total());
+  EXPECT_LT((eq.gradient() - reference.gradient()).norm(), 1e-12 * reference.gradient().norm());
+  EXPECT_LT((eq.border_cols() - reference.border_cols()).norm(), 1e-12 * reference.border_cols().norm());
+  double block_error = 0.0, block_norm = 0.0;
+  for (std::size_t b = 0; b < eq.blocks().size(); ++b) {
+    block_error += (eq.blocks()[b] - reference.blocks()[b]).squaredNorm();
+    block_norm += reference.blocks()[b].squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(block_error), 1e-12 * std::sqrt(block_norm));
 }
+
+INSTANTIATE_TEST_SUITE_P(Energy, DirectAssembly,
+                         ::testing::Values(detail::KernelIsa::kPortable, detail::KernelIsa::kPortableGather,
+                                           detail::KernelIsa::kAvx2),
+                         [](const ::testing::TestParamInfo<detail::KernelIsa>& param_info) {
+                           return std::string(param_info.param == detail::KernelIsa::kPortable         ? "reference"
+                                              : param_info.param == detail::KernelIsa::kPortableGather ? "portable_gather"
+                                                                                                 : "avx2");
+                         });
 
 }  // namespace
 }  // namespace shellik

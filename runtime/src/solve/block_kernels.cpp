@@ -96,7 +96,11 @@ void scatter_term_portable(const TermScatter& out, const double* g, const std::i
 
 constexpr BlockKernels kPortableKernels{"portable", hinge_angles_x4_portable, scatter_term_portable, subtract_products_t_portable,
                                         products_t_portable,
-                                        subtract_border_products_portable, multiply_panel_portable};
+                                        subtract_border_products_portable, multiply_panel_portable, nullptr, nullptr};
+constexpr BlockKernels kPortableGatherKernels{
+    "portable-gather", hinge_angles_x4_portable, scatter_term_portable, subtract_products_t_portable,
+    products_t_portable, subtract_border_products_portable, multiply_panel_portable, gather_border_portable,
+    gather_blocks_portable};
 
 #if SHELLIK_HAVE_AVX2_KERNELS
 // ---- AVX2 + FMA: one register per block column ----
@@ -222,7 +226,8 @@ SHELLIK_AVX2 void scatter_term_avx2(const TermScatter& out, const double* g, con
 }
 
 constexpr BlockKernels kAvx2Kernels{"avx2", hinge_angles_x4_avx2, scatter_term_avx2, subtract_products_t_avx2, products_t_avx2,
-                                    subtract_border_products_avx2, multiply_panel_avx2};
+                                    subtract_border_products_avx2, multiply_panel_avx2, gather_border_avx2,
+                                    gather_blocks_avx2};
 
 bool cpu_runs_avx2() {
   __builtin_cpu_init();
@@ -235,7 +240,7 @@ const BlockKernels* best_kernels() {
   static const bool avx2 = cpu_runs_avx2();
   if (avx2) return &kAvx2Kernels;
 #endif
-  return &kPortableKernels;
+  return &kPortableGatherKernels;
 }
 
 }  // namespace
@@ -254,6 +259,8 @@ const BlockKernels* find_block_kernels(KernelIsa isa) {
       return best_kernels();
     case KernelIsa::kPortable:
       return &kPortableKernels;
+    case KernelIsa::kPortableGather:
+      return &kPortableGatherKernels;
     case KernelIsa::kAvx2:
 #if SHELLIK_HAVE_AVX2_KERNELS
       return avx2_kernels_available() ? &kAvx2Kernels : nullptr;

@@ -20,6 +20,7 @@
 
 #include <cstdint>
 
+#include "gather_kernels.h"
 #include "hinge_kernels.h"
 
 namespace shellik::detail {
@@ -65,9 +66,19 @@ struct BlockKernels {
                                    const std::int32_t* rows, std::int32_t count, const double* zj);
   // panel (3 x kp, row-major) = b * panel, b a 3x3 block.
   void (*multiply_panel)(double* panel, std::int32_t kp, const PaddedBlock& b);
+  // The normal equations gathered (gather_kernels.h): the α border per
+  // vertex, the JᵀJ blocks per block. Null in the reference set
+  // (KernelIsa::kPortable): its assembly scatters per term as every earlier
+  // build did, so that its bits stay those of the builds that baked old
+  // assets (tests/data/compat).
+  GatherBorder gather_border;
+  GatherBlocks gather_blocks;
 };
 
-enum class KernelIsa { kBest, kPortable, kAvx2 };
+// kPortable: the reference set, the same bits on every CPU and in every
+// build (LinearSolver::kBlockCholeskyPortable). kBest: AVX2 where the CPU has
+// it, else kPortableGather: the portable kernels with the gathered border.
+enum class KernelIsa { kBest, kPortable, kAvx2, kPortableGather };
 
 // True if this build has the AVX2 kernels and this CPU runs them.
 bool avx2_kernels_available();

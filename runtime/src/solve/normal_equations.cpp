@@ -94,6 +94,9 @@ void NormalEquations::build(const ShellModel& model, std::span<const std::uint8_
     slots_of(verts, 4, &bend_slot_);
   }
 
+  gather_ = !regional_ && kernels_->gather_blocks != nullptr;
+  if (gather_) build_gather();  // normal_equations_gathered.cpp
+
   blocks_.assign(pattern_.row.size(), Block3::Zero());
   border_cols_.setZero(3 * free_count_, border_);
   border_diag_.setZero(border_, border_);
@@ -169,15 +172,31 @@ void NormalEquations::set_inertia(std::span<const float> inertia) {
 EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<const double> alpha,
                                           const EnergyParams& params) {
   if (regional_) return assemble_regional(x, alpha, params);
-  const ShellModel& m = *model_;
-  for (Block3& b : blocks_) b.setZero();
-  gradient_.setZero();
-  if (border_ > 0) border_cols_.setZero();
   EnergyBreakdown energy;
+  gradient_.setZero();
+  if (gather_) {
+    assemble_terms_gathered(x, alpha, params, &energy);  // normal_equations_gathered.cpp
+  } else {
+    for (Block3& b : blocks_) b.setZero();
+    if (border_ > 0) border_cols_.setZero();
+    assemble_terms_scattered(x, alpha, params, &energy);
+  }
+  assemble_soft(x, params, &energy);
+  if (gather_) assemble_anchor_gathered(x, alpha, params, &energy);
+  else assemble_anchor(x, alpha, params, &energy);
+  assemble_inertia_and_regularizer(x, alpha, params, &energy);
+  return energy;
+}
+
+// The reference assembly: each term's contributions scattered as it is
+// evaluated (the kernel set's scatter_term).
+void NormalEquations::assemble_terms_scattered(std::span<const Vec3> x, std::span<const double> alpha,
+                                               const EnergyParams& params, EnergyBreakdown* energy_out) {
+  const ShellModel& m = *model_;
+  EnergyBreakdown& energy = *energy_out;
   const auto edges = m.topology().edges();
   Vec3 g[4];
   double* coeff = border_ > 0 ? coeff_.data() : nullptr;
-  auto gradient_block = [&](std::int32_t f) { return gradient_.segment<3>(3 * f); };
 
   static_assert(sizeof(Block3) == 9 * sizeof(double) && sizeof(Vec3) == 3 * sizeof(double),
                 "the scatter kernels address blocks and gradients as packed doubles");
@@ -212,7 +231,13 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
       accumulate(verts, 4, &bend_slot_[static_cast<std::size_t>(t) * 10], r);
     }
   }
-  assemble_soft(x, params, &energy);
+}
+
+void NormalEquations::assemble_anchor(std::span<const Vec3> x, std::span<const double> alpha,
+                                      const EnergyParams& params, EnergyBreakdown* energy_out) {
+  const ShellModel& m = *model_;
+  EnergyBreakdown& energy = *energy_out;
+  auto gradient_block = [&](std::int32_t f) { return gradient_.segment<3>(3 * f); };
   if (params.anchor > 0.0 && m.example_count() > 0) {
     // Residual √(η a_v) (x_v − B_v(α)): ∂/∂x_v = √(η a_v) I, ∂/∂α_i = −√(η a_v) D_iv.
     // Handles are data, but their residuals still inform α.
@@ -233,8 +258,6 @@ EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<con
       }
     }
   }
-  assemble_inertia_and_regularizer(x, alpha, params, &energy);
-  return energy;
 }
 
 // The terms both assemblies share, in the order each adds them (the sums on
@@ -293,6 +316,11 @@ EnergyBreakdown NormalEquations::evaluate(std::span<const Vec3> x, std::span<con
   if (regional_) return evaluate_regional(x, alpha, params);
   const ShellModel& m = *model_;
   EnergyBreakdown energy;
+  if (gather_) {
+    evaluate_terms_gathered(x, alpha, params, &energy);
+    evaluate_point_terms(x, alpha, params, &energy);
+    return energy;
+  }
   for (std::int32_t e = 0; e < m.edge_count(); ++e) {
     const double r = stretch_residual(m, e, x, alpha, params.lambda, nullptr, nullptr);
     energy.stretch += r * r;
@@ -443,7 +471,12 @@ void NormalEquations::fill_scalar_values(Eigen::SparseMatrix<double>* matrix) co
 std::size_t NormalEquations::memory_bytes() const {
   return sizeof(std::int32_t) * (free_index_.size() + free_vertex_.size() + soft_.size() +
                                  pattern_.col_start.size() + pattern_.row.size() + diag_slot_.size() +
-                                 stretch_slot_.size() + bend_slot_.size() + scalar_source_.size()) +
+                                 stretch_slot_.size() + bend_slot_.size() + scalar_source_.size() +
+                                 incidence_start_.size() + stretch_incidence_.size() + bend_incidence_.size() +
+                                 block_pair_start_.size() + block_pairs_.size()) +
+         sizeof(const double*) * incidence_delta_.size() +
+         sizeof(double) * (incidence_gradient_.size() + incidence_border_.size() + term_alpha_weight_.size() +
+                           term_target_.size() + term_scale_.size()) +
          sizeof(Block3) * blocks_.size() +
          sizeof(double) * static_cast<std::size_t>(border_cols_.size() + border_diag_.size() +
                                                    alpha_gram_stretch_.size() + alpha_gram_bend_.size() +

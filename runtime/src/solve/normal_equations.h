@@ -110,6 +110,26 @@ class NormalEquations {
   EnergyBreakdown evaluate_regional(std::span<const Vec3> x, std::span<const double> alpha,
                                     const EnergyParams& params) const;
   void build_regional_grams();
+  // The stretch and bending terms into JᵀJ and Jᵀr: scattered per term
+  // (the reference kernel set, normal_equations.cpp) or gathered per block
+  // and per vertex (normal_equations_gathered.cpp, gather_kernels.h).
+  void assemble_terms_scattered(std::span<const Vec3> x, std::span<const double> alpha, const EnergyParams& params,
+                                EnergyBreakdown* energy);
+  void assemble_terms_gathered(std::span<const Vec3> x, std::span<const double> alpha, const EnergyParams& params,
+                               EnergyBreakdown* energy);
+  void assemble_anchor(std::span<const Vec3> x, std::span<const double> alpha, const EnergyParams& params,
+                       EnergyBreakdown* energy);
+  // The gathered assembly's tables: each free vertex's incidences, each
+  // block's pairs of them.
+  void build_gather();
+  // Gathered path: every term's target l*(α), θ*(α) (one product with the
+  // delta tables) and its √(λ w), √(μ w) (kept while λ, μ stay) into
+  // term_target_, term_scale_; the energy of the terms and the anchor.
+  void prepare_terms(std::span<const double> alpha, const EnergyParams& params) const;
+  void evaluate_terms_gathered(std::span<const Vec3> x, std::span<const double> alpha, const EnergyParams& params,
+                               EnergyBreakdown* energy) const;
+  void assemble_anchor_gathered(std::span<const Vec3> x, std::span<const double> alpha, const EnergyParams& params,
+                                EnergyBreakdown* energy);
   // The terms both paths share (normal_equations.cpp): the soft targets, the
   // dynamic mode's inertia and the α regulariser, assembled or evaluated.
   void assemble_soft(std::span<const Vec3> x, const EnergyParams& params, EnergyBreakdown* energy);
@@ -150,6 +170,24 @@ class NormalEquations {
   DenseVector gradient_;
   Vector<double> coeff_;
   Vector<std::int32_t> scalar_source_;
+  // The gathered assembly (kernels_->gather_blocks, one region). Incidence j
+  // is a term t on a free vertex v, grouped by vertex (edges, then hinges):
+  // this assembly's ∂r_t/∂x_v at incidence_gradient_[4j..4j+3) (the 4th
+  // double 0), with α solved also −√w_t ∂r_t/∂x_v at incidence_border_[3j..)
+  // and t's example deltas at incidence_delta_[j]. Block s of the pattern is
+  // Σ G_a G_bᵀ over its pairs (a, b) in block_pairs_[2 block_pair_start_[s] ..).
+  bool gather_ = false;
+  Vector<std::int32_t> incidence_start_;    // per free vertex, and one past the last
+  Vector<std::int32_t> stretch_incidence_;  // 2 per edge (p1, p2), −1 where fixed
+  Vector<std::int32_t> bend_incidence_;     // 4 per bend term (p0..p3)
+  Vector<double> incidence_gradient_;
+  Vector<double> incidence_border_;
+  Vector<const double*> incidence_delta_;
+  Vector<std::int32_t> block_pair_start_, block_pairs_;
+  Vector<double> term_alpha_weight_;        // per edge, then bend term: −√w_t r_t (Jαᵀ r's weights)
+  // Per edge, then bend term (prepare_terms; evaluate is const).
+  mutable Vector<double> term_target_, term_scale_;
+  mutable double scale_lambda_ = -1.0, scale_mu_ = -1.0;
   bool regional_ = false;                    // the model has more than one region
   std::int32_t k_ = 0;                       // examples (the border is R · k)
   DenseMatrix region_smooth_, region_prior_;  // (R k)²: the region terms' Hessians at ρ = 1
