@@ -99,7 +99,7 @@ constexpr BlockKernels kPortableKernels{"portable", hinge_angles_x4_portable, sc
                                         subtract_border_products_portable, multiply_panel_portable, nullptr, nullptr};
 constexpr BlockKernels kPortableGatherKernels{
     "portable-gather", hinge_angles_x4_portable, scatter_term_portable, subtract_products_t_portable,
-    products_t_portable, subtract_border_products_portable, multiply_panel_portable, gather_border_portable,
+    products_t_portable, subtract_border_products_portable, multiply_panel_portable, gather_vertex_portable,
     gather_blocks_portable};
 
 #if SHELLIK_HAVE_AVX2_KERNELS
@@ -226,7 +226,7 @@ SHELLIK_AVX2 void scatter_term_avx2(const TermScatter& out, const double* g, con
 }
 
 constexpr BlockKernels kAvx2Kernels{"avx2", hinge_angles_x4_avx2, scatter_term_avx2, subtract_products_t_avx2, products_t_avx2,
-                                    subtract_border_products_avx2, multiply_panel_avx2, gather_border_avx2,
+                                    subtract_border_products_avx2, multiply_panel_avx2, gather_vertex_avx2,
                                     gather_blocks_avx2};
 
 bool cpu_runs_avx2() {

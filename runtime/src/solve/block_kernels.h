@@ -66,12 +66,12 @@ struct BlockKernels {
                                    const std::int32_t* rows, std::int32_t count, const double* zj);
   // panel (3 x kp, row-major) = b * panel, b a 3x3 block.
   void (*multiply_panel)(double* panel, std::int32_t kp, const PaddedBlock& b);
-  // The normal equations gathered (gather_kernels.h): the α border per
-  // vertex, the JᵀJ blocks per block. Null in the reference set
+  // The normal equations gathered (gather_kernels.h): Jₓᵀr and the α
+  // border per vertex, the JᵀJ blocks per block. Null in the reference set
   // (KernelIsa::kPortable): its assembly scatters per term as every earlier
   // build did, so that its bits stay those of the builds that baked old
   // assets (tests/data/compat).
-  GatherBorder gather_border;
+  GatherVertex gather_vertex;
   GatherBlocks gather_blocks;
 };
 

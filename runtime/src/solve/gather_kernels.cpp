@@ -9,17 +9,24 @@
 
 namespace shellik::detail {
 
-void gather_border_portable(double* rows, std::int32_t k, const double* h, const double* const* d,
-                            std::int32_t count) {
-  // Columns in chunks of 8, the three rows' sums of a chunk in locals.
+void gather_vertex_portable(double* gradient, double* rows, std::int32_t k, const double* g, const double* weight,
+                            const double* const* d, std::int32_t count) {
+  double grad[3] = {};
+  for (std::int32_t j = 0; j < count; ++j)
+    for (int r = 0; r < 3; ++r) grad[r] += weight[2 * j] * g[4 * j + r];
+  for (int r = 0; r < 3; ++r) gradient[r] += grad[r];
+  // The border's columns in chunks of 8, the three rows' sums of a chunk in locals.
   for (std::int32_t c0 = 0; c0 < k; c0 += 8) {
     const std::int32_t w = std::min<std::int32_t>(8, k - c0);
     double acc[3][8] = {};
     for (std::int32_t j = 0; j < count; ++j) {
       const double* dj = d[j] + c0;
-      const double* hj = h + 3 * j;
-      for (int r = 0; r < 3; ++r)
-        for (std::int32_t c = 0; c < w; ++c) acc[r][c] += hj[r] * dj[c];
+      const double* gj = g + 4 * j;
+      const double s = weight[2 * j + 1];
+      for (std::int32_t c = 0; c < w; ++c) {
+        const double sd = s * dj[c];
+        for (int r = 0; r < 3; ++r) acc[r][c] += gj[r] * sd;
+      }
     }
     for (int r = 0; r < 3; ++r) std::copy(acc[r], acc[r] + w, rows + r * k + c0);
   }
@@ -49,23 +56,25 @@ SHELLIK_AVX2 inline __m256i lane_mask(std::int32_t n) {
   return _mm256_cmpgt_epi64(_mm256_set1_epi64x(n), _mm256_setr_epi64x(0, 1, 2, 3));
 }
 
-// One chunk of V registers (4 V columns, the last `tail` lanes wide): 3 V
-// accumulators, 3 broadcasts and V loads per term.
+// One chunk of V registers of the border (4 V columns, the last `tail`
+// lanes wide): 3 V accumulators; per term V loads of d, V products by s,
+// 3 broadcasts of G and 3 V fused multiply-adds.
 template <int V>
-SHELLIK_AVX2 void gather_chunk(double* rows, std::int32_t k, std::int32_t c0, std::int32_t tail, const double* h,
-                               const double* const* d, std::int32_t count) {
+SHELLIK_AVX2 void gather_chunk(double* rows, std::int32_t k, std::int32_t c0, std::int32_t tail, const double* g,
+                               const double* weight, const double* const* d, std::int32_t count) {
   const __m256i last = lane_mask(tail);
   __m256d acc[3][V];
   for (int r = 0; r < 3; ++r)
     for (int v = 0; v < V; ++v) acc[r][v] = _mm256_setzero_pd();
   for (std::int32_t j = 0; j < count; ++j) {
     const double* dj = d[j] + c0;
-    __m256d dv[V];
-    for (int v = 0; v + 1 < V; ++v) dv[v] = _mm256_loadu_pd(dj + 4 * v);
-    dv[V - 1] = _mm256_maskload_pd(dj + 4 * (V - 1), last);
+    const __m256d s = _mm256_broadcast_sd(weight + 2 * j + 1);
+    __m256d sd[V];
+    for (int v = 0; v + 1 < V; ++v) sd[v] = _mm256_mul_pd(s, _mm256_loadu_pd(dj + 4 * v));
+    sd[V - 1] = _mm256_mul_pd(s, _mm256_maskload_pd(dj + 4 * (V - 1), last));
     for (int r = 0; r < 3; ++r) {
-      const __m256d hr = _mm256_broadcast_sd(h + 3 * j + r);
-      for (int v = 0; v < V; ++v) acc[r][v] = _mm256_fmadd_pd(hr, dv[v], acc[r][v]);
+      const __m256d gr = _mm256_broadcast_sd(g + 4 * j + r);
+      for (int v = 0; v < V; ++v) acc[r][v] = _mm256_fmadd_pd(gr, sd[v], acc[r][v]);
     }
   }
   for (int r = 0; r < 3; ++r) {
@@ -77,16 +86,21 @@ SHELLIK_AVX2 void gather_chunk(double* rows, std::int32_t k, std::int32_t c0, st
 
 }  // namespace
 
-SHELLIK_AVX2 void gather_border_avx2(double* rows, std::int32_t k, const double* h, const double* const* d,
-                                     std::int32_t count) {
-  // Chunks of up to 12 columns: 9 accumulators, 3 broadcasts and 3 loads in
-  // the 16 registers.
+SHELLIK_AVX2 void gather_vertex_avx2(double* gradient, double* rows, std::int32_t k, const double* g,
+                                     const double* weight, const double* const* d, std::int32_t count) {
+  __m256d grad = _mm256_setzero_pd();
+  for (std::int32_t j = 0; j < count; ++j)
+    grad = _mm256_fmadd_pd(_mm256_broadcast_sd(weight + 2 * j), _mm256_loadu_pd(g + 4 * j), grad);
+  const __m256i three = lane_mask(3);
+  _mm256_maskstore_pd(gradient, three, _mm256_add_pd(_mm256_maskload_pd(gradient, three), grad));
+  // The border in chunks of up to 12 columns: 9 accumulators, the products
+  // s d and the broadcasts in the 16 registers.
   for (std::int32_t c0 = 0; c0 < k; c0 += 12) {
     const std::int32_t w = std::min<std::int32_t>(12, k - c0);
     const std::int32_t tail = w - 4 * ((w - 1) / 4);
-    if (w > 8) gather_chunk<3>(rows, k, c0, tail, h, d, count);
-    else if (w > 4) gather_chunk<2>(rows, k, c0, tail, h, d, count);
-    else gather_chunk<1>(rows, k, c0, tail, h, d, count);
+    if (w > 8) gather_chunk<3>(rows, k, c0, tail, g, weight, d, count);
+    else if (w > 4) gather_chunk<2>(rows, k, c0, tail, g, weight, d, count);
+    else gather_chunk<1>(rows, k, c0, tail, g, weight, d, count);
   }
 }
 

@@ -170,7 +170,8 @@ void NormalEquations::set_inertia(std::span<const float> inertia) {
 }
 
 EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<const double> alpha,
-                                          const EnergyParams& params) {
+                                          const EnergyParams& params, bool matrix) {
+  with_matrix_ = matrix || !gather_;
   if (regional_) return assemble_regional(x, alpha, params);
   EnergyBreakdown energy;
   gradient_.setZero();
@@ -270,7 +271,7 @@ void NormalEquations::assemble_soft(std::span<const Vec3> x, const EnergyParams&
     const Vec3 d = x[static_cast<std::size_t>(v)] - params.soft_targets[i];
     energy->soft += w * d.squaredNorm();
     const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
-    blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+    if (with_matrix_) blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
     gradient_.segment<3>(3 * f) += w * d;
   }
 }
@@ -284,7 +285,7 @@ void NormalEquations::assemble_inertia_and_regularizer(std::span<const Vec3> x, 
       const double w = params.inertia * inertia_weight_[v];
       const Vec3 d = x[v] - params.inertial_targets[v];
       energy->inertia += w * d.squaredNorm();
-      blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+      if (with_matrix_) blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
       gradient_.segment<3>(3 * f) += w * d;
     }
   }
@@ -475,7 +476,7 @@ std::size_t NormalEquations::memory_bytes() const {
                                  incidence_start_.size() + stretch_incidence_.size() + bend_incidence_.size() +
                                  block_pair_start_.size() + block_pairs_.size()) +
          sizeof(const double*) * incidence_delta_.size() +
-         sizeof(double) * (incidence_gradient_.size() + incidence_border_.size() + term_alpha_weight_.size() +
+         sizeof(double) * (incidence_gradient_.size() + incidence_weight_.size() + term_alpha_weight_.size() +
                            term_target_.size() + term_scale_.size()) +
          sizeof(Block3) * blocks_.size() +
          sizeof(double) * static_cast<std::size_t>(border_cols_.size() + border_diag_.size() +

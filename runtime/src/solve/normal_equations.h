@@ -61,9 +61,12 @@ class NormalEquations {
   // Stiffness-dependent constants (the α block JαᵀJα does not depend on x).
   void set_stiffness(const EnergyParams& params);
 
-  // Fills JᵀJ and Jᵀr at (x, α); returns the energy there.
+  // Fills JᵀJ and Jᵀr at (x, α); returns the energy there. matrix = false:
+  // Jᵀr and the energy only, JᵀJ left as it was (a step on an earlier
+  // factor: SolveSettings::shadow_on_warm_factor); the reference kernel set
+  // and the regional assembly fill JᵀJ regardless.
   EnergyBreakdown assemble(std::span<const Vec3> x, std::span<const double> alpha,
-                           const EnergyParams& params);
+                           const EnergyParams& params, bool matrix = true);
   // Energy only (line search).
   EnergyBreakdown evaluate(std::span<const Vec3> x, std::span<const double> alpha,
                            const EnergyParams& params) const;
@@ -172,16 +175,17 @@ class NormalEquations {
   Vector<std::int32_t> scalar_source_;
   // The gathered assembly (kernels_->gather_blocks, one region). Incidence j
   // is a term t on a free vertex v, grouped by vertex (edges, then hinges):
-  // this assembly's ∂r_t/∂x_v at incidence_gradient_[4j..4j+3) (the 4th
-  // double 0), with α solved also −√w_t ∂r_t/∂x_v at incidence_border_[3j..)
-  // and t's example deltas at incidence_delta_[j]. Block s of the pattern is
-  // Σ G_a G_bᵀ over its pairs (a, b) in block_pairs_[2 block_pair_start_[s] ..).
+  // this assembly's G_j = ∂r_t/∂x_v at incidence_gradient_[4j..4j+3) (the 4th
+  // double 0), (r_t, −√w_t) at incidence_weight_[2j..2j+2), and with α
+  // solved t's example deltas at incidence_delta_[j]. Block s of the pattern
+  // is Σ G_a G_bᵀ over its pairs (a, b) in block_pairs_[2 block_pair_start_[s] ..).
   bool gather_ = false;
+  bool with_matrix_ = true;  // this assemble() fills JᵀJ (always, but in the gathered path)
   Vector<std::int32_t> incidence_start_;    // per free vertex, and one past the last
   Vector<std::int32_t> stretch_incidence_;  // 2 per edge (p1, p2), −1 where fixed
   Vector<std::int32_t> bend_incidence_;     // 4 per bend term (p0..p3)
   Vector<double> incidence_gradient_;
-  Vector<double> incidence_border_;
+  Vector<double> incidence_weight_;
   Vector<const double*> incidence_delta_;
   Vector<std::int32_t> block_pair_start_, block_pairs_;
   Vector<double> term_alpha_weight_;        // per edge, then bend term: −√w_t r_t (Jαᵀ r's weights)

@@ -33,7 +33,7 @@ void NormalEquations::build_gather() {
   for (std::size_t f = 0; f < static_cast<std::size_t>(free_count_); ++f) incidence_start_[f + 1] += incidence_start_[f];
   const auto total = static_cast<std::size_t>(incidence_start_.back());
   incidence_gradient_.assign(4 * total, 0.0);
-  incidence_border_.assign(border_ > 0 ? 3 * total : 0, 0.0);
+  incidence_weight_.assign(2 * total, 0.0);
   incidence_delta_.assign(border_ > 0 ? total : 0, nullptr);
   term_alpha_weight_.assign(border_ > 0 ? edges.size() + static_cast<std::size_t>(bend_count) : 0, 0.0);
   term_target_.assign(edges.size() + static_cast<std::size_t>(bend_count), 0.0);
@@ -132,17 +132,15 @@ void NormalEquations::assemble_terms_gathered(std::span<const Vec3> x, std::span
   const bool border = border_ > 0;
   prepare_terms(alpha, params);
   Vec3 g[4];
-  // One term's incidences: its gradients kept for the gathers, r g into Jₓᵀr.
-  auto keep = [&](const std::int32_t* verts, const std::int32_t* incidences, int n, double r, double scale) {
+  // One term's incidences: its gradients, residual and α scale kept for the gathers.
+  auto keep = [&](const std::int32_t* incidences, int n, double r, double scale) {
     for (int a = 0; a < n; ++a) {
       const std::int32_t j = incidences[a];
       if (j < 0) continue;
       double* gj = &incidence_gradient_[4 * static_cast<std::size_t>(j)];
       for (int c = 0; c < 3; ++c) gj[c] = g[a][c];
-      if (border)
-        for (int c = 0; c < 3; ++c) incidence_border_[3 * static_cast<std::size_t>(j) + c] = -scale * g[a][c];
-      const std::int32_t f = free_index_[static_cast<std::size_t>(verts[a])];
-      gradient_.segment<3>(3 * f) += r * g[a];
+      incidence_weight_[2 * static_cast<std::size_t>(j)] = r;
+      incidence_weight_[2 * static_cast<std::size_t>(j) + 1] = -scale;
     }
   };
 
@@ -156,8 +154,7 @@ void NormalEquations::assemble_terms_gathered(std::span<const Vec3> x, std::span
     g[1] = l > 0.0 ? Vec3((scale / l) * d) : Vec3::Zero();
     g[0] = -g[1];
     energy->stretch += r * r;
-    const std::int32_t verts[2] = {s.p1, s.p2};
-    keep(verts, &stretch_incidence_[2 * static_cast<std::size_t>(e)], 2, r, scale);
+    keep(&stretch_incidence_[2 * static_cast<std::size_t>(e)], 2, r, scale);
     if (border) term_alpha_weight_[static_cast<std::size_t>(e)] = -scale * r;
   }
   const auto bend_count = static_cast<std::int32_t>(m.bend_edges().size());
@@ -172,33 +169,35 @@ void NormalEquations::assemble_terms_gathered(std::span<const Vec3> x, std::span
       const double* dt = dtheta + 12 * lane;
       for (int a = 0; a < 4; ++a) g[a] = scale * Vec3(dt[3 * a], dt[3 * a + 1], dt[3 * a + 2]);
       energy->bend += r * r;
-      const EdgeStencil& s = edges[static_cast<std::size_t>(m.bend_edges()[t])];
-      const std::int32_t verts[4] = {s.p0, s.p1, s.p2, s.p3};
-      keep(verts, &bend_incidence_[4 * t], 4, r, scale);
+      keep(&bend_incidence_[4 * t], 4, r, scale);
       if (border) term_alpha_weight_[bend_base + t] = -scale * r;
     }
   }
 
-  kernels_->gather_blocks(reinterpret_cast<double*>(blocks_.data()), static_cast<std::int32_t>(blocks_.size()),
-                          block_pair_start_.data(), block_pairs_.data(), incidence_gradient_.data());
-  if (!border) return;
-  const std::int32_t k = border_;
+  if (with_matrix_)
+    kernels_->gather_blocks(reinterpret_cast<double*>(blocks_.data()), static_cast<std::int32_t>(blocks_.size()),
+                            block_pair_start_.data(), block_pairs_.data(), incidence_gradient_.data());
+  // Per free vertex its Jₓᵀr and, with the matrix, its α border rows.
+  const std::int32_t k = with_matrix_ ? border_ : 0;
   for (std::int32_t f = 0; f < free_count_; ++f) {
     const std::int32_t begin = incidence_start_[static_cast<std::size_t>(f)];
-    kernels_->gather_border(border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f) * k, k,
-                            incidence_border_.data() + 3 * static_cast<std::ptrdiff_t>(begin),
-                            incidence_delta_.data() + begin, incidence_start_[static_cast<std::size_t>(f) + 1] - begin);
+    kernels_->gather_vertex(gradient_.data() + 3 * f, k > 0 ? border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f) * k : nullptr, k,
+                            incidence_gradient_.data() + 4 * static_cast<std::ptrdiff_t>(begin),
+                            incidence_weight_.data() + 2 * static_cast<std::ptrdiff_t>(begin),
+                            border ? incidence_delta_.data() + begin : nullptr,
+                            incidence_start_[static_cast<std::size_t>(f) + 1] - begin);
   }
+  if (!border) return;
   // Jαᵀr = Σ_t r_t c_t = Σ_t (−√w_t r_t) Δ_t: the delta tables (term-major)
   // transposed, times the weights.
   using RowTable = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  auto alpha_gradient = gradient_.tail(k);
+  auto alpha_gradient = gradient_.tail(border_);
   const Eigen::Index edge_count = m.edge_count();
   if (edge_count > 0)
-    alpha_gradient.noalias() += Eigen::Map<const RowTable>(m.length_delta(0).data(), edge_count, k).transpose() *
+    alpha_gradient.noalias() += Eigen::Map<const RowTable>(m.length_delta(0).data(), edge_count, border_).transpose() *
                                 Eigen::Map<const Eigen::VectorXd>(term_alpha_weight_.data(), edge_count);
   if (bend_count > 0)
-    alpha_gradient.noalias() += Eigen::Map<const RowTable>(m.angle_delta(0).data(), bend_count, k).transpose() *
+    alpha_gradient.noalias() += Eigen::Map<const RowTable>(m.angle_delta(0).data(), bend_count, border_).transpose() *
                                 Eigen::Map<const Eigen::VectorXd>(term_alpha_weight_.data() + edge_count, bend_count);
 }
 
@@ -257,12 +256,12 @@ void NormalEquations::assemble_anchor_gathered(std::span<const Vec3> x, std::spa
     energy->anchor += w * d.squaredNorm();
     const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
     if (f >= 0) {
-      blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+      if (with_matrix_) blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
       gradient_.segment<3>(3 * f) += w * d;
     }
     if (border_ == 0) continue;
     gradient_.segment(nx, k).noalias() -= (w * offsets.transpose()) * d;
-    if (f >= 0) Eigen::Map<BorderRows>(border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f) * k, 3, k) -= w * offsets;
+    if (f >= 0 && with_matrix_) Eigen::Map<BorderRows>(border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f) * k, 3, k) -= w * offsets;
   }
 }
 
