@@ -144,7 +144,10 @@ void NormalEquations::assemble_terms_gathered(std::span<const Vec3> x, std::span
     }
   };
 
-  // The residuals of shell_terms.h, with their targets and scales from prepare_terms.
+  // The residuals of shell_terms.h, with their targets and scales from
+  // prepare_terms. The sums in locals: through `energy` every term would
+  // wait on the last one's store.
+  double stretch = 0.0, bend = 0.0;
   for (std::int32_t e = 0; e < m.edge_count(); ++e) {
     const EdgeStencil& s = edges[static_cast<std::size_t>(e)];
     const double scale = term_scale_[static_cast<std::size_t>(e)];
@@ -153,7 +156,7 @@ void NormalEquations::assemble_terms_gathered(std::span<const Vec3> x, std::span
     const double r = scale * (l - term_target_[static_cast<std::size_t>(e)]);
     g[1] = l > 0.0 ? Vec3((scale / l) * d) : Vec3::Zero();
     g[0] = -g[1];
-    energy->stretch += r * r;
+    stretch += r * r;
     keep(&stretch_incidence_[2 * static_cast<std::size_t>(e)], 2, r, scale);
     if (border) term_alpha_weight_[static_cast<std::size_t>(e)] = -scale * r;
   }
@@ -168,11 +171,13 @@ void NormalEquations::assemble_terms_gathered(std::span<const Vec3> x, std::span
       const double r = scale * wrap_angle(theta[lane] - term_target_[bend_base + t]);
       const double* dt = dtheta + 12 * lane;
       for (int a = 0; a < 4; ++a) g[a] = scale * Vec3(dt[3 * a], dt[3 * a + 1], dt[3 * a + 2]);
-      energy->bend += r * r;
+      bend += r * r;
       keep(&bend_incidence_[4 * t], 4, r, scale);
       if (border) term_alpha_weight_[bend_base + t] = -scale * r;
     }
   }
+  energy->stretch += stretch;
+  energy->bend += bend;
 
   if (with_matrix_)
     kernels_->gather_blocks(reinterpret_cast<double*>(blocks_.data()), static_cast<std::int32_t>(blocks_.size()),
@@ -206,11 +211,12 @@ void NormalEquations::evaluate_terms_gathered(std::span<const Vec3> x, std::span
   const ShellModel& m = *model_;
   const auto edges = m.topology().edges();
   prepare_terms(alpha, params);
+  double stretch = 0.0, bend = 0.0;  // in locals, as in the assembly
   for (std::size_t e = 0; e < edges.size(); ++e) {
     const EdgeStencil& s = edges[e];
     const double l = (x[static_cast<std::size_t>(s.p2)] - x[static_cast<std::size_t>(s.p1)]).norm();
     const double r = term_scale_[e] * (l - term_target_[e]);
-    energy->stretch += r * r;
+    stretch += r * r;
   }
   const auto bend_count = static_cast<std::int32_t>(m.bend_edges().size());
   double theta[4];
@@ -219,9 +225,11 @@ void NormalEquations::evaluate_terms_gathered(std::span<const Vec3> x, std::span
     for (int lane = 0; lane < lanes; ++lane) {
       const std::size_t t = edges.size() + static_cast<std::size_t>(t0 + lane);
       const double r = term_scale_[t] * wrap_angle(theta[lane] - term_target_[t]);
-      energy->bend += r * r;
+      bend += r * r;
     }
   }
+  energy->stretch += stretch;
+  energy->bend += bend;
   if (params.anchor > 0.0 && m.example_count() > 0) {
     // x − B(α) for every vertex at once: the rest positions and the
     // examples' offsets (vertex-major, 3 x k per vertex) times α.
@@ -249,11 +257,12 @@ void NormalEquations::assemble_anchor_gathered(std::span<const Vec3> x, std::spa
   const auto rest = m.rest_positions();
   const Eigen::Index nx = 3 * free_count_;
   using BorderRows = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>;
+  double anchor = 0.0;
   for (std::int32_t v = 0; v < m.vertex_count(); ++v) {
     const double w = params.anchor * anchor_weight_[static_cast<std::size_t>(v)];
     const Eigen::Map<const Eigen::Matrix<double, 3, Eigen::Dynamic>> offsets(m.example_offsets(v).data()->data(), 3, k);
     const Vec3 d = x[static_cast<std::size_t>(v)] - rest[static_cast<std::size_t>(v)] - offsets * a;
-    energy->anchor += w * d.squaredNorm();
+    anchor += w * d.squaredNorm();
     const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
     if (f >= 0) {
       if (with_matrix_) blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
@@ -263,6 +272,7 @@ void NormalEquations::assemble_anchor_gathered(std::span<const Vec3> x, std::spa
     gradient_.segment(nx, k).noalias() -= (w * offsets.transpose()) * d;
     if (f >= 0 && with_matrix_) Eigen::Map<BorderRows>(border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f) * k, 3, k) -= w * offsets;
   }
+  energy->anchor += anchor;
 }
 
 }  // namespace shellik::detail
