@@ -276,8 +276,6 @@ struct Crowd {
       // SHELLIK_SHADOW_INTERVAL: the shadow's interval for an experiment
       // (0: off; the default, 1, runs it beside every frame's solve).
       if (const char* shadow = std::getenv("SHELLIK_SHADOW_INTERVAL")) ch.settings.shadow_interval = std::atoi(shadow);
-      // SHELLIK_SHADOW_WARM_FACTOR=0/1: SolveSettings::shadow_on_warm_factor.
-      if (const char* warm = std::getenv("SHELLIK_SHADOW_WARM_FACTOR")) ch.settings.shadow_on_warm_factor = std::atoi(warm) != 0;
       if (variant == Variant::kSolveShadowRest) ch.settings.shadow_rest = kCrowdShadowRest;
       InstanceConfig config;
       config.level = c.level;

@@ -92,10 +92,6 @@ int main(int argc, char** argv) {
     // iterations per frame and its lifetime (issue 32's experiments).
     if (const char* it = std::getenv("SHELLIK_SHADOW_ITERATIONS"))
       set.setup.warm_settings.shadow_iterations = std::atoi(it);
-    if (const char* warm = std::getenv("SHELLIK_SHADOW_WARM_FACTOR")) {  // SolveSettings::shadow_on_warm_factor
-      set.setup.cold_settings.shadow_on_warm_factor = std::atoi(warm) != 0;
-      set.setup.warm_settings.shadow_on_warm_factor = std::atoi(warm) != 0;
-    }
     if (const char* life = std::getenv("SHELLIK_SHADOW_LIFETIME"))
       set.setup.warm_settings.shadow_lifetime = std::atoi(life);
     if (const char* rest = std::getenv("SHELLIK_SHADOW_REST")) {  // the shadow's rest after a join

@@ -79,13 +79,11 @@ const Lion& lion() {
 
 // SHELLIK_FRAME_ITERATIONS, SHELLIK_FRAME_TOLERANCE: the frame budget's
 // iteration cap and energy tolerance, SHELLIK_SHADOW_ITERATIONS the shadow's
-// iterations a frame, SHELLIK_SHADOW_WARM_FACTOR=0/1 its steps on the warm
-// factor (SolveSettings::shadow_on_warm_factor) (issue 32; default: FrameJob's).
+// iterations a frame (issue 32; default: FrameJob's).
 void apply_budget_overrides(SolveSettings* s) {
   if (const char* cap = std::getenv("SHELLIK_FRAME_ITERATIONS")) s->max_iterations = std::atoi(cap);
   if (const char* tol = std::getenv("SHELLIK_FRAME_TOLERANCE")) s->energy_tolerance = std::atof(tol);
   if (const char* shadow = std::getenv("SHELLIK_SHADOW_ITERATIONS")) s->shadow_iterations = std::atoi(shadow);
-  if (const char* warm = std::getenv("SHELLIK_SHADOW_WARM_FACTOR")) s->shadow_on_warm_factor = std::atoi(warm) != 0;
 }
 
 struct Player {

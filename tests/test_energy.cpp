@@ -189,21 +189,6 @@ TEST_P(DirectAssembly, EqualsExplicitNormalEquations) {
     block_norm += reference.blocks()[b].squaredNorm();
   }
   EXPECT_LT(std::sqrt(block_error), 1e-12 * std::sqrt(block_norm));
-
-  // Gradient only (matrix = false, a step on an earlier factor): at another
-  // pose the same Jᵀr and energy as a whole assembly there, and, in the
-  // gathered sets, JᵀJ and the border left as they were.
-  const std::vector<Vec3> x2 = testing::jitter(mesh.rest, 0.05, 9);
-  const std::vector<detail::Block3> blocks_before(eq.blocks().begin(), eq.blocks().end());
-  const Eigen::MatrixXd border_before = eq.border_cols();
-  const detail::EnergyBreakdown gradient_only = eq.assemble(x2, alpha, params, false);
-  const detail::EnergyBreakdown whole = reference.assemble(x2, alpha, params);
-  EXPECT_NEAR(gradient_only.total(), whole.total(), 1e-12 * whole.total());
-  EXPECT_LT((eq.gradient() - reference.gradient()).norm(), 1e-12 * reference.gradient().norm());
-  if (GetParam() != detail::KernelIsa::kPortable) {
-    for (std::size_t b = 0; b < blocks_before.size(); ++b) ASSERT_EQ(eq.blocks()[b], blocks_before[b]) << "block " << b;
-    EXPECT_EQ(eq.border_cols(), border_before);
-  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Energy, DirectAssembly,

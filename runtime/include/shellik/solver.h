@@ -179,14 +179,6 @@ struct SolveSettings {
   // fresh shadow at once (issue 22's rule). For crowds and idle characters:
   // BENCHMARKS.md, "Crowds: frame fit in lanes, the shadow at rest".
   std::int32_t shadow_rest = 0;
-  // The shadow's steps on the warm solve's factor of this frame (issue 32):
-  // each shadow iteration first tries the step −(JᵀJ + νD)⁻¹_warm Jᵀr_shadow,
-  // which needs the shadow's gradient only (no matrix, no factorisation), and
-  // makes its own Gauss–Newton step only where that one fails the line
-  // search. Where the two trajectories are near each other it is nearly the
-  // Gauss–Newton step; elsewhere a descent step. Measured in BENCHMARKS.md
-  // ("A frame's cost by phase").
-  bool shadow_on_warm_factor = false;
   static constexpr double kShadowWakeMove = 0.02;
   static constexpr double kShadowWakeRise = 2.0;
   bool adopt_shadow = true;  // false: the shadow only measures (reference_energy, far_above_reference)

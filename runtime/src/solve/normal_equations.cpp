@@ -170,8 +170,7 @@ void NormalEquations::set_inertia(std::span<const float> inertia) {
 }
 
 EnergyBreakdown NormalEquations::assemble(std::span<const Vec3> x, std::span<const double> alpha,
-                                          const EnergyParams& params, bool matrix) {
-  with_matrix_ = matrix || !gather_;
+                                          const EnergyParams& params) {
   if (regional_) return assemble_regional(x, alpha, params);
   EnergyBreakdown energy;
   gradient_.setZero();
@@ -271,7 +270,7 @@ void NormalEquations::assemble_soft(std::span<const Vec3> x, const EnergyParams&
     const Vec3 d = x[static_cast<std::size_t>(v)] - params.soft_targets[i];
     energy->soft += w * d.squaredNorm();
     const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
-    if (with_matrix_) blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+    blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
     gradient_.segment<3>(3 * f) += w * d;
   }
 }
@@ -285,7 +284,7 @@ void NormalEquations::assemble_inertia_and_regularizer(std::span<const Vec3> x, 
       const double w = params.inertia * inertia_weight_[v];
       const Vec3 d = x[v] - params.inertial_targets[v];
       energy->inertia += w * d.squaredNorm();
-      if (with_matrix_) blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+      blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
       gradient_.segment<3>(3 * f) += w * d;
     }
   }

@@ -61,12 +61,9 @@ class NormalEquations {
   // Stiffness-dependent constants (the α block JαᵀJα does not depend on x).
   void set_stiffness(const EnergyParams& params);
 
-  // Fills JᵀJ and Jᵀr at (x, α); returns the energy there. matrix = false:
-  // Jᵀr and the energy only, JᵀJ left as it was (a step on an earlier
-  // factor: SolveSettings::shadow_on_warm_factor); the reference kernel set
-  // and the regional assembly fill JᵀJ regardless.
+  // Fills JᵀJ and Jᵀr at (x, α); returns the energy there.
   EnergyBreakdown assemble(std::span<const Vec3> x, std::span<const double> alpha,
-                           const EnergyParams& params, bool matrix = true);
+                           const EnergyParams& params);
   // Energy only (line search).
   EnergyBreakdown evaluate(std::span<const Vec3> x, std::span<const double> alpha,
                            const EnergyParams& params) const;
@@ -180,7 +177,6 @@ class NormalEquations {
   // solved t's example deltas at incidence_delta_[j]. Block s of the pattern
   // is Σ G_a G_bᵀ over its pairs (a, b) in block_pairs_[2 block_pair_start_[s] ..).
   bool gather_ = false;
-  bool with_matrix_ = true;  // this assemble() fills JᵀJ (always, but in the gathered path)
   Vector<std::int32_t> incidence_start_;    // per free vertex, and one past the last
   Vector<std::int32_t> stretch_incidence_;  // 2 per edge (p1, p2), −1 where fixed
   Vector<std::int32_t> bend_incidence_;     // 4 per bend term (p0..p3)

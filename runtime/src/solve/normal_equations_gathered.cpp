@@ -179,11 +179,10 @@ void NormalEquations::assemble_terms_gathered(std::span<const Vec3> x, std::span
   energy->stretch += stretch;
   energy->bend += bend;
 
-  if (with_matrix_)
-    kernels_->gather_blocks(reinterpret_cast<double*>(blocks_.data()), static_cast<std::int32_t>(blocks_.size()),
-                            block_pair_start_.data(), block_pairs_.data(), incidence_gradient_.data());
-  // Per free vertex its Jₓᵀr and, with the matrix, its α border rows.
-  const std::int32_t k = with_matrix_ ? border_ : 0;
+  kernels_->gather_blocks(reinterpret_cast<double*>(blocks_.data()), static_cast<std::int32_t>(blocks_.size()),
+                          block_pair_start_.data(), block_pairs_.data(), incidence_gradient_.data());
+  // Per free vertex its Jₓᵀr and its α border rows.
+  const std::int32_t k = border_;
   for (std::int32_t f = 0; f < free_count_; ++f) {
     const std::int32_t begin = incidence_start_[static_cast<std::size_t>(f)];
     kernels_->gather_vertex(gradient_.data() + 3 * f, k > 0 ? border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f) * k : nullptr, k,
@@ -265,12 +264,12 @@ void NormalEquations::assemble_anchor_gathered(std::span<const Vec3> x, std::spa
     anchor += w * d.squaredNorm();
     const std::int32_t f = free_index_[static_cast<std::size_t>(v)];
     if (f >= 0) {
-      if (with_matrix_) blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
+      blocks_[static_cast<std::size_t>(diag_slot_[static_cast<std::size_t>(f)])].diagonal().array() += w;
       gradient_.segment<3>(3 * f) += w * d;
     }
     if (border_ == 0) continue;
     gradient_.segment(nx, k).noalias() -= (w * offsets.transpose()) * d;
-    if (f >= 0 && with_matrix_) Eigen::Map<BorderRows>(border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f) * k, 3, k) -= w * offsets;
+    if (f >= 0) Eigen::Map<BorderRows>(border_cols_.data() + static_cast<std::ptrdiff_t>(3 * f) * k, 3, k) -= w * offsets;
   }
   energy->anchor += anchor;
 }

@@ -187,12 +187,9 @@ struct Solver::Impl : AllocatedObject {
   // Up to max_iterations damped Gauss–Newton iterations on (x, α), which
   // end at the last accepted point, its energy in *energy. *iterations counts
   // them (across calls: the trace index); *damping carries ν over.
-  // on_last_factor: each iteration first tries a step on the factor made
-  // last (SolveSettings::shadow_on_warm_factor), from the gradient alone.
   detail::IterationRun iterate(const detail::EnergyParams& params, const SolveSettings& settings,
                                std::int32_t max_iterations, double* damping, detail::EnergyBreakdown* energy,
-                               std::int32_t* iterations, SolveTimings* timings, std::span<double> trace,
-                               bool on_last_factor = false);
+                               std::int32_t* iterations, SolveTimings* timings, std::span<double> trace);
 
   // solver_dynamics.cpp. begin: x_t and x̂ of this step and the mass term
   // into params (false: the mode is off, params untouched); teleported: a

@@ -86,7 +86,7 @@ void Solver::Impl::advance_shadow(const SolveInput& input, const SolveSettings& 
   detail::EnergyBreakdown shadow_energy{};
   std::int32_t iterations = 0;
   iterate(params, settings, settings.shadow_iterations, &shadow_damping, &shadow_energy, &iterations,
-          &result->timings, {}, settings.shadow_on_warm_factor);
+          &result->timings, {});
   std::swap(x, x_shadow);
   std::swap(alpha, alpha_shadow);
   ++shadow_age;

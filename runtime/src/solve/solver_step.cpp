@@ -136,7 +136,7 @@ double Solver::Impl::line_search(double slope, const detail::EnergyBreakdown& en
 detail::IterationRun Solver::Impl::iterate(const detail::EnergyParams& params, const SolveSettings& settings,
                                            std::int32_t max_iterations, double* damping,
                                            detail::EnergyBreakdown* energy, std::int32_t* iterations,
-                                           SolveTimings* timings, std::span<double> trace, bool on_last_factor) {
+                                           SolveTimings* timings, std::span<double> trace) {
   detail::IterationRun run;
   const double step_limit = settings.step_tolerance * model->bbox_diagonal();
   detail::EnergyBreakdown trial_energy{};
@@ -148,46 +148,21 @@ detail::IterationRun Solver::Impl::iterate(const detail::EnergyParams& params, c
       hit_deadline = true;
       break;
     }
-    bool accepted = false, negligible = false;
-    double step_max = 0.0;
-    // A step on the last factor, from the gradient alone (on_last_factor):
-    // kept when the line search accepts it, else the iteration goes on as a
-    // Gauss–Newton one with a matrix and factor of its own.
-    const bool try_last_factor = on_last_factor && factor_age >= 0;
-    auto assembly_start = Clock::now();
-    *energy = equations.assemble(x, alpha, params, !try_last_factor);
+    const auto assembly_start = Clock::now();
+    *energy = equations.assemble(x, alpha, params);
     timings->assembly_ms += ms_since(assembly_start);
     if (iter == 0) run.first_energy = energy->total();
     if (energy->total() <= 1e-30) {
       run.converged = true;
       break;
     }
-    if (try_last_factor) {
-      step_is_exact = false;
-      solve_step(timings);
-      if (step.allFinite()) {
-        if (equations.max_position_step(step) < step_limit && equations.max_alpha_step(step) < settings.step_tolerance) {
-          negligible = true;
-        } else {
-          const auto ls_start = Clock::now();
-          const double slope = equations.gradient().dot(step);
-          const double h = slope < 0.0 ? line_search(slope, *energy, params, &trial_energy) : 0.0;
-          timings->line_search_ms += ms_since(ls_start);
-          accepted = h > 0.0;
-          step_max = h * equations.max_position_step(step);
-        }
-      }
-      if (!accepted && !negligible) {
-        assembly_start = Clock::now();
-        *energy = equations.assemble(x, alpha, params);
-        timings->assembly_ms += ms_since(assembly_start);
-      }
-    }
 
     // Gauss–Newton step with Levenberg–Marquardt damping; on failure (no
     // factorisation, or no decrease along the step) raise the damping.
+    bool accepted = false, negligible = false;
+    double step_max = 0.0;
     // 16 tenfold raises: from ν = 1e-8 up to 1e7, about the range 1e-3 … 1e8 had.
-    for (int attempt = 0; attempt < 16 && !accepted && !negligible; ++attempt) {
+    for (int attempt = 0; attempt < 16 && !accepted; ++attempt) {
       if (!compute_step(*damping, settings, timings)) {
         *damping *= 10.0;
         continue;
