@@ -7,6 +7,10 @@
 //
 //   Assembly/assemble/<set>   NormalEquations::assemble
 //   Assembly/evaluate/<set>   NormalEquations::evaluate (the line search's call)
+//   Assembly/factorize/<set>  BlockCholesky::factorize of that system, damped
+//                             as a frame's first iteration is (the price an
+//                             iteration is measured against)
+//   Assembly/solve/<set>      BlockCholesky::solve, one right-hand side
 //
 // <set>: reference (the portable kernels with the per-term border scatter,
 // the bits of every earlier build), portable_gather, avx2.
@@ -21,6 +25,7 @@
 #include <vector>
 
 #include "shellik/asset.h"
+#include "solve/block_cholesky.h"
 #include "solve/block_kernels.h"
 #include "solve/normal_equations.h"
 
@@ -92,12 +97,57 @@ void run(benchmark::State& state, detail::KernelIsa isa, bool assemble) {
   state.counters["examples"] = model.example_count();
 }
 
+void run_factor(benchmark::State& state, detail::KernelIsa isa, bool factorize) {
+  const Character& c = character();
+  if (!c.error.empty()) {
+    state.SkipWithError(c.error.c_str());
+    return;
+  }
+  const detail::BlockKernels* kernels = detail::find_block_kernels(isa);
+  if (kernels == nullptr) {
+    state.SkipWithError("this CPU does not run these kernels");
+    return;
+  }
+  const ShellModel& model = c.asset.level(c.asset.level_count() - 1).model;
+  detail::NormalEquations eq;
+  eq.build(model, c.fixed, {}, true, kernels);
+  detail::EnergyParams params;
+  params.rho = 1e-3;
+  params.anchor = 10.0;
+  params.alpha_prev = c.alpha;
+  eq.set_stiffness(params);
+  eq.assemble(c.x, c.alpha, params);
+  Eigen::VectorXd shift(eq.unknown_count());
+  eq.damping_shift(1e-8, shift);  // SolveSettings' initial ν
+  detail::BlockCholesky chol;
+  chol.analyze(eq.pattern(), eq.border_size(), kernels);
+  if (!chol.factorize(eq.blocks(), eq.border_cols(), eq.border_diag(), shift)) {
+    state.SkipWithError("the system did not factorise");
+    return;
+  }
+  Eigen::VectorXd x = -eq.gradient();
+  for (auto _ : state) {
+    if (factorize) {
+      benchmark::DoNotOptimize(chol.factorize(eq.blocks(), eq.border_cols(), eq.border_diag(), shift));
+    } else {
+      x = -eq.gradient();
+      chol.solve(x);
+      benchmark::DoNotOptimize(x.data());
+    }
+  }
+  state.counters["factor_blocks"] = chol.factor_block_count();
+  state.counters["border"] = eq.border_size();
+}
+
 BENCHMARK_CAPTURE(run, assemble_reference, detail::KernelIsa::kPortable, true)->Name("Assembly/assemble/reference");
 BENCHMARK_CAPTURE(run, assemble_portable_gather, detail::KernelIsa::kPortableGather, true)
     ->Name("Assembly/assemble/portable_gather");
 BENCHMARK_CAPTURE(run, assemble_avx2, detail::KernelIsa::kAvx2, true)->Name("Assembly/assemble/avx2");
 BENCHMARK_CAPTURE(run, evaluate_reference, detail::KernelIsa::kPortable, false)->Name("Assembly/evaluate/reference");
 BENCHMARK_CAPTURE(run, evaluate_avx2, detail::KernelIsa::kAvx2, false)->Name("Assembly/evaluate/avx2");
+BENCHMARK_CAPTURE(run_factor, factorize_reference, detail::KernelIsa::kPortable, true)->Name("Assembly/factorize/reference");
+BENCHMARK_CAPTURE(run_factor, factorize_avx2, detail::KernelIsa::kAvx2, true)->Name("Assembly/factorize/avx2");
+BENCHMARK_CAPTURE(run_factor, solve_avx2, detail::KernelIsa::kAvx2, false)->Name("Assembly/solve/avx2");
 
 }  // namespace
 }  // namespace shellik::bench
