@@ -33,7 +33,9 @@ enum class LinearSolver : std::uint8_t {
   kSimplicialLDLT = 1,  // Eigen's SimplicialLDLT on the scalar matrix (reference path)
   // The block Cholesky with its portable kernels only: the same results, bit
   // for bit, on every CPU the library runs on (replays, lockstep networking),
-  // at about half the factorisation speed of the AVX2 kernels.
+  // and the same as earlier builds gave (tests/data/compat: its assembly keeps
+  // their per-term scatter), at about half the factorisation speed of the
+  // AVX2 kernels and a third of their assembly speed.
   kBlockCholeskyPortable = 2,
   // CHOLMOD's supernodal LLᵀ (SuiteSparse) of the scalar matrix, for
   // full-resolution levels, where the block Cholesky's fill is large

@@ -1,8 +1,10 @@
-// The solver's inner loops, in two builds, portable C++ and AVX2+FMA, picked
-// once per solver from the CPU: the block Cholesky factorisation on 3x3
-// blocks padded to 4x3 (column-major, each column 4 doubles, the 4th zero),
-// the scatter of one residual into the normal equations, and the dihedral
-// angles of four bending hinges at once (hinge_kernels.h).
+// The solver's inner loops, in three sets picked once per solver: AVX2+FMA
+// (kBest where the CPU has it), portable C++ with the gathered assembly
+// (kBest elsewhere) and the portable reference set (kPortable, frozen bits):
+// the block Cholesky factorisation on 3x3 blocks padded to 4x3 (column-major,
+// each column 4 doubles, the 4th zero), the scatter of one residual into the
+// normal equations (reference) or their gathers (gather_kernels.h), and the
+// dihedral angles of four bending hinges at once (hinge_kernels.h).
 //
 // Why padded blocks: a 3-double column fits no vector register, so Eigen's
 // fixed 3x3 products mix scalar and packed SSE2 instructions. A 4-double
