@@ -69,58 +69,58 @@ const Character& character() {
   return *c;
 }
 
-void run(benchmark::State& state, detail::KernelIsa isa, bool assemble) {
+// The creature's coarse system with kernel set `isa`, α solved, the anchor
+// on; false (the state skipped, saying why) where there is none.
+struct System {
+  const Character* character = nullptr;
+  const detail::BlockKernels* kernels = nullptr;
+  detail::NormalEquations eq;
+  detail::EnergyParams params;
+};
+
+bool make_system(benchmark::State& state, detail::KernelIsa isa, System* s) {
   const Character& c = character();
   if (!c.error.empty()) {
     state.SkipWithError(c.error.c_str());
-    return;
+    return false;
   }
-  const detail::BlockKernels* kernels = detail::find_block_kernels(isa);
-  if (kernels == nullptr) {
+  s->kernels = detail::find_block_kernels(isa);
+  if (s->kernels == nullptr) {
     state.SkipWithError("this CPU does not run these kernels");
-    return;
+    return false;
   }
-  const ShellModel& model = c.asset.level(c.asset.level_count() - 1).model;
-  detail::NormalEquations eq;
-  eq.build(model, c.fixed, {}, true, kernels);
-  detail::EnergyParams params;
-  params.rho = 1e-3;
-  params.anchor = 10.0;
-  params.alpha_prev = c.alpha;
-  eq.set_stiffness(params);
+  s->character = &c;
+  s->eq.build(c.asset.level(c.asset.level_count() - 1).model, c.fixed, {}, true, s->kernels);
+  s->params.rho = 1e-3;
+  s->params.anchor = 10.0;
+  s->params.alpha_prev = c.alpha;
+  s->eq.set_stiffness(s->params);
+  return true;
+}
+
+void run(benchmark::State& state, detail::KernelIsa isa, bool assemble) {
+  System s;
+  if (!make_system(state, isa, &s)) return;
+  const Character& c = *s.character;
   double energy = 0.0;
   for (auto _ : state) {
-    energy += assemble ? eq.assemble(c.x, c.alpha, params).total() : eq.evaluate(c.x, c.alpha, params).total();
+    energy += assemble ? s.eq.assemble(c.x, c.alpha, s.params).total() : s.eq.evaluate(c.x, c.alpha, s.params).total();
     benchmark::DoNotOptimize(energy);
   }
+  const ShellModel& model = c.asset.level(c.asset.level_count() - 1).model;
   state.counters["vertices"] = model.vertex_count();
   state.counters["examples"] = model.example_count();
 }
 
 void run_factor(benchmark::State& state, detail::KernelIsa isa, bool factorize) {
-  const Character& c = character();
-  if (!c.error.empty()) {
-    state.SkipWithError(c.error.c_str());
-    return;
-  }
-  const detail::BlockKernels* kernels = detail::find_block_kernels(isa);
-  if (kernels == nullptr) {
-    state.SkipWithError("this CPU does not run these kernels");
-    return;
-  }
-  const ShellModel& model = c.asset.level(c.asset.level_count() - 1).model;
-  detail::NormalEquations eq;
-  eq.build(model, c.fixed, {}, true, kernels);
-  detail::EnergyParams params;
-  params.rho = 1e-3;
-  params.anchor = 10.0;
-  params.alpha_prev = c.alpha;
-  eq.set_stiffness(params);
-  eq.assemble(c.x, c.alpha, params);
+  System s;
+  if (!make_system(state, isa, &s)) return;
+  detail::NormalEquations& eq = s.eq;
+  eq.assemble(s.character->x, s.character->alpha, s.params);
   Eigen::VectorXd shift(eq.unknown_count());
   eq.damping_shift(1e-8, shift);  // SolveSettings' initial ν
   detail::BlockCholesky chol;
-  chol.analyze(eq.pattern(), eq.border_size(), kernels);
+  chol.analyze(eq.pattern(), eq.border_size(), s.kernels);
   if (!chol.factorize(eq.blocks(), eq.border_cols(), eq.border_diag(), shift)) {
     state.SkipWithError("the system did not factorise");
     return;

@@ -77,6 +77,11 @@ struct SHELLIK_API CrowdJob {
   // For wrappers whose members are not CrowdMembers (the C interface).
   static Status validate_member(const CrowdMember& member, std::size_t index, const CrowdMember& first,
                                 const SolveSettings& settings);
+  // The settings member `index` solves with: `settings` with its shadow
+  // staggered by the index (SolveSettings::shadow_phase: with an interval of
+  // S, 1/S of the crowd's shadows step each frame; interval 1: unchanged).
+  // For wrappers that run members one at a time (the C interface).
+  static SolveSettings member_settings(const SolveSettings& settings, std::size_t index);
   std::uint32_t range_count() const;
   // The members of range r: each solved or carried, as its update interval
   // says, each with FrameJob's rule (a member whose targets or settings are

@@ -410,12 +410,9 @@ uint32_t run_crowd_range(shk_crowd_member* members, size_t count, size_t begin, 
     shellik::CrowdMember member = to_member(members[m]);
     shellik::CrowdJob one;
     one.members = std::span(&member, 1);
-    one.settings = settings;
     // A one-member job is member 0 of its own: its place in the crowd
-    // staggers its shadow as CrowdJob's members are (SolveSettings::shadow_phase).
-    if (settings.shadow_interval > 1)
-      one.settings.shadow_phase = static_cast<std::int32_t>((static_cast<std::size_t>(settings.shadow_phase) + m) %
-                                                            static_cast<std::size_t>(settings.shadow_interval));
+    // staggers its shadow as CrowdJob's members are.
+    one.settings = shellik::CrowdJob::member_settings(settings, m);
     one.frame = frame;
     shellik::Status s = shellik::Status::ok_status();
     const uint32_t code = guarded("shk_crowd_run_range: out of memory", error, [&] {

@@ -7,17 +7,12 @@
 namespace shellik {
 namespace {
 
-// Member `index`'s frame job. The shadows are staggered by the index
-// (SolveSettings::shadow_phase): with an interval of S, 1/S of the crowd's
-// shadows step each frame. With the default interval, 1, this changes nothing.
+// Member `index`'s frame job, its shadow staggered (CrowdJob::member_settings).
 FrameJob frame_job_of(const CrowdMember& member, std::size_t index, const SolveSettings& settings) {
   FrameJob job;
   job.instance = member.instance;
   job.targets = member.targets;
-  job.settings = settings;
-  if (settings.shadow_interval > 1)
-    job.settings.shadow_phase = static_cast<std::int32_t>(
-        (static_cast<std::size_t>(settings.shadow_phase) + index) % static_cast<std::size_t>(settings.shadow_interval));
+  job.settings = CrowdJob::member_settings(settings, index);
   // In the dynamic mode a member at a lower rate steps over all the crowd
   // frames since its last solve, not one: its motion keeps the crowd's time.
   if (settings.dynamics.mass > 0.0 && member.update_interval > 1)
@@ -28,6 +23,14 @@ FrameJob frame_job_of(const CrowdMember& member, std::size_t index, const SolveS
 }
 
 }  // namespace
+
+SolveSettings CrowdJob::member_settings(const SolveSettings& settings, std::size_t index) {
+  SolveSettings staggered = settings;
+  if (settings.shadow_interval > 1)
+    staggered.shadow_phase = static_cast<std::int32_t>((static_cast<std::size_t>(settings.shadow_phase) + index) %
+                                                       static_cast<std::size_t>(settings.shadow_interval));
+  return staggered;
+}
 
 Status CrowdJob::validate_member(const CrowdMember& member, std::size_t index, const CrowdMember& first,
                                  const SolveSettings& settings) {

@@ -16,14 +16,12 @@ struct TermStiffness {
   double bend = 1.0;     // μ
 };
 
-// Residual √(λ w_s) (l − l*(α)); gradient[0..1] w.r.t. p1, p2; alpha_coeff[i] = ∂r/∂α_i;
-// *scale (when given) = √(λ w_s), so that ∂r/∂α = −scale × length_delta(e).
+// Residual √(λ w_s) (l − l*(α)); gradient[0..1] w.r.t. p1, p2; alpha_coeff[i] = ∂r/∂α_i.
 inline double stretch_residual(const ShellModel& m, std::int32_t e, std::span<const Vec3> x,
                                std::span<const double> alpha, double lambda, Vec3* gradient,
-                               double* alpha_coeff, double* scale = nullptr) {
+                               double* alpha_coeff) {
   const EdgeStencil& s = m.topology().edges()[static_cast<std::size_t>(e)];
   const double sw = std::sqrt(lambda * m.stretch_weight()[static_cast<std::size_t>(e)]);
-  if (scale != nullptr) *scale = sw;
   const auto deltas = m.length_delta(e);
   double target = m.rest_length()[static_cast<std::size_t>(e)];
   for (std::size_t i = 0; i < alpha.size(); ++i) target += alpha[i] * deltas[i];
@@ -41,13 +39,10 @@ inline double stretch_residual(const ShellModel& m, std::int32_t e, std::span<co
 
 // Residual √(μ w_b) wrap(θ − θ*(α)) from a hinge angle θ computed elsewhere
 // (hinge_kernels.h, or bend_residual below): dtheta (4 x 3 doubles, or null)
-// is ∂θ/∂p0..p3, written scaled into gradient[0..3] (which may alias it);
-// *scale (when given) = √(μ w_b), ∂r/∂α = −scale × angle_delta(term).
+// is ∂θ/∂p0..p3, written scaled into gradient[0..3] (which may alias it).
 inline double bend_residual_at(const ShellModel& m, std::int32_t term, std::span<const double> alpha, double mu,
-                               double theta, const double* dtheta, Vec3* gradient, double* alpha_coeff,
-                               double* scale = nullptr) {
+                               double theta, const double* dtheta, Vec3* gradient, double* alpha_coeff) {
   const double sw = std::sqrt(mu * m.bend_weight()[static_cast<std::size_t>(term)]);
-  if (scale != nullptr) *scale = sw;
   const auto deltas = m.angle_delta(term);
   double target = m.rest_angle()[static_cast<std::size_t>(term)];
   for (std::size_t i = 0; i < alpha.size(); ++i) target += alpha[i] * deltas[i];
